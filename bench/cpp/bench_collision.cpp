@@ -1,0 +1,162 @@
+// cmaplan-bench collision: validity checks, motion checks and clearance queries per second on a
+// seeded random household scene with a cup held in the hand.
+
+#include <cmath>
+#include <random>
+
+#include "bench.hpp"
+#include "cmaplan/collision/collision_world.hpp"
+#include "cmaplan/errors.hpp"
+
+namespace cmaplan::bench {
+namespace {
+
+/// Uniform doubles from 53 random bits: the same scene on every platform.
+class Uniform {
+ public:
+  explicit Uniform(std::uint64_t seed) : rng_(seed) {}
+  double operator()(double lo, double hi) { return lo + static_cast<double>(rng_() >> 11) * 0x1.0p-53 * (hi - lo); }
+
+ private:
+  std::mt19937_64 rng_;
+};
+
+Pose uprightAt(double x, double y, double z, double yaw) {
+  Pose p = Pose::Identity();
+  p.translation() << x, y, z;
+  p.linear() = Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  return p;
+}
+
+/// Boxes and cylinders of household size standing 0.3-0.9 m from the base, all around it.
+std::vector<Obstacle> randomScene(int count, Uniform& u) {
+  std::vector<Obstacle> scene;
+  for (int i = 0; i < count; ++i) {
+    Obstacle o;
+    o.name = "obstacle_" + std::to_string(i);
+    const double r = u(0.3, 0.9), angle = u(-M_PI, M_PI);
+    if (i % 2 == 0) {
+      o.shape.type = CollisionShape::Type::Box;
+      o.shape.size << u(0.05, 0.3), u(0.05, 0.3), u(0.05, 0.3);
+    } else {
+      o.shape.type = CollisionShape::Type::Cylinder;
+      o.shape.size << u(0.03, 0.1), u(0.1, 0.35), 0.0;
+    }
+    o.pose = uprightAt(r * std::cos(angle), r * std::sin(angle), u(0.0, 0.9), u(-M_PI, M_PI));
+    scene.push_back(o);
+  }
+  return scene;
+}
+
+/// A cup 8 cm across and 10 cm tall held 0.1 m along the hand's z, its axis along the hand's x:
+/// a base disc and four thin walls.
+AttachedObject heldCup() {
+  AttachedObject cup;
+  cup.name = "cup";
+  cup.touch_links = {"panda_hand", "panda_leftfinger", "panda_rightfinger"};
+  const Pose centre = uprightAt(0, 0, 0.1, 0) * Pose(Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitY()));
+  CollisionShape bottom;
+  bottom.type = CollisionShape::Type::Cylinder;
+  bottom.size << 0.04, 0.006, 0.0;
+  bottom.origin = centre * Pose(Eigen::Translation3d(0, 0, -0.047));
+  cup.shapes.push_back(bottom);
+  for (int k = 0; k < 4; ++k) {
+    CollisionShape wall;
+    wall.type = CollisionShape::Type::Box;
+    wall.size << 0.006, 0.07, 0.1;
+    wall.origin = centre * Pose(Eigen::AngleAxisd(k * M_PI / 2, Eigen::Vector3d::UnitZ())) *
+                  Pose(Eigen::Translation3d(0.037, 0, 0));
+    cup.shapes.push_back(wall);
+  }
+  return cup;
+}
+
+Eigen::VectorXd randomConfiguration(const RobotModel& robot, Uniform& u) {
+  Eigen::VectorXd q(robot.dof());
+  for (int i = 0; i < robot.dof(); ++i) q[i] = u(robot.joints()[i].lower, robot.joints()[i].upper);
+  return q;
+}
+
+/// A configuration within `spread` [rad] of q in every joint, clamped into the limits.
+Eigen::VectorXd nearby(const RobotModel& robot, const Eigen::VectorXd& q, double spread, Uniform& u) {
+  Eigen::VectorXd out = q;
+  for (int i = 0; i < robot.dof(); ++i) {
+    out[i] = std::clamp(q[i] + u(-spread, spread), robot.joints()[i].lower, robot.joints()[i].upper);
+  }
+  return out;
+}
+
+template <typename Fn>
+double perSecond(long count, Fn&& fn) {
+  const auto start = std::chrono::steady_clock::now();
+  fn();
+  return static_cast<double>(count) / (elapsedMs(start) * 1e-3);
+}
+
+int benchCollision(const Args& args) {
+  const RobotModel robot = loadRobot(args);
+  const long samples = args.getInt("samples", 100000);
+  const auto seed = static_cast<std::uint64_t>(args.getInt("seed", 1));
+  const long obstacle_count = args.getInt("obstacles", 20);
+  const bool json = args.flag("json");
+  args.rejectUnused();
+  require(samples > 0, "--samples: expected > 0, got " + std::to_string(samples));
+  require(obstacle_count >= 0, "--obstacles: expected >= 0, got " + std::to_string(obstacle_count));
+
+  Uniform u(seed);
+  CollisionWorld world(robot);
+  for (const Obstacle& o : randomScene(static_cast<int>(obstacle_count), u)) world.addObstacle(o);
+  const bool cup = robot.name() == "panda";
+  if (cup) world.attach(heldCup());
+
+  std::vector<Eigen::VectorXd> qs;
+  for (long i = 0; i < samples; ++i) qs.push_back(randomConfiguration(robot, u));
+  const long motions = std::max(1L, samples / 10);
+  std::vector<std::pair<Eigen::VectorXd, Eigen::VectorXd>> edges;
+  for (long i = 0; i < motions; ++i) edges.emplace_back(qs[i], nearby(robot, qs[i], 0.3, u));
+  const long clearances = std::max(1L, samples / 10);
+
+  long valid = 0;
+  world.resetStats();
+  const double checks_per_s = perSecond(samples, [&] {
+    for (const auto& q : qs) valid += world.isValid(q) ? 1 : 0;
+  });
+  const CheckStats check_stats = world.stats();
+  long valid_motions = 0;
+  world.resetStats();
+  const double motion_per_s = perSecond(motions, [&] {
+    for (const auto& [a, b] : edges) valid_motions += world.isMotionValid(a, b, 0.05) ? 1 : 0;
+  });
+  const CheckStats motion_stats = world.stats();
+  double sink = 0;
+  const double clearance_per_s = perSecond(clearances, [&] {
+    for (long i = 0; i < clearances; ++i) sink += std::max(-1.0, std::min(1.0, world.clearance(qs[i])));
+  });
+
+  Report report;
+  report.add("command", std::string("collision"));
+  report.add("robot", robot.name());
+  report.add("samples", samples);
+  report.add("seed", static_cast<long>(seed));
+  report.add("obstacles", obstacle_count);
+  report.add("attached_shapes", static_cast<long>(cup ? heldCup().shapes.size() : 0));
+  report.add("checks_per_s", checks_per_s);
+  report.add("mean_us", 1e6 / checks_per_s);
+  report.add("valid_fraction", static_cast<double>(valid) / static_cast<double>(samples));
+  report.add("narrow_phase_per_check", static_cast<double>(check_stats.narrow_phase) / static_cast<double>(samples));
+  report.add("motions", motions);
+  report.add("motion_checks_per_s", motion_per_s);
+  report.add("motion_valid_fraction", static_cast<double>(valid_motions) / static_cast<double>(motions));
+  report.add("states_per_motion", static_cast<double>(motion_stats.states) / static_cast<double>(motions));
+  report.add("clearance_per_s", clearance_per_s);
+  report.add("checksum", sink);
+  report.print(json);
+  return 0;
+}
+
+}  // namespace
+
+CMAPLAN_BENCH_COMMAND("collision", "validity, motion and clearance checks per second in a random scene with a held cup",
+                      benchCollision);
+
+}  // namespace cmaplan::bench

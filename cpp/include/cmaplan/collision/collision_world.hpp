@@ -1,0 +1,149 @@
+#pragma once
+// The collision world of a planning problem: one robot (its links' primitive collision geometry),
+// objects attached to its tool frame, and static obstacles, with an allowed-collision matrix and
+// const validity queries for a sampling-based planner.
+//
+// Thread safety: every const query (isValid, inCollision, contacts, clearance, isMotionValid,
+// stats) may run on several threads at once; each thread keeps its own scratch (thread_local
+// buffers for the link poses and the shapes' world bounds), and the FCL geometries are shared,
+// immutable, and only ever paired with per-call transforms. The mutators (obstacles, attached
+// objects, allowed collisions) must not run concurrently with anything else.
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "cmaplan/robot/robot_model.hpp"
+
+namespace cmaplan {
+
+/// A static body of the scene: one primitive (Box, Cylinder or Sphere; meshes are rejected) placed
+/// in the world by `pose` (the shape's own `origin` is applied after `pose`).
+struct Obstacle {
+  std::string name;
+  CollisionShape shape;
+  Pose pose = Pose::Identity();
+};
+
+/// A body carried by the robot, rigidly fixed to the tool frame (RobotModel::toolPose).
+struct AttachedObject {
+  std::string name;
+  std::vector<CollisionShape> shapes;    ///< primitives, `origin` in the robot's tool frame
+  std::vector<std::string> touch_links;  ///< robot links allowed to touch it (the hand, the fingers)
+};
+
+struct CollisionSettings {
+  /// Random configurations sampled by the constructor to find link pairs that never (or always)
+  /// collide; 0 keeps only the adjacent and same-frame pairs allowed.
+  int self_collision_samples = 2000;
+  std::uint64_t seed = 0;  ///< seed of those samples, so the default matrix is deterministic
+  /// Link pairs in contact at this configuration are allowed (the Setup Assistant's "Default"
+  /// reason: primitives fitted around meshes overlap where the meshes only nearly touch). Empty:
+  /// the middle of every joint's range.
+  std::vector<double> default_configuration;
+};
+
+/// Two bodies (robot links, attached objects, obstacles) in contact. `first` is the moving body
+/// (a link or an attached object); `second` an obstacle, a link or another attached object.
+struct Contact {
+  std::string first;
+  std::string second;
+  bool operator==(const Contact& o) const { return first == o.first && second == o.second; }
+};
+
+/// Link pairs that computeNeverCollidingPairs allowed.
+struct SelfCollisionReport {
+  int samples = 0;
+  std::vector<std::pair<std::string, std::string>> never_colliding;
+  std::vector<std::pair<std::string, std::string>> always_colliding;
+};
+
+/// Counters over all queries since construction or resetStats() (summed over threads).
+struct CheckStats {
+  std::uint64_t states = 0;         ///< configurations checked (each motion step counts)
+  std::uint64_t narrow_phase = 0;   ///< FCL collide/distance calls
+  std::uint64_t bound_culled = 0;   ///< shape pairs decided by bounding boxes or spheres alone
+};
+
+/// Discrete collision checking of a serial robot against primitives with FCL (Pan, Chitta and
+/// Manocha, "FCL: A general purpose library for collision and proximity queries", ICRA 2012).
+/// Every shape pair is first culled by world AABBs and bounding spheres and, when the inscribed
+/// spheres already overlap, accepted without FCL; only the remaining pairs reach FCL's narrow phase.
+/// The default allowed-collision matrix follows the MoveIt Setup Assistant: adjacent links, links
+/// on the same chain frame, link pairs in contact at a default configuration, and link pairs that
+/// never or always collide over random samples.
+class CollisionWorld {
+ public:
+  /// Builds the robot's collision geometry from every link's primitives. Throws
+  /// std::invalid_argument when a link carries a mesh (primitives are needed) or a bad size.
+  explicit CollisionWorld(const RobotModel& robot, const CollisionSettings& settings = {});
+  ~CollisionWorld();
+  CollisionWorld(const CollisionWorld& other);
+  CollisionWorld& operator=(const CollisionWorld& other);
+  CollisionWorld(CollisionWorld&&) noexcept;
+  CollisionWorld& operator=(CollisionWorld&&) noexcept;
+
+  const RobotModel& robot() const;
+  const CollisionSettings& settings() const;
+
+  // --- scene -------------------------------------------------------------------------------
+  /// Adds a static obstacle; its name must differ from every link, attached object and obstacle.
+  void addObstacle(const Obstacle& obstacle);
+  /// Removes an obstacle and its allowed-collision entries; throws when the name is unknown.
+  void removeObstacle(const std::string& name);
+  void clearObstacles();
+  std::vector<Obstacle> obstacles() const;
+
+  /// Fixes an object to the tool frame; it may touch its touch_links (which must be robot links).
+  void attach(const AttachedObject& object);
+  /// Releases an attached object and its allowed-collision entries; throws when unknown.
+  void detach(const std::string& name);
+  void detachAll();
+  std::vector<AttachedObject> attachedObjects() const;
+
+  // --- allowed-collision matrix ------------------------------------------------------------
+  /// Allows contact between two named bodies (links, attached objects, obstacles).
+  void allowCollision(const std::string& a, const std::string& b);
+  /// Makes contact between two named bodies count again.
+  void disallowCollision(const std::string& a, const std::string& b);
+  bool isCollisionAllowed(const std::string& a, const std::string& b) const;
+  /// Allows every link pair in contact at q (links only) and returns those pairs.
+  std::vector<std::pair<std::string, std::string>> allowDefaultCollisions(const Eigen::VectorXd& q);
+  /// Samples `samples` configurations uniformly within the joint limits and allows the link
+  /// pairs (among those still disallowed) that collided in none or in all of them, as the MoveIt
+  /// Setup Assistant does. Obstacles and attached objects play no part.
+  SelfCollisionReport computeNeverCollidingPairs(int samples, std::uint64_t seed);
+
+  // --- queries (const, thread-safe) --------------------------------------------------------
+  /// Within the joint limits and collision-free (robot and attached objects against obstacles,
+  /// disallowed link pairs, attached objects against links outside their touch_links).
+  bool isValid(const Eigen::VectorXd& q) const;
+  /// Any disallowed pair in contact; joint limits are not looked at.
+  bool inCollision(const Eigen::VectorXd& q) const;
+  /// Every disallowed body pair in contact, each once: robot against obstacles, attached objects
+  /// against obstacles, link pairs, attached objects against links and each other.
+  std::vector<Contact> contacts(const Eigen::VectorXd& q) const;
+  /// Smallest distance [m] over the disallowed pairs, +infinity when no pair is checked at all.
+  /// When some pair is in contact the value is <= 0: minus a penetration depth that FCL's
+  /// contact reports (exact for sphere-primitive and box-box pairs, an MPR estimate along some
+  /// separating direction, not the minimal one, for pairs involving cylinders), 0 when touching.
+  double clearance(const Eigen::VectorXd& q) const;
+  /// Checks the joint-space segment from q0 to q1 at steps of at most `resolution` [rad or m] in
+  /// the max-norm, both ends included (ends first, then by bisection so that a blocked segment
+  /// fails early). Throws unless resolution > 0.
+  bool isMotionValid(const Eigen::VectorXd& q0, const Eigen::VectorXd& q1, double resolution) const;
+
+  CheckStats stats() const;
+  void resetStats();
+
+  /// Names of every body the matrix knows: links first, then attached objects, then obstacles.
+  std::vector<std::string> bodyNames() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace cmaplan

@@ -1,0 +1,90 @@
+#pragma once
+// Inverse kinematics in the class of TRAC-IK (Beeson & Ames, Humanoids 2015): a damped
+// least-squares (Levenberg-Marquardt) Newton solver on the analytic Jacobian that respects joint
+// limits, restarted from random configurations until a time or restart budget runs out.
+//
+// Solve modes follow TRAC-IK: Speed returns the first solution; Distance keeps solving until the
+// budget ends and returns the solution nearest the seed.
+//
+// An IkSolver holds scratch memory and a random generator: use one per thread.
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <random>
+#include <vector>
+
+#include "cmaplan/robot/robot_model.hpp"
+
+namespace cmaplan {
+
+enum class IkMode { Speed, Distance };
+
+struct IkSettings {
+  double timeout = 0.005;                ///< wall-clock budget per solve [s]; <= 0: no time limit
+  int max_restarts = -1;                 ///< random restarts per solve; < 0: unlimited (until timeout)
+  int max_iterations = 60;               ///< Newton iterations per attempt before restarting
+  double position_tolerance = 1e-5;      ///< [m]
+  double orientation_tolerance = 1e-5;   ///< [rad]
+  IkMode mode = IkMode::Speed;
+  int distance_solutions = 0;            ///< Distance mode: stop after this many solutions (0: budget)
+  std::uint64_t seed = 0;                ///< random restarts draw from this seed
+};
+
+struct IkResult {
+  bool success = false;
+  Eigen::VectorXd q;             ///< solution (or the best attempt when success is false)
+  double position_error = 0;     ///< [m]
+  double orientation_error = 0;  ///< [rad]
+  int attempts = 0;              ///< starts tried (the seed counts as one)
+  int iterations = 0;            ///< Newton iterations over all attempts
+};
+
+struct IkTraceSettings {
+  double max_joint_jump = 0.3;   ///< largest allowed |dq_i| between consecutive waypoints [rad or m]
+  int local_restarts = 8;        ///< perturbed retries around the previous solution per waypoint
+  double restart_spread = 0.1;   ///< std-dev of those perturbations [rad or m]
+};
+
+struct IkTrace {
+  std::vector<Eigen::VectorXd> path;  ///< traced joint path, one entry per traced waypoint
+  int traced = 0;                     ///< waypoints traced before the first failure
+  double completion = 0;              ///< traced / waypoints, in [0, 1]
+  double max_jump = 0;                ///< largest joint jump between consecutive traced entries (incl. seed)
+};
+
+class IkSolver {
+ public:
+  explicit IkSolver(const RobotModel& robot, const IkSettings& settings = {});
+
+  const RobotModel& robot() const { return robot_; }
+  const IkSettings& settings() const { return settings_; }
+  void setSettings(const IkSettings& settings);
+  /// Restarts the random generator (same seed, same sequence of restarts).
+  void reseed(std::uint64_t seed);
+
+  /// Solves for the tool pose `target`, starting from `seed` (random restarts after that).
+  IkResult solve(const Pose& target, const Eigen::VectorXd& seed);
+
+  /// Follows `poses` in order, each waypoint seeded with the previous solution, stopping at the
+  /// first waypoint that cannot be reached within the joint-jump bound.
+  IkTrace trace(const std::vector<Pose>& poses, const Eigen::VectorXd& seed, const IkTraceSettings& trace = {});
+
+  /// A configuration drawn uniformly within the joint limits.
+  Eigen::VectorXd randomConfiguration();
+
+ private:
+  /// One damped Newton descent from q (modified in place); true when within tolerance.
+  bool descend(const Pose& target, Eigen::VectorXd& q, int max_iterations, double& pos_err, double& rot_err,
+               int& iterations);
+
+  RobotModel robot_;
+  IkSettings settings_;
+  std::mt19937_64 rng_;
+  Eigen::VectorXd lower_, upper_;
+  Jacobian jac_;
+};
+
+/// Pose error as a 6-vector [dp; dtheta] in world coordinates (target minus current).
+Eigen::Matrix<double, 6, 1> poseError(const Pose& target, const Pose& current);
+
+}  // namespace cmaplan

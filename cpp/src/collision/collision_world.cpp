@@ -1,0 +1,347 @@
+// CollisionWorld's scene, allowed-collision matrix and compiled check lists.
+
+#include <algorithm>
+#include <map>
+#include <random>
+
+#include "cmaplan/errors.hpp"
+#include "collision/world_impl.hpp"
+
+namespace cmaplan {
+
+using detail::BodyCheck;
+using detail::canonical;
+using detail::NamePair;
+using detail::ShapeGeometry;
+
+namespace {
+
+std::string joinNames(const std::vector<std::string>& names) {
+  std::string out;
+  for (const auto& n : names) out += (out.empty() ? "" : ", ") + n;
+  return out;
+}
+
+Eigen::VectorXd defaultConfiguration(const RobotModel& robot, const CollisionSettings& settings) {
+  if (settings.default_configuration.empty()) return 0.5 * (robot.lowerLimits() + robot.upperLimits());
+  const Eigen::VectorXd q = Eigen::Map<const Eigen::VectorXd>(settings.default_configuration.data(),
+                                                              static_cast<Eigen::Index>(settings.default_configuration.size()));
+  robot.checkConfiguration(q, "CollisionSettings.default_configuration");
+  return q;
+}
+
+}  // namespace
+
+// --- compiled state ----------------------------------------------------------------------------
+
+CollisionWorld::Impl::Impl(const Impl& o)
+    : robot(o.robot),
+      settings(o.settings),
+      link_geometry(o.link_geometry),
+      obstacles(o.obstacles),
+      obstacle_geometry(o.obstacle_geometry),
+      attached(o.attached),
+      attached_geometry(o.attached_geometry),
+      allowed(o.allowed) {
+  rebuild();  // the counters start from zero
+}
+
+int CollisionWorld::Impl::bodyOf(const std::string& name, const char* what) const {
+  const auto it = body_index.find(name);
+  if (it == body_index.end()) {
+    throw std::invalid_argument(std::string(what) + ": unknown name '" + name +
+                                "'; expected a robot link, attached object or obstacle, one of: " + joinNames(body_names));
+  }
+  return it->second;
+}
+
+void CollisionWorld::Impl::requireNewName(const std::string& name, const char* what) const {
+  require(!name.empty(), std::string(what) + ": expected a non-empty name");
+  const auto it = body_index.find(name);
+  if (it == body_index.end()) return;
+  static const char* kinds[] = {"a robot link", "an attached object", "an obstacle"};
+  throw std::invalid_argument(std::string(what) + ": the name '" + name + "' is already taken by " +
+                              kinds[static_cast<int>(body_kind[it->second])] + "; names must be unique");
+}
+
+void CollisionWorld::Impl::forgetAllowed(const std::string& name) {
+  for (auto it = allowed.begin(); it != allowed.end();) {
+    it = (it->first == name || it->second == name) ? allowed.erase(it) : std::next(it);
+  }
+}
+
+void CollisionWorld::Impl::addBody(const std::string& name, Kind kind) {
+  body_index[name] = static_cast<int>(body_names.size());
+  body_names.push_back(name);
+  body_kind.push_back(kind);
+}
+
+void CollisionWorld::Impl::compileBodies() {
+  body_names.clear();
+  body_kind.clear();
+  body_index.clear();
+  for (const auto& link : robot.links()) addBody(link.name, Kind::Link);
+  for (const auto& object : attached) addBody(object.name, Kind::Attached);
+  for (const auto& obstacle : obstacles) addBody(obstacle.name, Kind::Obstacle);
+  const size_t n = body_names.size();
+  allowed_bodies.assign(n * n, 0);
+  for (const auto& [a, b] : allowed) {
+    const int ia = body_index.at(a), ib = body_index.at(b);
+    allowed_bodies[ia * n + ib] = allowed_bodies[ib * n + ia] = 1;
+  }
+}
+
+void CollisionWorld::Impl::compileShapes() {
+  moving.clear();
+  moving_bodies.clear();
+  auto addMovingBody = [&](int body, int frame, const Pose& frame_offset, const std::vector<CollisionShape>& shapes,
+                           const std::vector<ShapeGeometry>& geometry) {
+    if (shapes.empty()) return;
+    const int begin = static_cast<int>(moving.size());
+    for (size_t k = 0; k < shapes.size(); ++k) moving.push_back({frame, frame_offset * shapes[k].origin, geometry[k]});
+    moving_bodies.push_back({body, begin, static_cast<int>(moving.size())});
+  };
+  const auto& links = robot.links();
+  for (int i = 0; i < linkCount(); ++i) {
+    addMovingBody(i, links[i].chain_index, links[i].offset, links[i].shapes, link_geometry[i]);
+  }
+  const Pose tool = robot.tipOffset() * robot.options().tool;
+  for (size_t a = 0; a < attached.size(); ++a) {
+    addMovingBody(linkCount() + static_cast<int>(a), robot.dof(), tool, attached[a].shapes, attached_geometry[a]);
+  }
+  fixed.clear();
+  const int first_obstacle = linkCount() + static_cast<int>(attached.size());
+  for (size_t o = 0; o < obstacles.size(); ++o) {
+    detail::FixedShape f;
+    f.geometry = obstacle_geometry[o];
+    f.body = first_obstacle + static_cast<int>(o);
+    detail::placeShape(f.geometry, obstacles[o].pose * obstacles[o].shape.origin, f.world);
+    fixed.push_back(f);
+  }
+}
+
+void CollisionWorld::Impl::compileChecks() {
+  fixed_checks.clear();
+  moving_checks.clear();
+  const int n = static_cast<int>(moving_bodies.size());
+  for (int a = 0; a < n; ++a) {
+    const int body = moving_bodies[a].body;
+    for (int f = 0; f < static_cast<int>(fixed.size()); ++f) {
+      if (!bodiesAllowed(body, fixed[f].body)) fixed_checks.push_back({a, f});
+    }
+    for (int b = a + 1; b < n; ++b) {
+      if (!bodiesAllowed(body, moving_bodies[b].body)) moving_checks.push_back({a, b});
+    }
+  }
+}
+
+void CollisionWorld::Impl::rebuild() {
+  compileBodies();
+  compileShapes();
+  compileChecks();
+}
+
+// --- construction ------------------------------------------------------------------------------
+
+CollisionWorld::CollisionWorld(const RobotModel& robot, const CollisionSettings& settings)
+    : impl_(std::make_unique<Impl>(robot)) {
+  require(settings.self_collision_samples >= 0, "CollisionSettings.self_collision_samples: expected >= 0, got " +
+                                                    std::to_string(settings.self_collision_samples));
+  impl_->settings = settings;
+  const auto& links = robot.links();
+  for (const auto& link : links) {
+    std::vector<ShapeGeometry> shapes;
+    for (const auto& shape : link.shapes) {
+      shapes.push_back(detail::makeShapeGeometry(
+          shape, "link '" + link.name + "' of robot '" + robot.name() + "'",
+          "; CollisionWorld needs primitive collision geometry in the URDF (fit boxes, cylinders or spheres to the link)"));
+    }
+    impl_->link_geometry.push_back(std::move(shapes));
+  }
+  // Adjacent links touch at their joint, and links on one chain frame never move relative to each other.
+  for (size_t i = 0; i < links.size(); ++i) {
+    for (size_t j = i + 1; j < links.size(); ++j) {
+      const bool adjacent = links[i].parent == links[j].name || links[j].parent == links[i].name;
+      if (adjacent || links[i].chain_index == links[j].chain_index) {
+        impl_->allowed.insert(canonical(links[i].name, links[j].name));
+      }
+    }
+  }
+  impl_->rebuild();
+  allowDefaultCollisions(defaultConfiguration(robot, settings));
+  if (settings.self_collision_samples > 0) computeNeverCollidingPairs(settings.self_collision_samples, settings.seed);
+}
+
+CollisionWorld::~CollisionWorld() = default;
+CollisionWorld::CollisionWorld(const CollisionWorld& other) : impl_(std::make_unique<Impl>(*other.impl_)) {}
+CollisionWorld& CollisionWorld::operator=(const CollisionWorld& other) {
+  if (this != &other) impl_ = std::make_unique<Impl>(*other.impl_);
+  return *this;
+}
+CollisionWorld::CollisionWorld(CollisionWorld&&) noexcept = default;
+CollisionWorld& CollisionWorld::operator=(CollisionWorld&&) noexcept = default;
+
+const RobotModel& CollisionWorld::robot() const { return impl_->robot; }
+const CollisionSettings& CollisionWorld::settings() const { return impl_->settings; }
+
+// --- scene -------------------------------------------------------------------------------------
+
+void CollisionWorld::addObstacle(const Obstacle& obstacle) {
+  impl_->requireNewName(obstacle.name, "addObstacle");
+  const std::string owner = "obstacle '" + obstacle.name + "'";
+  ShapeGeometry geometry = detail::makeShapeGeometry(obstacle.shape, owner, "");
+  detail::checkRigidPose(obstacle.pose, owner + " pose");
+  impl_->obstacles.push_back(obstacle);
+  impl_->obstacle_geometry.push_back(std::move(geometry));
+  impl_->rebuild();
+}
+
+void CollisionWorld::removeObstacle(const std::string& name) {
+  auto& obstacles = impl_->obstacles;
+  const auto it = std::find_if(obstacles.begin(), obstacles.end(), [&](const Obstacle& o) { return o.name == name; });
+  if (it == obstacles.end()) {
+    std::vector<std::string> names;
+    for (const auto& o : obstacles) names.push_back(o.name);
+    throw std::invalid_argument("removeObstacle: unknown obstacle '" + name + "'; obstacles are: " +
+                                (names.empty() ? std::string("(none)") : joinNames(names)));
+  }
+  impl_->obstacle_geometry.erase(impl_->obstacle_geometry.begin() + (it - obstacles.begin()));
+  obstacles.erase(it);
+  impl_->forgetAllowed(name);
+  impl_->rebuild();
+}
+
+void CollisionWorld::clearObstacles() {
+  for (const auto& o : impl_->obstacles) impl_->forgetAllowed(o.name);
+  impl_->obstacles.clear();
+  impl_->obstacle_geometry.clear();
+  impl_->rebuild();
+}
+
+std::vector<Obstacle> CollisionWorld::obstacles() const { return impl_->obstacles; }
+
+void CollisionWorld::attach(const AttachedObject& object) {
+  impl_->requireNewName(object.name, "attach");
+  const std::string owner = "attached object '" + object.name + "'";
+  require(!object.shapes.empty(), owner + ": expected at least one shape, got none");
+  std::vector<ShapeGeometry> geometry;
+  for (size_t k = 0; k < object.shapes.size(); ++k) {
+    geometry.push_back(detail::makeShapeGeometry(object.shapes[k], owner + " shape " + std::to_string(k), ""));
+  }
+  for (const auto& link : object.touch_links) {
+    const auto it = impl_->body_index.find(link);
+    if (it == impl_->body_index.end() || !impl_->isLink(it->second)) {
+      std::vector<std::string> links;
+      for (const auto& l : impl_->robot.links()) links.push_back(l.name);
+      throw std::invalid_argument(owner + ": touch link '" + link + "' is not a link of robot '" +
+                                  impl_->robot.name() + "'; links are: " + joinNames(links));
+    }
+  }
+  impl_->attached.push_back(object);
+  impl_->attached_geometry.push_back(std::move(geometry));
+  for (const auto& link : object.touch_links) impl_->allowed.insert(canonical(object.name, link));
+  impl_->rebuild();
+}
+
+void CollisionWorld::detach(const std::string& name) {
+  auto& attached = impl_->attached;
+  const auto it =
+      std::find_if(attached.begin(), attached.end(), [&](const AttachedObject& a) { return a.name == name; });
+  if (it == attached.end()) {
+    std::vector<std::string> names;
+    for (const auto& a : attached) names.push_back(a.name);
+    throw std::invalid_argument("detach: unknown attached object '" + name + "'; attached objects are: " +
+                                (names.empty() ? std::string("(none)") : joinNames(names)));
+  }
+  impl_->attached_geometry.erase(impl_->attached_geometry.begin() + (it - attached.begin()));
+  attached.erase(it);
+  impl_->forgetAllowed(name);
+  impl_->rebuild();
+}
+
+void CollisionWorld::detachAll() {
+  for (const auto& a : impl_->attached) impl_->forgetAllowed(a.name);
+  impl_->attached.clear();
+  impl_->attached_geometry.clear();
+  impl_->rebuild();
+}
+
+std::vector<AttachedObject> CollisionWorld::attachedObjects() const { return impl_->attached; }
+
+std::vector<std::string> CollisionWorld::bodyNames() const { return impl_->body_names; }
+
+// --- allowed-collision matrix ------------------------------------------------------------------
+
+void CollisionWorld::allowCollision(const std::string& a, const std::string& b) {
+  impl_->bodyOf(a, "allowCollision");
+  impl_->bodyOf(b, "allowCollision");
+  require(a != b, "allowCollision: expected two different names, got '" + a + "' twice");
+  impl_->allowed.insert(canonical(a, b));
+  impl_->rebuild();
+}
+
+void CollisionWorld::disallowCollision(const std::string& a, const std::string& b) {
+  impl_->bodyOf(a, "disallowCollision");
+  impl_->bodyOf(b, "disallowCollision");
+  require(a != b, "disallowCollision: expected two different names, got '" + a + "' twice");
+  impl_->allowed.erase(canonical(a, b));
+  impl_->rebuild();
+}
+
+bool CollisionWorld::isCollisionAllowed(const std::string& a, const std::string& b) const {
+  const int ia = impl_->bodyOf(a, "isCollisionAllowed");
+  const int ib = impl_->bodyOf(b, "isCollisionAllowed");
+  require(a != b, "isCollisionAllowed: expected two different names, got '" + a + "' twice");
+  return impl_->bodiesAllowed(ia, ib);
+}
+
+std::vector<std::pair<std::string, std::string>> CollisionWorld::allowDefaultCollisions(const Eigen::VectorXd& q) {
+  impl_->robot.checkConfiguration(q, "allowDefaultCollisions: q");
+  std::vector<NamePair> pairs;
+  for (const Contact& c : contacts(q)) {
+    if (!impl_->isLink(impl_->body_index.at(c.first))) continue;
+    if (!impl_->isLink(impl_->body_index.at(c.second))) continue;
+    pairs.emplace_back(c.first, c.second);
+    impl_->allowed.insert(canonical(c.first, c.second));
+  }
+  impl_->rebuild();
+  return pairs;
+}
+
+SelfCollisionReport CollisionWorld::computeNeverCollidingPairs(int samples, std::uint64_t seed) {
+  require(samples >= 0, "computeNeverCollidingPairs: expected samples >= 0, got " + std::to_string(samples));
+  Impl& w = *impl_;
+  SelfCollisionReport report;
+  report.samples = samples;
+  if (samples == 0) return report;
+
+  // Candidate link pairs: the disallowed body checks between two links.
+  std::vector<const BodyCheck*> candidates;
+  for (const BodyCheck& check : w.moving_checks) {
+    if (w.isLink(w.moving_bodies[check.a].body) && w.isLink(w.moving_bodies[check.b].body)) candidates.push_back(&check);
+  }
+  std::vector<int> hits(candidates.size(), 0);
+  std::mt19937_64 rng(seed);
+  const Eigen::VectorXd lo = w.robot.lowerLimits(), hi = w.robot.upperLimits();
+  Eigen::VectorXd q(w.robot.dof());
+  detail::Scratch& s = detail::threadScratch();
+  detail::Counters c;
+  for (int k = 0; k < samples; ++k) {
+    // 53 random bits per joint: the same samples on every platform (std distributions may differ).
+    for (int i = 0; i < q.size(); ++i) q[i] = lo[i] + static_cast<double>(rng() >> 11) * 0x1.0p-53 * (hi[i] - lo[i]);
+    w.placeMoving(q, s);
+    for (size_t i = 0; i < candidates.size(); ++i) hits[i] += w.movingCheckTouches(*candidates[i], s, c) ? 1 : 0;
+  }
+  for (size_t i = 0; i < candidates.size(); ++i) {
+    if (hits[i] != 0 && hits[i] != samples) continue;
+    const NamePair names{w.body_names[w.moving_bodies[candidates[i]->a].body],
+                         w.body_names[w.moving_bodies[candidates[i]->b].body]};
+    (hits[i] == 0 ? report.never_colliding : report.always_colliding).push_back(names);
+    w.allowed.insert(canonical(names.first, names.second));
+  }
+  w.rebuild();
+  return report;
+}
+
+
+}  // namespace cmaplan

@@ -1,0 +1,140 @@
+#pragma once
+// Private: the compiled state of a CollisionWorld, shared by its scene code (collision_world.cpp)
+// and its queries (world_queries.cpp).
+//
+// Everything a query reads is flattened by rebuild() into arrays: moving bodies (links with
+// geometry, attached objects) with their shapes, fixed obstacle shapes, and the disallowed body
+// pairs to test. A query places the moving shapes, bounds each moving body by the union of its
+// shapes' AABBs, and descends to shape pairs only where two body boxes overlap.
+
+#include <atomic>
+#include <set>
+#include <string>
+#include <unordered_map>
+#include <utility>
+#include <vector>
+
+#include "cmaplan/collision/collision_world.hpp"
+#include "collision/shape_geometry.hpp"
+
+namespace cmaplan {
+namespace detail {
+
+using NamePair = std::pair<std::string, std::string>;
+inline NamePair canonical(const std::string& a, const std::string& b) { return a < b ? NamePair{a, b} : NamePair{b, a}; }
+
+/// A shape that moves with the robot: world pose = chain frame `frame` times `local`.
+struct MovingShape {
+  int frame = 0;
+  Pose local = Pose::Identity();
+  ShapeGeometry geometry;
+};
+
+/// A link with geometry or an attached object: shapes [begin, end) of the moving shapes.
+struct MovingBody {
+  int body = 0;  ///< index into the body names
+  int begin = 0, end = 0;
+};
+
+/// An obstacle's shape, placed once when the obstacle is added.
+struct FixedShape {
+  WorldShape world;
+  ShapeGeometry geometry;
+  int body = 0;
+};
+
+/// A disallowed pair to test: moving body `a` against fixed shape or moving body `b`.
+struct BodyCheck {
+  int a = 0, b = 0;
+};
+
+struct Bounds {
+  Eigen::Vector3d lo, hi;
+};
+
+inline bool boundsOverlap(const Bounds& a, const Eigen::Vector3d& lo, const Eigen::Vector3d& hi) {
+  return (a.lo.array() <= hi.array()).all() && (lo.array() <= a.hi.array()).all();
+}
+
+/// Per-query counters, added to the shared atomics once per query to keep contention low.
+struct Counters {
+  std::uint64_t states = 0, narrow = 0, culled = 0;
+};
+
+/// Per-thread buffers. One query never needs two at once, so every world on a thread shares them.
+struct Scratch {
+  std::vector<Pose> frames;
+  std::vector<WorldShape> shapes;  ///< per moving shape
+  std::vector<Bounds> bodies;      ///< per moving body
+  Eigen::VectorXd q;
+};
+
+Scratch& threadScratch();
+
+/// Exact contact test of two placed shapes: bounds first, FCL's narrow phase only when undecided.
+bool shapesTouch(const WorldShape& a, const ShapeGeometry& ga, const WorldShape& b, const ShapeGeometry& gb,
+                 Counters& c);
+/// Distance of two placed shapes, or minus FCL's penetration depth when they intersect.
+double shapesDistance(const WorldShape& a, const ShapeGeometry& ga, const WorldShape& b, const ShapeGeometry& gb,
+                      Counters& c);
+
+}  // namespace detail
+
+struct CollisionWorld::Impl {
+  enum class Kind { Link, Attached, Obstacle };
+
+  explicit Impl(const RobotModel& r) : robot(r) {}
+  Impl(const Impl& o);
+
+  RobotModel robot;
+  CollisionSettings settings;
+
+  // What the caller gave.
+  std::vector<std::vector<detail::ShapeGeometry>> link_geometry;  ///< per link, in links() order
+  std::vector<Obstacle> obstacles;
+  std::vector<detail::ShapeGeometry> obstacle_geometry;
+  std::vector<AttachedObject> attached;
+  std::vector<std::vector<detail::ShapeGeometry>> attached_geometry;
+  std::set<detail::NamePair> allowed;  ///< canonical name pairs
+
+  // Compiled by rebuild(). Bodies are the links, then the attached objects, then the obstacles.
+  std::vector<std::string> body_names;
+  std::vector<Kind> body_kind;
+  std::unordered_map<std::string, int> body_index;
+  std::vector<char> allowed_bodies;  ///< body count squared
+  std::vector<detail::MovingShape> moving;
+  std::vector<detail::MovingBody> moving_bodies;  ///< links with shapes, then attached objects
+  std::vector<detail::FixedShape> fixed;
+  std::vector<detail::BodyCheck> fixed_checks;   ///< (moving body, fixed shape), disallowed
+  std::vector<detail::BodyCheck> moving_checks;  ///< (moving body, moving body), disallowed
+
+  struct Stats {
+    std::atomic<std::uint64_t> states{0}, narrow{0}, culled{0};
+  };
+  mutable Stats stats;
+
+  int linkCount() const { return static_cast<int>(robot.links().size()); }
+  bool bodiesAllowed(int a, int b) const { return allowed_bodies[a * body_names.size() + b] != 0; }
+  bool isLink(int body) const { return body_kind[body] == Kind::Link; }
+  int bodyOf(const std::string& name, const char* what) const;
+  void requireNewName(const std::string& name, const char* what) const;
+  void forgetAllowed(const std::string& name);
+  /// Recompiles the flat check lists after any change, so that queries only walk arrays.
+  void rebuild();
+
+  // Queries; q is already checked.
+  void placeMoving(const Eigen::VectorXd& q, detail::Scratch& s) const;
+  bool fixedCheckTouches(const detail::BodyCheck& check, const detail::Scratch& s, detail::Counters& c) const;
+  bool movingCheckTouches(const detail::BodyCheck& check, const detail::Scratch& s, detail::Counters& c) const;
+  bool collides(const Eigen::VectorXd& q, detail::Counters& c) const;
+  bool valid(const Eigen::VectorXd& q, detail::Counters& c) const { return robot.withinLimits(q) && !collides(q, c); }
+  void record(const detail::Counters& c) const;
+
+ private:
+  void addBody(const std::string& name, Kind kind);
+  void compileBodies();
+  void compileShapes();
+  void compileChecks();
+};
+
+}  // namespace cmaplan

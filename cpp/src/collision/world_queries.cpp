@@ -1,0 +1,284 @@
+// CollisionWorld's const queries: validity, contacts, clearance, motion checks.
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "cmaplan/errors.hpp"
+#include "collision/world_impl.hpp"
+
+namespace cmaplan {
+namespace detail {
+namespace {
+
+const fcl::CollisionRequestd& collisionRequest() {
+  static const fcl::CollisionRequestd request;  // one contact, no contact points: a yes/no query
+  return request;
+}
+
+const fcl::CollisionRequestd& penetrationRequest() {
+  static const fcl::CollisionRequestd request(1, true);  // one contact with its penetration depth
+  return request;
+}
+
+const fcl::DistanceRequestd& distanceRequest() {
+  static const fcl::DistanceRequestd request = [] {
+    fcl::DistanceRequestd r;
+    r.distance_tolerance = 1e-8;  // GJK on curved shapes stops ~2e-5 m short at the default 1e-6
+    return r;
+  }();
+  return request;
+}
+
+}  // namespace
+
+Scratch& threadScratch() {
+  thread_local Scratch scratch;
+  return scratch;
+}
+
+bool shapesTouch(const WorldShape& a, const ShapeGeometry& ga, const WorldShape& b, const ShapeGeometry& gb,
+                 Counters& c) {
+  if (!boxesOverlap(a, b)) {
+    ++c.culled;
+    return false;
+  }
+  // Bounding spheres apart: no contact. Inscribed spheres overlapping: contact, FCL not needed.
+  const double d2 = (a.pose.translation() - b.pose.translation()).squaredNorm();
+  const double outer = ga.outer_radius + gb.outer_radius, inner = ga.inner_radius + gb.inner_radius;
+  if (d2 > outer * outer || d2 < inner * inner) {
+    ++c.culled;
+    return d2 < inner * inner;
+  }
+  ++c.narrow;
+  fcl::CollisionResultd result;
+  fcl::collide(ga.fcl.get(), a.pose, gb.fcl.get(), b.pose, collisionRequest(), result);
+  return result.isCollision();
+}
+
+// FCL's own signed distance (libccd EPA) is not used: on cylinders it can take milliseconds.
+double shapesDistance(const WorldShape& a, const ShapeGeometry& ga, const WorldShape& b, const ShapeGeometry& gb,
+                      Counters& c) {
+  ++c.narrow;
+  fcl::DistanceResultd distance;
+  fcl::distance(ga.fcl.get(), a.pose, gb.fcl.get(), b.pose, distanceRequest(), distance);
+  if (distance.min_distance > 1e-6) return distance.min_distance;
+  // Intersecting (FCL reports -1) or within a micron: the collision test decides the sign.
+  ++c.narrow;
+  fcl::CollisionResultd contact;
+  fcl::collide(ga.fcl.get(), a.pose, gb.fcl.get(), b.pose, penetrationRequest(), contact);
+  if (!contact.isCollision()) return std::max(distance.min_distance, 0.0);
+  return std::min(-contact.getContact(0).penetration_depth, 0.0);
+}
+
+}  // namespace detail
+
+using detail::BodyCheck;
+using detail::Counters;
+using detail::Scratch;
+
+void CollisionWorld::Impl::placeMoving(const Eigen::VectorXd& q, Scratch& s) const {
+  robot.chainFrames(q, s.frames);
+  s.shapes.resize(moving.size());
+  s.bodies.resize(moving_bodies.size());
+  for (size_t b = 0; b < moving_bodies.size(); ++b) {
+    detail::Bounds& bounds = s.bodies[b];
+    bounds.lo.setConstant(std::numeric_limits<double>::infinity());
+    bounds.hi.setConstant(-std::numeric_limits<double>::infinity());
+    for (int i = moving_bodies[b].begin; i < moving_bodies[b].end; ++i) {
+      detail::placeShape(moving[i].geometry, s.frames[moving[i].frame] * moving[i].local, s.shapes[i]);
+      bounds.lo = bounds.lo.cwiseMin(s.shapes[i].lo);
+      bounds.hi = bounds.hi.cwiseMax(s.shapes[i].hi);
+    }
+  }
+}
+
+bool CollisionWorld::Impl::fixedCheckTouches(const BodyCheck& check, const Scratch& s, Counters& c) const {
+  const detail::FixedShape& f = fixed[check.b];
+  if (!detail::boundsOverlap(s.bodies[check.a], f.world.lo, f.world.hi)) {
+    ++c.culled;
+    return false;
+  }
+  const detail::MovingBody& body = moving_bodies[check.a];
+  for (int i = body.begin; i < body.end; ++i) {
+    if (detail::shapesTouch(s.shapes[i], moving[i].geometry, f.world, f.geometry, c)) return true;
+  }
+  return false;
+}
+
+bool CollisionWorld::Impl::movingCheckTouches(const BodyCheck& check, const Scratch& s, Counters& c) const {
+  const detail::Bounds& bounds_b = s.bodies[check.b];
+  if (!detail::boundsOverlap(s.bodies[check.a], bounds_b.lo, bounds_b.hi)) {
+    ++c.culled;
+    return false;
+  }
+  const detail::MovingBody &a = moving_bodies[check.a], &b = moving_bodies[check.b];
+  for (int i = a.begin; i < a.end; ++i) {
+    for (int j = b.begin; j < b.end; ++j) {
+      if (detail::shapesTouch(s.shapes[i], moving[i].geometry, s.shapes[j], moving[j].geometry, c)) return true;
+    }
+  }
+  return false;
+}
+
+// Obstacles first: in clutter they are the likelier contacts, and the first contact ends the query.
+bool CollisionWorld::Impl::collides(const Eigen::VectorXd& q, Counters& c) const {
+  Scratch& s = detail::threadScratch();
+  ++c.states;
+  placeMoving(q, s);
+  for (const BodyCheck& check : fixed_checks) {
+    if (fixedCheckTouches(check, s, c)) return true;
+  }
+  for (const BodyCheck& check : moving_checks) {
+    if (movingCheckTouches(check, s, c)) return true;
+  }
+  return false;
+}
+
+void CollisionWorld::Impl::record(const Counters& c) const {
+  if (c.states) stats.states.fetch_add(c.states, std::memory_order_relaxed);
+  if (c.narrow) stats.narrow.fetch_add(c.narrow, std::memory_order_relaxed);
+  if (c.culled) stats.culled.fetch_add(c.culled, std::memory_order_relaxed);
+}
+
+bool CollisionWorld::isValid(const Eigen::VectorXd& q) const {
+  impl_->robot.checkConfiguration(q, "isValid: q");
+  Counters c;
+  const bool ok = impl_->valid(q, c);
+  impl_->record(c);
+  return ok;
+}
+
+bool CollisionWorld::inCollision(const Eigen::VectorXd& q) const {
+  impl_->robot.checkConfiguration(q, "inCollision: q");
+  Counters c;
+  const bool hit = impl_->collides(q, c);
+  impl_->record(c);
+  return hit;
+}
+
+std::vector<Contact> CollisionWorld::contacts(const Eigen::VectorXd& q) const {
+  impl_->robot.checkConfiguration(q, "contacts: q");
+  const Impl& w = *impl_;
+  Scratch& s = detail::threadScratch();
+  Counters c;
+  ++c.states;
+  w.placeMoving(q, s);
+  std::vector<Contact> out;
+  for (const BodyCheck& check : w.fixed_checks) {
+    if (w.fixedCheckTouches(check, s, c)) {
+      out.push_back({w.body_names[w.moving_bodies[check.a].body], w.body_names[w.fixed[check.b].body]});
+    }
+  }
+  for (const BodyCheck& check : w.moving_checks) {
+    if (w.movingCheckTouches(check, s, c)) {
+      out.push_back({w.body_names[w.moving_bodies[check.a].body], w.body_names[w.moving_bodies[check.b].body]});
+    }
+  }
+  w.record(c);
+  return out;
+}
+
+double CollisionWorld::clearance(const Eigen::VectorXd& q) const {
+  impl_->robot.checkConfiguration(q, "clearance: q");
+  const Impl& w = *impl_;
+  Scratch& s = detail::threadScratch();
+  Counters c;
+  ++c.states;
+  w.placeMoving(q, s);
+  // Branch and bound over body pairs, then shape pairs: visit by increasing lower bound and stop
+  // once no bound can beat the best distance found.
+  struct Candidate {
+    double bound;
+    bool fixed;
+    const BodyCheck* check;
+  };
+  std::vector<Candidate> candidates;
+  candidates.reserve(w.fixed_checks.size() + w.moving_checks.size());
+  for (const BodyCheck& check : w.fixed_checks) {
+    const auto& a = s.bodies[check.a];
+    const auto& f = w.fixed[check.b].world;
+    candidates.push_back({detail::boxDistanceLowerBound(a.lo, a.hi, f.lo, f.hi), true, &check});
+  }
+  for (const BodyCheck& check : w.moving_checks) {
+    const auto &a = s.bodies[check.a], &b = s.bodies[check.b];
+    candidates.push_back({detail::boxDistanceLowerBound(a.lo, a.hi, b.lo, b.hi), false, &check});
+  }
+  std::sort(candidates.begin(), candidates.end(), [](const Candidate& x, const Candidate& y) { return x.bound < y.bound; });
+  double best = std::numeric_limits<double>::infinity();
+  auto visit = [&](const detail::WorldShape& a, const detail::ShapeGeometry& ga, const detail::WorldShape& b,
+                   const detail::ShapeGeometry& gb) {
+    if (detail::distanceLowerBound(a, ga, b, gb) >= best) {
+      ++c.culled;
+      return;
+    }
+    best = std::min(best, detail::shapesDistance(a, ga, b, gb, c));
+  };
+  for (const Candidate& cand : candidates) {
+    if (cand.bound >= best) break;
+    const detail::MovingBody& a = w.moving_bodies[cand.check->a];
+    if (cand.fixed) {
+      const detail::FixedShape& f = w.fixed[cand.check->b];
+      for (int i = a.begin; i < a.end; ++i) visit(s.shapes[i], w.moving[i].geometry, f.world, f.geometry);
+    } else {
+      const detail::MovingBody& b = w.moving_bodies[cand.check->b];
+      for (int i = a.begin; i < a.end; ++i) {
+        for (int j = b.begin; j < b.end; ++j) visit(s.shapes[i], w.moving[i].geometry, s.shapes[j], w.moving[j].geometry);
+      }
+    }
+  }
+  w.record(c);
+  return best;
+}
+
+bool CollisionWorld::isMotionValid(const Eigen::VectorXd& q0, const Eigen::VectorXd& q1, double resolution) const {
+  const Impl& w = *impl_;
+  w.robot.checkConfiguration(q0, "isMotionValid: q0");
+  w.robot.checkConfiguration(q1, "isMotionValid: q1");
+  require(std::isfinite(resolution) && resolution > 0,
+          "isMotionValid: expected a finite resolution > 0 [rad], got " + std::to_string(resolution));
+  const Eigen::VectorXd delta = q1 - q0;
+  const double steps_needed = std::ceil(delta.cwiseAbs().maxCoeff() / resolution);
+  require(steps_needed <= 1e7, "isMotionValid: resolution " + std::to_string(resolution) +
+                                   " needs more than 1e7 steps for this segment; expected a coarser resolution");
+  const long steps = std::max(1L, static_cast<long>(steps_needed));
+  Counters c;
+  Eigen::VectorXd& q = detail::threadScratch().q;
+  auto validAt = [&](long i) {
+    if (i == steps) {
+      q = q1;
+    } else {
+      q = q0 + delta * (static_cast<double>(i) / static_cast<double>(steps));
+    }
+    return w.valid(q, c);
+  };
+  bool ok = validAt(0) && validAt(steps);
+  // Bisection order: a blocked segment usually fails within its first few midpoints.
+  std::vector<std::pair<long, long>> intervals{{0, steps}};
+  for (size_t head = 0; ok && head < intervals.size(); ++head) {
+    const auto [lo, hi] = intervals[head];
+    if (hi - lo < 2) continue;
+    const long mid = lo + (hi - lo) / 2;
+    ok = validAt(mid);
+    intervals.emplace_back(lo, mid);
+    intervals.emplace_back(mid, hi);
+  }
+  w.record(c);
+  return ok;
+}
+
+CheckStats CollisionWorld::stats() const {
+  CheckStats out;
+  out.states = impl_->stats.states.load(std::memory_order_relaxed);
+  out.narrow_phase = impl_->stats.narrow.load(std::memory_order_relaxed);
+  out.bound_culled = impl_->stats.culled.load(std::memory_order_relaxed);
+  return out;
+}
+
+void CollisionWorld::resetStats() {
+  impl_->stats.states = 0;
+  impl_->stats.narrow = 0;
+  impl_->stats.culled = 0;
+}
+
+}  // namespace cmaplan

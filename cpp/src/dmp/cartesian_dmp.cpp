@@ -1,0 +1,380 @@
+// Cartesian DMP: learning from one demonstration, spatial generalisation and obstacle-aware rollout.
+
+#include "cmaplan/dmp/cartesian_dmp.hpp"
+
+#include <Eigen/Cholesky>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+#include "cmaplan/errors.hpp"
+
+namespace cmaplan {
+namespace {
+
+std::string str(double v) { return std::to_string(v); }
+
+void checkSettings(const DmpSettings& s) {
+  auto finite = [](double v) { return std::isfinite(v); };
+  require(finite(s.stiffness) && s.stiffness > 0, "DmpSettings.stiffness: expected K > 0, got " + str(s.stiffness));
+  require(finite(s.damping), "DmpSettings.damping: expected a finite D (< 0 for 2 sqrt(K)), got " + str(s.damping));
+  require(finite(s.alpha_s) && s.alpha_s > 0, "DmpSettings.alpha_s: expected > 0, got " + str(s.alpha_s));
+  require(s.n_basis >= 2, "DmpSettings.n_basis: expected >= 2, got " + std::to_string(s.n_basis));
+  require(finite(s.regularisation) && s.regularisation >= 0,
+          "DmpSettings.regularisation: expected >= 0, got " + str(s.regularisation));
+  require(s.smoothing_window <= 1 || s.smoothing_window % 2 == 1,
+          "DmpSettings.smoothing_window: expected an odd number of samples (or <= 1 for none), got " +
+              std::to_string(s.smoothing_window));
+  require(finite(s.tau), "DmpSettings.tau: expected a finite time (<= 0 for the demonstration's duration), got " +
+                             str(s.tau));
+  require(finite(s.dt), "DmpSettings.dt: expected a finite step (<= 0 for the demonstration's step), got " + str(s.dt));
+  require(s.substeps >= 1, "DmpSettings.substeps: expected >= 1, got " + std::to_string(s.substeps));
+  require(finite(s.settle_time) && s.settle_time >= 0,
+          "DmpSettings.settle_time: expected >= 0 s, got " + str(s.settle_time));
+  require(finite(s.min_extent) && s.min_extent > 0, "DmpSettings.min_extent: expected > 0 m, got " + str(s.min_extent));
+  require(finite(s.torque_gain) && s.torque_gain >= 0,
+          "DmpSettings.torque_gain: expected >= 0, got " + str(s.torque_gain));
+}
+
+// Returns an empty string for a rigid transform, else what is wrong with it.
+std::string rigidityError(const Pose& pose) {
+  if (!pose.matrix().allFinite()) return "expected finite values, got NaN or infinity";
+  const Eigen::Matrix3d r = pose.linear();
+  const double error = (r * r.transpose() - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff();
+  if (error > 1e-6 || r.determinant() < 0) {
+    return "expected a rotation block with R R^T = I and det R = +1 (a unit quaternion), got an error of " +
+           str(error) + " and det " + str(r.determinant());
+  }
+  if ((pose.matrix().row(3) - Eigen::RowVector4d(0, 0, 0, 1)).cwiseAbs().maxCoeff() > 1e-9) {
+    return "expected a last row of [0, 0, 0, 1]";
+  }
+  return {};
+}
+
+void requireRigid(const Pose& pose, const std::string& what) {
+  const std::string error = rigidityError(pose);
+  if (!error.empty()) throw std::invalid_argument(what + ": " + error);
+}
+
+Eigen::Quaterniond unitQuaternion(const Pose& pose) { return Eigen::Quaterniond(pose.linear()).normalized(); }
+
+// Derivatives at the samples from the rates on the intervals (the second-order formula of
+// numpy.gradient for uneven spacing; one-sided at the ends).
+std::vector<Eigen::Vector3d> nodeDerivatives(const std::vector<double>& t, const std::vector<Eigen::Vector3d>& rates) {
+  const size_t n = t.size();
+  std::vector<Eigen::Vector3d> out(n);
+  out[0] = rates[0];
+  out[n - 1] = rates[n - 2];
+  for (size_t j = 1; j + 1 < n; ++j) {
+    const double before = t[j] - t[j - 1], after = t[j + 1] - t[j];
+    out[j] = (before * rates[j] + after * rates[j - 1]) / (before + after);
+  }
+  return out;
+}
+
+std::vector<Eigen::Vector3d> differentiate(const std::vector<double>& t, const std::vector<Eigen::Vector3d>& x) {
+  std::vector<Eigen::Vector3d> rates(t.size() - 1);
+  for (size_t j = 0; j + 1 < t.size(); ++j) rates[j] = (x[j + 1] - x[j]) / (t[j + 1] - t[j]);
+  return nodeDerivatives(t, rates);
+}
+
+// Centred moving average, shortened at the ends.
+void smooth(std::vector<Eigen::Vector3d>& x, int window) {
+  if (window <= 1) return;
+  const long half = window / 2, n = static_cast<long>(x.size());
+  std::vector<Eigen::Vector3d> out(x.size());
+  for (long j = 0; j < n; ++j) {
+    const long lo = std::max(0L, j - half), hi = std::min(n - 1, j + half);
+    Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+    for (long k = lo; k <= hi; ++k) sum += x[k];
+    out[j] = sum / static_cast<double>(hi - lo + 1);
+  }
+  x.swap(out);
+}
+
+// Minimal rotation taking unit u onto unit w; a half turn about the perpendicular axis nearest world
+// z when they are antiparallel.
+Eigen::Matrix3d minimalRotation(const Eigen::Vector3d& u, const Eigen::Vector3d& w) {
+  const Eigen::Vector3d axis = u.cross(w);
+  const double sine = axis.norm(), cosine = u.dot(w);
+  if (sine < 1e-9) {
+    if (cosine > 0) return Eigen::Matrix3d::Identity();
+    Eigen::Vector3d a = Eigen::Vector3d::UnitZ() - u.z() * u;
+    if (a.norm() < 1e-6) a = Eigen::Vector3d::UnitX() - u.x() * u;
+    a.normalize();
+    return 2.0 * a * a.transpose() - Eigen::Matrix3d::Identity();
+  }
+  return Eigen::AngleAxisd(std::atan2(sine, cosine), axis / sine).toRotationMatrix();
+}
+
+const std::vector<Eigen::Vector3d>& toolOrigin() {
+  static const std::vector<Eigen::Vector3d> origin{Eigen::Vector3d::Zero()};
+  return origin;
+}
+
+}  // namespace
+
+Eigen::Vector3d quaternionLog2(const Eigen::Quaterniond& q) {
+  double w = q.w();
+  Eigen::Vector3d u = q.vec();
+  if (w < 0) {
+    w = -w;
+    u = -u;
+  }
+  const double n = u.norm();
+  if (n < 1e-12) return (2.0 / w) * u;  // first order: atan2(n, w) ~ n / w
+  return (2.0 * std::atan2(n, w) / n) * u;
+}
+
+Eigen::Quaterniond quaternionExp2(const Eigen::Vector3d& r) {
+  const double angle = r.norm();
+  if (angle < 1e-12) return Eigen::Quaterniond(1.0, 0.5 * r.x(), 0.5 * r.y(), 0.5 * r.z()).normalized();
+  const double half = 0.5 * angle, k = std::sin(half) / angle;
+  return Eigen::Quaterniond(std::cos(half), k * r.x(), k * r.y(), k * r.z());
+}
+
+bool forcingMap(const Eigen::Vector3d& learned, const Eigen::Vector3d& target, Generalisation mode, double min_extent,
+                Eigen::Matrix3d& map, Eigen::Matrix3d& rotation) {
+  map.setIdentity();
+  rotation.setIdentity();
+  const double ln = learned.norm(), tn = target.norm();
+  if (mode == Generalisation::None || ln < min_extent) return true;  // nothing to map from: replay as learned
+  if (tn < min_extent) return false;
+  if (mode == Generalisation::RotationDilatation) {
+    rotation = minimalRotation(learned / ln, target / tn);
+  } else {
+    const Eigen::Vector2d lh = learned.head<2>(), th = target.head<2>();
+    if (lh.norm() >= min_extent && th.norm() >= min_extent) {
+      const double angle = std::atan2(lh.x() * th.y() - lh.y() * th.x(), lh.dot(th));
+      rotation = Eigen::AngleAxisd(angle, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+    }
+  }
+  map = (tn / ln) * rotation;
+  return true;
+}
+
+CartesianDmp::CartesianDmp(const DmpSettings& settings) : settings_(settings) {
+  checkSettings(settings);
+  damping_ = settings.damping < 0 ? 2.0 * std::sqrt(settings.stiffness) : settings.damping;
+  const int n = settings.n_basis;
+  centres_.resize(n);
+  widths_.resize(n);
+  for (int i = 0; i < n; ++i) centres_[i] = std::exp(-settings.alpha_s * i / n);
+  for (int i = 0; i + 1 < n; ++i) widths_[i] = 1.0 / ((centres_[i + 1] - centres_[i]) * (centres_[i + 1] - centres_[i]));
+  widths_[n - 1] = widths_[n - 2];
+  weights_ = Eigen::MatrixXd::Zero(n, 6);
+}
+
+double CartesianDmp::tau() const { return settings_.tau > 0 ? settings_.tau : demo_duration_; }
+double CartesianDmp::dt() const { return settings_.dt > 0 ? settings_.dt : demo_step_; }
+size_t CartesianDmp::steps() const {
+  if (!trained_) return 0;
+  return static_cast<size_t>(std::max(1.0, std::ceil((tau() + settings_.settle_time) / dt() - 1e-9)));
+}
+
+Eigen::Matrix<double, 6, 1> CartesianDmp::forcing(double s) const {
+  const Eigen::ArrayXd psi = (-widths_.array() * (s - centres_.array()).square()).exp();
+  const double total = psi.sum();
+  Eigen::Matrix<double, 6, 1> f = Eigen::Matrix<double, 6, 1>::Zero();
+  if (total > 1e-300) f = (s / total) * (weights_.transpose() * psi.matrix());
+  return f;
+}
+
+void CartesianDmp::imitate(const std::vector<double>& times, const std::vector<Pose>& poses) {
+  const size_t n = times.size();
+  require(poses.size() == n, "CartesianDmp::imitate: expected as many poses as times, got " +
+                                 std::to_string(poses.size()) + " poses and " + std::to_string(n) + " times");
+  require(n >= 3, "CartesianDmp::imitate: expected at least 3 samples (accelerations need them), got " +
+                      std::to_string(n));
+  for (size_t j = 0; j < n; ++j) {
+    require(std::isfinite(times[j]), "CartesianDmp::imitate: times[" + std::to_string(j) + "] is not finite");
+    require(j == 0 || times[j] > times[j - 1], "CartesianDmp::imitate: expected strictly increasing times, got times[" +
+                                                   std::to_string(j) + "] = " + str(times[j]) + " after " +
+                                                   str(times[j - 1]));
+    requireRigid(poses[j], "CartesianDmp::imitate: poses[" + std::to_string(j) + "]");
+  }
+
+  // Time from the first sample; quaternions sign-continuous so finite differences are short turns.
+  std::vector<double> t(n);
+  std::vector<Eigen::Vector3d> x(n);
+  std::vector<Eigen::Quaterniond> q(n);
+  for (size_t j = 0; j < n; ++j) {
+    t[j] = times[j] - times[0];
+    x[j] = poses[j].translation();
+    q[j] = unitQuaternion(poses[j]);
+    if (j > 0 && q[j].coeffs().dot(q[j - 1].coeffs()) < 0) q[j].coeffs() = -q[j].coeffs();
+  }
+  const double duration = t[n - 1];
+
+  std::vector<Eigen::Vector3d> xd = differentiate(t, x);
+  smooth(xd, settings_.smoothing_window);
+  std::vector<Eigen::Vector3d> xdd = differentiate(t, xd);
+  smooth(xdd, settings_.smoothing_window);
+  std::vector<Eigen::Vector3d> turn_rates(n - 1);
+  for (size_t j = 0; j + 1 < n; ++j) turn_rates[j] = quaternionLog2(q[j + 1] * q[j].conjugate()) / (t[j + 1] - t[j]);
+  std::vector<Eigen::Vector3d> omega = nodeDerivatives(t, turn_rates);
+  smooth(omega, settings_.smoothing_window);
+  std::vector<Eigen::Vector3d> omega_d = differentiate(t, omega);
+  smooth(omega_d, settings_.smoothing_window);
+
+  // Target forcing terms: f = (T^2 a - K (g - x) + D T v + K (g - x0) s) / K, the same form for the
+  // rotation vectors 2 log(g conj(q)).
+  const double K = settings_.stiffness, D = damping_, T = duration;
+  const Eigen::Vector3d g = x[n - 1], dg = g - x[0];
+  const Eigen::Quaterniond qg = q[n - 1];
+  const Eigen::Vector3d dr = quaternionLog2(qg * q[0].conjugate());
+  const int nb = settings_.n_basis;
+  Eigen::MatrixXd phi(n, nb), target(n, 6);
+  for (size_t j = 0; j < n; ++j) {
+    const double s = std::exp(-settings_.alpha_s * t[j] / T);
+    const Eigen::ArrayXd psi = (-widths_.array() * (s - centres_.array()).square()).exp();
+    phi.row(j) = (s / std::max(psi.sum(), 1e-300)) * psi.matrix().transpose();
+    const Eigen::Vector3d r = quaternionLog2(qg * q[j].conjugate());
+    target.row(j).head<3>() = ((T * T * xdd[j] - K * (g - x[j]) + D * T * xd[j] + K * s * dg) / K).transpose();
+    target.row(j).tail<3>() = ((T * T * omega_d[j] - K * r + D * T * omega[j] + K * s * dr) / K).transpose();
+  }
+  Eigen::MatrixXd normal = phi.transpose() * phi;
+  normal.diagonal().array() += settings_.regularisation;
+  weights_ = normal.ldlt().solve(phi.transpose() * target);
+  require(weights_.allFinite(), "CartesianDmp::imitate: the regression failed (non-finite weights); raise "
+                                "DmpSettings.regularisation");
+
+  demo_duration_ = duration;
+  demo_step_ = duration / static_cast<double>(n - 1);
+  demo_start_ = Pose::Identity();
+  demo_start_.linear() = q[0].toRotationMatrix();
+  demo_start_.translation() = x[0];
+  demo_goal_ = Pose::Identity();
+  demo_goal_.linear() = qg.toRotationMatrix();
+  demo_goal_.translation() = g;
+  trained_ = true;
+  tabulate();
+  configure(demo_start_, demo_goal_);
+}
+
+void CartesianDmp::tabulate() {
+  const size_t m = steps() * static_cast<size_t>(settings_.substeps);
+  const double h = dt() / settings_.substeps;
+  table_.resize(m);
+  for (size_t j = 0; j < m; ++j) {
+    const double s = std::exp(-settings_.alpha_s * (static_cast<double>(j) * h) / tau());
+    const Eigen::Matrix<double, 6, 1> f = forcing(s);
+    table_[j] = {s, f.head<3>(), f.tail<3>()};
+  }
+}
+
+void CartesianDmp::requireTrained(const char* what) const {
+  if (!trained_) throw std::logic_error(std::string("CartesianDmp::") + what + ": no demonstration yet; call imitate() first");
+}
+
+CartesianDmp::Boundary CartesianDmp::boundaryFor(const Pose& start, const Pose& goal, const char* what) const {
+  requireRigid(start, std::string("CartesianDmp::") + what + ": start");
+  requireRigid(goal, std::string("CartesianDmp::") + what + ": goal");
+  Boundary b;
+  b.x0 = start.translation();
+  b.g = goal.translation();
+  b.q0 = unitQuaternion(start);
+  b.qg = unitQuaternion(goal);
+  Eigen::Matrix3d rotation;
+  const Eigen::Vector3d learned = demo_goal_.translation() - demo_start_.translation();
+  if (!cmaplan::forcingMap(learned, b.g - b.x0, settings_.generalisation, settings_.min_extent, b.position_map, rotation)) {
+    throw std::invalid_argument(
+        std::string("CartesianDmp::") + what + ": the goal position equals the start position (|g - x0| = " +
+        str((b.g - b.x0).norm()) + " m < min_extent " + str(settings_.min_extent) + " m) but the demonstration moved " +
+        str(learned.norm()) + " m and the rotation-dilatation needs a direction to map it onto; move the goal or use "
+        "Generalisation::None");
+  }
+  b.orientation_map = settings_.rotate_orientation_forcing ? rotation : Eigen::Matrix3d::Identity();
+  return b;
+}
+
+void CartesianDmp::configure(const Pose& start, const Pose& goal) {
+  requireTrained("configure");
+  boundary_ = boundaryFor(start, goal, "configure");
+  start_ = start;
+  goal_ = goal;
+  position_map_ = boundary_.position_map;
+}
+
+DmpRollout CartesianDmp::rollout(const ObstaclePotential* potential,
+                                 const std::vector<Eigen::Vector3d>& control_points) const {
+  DmpRollout out;
+  rollout(potential, control_points, out);
+  return out;
+}
+
+void CartesianDmp::rollout(const ObstaclePotential* potential, const std::vector<Eigen::Vector3d>& control_points,
+                           DmpRollout& out) const {
+  requireTrained("rollout");
+  for (size_t i = 0; i < control_points.size(); ++i) {
+    require(control_points[i].allFinite(), "CartesianDmp::rollout: control_points[" + std::to_string(i) +
+                                               "]: expected finite values, got NaN or infinity");
+  }
+  integrate(boundary_, potential, control_points, out);
+}
+
+DmpRollout CartesianDmp::templateRollout() const {
+  requireTrained("templateRollout");
+  DmpRollout out;
+  integrate(boundaryFor(demo_start_, demo_goal_, "templateRollout"), nullptr, {}, out);
+  return out;
+}
+
+void CartesianDmp::integrate(const Boundary& b, const ObstaclePotential* potential,
+                             const std::vector<Eigen::Vector3d>& control_points, DmpRollout& out) const {
+  const size_t steps = this->steps(), sub = static_cast<size_t>(settings_.substeps);
+  const double K = settings_.stiffness, D = damping_, tau = this->tau(), step = dt();
+  const double k = step / static_cast<double>(sub) / tau;  // h / tau: both equations are scaled by tau
+  const bool avoid = potential != nullptr && !potential->empty();
+  const std::vector<Eigen::Vector3d>& points = control_points.empty() ? toolOrigin() : control_points;
+  const double torque_gain = settings_.torque_gain;
+
+  out.times.resize(steps + 1);
+  out.poses.resize(steps + 1);
+  out.orientations.resize(steps + 1);
+  out.linear_velocities.resize(steps + 1);
+  out.angular_velocities.resize(steps + 1);
+
+  Eigen::Vector3d x = b.x0, v = Eigen::Vector3d::Zero(), eta = Eigen::Vector3d::Zero();
+  Eigen::Quaterniond q = b.q0;
+  const Eigen::Vector3d dg = b.g - b.x0, dr = quaternionLog2(b.qg * b.q0.conjugate());
+  Eigen::Matrix3d rotation = q.toRotationMatrix();
+  auto record = [&](size_t i) {
+    out.times[i] = static_cast<double>(i) * step;
+    Pose& pose = out.poses[i];
+    pose.setIdentity();
+    pose.linear() = rotation;
+    pose.translation() = x;
+    out.orientations[i] = q;
+    out.linear_velocities[i] = v / tau;
+    out.angular_velocities[i] = eta / tau;
+  };
+  record(0);
+
+  const PhaseSample* phase = table_.data();
+  for (size_t i = 1; i <= steps; ++i) {
+    for (size_t j = 0; j < sub; ++j, ++phase) {
+      Eigen::Vector3d acc = K * (b.g - x - phase->s * dg + b.position_map * phase->f_position) - D * v;
+      Eigen::Vector3d acc_turn =
+          K * (quaternionLog2(b.qg * q.conjugate()) - phase->s * dr + b.orientation_map * phase->f_orientation) -
+          D * eta;
+      if (avoid) {
+        const Eigen::Vector3d velocity = v / tau, omega = eta / tau;
+        for (const Eigen::Vector3d& offset : points) {
+          const Eigen::Vector3d arm = rotation * offset;
+          const Eigen::Vector3d f = potential->force(x + arm, velocity + omega.cross(arm));
+          acc += f;
+          if (torque_gain > 0) acc_turn += torque_gain * arm.cross(f);
+        }
+      }
+      v += k * acc;
+      x += k * v;
+      eta += k * acc_turn;
+      q = (quaternionExp2(k * eta) * q).normalized();
+      rotation = q.toRotationMatrix();
+    }
+    record(i);
+  }
+}
+
+}  // namespace cmaplan

@@ -1,0 +1,86 @@
+// Similarity features and DTW cost between a rollout and the template motion.
+
+#include "cmaplan/dmp/similarity.hpp"
+
+#include <string>
+
+#include "cmaplan/dmp/demonstration.hpp"
+#include "cmaplan/errors.hpp"
+
+namespace cmaplan {
+namespace {
+
+constexpr double kConstantRange = 1e-12;
+
+void checkPoses(const std::vector<Pose>& poses, const Pose& goal, const char* what) {
+  require(!poses.empty(), std::string(what) + ": expected at least one pose, got none");
+  for (size_t i = 0; i < poses.size(); ++i) {
+    require(poses[i].matrix().allFinite(),
+            std::string(what) + ": expected finite poses, got NaN or infinity in pose " + std::to_string(i));
+  }
+  require(goal.matrix().allFinite(), std::string(what) + ": expected a finite goal pose, got NaN or infinity");
+}
+
+void normaliseColumns(Series& f) {
+  for (Eigen::Index k = 0; k < f.cols(); ++k) {
+    const double lo = f.col(k).minCoeff(), range = f.col(k).maxCoeff() - lo;
+    if (range <= kConstantRange) {
+      f.col(k).setZero();
+    } else {
+      f.col(k) = (f.col(k).array() - lo) / range;
+    }
+  }
+}
+
+}  // namespace
+
+int featureCount(FeatureSet features) { return features == FeatureSet::Translation2d ? 2 : 6; }
+
+int defaultDownsample(FeatureSet features) { return features == FeatureSet::Translation2d ? 1 : 8; }
+
+std::vector<int> downsampleIndices(int n, int stride) {
+  require(stride >= 1, "downsampleIndices: expected a stride >= 1, got " + std::to_string(stride));
+  std::vector<int> kept;
+  for (int i = 0; i < n; i += stride) kept.push_back(i);
+  if (n > 0 && kept.back() != n - 1) kept.push_back(n - 1);
+  return kept;
+}
+
+Series similarityFeatures(const std::vector<Pose>& poses, const Pose& goal, FeatureSet features, int downsample) {
+  checkPoses(poses, goal, "similarityFeatures");
+  require(downsample >= 0, "similarityFeatures: expected downsample >= 0 (0: the feature set's default), got " +
+                               std::to_string(downsample));
+  const int stride = downsample == 0 ? defaultDownsample(features) : downsample;
+  const std::vector<int> kept = downsampleIndices(static_cast<int>(poses.size()), stride);
+  Series f(static_cast<Eigen::Index>(kept.size()), featureCount(features));
+  if (features == FeatureSet::Translation2d) {
+    const Eigen::Vector3d g = goal.translation();
+    for (size_t r = 0; r < kept.size(); ++r) {
+      const Eigen::Vector3d d = poses[kept[r]].translation() - g;
+      f(r, 0) = d.head<2>().norm();
+      f(r, 1) = d.z();
+    }
+  } else {
+    const Eigen::Vector3d last = poses.back().translation();
+    const Eigen::MatrixXd q = continuousQuaternions(poses);
+    for (size_t r = 0; r < kept.size(); ++r) {
+      const Eigen::Vector3d d = poses[kept[r]].translation() - last;
+      f(r, 0) = d.head<2>().squaredNorm();
+      f(r, 1) = d.z();
+      f.row(r).tail<4>() = q.row(kept[r]);
+    }
+  }
+  normaliseColumns(f);
+  return f;
+}
+
+double similarityCost(const std::vector<Pose>& rollout_poses, const Pose& rollout_goal,
+                      const std::vector<Pose>& template_poses, const Pose& template_goal,
+                      const SimilaritySettings& settings) {
+  const Series a = similarityFeatures(rollout_poses, rollout_goal, settings.features, settings.downsample);
+  const Series b = similarityFeatures(template_poses, template_goal, settings.features, settings.downsample);
+  if (settings.method == DtwMethod::FastDtw) return fastDtw(a, b, settings.radius).distance;
+  return dtwDistance(a, b, settings.window);
+}
+
+}  // namespace cmaplan

@@ -1,0 +1,201 @@
+#include "cmaplan/robot/ik.hpp"
+
+#include <Eigen/Cholesky>
+#include <chrono>
+#include <cmath>
+#include <limits>
+
+#include "cmaplan/errors.hpp"
+
+namespace cmaplan {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+using Vector6 = Eigen::Matrix<double, 6, 1>;
+
+void checkSettings(const IkSettings& s) {
+  require(std::isfinite(s.timeout), "IkSettings.timeout: expected a finite number of seconds");
+  require(s.timeout > 0 || s.max_restarts >= 0,
+          "IkSettings: expected a timeout > 0 or max_restarts >= 0, got neither (the solve would never end)");
+  require(s.max_iterations > 0, "IkSettings.max_iterations: expected > 0, got " + std::to_string(s.max_iterations));
+  require(s.position_tolerance > 0 && s.orientation_tolerance > 0,
+          "IkSettings: expected positive position and orientation tolerances");
+  require(s.distance_solutions >= 0, "IkSettings.distance_solutions: expected >= 0");
+}
+
+}  // namespace
+
+Vector6 poseError(const Pose& target, const Pose& current) {
+  Vector6 e;
+  e.head<3>() = target.translation() - current.translation();
+  const Eigen::AngleAxisd aa(target.linear() * current.linear().transpose());
+  e.tail<3>() = aa.axis() * aa.angle();
+  return e;
+}
+
+IkSolver::IkSolver(const RobotModel& robot, const IkSettings& settings)
+    : robot_(robot), rng_(settings.seed), lower_(robot.lowerLimits()), upper_(robot.upperLimits()) {
+  setSettings(settings);
+}
+
+void IkSolver::setSettings(const IkSettings& settings) {
+  checkSettings(settings);
+  settings_ = settings;
+  rng_.seed(settings.seed);
+}
+
+void IkSolver::reseed(std::uint64_t seed) {
+  settings_.seed = seed;
+  rng_.seed(seed);
+}
+
+Eigen::VectorXd IkSolver::randomConfiguration() {
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  Eigen::VectorXd q(robot_.dof());
+  for (int i = 0; i < robot_.dof(); ++i) q[i] = lower_[i] + unit(rng_) * (upper_[i] - lower_[i]);
+  return q;
+}
+
+bool IkSolver::descend(const Pose& target, Eigen::VectorXd& q, int max_iterations, double& pos_err,
+                       double& rot_err, int& iterations) {
+  // Levenberg-Marquardt on the pose error with joint limits handled by clamping. The damping adapts
+  // (smaller after a successful step, larger after a rejected one); joints pinned at a limit and pushed
+  // outward are frozen for the step so that the remaining joints still make progress.
+  const int n = robot_.dof();
+  Pose current;
+  robot_.toolPoseAndJacobian(q, current, jac_);
+  Vector6 e = poseError(target, current);
+  double cost = e.squaredNorm();
+  double lambda = 1e-2;
+  double cost_window_start = cost;
+  Eigen::VectorXd candidate(n), step(n), gradient(n);
+  Eigen::MatrixXd jtj(n, n), damped(n, n);
+  Pose trial_pose;
+  Jacobian trial_jac;
+  const auto converged = [&](const Vector6& err) {
+    return err.head<3>().norm() < settings_.position_tolerance && err.tail<3>().norm() < settings_.orientation_tolerance;
+  };
+  for (int it = 0; it < max_iterations && !converged(e); ++it) {
+    ++iterations;
+    gradient.noalias() = jac_.transpose() * e;
+    jtj.noalias() = jac_.transpose() * jac_;
+    for (int i = 0; i < n; ++i) {
+      const bool pinned_low = q[i] <= lower_[i] && gradient[i] < 0;
+      const bool pinned_high = q[i] >= upper_[i] && gradient[i] > 0;
+      if (pinned_low || pinned_high) {
+        jtj.row(i).setZero();
+        jtj.col(i).setZero();
+        jtj(i, i) = 1.0;
+        gradient[i] = 0.0;
+      }
+    }
+    bool improved = false;
+    for (int attempt = 0; attempt < 6; ++attempt) {
+      damped = jtj;
+      damped.diagonal().array() += lambda;
+      step = damped.llt().solve(gradient);
+      candidate = (q + step).cwiseMax(lower_).cwiseMin(upper_);
+      robot_.toolPoseAndJacobian(candidate, trial_pose, trial_jac);
+      const Vector6 trial_e = poseError(target, trial_pose);
+      const double trial_cost = trial_e.squaredNorm();
+      if (trial_cost < cost) {
+        improved = true;
+        q = candidate;
+        e = trial_e;
+        cost = trial_cost;
+        jac_ = trial_jac;
+        lambda = std::max(lambda * 0.2, 1e-10);
+        break;
+      }
+      lambda *= 10.0;
+    }
+    if (!improved) break;
+    // Restart attempts that stop converging far from the target (local minimum, limits).
+    if (it % 10 == 9) {
+      if (cost > 1e-8 && cost > 0.25 * cost_window_start) break;
+      cost_window_start = cost;
+    }
+  }
+  pos_err = e.head<3>().norm();
+  rot_err = e.tail<3>().norm();
+  return converged(e);
+}
+
+IkResult IkSolver::solve(const Pose& target, const Eigen::VectorXd& seed) {
+  robot_.checkConfiguration(seed, "IK seed");
+  require(target.matrix().allFinite(), "IK target: expected a finite pose, got NaN or infinity");
+
+  const auto start = Clock::now();
+  const bool timed = settings_.timeout > 0;
+  const auto deadline = start + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(settings_.timeout));
+
+  IkResult result;
+  result.q = seed.cwiseMax(lower_).cwiseMin(upper_);
+  double best_distance = std::numeric_limits<double>::infinity();
+  double best_error = std::numeric_limits<double>::infinity();
+  Eigen::VectorXd q = result.q;
+  int solutions = 0;
+  for (int attempt = 0;; ++attempt) {
+    if (attempt > 0) {
+      if (settings_.max_restarts >= 0 && attempt > settings_.max_restarts) break;
+      if (timed && Clock::now() >= deadline) break;
+      q = randomConfiguration();
+    }
+    ++result.attempts;
+    double pos_err = 0, rot_err = 0;
+    const bool ok = descend(target, q, settings_.max_iterations, pos_err, rot_err, result.iterations);
+    if (ok) {
+      ++solutions;
+      const double distance = (q - seed).norm();
+      if (!result.success || distance < best_distance) {
+        result.success = true;
+        best_distance = distance;
+        result.q = q;
+        result.position_error = pos_err;
+        result.orientation_error = rot_err;
+      }
+      if (settings_.mode == IkMode::Speed) break;
+      if (settings_.distance_solutions > 0 && solutions >= settings_.distance_solutions) break;
+    } else if (!result.success && pos_err + rot_err < best_error) {
+      best_error = pos_err + rot_err;
+      result.q = q;
+      result.position_error = pos_err;
+      result.orientation_error = rot_err;
+    }
+  }
+  return result;
+}
+
+IkTrace IkSolver::trace(const std::vector<Pose>& poses, const Eigen::VectorXd& seed, const IkTraceSettings& ts) {
+  robot_.checkConfiguration(seed, "IK trace seed");
+  require(ts.max_joint_jump > 0, "IkTraceSettings.max_joint_jump: expected > 0");
+  require(ts.local_restarts >= 0, "IkTraceSettings.local_restarts: expected >= 0");
+  IkTrace out;
+  if (poses.empty()) return out;
+  std::normal_distribution<double> noise(0.0, ts.restart_spread);
+  Eigen::VectorXd previous = seed;
+  for (const Pose& pose : poses) {
+    require(pose.matrix().allFinite(), "IK trace: expected finite poses, got NaN or infinity");
+    bool reached = false;
+    Eigen::VectorXd q = previous;
+    for (int attempt = 0; attempt <= ts.local_restarts && !reached; ++attempt) {
+      if (attempt > 0) {
+        for (int i = 0; i < q.size(); ++i) q[i] = previous[i] + noise(rng_);
+        q = q.cwiseMax(lower_).cwiseMin(upper_);
+      }
+      double pos_err = 0, rot_err = 0;
+      int iterations = 0;
+      if (!descend(pose, q, settings_.max_iterations, pos_err, rot_err, iterations)) continue;
+      reached = (q - previous).cwiseAbs().maxCoeff() <= ts.max_joint_jump;
+    }
+    if (!reached) break;
+    out.max_jump = std::max(out.max_jump, (q - previous).cwiseAbs().maxCoeff());
+    out.path.push_back(q);
+    previous = q;
+  }
+  out.traced = static_cast<int>(out.path.size());
+  out.completion = static_cast<double>(out.traced) / static_cast<double>(poses.size());
+  return out;
+}
+
+}  // namespace cmaplan

@@ -1,0 +1,429 @@
+#include "cmaplan/robot/robot_model.hpp"
+
+#include <console_bridge/console.h>
+
+#include <cmath>
+#include <fstream>
+#include <map>
+#include <mutex>
+#include <sstream>
+#include <urdf_parser/urdf_parser.h>
+
+#include "cmaplan/errors.hpp"
+
+namespace cmaplan {
+namespace detail {
+const std::map<std::string, std::string>& builtinUrdfs();  // generated from urdf/*.urdf
+}
+
+namespace {
+
+Pose toPose(const urdf::Pose& p) {
+  Pose out = Pose::Identity();
+  out.translation() << p.position.x, p.position.y, p.position.z;
+  out.linear() = Eigen::Quaterniond(p.rotation.w, p.rotation.x, p.rotation.y, p.rotation.z)
+                     .normalized()
+                     .toRotationMatrix();
+  return out;
+}
+
+/// Collects what urdfdom reports through console_bridge, so a parse failure can say why.
+class CapturingOutput : public console_bridge::OutputHandler {
+ public:
+  void log(const std::string& text, console_bridge::LogLevel level, const char*, int) override {
+    if (level >= console_bridge::CONSOLE_BRIDGE_LOG_WARN) {
+      if (!messages.empty()) messages += "; ";
+      messages += text;
+    }
+  }
+  std::string messages;
+};
+
+urdf::ModelInterfaceSharedPtr parseUrdfOrThrow(const std::string& xml) {
+  static std::mutex mutex;  // console_bridge's handler is process-global
+  std::lock_guard<std::mutex> lock(mutex);
+  CapturingOutput capture;
+  console_bridge::useOutputHandler(&capture);
+  urdf::ModelInterfaceSharedPtr model;
+  try {
+    model = urdf::parseURDF(xml);
+  } catch (const std::exception& e) {
+    capture.messages += e.what();
+  }
+  console_bridge::restorePreviousOutputHandler();
+  if (!model) {
+    throw std::invalid_argument("malformed URDF: expected a <robot> document urdfdom can parse, got errors: " +
+                                (capture.messages.empty() ? std::string("(none reported)") : capture.messages));
+  }
+  return model;
+}
+
+std::vector<CollisionShape> collisionShapes(const urdf::Link& link) {
+  std::vector<CollisionShape> shapes;
+  for (const auto& collision : link.collision_array) {
+    if (!collision || !collision->geometry) continue;
+    CollisionShape shape;
+    shape.origin = toPose(collision->origin);
+    const urdf::Geometry& g = *collision->geometry;
+    switch (g.type) {
+      case urdf::Geometry::BOX: {
+        const auto& box = static_cast<const urdf::Box&>(g);
+        shape.type = CollisionShape::Type::Box;
+        shape.size << box.dim.x, box.dim.y, box.dim.z;
+        break;
+      }
+      case urdf::Geometry::CYLINDER: {
+        const auto& cyl = static_cast<const urdf::Cylinder&>(g);
+        shape.type = CollisionShape::Type::Cylinder;
+        shape.size << cyl.radius, cyl.length, 0.0;
+        break;
+      }
+      case urdf::Geometry::SPHERE: {
+        shape.type = CollisionShape::Type::Sphere;
+        shape.size << static_cast<const urdf::Sphere&>(g).radius, 0.0, 0.0;
+        break;
+      }
+      case urdf::Geometry::MESH: {
+        shape.type = CollisionShape::Type::Mesh;
+        shape.mesh = static_cast<const urdf::Mesh&>(g).filename;
+        break;
+      }
+    }
+    shapes.push_back(shape);
+  }
+  return shapes;
+}
+
+std::string availableLinks(const urdf::ModelInterface& model) {
+  std::vector<urdf::LinkSharedPtr> links;
+  model.getLinks(links);
+  std::string out;
+  for (const auto& l : links) out += (out.empty() ? "" : ", ") + l->name;
+  return out;
+}
+
+Eigen::Matrix3d axisRotation(const Eigen::Vector3d& axis, double angle) {
+  return Eigen::AngleAxisd(angle, axis).toRotationMatrix();
+}
+
+/// The transform a chain joint applies at position q.
+Pose jointMotion(const ChainJoint& joint, double q) {
+  Pose m = Pose::Identity();
+  if (joint.type == JointType::Prismatic) {
+    m.translation() = joint.axis * q;
+  } else {
+    m.linear() = axisRotation(joint.axis, q);
+  }
+  return m;
+}
+
+}  // namespace
+
+RobotModel RobotModel::fromUrdfString(const std::string& urdf_text, const RobotModelOptions& options) {
+  const auto model = parseUrdfOrThrow(urdf_text);
+  const auto base = model->getLink(options.base_link);
+  if (!base) {
+    throw std::invalid_argument("unknown base link '" + options.base_link + "' in robot '" + model->getName() +
+                                "'; links are: " + availableLinks(*model));
+  }
+  const auto tip = model->getLink(options.tip_link);
+  if (!tip) {
+    throw std::invalid_argument("unknown tip link '" + options.tip_link + "' in robot '" + model->getName() +
+                                "'; links are: " + availableLinks(*model));
+  }
+
+  // Walk from the tip up to the base, collecting the joints of the chain.
+  std::vector<urdf::JointSharedPtr> path;
+  for (auto link = tip; link != base; link = link->getParent()) {
+    if (!link->parent_joint) {
+      throw std::invalid_argument("tip link '" + options.tip_link + "' is not below base link '" + options.base_link +
+                                  "' in the URDF tree");
+    }
+    path.push_back(link->parent_joint);
+  }
+  std::reverse(path.begin(), path.end());
+
+  RobotModel robot;
+  robot.name_ = model->getName();
+  robot.urdf_ = urdf_text;
+  robot.options_ = options;
+
+  // Fold fixed joints into the origin of the next movable joint; what remains after the last
+  // movable joint is the tip offset.
+  std::map<std::string, int> chain_joint_index;  // URDF joint name -> index in joints_
+  Pose pending = Pose::Identity();
+  for (const auto& joint : path) {
+    pending = pending * toPose(joint->parent_to_joint_origin_transform);
+    if (joint->type == urdf::Joint::FIXED) continue;
+    ChainJoint cj;
+    cj.name = joint->name;
+    switch (joint->type) {
+      case urdf::Joint::REVOLUTE: cj.type = JointType::Revolute; break;
+      case urdf::Joint::CONTINUOUS: cj.type = JointType::Continuous; break;
+      case urdf::Joint::PRISMATIC: cj.type = JointType::Prismatic; break;
+      default:
+        throw std::invalid_argument("joint '" + joint->name +
+                                    "' on the chain has a type cmaplan does not model (expected revolute, "
+                                    "continuous, prismatic or fixed)");
+    }
+    cj.origin = pending;
+    pending = Pose::Identity();
+    cj.axis = Eigen::Vector3d(joint->axis.x, joint->axis.y, joint->axis.z);
+    if (cj.axis.norm() < 1e-9) throw std::invalid_argument("joint '" + joint->name + "' has a zero axis");
+    cj.axis.normalize();
+    if (cj.type == JointType::Continuous) {
+      cj.lower = -M_PI;
+      cj.upper = M_PI;
+    } else if (joint->limits) {
+      cj.lower = joint->limits->lower;
+      cj.upper = joint->limits->upper;
+    } else {
+      throw std::invalid_argument("joint '" + joint->name + "' has no <limit> element (required for " +
+                                  "revolute and prismatic joints)");
+    }
+    if (!(cj.lower <= cj.upper)) {
+      throw std::invalid_argument("joint '" + joint->name + "' has lower limit " + std::to_string(cj.lower) +
+                                  " above upper limit " + std::to_string(cj.upper));
+    }
+    if (joint->limits) {
+      cj.velocity = joint->limits->velocity;
+      cj.effort = joint->limits->effort;
+    }
+    chain_joint_index[joint->name] = static_cast<int>(robot.joints_.size());
+    robot.joints_.push_back(cj);
+  }
+  robot.tip_offset_ = pending;
+  if (robot.joints_.empty()) {
+    throw std::invalid_argument("the chain from '" + options.base_link + "' to '" + options.tip_link +
+                                "' has no movable joint");
+  }
+  if (!options.acceleration_limits.empty()) {
+    if (static_cast<int>(options.acceleration_limits.size()) != robot.dof()) {
+      throw std::invalid_argument("acceleration_limits: expected " + std::to_string(robot.dof()) +
+                                  " values, got " + std::to_string(options.acceleration_limits.size()));
+    }
+    for (int i = 0; i < robot.dof(); ++i) {
+      const double a = options.acceleration_limits[i];
+      require(std::isfinite(a) && a > 0, "acceleration_limits: expected finite positive values, got " +
+                                             std::to_string(a) + " for joint '" + robot.joints_[i].name + "'");
+      robot.joints_[i].acceleration = a;
+    }
+  }
+
+  // Every link below the base moves rigidly with the nearest chain frame above it. Joints off the
+  // chain (e.g. gripper fingers) are held at zero, clamped into their limits.
+  struct Item {
+    urdf::LinkConstSharedPtr link;
+    int chain_index;
+    Pose offset;
+  };
+  std::vector<Item> stack{{base, 0, Pose::Identity()}};
+  while (!stack.empty()) {
+    Item item = stack.back();
+    stack.pop_back();
+    RobotLink rl;
+    rl.name = item.link->name;
+    rl.chain_index = item.chain_index;
+    rl.offset = item.offset;
+    rl.parent = item.link == base ? "" : item.link->getParent()->name;
+    rl.shapes = collisionShapes(*item.link);
+    robot.links_.push_back(rl);
+    for (const auto& child : item.link->child_links) {
+      const auto& joint = child->parent_joint;
+      const Pose origin = toPose(joint->parent_to_joint_origin_transform);
+      const auto it = chain_joint_index.find(joint->name);
+      if (it != chain_joint_index.end()) {
+        stack.push_back({child, it->second + 1, Pose::Identity()});
+        continue;
+      }
+      Pose motion = Pose::Identity();
+      if (joint->type != urdf::Joint::FIXED && joint->type != urdf::Joint::FLOATING &&
+          joint->type != urdf::Joint::PLANAR) {
+        ChainJoint held;
+        held.type = joint->type == urdf::Joint::PRISMATIC ? JointType::Prismatic : JointType::Revolute;
+        held.axis = Eigen::Vector3d(joint->axis.x, joint->axis.y, joint->axis.z).normalized();
+        double q = 0.0;
+        if (joint->limits && joint->type != urdf::Joint::CONTINUOUS) {
+          q = std::clamp(0.0, joint->limits->lower, joint->limits->upper);
+        }
+        motion = jointMotion(held, q);
+      }
+      stack.push_back({child, item.chain_index, item.offset * origin * motion});
+    }
+  }
+  // Order links by chain index, then by name, so the order does not depend on the URDF's layout.
+  std::stable_sort(robot.links_.begin(), robot.links_.end(), [](const RobotLink& a, const RobotLink& b) {
+    return a.chain_index != b.chain_index ? a.chain_index < b.chain_index : a.name < b.name;
+  });
+  return robot;
+}
+
+RobotModel RobotModel::fromUrdfFile(const std::string& path, const RobotModelOptions& options) {
+  std::ifstream in(path);
+  if (!in) throw FileNotFound("cannot read URDF file '" + path + "': no such file or not readable");
+  std::stringstream text;
+  text << in.rdbuf();
+  return fromUrdfString(text.str(), options);
+}
+
+std::vector<std::string> RobotModel::builtinNames() {
+  std::vector<std::string> names;
+  for (const auto& [name, text] : detail::builtinUrdfs()) names.push_back(name);
+  return names;
+}
+
+const std::string& RobotModel::builtinUrdf(const std::string& name) {
+  const auto& table = detail::builtinUrdfs();
+  const auto it = table.find(name);
+  if (it == table.end()) {
+    std::string known;
+    for (const auto& n : builtinNames()) known += (known.empty() ? "" : ", ") + n;
+    throw std::invalid_argument("unknown built-in robot '" + name + "'; expected one of: " + known);
+  }
+  return it->second;
+}
+
+RobotModel RobotModel::builtin(const std::string& name) {
+  RobotModelOptions options;
+  if (name == "panda") {
+    options.base_link = "panda_link0";
+    options.tip_link = "panda_hand";
+    // Franka's published joint acceleration limits (URDF carries none).
+    options.acceleration_limits = {15.0, 7.5, 10.0, 12.5, 15.0, 20.0, 20.0};
+  } else if (name == "kuka_iiwa") {
+    options.base_link = "lbr_iiwa_link_0";
+    options.tip_link = "lbr_iiwa_link_7";
+  } else {
+    builtinUrdf(name);  // throws with the list of known names
+    throw std::invalid_argument("built-in robot '" + name + "' has no default chain");
+  }
+  return fromUrdfString(builtinUrdf(name), options);
+}
+
+std::vector<std::string> RobotModel::jointNames() const {
+  std::vector<std::string> names;
+  for (const auto& j : joints_) names.push_back(j.name);
+  return names;
+}
+
+int RobotModel::linkIndex(const std::string& link) const {
+  for (size_t i = 0; i < links_.size(); ++i) {
+    if (links_[i].name == link) return static_cast<int>(i);
+  }
+  std::string known;
+  for (const auto& l : links_) known += (known.empty() ? "" : ", ") + l.name;
+  throw std::invalid_argument("unknown link '" + link + "'; links of this chain are: " + known);
+}
+
+Eigen::VectorXd RobotModel::lowerLimits() const {
+  Eigen::VectorXd v(dof());
+  for (int i = 0; i < dof(); ++i) v[i] = joints_[i].lower;
+  return v;
+}
+
+Eigen::VectorXd RobotModel::upperLimits() const {
+  Eigen::VectorXd v(dof());
+  for (int i = 0; i < dof(); ++i) v[i] = joints_[i].upper;
+  return v;
+}
+
+Eigen::VectorXd RobotModel::velocityLimits() const {
+  Eigen::VectorXd v(dof());
+  for (int i = 0; i < dof(); ++i) v[i] = joints_[i].velocity;
+  return v;
+}
+
+Eigen::VectorXd RobotModel::accelerationLimits() const {
+  Eigen::VectorXd v(dof());
+  for (int i = 0; i < dof(); ++i) v[i] = joints_[i].acceleration;
+  return v;
+}
+
+bool RobotModel::withinLimits(const Eigen::VectorXd& q, double tolerance) const {
+  if (q.size() != dof()) return false;
+  for (int i = 0; i < dof(); ++i) {
+    if (!(q[i] >= joints_[i].lower - tolerance && q[i] <= joints_[i].upper + tolerance)) return false;
+  }
+  return true;
+}
+
+RobotModel RobotModel::withTool(const Pose& tool) const {
+  RobotModel copy = *this;
+  copy.options_.tool = tool;
+  return copy;
+}
+
+RobotModel RobotModel::withBasePose(const Pose& base_pose) const {
+  RobotModel copy = *this;
+  copy.options_.base_pose = base_pose;
+  return copy;
+}
+
+void RobotModel::checkConfiguration(const Eigen::VectorXd& q, const char* what) const {
+  if (q.size() != dof()) {
+    throw std::invalid_argument(std::string(what) + ": expected " + std::to_string(dof()) + " joint values, got " +
+                                std::to_string(q.size()));
+  }
+  for (int i = 0; i < dof(); ++i) {
+    if (!std::isfinite(q[i])) {
+      throw std::invalid_argument(std::string(what) + ": expected finite joint values, got " + std::to_string(q[i]) +
+                                  " for joint '" + joints_[i].name + "'");
+    }
+  }
+}
+
+void RobotModel::chainFrames(const Eigen::VectorXd& q, std::vector<Pose>& frames) const {
+  assert(q.size() == dof());
+  frames.resize(joints_.size() + 1);
+  frames[0] = options_.base_pose;
+  for (size_t i = 0; i < joints_.size(); ++i) {
+    frames[i + 1] = frames[i] * joints_[i].origin * jointMotion(joints_[i], q[i]);
+  }
+}
+
+Pose RobotModel::toolPose(const Eigen::VectorXd& q) const {
+  assert(q.size() == dof());
+  Pose t = options_.base_pose;
+  for (size_t i = 0; i < joints_.size(); ++i) t = t * joints_[i].origin * jointMotion(joints_[i], q[i]);
+  return t * tip_offset_ * options_.tool;
+}
+
+void RobotModel::linkPoses(const Eigen::VectorXd& q, std::vector<Pose>& poses) const {
+  thread_local std::vector<Pose> frames;
+  chainFrames(q, frames);
+  poses.resize(links_.size());
+  for (size_t i = 0; i < links_.size(); ++i) poses[i] = frames[links_[i].chain_index] * links_[i].offset;
+}
+
+Pose RobotModel::linkPose(const Eigen::VectorXd& q, const std::string& link) const {
+  const RobotLink& l = links_[linkIndex(link)];
+  std::vector<Pose> frames;
+  chainFrames(q, frames);
+  return frames[l.chain_index] * l.offset;
+}
+
+void RobotModel::toolPoseAndJacobian(const Eigen::VectorXd& q, Pose& tool, Jacobian& jac) const {
+  thread_local std::vector<Pose> frames;
+  chainFrames(q, frames);
+  tool = frames.back() * tip_offset_ * options_.tool;
+  jac.resize(6, dof());
+  const Eigen::Vector3d p = tool.translation();
+  for (int i = 0; i < dof(); ++i) {
+    // Joint i's axis sits in the frame after its motion (the motion leaves its own axis unchanged).
+    const Eigen::Vector3d z = frames[i + 1].linear() * joints_[i].axis;
+    if (joints_[i].type == JointType::Prismatic) {
+      jac.col(i) << z, Eigen::Vector3d::Zero();
+    } else {
+      jac.col(i) << z.cross(p - frames[i + 1].translation()), z;
+    }
+  }
+}
+
+Jacobian RobotModel::jacobian(const Eigen::VectorXd& q) const {
+  Pose tool;
+  Jacobian jac;
+  toolPoseAndJacobian(q, tool, jac);
+  return jac;
+}
+
+}  // namespace cmaplan

@@ -1,0 +1,56 @@
+"""cmaplan: sampling-based motion planning for complex motor actions.
+
+Planning of actions such as pouring and scooping, learned from one demonstration, in cluttered scenes:
+obstacle-aware movement primitives rolled out from task space regions, a weighted multi-goal tree
+that reaches the most promising of them (Sobti, Shome, Chaudhuri, Kavraki, IROS 2021).
+"""
+
+from __future__ import annotations
+
+from importlib import resources as _resources
+
+from ._core import (
+    IkMode,
+    IkResult,
+    IkSettings,
+    IkSolver,
+    IkTrace,
+    IkTraceSettings,
+    RobotModel,
+)
+from ._core import Demonstration, DtwMethod, FeatureSet, SimilaritySettings, dtw, fastdtw
+from ._core import similarity_cost, similarity_features, warping_path_cost
+from ._core import CheckStats, CollisionSettings, CollisionShape, CollisionWorld
+from .demonstrations import demonstration_path, load_demonstration, save_demonstration
+from ._core import PouringGoalSettings, PouringTransitionSettings, TaskSpaceRegion, TsrCoordinates
+from ._core import pouring_goal_region, pouring_transition_region
+from .scene import Scene, SceneError, load_scene, parse_scene, save_scene, scene_path, shipped_scenes
+
+__version__ = "0.1.0"
+
+
+def urdf_path(name: str) -> str:
+    """Path of a shipped URDF file (``"panda"``, ``"kuka_iiwa"``)."""
+    path = _resources.files(__name__) / "urdf" / f"{name}.urdf"
+    if not path.is_file():
+        known = ", ".join(RobotModel.builtin_names())
+        raise ValueError(f"unknown shipped robot {name!r}; expected one of: {known}")
+    return str(path)
+
+
+__all__ = [
+    "IkMode",
+    "IkResult",
+    "IkSettings",
+    "IkSolver",
+    "IkTrace",
+    "IkTraceSettings",
+    "RobotModel",
+    "urdf_path",
+    "CheckStats", "CollisionSettings", "CollisionShape", "CollisionWorld",
+    "Demonstration", "DtwMethod", "FeatureSet", "SimilaritySettings", "dtw", "fastdtw", "warping_path_cost",
+    "similarity_cost", "similarity_features", "demonstration_path", "load_demonstration", "save_demonstration",
+    "PouringGoalSettings", "PouringTransitionSettings", "TaskSpaceRegion", "TsrCoordinates",
+    "pouring_goal_region", "pouring_transition_region",
+    "Scene", "SceneError", "load_scene", "parse_scene", "save_scene", "scene_path", "shipped_scenes",
+]

@@ -1,0 +1,835 @@
+"""Scene files: a strict YAML description of a tabletop pouring or scooping problem.
+
+Format version 1, SI units (metres) and radians. The world frame has its origin at the robot's base
+on the table top, z up. Every pose is ``{xyz: [x, y, z], rpy: [roll, pitch, yaw]}`` with
+``R = Rz(yaw) Ry(pitch) Rx(roll)`` (the URDF convention) or ``{xyz: [...], quat_xyzw: [x, y, z, w]}``
+with a unit quaternion (norm within 1e-6 of 1).
+
+Each dataclass below lists its fields once, with the parser of each field in the field's metadata;
+that list drives parsing, the error messages (unknown and missing keys) and serialisation, in the
+manner of Drake's YAML-loaded config structs. Unknown keys, missing required keys, wrong types or
+shapes, NaN and non-positive sizes raise :class:`SceneError`, a ``ValueError`` whose message names
+the file and the place in the document, e.g.
+``scene.yaml: obstacles[2]: unknown key 'colour' (expected one of: name, type, size, radius, length, pose)``.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import os
+import re
+import tempfile
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from importlib import resources
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import yaml
+
+from . import _core
+
+SCENE_VERSION = 1
+QUATERNION_TOLERANCE = 1e-6
+GRASP_CUP = "grasp_cup"  #: robot.start value: begin from an IK solution that grasps the cup at its start pose
+
+__all__ = [
+    "Bowl",
+    "Cup",
+    "Obstacle",
+    "Pose",
+    "Robot",
+    "Scene",
+    "SceneError",
+    "Table",
+    "Task",
+    "load_scene",
+    "parse_scene",
+    "save_scene",
+    "scene_path",
+    "shipped_scenes",
+]
+
+
+class SceneError(ValueError):
+    """A scene document that breaks the format: the message names the file and the place in it."""
+
+    def __init__(self, message: str, path: Sequence[str | int] = (), source: str | None = None):
+        self.message = message
+        self.path = tuple(path)
+        self.source = source
+        super().__init__(self._text())
+
+    def _text(self) -> str:
+        location = ""
+        for part in self.path:
+            location += f"[{part}]" if isinstance(part, int) else (f".{part}" if location else part)
+        return ": ".join(p for p in (self.source, location, self.message) if p)
+
+    def within(self, part: str | int) -> SceneError:
+        return SceneError(self.message, (part, *self.path), self.source)
+
+    def in_file(self, source: str) -> SceneError:
+        return SceneError(self.message, self.path, source)
+
+
+# --------------------------------------------------------------------------------------------------
+# Field parsers: each turns a YAML value into the stored Python value and back.
+
+
+def _kind(value: Any) -> str:
+    if value is None:
+        return "null"
+    if isinstance(value, bool):
+        return f"the boolean {value}"
+    if isinstance(value, (int, float)):
+        return f"the number {value!r}"
+    if isinstance(value, str):
+        return f"the string {value!r}"
+    if isinstance(value, (list, tuple)):
+        return f"a list of {len(value)} items"
+    if isinstance(value, dict):
+        return "a mapping"
+    return f"a {type(value).__name__}"
+
+
+class _Spec:
+    def parse(self, value: Any) -> Any:
+        raise NotImplementedError
+
+    def dump(self, value: Any) -> Any:
+        return value
+
+
+class _Number(_Spec):
+    def __init__(self, minimum: float | None = None, exclusive: bool = False):
+        self.minimum, self.exclusive = minimum, exclusive
+
+    def expected(self) -> str:
+        if self.minimum is None:
+            return "a finite number"
+        return f"a number {'>' if self.exclusive else '>='} {self.minimum:g}"
+
+    def parse(self, value: Any) -> float:
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            raise SceneError(f"expected {self.expected()}, got {_kind(value)}")
+        value = float(value)
+        if not math.isfinite(value):
+            raise SceneError(f"expected {self.expected()}, got {value}")
+        if self.minimum is not None and (value <= self.minimum if self.exclusive else value < self.minimum):
+            raise SceneError(f"expected {self.expected()}, got {value!r}")
+        return value
+
+
+_POSITIVE = _Number(0.0, exclusive=True)
+
+
+class _Integer(_Spec):
+    def __init__(self, minimum: int | None = None, maximum: int | None = None):
+        self.minimum, self.maximum = minimum, maximum
+
+    def parse(self, value: Any) -> int:
+        if isinstance(value, bool) or not isinstance(value, int):
+            raise SceneError(f"expected an integer, got {_kind(value)}")
+        if (self.minimum is not None and value < self.minimum) or (
+            self.maximum is not None and value > self.maximum
+        ):
+            raise SceneError(f"expected an integer in [{self.minimum}, {self.maximum}], got {value}")
+        return value
+
+
+class _Version(_Spec):
+    def parse(self, value: Any) -> int:
+        if isinstance(value, bool) or not isinstance(value, int):
+            raise SceneError(f"expected the integer {SCENE_VERSION}, got {_kind(value)}")
+        if value != SCENE_VERSION:
+            raise SceneError(f"unsupported version {value} (this reader reads version {SCENE_VERSION})")
+        return value
+
+
+class _Text(_Spec):
+    def __init__(self, choices: Sequence[str] | None = None):
+        self.choices = tuple(choices) if choices else None
+
+    def parse(self, value: Any) -> str:
+        if not isinstance(value, str) or not value:
+            raise SceneError(f"expected a non-empty string, got {_kind(value)}")
+        if self.choices and value not in self.choices:
+            raise SceneError(f"expected one of: {', '.join(self.choices)}; got {value!r}")
+        return value
+
+
+class _Vector(_Spec):
+    def __init__(self, size: int | None, element: _Number | None = None, unit: str = ""):
+        self.size, self.element, self.unit = size, element or _Number(), unit
+
+    def parse(self, value: Any) -> tuple[float, ...]:
+        count = "numbers" if self.size is None else f"{self.size} numbers"
+        if not isinstance(value, (list, tuple)):
+            raise SceneError(f"expected a list of {count}{self.unit}, got {_kind(value)}")
+        if self.size is not None and len(value) != self.size:
+            raise SceneError(f"expected a list of {count}{self.unit}, got {len(value)}")
+        out = []
+        for i, item in enumerate(value):
+            try:
+                out.append(self.element.parse(item))
+            except SceneError as error:
+                raise error.within(i) from None
+        return tuple(out)
+
+    def dump(self, value: tuple[float, ...]) -> list:
+        return list(value)
+
+
+class _Start(_Spec):
+    """A joint configuration, or the word ``grasp_cup``."""
+
+    def parse(self, value: Any) -> str | tuple[float, ...]:
+        if isinstance(value, str):
+            if value != GRASP_CUP:
+                raise SceneError(
+                    f"expected a list of joint values or the string '{GRASP_CUP}', got {value!r}"
+                )
+            return value
+        if not isinstance(value, (list, tuple)):
+            raise SceneError(
+                f"expected a list of joint values or the string '{GRASP_CUP}', got {_kind(value)}"
+            )
+        return _Vector(None).parse(value)
+
+    def dump(self, value: str | tuple[float, ...]) -> str | list:
+        return value if isinstance(value, str) else list(value)
+
+
+class _Nested(_Spec):
+    def __init__(self, cls: type):
+        self.cls = cls
+
+    def parse(self, value: Any) -> Any:
+        if isinstance(value, self.cls):
+            return value
+        names = _field_names(self.cls)
+        if not isinstance(value, dict):
+            raise SceneError(f"expected a mapping with keys {', '.join(names)}; got {_kind(value)}")
+        for key in value:
+            if key not in names:
+                raise SceneError(f"unknown key {key!r} (expected one of: {', '.join(names)})")
+        return self.cls(**value)
+
+    def dump(self, value: Any) -> dict:
+        return _to_document(value)
+
+
+class _ListOf(_Spec):
+    def __init__(self, cls: type):
+        self.item = _Nested(cls)
+
+    def parse(self, value: Any) -> tuple:
+        if not isinstance(value, (list, tuple)):
+            raise SceneError(f"expected a list, got {_kind(value)}")
+        out = []
+        for i, item in enumerate(value):
+            try:
+                out.append(self.item.parse(item))
+            except SceneError as error:
+                raise error.within(i) from None
+        return tuple(out)
+
+    def dump(self, value: tuple) -> list:
+        return [self.item.dump(v) for v in value]
+
+
+class _Overrides(_Spec):
+    """Fields of a C++ settings struct to override, as a sorted tuple of (name, value) pairs."""
+
+    def __init__(self, settings: type, excluded: Sequence[str] = ()):
+        self.settings, self.excluded = settings, tuple(excluded)
+
+    def names(self) -> list:
+        return [n for n in _settings_fields(self.settings) if n not in self.excluded]
+
+    def parse(self, value: Any) -> tuple[tuple[str, float], ...]:
+        if isinstance(value, tuple):
+            value = dict(value)
+        if not isinstance(value, dict):
+            raise SceneError(f"expected a mapping of {self.settings.__name__} fields, got {_kind(value)}")
+        names = self.names()
+        out = {}
+        for key, item in value.items():
+            if key not in names:
+                raise SceneError(f"unknown key {key!r} (expected one of: {', '.join(names)})")
+            try:
+                out[key] = _Number().parse(item)
+            except SceneError as error:
+                raise error.within(key) from None
+        return tuple(sorted(out.items()))
+
+    def dump(self, value: tuple[tuple[str, float], ...]) -> dict:
+        return dict(value)
+
+
+def _settings_fields(settings: type) -> list:
+    return [n for n in dir(settings) if not n.startswith("_") and not callable(getattr(settings, n))]
+
+
+# --------------------------------------------------------------------------------------------------
+# The schema machinery: fields carry their parser; __post_init__ parses and checks.
+
+
+class _Required:
+    def __repr__(self) -> str:
+        return "<required>"
+
+
+_REQUIRED: Any = _Required()
+
+
+def _field(spec: _Spec, default: Any = _REQUIRED, doc: str = "") -> Any:
+    return field(default=default, metadata={"spec": spec, "doc": doc})
+
+
+def _schema_fields(cls: type) -> list:
+    return [f for f in dataclasses.fields(cls) if "spec" in f.metadata]
+
+
+def _field_names(cls: type) -> list:
+    return [f.name for f in _schema_fields(cls)]
+
+
+class _Schema:
+    """Parses every field through its spec (so that lists become tuples and dicts dataclasses), then
+    runs the class's cross-field checks."""
+
+    def __post_init__(self) -> None:
+        for f in _schema_fields(type(self)):
+            value = getattr(self, f.name)
+            if value is _REQUIRED:
+                raise SceneError(f"missing required key {f.name!r}")
+            if value is None and f.default is None:
+                continue
+            try:
+                object.__setattr__(self, f.name, f.metadata["spec"].parse(value))
+            except SceneError as error:
+                raise error.within(f.name) from None
+        self._check()
+
+    def _check(self) -> None:
+        pass
+
+
+def _to_document(obj: Any) -> dict:
+    out = {}
+    for f in _schema_fields(type(obj)):
+        value = getattr(obj, f.name)
+        if value is None or (value == () and f.default == ()):
+            continue
+        out[f.name] = f.metadata["spec"].dump(value)
+    return _FlowMap(out) if isinstance(obj, Pose) else out
+
+
+# --------------------------------------------------------------------------------------------------
+# The scene.
+
+
+def _rotation_from_rpy(roll: float, pitch: float, yaw: float) -> np.ndarray:
+    cr, sr, cp, sp, cy, sy = (
+        math.cos(roll),
+        math.sin(roll),
+        math.cos(pitch),
+        math.sin(pitch),
+        math.cos(yaw),
+        math.sin(yaw),
+    )
+    rz = np.array([[cy, -sy, 0], [sy, cy, 0], [0, 0, 1]])
+    ry = np.array([[cp, 0, sp], [0, 1, 0], [-sp, 0, cp]])
+    rx = np.array([[1, 0, 0], [0, cr, -sr], [0, sr, cr]])
+    return rz @ ry @ rx
+
+
+def _rotation_from_quaternion(q: Sequence[float]) -> np.ndarray:
+    x, y, z, w = np.asarray(q, dtype=float) / np.linalg.norm(q)
+    return np.array(
+        [
+            [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+            [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+            [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)],
+        ]
+    )
+
+
+def _quaternion_from_rotation(r: np.ndarray) -> tuple[float, float, float, float]:
+    # Shepperd's method: branch on the largest of w, x, y, z for numerical stability.
+    trace = np.trace(r)
+    if trace > 0:
+        s = 2 * math.sqrt(1 + trace)
+        q = ((r[2, 1] - r[1, 2]) / s, (r[0, 2] - r[2, 0]) / s, (r[1, 0] - r[0, 1]) / s, s / 4)
+    elif r[0, 0] >= r[1, 1] and r[0, 0] >= r[2, 2]:
+        s = 2 * math.sqrt(1 + r[0, 0] - r[1, 1] - r[2, 2])
+        q = (s / 4, (r[0, 1] + r[1, 0]) / s, (r[0, 2] + r[2, 0]) / s, (r[2, 1] - r[1, 2]) / s)
+    elif r[1, 1] >= r[2, 2]:
+        s = 2 * math.sqrt(1 + r[1, 1] - r[0, 0] - r[2, 2])
+        q = ((r[0, 1] + r[1, 0]) / s, s / 4, (r[1, 2] + r[2, 1]) / s, (r[0, 2] - r[2, 0]) / s)
+    else:
+        s = 2 * math.sqrt(1 + r[2, 2] - r[0, 0] - r[1, 1])
+        q = ((r[0, 2] + r[2, 0]) / s, (r[1, 2] + r[2, 1]) / s, s / 4, (r[1, 0] - r[0, 1]) / s)
+    norm = math.sqrt(sum(c * c for c in q))
+    return tuple(float(c / norm) for c in q)  # type: ignore[return-value]
+
+
+@dataclass(frozen=True)
+class Pose(_Schema):
+    """A pose: position [m] and either RPY [rad] (R = Rz(yaw) Ry(pitch) Rx(roll)) or a unit quaternion."""
+
+    xyz: tuple[float, float, float] = _field(_Vector(3, unit=" [m]"), doc="position [m]")
+    rpy: tuple[float, float, float] | None = _field(_Vector(3, unit=" [rad]"), None, "roll, pitch, yaw [rad]")
+    quat_xyzw: tuple[float, float, float, float] | None = _field(
+        _Vector(4), None, "unit quaternion x, y, z, w"
+    )
+
+    def _check(self) -> None:
+        if (self.rpy is None) == (self.quat_xyzw is None):
+            got = "both" if self.rpy is not None else "neither"
+            raise SceneError(f"expected exactly one of 'rpy', 'quat_xyzw', got {got}")
+        if self.quat_xyzw is not None:
+            norm = math.sqrt(sum(c * c for c in self.quat_xyzw))
+            if abs(norm - 1) > QUATERNION_TOLERANCE:
+                raise SceneError(
+                    f"expected a unit quaternion (norm within {QUATERNION_TOLERANCE:g} of 1), "
+                    f"got norm {norm:.9g}",
+                    ("quat_xyzw",),
+                )
+
+    @staticmethod
+    def identity() -> Pose:
+        return Pose(xyz=(0.0, 0.0, 0.0), rpy=(0.0, 0.0, 0.0))
+
+    @staticmethod
+    def from_matrix(matrix: np.ndarray) -> Pose:
+        """A pose from a (4, 4) homogeneous matrix, stored with a quaternion."""
+        m = np.asarray(matrix, dtype=float)
+        if m.shape != (4, 4) or not np.all(np.isfinite(m)):
+            raise ValueError(f"expected a finite (4, 4) matrix, got shape {m.shape}")
+        return Pose(xyz=tuple(float(v) for v in m[:3, 3]), quat_xyzw=_quaternion_from_rotation(m[:3, :3]))
+
+    def matrix(self) -> np.ndarray:
+        """The (4, 4) homogeneous matrix."""
+        out = np.eye(4)
+        out[:3, :3] = (
+            _rotation_from_rpy(*self.rpy)
+            if self.rpy is not None
+            else _rotation_from_quaternion(self.quat_xyzw)
+        )
+        out[:3, 3] = self.xyz
+        return out
+
+
+_IDENTITY = Pose.identity()
+
+
+@dataclass(frozen=True)
+class Robot(_Schema):
+    """The arm: a shipped robot (``"panda"``, ``"kuka_iiwa"``) or a URDF file relative to the scene file."""
+
+    urdf: str = _field(
+        _Text(), doc="shipped robot name, or a path to a .urdf file relative to the scene file"
+    )
+    base_pose: Pose = _field(_Nested(Pose), _IDENTITY, "pose of the base link in the world")
+    start: str | tuple[float, ...] = _field(_Start(), doc="joint configuration [rad], or 'grasp_cup'")
+    base_link: str | None = _field(_Text(), None, "first link of the chain (required for a URDF path)")
+    tip_link: str | None = _field(_Text(), None, "hand link of the chain (required for a URDF path)")
+
+    def is_shipped(self) -> bool:
+        return "/" not in self.urdf and "\\" not in self.urdf and not self.urdf.endswith(".urdf")
+
+    def _check(self) -> None:
+        if self.is_shipped():
+            known = _core.RobotModel.builtin_names()
+            if self.urdf not in known:
+                raise SceneError(
+                    f"unknown shipped robot {self.urdf!r} (expected one of: {', '.join(known)}; "
+                    "or a path to a .urdf file relative to the scene file)",
+                    ("urdf",),
+                )
+        elif self.base_link is None or self.tip_link is None:
+            raise SceneError("a URDF path needs 'base_link' and 'tip_link'")
+        if (self.base_link is None) != (self.tip_link is None):
+            raise SceneError("expected both 'base_link' and 'tip_link' or neither")
+
+
+@dataclass(frozen=True)
+class Table(_Schema):
+    """The table: a box; the pose is the box's centre (the top is at z = pose z + size z / 2)."""
+
+    size: tuple[float, float, float] = _field(_Vector(3, _POSITIVE, " [m]"), doc="full extents [m]")
+    pose: Pose = _field(_Nested(Pose), doc="pose of the box's centre")
+
+
+def _check_vessel(radius: float, height: float, wall: float) -> None:
+    if wall >= radius:
+        raise SceneError(f"expected wall < radius, got wall {wall!r} m >= radius {radius!r} m", ("wall",))
+    if wall >= height:
+        raise SceneError(f"expected wall < height, got wall {wall!r} m >= height {height!r} m", ("wall",))
+
+
+@dataclass(frozen=True)
+class Cup(_Schema):
+    """The cup: an open cylinder. Its frame has the origin at the centre of the base, z out of the mouth."""
+
+    radius: float = _field(_POSITIVE, doc="outer radius [m]")
+    height: float = _field(_POSITIVE, doc="outer height [m]")
+    wall: float = _field(_POSITIVE, doc="wall and base thickness [m]")
+    pose: Pose = _field(_Nested(Pose), doc="start pose of the cup frame (on the table)")
+    grasp: Pose = _field(_Nested(Pose), doc="the cup frame in the robot's hand (tool) frame")
+
+    def _check(self) -> None:
+        _check_vessel(self.radius, self.height, self.wall)
+
+
+@dataclass(frozen=True)
+class Bowl(_Schema):
+    """The bowl: an open cylinder; frame at the centre of the base, z up."""
+
+    radius: float = _field(_POSITIVE, doc="outer radius [m]")
+    height: float = _field(_POSITIVE, doc="outer height (the rim above the base) [m]")
+    wall: float = _field(_POSITIVE, doc="wall and base thickness [m]")
+    pose: Pose = _field(_Nested(Pose), doc="pose of the bowl frame")
+
+    def _check(self) -> None:
+        _check_vessel(self.radius, self.height, self.wall)
+
+
+@dataclass(frozen=True)
+class Obstacle(_Schema):
+    """A box (``size``: full extents) or a cylinder (``radius``, ``length`` along its z axis), posed at
+    its centre."""
+
+    name: str = _field(_Text(), doc="unique name")
+    type: str = _field(_Text(("box", "cylinder")), doc="box or cylinder")
+    size: tuple[float, float, float] | None = _field(
+        _Vector(3, _POSITIVE, " [m]"), None, "box: full extents [m]"
+    )
+    radius: float | None = _field(_POSITIVE, None, "cylinder: radius [m]")
+    length: float | None = _field(_POSITIVE, None, "cylinder: length along z [m]")
+    pose: Pose = _field(_Nested(Pose), doc="pose of the shape's centre")
+
+    def _check(self) -> None:
+        needs, refuses = (
+            (("size",), ("radius", "length")) if self.type == "box" else (("radius", "length"), ("size",))
+        )
+        for key in needs:
+            if getattr(self, key) is None:
+                raise SceneError(f"a {self.type} obstacle needs {key!r}")
+        for key in refuses:
+            if getattr(self, key) is not None:
+                raise SceneError(
+                    f"a {self.type} obstacle takes {' and '.join(map(repr, needs))}, not {key!r}"
+                )
+
+
+@dataclass(frozen=True)
+class Task(_Schema):
+    """What to do with the cup: ``pour`` or ``scoop``, with optional overrides of the region settings.
+
+    ``transition`` overrides fields of :class:`cmaplan.PouringTransitionSettings` and ``goal`` those of
+    :class:`cmaplan.PouringGoalSettings` (``cup_height`` comes from the cup). Scooping uses the same
+    region families for now.
+    """
+
+    type: str = _field(_Text(("pour", "scoop")), doc="pour or scoop")
+    transition: tuple[tuple[str, float], ...] = _field(
+        _Overrides(_core.PouringTransitionSettings), (), "overrides of PouringTransitionSettings"
+    )
+    goal: tuple[tuple[str, float], ...] = _field(
+        _Overrides(_core.PouringGoalSettings, excluded=("cup_height",)),
+        (),
+        "overrides of PouringGoalSettings",
+    )
+
+    def transition_settings(self) -> _core.PouringTransitionSettings:
+        return _core.PouringTransitionSettings(**dict(self.transition))
+
+    def goal_settings(self, cup_height: float) -> _core.PouringGoalSettings:
+        return _core.PouringGoalSettings(cup_height=cup_height, **dict(self.goal))
+
+    def _check(self) -> None:
+        for key, build in (
+            ("transition", lambda: _core.pouring_transition_region(np.eye(4), self.transition_settings())),
+            ("goal", lambda: _core.pouring_goal_region(np.eye(4), self.goal_settings(0.1))),
+        ):
+            try:
+                build()
+            except ValueError as error:
+                raise SceneError(str(error), (key,)) from None
+
+
+@dataclass(frozen=True)
+class Scene(_Schema):
+    """A tabletop problem. ``base_dir`` (the scene file's folder) resolves relative URDF paths."""
+
+    version: int = _field(_Version(), doc=f"format version, {SCENE_VERSION}")
+    robot: Robot = _field(_Nested(Robot))
+    table: Table = _field(_Nested(Table))
+    cup: Cup = _field(_Nested(Cup))
+    bowl: Bowl = _field(_Nested(Bowl))
+    obstacles: tuple[Obstacle, ...] = _field(_ListOf(Obstacle), (), "boxes and cylinders on the table")
+    task: Task = _field(_Nested(Task))
+    seed: int = _field(_Integer(0, 2**64 - 1), doc="seed of every random choice")
+    base_dir: str | None = field(default=None, compare=False, repr=False)
+
+    def _check(self) -> None:
+        seen = {}
+        for i, obstacle in enumerate(self.obstacles):
+            if obstacle.name in seen:
+                raise SceneError(
+                    f"duplicate obstacle name {obstacle.name!r} (also obstacles[{seen[obstacle.name]}])",
+                    ("obstacles", i, "name"),
+                )
+            seen[obstacle.name] = i
+        self._check_start()
+        lowest = self.task.transition_settings().min_height
+        if lowest <= self.bowl.height:
+            raise SceneError(
+                f"transition min_height {lowest!r} m is not above the bowl rim (bowl.height "
+                f"{self.bowl.height!r} m); set task.transition.min_height",
+                ("task", "transition"),
+            )
+
+    def _check_start(self) -> None:
+        if isinstance(self.robot.start, str):
+            return
+        robot = self.base_robot_model()
+        q = np.asarray(self.robot.start)
+        where = ("robot", "start")
+        if q.size != robot.dof:
+            raise SceneError(f"expected {robot.dof} joint values for {robot.name}, got {q.size}", where)
+        lower, upper = robot.lower_limits, robot.upper_limits
+        for i, name in enumerate(robot.joint_names):
+            if not lower[i] <= q[i] <= upper[i]:
+                raise SceneError(
+                    f"{name} = {float(q[i])!r} is outside its limits [{lower[i]:.4g}, {upper[i]:.4g}]",
+                    (*where, i),
+                )
+
+    def urdf_path(self) -> Path | None:
+        """The URDF file of a robot given by path (None for a shipped robot)."""
+        if self.robot.is_shipped():
+            return None
+        return Path(self.base_dir or ".") / self.robot.urdf
+
+    def base_robot_model(self) -> _core.RobotModel:
+        """The arm as the URDF describes it (base at the origin, no tool)."""
+        if self.robot.is_shipped():
+            if self.robot.base_link is None:
+                return _core.RobotModel.builtin(self.robot.urdf)
+            return _core.RobotModel.from_urdf_string(
+                _core.RobotModel.builtin_urdf(self.robot.urdf), self.robot.base_link, self.robot.tip_link
+            )
+        path = self.urdf_path()
+        try:
+            return _core.RobotModel.from_urdf_file(str(path), self.robot.base_link, self.robot.tip_link)
+        except FileNotFoundError:
+            raise SceneError(f"URDF file not found: {path}", ("robot", "urdf")) from None
+        except ValueError as error:
+            raise SceneError(str(error), ("robot", "urdf")) from None
+
+    def robot_model(self) -> _core.RobotModel:
+        """The arm placed at ``robot.base_pose`` holding the cup: its tool frame is the cup frame."""
+        return (
+            self.base_robot_model()
+            .with_base_pose(self.robot.base_pose.matrix())
+            .with_tool(self.cup.grasp.matrix())
+        )
+
+    def transition_region(self) -> _core.TaskSpaceRegion:
+        """Transition states: the cup upright around the bowl (settings with the task's overrides)."""
+        return _core.pouring_transition_region(self.bowl.pose.matrix(), self.task.transition_settings())
+
+    def goal_region(self) -> _core.TaskSpaceRegion:
+        """DMP goals: the cup's mouth over the bowl, tilted (settings with the task's overrides)."""
+        return _core.pouring_goal_region(self.bowl.pose.matrix(), self.task.goal_settings(self.cup.height))
+
+    def obstacle(self, name: str) -> Obstacle:
+        for obstacle in self.obstacles:
+            if obstacle.name == name:
+                return obstacle
+        raise ValueError(f"no obstacle named {name!r} (have: {', '.join(o.name for o in self.obstacles)})")
+
+    def to_document(self) -> dict:
+        """The scene as plain YAML-ready Python data."""
+        return _to_document(self)
+
+    def to_yaml(self) -> str:
+        """The scene as YAML text (comments of the original file are not kept)."""
+        body = yaml.dump(
+            self.to_document(),
+            Dumper=_Dumper,
+            sort_keys=False,
+            default_flow_style=False,
+            allow_unicode=True,
+            width=110,
+        )
+        return f"# cmaplan scene, format version {SCENE_VERSION}: SI units, radians\n{body}"
+
+
+# --------------------------------------------------------------------------------------------------
+# YAML reading and writing.
+
+
+class _FlowMap(dict):
+    """A mapping written on one line (poses)."""
+
+
+class _Dumper(yaml.SafeDumper):
+    pass
+
+
+_Dumper.add_representer(
+    list,
+    lambda d, v: d.represent_sequence(
+        "tag:yaml.org,2002:seq", v, flow_style=not any(isinstance(item, (dict, list)) for item in v)
+    ),
+)
+_Dumper.add_representer(
+    _FlowMap, lambda d, v: d.represent_mapping("tag:yaml.org,2002:map", list(v.items()), flow_style=True)
+)
+
+
+class _Loader(yaml.SafeLoader):
+    """SafeLoader that rejects duplicate keys and reads 1e-3 and 2.5e3 as numbers (YAML 1.2), where
+    PyYAML's YAML 1.1 rules would read them as strings."""
+
+    def construct_mapping(self, node: yaml.MappingNode, deep: bool = False) -> dict:
+        seen = {}
+        for key_node, _ in node.value:
+            key = self.construct_object(key_node, deep=deep)
+            try:
+                first = seen.get(key)
+            except TypeError:
+                raise SceneError(
+                    f"line {key_node.start_mark.line + 1}: expected a string key, got {_kind(key)}"
+                ) from None
+            if first is not None:
+                raise SceneError(
+                    f"line {key_node.start_mark.line + 1}: duplicate key {key!r} (first at line {first})"
+                )
+            seen[key] = key_node.start_mark.line + 1
+        return super().construct_mapping(node, deep=deep)
+
+
+_Loader.add_implicit_resolver(
+    "tag:yaml.org,2002:float",
+    re.compile(r"^[-+]?(?:[0-9][0-9_]*)(?:\.[0-9_]*)?[eE][-+]?[0-9]+$"),
+    list("-+0123456789"),
+)
+
+
+def parse_scene(text: str, source: str = "<string>", base_dir: str | Path | None = None) -> Scene:
+    """Parse scene YAML text; ``source`` names it in error messages, ``base_dir`` resolves URDF paths.
+
+    Raises
+    ------
+    SceneError
+        (a ValueError) naming ``source`` and the place in the document.
+    """
+    try:
+        document = yaml.load(text, Loader=_Loader)  # noqa: S506 (a SafeLoader subclass)
+    except SceneError as error:
+        raise error.in_file(source) from None
+    except yaml.MarkedYAMLError as error:
+        mark = error.problem_mark or error.context_mark
+        where = f"line {mark.line + 1}, column {mark.column + 1}: " if mark else ""
+        raise SceneError(
+            f"{where}YAML syntax error: {error.problem or error.context}", source=source
+        ) from None
+    except yaml.YAMLError as error:
+        raise SceneError(f"YAML error: {error}", source=source) from None
+    try:
+        return _scene_from_document(document, str(base_dir) if base_dir is not None else None)
+    except SceneError as error:
+        raise error.in_file(source) from None
+
+
+def _scene_from_document(document: Any, base_dir: str | None) -> Scene:
+    names = _field_names(Scene)
+    if document is None:
+        raise SceneError(f"expected a mapping with keys {', '.join(names)}; got an empty document")
+    if not isinstance(document, dict):
+        raise SceneError(f"expected a mapping with keys {', '.join(names)}; got {_kind(document)}")
+    # The version decides how to read the rest, so it is checked before anything else.
+    if "version" not in document:
+        raise SceneError("missing required key 'version'")
+    try:
+        _Version().parse(document["version"])
+    except SceneError as error:
+        raise error.within("version") from None
+    for key in document:
+        if key not in names:
+            raise SceneError(f"unknown key {key!r} (expected one of: {', '.join(names)})")
+    return Scene(**document, base_dir=base_dir)
+
+
+def load_scene(path: str | Path) -> Scene:
+    """Read a scene file.
+
+    Raises
+    ------
+    FileNotFoundError
+        When the file does not exist.
+    SceneError
+        (a ValueError) for anything else wrong, naming the file and the place in the document.
+    """
+    path = Path(path)
+    if not path.exists():
+        raise FileNotFoundError(f"scene file not found: {path}")
+    if not path.is_file():
+        raise SceneError("expected a scene file, got a directory", source=str(path))
+    try:
+        text = path.read_text(encoding="utf-8")
+    except UnicodeDecodeError as error:
+        raise SceneError(f"expected UTF-8 text: {error}", source=str(path)) from None
+    return parse_scene(text, source=str(path), base_dir=path.parent)
+
+
+def save_scene(scene: Scene, path: str | Path) -> None:
+    """Write a scene file atomically (a temporary file in the same folder, then os.replace).
+
+    A URDF given by a relative path is rewritten relative to the new file's folder.
+    """
+    path = Path(path)
+    folder = path.parent
+    if not scene.robot.is_shipped() and not os.path.isabs(scene.robot.urdf):
+        moved = os.path.relpath(Path(scene.base_dir or ".") / scene.robot.urdf, folder)
+        scene = dataclasses.replace(
+            scene, robot=dataclasses.replace(scene.robot, urdf=Path(moved).as_posix()), base_dir=str(folder)
+        )
+    text = scene.to_yaml()
+    fd, temporary = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=folder)
+    try:
+        with os.fdopen(fd, "w", encoding="utf-8") as out:
+            out.write(text)
+            out.flush()
+            os.fsync(out.fileno())
+        os.chmod(temporary, 0o644)
+        os.replace(temporary, path)
+    except BaseException:
+        try:
+            os.unlink(temporary)
+        except FileNotFoundError:
+            pass
+        raise
+
+
+def shipped_scenes() -> list:
+    """Names of the scene files shipped in cmaplan/scenes."""
+    folder = resources.files(__package__) / "scenes"
+    return sorted(p.name[: -len(".yaml")] for p in folder.iterdir() if p.name.endswith(".yaml"))
+
+
+def scene_path(name: str) -> str:
+    """Path of a shipped scene file (``"pour_default"``)."""
+    path = resources.files(__package__) / "scenes" / f"{name}.yaml"
+    if not path.is_file():
+        raise ValueError(f"unknown shipped scene {name!r}; expected one of: {', '.join(shipped_scenes())}")
+    return str(path)

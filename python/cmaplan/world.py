@@ -1,0 +1,53 @@
+"""Build the planner's collision world from a scene."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from . import _core
+from .scene import Scene
+
+#: A home configuration of the Panda, used to seed IK toward natural arm postures.
+PANDA_HOME = np.array([0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785])
+
+
+def cup_shapes(scene: Scene) -> list[_core.CollisionShape]:
+    """The cup as a collision primitive in its own frame (a solid cylinder: conservative)."""
+    origin = np.eye(4)
+    origin[2, 3] = scene.cup.height / 2
+    return [_core.CollisionShape.cylinder(scene.cup.radius, scene.cup.height, origin)]
+
+
+def collision_world(scene: Scene, robot: _core.RobotModel | None = None) -> _core.CollisionWorld:
+    """Table, bowl and obstacles as obstacles; the cup attached to the robot's tool frame.
+
+    The robot's base link may touch the table it stands on. The links allowed to touch the cup are
+    those in contact with it when the hand holds it: the fingers and the hand. The bowl is modelled as a solid cylinder, so the cup never dips into it.
+    """
+    robot = robot or scene.robot_model()
+    world = _core.CollisionWorld(robot)
+    world.add_box("table", np.asarray(scene.table.size), scene.table.pose.matrix())
+    world.allow_collision(robot.base_link, "table")  # the base stands on the table
+    bowl_centre = scene.bowl.pose.matrix() @ _translation(0.0, 0.0, scene.bowl.height / 2)
+    world.add_cylinder("bowl", scene.bowl.radius, scene.bowl.height, bowl_centre)
+    for obstacle in scene.obstacles:
+        if obstacle.type == "box":
+            world.add_box(obstacle.name, np.asarray(obstacle.size), obstacle.pose.matrix())
+        else:
+            world.add_cylinder(obstacle.name, obstacle.radius, obstacle.length, obstacle.pose.matrix())
+    world.attach("cup", cup_shapes(scene), touch_links=_links_touching_a_held_cup(scene, robot))
+    return world
+
+
+def _links_touching_a_held_cup(scene: Scene, robot: _core.RobotModel) -> list[str]:
+    """Robot links in contact with the cup at any configuration (the cup is rigid in the tool frame)."""
+    probe = _core.CollisionWorld(robot)
+    probe.attach("cup", cup_shapes(scene))
+    q = np.clip(PANDA_HOME if robot.dof == 7 else np.zeros(robot.dof), robot.lower_limits, robot.upper_limits)
+    return sorted({a if b == "cup" else b for a, b in probe.contacts(q) if "cup" in (a, b)})
+
+
+def _translation(x: float, y: float, z: float) -> np.ndarray:
+    t = np.eye(4)
+    t[:3, 3] = (x, y, z)
+    return t

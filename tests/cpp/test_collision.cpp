@@ -1,0 +1,338 @@
+#include <fcl/fcl.h>
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+#include <random>
+#include <thread>
+
+#include "cmaplan/collision/collision_world.hpp"
+
+namespace cmaplan {
+namespace {
+
+// A planar two-joint arm with one primitive per link, so that distances can be worked out by hand:
+// at q = 0 the upper arm is a cylinder (radius 0.05) along x from 0 to 0.5 at height 0.1, the
+// forearm a box 0.4 x 0.06 x 0.06 from x = 0.5 to 0.9 at the same height.
+const char* kTwoLinkUrdf = R"(<robot name="two_link">
+  <link name="base">
+    <collision><origin xyz="0 0 0.05"/><geometry><box size="0.2 0.2 0.1"/></geometry></collision>
+  </link>
+  <joint name="j1" type="revolute">
+    <parent link="base"/><child link="upper"/><origin xyz="0 0 0.1"/><axis xyz="0 0 1"/>
+    <limit lower="-3" upper="3" velocity="1" effort="1"/>
+  </joint>
+  <link name="upper">
+    <collision><origin xyz="0.25 0 0" rpy="0 1.5707963267948966 0"/><geometry><cylinder radius="0.05" length="0.5"/></geometry></collision>
+  </link>
+  <joint name="j2" type="revolute">
+    <parent link="upper"/><child link="fore"/><origin xyz="0.5 0 0"/><axis xyz="0 0 1"/>
+    <limit lower="-2.8" upper="2.8" velocity="1" effort="1"/>
+  </joint>
+  <link name="fore">
+    <collision><origin xyz="0.2 0 0"/><geometry><box size="0.4 0.06 0.06"/></geometry></collision>
+  </link>
+</robot>)";
+
+RobotModel twoLink() {
+  RobotModelOptions options;
+  options.base_link = "base";
+  options.tip_link = "fore";
+  return RobotModel::fromUrdfString(kTwoLinkUrdf, options);
+}
+
+CollisionWorld twoLinkWorld() { return CollisionWorld(twoLink(), CollisionSettings{.self_collision_samples = 0}); }
+
+Pose at(double x, double y, double z) {
+  Pose p = Pose::Identity();
+  p.translation() << x, y, z;
+  return p;
+}
+
+CollisionShape sphere(double radius, const Pose& origin = Pose::Identity()) {
+  CollisionShape s;
+  s.type = CollisionShape::Type::Sphere;
+  s.size << radius, 0, 0;
+  s.origin = origin;
+  return s;
+}
+
+CollisionShape box(double x, double y, double z, const Pose& origin = Pose::Identity()) {
+  CollisionShape s;
+  s.type = CollisionShape::Type::Box;
+  s.size << x, y, z;
+  s.origin = origin;
+  return s;
+}
+
+CollisionShape cylinder(double radius, double length, const Pose& origin = Pose::Identity()) {
+  CollisionShape s;
+  s.type = CollisionShape::Type::Cylinder;
+  s.size << radius, length, 0;
+  s.origin = origin;
+  return s;
+}
+
+Eigen::VectorXd vec(std::initializer_list<double> v) {
+  Eigen::VectorXd out(static_cast<Eigen::Index>(v.size()));
+  Eigen::Index i = 0;
+  for (double x : v) out[i++] = x;
+  return out;
+}
+
+bool hasContact(const std::vector<Contact>& contacts, const std::string& a, const std::string& b) {
+  for (const Contact& c : contacts) {
+    if ((c.first == a && c.second == b) || (c.first == b && c.second == a)) return true;
+  }
+  return false;
+}
+
+template <typename Fn>
+void expectInvalidArgument(Fn&& fn, const std::string& fragment) {
+  try {
+    fn();
+    ADD_FAILURE() << "expected std::invalid_argument mentioning '" << fragment << "'";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find(fragment), std::string::npos) << e.what();
+  }
+}
+
+// --- constructed cases on the two-link arm ----------------------------------------------------
+
+TEST(CollisionTwoLink, SphereAtTheShapeTouchesAndOneCentimetreAwayDoesNot) {
+  CollisionWorld world = twoLinkWorld();
+  const Eigen::VectorXd q = vec({0, 0});
+  world.addObstacle({"ball", sphere(0.02), at(0.25, 0, 0.1)});
+  EXPECT_TRUE(world.inCollision(q));
+  EXPECT_FALSE(world.isValid(q));
+  const auto contacts = world.contacts(q);
+  ASSERT_EQ(contacts.size(), 1u);
+  EXPECT_EQ(contacts[0], (Contact{"upper", "ball"}));
+  EXPECT_LE(world.clearance(q), 0.0);
+
+  world.removeObstacle("ball");
+  world.addObstacle({"ball", sphere(0.02), at(0.25, 0, 0.1 + 0.05 + 0.02 + 0.01)});  // 1 cm above the cylinder
+  EXPECT_FALSE(world.inCollision(q));
+  EXPECT_TRUE(world.isValid(q));
+  EXPECT_TRUE(world.contacts(q).empty());
+  EXPECT_NEAR(world.clearance(q), 0.01, 1e-5);
+}
+
+TEST(CollisionTwoLink, BoxAndCylinderObstaclesAtKnownDistances) {
+  CollisionWorld world = twoLinkWorld();
+  const Eigen::VectorXd q = vec({0, 0});
+  // 2 cm beyond the forearm's end (x = 0.9), tilted so that FCL's GJK path is taken.
+  Pose tilted = at(0.9 + 0.02 + 0.05, 0, 0.1);
+  tilted.linear() = Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitX()).toRotationMatrix();
+  world.addObstacle({"crate", box(0.1, 0.5, 0.5), tilted});
+  EXPECT_NEAR(world.clearance(q), 0.02, 1e-5);
+  EXPECT_FALSE(world.inCollision(q));
+  // An upright can whose wall is 5 mm from the forearm's side (y = 0.03).
+  world.addObstacle({"can", cylinder(0.04, 0.3), at(0.7, 0.03 + 0.005 + 0.04, 0.1)});
+  EXPECT_NEAR(world.clearance(q), 0.005, 1e-5);
+  EXPECT_FALSE(world.inCollision(q));
+  // Rotating the forearm towards the can by a few degrees makes them touch.
+  EXPECT_TRUE(hasContact(world.contacts(vec({0, 0.2})), "fore", "can"));
+}
+
+TEST(CollisionTwoLink, ClearanceDecreasesAsAnObstacleApproaches) {
+  const Eigen::VectorXd q = vec({0, 0});
+  double previous = std::numeric_limits<double>::infinity();
+  for (int i = 0; i <= 12; ++i) {
+    CollisionWorld world = twoLinkWorld();
+    const double z = 0.4 - 0.025 * i;  // from 0.4 down into the upper arm
+    world.addObstacle({"ball", sphere(0.03), at(0.3, 0, z)});
+    const double clearance = world.clearance(q);
+    EXPECT_LT(clearance, previous) << "at z = " << z;
+    previous = clearance;
+    const double expected = z - 0.1 - 0.05 - 0.03;
+    if (expected > 0) EXPECT_NEAR(clearance, expected, 1e-5);
+    EXPECT_EQ(world.inCollision(q), expected < 0);
+    if (world.inCollision(q)) EXPECT_LE(clearance, 0.0);
+  }
+  EXPECT_LT(previous, 0.0);
+}
+
+TEST(CollisionTwoLink, AllowedCollisionMatrixChangesTheAnswer) {
+  CollisionWorld world = twoLinkWorld();
+  const Eigen::VectorXd q = vec({0, 0});
+  world.addObstacle({"ball", sphere(0.02), at(0.25, 0, 0.1)});
+  ASSERT_TRUE(world.inCollision(q));
+  EXPECT_FALSE(world.isCollisionAllowed("upper", "ball"));
+  world.allowCollision("ball", "upper");
+  EXPECT_TRUE(world.isCollisionAllowed("upper", "ball"));
+  EXPECT_FALSE(world.inCollision(q));
+  EXPECT_TRUE(world.contacts(q).empty());
+  EXPECT_NEAR(world.clearance(q), 0.13, 1e-5);  // now the base box (x <= 0.1) is the ball's nearest body
+  world.disallowCollision("upper", "ball");
+  EXPECT_TRUE(world.inCollision(q));
+  // Removing an obstacle forgets its entries: a new obstacle of the same name starts disallowed.
+  world.allowCollision("ball", "upper");
+  world.removeObstacle("ball");
+  world.addObstacle({"ball", sphere(0.02), at(0.25, 0, 0.1)});
+  EXPECT_FALSE(world.isCollisionAllowed("upper", "ball"));
+  EXPECT_TRUE(world.inCollision(q));
+}
+
+TEST(CollisionTwoLink, DefaultMatrixAllowsAdjacentLinksAndFindsNeverCollidingPairs) {
+  CollisionWorld bare = twoLinkWorld();
+  EXPECT_TRUE(bare.isCollisionAllowed("base", "upper"));
+  EXPECT_TRUE(bare.isCollisionAllowed("upper", "fore"));
+  EXPECT_FALSE(bare.isCollisionAllowed("base", "fore"));
+  // The forearm cannot fold back onto the base: at |j2| = 2.8 its nearest corner stays 0.155 m from
+  // the base's axis, beyond the base box's half-diagonal of 0.141 m.
+  CollisionWorld sampled(twoLink(), CollisionSettings{.self_collision_samples = 500, .seed = 3});
+  EXPECT_TRUE(sampled.isCollisionAllowed("base", "fore"));
+  CollisionWorld again(twoLink(), CollisionSettings{.self_collision_samples = 0});
+  const SelfCollisionReport report = again.computeNeverCollidingPairs(500, 3);
+  EXPECT_EQ(report.samples, 500);
+  ASSERT_EQ(report.never_colliding.size(), 1u);
+  EXPECT_TRUE(report.always_colliding.empty());
+  EXPECT_TRUE(again.isCollisionAllowed("fore", "base"));
+}
+
+TEST(CollisionTwoLink, JointLimitsMakeAStateInvalidButNotInCollision) {
+  CollisionWorld world = twoLinkWorld();
+  EXPECT_TRUE(world.isValid(vec({2.9, 0})));
+  EXPECT_FALSE(world.isValid(vec({3.1, 0})));
+  EXPECT_FALSE(world.inCollision(vec({3.1, 0})));
+  EXPECT_FALSE(world.isValid(vec({0, -2.81})));
+}
+
+TEST(CollisionTwoLink, MotionValidityCatchesAnObstacleBetweenFreeEnds) {
+  CollisionWorld world = twoLinkWorld();
+  // A post on the y axis, 0.3 m out: the upper arm sweeps through it when j1 turns from -1 to 2.5.
+  world.addObstacle({"post", cylinder(0.02, 0.5), at(0, 0.3, 0.25)});
+  const Eigen::VectorXd q0 = vec({-1, 0}), q1 = vec({2.5, 0});
+  ASSERT_TRUE(world.isValid(q0));
+  ASSERT_TRUE(world.isValid(q1));
+  EXPECT_FALSE(world.isMotionValid(q0, q1, 0.02));
+  EXPECT_FALSE(world.isMotionValid(q1, q0, 0.02));
+  // Steps longer than the whole segment only look at the two ends.
+  EXPECT_TRUE(world.isMotionValid(q0, q1, 10.0));
+  // Turning the other way round misses the post.
+  EXPECT_TRUE(world.isMotionValid(q0, vec({-2.5, 0}), 0.02));
+  // A zero-length motion is its end state.
+  EXPECT_TRUE(world.isMotionValid(q0, q0, 0.02));
+  world.resetStats();
+  EXPECT_TRUE(world.isMotionValid(vec({-1, 0}), vec({-1.5, 0}), 0.1));
+  EXPECT_EQ(world.stats().states, 6u);  // 0.5 rad in steps of 0.1: 5 steps, 6 states
+}
+
+TEST(CollisionTwoLink, AttachedObjectCollidesWhereTheBareRobotMisses) {
+  CollisionWorld world = twoLinkWorld();
+  const Eigen::VectorXd q = vec({0, 0});
+  // The tool frame is the forearm's frame at x = 0.5; a rod held along its x from x = 0.52 to 1.12.
+  world.addObstacle({"wall", box(0.05, 1.0, 1.0), at(1.05, 0, 0.1)});
+  EXPECT_FALSE(world.inCollision(q));
+  world.attach({"rod", {cylinder(0.02, 0.6, at(0.32, 0, 0) * Pose(Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitY())))},
+                {"fore"}});
+  EXPECT_TRUE(world.inCollision(q));
+  const auto contacts = world.contacts(q);
+  ASSERT_EQ(contacts.size(), 1u);  // the rod overlaps its touch link "fore" too, which is allowed
+  EXPECT_EQ(contacts[0], (Contact{"rod", "wall"}));
+  world.detach("rod");
+  EXPECT_FALSE(world.inCollision(q));
+}
+
+TEST(CollisionTwoLink, AttachedObjectTouchesOnlyItsTouchLinks) {
+  CollisionWorld world = twoLinkWorld();
+  const Eigen::VectorXd q = vec({0, 0});
+  const CollisionShape held = sphere(0.04, at(0.05, 0, 0));  // inside the forearm's box
+  world.attach({"held", {held}, {"fore"}});
+  EXPECT_FALSE(world.inCollision(q));
+  EXPECT_TRUE(world.isCollisionAllowed("held", "fore"));
+  world.detach("held");
+  world.attach({"held", {held}, {}});
+  EXPECT_TRUE(hasContact(world.contacts(q), "fore", "held"));
+  ASSERT_EQ(world.contacts(q).size(), 1u);
+  EXPECT_EQ(world.contacts(q)[0], (Contact{"fore", "held"}));
+}
+
+TEST(CollisionTwoLink, ContactsListEveryPairOnce) {
+  CollisionWorld world = twoLinkWorld();
+  const Eigen::VectorXd q = vec({0, 0});
+  world.addObstacle({"slab", box(2.0, 0.02, 0.5), at(0.5, 0, 0.1)});  // through the whole arm
+  const auto contacts = world.contacts(q);
+  EXPECT_EQ(contacts.size(), 3u);
+  EXPECT_TRUE(hasContact(contacts, "base", "slab"));
+  EXPECT_TRUE(hasContact(contacts, "upper", "slab"));
+  EXPECT_TRUE(hasContact(contacts, "fore", "slab"));
+}
+
+TEST(CollisionTwoLink, SceneBookkeeping) {
+  CollisionWorld world = twoLinkWorld();
+  world.addObstacle({"a", sphere(0.1), at(2, 0, 0)});
+  world.addObstacle({"b", box(0.1, 0.1, 0.1), at(0, 2, 0)});
+  ASSERT_EQ(world.obstacles().size(), 2u);
+  EXPECT_EQ(world.obstacles()[1].name, "b");
+  const std::vector<std::string> names{"base", "upper", "fore", "a", "b"};
+  EXPECT_EQ(world.bodyNames(), names);
+  world.removeObstacle("a");
+  EXPECT_EQ(world.obstacles().size(), 1u);
+  world.clearObstacles();
+  EXPECT_TRUE(world.obstacles().empty());
+  world.attach({"x", {sphere(0.01)}, {}});
+  world.attach({"y", {sphere(0.01, at(0.5, 0, 0))}, {}});
+  EXPECT_EQ(world.attachedObjects().size(), 2u);
+  world.detachAll();
+  EXPECT_TRUE(world.attachedObjects().empty());
+  EXPECT_NEAR(world.clearance(vec({0, 0})), 0.4, 1e-5);  // base-fore is the only pair left
+  world.allowCollision("base", "fore");
+  EXPECT_EQ(world.clearance(vec({0, 0})), std::numeric_limits<double>::infinity());
+}
+
+TEST(CollisionTwoLink, BadInputIsRejectedWithAClearMessage) {
+  CollisionWorld world = twoLinkWorld();
+  world.addObstacle({"ball", sphere(0.02), at(2, 0, 0)});
+  expectInvalidArgument([&] { world.addObstacle({"ball", sphere(0.02), at(3, 0, 0)}); }, "already taken by an obstacle");
+  expectInvalidArgument([&] { world.addObstacle({"upper", sphere(0.02), at(3, 0, 0)}); }, "already taken by a robot link");
+  expectInvalidArgument([&] { world.addObstacle({"", sphere(0.02), at(3, 0, 0)}); }, "non-empty name");
+  expectInvalidArgument([&] { world.removeObstacle("nope"); }, "unknown obstacle 'nope'");
+  expectInvalidArgument([&] { world.detach("nope"); }, "unknown attached object 'nope'");
+  expectInvalidArgument([&] { world.allowCollision("upper", "nope"); }, "unknown name 'nope'");
+  expectInvalidArgument([&] { world.isCollisionAllowed("nope", "upper"); }, "unknown name 'nope'");
+  expectInvalidArgument([&] { world.allowCollision("upper", "upper"); }, "two different names");
+  CollisionShape mesh;
+  mesh.type = CollisionShape::Type::Mesh;
+  mesh.mesh = "cup.obj";
+  expectInvalidArgument([&] { world.addObstacle({"m", mesh, at(3, 0, 0)}); }, "obstacle 'm': has mesh collision geometry ('cup.obj')");
+  expectInvalidArgument([&] { world.attach({"cup", {mesh}, {}}); }, "attached object 'cup' shape 0: has mesh");
+  expectInvalidArgument([&] { world.addObstacle({"neg", sphere(-0.1), at(3, 0, 0)}); }, "finite positive radius");
+  expectInvalidArgument([&] { world.addObstacle({"flat", box(0.1, 0, 0.1), at(3, 0, 0)}); }, "finite positive full extents");
+  expectInvalidArgument([&] { world.addObstacle({"nan", cylinder(NAN, 0.1), at(3, 0, 0)}); }, "finite positive (radius, length)");
+  expectInvalidArgument([&] { world.addObstacle({"nanpose", sphere(0.1), at(NAN, 0, 0)}); }, "obstacle 'nanpose' pose: expected a finite pose");
+  Pose skew = at(3, 0, 0);
+  skew.linear()(0, 1) = 0.5;
+  expectInvalidArgument([&] { world.addObstacle({"skew", sphere(0.1), skew}); }, "R R^T = I");
+  expectInvalidArgument([&] { world.attach({"empty", {}, {}}); }, "at least one shape");
+  expectInvalidArgument([&] { world.attach({"cup", {sphere(0.01)}, {"panda_hand"}}); }, "touch link 'panda_hand' is not a link");
+  expectInvalidArgument([&] { world.isValid(vec({0})); }, "expected 2 joint values, got 1");
+  expectInvalidArgument([&] { world.inCollision(vec({0, NAN})); }, "finite");
+  expectInvalidArgument([&] { world.contacts(vec({0, 0, 0})); }, "expected 2 joint values, got 3");
+  expectInvalidArgument([&] { world.clearance(vec({NAN, 0})); }, "finite");
+  expectInvalidArgument([&] { world.isMotionValid(vec({0, 0}), vec({1}), 0.1); }, "isMotionValid: q1");
+  expectInvalidArgument([&] { world.isMotionValid(vec({0, 0}), vec({1, 0}), 0.0); }, "resolution > 0");
+  expectInvalidArgument([&] { world.isMotionValid(vec({0, 0}), vec({1, 0}), -0.1); }, "resolution > 0");
+  expectInvalidArgument([&] { world.isMotionValid(vec({0, 0}), vec({1, 0}), NAN); }, "resolution > 0");
+  expectInvalidArgument([&] { world.computeNeverCollidingPairs(-1, 0); }, "samples >= 0");
+  expectInvalidArgument([&] { CollisionWorld(twoLink(), CollisionSettings{.self_collision_samples = -5}); }, ">= 0");
+  // Nothing half-added after the failures.
+  EXPECT_EQ(world.obstacles().size(), 1u);
+  EXPECT_TRUE(world.attachedObjects().empty());
+}
+
+TEST(CollisionTwoLink, RobotLinkWithMeshGeometryIsRejected) {
+  std::string urdf = kTwoLinkUrdf;
+  const std::string cylinder_tag = R"(<cylinder radius="0.05" length="0.5"/>)";
+  urdf.replace(urdf.find(cylinder_tag), cylinder_tag.size(), R"(<mesh filename="package://arm/upper.obj"/>)");
+  RobotModelOptions options;
+  options.base_link = "base";
+  options.tip_link = "fore";
+  const RobotModel robot = RobotModel::fromUrdfString(urdf, options);
+  expectInvalidArgument([&] { CollisionWorld world(robot); }, "link 'upper' of robot 'two_link': has mesh collision geometry");
+  expectInvalidArgument([&] { CollisionWorld world(robot); }, "needs primitive collision geometry");
+}
+
+}  // namespace
+}  // namespace cmaplan

@@ -1,0 +1,140 @@
+#include <gtest/gtest.h>
+
+#include "cmaplan/robot/ik.hpp"
+
+namespace cmaplan {
+namespace {
+
+// Count-bounded settings: tests must not depend on how busy the machine is.
+IkSettings countBounded(std::uint64_t seed) {
+  IkSettings s;
+  s.timeout = 0;
+  s.max_restarts = 500;
+  s.seed = seed;
+  return s;
+}
+
+class IkRoundTrip : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(IkRoundTrip, SolvesRandomReachablePosesWithinTolerance) {
+  const RobotModel robot = RobotModel::builtin(GetParam());
+  IkSolver solver(robot, countBounded(3));
+  IkSolver sampler(robot, IkSettings{.seed = 4});
+  int solved = 0;
+  const int trials = 300;
+  for (int i = 0; i < trials; ++i) {
+    const Pose target = robot.toolPose(sampler.randomConfiguration());
+    const IkResult r = solver.solve(target, sampler.randomConfiguration());
+    if (!r.success) continue;
+    ++solved;
+    EXPECT_TRUE(robot.withinLimits(r.q));
+    const auto e = poseError(target, robot.toolPose(r.q));
+    EXPECT_LT(e.head<3>().norm(), 1e-5);
+    EXPECT_LT(e.tail<3>().norm(), 1e-5);
+  }
+  EXPECT_EQ(solved, trials);
+}
+
+INSTANTIATE_TEST_SUITE_P(Robots, IkRoundTrip, ::testing::Values("panda", "kuka_iiwa"));
+
+TEST(Ik, SameSeedSameSolution) {
+  const RobotModel robot = RobotModel::builtin("panda");
+  IkSolver sampler(robot, IkSettings{.seed = 9});
+  const Pose target = robot.toolPose(sampler.randomConfiguration());
+  const Eigen::VectorXd seed = sampler.randomConfiguration();
+  IkSolver a(robot, countBounded(21)), b(robot, countBounded(21));
+  const IkResult ra = a.solve(target, seed), rb = b.solve(target, seed);
+  ASSERT_TRUE(ra.success);
+  EXPECT_EQ(ra.q, rb.q);
+}
+
+TEST(Ik, DistanceModeIsNearerTheSeedThanSpeedMode) {
+  const RobotModel robot = RobotModel::builtin("panda");
+  IkSolver sampler(robot, IkSettings{.seed = 12});
+  double speed_total = 0, distance_total = 0;
+  for (int i = 0; i < 20; ++i) {
+    const Eigen::VectorXd q_true = sampler.randomConfiguration();
+    const Pose target = robot.toolPose(q_true);
+    const Eigen::VectorXd seed = sampler.randomConfiguration();
+    IkSettings s = countBounded(30 + i);
+    s.max_restarts = 40;
+    IkSolver speed(robot, s);
+    s.mode = IkMode::Distance;
+    IkSolver distance(robot, s);
+    const IkResult rs = speed.solve(target, seed), rd = distance.solve(target, seed);
+    ASSERT_TRUE(rs.success && rd.success);
+    EXPECT_LE((rd.q - seed).norm(), (rs.q - seed).norm() + 1e-12);
+    speed_total += (rs.q - seed).norm();
+    distance_total += (rd.q - seed).norm();
+  }
+  EXPECT_LT(distance_total, speed_total);
+}
+
+std::vector<Pose> straightLine(const Pose& from, const Eigen::Vector3d& delta, int steps) {
+  std::vector<Pose> poses;
+  for (int i = 1; i <= steps; ++i) {
+    Pose p = from;
+    p.translation() += delta * (static_cast<double>(i) / steps);
+    poses.push_back(p);
+  }
+  return poses;
+}
+
+TEST(IkTrace, FollowsAReachableLineContinuously) {
+  const RobotModel robot = RobotModel::builtin("panda");
+  Eigen::VectorXd q0(7);
+  q0 << 0.0, -0.4, 0.0, -2.2, 0.0, 1.8, 0.8;
+  IkSolver solver(robot, countBounded(1));
+  const auto poses = straightLine(robot.toolPose(q0), Eigen::Vector3d(0.0, 0.2, 0.05), 50);
+  const IkTrace t = solver.trace(poses, q0, IkTraceSettings{.max_joint_jump = 0.2});
+  EXPECT_EQ(t.traced, 50);
+  EXPECT_DOUBLE_EQ(t.completion, 1.0);
+  EXPECT_LE(t.max_jump, 0.2);
+  EXPECT_GT(t.max_jump, 0.0);
+  for (size_t i = 0; i < poses.size(); ++i) {
+    EXPECT_LT((robot.toolPose(t.path[i]).translation() - poses[i].translation()).norm(), 1e-5);
+  }
+}
+
+TEST(IkTrace, StopsAtTheFirstUnreachableWaypoint) {
+  const RobotModel robot = RobotModel::builtin("panda");
+  Eigen::VectorXd q0(7);
+  q0 << 0.0, -0.4, 0.0, -2.2, 0.0, 1.8, 0.8;
+  IkSolver solver(robot, countBounded(1));
+  auto poses = straightLine(robot.toolPose(q0), Eigen::Vector3d(0.0, 0.1, 0.0), 10);
+  Pose far = poses.back();
+  far.translation() << 3.0, 0.0, 0.5;  // 3 m away: beyond the Panda's reach
+  poses.push_back(far);
+  poses.push_back(poses[9]);
+  const IkTrace t = solver.trace(poses, q0);
+  EXPECT_EQ(t.traced, 10);
+  EXPECT_NEAR(t.completion, 10.0 / 12.0, 1e-12);
+}
+
+TEST(IkTrace, ReportsTheJumpBoundAsADiscontinuity) {
+  const RobotModel robot = RobotModel::builtin("panda");
+  Eigen::VectorXd q0(7), q1(7);
+  q0 << 0.0, -0.4, 0.0, -2.2, 0.0, 1.8, 0.8;
+  q1 << 1.2, 0.3, -0.5, -1.5, 0.4, 2.4, -0.3;  // far away in joint space
+  IkSolver solver(robot, countBounded(1));
+  const std::vector<Pose> poses = {robot.toolPose(q1)};
+  const IkTrace t = solver.trace(poses, q0, IkTraceSettings{.max_joint_jump = 0.1, .local_restarts = 2});
+  EXPECT_EQ(t.traced, 0);  // reaching it needs a jump above 0.1 rad
+  EXPECT_DOUBLE_EQ(t.completion, 0.0);
+}
+
+TEST(Ik, RejectsBadInput) {
+  const RobotModel robot = RobotModel::builtin("panda");
+  IkSolver solver(robot, countBounded(1));
+  Pose bad = Pose::Identity();
+  bad.translation().x() = std::nan("");
+  EXPECT_THROW(solver.solve(bad, Eigen::VectorXd::Zero(7)), std::invalid_argument);
+  EXPECT_THROW(solver.solve(Pose::Identity(), Eigen::VectorXd::Zero(3)), std::invalid_argument);
+  IkSettings never_ends;
+  never_ends.timeout = 0;
+  never_ends.max_restarts = -1;
+  EXPECT_THROW(IkSolver(robot, never_ends), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace cmaplan

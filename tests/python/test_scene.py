@@ -1,0 +1,349 @@
+"""Scene files: the shipped scene, round trips, and a message for each kind of bad file."""
+
+from __future__ import annotations
+
+import copy
+import math
+import shutil
+from pathlib import Path
+
+import cmaplan
+import numpy as np
+import pytest
+import yaml
+from cmaplan.scene import Obstacle, Pose, Scene
+
+DATA = Path(__file__).resolve().parents[1] / "data" / "scenes"
+
+# A small valid scene; each bad-file test breaks one thing in a copy of it.
+MINIMAL = {
+    "version": 1,
+    "robot": {"urdf": "panda", "start": [0.0, -0.5, 0.0, -2.0, 0.0, 1.6, 0.8]},
+    "table": {"size": [1.0, 1.0, 0.05], "pose": {"xyz": [0.4, 0.0, -0.025], "rpy": [0, 0, 0]}},
+    "cup": {
+        "radius": 0.035,
+        "height": 0.1,
+        "wall": 0.004,
+        "pose": {"xyz": [0.5, -0.2, 0.0], "rpy": [0, 0, 0]},
+        "grasp": {"xyz": [0.07, 0.0, 0.105], "rpy": [0, -1.5707963267948966, 0]},
+    },
+    "bowl": {
+        "radius": 0.08,
+        "height": 0.07,
+        "wall": 0.005,
+        "pose": {"xyz": [0.45, 0.3, 0.0], "quat_xyzw": [0, 0, 0, 1]},
+    },
+    "obstacles": [
+        {
+            "name": "box",
+            "type": "box",
+            "size": [0.1, 0.1, 0.2],
+            "pose": {"xyz": [0.6, 0.0, 0.1], "rpy": [0, 0, 0.3]},
+        },
+        {
+            "name": "jar",
+            "type": "cylinder",
+            "radius": 0.04,
+            "length": 0.12,
+            "pose": {"xyz": [0.4, 0.1, 0.06], "rpy": [0, 0, 0]},
+        },
+    ],
+    "task": {"type": "pour"},
+    "seed": 3,
+}
+
+
+def write(tmp_path: Path, document, name: str = "scene.yaml") -> Path:
+    path = tmp_path / name
+    path.write_text(document if isinstance(document, str) else yaml.safe_dump(document, sort_keys=False))
+    return path
+
+
+def broken(edit) -> dict:
+    document = copy.deepcopy(MINIMAL)
+    edit(document)
+    return document
+
+
+def test_the_shipped_scene_loads():
+    assert "pour_default" in cmaplan.shipped_scenes()
+    scene = cmaplan.load_scene(cmaplan.scene_path("pour_default"))
+    assert scene.version == 1 and scene.task.type == "pour" and scene.robot.start == "grasp_cup"
+    assert 4 <= len(scene.obstacles) <= 6
+    assert {o.type for o in scene.obstacles} == {"box", "cylinder"}
+    assert scene.robot_model().dof == 7
+
+
+def test_the_shipped_scene_is_a_sensible_tabletop():
+    scene = cmaplan.load_scene(cmaplan.scene_path("pour_default"))
+    table_top = scene.table.pose.xyz[2] + scene.table.size[2] / 2
+    assert table_top == pytest.approx(0.0)
+    cup, bowl = np.array(scene.cup.pose.xyz), np.array(scene.bowl.pose.xyz)
+    assert cup[2] == bowl[2] == table_top
+    assert np.linalg.norm(cup[:2] - bowl[:2]) >= 0.40
+    assert 0.4 <= np.linalg.norm(cup[:2]) <= 0.65  # about 0.5 m in front of the base
+    # Footprints as circles: nothing overlaps, and everything stands on the table top.
+    things = [("cup", cup[:2], scene.cup.radius), ("bowl", bowl[:2], scene.bowl.radius)]
+    for o in scene.obstacles:
+        half_height = o.size[2] / 2 if o.type == "box" else o.length / 2
+        assert o.pose.xyz[2] - half_height == pytest.approx(table_top), o.name
+        radius = np.linalg.norm(o.size[:2]) / 2 if o.type == "box" else o.radius
+        things.append((o.name, np.array(o.pose.xyz[:2]), radius))
+    for i, (a, pa, ra) in enumerate(things):
+        for b, pb, rb in things[i + 1 :]:
+            assert np.linalg.norm(pa - pb) > ra + rb, (a, b)
+    # Clutter between the cup and the bowl: obstacles near the segment joining them.
+    direction = (bowl[:2] - cup[:2]) / np.linalg.norm(bowl[:2] - cup[:2])
+    between = 0
+    for o in scene.obstacles:
+        rel = np.array(o.pose.xyz[:2]) - cup[:2]
+        along = rel @ direction
+        across = abs(rel[0] * direction[1] - rel[1] * direction[0])
+        between += 0 < along < np.linalg.norm(bowl[:2] - cup[:2]) and across < 0.15
+    assert between >= 2
+
+
+def test_the_grasp_holds_an_upright_cup_with_a_horizontal_hand():
+    scene = cmaplan.load_scene(cmaplan.scene_path("pour_default"))
+    hand = scene.cup.pose.matrix() @ np.linalg.inv(scene.cup.grasp.matrix())
+    assert abs(hand[2, 2]) < 1e-9  # approach axis horizontal
+    assert hand[2, 3] > 0.05  # the hand is above the table top
+
+
+def test_round_trip(tmp_path):
+    scene = cmaplan.load_scene(cmaplan.scene_path("pour_default"))
+    cmaplan.save_scene(scene, tmp_path / "copy.yaml")
+    again = cmaplan.load_scene(tmp_path / "copy.yaml")
+    assert again == scene
+    assert again.to_yaml() == scene.to_yaml()
+    assert not list(tmp_path.glob(".*.tmp"))  # the temporary file was renamed, not left behind
+
+
+def test_round_trip_keeps_quaternions_overrides_and_joint_starts(tmp_path):
+    document = broken(lambda d: d["task"].update(transition={"inner_radius": 0.2}, goal={"tilt": 2.2}))
+    scene = cmaplan.load_scene(write(tmp_path, document))
+    assert scene.bowl.pose.quat_xyzw == (0.0, 0.0, 0.0, 1.0)
+    assert dict(scene.task.transition) == {"inner_radius": 0.2}
+    assert scene.transition_region().Bw[0, 0] == pytest.approx(0.2)
+    assert scene.goal_region().Bw[3].mean() == pytest.approx(2.2)
+    cmaplan.save_scene(scene, tmp_path / "copy.yaml")
+    assert cmaplan.load_scene(tmp_path / "copy.yaml") == scene
+    assert cmaplan.parse_scene(scene.to_yaml()) == scene
+
+
+def test_a_relative_urdf_path_follows_the_file_when_saved_elsewhere(tmp_path):
+    (tmp_path / "robots").mkdir()
+    shutil.copy(cmaplan.urdf_path("panda"), tmp_path / "robots" / "arm.urdf")
+    document = broken(
+        lambda d: d["robot"].update(urdf="robots/arm.urdf", base_link="panda_link0", tip_link="panda_hand")
+    )
+    scene = cmaplan.load_scene(write(tmp_path, document))
+    assert scene.robot_model().dof == 7
+    (tmp_path / "elsewhere").mkdir()
+    cmaplan.save_scene(scene, tmp_path / "elsewhere" / "scene.yaml")
+    moved = cmaplan.load_scene(tmp_path / "elsewhere" / "scene.yaml")
+    assert moved.robot.urdf == "../robots/arm.urdf"
+    assert moved.robot_model().dof == 7
+
+
+def test_poses_convert_to_matrices_both_ways():
+    rpy = Pose(xyz=(0.1, 0.2, 0.3), rpy=(0.3, -0.4, 1.2))
+    m = rpy.matrix()
+    c, s = math.cos, math.sin
+    rz = np.array([[c(1.2), -s(1.2), 0], [s(1.2), c(1.2), 0], [0, 0, 1]])
+    ry = np.array([[c(-0.4), 0, s(-0.4)], [0, 1, 0], [-s(-0.4), 0, c(-0.4)]])
+    rx = np.array([[1, 0, 0], [0, c(0.3), -s(0.3)], [0, s(0.3), c(0.3)]])
+    np.testing.assert_allclose(m[:3, :3], rz @ ry @ rx, atol=1e-12)
+    np.testing.assert_allclose(Pose.from_matrix(m).matrix(), m, atol=1e-12)
+
+
+def test_numbers_in_exponent_notation_are_numbers(tmp_path):
+    text = write(tmp_path, MINIMAL).read_text().replace("wall: 0.004", "wall: 4e-3")
+    assert cmaplan.parse_scene(text).cup.wall == pytest.approx(0.004)
+
+
+# Each kind of bad file and the message it must give (after "<file>: ").
+BAD = {
+    "unknown top-level key": (
+        lambda d: d.update(colour="red"),
+        r"unknown key 'colour' \(expected one of: version, robot, table, cup, bowl, obstacles, task, seed\)",
+    ),
+    "unknown nested key": (
+        lambda d: d["obstacles"][1].update(colour="red"),
+        r"obstacles\[1\]: unknown key 'colour' \(expected one of: name, type, size, radius, length, pose\)",
+    ),
+    "unknown key in a pose": (
+        lambda d: d["cup"]["grasp"].update(euler=[0, 0, 0]),
+        r"cup\.grasp: unknown key 'euler' \(expected one of: xyz, rpy, quat_xyzw\)",
+    ),
+    "missing key": (lambda d: d["cup"].pop("grasp"), r"cup: missing required key 'grasp'"),
+    "missing top-level key": (lambda d: d.pop("seed"), r"^[^:]+: missing required key 'seed'$"),
+    "missing version": (lambda d: d.pop("version"), r"missing required key 'version'"),
+    "bad version": (
+        lambda d: d.update(version=2),
+        r"version: unsupported version 2 \(this reader reads version 1\)",
+    ),
+    "non-unit quaternion": (
+        lambda d: d["bowl"]["pose"].update(quat_xyzw=[0, 0, 0, 1.1]),
+        r"bowl\.pose\.quat_xyzw: expected a unit quaternion \(norm within 1e-06 of 1\), got norm 1\.1",
+    ),
+    "rpy and quaternion": (
+        lambda d: d["bowl"]["pose"].update(rpy=[0, 0, 0]),
+        r"bowl\.pose: expected exactly one of 'rpy', 'quat_xyzw', got both",
+    ),
+    "negative size": (
+        lambda d: d["obstacles"][0].update(size=[0.1, -0.1, 0.2]),
+        r"obstacles\[0\]\.size\[1\]: expected a number > 0, got -0\.1",
+    ),
+    "zero radius": (lambda d: d["bowl"].update(radius=0), r"bowl\.radius: expected a number > 0, got 0\.0"),
+    "NaN": (lambda d: d["cup"].update(radius=float("nan")), r"cup\.radius: expected a number > 0, got nan"),
+    "infinity in a position": (
+        lambda d: d["table"]["pose"].update(xyz=[0, float("inf"), 0]),
+        r"table\.pose\.xyz\[1\]: expected a finite number, got inf",
+    ),
+    "wrong type": (
+        lambda d: d["cup"].update(height="tall"),
+        r"cup\.height: expected a number > 0, got the string 'tall'",
+    ),
+    "boolean for a number": (
+        lambda d: d.update(seed=True),
+        r"seed: expected an integer, got the boolean True",
+    ),
+    "wrong shape": (
+        lambda d: d["table"].update(size=[1.0, 1.0]),
+        r"table\.size: expected a list of 3 numbers \[m\], got 2",
+    ),
+    "duplicate obstacle names": (
+        lambda d: d["obstacles"][1].update(name="box"),
+        r"obstacles\[1\]\.name: duplicate obstacle name 'box' \(also obstacles\[0\]\)",
+    ),
+    "box with a radius": (
+        lambda d: d["obstacles"][0].update(radius=0.1),
+        r"obstacles\[0\]: a box obstacle takes 'size', not 'radius'",
+    ),
+    "cylinder without a length": (
+        lambda d: d["obstacles"][1].pop("length"),
+        r"obstacles\[1\]: a cylinder obstacle needs 'length'",
+    ),
+    "unknown obstacle type": (
+        lambda d: d["obstacles"][0].update(type="sphere"),
+        r"obstacles\[0\]\.type: expected one of: box, cylinder; got 'sphere'",
+    ),
+    "obstacles not a list": (
+        lambda d: d.update(obstacles={"name": "x"}),
+        r"obstacles: expected a list, got a mapping",
+    ),
+    "wall thicker than the cup": (
+        lambda d: d["cup"].update(wall=0.05),
+        r"cup\.wall: expected wall < radius, got wall 0\.05 m >= radius 0\.035 m",
+    ),
+    "unknown task": (
+        lambda d: d["task"].update(type="stir"),
+        r"task\.type: expected one of: pour, scoop; got 'stir'",
+    ),
+    "unknown override": (
+        lambda d: d["task"].update(transition={"radius": 0.2}),
+        r"task\.transition: unknown key 'radius' \(expected one of: inner_radius, max_height, min_height, "
+        r"outer_radius, tilt_tolerance\)",
+    ),
+    "cup height is not an override": (
+        lambda d: d["task"].update(goal={"cup_height": 0.2}),
+        r"task\.goal: unknown key 'cup_height'",
+    ),
+    "inconsistent override": (
+        lambda d: d["task"].update(transition={"inner_radius": 0.5}),
+        r"task\.transition: PouringTransitionSettings: expected inner_radius <= outer_radius, "
+        r"got 0\.5 m > 0\.4 m",
+    ),
+    "transition below the rim": (
+        lambda d: d["bowl"].update(height=0.2),
+        r"task\.transition: transition min_height 0\.15 m is not above the bowl rim \(bowl\.height 0\.2 m\)",
+    ),
+    "unknown robot": (
+        lambda d: d["robot"].update(urdf="pandas"),
+        r"robot\.urdf: unknown shipped robot 'pandas' \(expected one of: kuka_iiwa, panda; or a path",
+    ),
+    "missing URDF file": (
+        lambda d: d["robot"].update(urdf="nowhere.urdf", base_link="a", tip_link="b"),
+        r"robot\.urdf: URDF file not found: .*nowhere\.urdf",
+    ),
+    "start of the wrong length": (
+        lambda d: d["robot"].update(start=[0.0] * 6),
+        r"robot\.start: expected 7 joint values for panda, got 6",
+    ),
+    "start outside the limits": (
+        lambda d: d["robot"]["start"].__setitem__(3, 1.0),
+        r"robot\.start\[3\]: panda_joint4 = 1\.0 is outside its limits \[-[\d.]+, -?[\d.]+\]",
+    ),
+    "start neither list nor grasp_cup": (
+        lambda d: d["robot"].update(start="home"),
+        r"robot\.start: expected a list of joint values or the string 'grasp_cup', got 'home'",
+    ),
+}
+
+
+@pytest.mark.parametrize("case", sorted(BAD))
+def test_bad_scene_gives_its_message(tmp_path, case):
+    edit, message = BAD[case]
+    path = write(tmp_path, broken(edit))
+    with pytest.raises(cmaplan.SceneError, match=message) as caught:
+        cmaplan.load_scene(path)
+    assert str(caught.value).startswith(f"{path}: ")
+    assert isinstance(caught.value, ValueError)
+
+
+def test_the_minimal_scene_is_valid(tmp_path):
+    # Without this, a bad-file test could pass on an unrelated error in MINIMAL itself.
+    scene = cmaplan.load_scene(write(tmp_path, MINIMAL))
+    assert [o.name for o in scene.obstacles] == ["box", "jar"]
+
+
+@pytest.mark.parametrize(
+    ("name", "message"),
+    [
+        (
+            "syntax_error.yaml",
+            r"syntax_error\.yaml: line 5, column 10: YAML syntax error: mapping values are not allowed",
+        ),
+        (
+            "not_a_mapping.yaml",
+            r"not_a_mapping\.yaml: expected a mapping with keys version, robot, .*; got a list of 2",
+        ),
+        ("duplicate_key.yaml", r"duplicate_key\.yaml: line 5: duplicate key 'radius' \(first at line 3\)"),
+    ],
+)
+def test_malformed_files_give_their_message(name, message):
+    with pytest.raises(cmaplan.SceneError, match=message):
+        cmaplan.load_scene(DATA / name)
+
+
+def test_an_empty_file_is_an_error(tmp_path):
+    with pytest.raises(ValueError, match=r"expected a mapping .*; got an empty document"):
+        cmaplan.load_scene(write(tmp_path, ""))
+
+
+def test_a_missing_file_raises_file_not_found(tmp_path):
+    with pytest.raises(FileNotFoundError, match="scene file not found: .*absent.yaml"):
+        cmaplan.load_scene(tmp_path / "absent.yaml")
+
+
+def test_unknown_shipped_scene():
+    with pytest.raises(ValueError, match="unknown shipped scene 'nope'; expected one of: .*pour_default"):
+        cmaplan.scene_path("nope")
+
+
+def test_dataclasses_validate_when_built_in_python():
+    with pytest.raises(cmaplan.SceneError, match=r"^missing required key 'pose'$"):
+        Obstacle(name="a", type="box", size=(0.1, 0.1, 0.1))
+    obstacle = Obstacle(name="a", type="box", size=[0.1, 0.1, 0.1], pose={"xyz": [0, 0, 0], "rpy": [0, 0, 0]})
+    assert obstacle.size == (0.1, 0.1, 0.1) and isinstance(obstacle.pose, Pose)
+    scene = cmaplan.load_scene(cmaplan.scene_path("pour_default"))
+    with pytest.raises(cmaplan.SceneError, match=r"obstacles\[1\]\.name: duplicate obstacle name 'a'"):
+        Scene(
+            **{
+                **{
+                    f: getattr(scene, f) for f in ("version", "robot", "table", "cup", "bowl", "task", "seed")
+                },
+                "obstacles": (obstacle, obstacle),
+            }
+        )
