@@ -20,7 +20,6 @@ Usage: python scripts/make_robot_urdfs.py [--out-dir DIR]
 """
 
 import argparse
-import itertools
 import math
 import shutil
 import struct
@@ -40,7 +39,7 @@ DECIMALS = 5  # 10 um resolution: far below MARGIN, so rounding cannot undo the 
 MAX_PIECES = 3  # convex pieces per link: keeps the primitive count (collision cost) small
 MIN_SPLIT_GAIN = 0.15  # a cut must lower the link's largest protrusion by 15 %, or the extra shapes are not worth it
 PROTRUSION_TOLERANCE = 0.001  # [m] protrusions closer than this count as equal; then volume decides
-SAMPLE_SPACING = 0.0015  # [m] mesh surface sampling used to measure protrusion
+SAMPLE_SPACING = 0.002  # [m] mesh surface sampling used to measure protrusion (good to ~1.5 mm)
 SPLIT_QUANTILES = np.linspace(0.1, 0.9, 9)  # candidate split-plane positions along each direction
 MIN_CYLINDER_LENGTH = 1e-4  # [m] capsules shorter than this are written as a single sphere
 
@@ -258,42 +257,45 @@ def soup_points(tris):
 def min_enclosing_circle(pts):
     """Smallest circle (centre, radius) containing 2-D points: Welzl's incremental algorithm.
 
-    Runs on the 2-D convex hull, in a fixed pseudo-random order (expected linear time, deterministic).
-    The returned radius is recomputed over all points, so it never misses one by round-off.
+    Runs on the 2-D convex hull, in a fixed pseudo-random order (expected linear time, deterministic),
+    with plain floats since the loops are scalar. The returned radius is recomputed over all the
+    points, so round-off can never leave one outside.
     """
     try:
         hull = pts[ConvexHull(pts).vertices]
     except QhullError:  # collinear or too few points: the whole set is small enough
         hull = pts
-    hull = hull[np.random.default_rng(0).permutation(len(hull))]
+    hull = [tuple(map(float, p)) for p in hull[np.random.default_rng(0).permutation(len(hull))]]
 
-    def inside(c, r, p):
-        return np.linalg.norm(p - c) <= r * (1 + 1e-12) + 1e-15
+    def inside(circle, p):
+        cx, cy, r = circle
+        return math.hypot(p[0] - cx, p[1] - cy) <= r * (1 + 1e-12) + 1e-15
+
+    def diametral(a, b):
+        return ((a[0] + b[0]) / 2, (a[1] + b[1]) / 2, math.hypot(a[0] - b[0], a[1] - b[1]) / 2)
 
     def circumcircle(a, b, c):
         d = 2 * (a[0] * (b[1] - c[1]) + b[0] * (c[1] - a[1]) + c[0] * (a[1] - b[1]))
         if abs(d) < 1e-18:  # collinear: the widest pair spans the circle
-            pairs = [(a, b), (a, c), (b, c)]
-            p, q = max(pairs, key=lambda pq: np.linalg.norm(pq[0] - pq[1]))
-            return (p + q) / 2, np.linalg.norm(p - q) / 2
-        sa, sb, sc = a @ a, b @ b, c @ c
+            return max((diametral(a, b), diametral(a, c), diametral(b, c)), key=lambda circle: circle[2])
+        sa, sb, sc = a[0] ** 2 + a[1] ** 2, b[0] ** 2 + b[1] ** 2, c[0] ** 2 + c[1] ** 2
         ux = (sa * (b[1] - c[1]) + sb * (c[1] - a[1]) + sc * (a[1] - b[1])) / d
         uy = (sa * (c[0] - b[0]) + sb * (a[0] - c[0]) + sc * (b[0] - a[0])) / d
-        centre = np.array([ux, uy])
-        return centre, np.linalg.norm(a - centre)
+        return (ux, uy, math.hypot(a[0] - ux, a[1] - uy))
 
-    centre, radius = hull[0], 0.0
+    circle = (hull[0][0], hull[0][1], 0.0)
     for i in range(1, len(hull)):
-        if inside(centre, radius, hull[i]):
+        if inside(circle, hull[i]):
             continue
-        centre, radius = hull[i], 0.0
+        circle = (hull[i][0], hull[i][1], 0.0)
         for j in range(i):
-            if inside(centre, radius, hull[j]):
+            if inside(circle, hull[j]):
                 continue
-            centre, radius = (hull[i] + hull[j]) / 2, np.linalg.norm(hull[i] - hull[j]) / 2
+            circle = diametral(hull[i], hull[j])
             for k in range(j):
-                if not inside(centre, radius, hull[k]):
-                    centre, radius = circumcircle(hull[i], hull[j], hull[k])
+                if not inside(circle, hull[k]):
+                    circle = circumcircle(hull[i], hull[j], hull[k])
+    centre = np.array(circle[:2])
     return centre, float(np.max(np.linalg.norm(pts - centre, axis=1)))
 
 
@@ -535,28 +537,65 @@ def boundary_samples(prims):
 
 
 def mesh_surface_samples(tris, spacing=SAMPLE_SPACING):
-    """Points on every triangle, at most about `spacing` apart (a barycentric grid; deterministic)."""
+    """Points spread over every triangle, about `spacing` apart, plus the vertices (deterministic).
+
+    Each triangle gets points in proportion to its area, from the R2 low-discrepancy sequence
+    folded into the triangle.
+    """
+    g = 1.32471795724474602596  # plastic number: the R2 sequence's generator
+    steps = np.array([1 / g, 1 / g**2])
     out = [tris.reshape(-1, 3)]
     for tri in tris:
-        longest = max(np.linalg.norm(tri[1] - tri[0]), np.linalg.norm(tri[2] - tri[0]), np.linalg.norm(tri[2] - tri[1]))
-        n = int(np.ceil(longest / spacing))
-        if n > 1:
-            i, j = np.meshgrid(np.arange(n + 1), np.arange(n + 1))
-            keep = i + j <= n
-            u, v = i[keep] / n, j[keep] / n
-            out.append(tri[0] + u[:, None] * (tri[1] - tri[0]) + v[:, None] * (tri[2] - tri[0]))
+        area = np.linalg.norm(np.cross(tri[1] - tri[0], tri[2] - tri[0])) / 2
+        count = int(np.ceil(area / spacing**2))
+        uv = (0.5 + np.outer(np.arange(count), steps)) % 1.0
+        fold = uv.sum(axis=1) > 1
+        uv[fold] = 1 - uv[fold]
+        out.append(tri[0] + uv[:, :1] * (tri[1] - tri[0]) + uv[:, 1:] * (tri[2] - tri[0]))
     return np.concatenate(out)
 
 
-def cover_protrusion(pieces, mesh_tree):
-    """How far the cover reaches beyond the mesh: the largest distance from its surface to the mesh.
+class MeshDistance:
+    """Distance from points to a mesh's surface, through a k-d tree of surface samples."""
 
-    Every point of the cover's boundary lies outside the mesh (the mesh is inside with MARGIN), so
-    its distance to the sampled mesh surface is its distance to the mesh (to within the sampling).
+    def __init__(self, tris):
+        self.tree = cKDTree(mesh_surface_samples(tris))
+
+    def __call__(self, pts):
+        return self.tree.query(pts)[0] if len(pts) else np.zeros(0)
+
+
+def part_hull(tris):
+    """Face planes (n, d with n.x + d <= 0 inside) of a part's convex hull; None for a flat part."""
+    try:
+        return ConvexHull(soup_points(tris)).equations
+    except QhullError:
+        return None
+
+
+def piece_protrusion(piece, mesh_distance, other_hulls):
+    """How far a piece reaches beyond the mesh: the largest distance from its surface to the mesh.
+
+    Surface points inside another part's convex hull are skipped: they lie within the link (near a
+    cut, where the neighbour's piece takes over), not beyond it. Every other surface point is
+    outside the mesh (the piece holds its part with MARGIN), so its distance to the sampled
+    surface is its distance to the mesh.
     """
-    prims = [prim for piece in pieces for prim in piece_primitives(piece, "probe")]
-    distance, _ = mesh_tree.query(boundary_samples(prims))
-    return float(distance.max())
+    pts = boundary_samples(piece_primitives(piece, "probe"))
+    for planes in other_hulls:
+        if planes is not None:
+            pts = pts[(pts @ planes[:, :3].T + planes[:, 3]).max(axis=1) > 0]
+    distance = mesh_distance(pts)
+    return float(distance.max()) if len(distance) else 0.0
+
+
+def cover_protrusion(prims, mesh_distance):
+    """The largest distance from the boundary of a link's whole cover to its mesh.
+
+    Every boundary point of the union is outside the mesh (which is inside with MARGIN), so no
+    point needs skipping; this is the figure the summary reports.
+    """
+    return float(mesh_distance(boundary_samples(prims)).max())
 
 
 # ----------------------------------------------------------------------------------------------
@@ -574,58 +613,59 @@ def least_volume_within(candidates, tolerance=PROTRUSION_TOLERANCE):
     return min((c for c in candidates if c[0] <= best + tolerance), key=lambda c: c[1])
 
 
-def choose_shapes(parts, others, mesh_tree):
-    """(protrusion, volume, pieces): the shape for each part that makes the tightest link cover.
-
-    Each part has one candidate per shape (its least-volume box, cylinder, bullet and capsule);
-    every combination is judged together with the link's other pieces.
-    """
-    options = [list(fit_shapes(soup_points(part)).values()) for part in parts]
-    candidates = []
-    for combo in itertools.product(*options):
-        pieces = others + list(combo)
-        candidates.append((cover_protrusion(pieces, mesh_tree), sum(p.volume for p in combo), list(combo)))
-    return least_volume_within(candidates)
+def choose_shape(part, mesh_distance, other_hulls):
+    """(protrusion, volume, piece): the part's shape (box, cylinder, bullet or capsule) that sticks out least."""
+    options = fit_shapes(soup_points(part)).values()
+    return least_volume_within([(piece_protrusion(p, mesh_distance, other_hulls), p.volume, p) for p in options])
 
 
 def plane_cuts(tris):
     """Candidate cuts of a part in two: planes across the link-frame and principal directions, at
     quantiles of the vertex positions; yields (lower, upper) soups, both non-empty."""
     pts = soup_points(tris)
+    normals = []
     for frame in candidate_frames(pts):
         for k in range(3):
-            normal = frame[:, k]
-            for offset in np.unique(np.quantile(pts @ normal, SPLIT_QUANTILES).round(6)):
-                lower, upper = split_soup(tris, normal, offset)
-                if len(lower) and len(upper):
-                    yield lower, upper
+            if all(abs(frame[:, k] @ n) < 0.999 for n in normals):  # principal axes often are frame axes
+                normals.append(frame[:, k])
+    for normal in normals:
+        for offset in np.unique(np.quantile(pts @ normal, SPLIT_QUANTILES).round(6)):
+            lower, upper = split_soup(tris, normal, offset)
+            if len(lower) and len(upper):
+                yield lower, upper
+
+
+def fit_parts(parts, hulls, mesh_distance):
+    """choose_shape for each part, each judged against the hulls of all the others."""
+    return [choose_shape(part, mesh_distance, hulls[:i] + hulls[i + 1:]) for i, part in enumerate(parts)]
 
 
 def decompose(tris):
     """Convex pieces covering a link's mesh.
 
     Start from one piece; then, while there are fewer than MAX_PIECES, try every plane cut of every
-    part and keep the best one if it lowers the cover's largest protrusion by MIN_SPLIT_GAIN.
+    part and keep the best one (least largest protrusion, volume settling near ties) if it lowers
+    the link's largest protrusion by MIN_SPLIT_GAIN.
     """
-    mesh_tree = cKDTree(mesh_surface_samples(tris))
-    parts = [tris]
-    protrusion, _, pieces = choose_shapes(parts, [], mesh_tree)
+    mesh_distance = MeshDistance(tris)
+    parts, hulls = [tris], [part_hull(tris)]
+    fits = fit_parts(parts, hulls, mesh_distance)
     while len(parts) < MAX_PIECES:
         candidates = []
         for i, part in enumerate(parts):
-            others = pieces[:i] + pieces[i + 1:]
             for halves in plane_cuts(part):
-                prot, volume, new = choose_shapes(list(halves), others, mesh_tree)
-                candidates.append((prot, volume + sum(p.volume for p in others), (i, list(halves), new)))
+                new_parts = parts[:i] + list(halves) + parts[i + 1:]
+                new_hulls = hulls[:i] + [part_hull(h) for h in halves] + hulls[i + 1:]
+                new_fits = fit_parts(new_parts, new_hulls, mesh_distance)
+                candidates.append((max(f[0] for f in new_fits), sum(f[1] for f in new_fits),
+                                   (new_parts, new_hulls, new_fits)))
         if not candidates:
             break
-        prot, _, (i, halves, new) = least_volume_within(candidates)
-        if prot > (1 - MIN_SPLIT_GAIN) * protrusion:
+        prot, _, (new_parts, new_hulls, new_fits) = least_volume_within(candidates)
+        if prot > (1 - MIN_SPLIT_GAIN) * max(f[0] for f in fits):
             break
-        protrusion = prot
-        parts[i:i + 1] = halves
-        pieces[i:i + 1] = new
-    return pieces
+        parts, hulls, fits = new_parts, new_hulls, new_fits
+    return [f[2] for f in fits]
 
 
 # ----------------------------------------------------------------------------------------------
@@ -769,7 +809,7 @@ def print_summary(robot_cfg, summary):
     """Per link: the primitives, the smallest vertex clearance, and how loose the cover is.
 
     Looseness is given twice: the largest distance from the cover's surface to the mesh surface
-    (sampled at 1 mm, so good to about 1 mm), and the primitives' summed volume over the volume of
+    (the mesh sampled every SAMPLE_SPACING), and the primitives' summed volume over the volume of
     the mesh's axis-aligned box grown by MARGIN (the figure tests/python/test_robot_urdfs.py bounds).
     """
     print(f"{robot_cfg['output']}:")
@@ -780,11 +820,11 @@ def print_summary(robot_cfg, summary):
         pts = soup_points(tris)
         kinds = ", ".join(f"{sum(p.kind == k for p in prims)} {k}" for k in ("box", "cylinder", "sphere")
                           if any(p.kind == k for p in prims))
-        far, _ = cKDTree(mesh_surface_samples(tris)).query(boundary_samples(prims))
+        far = cover_protrusion(prims, MeshDistance(tris))
         grown_box = np.prod(pts.max(axis=0) - pts.min(axis=0) + 2 * MARGIN)
         ratio = sum(primitive_volume(p) for p in prims) / grown_box
         print(f"  {name:20s} {len(prims)} primitives ({kinds}); min vertex clearance "
-              f"{clearance(prims, pts).min() * 1000:.2f} mm; max protrusion {far.max() * 1000:.1f} mm; "
+              f"{clearance(prims, pts).min() * 1000:.2f} mm; max protrusion {far * 1000:.1f} mm; "
               f"volume / grown box {ratio:.2f}")
 
 

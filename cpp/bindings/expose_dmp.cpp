@@ -7,6 +7,7 @@
 #include <memory>
 
 #include "bindings.hpp"
+#include "cmaplan/collision/collision_world.hpp"
 #include "cmaplan/dmp/cartesian_dmp.hpp"
 #include "cmaplan/dmp/obstacle_potential.hpp"
 
@@ -74,16 +75,30 @@ CollisionShape shapeArg(const py::handle& type_obj, const py::handle& size_obj, 
   return shape;
 }
 
+// A CollisionWorld's obstacles, or a list whose items are (type, size, pose) or (CollisionShape, pose):
+// the same scene feeds collision checking and the potential field.
 void addObstacles(ObstaclePotential& potential, const py::handle& obstacles) {
+  if (py::isinstance<CollisionWorld>(obstacles)) {
+    for (const Obstacle& o : obstacles.cast<const CollisionWorld&>().obstacles()) potential.add(o.shape, o.pose);
+    return;
+  }
   if (!py::isinstance<py::sequence>(obstacles) || py::isinstance<py::str>(obstacles)) {
-    throw std::invalid_argument("obstacles: expected a list of (type, size, pose) tuples or an ObstaclePotential");
+    throw std::invalid_argument("obstacles: expected a list of (type, size, pose) or (CollisionShape, pose) tuples, "
+                                "a CollisionWorld or an ObstaclePotential, got " +
+                                std::string(py::str(py::type::of(obstacles).attr("__name__"))));
   }
   const py::sequence list = py::reinterpret_borrow<py::sequence>(obstacles);
   for (size_t i = 0; i < list.size(); ++i) {
     const std::string what = "obstacles[" + std::to_string(i) + "]";
     const py::object item = list[i];
-    if (!py::isinstance<py::sequence>(item) || py::isinstance<py::str>(item) || py::len(item) != 3) {
-      throw std::invalid_argument(what + ": expected a (type, size, pose) tuple");
+    const bool sequence = py::isinstance<py::sequence>(item) && !py::isinstance<py::str>(item);
+    if (sequence && py::len(item) == 2 && py::isinstance<CollisionShape>(py::reinterpret_borrow<py::sequence>(item)[0])) {
+      const py::sequence t = py::reinterpret_borrow<py::sequence>(item);
+      potential.add(t[0].cast<CollisionShape>(), poseArg(t[1], (what + " pose").c_str()));
+      continue;
+    }
+    if (!sequence || py::len(item) != 3) {
+      throw std::invalid_argument(what + ": expected a (type, size, pose) or (CollisionShape, pose) tuple");
     }
     const py::sequence t = py::reinterpret_borrow<py::sequence>(item);
     const CollisionShape shape = shapeArg(t[0], t[1], what);
@@ -213,9 +228,11 @@ void exposePotential(py::module_& m) {
       m, "ObstaclePotential",
       "The potential field of a scene's boxes, cylinders and spheres: static and dynamic superquadric potentials\n"
       "(Ginesi et al., ICAR 2019 and JIRS 2021), evaluated in each obstacle's own frame.\n\n"
-      "Parameters\n----------\nobstacles : list of (type, size, pose), optional\n"
-      "    type 'box' (size: full extents (3,)), 'cylinder' (size: (radius, length), axis local z) or\n"
-      "    'sphere' (size: radius); pose (4, 4) in the world.\nsettings : ObstaclePotentialSettings, optional")
+      "Parameters\n----------\nobstacles : CollisionWorld or list, optional\n"
+      "    a CollisionWorld's obstacles, or items (type, size, pose) with type 'box' (size: full extents (3,)),\n"
+      "    'cylinder' (size: (radius, length), axis local z) or 'sphere' (size: radius), or (CollisionShape,\n"
+      "    pose); pose (4, 4) in the world, the shape's origin applied after it.\n"
+      "settings : ObstaclePotentialSettings, optional")
       .def(py::init([](const py::object& obstacles, const py::object& settings) {
              ObstaclePotential p(settings.is_none() ? ObstaclePotentialSettings{}
                                                     : settings.cast<ObstaclePotentialSettings>());
@@ -359,7 +376,7 @@ void exposeDmp(py::module_& m) {
           py::arg("obstacles") = py::none(), py::arg("control_points") = py::none(), py::kw_only(),
           py::arg("potential_settings") = py::none(),
           "Roll out from the configured start to the goal.\n\nParameters\n----------\n"
-          "obstacles : ObstaclePotential or list of (type, size, pose), optional\n"
+          "obstacles : ObstaclePotential, CollisionWorld or list of (type, size, pose) / (CollisionShape, pose)\n"
           "control_points : array, shape (k, 3), optional\n    offsets in the tool frame pushed away from the "
           "obstacles (default: the tool origin)\npotential_settings : ObstaclePotentialSettings, optional\n"
           "    for a list of obstacles\n\nReturns\n-------\nt : array, shape (m,)\nposes : array, shape (m, 4, 4)")

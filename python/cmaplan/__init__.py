@@ -21,6 +21,8 @@ from ._core import (
 from ._core import Demonstration, DtwMethod, FeatureSet, SimilaritySettings, dtw, fastdtw
 from ._core import similarity_cost, similarity_features, warping_path_cost
 from ._core import CheckStats, CollisionSettings, CollisionShape, CollisionWorld
+from ._core import CartesianDmp, DmpRollout, DmpSettings, Generalisation, forcing_map
+from ._core import ObstaclePotential, ObstaclePotentialSettings, Superquadric
 from .demonstrations import demonstration_path, load_demonstration, save_demonstration
 from ._core import PouringGoalSettings, PouringTransitionSettings, TaskSpaceRegion, TsrCoordinates
 from ._core import pouring_goal_region, pouring_transition_region
@@ -48,6 +50,8 @@ __all__ = [
     "RobotModel",
     "urdf_path",
     "CheckStats", "CollisionSettings", "CollisionShape", "CollisionWorld",
+    "CartesianDmp", "DmpRollout", "DmpSettings", "Generalisation", "forcing_map",
+    "ObstaclePotential", "ObstaclePotentialSettings", "Superquadric",
     "Demonstration", "DtwMethod", "FeatureSet", "SimilaritySettings", "dtw", "fastdtw", "warping_path_cost",
     "similarity_cost", "similarity_features", "demonstration_path", "load_demonstration", "save_demonstration",
     "PouringGoalSettings", "PouringTransitionSettings", "TaskSpaceRegion", "TsrCoordinates",

@@ -11,14 +11,20 @@ from .scene import Scene
 PANDA_HOME = np.array([0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785])
 
 
-def cup_shapes(scene: Scene) -> list[_core.CollisionShape]:
-    """The cup as a collision primitive in its own frame (a solid cylinder: conservative)."""
-    origin = np.eye(4)
-    origin[2, 3] = scene.cup.height / 2
+def cup_shapes(scene: Scene, tool_from_cup: np.ndarray | None = None) -> list[_core.CollisionShape]:
+    """The cup as a collision primitive (a solid cylinder: conservative) in the robot's tool frame.
+
+    ``tool_from_cup`` is the cup frame (base centre) in the tool frame; identity when the tool frame
+    is the cup frame.
+    """
+    origin = np.eye(4) if tool_from_cup is None else np.asarray(tool_from_cup, dtype=float)
+    origin = origin @ _translation(0.0, 0.0, scene.cup.height / 2)
     return [_core.CollisionShape.cylinder(scene.cup.radius, scene.cup.height, origin)]
 
 
-def collision_world(scene: Scene, robot: _core.RobotModel | None = None) -> _core.CollisionWorld:
+def collision_world(
+    scene: Scene, robot: _core.RobotModel | None = None, tool_from_cup: np.ndarray | None = None
+) -> _core.CollisionWorld:
     """Table, bowl and obstacles as obstacles; the cup attached to the robot's tool frame.
 
     The robot's base link may touch the table it stands on. The links allowed to touch the cup are
@@ -35,14 +41,15 @@ def collision_world(scene: Scene, robot: _core.RobotModel | None = None) -> _cor
             world.add_box(obstacle.name, np.asarray(obstacle.size), obstacle.pose.matrix())
         else:
             world.add_cylinder(obstacle.name, obstacle.radius, obstacle.length, obstacle.pose.matrix())
-    world.attach("cup", cup_shapes(scene), touch_links=_links_touching_a_held_cup(scene, robot))
+    shapes = cup_shapes(scene, tool_from_cup)
+    world.attach("cup", shapes, touch_links=_links_touching(robot, shapes))
     return world
 
 
-def _links_touching_a_held_cup(scene: Scene, robot: _core.RobotModel) -> list[str]:
-    """Robot links in contact with the cup at any configuration (the cup is rigid in the tool frame)."""
+def _links_touching(robot: _core.RobotModel, shapes: list[_core.CollisionShape]) -> list[str]:
+    """Robot links in contact with a held object (rigid in the tool frame: any configuration shows it)."""
     probe = _core.CollisionWorld(robot)
-    probe.attach("cup", cup_shapes(scene))
+    probe.attach("cup", shapes)
     q = np.clip(PANDA_HOME if robot.dof == 7 else np.zeros(robot.dof), robot.lower_limits, robot.upper_limits)
     return sorted({a if b == "cup" else b for a, b in probe.contacts(q) if "cup" in (a, b)})
 

@@ -3,7 +3,9 @@
 
 #include <cmath>
 #include <limits>
+#include <algorithm>
 #include <random>
+#include <set>
 #include <thread>
 
 #include "cmaplan/collision/collision_world.hpp"
@@ -332,6 +334,255 @@ TEST(CollisionTwoLink, RobotLinkWithMeshGeometryIsRejected) {
   const RobotModel robot = RobotModel::fromUrdfString(urdf, options);
   expectInvalidArgument([&] { CollisionWorld world(robot); }, "link 'upper' of robot 'two_link': has mesh collision geometry");
   expectInvalidArgument([&] { CollisionWorld world(robot); }, "needs primitive collision geometry");
+}
+
+
+// --- the Panda ----------------------------------------------------------------------------------
+
+const Eigen::VectorXd kHome = vec({0, -0.785, 0, -2.356, 0, 1.571, 0.785});
+const Eigen::VectorXd kFolded = vec({0, 0.6, 0, -2.8, 0, 1.7, 0.785});  // the hand down on the base
+
+const std::vector<std::string> kGripper = {"panda_hand", "panda_leftfinger", "panda_rightfinger"};
+
+/// A cup 8 cm across held 10 cm along the hand's z, between the fingers.
+AttachedObject cup(std::vector<std::string> touch_links = kGripper) {
+  return {"cup", {cylinder(0.04, 0.1, at(0, 0, 0.1)), sphere(0.03, at(0, 0, 0.1))}, std::move(touch_links)};
+}
+
+TEST(CollisionPanda, HomeIsFreeAndAFoldedArmHitsItsBase) {
+  CollisionWorld world(RobotModel::builtin("panda"));
+  EXPECT_TRUE(world.isValid(kHome));
+  EXPECT_TRUE(world.contacts(kHome).empty());
+  EXPECT_GT(world.clearance(kHome), 0.0);
+  EXPECT_TRUE(world.inCollision(kFolded));
+  EXPECT_TRUE(hasContact(world.contacts(kFolded), "panda_link0", "panda_hand"));
+  EXPECT_LE(world.clearance(kFolded), 0.0);
+}
+
+TEST(CollisionPanda, DefaultMatrixIsDeterministicAndKeepsTheArmAgainstItsBase) {
+  const RobotModel robot = RobotModel::builtin("panda");
+  CollisionWorld a(robot), b(robot);
+  for (const auto& x : robot.links()) {
+    for (const auto& y : robot.links()) {
+      if (x.name != y.name) EXPECT_EQ(a.isCollisionAllowed(x.name, y.name), b.isCollisionAllowed(x.name, y.name));
+    }
+  }
+  EXPECT_TRUE(a.isCollisionAllowed("panda_link0", "panda_link1"));    // adjacent
+  EXPECT_TRUE(a.isCollisionAllowed("panda_hand", "panda_leftfinger"));  // adjacent, one chain frame
+  EXPECT_TRUE(a.isCollisionAllowed("panda_link7", "panda_rightfinger"));  // one chain frame
+  EXPECT_TRUE(a.isCollisionAllowed("panda_link0", "panda_link3"));    // never in contact
+  EXPECT_TRUE(a.isCollisionAllowed("panda_link5", "panda_link7"));    // in contact mid-range
+  EXPECT_FALSE(a.isCollisionAllowed("panda_link0", "panda_hand"));
+  EXPECT_FALSE(a.isCollisionAllowed("panda_link1", "panda_link6"));
+  // Without samples only the adjacent, same-frame and mid-range pairs are allowed.
+  CollisionWorld bare(robot, CollisionSettings{.self_collision_samples = 0});
+  EXPECT_TRUE(bare.isCollisionAllowed("panda_link5", "panda_link7"));
+  EXPECT_FALSE(bare.isCollisionAllowed("panda_link0", "panda_link3"));
+  // The fitted boxes of link 5 and link 7 overlap unless the flange is turned to about 1.4 rad.
+  CollisionWorld no_default(
+      robot, CollisionSettings{.self_collision_samples = 0, .default_configuration = {0, -0.785, 0, -2.356, 0, 1.571, 1.4}});
+  EXPECT_FALSE(no_default.isCollisionAllowed("panda_link5", "panda_link7"));
+  EXPECT_FALSE(no_default.isValid(kHome));
+}
+
+TEST(CollisionPanda, AttachedCupHitsWhatTheBareArmMissesButNotItsGripper) {
+  CollisionWorld world(RobotModel::builtin("panda"));
+  const Pose cup_in_world = world.robot().toolPose(kHome) * at(0, 0, 0.1);
+  // A ball just beyond the far rim of the cup, along the hand's z.
+  world.addObstacle({"ball", sphere(0.02), cup_in_world * at(0, 0, 0.05 + 0.015)});
+  EXPECT_TRUE(world.isValid(kHome));
+  world.attach(cup());
+  EXPECT_FALSE(world.isValid(kHome));
+  const auto contacts = world.contacts(kHome);
+  ASSERT_EQ(contacts.size(), 1u);
+  EXPECT_EQ(contacts[0], (Contact{"cup", "ball"}));
+  world.removeObstacle("ball");
+  EXPECT_TRUE(world.isValid(kHome));  // the cup overlaps the fingers, which may touch it
+  world.detach("cup");
+  world.attach(cup({}));
+  const auto gripper = world.contacts(kHome);
+  EXPECT_FALSE(gripper.empty());
+  for (const Contact& c : gripper) {
+    EXPECT_EQ(c.second, "cup");
+    EXPECT_NE(std::find(kGripper.begin(), kGripper.end(), c.first), kGripper.end()) << c.first;
+  }
+}
+
+TEST(CollisionPanda, MotionThroughABoxIsCaughtAndItsEndsAreFree) {
+  CollisionWorld world(RobotModel::builtin("panda"));
+  // Turning the base joint from -1 to 1 sweeps the hand through x > 0, y = 0.
+  const Eigen::VectorXd q0 = vec({-1, -0.785, 0, -2.356, 0, 1.571, 0.785}), q1 = vec({1, -0.785, 0, -2.356, 0, 1.571, 0.785});
+  const Eigen::Vector3d hand = world.robot().linkPose(kHome, "panda_hand").translation();
+  world.addObstacle({"box", box(0.1, 0.1, 0.1), at(hand.x(), 0, hand.z())});
+  ASSERT_TRUE(world.isValid(q0));
+  ASSERT_TRUE(world.isValid(q1));
+  EXPECT_FALSE(world.isMotionValid(q0, q1, 0.05));
+  EXPECT_TRUE(world.isMotionValid(q0, q1, 5.0));
+}
+
+TEST(CollisionPanda, JointLimitsAreChecked) {
+  CollisionWorld world(RobotModel::builtin("panda"));
+  Eigen::VectorXd q = kHome;
+  q[3] = 0.1;  // joint 4 must stay <= 0
+  EXPECT_FALSE(world.isValid(q));
+  EXPECT_FALSE(world.isMotionValid(kHome, q, 0.05));
+}
+
+TEST(CollisionPanda, CopiesAreIndependent) {
+  CollisionWorld world(RobotModel::builtin("panda"));
+  CollisionWorld copy = world;
+  const Eigen::Vector3d hand = world.robot().linkPose(kHome, "panda_hand").translation();
+  copy.addObstacle({"ball", sphere(0.05), at(hand.x(), hand.y(), hand.z())});
+  EXPECT_FALSE(copy.isValid(kHome));
+  EXPECT_TRUE(world.isValid(kHome));
+  EXPECT_TRUE(world.obstacles().empty());
+}
+
+// --- the fast checks against a slow reference ------------------------------------------------
+
+std::pair<std::string, std::string> canonical(const std::string& a, const std::string& b) {
+  return a < b ? std::make_pair(a, b) : std::make_pair(b, a);
+}
+
+std::shared_ptr<fcl::CollisionGeometryd> referenceGeometry(const CollisionShape& s) {
+  switch (s.type) {
+    case CollisionShape::Type::Box: return std::make_shared<fcl::Boxd>(s.size[0], s.size[1], s.size[2]);
+    case CollisionShape::Type::Cylinder: return std::make_shared<fcl::Cylinderd>(s.size[0], s.size[1]);
+    default: return std::make_shared<fcl::Sphered>(s.size[0]);
+  }
+}
+
+struct ReferenceBody {
+  std::string name;
+  std::vector<std::pair<std::shared_ptr<fcl::CollisionGeometryd>, Pose>> shapes;
+  bool moving = true;
+};
+
+/// Every body's shapes in the world at q, straight from RobotModel's link poses.
+std::vector<ReferenceBody> referenceBodies(const CollisionWorld& world, const Eigen::VectorXd& q) {
+  const RobotModel& robot = world.robot();
+  std::vector<Pose> poses;
+  robot.linkPoses(q, poses);
+  std::vector<ReferenceBody> bodies;
+  for (size_t i = 0; i < robot.links().size(); ++i) {
+    ReferenceBody b{robot.links()[i].name, {}, true};
+    for (const auto& s : robot.links()[i].shapes) b.shapes.emplace_back(referenceGeometry(s), poses[i] * s.origin);
+    bodies.push_back(b);
+  }
+  for (const auto& a : world.attachedObjects()) {
+    ReferenceBody b{a.name, {}, true};
+    for (const auto& s : a.shapes) b.shapes.emplace_back(referenceGeometry(s), robot.toolPose(q) * s.origin);
+    bodies.push_back(b);
+  }
+  for (const auto& o : world.obstacles()) {
+    bodies.push_back({o.name, {{referenceGeometry(o.shape), o.pose * o.shape.origin}}, false});
+  }
+  return bodies;
+}
+
+/// All disallowed body pairs, every shape pair through FCL: (contacts as name pairs, min distance).
+std::pair<std::set<std::pair<std::string, std::string>>, double> reference(const CollisionWorld& world,
+                                                                          const Eigen::VectorXd& q) {
+  const auto bodies = referenceBodies(world, q);
+  std::set<std::pair<std::string, std::string>> contacts;
+  double clearance = std::numeric_limits<double>::infinity();
+  fcl::DistanceRequestd distance_request;
+  distance_request.distance_tolerance = 1e-8;
+  for (size_t i = 0; i < bodies.size(); ++i) {
+    for (size_t j = i + 1; j < bodies.size(); ++j) {
+      if (!bodies[i].moving && !bodies[j].moving) continue;
+      if (world.isCollisionAllowed(bodies[i].name, bodies[j].name)) continue;
+      for (const auto& [ga, pa] : bodies[i].shapes) {
+        for (const auto& [gb, pb] : bodies[j].shapes) {
+          fcl::CollisionResultd result;
+          fcl::collide(ga.get(), pa, gb.get(), pb, fcl::CollisionRequestd(), result);
+          if (result.isCollision()) contacts.insert(canonical(bodies[i].name, bodies[j].name));
+          fcl::DistanceResultd distance;
+          fcl::distance(ga.get(), pa, gb.get(), pb, distance_request, distance);
+          clearance = std::min(clearance, result.isCollision() ? 0.0 : distance.min_distance);
+        }
+      }
+    }
+  }
+  return {contacts, clearance};
+}
+
+std::pair<std::string, std::string> canonicalPair(const Contact& c) { return canonical(c.first, c.second); }
+
+TEST(CollisionReference, CulledChecksAgreeWithEveryPairThroughFcl) {
+  CollisionWorld world(RobotModel::builtin("panda"));
+  std::mt19937_64 rng(17);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  auto uniform = [&](double lo, double hi) { return lo + (hi - lo) * unit(rng); };
+  for (int i = 0; i < 15; ++i) {
+    const double r = uniform(0.25, 0.8), angle = uniform(-M_PI, M_PI);
+    Pose pose = at(r * std::cos(angle), r * std::sin(angle), uniform(0.0, 0.9));
+    pose.linear() = Eigen::Quaterniond::UnitRandom().toRotationMatrix();
+    const CollisionShape shape = i % 3 == 0   ? box(uniform(0.05, 0.3), uniform(0.05, 0.3), uniform(0.05, 0.3))
+                                 : i % 3 == 1 ? cylinder(uniform(0.03, 0.1), uniform(0.1, 0.3))
+                                              : sphere(uniform(0.03, 0.1));
+    world.addObstacle({"obstacle_" + std::to_string(i), shape, pose});
+  }
+  world.attach(cup());
+  const Eigen::VectorXd lo = world.robot().lowerLimits(), hi = world.robot().upperLimits();
+  int in_collision = 0, clear = 0;
+  for (int k = 0; k < 400; ++k) {
+    Eigen::VectorXd q(7);
+    for (int j = 0; j < 7; ++j) q[j] = uniform(lo[j], hi[j]);
+    const auto [expected, expected_clearance] = reference(world, q);
+    std::set<std::pair<std::string, std::string>> got;
+    for (const Contact& c : world.contacts(q)) EXPECT_TRUE(got.insert(canonicalPair(c)).second) << "listed twice";
+    EXPECT_EQ(got, expected) << "at sample " << k;
+    EXPECT_EQ(world.inCollision(q), !expected.empty());
+    EXPECT_EQ(world.isValid(q), expected.empty());
+    const double clearance = world.clearance(q);
+    if (expected.empty()) {
+      EXPECT_NEAR(clearance, expected_clearance, 1e-7) << "at sample " << k;
+      ++clear;
+    } else {
+      EXPECT_LE(clearance, 0.0);
+      ++in_collision;
+    }
+  }
+  EXPECT_GT(in_collision, 40);  // both kinds of state were exercised
+  EXPECT_GT(clear, 40);
+}
+
+TEST(CollisionReference, ConcurrentQueriesGiveTheSingleThreadedAnswers) {
+  CollisionWorld world(RobotModel::builtin("panda"));
+  world.attach(cup());
+  world.addObstacle({"table", box(1.0, 1.0, 0.05), at(0.6, 0, 0.2)});
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  const Eigen::VectorXd lo = world.robot().lowerLimits(), hi = world.robot().upperLimits();
+  std::vector<Eigen::VectorXd> qs(2000, Eigen::VectorXd(7));
+  for (auto& q : qs) {
+    for (int j = 0; j < 7; ++j) q[j] = lo[j] + (hi[j] - lo[j]) * unit(rng);
+  }
+  std::vector<char> expected;
+  std::vector<double> expected_clearance;
+  for (const auto& q : qs) {
+    expected.push_back(world.isValid(q));
+    expected_clearance.push_back(world.clearance(q));
+  }
+  world.resetStats();
+  std::vector<std::vector<char>> got(4);
+  std::vector<std::vector<double>> got_clearance(4);
+  std::vector<std::thread> threads;
+  for (int t = 0; t < 4; ++t) {
+    threads.emplace_back([&, t] {
+      for (const auto& q : qs) {
+        got[t].push_back(world.isValid(q));
+        got_clearance[t].push_back(world.clearance(q));
+      }
+    });
+  }
+  for (auto& t : threads) t.join();
+  for (int t = 0; t < 4; ++t) {
+    EXPECT_EQ(got[t], expected);
+    EXPECT_EQ(got_clearance[t], expected_clearance);
+  }
+  EXPECT_EQ(world.stats().states, 4u * 2u * qs.size());  // every state within the limits: checked and measured
 }
 
 }  // namespace

@@ -12,6 +12,7 @@ import pytest
 import cmaplan
 
 HOME = np.array([0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785])
+FOLDED = np.array([0.0, 0.6, 0.0, -2.8, 0.0, 1.7, 0.785])  # the hand down on the base
 
 # A planar two-joint arm: at q = 0 the upper arm is a cylinder (radius 0.05) along x from 0 to 0.5
 # at height 0.1, the forearm a box 0.4 x 0.06 x 0.06 from x = 0.5 to 0.9.
@@ -231,10 +232,9 @@ def test_panda_home_is_free_and_a_folded_arm_hits_its_base(panda):
     assert world.is_valid(HOME)
     assert world.contacts(HOME) == []
     assert world.clearance(HOME) > 0
-    contacts = world.contacts(FOLDED)
     assert world.in_collision(FOLDED)
-    assert any({"panda_hand", "panda_link0"} <= set(pair) or {"panda_hand", "panda_link1"} <= set(pair)
-               for pair in contacts), contacts
+    assert ("panda_link0", "panda_hand") in world.contacts(FOLDED)
+    assert world.clearance(FOLDED) <= 0
 
 
 def test_panda_default_matrix_is_deterministic(panda):
@@ -285,7 +285,9 @@ def test_contacts_agree_with_pybullet(bullet, panda):
     rng = np.random.default_rng(11)
     shaped = [name for name in panda.link_names if name in names.values()]
     contact_cases = separated_cases = 0
-    while contact_cases < 8 or separated_cases < 8:
+    for _ in range(3000):
+        if contact_cases >= 15 and separated_cases >= 15:
+            break
         q = rng.uniform(panda.lower_limits, panda.upper_limits)
         link_poses = dict(zip(panda.link_names, panda.link_poses(q)))
         target = shaped[rng.integers(len(shaped))]
@@ -319,3 +321,4 @@ def test_contacts_agree_with_pybullet(bullet, panda):
             clearly_theirs = {link for link, d in distance.items() if d < -0.005}
             assert clearly_theirs <= ours, (q, centre, distance, ours)
             assert all(distance.get(link, np.inf) < 0.005 for link in ours), (q, centre, distance, ours)
+    assert contact_cases >= 15 and separated_cases >= 15

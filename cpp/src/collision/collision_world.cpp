@@ -98,7 +98,10 @@ void CollisionWorld::Impl::compileShapes() {
                            const std::vector<ShapeGeometry>& geometry) {
     if (shapes.empty()) return;
     const int begin = static_cast<int>(moving.size());
-    for (size_t k = 0; k < shapes.size(); ++k) moving.push_back({frame, frame_offset * shapes[k].origin, geometry[k]});
+    for (size_t k = 0; k < shapes.size(); ++k) {
+      const Pose local = frame_offset * shapes[k].origin;
+      moving.push_back({frame, local.linear(), local.translation(), geometry[k]});
+    }
     moving_bodies.push_back({body, begin, static_cast<int>(moving.size())});
   };
   const auto& links = robot.links();
@@ -122,15 +125,20 @@ void CollisionWorld::Impl::compileShapes() {
 
 void CollisionWorld::Impl::compileChecks() {
   fixed_checks.clear();
+  fixed_groups.clear();
   moving_checks.clear();
   const int n = static_cast<int>(moving_bodies.size());
-  for (int a = 0; a < n; ++a) {
-    const int body = moving_bodies[a].body;
-    for (int f = 0; f < static_cast<int>(fixed.size()); ++f) {
-      if (!bodiesAllowed(body, fixed[f].body)) fixed_checks.push_back({a, f});
+  for (int f = 0; f < static_cast<int>(fixed.size()); ++f) {
+    detail::FixedGroup group{f, static_cast<int>(fixed_checks.size()), 0};
+    for (int a = 0; a < n; ++a) {
+      if (!bodiesAllowed(moving_bodies[a].body, fixed[f].body)) fixed_checks.push_back({a, f});
     }
+    group.end = static_cast<int>(fixed_checks.size());
+    if (group.end > group.begin) fixed_groups.push_back(group);
+  }
+  for (int a = 0; a < n; ++a) {
     for (int b = a + 1; b < n; ++b) {
-      if (!bodiesAllowed(body, moving_bodies[b].body)) moving_checks.push_back({a, b});
+      if (!bodiesAllowed(moving_bodies[a].body, moving_bodies[b].body)) moving_checks.push_back({a, b});
     }
   }
 }
@@ -170,6 +178,7 @@ CollisionWorld::CollisionWorld(const RobotModel& robot, const CollisionSettings&
   impl_->rebuild();
   allowDefaultCollisions(defaultConfiguration(robot, settings));
   if (settings.self_collision_samples > 0) computeNeverCollidingPairs(settings.self_collision_samples, settings.seed);
+  resetStats();  // the counters describe the caller's queries
 }
 
 CollisionWorld::~CollisionWorld() = default;

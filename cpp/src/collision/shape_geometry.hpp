@@ -32,10 +32,19 @@ ShapeGeometry makeShapeGeometry(const CollisionShape& shape, const std::string& 
 /// Throws unless `pose` is finite with an orthonormal, right-handed rotation block.
 void checkRigidPose(const Pose& pose, const std::string& what);
 
-/// A shape in the world for one query: its pose and axis-aligned bounds.
+/// A shape in the world for one query: its rotation, position and axis-aligned bounds. Kept
+/// apart rather than as a 4x4 Pose so that placing a shape is two small fixed-size products.
 struct WorldShape {
-  Pose pose = Pose::Identity();
+  Eigen::Matrix3d rotation = Eigen::Matrix3d::Identity();
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();
   Eigen::Vector3d lo = Eigen::Vector3d::Zero(), hi = Eigen::Vector3d::Zero();
+
+  Pose pose() const {
+    Pose p;
+    p.linear() = rotation;
+    p.translation() = position;
+    return p;
+  }
 };
 
 /// Half extents of the world AABB of `g` rotated by `r` (tight for boxes, cylinders, spheres).
@@ -56,11 +65,19 @@ inline Eigen::Vector3d halfExtents(const ShapeGeometry& g, const Eigen::Matrix3d
   }
 }
 
+/// Places `g` at frame (r_frame, t_frame) times its local (r_local, t_local) and bounds it.
+inline void placeShape(const ShapeGeometry& g, const Eigen::Matrix3d& r_frame, const Eigen::Vector3d& t_frame,
+                       const Eigen::Matrix3d& r_local, const Eigen::Vector3d& t_local, WorldShape& out) {
+  out.rotation.noalias() = r_frame * r_local;
+  out.position.noalias() = r_frame * t_local;
+  out.position += t_frame;
+  const Eigen::Vector3d e = halfExtents(g, out.rotation);
+  out.lo = out.position - e;
+  out.hi = out.position + e;
+}
+
 inline void placeShape(const ShapeGeometry& g, const Pose& pose, WorldShape& out) {
-  out.pose = pose;
-  const Eigen::Vector3d e = halfExtents(g, pose.linear());
-  out.lo = pose.translation() - e;
-  out.hi = pose.translation() + e;
+  placeShape(g, pose.linear(), pose.translation(), Eigen::Matrix3d::Identity(), Eigen::Vector3d::Zero(), out);
 }
 
 inline bool boxesOverlap(const WorldShape& a, const WorldShape& b) {
@@ -78,7 +95,7 @@ inline double boxDistanceLowerBound(const Eigen::Vector3d& lo_a, const Eigen::Ve
 /// A lower bound on the signed distance of two shapes from their AABBs and bounding spheres.
 inline double distanceLowerBound(const WorldShape& a, const ShapeGeometry& ga, const WorldShape& b,
                                  const ShapeGeometry& gb) {
-  const double spheres = (a.pose.translation() - b.pose.translation()).norm() - ga.outer_radius - gb.outer_radius;
+  const double spheres = (a.position - b.position).norm() - ga.outer_radius - gb.outer_radius;
   return std::max(boxDistanceLowerBound(a.lo, a.hi, b.lo, b.hi), spheres);
 }
 

@@ -23,10 +23,11 @@ namespace detail {
 using NamePair = std::pair<std::string, std::string>;
 inline NamePair canonical(const std::string& a, const std::string& b) { return a < b ? NamePair{a, b} : NamePair{b, a}; }
 
-/// A shape that moves with the robot: world pose = chain frame `frame` times `local`.
+/// A shape that moves with the robot: world pose = chain frame `frame` times (rotation, position).
 struct MovingShape {
   int frame = 0;
-  Pose local = Pose::Identity();
+  Eigen::Matrix3d rotation = Eigen::Matrix3d::Identity();
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();
   ShapeGeometry geometry;
 };
 
@@ -48,6 +49,12 @@ struct BodyCheck {
   int a = 0, b = 0;
 };
 
+/// The disallowed checks [begin, end) of fixed_checks that share the fixed shape `fixed`.
+struct FixedGroup {
+  int fixed = 0;
+  int begin = 0, end = 0;
+};
+
 struct Bounds {
   Eigen::Vector3d lo, hi;
 };
@@ -66,6 +73,7 @@ struct Scratch {
   std::vector<Pose> frames;
   std::vector<WorldShape> shapes;  ///< per moving shape
   std::vector<Bounds> bodies;      ///< per moving body
+  Bounds robot;                    ///< all moving bodies
   Eigen::VectorXd q;
 };
 
@@ -105,7 +113,8 @@ struct CollisionWorld::Impl {
   std::vector<detail::MovingShape> moving;
   std::vector<detail::MovingBody> moving_bodies;  ///< links with shapes, then attached objects
   std::vector<detail::FixedShape> fixed;
-  std::vector<detail::BodyCheck> fixed_checks;   ///< (moving body, fixed shape), disallowed
+  std::vector<detail::BodyCheck> fixed_checks;   ///< (moving body, fixed shape), disallowed, by fixed shape
+  std::vector<detail::FixedGroup> fixed_groups;  ///< fixed_checks split by fixed shape
   std::vector<detail::BodyCheck> moving_checks;  ///< (moving body, moving body), disallowed
 
   struct Stats {
@@ -124,6 +133,8 @@ struct CollisionWorld::Impl {
 
   // Queries; q is already checked.
   void placeMoving(const Eigen::VectorXd& q, detail::Scratch& s) const;
+  /// Whether the fixed shape of the group lies within the robot's bounds at all.
+  bool fixedGroupReaches(const detail::FixedGroup& group, const detail::Scratch& s, detail::Counters& c) const;
   bool fixedCheckTouches(const detail::BodyCheck& check, const detail::Scratch& s, detail::Counters& c) const;
   bool movingCheckTouches(const detail::BodyCheck& check, const detail::Scratch& s, detail::Counters& c) const;
   bool collides(const Eigen::VectorXd& q, detail::Counters& c) const;

@@ -44,7 +44,7 @@ bool shapesTouch(const WorldShape& a, const ShapeGeometry& ga, const WorldShape&
     return false;
   }
   // Bounding spheres apart: no contact. Inscribed spheres overlapping: contact, FCL not needed.
-  const double d2 = (a.pose.translation() - b.pose.translation()).squaredNorm();
+  const double d2 = (a.position - b.position).squaredNorm();
   const double outer = ga.outer_radius + gb.outer_radius, inner = ga.inner_radius + gb.inner_radius;
   if (d2 > outer * outer || d2 < inner * inner) {
     ++c.culled;
@@ -52,7 +52,7 @@ bool shapesTouch(const WorldShape& a, const ShapeGeometry& ga, const WorldShape&
   }
   ++c.narrow;
   fcl::CollisionResultd result;
-  fcl::collide(ga.fcl.get(), a.pose, gb.fcl.get(), b.pose, collisionRequest(), result);
+  fcl::collide(ga.fcl.get(), a.pose(), gb.fcl.get(), b.pose(), collisionRequest(), result);
   return result.isCollision();
 }
 
@@ -61,12 +61,12 @@ double shapesDistance(const WorldShape& a, const ShapeGeometry& ga, const WorldS
                       Counters& c) {
   ++c.narrow;
   fcl::DistanceResultd distance;
-  fcl::distance(ga.fcl.get(), a.pose, gb.fcl.get(), b.pose, distanceRequest(), distance);
+  fcl::distance(ga.fcl.get(), a.pose(), gb.fcl.get(), b.pose(), distanceRequest(), distance);
   if (distance.min_distance > 1e-6) return distance.min_distance;
   // Intersecting (FCL reports -1) or within a micron: the collision test decides the sign.
   ++c.narrow;
   fcl::CollisionResultd contact;
-  fcl::collide(ga.fcl.get(), a.pose, gb.fcl.get(), b.pose, penetrationRequest(), contact);
+  fcl::collide(ga.fcl.get(), a.pose(), gb.fcl.get(), b.pose(), penetrationRequest(), contact);
   if (!contact.isCollision()) return std::max(distance.min_distance, 0.0);
   return std::min(-contact.getContact(0).penetration_depth, 0.0);
 }
@@ -81,16 +81,29 @@ void CollisionWorld::Impl::placeMoving(const Eigen::VectorXd& q, Scratch& s) con
   robot.chainFrames(q, s.frames);
   s.shapes.resize(moving.size());
   s.bodies.resize(moving_bodies.size());
+  s.robot.lo.setConstant(std::numeric_limits<double>::infinity());
+  s.robot.hi.setConstant(-std::numeric_limits<double>::infinity());
   for (size_t b = 0; b < moving_bodies.size(); ++b) {
     detail::Bounds& bounds = s.bodies[b];
     bounds.lo.setConstant(std::numeric_limits<double>::infinity());
     bounds.hi.setConstant(-std::numeric_limits<double>::infinity());
     for (int i = moving_bodies[b].begin; i < moving_bodies[b].end; ++i) {
-      detail::placeShape(moving[i].geometry, s.frames[moving[i].frame] * moving[i].local, s.shapes[i]);
+      const Pose& frame = s.frames[moving[i].frame];
+      detail::placeShape(moving[i].geometry, frame.linear(), frame.translation(), moving[i].rotation,
+                         moving[i].position, s.shapes[i]);
       bounds.lo = bounds.lo.cwiseMin(s.shapes[i].lo);
       bounds.hi = bounds.hi.cwiseMax(s.shapes[i].hi);
     }
+    s.robot.lo = s.robot.lo.cwiseMin(bounds.lo);
+    s.robot.hi = s.robot.hi.cwiseMax(bounds.hi);
   }
+}
+
+bool CollisionWorld::Impl::fixedGroupReaches(const detail::FixedGroup& group, const Scratch& s, Counters& c) const {
+  const detail::FixedShape& f = fixed[group.fixed];
+  if (detail::boundsOverlap(s.robot, f.world.lo, f.world.hi)) return true;
+  ++c.culled;
+  return false;
 }
 
 bool CollisionWorld::Impl::fixedCheckTouches(const BodyCheck& check, const Scratch& s, Counters& c) const {
@@ -126,8 +139,11 @@ bool CollisionWorld::Impl::collides(const Eigen::VectorXd& q, Counters& c) const
   Scratch& s = detail::threadScratch();
   ++c.states;
   placeMoving(q, s);
-  for (const BodyCheck& check : fixed_checks) {
-    if (fixedCheckTouches(check, s, c)) return true;
+  for (const detail::FixedGroup& group : fixed_groups) {
+    if (!fixedGroupReaches(group, s, c)) continue;
+    for (int k = group.begin; k < group.end; ++k) {
+      if (fixedCheckTouches(fixed_checks[k], s, c)) return true;
+    }
   }
   for (const BodyCheck& check : moving_checks) {
     if (movingCheckTouches(check, s, c)) return true;
@@ -165,9 +181,13 @@ std::vector<Contact> CollisionWorld::contacts(const Eigen::VectorXd& q) const {
   ++c.states;
   w.placeMoving(q, s);
   std::vector<Contact> out;
-  for (const BodyCheck& check : w.fixed_checks) {
-    if (w.fixedCheckTouches(check, s, c)) {
-      out.push_back({w.body_names[w.moving_bodies[check.a].body], w.body_names[w.fixed[check.b].body]});
+  for (const detail::FixedGroup& group : w.fixed_groups) {
+    if (!w.fixedGroupReaches(group, s, c)) continue;
+    for (int k = group.begin; k < group.end; ++k) {
+      const BodyCheck& check = w.fixed_checks[k];
+      if (w.fixedCheckTouches(check, s, c)) {
+        out.push_back({w.body_names[w.moving_bodies[check.a].body], w.body_names[w.fixed[check.b].body]});
+      }
     }
   }
   for (const BodyCheck& check : w.moving_checks) {

@@ -12,6 +12,8 @@
 namespace cmaplan {
 namespace {
 
+constexpr double kPi = 3.14159265358979323846;
+
 std::string str(double v) { return std::to_string(v); }
 
 void checkSettings(const DmpSettings& s) {
@@ -123,12 +125,21 @@ Eigen::Vector3d quaternionLog2(const Eigen::Quaterniond& q) {
   }
   const double n = u.norm();
   if (n < 1e-12) return (2.0 / w) * u;  // first order: atan2(n, w) ~ n / w
-  return (2.0 * std::atan2(n, w) / n) * u;
+  // atan2(n, w) for w >= 0; atan of the smaller ratio is cheaper than atan2 and as accurate.
+  const double half_angle = n <= w ? std::atan(n / w) : 0.5 * kPi - std::atan(w / n);
+  return (2.0 * half_angle / n) * u;
 }
 
 Eigen::Quaterniond quaternionExp2(const Eigen::Vector3d& r) {
   const double angle = r.norm();
-  if (angle < 1e-12) return Eigen::Quaterniond(1.0, 0.5 * r.x(), 0.5 * r.y(), 0.5 * r.z()).normalized();
+  if (angle < 0.1) {
+    // cos(h) and sin(h) / (2 h) by their Taylor series in h = angle / 2 (a rollout step turns by far
+    // less than 0.1 rad): exact to rounding, and no sincos call.
+    const double h2 = 0.25 * angle * angle;
+    const double c = 1 - h2 / 2 * (1 - h2 / 12 * (1 - h2 / 30 * (1 - h2 / 56 * (1 - h2 / 90))));
+    const double k = 0.5 * (1 - h2 / 6 * (1 - h2 / 20 * (1 - h2 / 42 * (1 - h2 / 72 * (1 - h2 / 110)))));
+    return Eigen::Quaterniond(c, k * r.x(), k * r.y(), k * r.z());
+  }
   const double half = 0.5 * angle, k = std::sin(half) / angle;
   return Eigen::Quaterniond(std::cos(half), k * r.x(), k * r.y(), k * r.z());
 }
@@ -233,9 +244,10 @@ void CartesianDmp::imitate(const std::vector<double>& times, const std::vector<P
     target.row(j).head<3>() = ((T * T * xdd[j] - K * (g - x[j]) + D * T * xd[j] + K * s * dg) / K).transpose();
     target.row(j).tail<3>() = ((T * T * omega_d[j] - K * r + D * T * omega[j] + K * s * dr) / K).transpose();
   }
-  Eigen::MatrixXd normal = phi.transpose() * phi;
+  Eigen::MatrixXd normal = Eigen::MatrixXd::Zero(nb, nb);
+  normal.selfadjointView<Eigen::Lower>().rankUpdate(phi.transpose());
   normal.diagonal().array() += settings_.regularisation;
-  weights_ = normal.ldlt().solve(phi.transpose() * target);
+  weights_ = normal.selfadjointView<Eigen::Lower>().ldlt().solve(phi.transpose() * target);
   require(weights_.allFinite(), "CartesianDmp::imitate: the regression failed (non-finite weights); raise "
                                 "DmpSettings.regularisation");
 

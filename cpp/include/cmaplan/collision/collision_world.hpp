@@ -62,7 +62,8 @@ struct SelfCollisionReport {
 
 /// Counters over all queries since construction or resetStats() (summed over threads).
 struct CheckStats {
-  std::uint64_t states = 0;         ///< configurations checked (each motion step counts)
+  std::uint64_t states = 0;         ///< configurations collision-checked (each motion step counts; states
+                                    ///< outside the joint limits are rejected before and not counted)
   std::uint64_t narrow_phase = 0;   ///< FCL collide/distance calls
   std::uint64_t bound_culled = 0;   ///< shape pairs decided by bounding boxes or spheres alone
 };

@@ -1,0 +1,231 @@
+// Python bindings: scoring, the transition sampler's problem, the hybrid planner and the DMP baseline.
+
+#include <csignal>
+
+#include "bindings.hpp"
+#include "cmaplan/errors.hpp"
+#include "cmaplan/planning/hybrid_planner.hpp"
+
+namespace cmaplan::python {
+namespace {
+
+std::vector<Eigen::Vector3d> pointsArg(const py::handle& obj, const char* what) {
+  const Eigen::MatrixXd m = matrixArg(obj, -1, 3, what);
+  std::vector<Eigen::Vector3d> points;
+  for (Eigen::Index i = 0; i < m.rows(); ++i) points.push_back(m.row(i).transpose());
+  return points;
+}
+
+py::dict statsDict(const PlanStats& s) {
+  py::dict d;
+  d["iterations"] = s.iterations;
+  d["tree_nodes"] = s.tree_nodes;
+  d["goal_biased"] = s.goal_biased;
+  d["promotions"] = s.promotions;
+  d["penalties"] = s.penalties;
+  d["weight_resets"] = s.weight_resets;
+  d["rollouts_tried"] = s.sampler.draws - s.sampler.no_ik - s.sampler.start_invalid;
+  d["rollouts_accepted"] = s.sampler.accepted;
+  d["transition_draws"] = s.sampler.draws;
+  d["transition_no_ik"] = s.sampler.no_ik;
+  d["transition_in_collision"] = s.sampler.start_invalid;
+  d["rollouts_invalid"] = s.sampler.rollout_invalid;
+  d["rollouts_below_threshold"] = s.sampler.below_threshold;
+  d["region_relaxations"] = s.sampler.relaxations;
+  d["sampling_seconds"] = s.sampling_seconds;
+  d["tree_seconds"] = s.tree_seconds;
+  d["total_seconds"] = s.total_seconds;
+  return d;
+}
+
+void exposeScoring(py::module_& m) {
+  py::enum_<ScoreForm>(m, "ScoreForm", "The paper's weighted sum, or the form the authors' code computed.")
+      .value("PAPER", ScoreForm::Paper)
+      .value("AUTHORS_CODE", ScoreForm::AuthorsCode);
+  bindSettings<ScoreSettings>(m, "ScoreSettings", "Weights and threshold of W = w1/D + w2/c_dis + w3 c_comp.",
+                              [](auto& c) {
+                                c.def_readwrite("form", &ScoreSettings::form)
+                                    .def_readwrite("w1", &ScoreSettings::w1)
+                                    .def_readwrite("w2", &ScoreSettings::w2)
+                                    .def_readwrite("w3", &ScoreSettings::w3)
+                                    .def_readwrite("gamma", &ScoreSettings::gamma)
+                                    .def_readwrite("min_completion", &ScoreSettings::min_completion)
+                                    .def_readwrite("min_distance", &ScoreSettings::min_distance)
+                                    .def_readwrite("min_jump", &ScoreSettings::min_jump)
+                                    .def_readwrite("similarity", &ScoreSettings::similarity);
+                              });
+  py::class_<ScoreParts>(m, "ScoreParts")
+      .def_readonly("dtw", &ScoreParts::dtw)
+      .def_readonly("discontinuity", &ScoreParts::discontinuity)
+      .def_readonly("completion", &ScoreParts::completion)
+      .def_readonly("score", &ScoreParts::score)
+      .def_readonly("accepted", &ScoreParts::accepted)
+      .def("__repr__", [](const ScoreParts& p) {
+        return "ScoreParts(dtw=" + std::to_string(p.dtw) + ", discontinuity=" + std::to_string(p.discontinuity) +
+               ", completion=" + std::to_string(p.completion) + ", score=" + std::to_string(p.score) +
+               ", accepted=" + (p.accepted ? "True" : "False") + ")";
+      });
+  m.def("combine_score", &combineScore, py::arg("dtw"), py::arg("discontinuity"), py::arg("completion"),
+        py::arg("settings") = ScoreSettings{}, "W from D, c_dis and c_comp.");
+  m.def(
+      "score_rollout",
+      [](const py::object& rollout, const py::object& goal, const py::object& template_poses,
+         const py::object& template_goal, double completion, double max_jump, const ScoreSettings& settings) {
+        IkTrace trace;
+        trace.completion = completion;
+        trace.max_jump = max_jump;
+        return scoreRollout(posesArg(rollout, "rollout"), poseArg(goal, "goal"), posesArg(template_poses, "template"),
+                            poseArg(template_goal, "template_goal"), trace, settings);
+      },
+      py::arg("rollout"), py::arg("goal"), py::arg("template"), py::arg("template_goal"), py::arg("completion"),
+      py::arg("max_jump"), py::arg("settings") = ScoreSettings{},
+      "Score the executed poses (m, 4, 4) of a rollout against the template motion.");
+}
+
+void exposeProblem(py::module_& m) {
+  py::class_<MotorActionProblem>(m, "MotorActionProblem",
+                                 "A complex motor action to plan: robot holding its tool, scene, DMP, regions.")
+      .def(py::init([](const RobotModel& robot, const CollisionWorld& world, const ObstaclePotential& potential,
+                       const py::object& control_points, const CartesianDmp& dmp, const TaskSpaceRegion& transition,
+                       const TaskSpaceRegion& goal, const py::object& nominal_goal, const py::object& start,
+                       const py::object& upright_axis) {
+             require(dmp.trained(), "MotorActionProblem: the DMP is not trained (call imitate first)");
+             MotorActionProblem p{robot,
+                                  world,
+                                  potential,
+                                  pointsArg(control_points, "control_points"),
+                                  dmp,
+                                  transition,
+                                  goal,
+                                  poseArg(nominal_goal, "nominal_goal"),
+                                  vectorArg(start, robot.dof(), "start"),
+                                  vectorArg(upright_axis, 3, "upright_axis")};
+             require(p.upright_axis.norm() > 1e-9, "upright_axis: expected a non-zero vector");
+             return p;
+           }),
+           py::arg("robot"), py::arg("world"), py::arg("potential"), py::arg("control_points"), py::arg("dmp"),
+           py::arg("transition_region"), py::arg("goal_region"), py::arg("nominal_goal"), py::arg("start"),
+           py::arg("upright_axis") = Eigen::Vector3d::UnitZ())
+      .def_readonly("robot", &MotorActionProblem::robot)
+      .def_readonly("world", &MotorActionProblem::world)
+      .def_readonly("start", &MotorActionProblem::start)
+      .def_property_readonly("nominal_goal", [](const MotorActionProblem& p) { return poseToMatrix(p.nominal_goal); });
+}
+
+void exposePlanner(py::module_& m) {
+  bindSettings<TransitionSamplerSettings>(
+      m, "TransitionSamplerSettings", "IK, tracing, scoring and region relaxation of the transition sampler.",
+      [](auto& c) {
+        c.def_readwrite("ik_restarts", &TransitionSamplerSettings::ik_restarts)
+            .def_readwrite("trace", &TransitionSamplerSettings::trace)
+            .def_readwrite("trace_resolution", &TransitionSamplerSettings::trace_resolution)
+            .def_readwrite("trace_stride", &TransitionSamplerSettings::trace_stride)
+            .def_readwrite("score", &TransitionSamplerSettings::score)
+            .def_readwrite("relax_after", &TransitionSamplerSettings::relax_after)
+            .def_readwrite("relax_position", &TransitionSamplerSettings::relax_position)
+            .def_readwrite("relax_angle", &TransitionSamplerSettings::relax_angle)
+            .def_readwrite("max_relaxations", &TransitionSamplerSettings::max_relaxations)
+            .def_readwrite("align_goal_yaw", &TransitionSamplerSettings::align_goal_yaw);
+      });
+  bindSettings<HybridPlannerSettings>(
+      m, "HybridPlannerSettings", "Limits, tree and heap parameters of the hybrid planner.", [](auto& c) {
+        c.def_readwrite("time_limit", &HybridPlannerSettings::time_limit, "[s]; <= 0: none")
+            .def_readwrite("max_iterations", &HybridPlannerSettings::max_iterations, "<= 0: none")
+            .def_readwrite("goal_bias", &HybridPlannerSettings::goal_bias)
+            .def_readwrite("range", &HybridPlannerSettings::range, "tree step [rad]")
+            .def_readwrite("goal_threshold", &HybridPlannerSettings::goal_threshold)
+            .def_readwrite("resolution", &HybridPlannerSettings::resolution, "edge check step [rad]")
+            .def_readwrite("initial_transitions", &HybridPlannerSettings::initial_transitions)
+            .def_readwrite("max_initial_draws", &HybridPlannerSettings::max_initial_draws)
+            .def_readwrite("sampler_draws_per_iteration", &HybridPlannerSettings::sampler_draws_per_iteration)
+            .def_readwrite("sampler_period", &HybridPlannerSettings::sampler_period)
+            .def_readwrite("max_heap", &HybridPlannerSettings::max_heap)
+            .def_readwrite("reset_weight", &HybridPlannerSettings::reset_weight)
+            .def_readwrite("constrained", &HybridPlannerSettings::constrained, "keep the upright axis vertical")
+            .def_readwrite("constraint_tolerance", &HybridPlannerSettings::constraint_tolerance)
+            .def_readwrite("shortcut_attempts", &HybridPlannerSettings::shortcut_attempts)
+            .def_readwrite("sampler", &HybridPlannerSettings::sampler)
+            .def_readwrite("seed", &HybridPlannerSettings::seed);
+      });
+
+  py::enum_<PlanStatus>(m, "PlanStatus")
+      .value("SOLVED", PlanStatus::Solved)
+      .value("TIMEOUT", PlanStatus::Timeout)
+      .value("INVALID_START", PlanStatus::InvalidStart)
+      .value("NO_TRANSITION_FOUND", PlanStatus::NoTransitionFound)
+      .value("DMP_FAILED", PlanStatus::DmpFailed)
+      .value("INTERRUPTED", PlanStatus::Interrupted)
+      .def_property_readonly("label", [](PlanStatus s) { return std::string(toString(s)); });
+
+  py::class_<TransitionCandidate>(m, "TransitionCandidate")
+      .def_readonly("q", &TransitionCandidate::q)
+      .def_property_readonly("goal", [](const TransitionCandidate& c) { return poseToMatrix(c.goal); })
+      .def_property_readonly("times", [](const TransitionCandidate& c) { return c.times; })
+      .def_property_readonly("poses", [](const TransitionCandidate& c) { return posesToArray(c.poses); })
+      .def_property_readonly("trace",
+                             [](const TransitionCandidate& c) {
+                               return rowsToArray(c.trace, c.q.size());
+                             })
+      .def_readonly("score", &TransitionCandidate::score)
+      .def_readonly("weight", &TransitionCandidate::weight)
+      .def_readonly("id", &TransitionCandidate::id);
+
+  py::class_<PlanResult>(m, "PlanResult", "Outcome of a plan: status, joint path, handover index, statistics.")
+      .def_readonly("status", &PlanResult::status)
+      .def_readonly("message", &PlanResult::message)
+      .def_property_readonly("path",
+                             [](const PlanResult& r) {
+                               return rowsToArray(r.path, r.path.empty() ? 0 : static_cast<long>(r.path[0].size()));
+                             })
+      .def_readonly("dmp_times", &PlanResult::dmp_times)
+      .def_readonly("handover", &PlanResult::handover)
+      .def_readonly("transition", &PlanResult::transition)
+      .def_property_readonly("stats", [](const PlanResult& r) { return statsDict(r.stats); })
+      .def_readonly("seed", &PlanResult::seed)
+      .def_property_readonly("solved", &PlanResult::solved)
+      .def("__repr__", [](const PlanResult& r) {
+        return std::string("PlanResult(status=") + toString(r.status) + ", waypoints=" + std::to_string(r.path.size()) +
+               ", handover=" + std::to_string(r.handover) + ", message='" + r.message + "')";
+      });
+
+  py::class_<HybridPlanner>(m, "HybridPlanner", "Algorithm 1 of Sobti et al. (IROS 2021).")
+      .def(py::init<const MotorActionProblem&, const HybridPlannerSettings&>(), py::arg("problem"),
+           py::arg("settings") = HybridPlannerSettings{}, py::keep_alive<1, 2>())
+      .def_property_readonly("settings", &HybridPlanner::settings)
+      .def(
+          "solve",
+          [](HybridPlanner& planner) {
+            PlanResult result;
+            {
+              py::gil_scoped_release release;
+              result = planner.solve([] {
+                py::gil_scoped_acquire acquire;
+                return PyErr_CheckSignals() != 0;
+              });
+            }
+            if (result.status == PlanStatus::Interrupted && PyErr_Occurred()) throw py::error_already_set();
+            return result;
+          },
+          "Plan; Ctrl-C stops the search and raises KeyboardInterrupt.");
+
+  m.def(
+      "plan_dmp_baseline",
+      [](const MotorActionProblem& problem, const TransitionSamplerSettings& settings, std::uint64_t seed) {
+        py::gil_scoped_release release;
+        return planDmpBaseline(problem, settings, seed);
+      },
+      py::arg("problem"), py::arg("settings") = TransitionSamplerSettings{}, py::arg("seed") = 0,
+      "The obstacle-aware DMP from the start to the nominal goal, traced by IK and scored.");
+}
+
+void exposePlanning(py::module_& m) {
+  exposeScoring(m);
+  exposeProblem(m);
+  exposePlanner(m);
+}
+
+}  // namespace
+
+CMAPLAN_EXPOSE(60, "planning", exposePlanning);
+
+}  // namespace cmaplan::python

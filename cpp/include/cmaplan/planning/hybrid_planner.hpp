@@ -1,0 +1,102 @@
+#pragma once
+// The hybrid planner of Sobti, Shome, Chaudhuri and Kavraki, "A Sampling-based Motion Planning
+// Framework for Complex Motor Actions" (IROS 2021), Algorithm 1: a tree grows from the start
+// configuration toward a heap of transition configurations produced by the transition sampler,
+// goal-biased toward the highest-weighted one; goals the tree advances toward are promoted, goals
+// it is trapped against are penalised (the multi-goal weighting of Vega-Brown and Roy / the
+// authors' code: bias 0.5, w <- min(1, w / (1 - w)), w <- w / (w + 1), reset below 0.2). The plan
+// is the tree path to the reached transition followed by that transition's DMP motion.
+//
+// Also the paper's baseline: the obstacle-aware DMP rolled out from the start to the task's goal.
+
+#include <Eigen/Core>
+#include <atomic>
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "cmaplan/planning/transition_sampler.hpp"
+
+namespace cmaplan {
+
+enum class PlanStatus {
+  Solved,             ///< a plan was found
+  Timeout,            ///< the time or iteration limit ended the search
+  InvalidStart,       ///< the start configuration is in collision, out of limits or off the constraint
+  NoTransitionFound,  ///< no DMP candidate passed the threshold within the limits
+  DmpFailed,          ///< baseline: the DMP from the start is invalid (collision, IK) or below threshold
+  Interrupted,        ///< stopped from outside (Ctrl-C)
+};
+
+const char* toString(PlanStatus status);
+
+struct HybridPlannerSettings {
+  double time_limit = 10.0;          ///< [s] wall clock; <= 0: none (then max_iterations bounds it)
+  long max_iterations = 200000;      ///< tree iterations; <= 0: none
+  double goal_bias = 0.5;            ///< probability of extending toward the top transition
+  double range = 0.3;                ///< tree extension step in joint space [rad]
+  double goal_threshold = 1e-6;      ///< the tree reaches a transition when this close [rad]
+  double resolution = 0.02;          ///< joint-space step of edge collision checks [rad]
+  int initial_transitions = 3;       ///< accepted transitions to collect before the tree starts
+  int max_initial_draws = 400;       ///< draws allowed for that before giving up
+  int sampler_draws_per_iteration = 1;  ///< transition draws interleaved with each tree iteration...
+  int sampler_period = 10;           ///< ...every this many iterations
+  int max_heap = 50;                 ///< transitions kept (the lowest-scored are dropped)
+  double reset_weight = 0.2;         ///< below this best weight, reset all weights to 0.5
+  bool constrained = true;           ///< keep the tool's upright axis vertical while motion planning
+  double constraint_tolerance = 1e-3;  ///< |(a_x, a_y)| of the upright axis on the manifold
+  int shortcut_attempts = 100;       ///< random shortcuts of the planned part
+  TransitionSamplerSettings sampler;
+  std::uint64_t seed = 0;
+};
+
+struct PlanStats {
+  long iterations = 0;
+  long tree_nodes = 0;
+  long goal_biased = 0;
+  long promotions = 0, penalties = 0, weight_resets = 0;
+  TransitionSamplerStats sampler;
+  double sampling_seconds = 0;   ///< in the transition sampler
+  double tree_seconds = 0;       ///< growing the tree
+  double total_seconds = 0;
+};
+
+struct PlanResult {
+  PlanStatus status = PlanStatus::Timeout;
+  std::string message;                 ///< what happened, in words
+  std::vector<Eigen::VectorXd> path;   ///< joint waypoints: planned part, then the DMP's IK trace
+  std::vector<double> dmp_times;       ///< the DMP part's own timing (one per waypoint from handover on) [s]
+  int handover = 0;                    ///< index in `path` where the DMP part starts (the transition)
+  TransitionCandidate transition;      ///< the chosen transition (score, goal, rollout)
+  PlanStats stats;
+  std::uint64_t seed = 0;
+  bool solved() const { return status == PlanStatus::Solved; }
+};
+
+class HybridPlanner {
+ public:
+  HybridPlanner(const MotorActionProblem& problem, const HybridPlannerSettings& settings = {});
+  ~HybridPlanner();
+
+  /// Algorithm 1. Thread-compatible: one solve at a time per planner. `stop_requested`, when given,
+  /// is polled every few iterations (the Python binding checks for Ctrl-C there).
+  PlanResult solve(const std::function<bool()>& stop_requested = {});
+  /// Asks a running solve() to stop (safe from another thread or a signal handler's poll).
+  void interrupt() { interrupted_ = true; }
+
+  const HybridPlannerSettings& settings() const { return settings_; }
+
+ private:
+  struct Impl;
+  const MotorActionProblem& problem_;
+  HybridPlannerSettings settings_;
+  std::atomic<bool> interrupted_{false};
+};
+
+/// The obstacle-aware DMP alone (the paper's baseline): roll out from FK(start) to the nominal goal
+/// with obstacle avoidance, trace with IK from the start, check and score it.
+PlanResult planDmpBaseline(const MotorActionProblem& problem, const TransitionSamplerSettings& settings,
+                           std::uint64_t seed);
+
+}  // namespace cmaplan

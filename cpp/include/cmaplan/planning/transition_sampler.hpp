@@ -1,0 +1,106 @@
+#pragma once
+// The transition sampler of Sobti et al. (IROS 2021, Algorithm 2): draws transition configurations
+// from a task space region around the target and DMP goals from another, rolls the obstacle-aware
+// DMP out from each transition, traces the rollout with IK, checks the traced motion and scores it;
+// candidates above the threshold go to the transition heap.
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <random>
+#include <vector>
+
+#include "cmaplan/collision/collision_world.hpp"
+#include "cmaplan/dmp/cartesian_dmp.hpp"
+#include "cmaplan/dmp/obstacle_potential.hpp"
+#include "cmaplan/dmp/scoring.hpp"
+#include "cmaplan/planning/task_space_region.hpp"
+#include "cmaplan/robot/ik.hpp"
+
+namespace cmaplan {
+
+/// Everything a complex motor action needs, in one place: the robot holding its tool, the scene,
+/// the trained DMP and the task's regions.
+struct MotorActionProblem {
+  RobotModel robot;                              ///< the arm; its tool frame is the held object's frame
+  CollisionWorld world;                          ///< obstacles and the held object attached
+  ObstaclePotential potential;                   ///< the same obstacles as DMP isopotentials
+  std::vector<Eigen::Vector3d> control_points;   ///< points of the held object, tool frame, repelled by obstacles
+  CartesianDmp dmp;                              ///< trained on the demonstration
+  TaskSpaceRegion transition_region;             ///< where DMPs start (the tool frame's pose)
+  TaskSpaceRegion goal_region;                   ///< where DMPs end
+  Pose nominal_goal = Pose::Identity();          ///< the task's goal for the DMP baseline
+  Eigen::VectorXd start;                         ///< the robot's start configuration
+  Eigen::Vector3d upright_axis = Eigen::Vector3d::UnitZ();  ///< tool axis kept vertical while motion planning
+};
+
+struct TransitionSamplerSettings {
+  int ik_restarts = 10;            ///< random IK restarts per transition pose
+  IkTraceSettings trace;           ///< continuity bound of the IK trace of a rollout
+  double trace_resolution = 0.02;  ///< joint-space step for collision checks along the traced motion [rad]
+  int trace_stride = 2;            ///< trace every k-th rollout pose (the last is always traced)
+  ScoreSettings score;
+  int relax_after = 50;            ///< relax the transition region after this many failed draws
+  double relax_position = 0.02;    ///< [m] widening of the position bounds per relaxation
+  double relax_angle = 0.05;       ///< [rad] widening of the angle bounds per relaxation
+  int max_relaxations = 5;
+  /// Turn each sampled goal about the vertical so that the held object's axis leans away from the
+  /// transition, as it leans away from the demonstration's start (a pour faces the way it came from).
+  bool align_goal_yaw = true;
+};
+
+enum class CandidateOutcome { Accepted, NoIk, StartInCollision, RolloutInvalid, BelowThreshold };
+
+/// A scored transition: a configuration from which the DMP performs the action.
+struct TransitionCandidate {
+  Eigen::VectorXd q;                   ///< transition configuration (the DMP's start)
+  Pose goal = Pose::Identity();        ///< the DMP's goal pose
+  std::vector<double> times;           ///< rollout times of the traced samples [s]
+  std::vector<Pose> poses;             ///< tool poses of the traced samples
+  std::vector<Eigen::VectorXd> trace;  ///< joint path following the rollout, starting at q
+  ScoreParts score;
+  double weight = 0.5;                 ///< multi-goal weight, adapted by the tree
+  long id = 0;
+};
+
+struct TransitionSamplerStats {
+  long draws = 0, no_ik = 0, start_invalid = 0, rollout_invalid = 0, below_threshold = 0, accepted = 0;
+  int relaxations = 0;
+};
+
+class TransitionSampler {
+ public:
+  /// `problem` must outlive the sampler.
+  TransitionSampler(const MotorActionProblem& problem, const TransitionSamplerSettings& settings, std::uint64_t seed);
+
+  /// One iteration of Algorithm 2: returns the outcome; fills `out` when accepted.
+  CandidateOutcome sample(TransitionCandidate& out);
+
+  /// Rolls out, traces, checks and scores the DMP from configuration `q` to `goal` (shared by the
+  /// sampler and the DMP baseline). Returns the outcome; `out` holds whatever was computed.
+  CandidateOutcome evaluate(const Eigen::VectorXd& q, const Pose& goal, TransitionCandidate& out);
+
+  /// Moves every sampled transition configuration onto a constraint manifold before its DMP is
+  /// rolled out (returns false when that fails). Used by constrained motion planning.
+  void setProjection(std::function<bool(Eigen::VectorXd&)> project) { project_ = std::move(project); }
+
+  const TransitionSamplerStats& stats() const { return stats_; }
+  const TaskSpaceRegion& transitionRegion() const { return region_; }
+
+ private:
+  const MotorActionProblem& problem_;
+  TransitionSamplerSettings settings_;
+  std::mt19937_64 rng_;
+  IkSolver ik_;
+  TaskSpaceRegion region_;
+  CartesianDmp dmp_;  // a copy: configure() changes it
+  DmpRollout template_;
+  DmpRollout rollout_;
+  TransitionSamplerStats stats_;
+  std::function<bool(Eigen::VectorXd&)> project_;
+  int failures_since_success_ = 0;
+  long next_id_ = 0;
+};
+
+}  // namespace cmaplan

@@ -1,0 +1,452 @@
+#include "cmaplan/planning/hybrid_planner.hpp"
+
+#include <ompl/base/ConstrainedSpaceInformation.h>
+#include <ompl/base/Constraint.h>
+#include <ompl/base/SpaceInformation.h>
+#include <ompl/base/spaces/RealVectorStateSpace.h>
+#include <ompl/base/spaces/constraint/ProjectedStateSpace.h>
+#include <ompl/datastructures/NearestNeighborsLinear.h>
+#include <ompl/util/Console.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+#include "cmaplan/errors.hpp"
+
+namespace cmaplan {
+namespace ob = ompl::base;
+
+const char* toString(PlanStatus status) {
+  switch (status) {
+    case PlanStatus::Solved: return "solved";
+    case PlanStatus::Timeout: return "timeout";
+    case PlanStatus::InvalidStart: return "invalid_start";
+    case PlanStatus::NoTransitionFound: return "no_transition_found";
+    case PlanStatus::DmpFailed: return "dmp_failed";
+    case PlanStatus::Interrupted: return "interrupted";
+  }
+  return "unknown";
+}
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double secondsSince(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+
+/// The held object's axis stays vertical: f(q) = (a_x, a_y) of the axis a(q) in the world, with the
+/// analytic Jacobian -S_xy [a]x J_omega(q) (co-dimension 2; 1 - a_z would have a zero gradient on
+/// the manifold).
+class UprightConstraint : public ob::Constraint {
+ public:
+  UprightConstraint(const RobotModel& robot, const Eigen::Vector3d& axis, double tolerance)
+      : ob::Constraint(robot.dof(), 2, tolerance), robot_(robot), axis_(axis.normalized()) {}
+
+  void function(const Eigen::Ref<const Eigen::VectorXd>& x, Eigen::Ref<Eigen::VectorXd> out) const override {
+    const Eigen::Vector3d a = robot_.toolPose(x).linear() * axis_;
+    out << a.x(), a.y();
+  }
+
+  void jacobian(const Eigen::Ref<const Eigen::VectorXd>& x, Eigen::Ref<Eigen::MatrixXd> out) const override {
+    Pose tool;
+    Jacobian jac;
+    robot_.toolPoseAndJacobian(x, tool, jac);
+    const Eigen::Vector3d a = tool.linear() * axis_;
+    Eigen::Matrix3d skew;
+    skew << 0, -a.z(), a.y(), a.z(), 0, -a.x(), -a.y(), a.x(), 0;
+    out = (-skew * jac.bottomRows<3>()).topRows<2>();
+  }
+
+ private:
+  const RobotModel& robot_;
+  Eigen::Vector3d axis_;
+};
+
+void checkSettings(const HybridPlannerSettings& s) {
+  require(std::isfinite(s.time_limit), "HybridPlannerSettings.time_limit: expected a finite number of seconds");
+  require(s.time_limit > 0 || s.max_iterations > 0,
+          "HybridPlannerSettings: expected time_limit > 0 or max_iterations > 0 (the search would never end)");
+  require(s.goal_bias >= 0 && s.goal_bias <= 1, "HybridPlannerSettings.goal_bias: expected a value in [0, 1]");
+  require(s.range > 0 && s.resolution > 0, "HybridPlannerSettings: expected range > 0 and resolution > 0");
+  require(s.initial_transitions >= 1, "HybridPlannerSettings.initial_transitions: expected >= 1");
+  require(s.sampler_period >= 1 && s.sampler_draws_per_iteration >= 0,
+          "HybridPlannerSettings: expected sampler_period >= 1 and sampler_draws_per_iteration >= 0");
+  require(s.max_heap >= 1, "HybridPlannerSettings.max_heap: expected >= 1");
+}
+
+}  // namespace
+
+/// One solve: the OMPL space, the tree, the transition heap.
+struct HybridPlanner::Impl {
+  struct Motion {
+    ob::State* state = nullptr;
+    Motion* parent = nullptr;
+  };
+
+  const MotorActionProblem& problem;
+  const HybridPlannerSettings& settings;
+  std::mt19937_64 rng;
+  std::uniform_real_distribution<double> unit{0.0, 1.0};
+  std::shared_ptr<UprightConstraint> constraint;
+  ob::SpaceInformationPtr si;
+  ompl::NearestNeighborsLinear<Motion*> tree;
+  std::vector<Motion*> motions;
+  std::vector<TransitionCandidate> heap;
+  TransitionSampler sampler;
+  PlanStats stats;
+  Clock::time_point started = Clock::now();
+
+  Impl(const MotorActionProblem& p, const HybridPlannerSettings& s)
+      : problem(p), settings(s), rng(s.seed), sampler(p, s.sampler, s.seed + 1) {
+    const int n = p.robot.dof();
+    auto space = std::make_shared<ob::RealVectorStateSpace>(n);
+    ob::RealVectorBounds bounds(n);
+    for (int i = 0; i < n; ++i) {
+      bounds.setLow(i, p.robot.joints()[i].lower);
+      bounds.setHigh(i, p.robot.joints()[i].upper);
+    }
+    space->setBounds(bounds);
+    if (s.constrained) {
+      constraint = std::make_shared<UprightConstraint>(p.robot, p.upright_axis, s.constraint_tolerance);
+      auto css = std::make_shared<ob::ProjectedStateSpace>(space, constraint);
+      css->setDelta(s.resolution);
+      si = std::make_shared<ob::ConstrainedSpaceInformation>(css);
+      sampler.setProjection([this](Eigen::VectorXd& q) { return project(q); });
+    } else {
+      si = std::make_shared<ob::SpaceInformation>(space);
+      si->setStateValidityCheckingResolution(s.resolution / space->getMaximumExtent());
+    }
+    si->setStateValidityChecker([this](const ob::State* st) { return problem.world.isValid(toVector(st)); });
+    si->setup();
+    tree.setDistanceFunction([this](const Motion* a, const Motion* b) { return si->distance(a->state, b->state); });
+  }
+
+  ~Impl() {
+    for (Motion* m : motions) {
+      si->freeState(m->state);
+      delete m;
+    }
+  }
+
+  Eigen::VectorXd toVector(const ob::State* st) const {
+    std::vector<double> reals;
+    si->getStateSpace()->copyToReals(reals, st);
+    return Eigen::Map<const Eigen::VectorXd>(reals.data(), static_cast<long>(reals.size()));
+  }
+
+  void fromVector(const Eigen::VectorXd& q, ob::State* st) const {
+    si->getStateSpace()->copyFromReals(st, std::vector<double>(q.data(), q.data() + q.size()));
+  }
+
+  /// Onto the upright manifold and inside the joint limits.
+  bool project(Eigen::VectorXd& q) const {
+    if (!constraint) return true;
+    if (!constraint->project(q)) return false;
+    return problem.robot.withinLimits(q);
+  }
+
+  Motion* addMotion(const Eigen::VectorXd& q, Motion* parent) {
+    auto* m = new Motion{si->allocState(), parent};
+    fromVector(q, m->state);
+    motions.push_back(m);
+    tree.add(m);
+    return m;
+  }
+
+  /// A uniform configuration (on the manifold when constrained), drawn from the planner's own seed.
+  bool randomConfiguration(Eigen::VectorXd& q) {
+    const auto& joints = problem.robot.joints();
+    q.resize(problem.robot.dof());
+    for (int i = 0; i < q.size(); ++i) q[i] = joints[i].lower + unit(rng) * (joints[i].upper - joints[i].lower);
+    return project(q);
+  }
+
+  // --- transition heap --------------------------------------------------------------------------
+
+  void drawTransitions(int draws) {
+    const auto t0 = Clock::now();
+    for (int i = 0; i < draws; ++i) {
+      TransitionCandidate candidate;
+      if (sampler.sample(candidate) == CandidateOutcome::Accepted) insert(std::move(candidate));
+    }
+    stats.sampling_seconds += secondsSince(t0);
+  }
+
+  void insert(TransitionCandidate&& candidate) {
+    heap.push_back(std::move(candidate));
+    if (static_cast<int>(heap.size()) > settings.max_heap) {
+      const auto worst = std::min_element(heap.begin(), heap.end(), [](const auto& a, const auto& b) {
+        return a.score.score < b.score.score;
+      });
+      heap.erase(worst);
+    }
+  }
+
+  /// GetTop of Algorithm 1: the highest weight, ties broken by the score.
+  TransitionCandidate* top() {
+    if (heap.empty()) return nullptr;
+    return &*std::max_element(heap.begin(), heap.end(), [](const auto& a, const auto& b) {
+      return a.weight != b.weight ? a.weight < b.weight : a.score.score < b.score.score;
+    });
+  }
+
+  void promote(TransitionCandidate& c) {
+    c.weight = c.weight >= 0.5 ? 1.0 : std::min(1.0, c.weight / (1.0 - c.weight));
+    ++stats.promotions;
+  }
+
+  void penalise(TransitionCandidate& c) {
+    c.weight = c.weight / (c.weight + 1.0);
+    ++stats.penalties;
+    const TransitionCandidate* best = top();
+    if (best && best->weight < settings.reset_weight) {
+      for (auto& h : heap) h.weight = 0.5;
+      ++stats.weight_resets;
+    }
+  }
+
+  // --- tree -------------------------------------------------------------------------------------
+
+  /// Extends the tree from its nearest node toward `target` by at most `range`. Returns the new
+  /// node, or nullptr when the edge is invalid (the tree is trapped in that direction).
+  Motion* extend(const ob::State* target, bool& reached) {
+    Motion probe{const_cast<ob::State*>(target), nullptr};
+    Motion* near = tree.nearest(&probe);
+    const double d = si->distance(near->state, target);
+    ob::State* next = si->allocState();
+    reached = d <= settings.range;
+    if (reached) {
+      si->copyState(next, target);
+    } else {
+      si->getStateSpace()->interpolate(near->state, target, settings.range / d, next);
+    }
+    Motion* added = nullptr;
+    if (si->distance(near->state, next) > 1e-9 && si->isValid(next) && si->checkMotion(near->state, next)) {
+      added = addMotion(toVector(next), near);
+      if (reached) reached = si->distance(next, target) <= settings.goal_threshold;
+    } else {
+      reached = false;
+    }
+    si->freeState(next);
+    return added;
+  }
+
+  std::vector<Eigen::VectorXd> treePath(const Motion* end) const {
+    std::vector<Eigen::VectorXd> path;
+    for (const Motion* m = end; m; m = m->parent) path.push_back(toVector(m->state));
+    std::reverse(path.begin(), path.end());
+    return path;
+  }
+
+  bool edgeValid(const Eigen::VectorXd& a, const Eigen::VectorXd& b) const {
+    ob::State* sa = si->allocState();
+    ob::State* sb = si->allocState();
+    fromVector(a, sa);
+    fromVector(b, sb);
+    const bool ok = si->checkMotion(sa, sb);
+    si->freeState(sa);
+    si->freeState(sb);
+    return ok;
+  }
+
+  /// Random shortcuts between path vertices (seeded: OMPL's own simplifier draws from a global RNG).
+  void shortcut(std::vector<Eigen::VectorXd>& path) {
+    for (int attempt = 0; attempt < settings.shortcut_attempts && path.size() > 2; ++attempt) {
+      std::uniform_int_distribution<size_t> pick(0, path.size() - 1);
+      size_t i = pick(rng), j = pick(rng);
+      if (i > j) std::swap(i, j);
+      if (j - i < 2) continue;
+      if (edgeValid(path[i], path[j])) path.erase(path.begin() + static_cast<long>(i) + 1, path.begin() + static_cast<long>(j));
+    }
+  }
+
+  /// Vertices joined by their edges sampled at the resolution (geodesics on the manifold).
+  std::vector<Eigen::VectorXd> densify(const std::vector<Eigen::VectorXd>& path) const {
+    std::vector<Eigen::VectorXd> out{path.front()};
+    ob::State* from = si->allocState();
+    ob::State* to = si->allocState();
+    ob::State* mid = si->allocState();
+    for (size_t k = 1; k < path.size(); ++k) {
+      fromVector(path[k - 1], from);
+      fromVector(path[k], to);
+      const double d = (path[k] - path[k - 1]).cwiseAbs().maxCoeff();
+      const int steps = std::max(1, static_cast<int>(std::ceil(d / settings.resolution)));
+      for (int s = 1; s < steps; ++s) {
+        si->getStateSpace()->interpolate(from, to, static_cast<double>(s) / steps, mid);
+        out.push_back(toVector(mid));
+      }
+      out.push_back(path[k]);
+    }
+    si->freeState(from);
+    si->freeState(to);
+    si->freeState(mid);
+    return out;
+  }
+
+  bool timeUp() const {
+    return settings.time_limit > 0 && secondsSince(started) >= settings.time_limit;
+  }
+
+  PlanResult finish(PlanResult result) {
+    stats.tree_nodes = static_cast<long>(motions.size());
+    stats.sampler = sampler.stats();
+    stats.total_seconds = secondsSince(started);
+    stats.tree_seconds = stats.total_seconds - stats.sampling_seconds;
+    result.stats = stats;
+    result.seed = settings.seed;
+    return result;
+  }
+
+  PlanResult fail(PlanStatus status, const std::string& message) {
+    PlanResult r;
+    r.status = status;
+    r.message = message;
+    return finish(std::move(r));
+  }
+
+  PlanResult solved(Motion* end, const TransitionCandidate& goal) {
+    std::vector<Eigen::VectorXd> planned = treePath(end);
+    shortcut(planned);
+    planned = densify(planned);
+    PlanResult r;
+    r.status = PlanStatus::Solved;
+    r.path = planned;
+    r.handover = static_cast<int>(planned.size()) - 1;
+    // The DMP part starts at the transition configuration, which ends the planned part.
+    r.path.insert(r.path.end(), goal.trace.begin() + 1, goal.trace.end());
+    r.dmp_times = goal.times;
+    r.transition = goal;
+    r.message = "reached transition " + std::to_string(goal.id) + " (score " + std::to_string(goal.score.score) +
+                ") with a tree of " + std::to_string(motions.size()) + " nodes";
+    return finish(std::move(r));
+  }
+
+  PlanResult run(const std::atomic<bool>& interrupted, const std::function<bool()>& stop_requested) {
+    const Eigen::VectorXd& start = problem.start;
+    problem.robot.checkConfiguration(start, "start configuration");
+    if (!problem.robot.withinLimits(start)) return fail(PlanStatus::InvalidStart, "the start configuration is outside the joint limits");
+    if (!problem.world.isValid(start)) {
+      std::string pairs;
+      for (const auto& c : problem.world.contacts(start)) pairs += (pairs.empty() ? "" : ", ") + c.first + " - " + c.second;
+      return fail(PlanStatus::InvalidStart, "the start configuration is in collision (" + pairs + ")");
+    }
+    if (constraint) {
+      Eigen::VectorXd f(2);
+      constraint->function(start, f);
+      if (f.norm() > std::max(settings.constraint_tolerance, 1e-2)) {
+        return fail(PlanStatus::InvalidStart, "the held object is not upright at the start (axis off vertical by " +
+                                                  std::to_string(std::asin(std::min(1.0, f.norm()))) + " rad)");
+      }
+    }
+    addMotion(start, nullptr);
+
+    // Algorithm 2 first: a few transitions to aim at.
+    for (int draws = 0; static_cast<int>(heap.size()) < settings.initial_transitions && draws < settings.max_initial_draws;
+         ++draws) {
+      if (interrupted || timeUp()) break;
+      drawTransitions(1);
+    }
+    if (heap.empty()) {
+      return fail(timeUp() ? PlanStatus::Timeout : PlanStatus::NoTransitionFound,
+                  "no DMP rollout from the transition region passed the score threshold (" +
+                      std::to_string(sampler.stats().draws) + " draws: " + std::to_string(sampler.stats().no_ik) +
+                      " without IK, " + std::to_string(sampler.stats().start_invalid) + " in collision, " +
+                      std::to_string(sampler.stats().rollout_invalid) + " invalid rollouts, " +
+                      std::to_string(sampler.stats().below_threshold) + " below threshold)");
+    }
+
+    ob::State* target = si->allocState();
+    Eigen::VectorXd q;
+    PlanResult result;
+    bool done = false;
+    while (!done) {
+      if (settings.max_iterations > 0 && stats.iterations >= settings.max_iterations) break;
+      if (stats.iterations % 16 == 0 && (timeUp() || interrupted || (stop_requested && stop_requested()))) break;
+      ++stats.iterations;
+      if (stats.iterations % settings.sampler_period == 0) drawTransitions(settings.sampler_draws_per_iteration);
+
+      TransitionCandidate* goal = unit(rng) < settings.goal_bias ? top() : nullptr;
+      if (goal) {
+        ++stats.goal_biased;
+        fromVector(goal->q, target);
+        // Extend repeatedly toward the goal while the tree advances (promote), penalise when trapped.
+        bool reached = false;
+        Motion* added = extend(target, reached);
+        if (!added) {
+          penalise(*goal);
+          continue;
+        }
+        promote(*goal);
+        while (added && !reached) added = extend(target, reached);
+        if (reached) {
+          result = solved(motions.back(), *goal);
+          done = true;
+        }
+      } else {
+        if (!randomConfiguration(q)) continue;
+        fromVector(q, target);
+        bool reached = false;
+        extend(target, reached);
+      }
+    }
+    si->freeState(target);
+    if (done) return result;
+    if (interrupted || (stop_requested && stop_requested())) return fail(PlanStatus::Interrupted, "interrupted");
+    return fail(PlanStatus::Timeout, "no transition reached within the limits (" + std::to_string(stats.iterations) +
+                                         " iterations, " + std::to_string(heap.size()) + " transitions in the heap)");
+  }
+};
+
+HybridPlanner::HybridPlanner(const MotorActionProblem& problem, const HybridPlannerSettings& settings)
+    : problem_(problem), settings_(settings) {
+  checkSettings(settings);
+  ompl::msg::setLogLevel(ompl::msg::LOG_WARN);
+}
+
+HybridPlanner::~HybridPlanner() = default;
+
+PlanResult HybridPlanner::solve(const std::function<bool()>& stop_requested) {
+  interrupted_ = false;
+  Impl impl(problem_, settings_);
+  return impl.run(interrupted_, stop_requested);
+}
+
+PlanResult planDmpBaseline(const MotorActionProblem& problem, const TransitionSamplerSettings& settings,
+                           std::uint64_t seed) {
+  const auto started = Clock::now();
+  PlanResult r;
+  r.seed = seed;
+  problem.robot.checkConfiguration(problem.start, "start configuration");
+  if (!problem.world.isValid(problem.start)) {
+    r.status = PlanStatus::InvalidStart;
+    r.message = "the start configuration is in collision or outside the joint limits";
+  } else {
+    TransitionSampler sampler(problem, settings, seed);
+    TransitionCandidate c;
+    const CandidateOutcome outcome = sampler.evaluate(problem.start, problem.nominal_goal, c);
+    r.transition = c;
+    r.path = c.trace;
+    r.dmp_times = c.times;
+    r.handover = 0;
+    r.stats.sampler = sampler.stats();
+    switch (outcome) {
+      case CandidateOutcome::Accepted:
+        r.status = PlanStatus::Solved;
+        r.message = "the DMP from the start passed (score " + std::to_string(c.score.score) + ")";
+        break;
+      case CandidateOutcome::RolloutInvalid:
+        r.status = PlanStatus::DmpFailed;
+        r.message = "the DMP's traced motion collides";
+        break;
+      default:
+        r.status = PlanStatus::DmpFailed;
+        r.message = "the DMP scored " + std::to_string(c.score.score) + " (completion " +
+                    std::to_string(c.score.completion) + "), below the threshold";
+    }
+  }
+  r.stats.total_seconds = r.stats.sampling_seconds = secondsSince(started);
+  return r;
+}
+
+}  // namespace cmaplan

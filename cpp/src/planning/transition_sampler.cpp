@@ -1,0 +1,133 @@
+#include "cmaplan/planning/transition_sampler.hpp"
+
+#include <cmath>
+
+#include "cmaplan/errors.hpp"
+
+namespace cmaplan {
+namespace {
+
+IkSettings transitionIkSettings(const TransitionSamplerSettings& s, std::uint64_t seed) {
+  IkSettings ik;
+  ik.timeout = 0;  // count-bounded: the same seed gives the same candidates on any machine
+  ik.max_restarts = s.ik_restarts;
+  ik.seed = seed;
+  return ik;
+}
+
+void checkSettings(const TransitionSamplerSettings& s) {
+  require(s.ik_restarts >= 0, "TransitionSamplerSettings.ik_restarts: expected >= 0");
+  require(s.trace_resolution > 0, "TransitionSamplerSettings.trace_resolution: expected > 0");
+  require(s.trace_stride >= 1, "TransitionSamplerSettings.trace_stride: expected >= 1");
+  require(s.relax_after >= 1, "TransitionSamplerSettings.relax_after: expected >= 1");
+  require(s.relax_position >= 0 && s.relax_angle >= 0, "TransitionSamplerSettings: expected non-negative relax steps");
+  checkScoreSettings(s.score);
+}
+
+/// `goal` turned about the world's vertical through its origin so that the horizontal part of the
+/// tool axis points along the horizontal direction from `start` to `goal`.
+Pose alignedGoal(const Pose& start, const Pose& goal, const Eigen::Vector3d& axis) {
+  const Eigen::Vector3d a = goal.linear() * axis;
+  const Eigen::Vector2d lean(a.x(), a.y());
+  const Eigen::Vector2d approach = (goal.translation() - start.translation()).head<2>();
+  if (lean.norm() < 1e-6 || approach.norm() < 1e-6) return goal;
+  const double turn = std::atan2(approach.y(), approach.x()) - std::atan2(lean.y(), lean.x());
+  Pose out = goal;
+  out.linear() = Eigen::AngleAxisd(turn, Eigen::Vector3d::UnitZ()).toRotationMatrix() * goal.linear();
+  return out;
+}
+
+}  // namespace
+
+TransitionSampler::TransitionSampler(const MotorActionProblem& problem, const TransitionSamplerSettings& settings,
+                                     std::uint64_t seed)
+    : problem_(problem),
+      settings_(settings),
+      rng_(seed),
+      ik_(problem.robot, transitionIkSettings(settings, seed ^ 0x9e3779b97f4a7c15ULL)),
+      region_(problem.transition_region),
+      dmp_(problem.dmp) {
+  checkSettings(settings);
+  require(problem.dmp.trained(), "TransitionSampler: the problem's DMP is not trained (call imitate first)");
+  template_ = problem.dmp.templateRollout();
+}
+
+CandidateOutcome TransitionSampler::sample(TransitionCandidate& out) {
+  ++stats_.draws;
+  const Pose pose = region_.sample(rng_);
+  IkResult ik = ik_.solve(pose, problem_.start);
+  if (ik.success && project_ && !project_(ik.q)) ik.success = false;
+  CandidateOutcome outcome;
+  if (!ik.success) {
+    ++stats_.no_ik;
+    outcome = CandidateOutcome::NoIk;
+  } else if (!problem_.world.isValid(ik.q)) {
+    ++stats_.start_invalid;
+    outcome = CandidateOutcome::StartInCollision;
+  } else {
+    Pose goal = problem_.goal_region.sample(rng_);
+    if (settings_.align_goal_yaw) goal = alignedGoal(problem_.robot.toolPose(ik.q), goal, problem_.upright_axis);
+    outcome = evaluate(ik.q, goal, out);
+  }
+  // The paper relaxes the region when valid sampling keeps failing, so that exploration goes on.
+  if (outcome == CandidateOutcome::NoIk || outcome == CandidateOutcome::StartInCollision) {
+    if (++failures_since_success_ >= settings_.relax_after && stats_.relaxations < settings_.max_relaxations) {
+      Vector6d step;
+      step << Eigen::Vector3d::Constant(settings_.relax_position), Eigen::Vector3d::Constant(settings_.relax_angle);
+      region_ = region_.relaxed(step);
+      ++stats_.relaxations;
+      failures_since_success_ = 0;
+    }
+  } else {
+    failures_since_success_ = 0;
+  }
+  return outcome;
+}
+
+CandidateOutcome TransitionSampler::evaluate(const Eigen::VectorXd& q, const Pose& goal, TransitionCandidate& out) {
+  const Pose start = problem_.robot.toolPose(q);
+  dmp_.configure(start, goal);
+  dmp_.rollout(&problem_.potential, problem_.control_points, rollout_);
+
+  std::vector<Pose> poses;
+  std::vector<double> times;
+  const size_t n = rollout_.size();
+  for (size_t i = 1; i < n; i += settings_.trace_stride) {
+    poses.push_back(rollout_.poses[i]);
+    times.push_back(rollout_.times[i]);
+  }
+  if (n > 1 && (n - 1) % settings_.trace_stride != 0) {
+    poses.push_back(rollout_.poses[n - 1]);
+    times.push_back(rollout_.times[n - 1]);
+  }
+  const IkTrace trace = ik_.trace(poses, q, settings_.trace);
+
+  out = TransitionCandidate{};
+  out.q = q;
+  out.goal = goal;
+  out.times.push_back(0.0);
+  out.poses.push_back(start);
+  out.trace.push_back(q);
+  for (int i = 0; i < trace.traced; ++i) {
+    out.times.push_back(times[i]);
+    out.poses.push_back(poses[i]);
+    out.trace.push_back(trace.path[i]);
+  }
+  // IsValid of Algorithm 2: the motion the robot would execute, with the held object, collision-free.
+  for (size_t i = 1; i < out.trace.size(); ++i) {
+    if (!problem_.world.isMotionValid(out.trace[i - 1], out.trace[i], settings_.trace_resolution)) {
+      ++stats_.rollout_invalid;
+      return CandidateOutcome::RolloutInvalid;
+    }
+  }
+  out.score = scoreRollout(out.poses, goal, template_.poses, dmp_.demonstrationGoal(), trace, settings_.score);
+  if (!out.score.accepted) {
+    ++stats_.below_threshold;
+    return CandidateOutcome::BelowThreshold;
+  }
+  out.id = next_id_++;
+  ++stats_.accepted;
+  return CandidateOutcome::Accepted;
+}
+
+}  // namespace cmaplan

@@ -1,0 +1,136 @@
+"""From a scene and a demonstration to a planned complex motor action.
+
+``build_problem`` gathers what the C++ planner needs: the robot holding the cup by its rim frame (the
+frame the pouring demonstration is recorded in), the collision world, the obstacles as DMP
+potentials, the trained DMP and the task space regions; ``plan`` runs the hybrid planner or the DMP
+baseline on it.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from . import _core
+from .demonstrations import demonstration_path, load_demonstration
+from .scene import Scene
+from .world import PANDA_HOME, collision_world
+
+METHODS = ("hybrid", "dmp")
+
+
+def _translation(x: float, y: float, z: float) -> np.ndarray:
+    t = np.eye(4)
+    t[:3, 3] = (x, y, z)
+    return t
+
+
+def _yaw_rotation(yaw: float) -> np.ndarray:
+    c, s = np.cos(yaw), np.sin(yaw)
+    r = np.eye(4)
+    r[:2, :2] = [[c, -s], [s, c]]
+    return r
+
+
+@dataclass
+class PlanningSetup:
+    """A scene turned into a planning problem, with what the simulator and reports need."""
+
+    scene: Scene
+    problem: _core.MotorActionProblem
+    robot: _core.RobotModel  # tool frame: the cup's rim centre
+    tool_from_cup: np.ndarray  # the cup's base frame in the tool frame
+    demonstration: _core.Demonstration
+
+
+def default_dmp_settings() -> _core.DmpSettings:
+    """Pouring generalises by a rotation about the vertical: 'up' must stay up."""
+    return _core.DmpSettings(generalisation=_core.Generalisation.Z_ROTATION_DILATATION)
+
+
+def grasp_configuration(scene: Scene, robot: _core.RobotModel, world: _core.CollisionWorld, tool_from_cup, seed: int):
+    """IK to the cup's start pose, nearest the home posture, collision-free."""
+    settings = _core.IkSettings(mode=_core.IkMode.DISTANCE, timeout=0.0, max_restarts=200, seed=seed)
+    target = scene.cup.pose.matrix() @ np.linalg.inv(tool_from_cup)
+    result = _core.IkSolver(robot, settings).solve(target, PANDA_HOME)
+    if not result.success:
+        raise ValueError("no IK solution grasps the cup at its start pose; move the cup within reach")
+    return result.q
+
+
+def build_problem(scene: Scene, demonstration: _core.Demonstration | None = None) -> PlanningSetup:
+    """The planning problem of a pouring scene (see the module docstring)."""
+    if scene.task.type != "pour":
+        raise ValueError(f"task type {scene.task.type!r} is not supported by this planner yet (expected 'pour')")
+    demo = demonstration or load_demonstration(demonstration_path("pour"))
+    cup = scene.cup
+    tool_from_cup = _translation(0.0, 0.0, -cup.height)  # the demonstration's tool frame is the rim centre
+    robot = scene.robot_model().with_tool(scene.cup.grasp.matrix() @ np.linalg.inv(tool_from_cup))
+    world = collision_world(scene, robot, tool_from_cup)
+    obstacles = [
+        ("box", np.asarray(o.size), o.pose.matrix()) if o.type == "box" else ("cylinder", np.array([o.radius, o.length]), o.pose.matrix())
+        for o in scene.obstacles
+    ]
+    potential = _core.ObstaclePotential(obstacles)
+    control_points = np.array(
+        [
+            [0.0, 0.0, -cup.height / 2],  # cup body
+            [cup.radius, 0.0, 0.0],  # rim, both sides
+            [-cup.radius, 0.0, 0.0],
+            np.linalg.inv(robot.tool)[:3, 3] - 0.0,  # the hand (tool frame origin of the arm's tip)
+        ]
+    )
+    dmp = _core.CartesianDmp(default_dmp_settings())
+    dmp.imitate(demo.t, demo.poses)
+
+    bowl = scene.bowl.pose.matrix()
+    final = demo.poses[-1]
+    tilt = float(np.arccos(np.clip(final[2, 2], -1.0, 1.0)))
+    goal_overrides = dict(height=float(final[2, 3]), tilt=tilt, cup_height=0.0)
+    goal_settings = _core.PouringGoalSettings(**goal_overrides)
+    goal_region = _core.pouring_goal_region(bowl, goal_settings)
+    transition_region = _core.pouring_transition_region(bowl, scene.task.transition_settings())
+
+    start = (
+        grasp_configuration(scene, robot, world, tool_from_cup, scene.seed)
+        if isinstance(scene.robot.start, str)
+        else np.asarray(scene.robot.start, dtype=float)
+    )
+    # The baseline's goal: the demonstration's final pose over the bowl, facing away from the cup.
+    cup_start = (robot.tool_pose(start))[:3, 3]
+    approach = bowl[:3, 3] - cup_start
+    yaw = float(np.arctan2(approach[1], approach[0]))
+    nominal_goal = _translation(*bowl[:3, 3]) @ _yaw_rotation(yaw) @ _translation(final[0, 3], 0.0, final[2, 3])
+    nominal_goal[:3, :3] = _yaw_rotation(yaw)[:3, :3] @ final[:3, :3]
+    problem = _core.MotorActionProblem(
+        robot=robot,
+        world=world,
+        potential=potential,
+        control_points=control_points,
+        dmp=dmp,
+        transition_region=transition_region,
+        goal_region=goal_region,
+        nominal_goal=nominal_goal,
+        start=start,
+        upright_axis=np.array([0.0, 0.0, 1.0]),
+    )
+    return PlanningSetup(scene, problem, robot, tool_from_cup, demo)
+
+
+def plan(
+    setup: PlanningSetup,
+    method: str = "hybrid",
+    seed: int = 0,
+    time_limit: float = 10.0,
+    settings: _core.HybridPlannerSettings | None = None,
+) -> _core.PlanResult:
+    """Plan with the hybrid planner (``"hybrid"``) or the obstacle-aware DMP alone (``"dmp"``)."""
+    if method not in METHODS:
+        raise ValueError(f"unknown method {method!r}; expected one of: {', '.join(METHODS)}")
+    settings = settings or _core.HybridPlannerSettings()
+    settings.seed = seed
+    settings.time_limit = time_limit
+    if method == "dmp":
+        return _core.plan_dmp_baseline(setup.problem, settings.sampler, seed)
+    return _core.HybridPlanner(setup.problem, settings).solve()
