@@ -124,18 +124,23 @@ def canonical_axis(axis):
     return axis if axis[np.argmax(np.abs(axis))] > 0 else -axis
 
 
+# The 24 rotations that map the coordinate axes onto each other (signed permutation matrices).
+AXIS_SHUFFLES = [
+    shuffle
+    for perm in ([0, 1, 2], [0, 2, 1], [1, 0, 2], [1, 2, 0], [2, 0, 1], [2, 1, 0])
+    for signs in np.ndindex(2, 2, 2)
+    for shuffle in [np.eye(3)[:, perm] * (1 - 2 * np.array(signs))]
+    if np.linalg.det(shuffle) > 0
+]
+
+
 def canonical_box_rotation(rot):
     """Permute and flip a box's axes (which leaves the box unchanged) to stay closest to identity.
 
     This keeps the written rpy small and readable, whatever order the principal axes came in.
     """
-    best, best_trace = rot, -np.inf
-    for perm in ([0, 1, 2], [0, 2, 1], [1, 0, 2], [1, 2, 0], [2, 0, 1], [2, 1, 0]):
-        for signs in np.ndindex(2, 2, 2):
-            cand = rot[:, perm] * (1 - 2 * np.array(signs))
-            if np.linalg.det(cand) > 0 and np.trace(cand) > best_trace + 1e-12:
-                best, best_trace = cand, np.trace(cand)
-    return best
+    traces = [np.trace(rot @ shuffle) for shuffle in AXIS_SHUFFLES]
+    return rot @ AXIS_SHUFFLES[int(np.argmax(np.round(traces, 12)))]
 
 
 # ----------------------------------------------------------------------------------------------
@@ -508,7 +513,7 @@ def fibonacci_sphere(count):
     return np.stack([np.cos(azimuth) * np.sin(polar), np.sin(azimuth) * np.sin(polar), np.cos(polar)], axis=1)
 
 
-UNIT_SPHERE = fibonacci_sphere(400)
+UNIT_SPHERE = fibonacci_sphere(200)
 
 
 def surface_samples(prim):
@@ -517,14 +522,13 @@ def surface_samples(prim):
         local = UNIT_SPHERE * prim.dims[0]
     elif prim.kind == "cylinder":
         radius, length = prim.dims
-        angle = np.linspace(0, 2 * math.pi, 36, endpoint=False)
+        angle = np.linspace(0, 2 * math.pi, 32, endpoint=False)
         ring = np.stack([np.cos(angle), np.sin(angle)], axis=1)
-        side = [np.column_stack([radius * ring, np.full(len(ring), z)]) for z in np.linspace(-length / 2, length / 2, 9)]
-        caps = [np.column_stack([f * radius * ring, np.full(len(ring), z)])
-                for z in (-length / 2, length / 2) for f in (1 / 3, 2 / 3)]
+        side = [np.column_stack([radius * ring, np.full(len(ring), z)]) for z in np.linspace(-length / 2, length / 2, 5)]
+        caps = [np.column_stack([0.5 * radius * ring, np.full(len(ring), z)]) for z in (-length / 2, length / 2)]
         local = np.concatenate(side + caps)
     else:
-        grid = np.linspace(-1, 1, 9)
+        grid = np.linspace(-1, 1, 7)
         cube = np.array(np.meshgrid(grid, grid, grid)).reshape(3, -1).T
         local = cube[(np.abs(cube) == 1).any(axis=1)] * np.asarray(prim.dims) / 2
     return local @ rpy_to_matrix(prim.rpy).T + prim.xyz
@@ -563,14 +567,6 @@ class MeshDistance:
 
     def __call__(self, pts):
         return self.tree.query(pts)[0] if len(pts) else np.zeros(0)
-
-
-def part_hull(tris):
-    """Face planes (n, d with n.x + d <= 0 inside) of a part's convex hull; None for a flat part."""
-    try:
-        return ConvexHull(soup_points(tris)).equations
-    except QhullError:
-        return None
 
 
 def piece_protrusion(piece, mesh_distance, other_hulls):
@@ -613,10 +609,36 @@ def least_volume_within(candidates, tolerance=PROTRUSION_TOLERANCE):
     return min((c for c in candidates if c[0] <= best + tolerance), key=lambda c: c[1])
 
 
-def choose_shape(part, mesh_distance, other_hulls):
-    """(protrusion, volume, piece): the part's shape (box, cylinder, bullet or capsule) that sticks out least."""
-    options = fit_shapes(soup_points(part)).values()
-    return least_volume_within([(piece_protrusion(p, mesh_distance, other_hulls), p.volume, p) for p in options])
+@dataclass
+class Part:
+    """A piece of a link's mesh, with its convex hull's face planes and its candidate shapes."""
+
+    tris: np.ndarray
+    hull: np.ndarray  # rows (n, d) with n.x + d <= 0 inside; None for a flat part
+    shapes: dict  # label -> least-volume Piece of that shape (fit_shapes)
+
+    @classmethod
+    def of(cls, tris):
+        """Fit the candidate shapes of a triangle soup."""
+        pts = soup_points(tris)
+        try:
+            hull = ConvexHull(pts).equations
+        except QhullError:
+            hull = None
+        return cls(tris, hull, fit_shapes(pts))
+
+
+def choose_shapes(parts, mesh_distance):
+    """(protrusion, volume, piece) per part: its shape that sticks out least (volume settling near ties).
+
+    Each part is judged against the hulls of all the other parts (see piece_protrusion).
+    """
+    fits = []
+    for part in parts:
+        other_hulls = [q.hull for q in parts if q is not part]
+        options = [(piece_protrusion(p, mesh_distance, other_hulls), p.volume, p) for p in part.shapes.values()]
+        fits.append(least_volume_within(options))
+    return fits
 
 
 def plane_cuts(tris):
@@ -635,11 +657,6 @@ def plane_cuts(tris):
                 yield lower, upper
 
 
-def fit_parts(parts, hulls, mesh_distance):
-    """choose_shape for each part, each judged against the hulls of all the others."""
-    return [choose_shape(part, mesh_distance, hulls[:i] + hulls[i + 1:]) for i, part in enumerate(parts)]
-
-
 def decompose(tris):
     """Convex pieces covering a link's mesh.
 
@@ -648,23 +665,21 @@ def decompose(tris):
     the link's largest protrusion by MIN_SPLIT_GAIN.
     """
     mesh_distance = MeshDistance(tris)
-    parts, hulls = [tris], [part_hull(tris)]
-    fits = fit_parts(parts, hulls, mesh_distance)
+    parts = [Part.of(tris)]
+    fits = choose_shapes(parts, mesh_distance)
     while len(parts) < MAX_PIECES:
         candidates = []
         for i, part in enumerate(parts):
-            for halves in plane_cuts(part):
-                new_parts = parts[:i] + list(halves) + parts[i + 1:]
-                new_hulls = hulls[:i] + [part_hull(h) for h in halves] + hulls[i + 1:]
-                new_fits = fit_parts(new_parts, new_hulls, mesh_distance)
-                candidates.append((max(f[0] for f in new_fits), sum(f[1] for f in new_fits),
-                                   (new_parts, new_hulls, new_fits)))
+            for halves in plane_cuts(part.tris):
+                new_parts = parts[:i] + [Part.of(h) for h in halves] + parts[i + 1:]
+                new_fits = choose_shapes(new_parts, mesh_distance)
+                candidates.append((max(f[0] for f in new_fits), sum(f[1] for f in new_fits), (new_parts, new_fits)))
         if not candidates:
             break
-        prot, _, (new_parts, new_hulls, new_fits) = least_volume_within(candidates)
+        prot, _, (new_parts, new_fits) = least_volume_within(candidates)
         if prot > (1 - MIN_SPLIT_GAIN) * max(f[0] for f in fits):
             break
-        parts, hulls, fits = new_parts, new_hulls, new_fits
+        parts, fits = new_parts, new_fits
     return [f[2] for f in fits]
 
 

@@ -1,5 +1,7 @@
 // cmaplan-bench dmp: time of one obstacle-aware Cartesian DMP rollout on a synthetic pouring-like
-// demonstration, with random boxes and cylinders placed around its path.
+// demonstration, with random boxes and cylinders placed around its path. Options beyond the usual:
+// --substeps N, --cutoff C (ObstaclePotentialSettings.cutoff_isopotential), --max-distance M (how far
+// from the path obstacles may be placed, default 0.25 m).
 
 #include <algorithm>
 #include <cmath>
@@ -73,16 +75,16 @@ std::vector<Eigen::Vector3d> controlPoints(long count) {
   return points;
 }
 
-// Random boxes and cylinders 8-25 cm beside random points of the demonstrated path, none touching
-// the control points at the start or the goal.
-ObstaclePotential randomObstacles(long count, const std::vector<Pose>& path, const Pose& start, const Pose& goal,
-                                  const std::vector<Eigen::Vector3d>& points, const ObstaclePotentialSettings& settings,
-                                  std::mt19937_64& rng) {
+// Random boxes and cylinders 8 cm to `max_distance` beside random points of the demonstrated path,
+// none touching the control points at the start or the goal.
+ObstaclePotential randomObstacles(long count, double max_distance, const std::vector<Pose>& path, const Pose& start,
+                                  const Pose& goal, const std::vector<Eigen::Vector3d>& points,
+                                  const ObstaclePotentialSettings& settings, std::mt19937_64& rng) {
   std::uniform_real_distribution<double> unit(0.0, 1.0);
   ObstaclePotential potential(settings);
   while (static_cast<long>(potential.size()) < count) {
     const Pose& along = path[static_cast<size_t>((0.2 + 0.6 * unit(rng)) * static_cast<double>(path.size() - 1))];
-    const double heading = 2 * kPi * unit(rng), radius = 0.08 + 0.17 * unit(rng);
+    const double heading = 2 * kPi * unit(rng), radius = 0.08 + (max_distance - 0.08) * unit(rng);
     const Eigen::Vector3d centre =
         along.translation() + Eigen::Vector3d(radius * std::cos(heading), radius * std::sin(heading), 0.2 * unit(rng) - 0.1);
     CollisionShape shape;
@@ -113,6 +115,7 @@ int benchDmp(const Args& args) {
   const auto seed = static_cast<std::uint64_t>(args.getInt("seed", 1));
   ObstaclePotentialSettings field_settings;
   field_settings.cutoff_isopotential = args.getDouble("cutoff", field_settings.cutoff_isopotential);
+  const double max_distance = args.getDouble("max-distance", 0.25);
   const bool json = args.flag("json");
   args.rejectUnused();
   require(steps >= 2, "--steps: expected >= 2");
@@ -120,6 +123,7 @@ int benchDmp(const Args& args) {
   require(points_count >= 1, "--control-points: expected >= 1");
   require(samples > 0, "--samples: expected > 0");
   require(substeps >= 1, "--substeps: expected >= 1");
+  require(max_distance > 0.08, "--max-distance: expected > 0.08 m");
 
   const double duration = 2.0;
   std::vector<double> t;
@@ -146,7 +150,7 @@ int benchDmp(const Args& args) {
   std::mt19937_64 rng(seed);
   const std::vector<Eigen::Vector3d> points = controlPoints(points_count);
   const DmpRollout free = dmp.rollout();
-  const ObstaclePotential potential = randomObstacles(obstacles, free.poses, start, goal, points, field_settings, rng);
+  const ObstaclePotential potential = randomObstacles(obstacles, max_distance, free.poses, start, goal, points, field_settings, rng);
   // The same scene without the cutoff, to report what skipping far obstacles changes.
   ObstaclePotentialSettings uncut_settings = field_settings;
   uncut_settings.cutoff_isopotential = std::numeric_limits<double>::infinity();
@@ -189,6 +193,7 @@ int benchDmp(const Args& args) {
   report.add("steps", steps);
   report.add("substeps", substeps);
   report.add("obstacles", obstacles);
+  report.add("max_distance_m", max_distance);
   report.add("control_points", points_count);
   report.add("samples", samples);
   report.add("seed", static_cast<long>(seed));

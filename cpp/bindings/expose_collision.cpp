@@ -11,10 +11,14 @@ namespace {
 
 const char* typeName(CollisionShape::Type t) {
   switch (t) {
-    case CollisionShape::Type::Box: return "box";
-    case CollisionShape::Type::Cylinder: return "cylinder";
-    case CollisionShape::Type::Sphere: return "sphere";
-    case CollisionShape::Type::Mesh: return "mesh";
+    case CollisionShape::Type::Box:
+      return "box";
+    case CollisionShape::Type::Cylinder:
+      return "cylinder";
+    case CollisionShape::Type::Sphere:
+      return "sphere";
+    case CollisionShape::Type::Mesh:
+      return "mesh";
   }
   return "?";
 }
@@ -67,7 +71,10 @@ CollisionShape shapeFromDict(const py::dict& d, const std::string& what) {
   }
   if (!fields.empty()) {
     throw std::invalid_argument(what + ": unknown key '" + fields.begin()->first + "' for a " + type +
-                                " (expected type, " + (type == "box" ? "size" : type == "sphere" ? "radius" : "radius, length") +
+                                " (expected type, " +
+                                (type == "box"      ? "size"
+                                 : type == "sphere" ? "radius"
+                                                    : "radius, length") +
                                 ", origin)");
   }
   return shape;
@@ -100,10 +107,11 @@ void exposeShape(py::module_& m) {
                   "A cylinder of radius and length [m] along origin's z axis, centred on origin.")
       .def_static("sphere", &sphere, py::arg("radius"), py::arg("origin") = py::none(),
                   "A sphere of radius [m] centred on origin.")
-      .def_property_readonly("type", [](const CollisionShape& s) { return typeName(s.type); },
-                             "'box', 'cylinder', 'sphere' or 'mesh'.")
-      .def_property_readonly("size", [](const CollisionShape& s) { return Eigen::Vector3d(s.size); },
-                             "box: (x, y, z); cylinder: (radius, length, 0); sphere: (radius, 0, 0).")
+      .def_property_readonly(
+          "type", [](const CollisionShape& s) { return typeName(s.type); }, "'box', 'cylinder', 'sphere' or 'mesh'.")
+      .def_property_readonly(
+          "size", [](const CollisionShape& s) { return Eigen::Vector3d(s.size); },
+          "box: (x, y, z); cylinder: (radius, length, 0); sphere: (radius, 0, 0).")
       .def_property_readonly("origin", [](const CollisionShape& s) { return poseToMatrix(s.origin); })
       .def_property_readonly("mesh", [](const CollisionShape& s) { return s.mesh; })
       .def("__repr__", [](const CollisionShape& s) {
@@ -140,14 +148,14 @@ py::array_t<bool> areValid(const CollisionWorld& w, const py::object& qs) {
 }
 
 void exposeWorld(py::module_& m) {
-  bindSettings<CollisionSettings>(m, "CollisionSettings", "How CollisionWorld builds its default allowed-collision matrix.",
-                                  [](auto& c) {
-                                    c.def_readwrite("self_collision_samples", &CollisionSettings::self_collision_samples,
-                                                    "random configurations that find never/always colliding link pairs")
-                                        .def_readwrite("seed", &CollisionSettings::seed)
-                                        .def_readwrite("default_configuration", &CollisionSettings::default_configuration,
-                                                       "link pairs in contact here are allowed; empty: mid-range");
-                                  });
+  bindSettings<CollisionSettings>(
+      m, "CollisionSettings", "How CollisionWorld builds its default allowed-collision matrix.", [](auto& c) {
+        c.def_readwrite("self_collision_samples", &CollisionSettings::self_collision_samples,
+                        "random configurations that find never/always colliding link pairs")
+            .def_readwrite("seed", &CollisionSettings::seed)
+            .def_readwrite("default_configuration", &CollisionSettings::default_configuration,
+                           "link pairs in contact here are allowed; empty: mid-range");
+      });
 
   py::class_<CheckStats>(m, "CheckStats", "Query counters of a CollisionWorld (summed over threads).")
       .def_readonly("states", &CheckStats::states, "configurations checked")
@@ -259,7 +267,9 @@ void exposeWorld(py::module_& m) {
           py::arg("q"), "Within the joint limits and collision-free; q has shape (dof,).")
       .def(
           "in_collision",
-          [](const CollisionWorld& w, const py::object& q) { return w.inCollision(vectorArg(q, w.robot().dof(), "q")); },
+          [](const CollisionWorld& w, const py::object& q) {
+            return w.inCollision(vectorArg(q, w.robot().dof(), "q"));
+          },
           py::arg("q"), "Any disallowed pair in contact (joint limits not looked at).")
       .def(
           "contacts",

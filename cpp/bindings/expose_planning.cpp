@@ -208,6 +208,8 @@ void exposePlanner(py::module_& m) {
           },
           "Plan; Ctrl-C stops the search and raises KeyboardInterrupt.");
 
+  m.def("promoted_weight", &promotedWeight, py::arg("w"), "w <- min(1, w / (1 - w))");
+  m.def("penalised_weight", &penalisedWeight, py::arg("w"), "w <- w / (w + 1)");
   m.def(
       "plan_dmp_baseline",
       [](const MotorActionProblem& problem, const TransitionSamplerSettings& settings, std::uint64_t seed) {

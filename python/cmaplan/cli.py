@@ -12,6 +12,25 @@ def _demo(args: argparse.Namespace) -> int:
     return run_demo(seed=args.seed, out=args.out)
 
 
+def _plan(args: argparse.Namespace) -> int:
+    from .demo import write_json_atomically
+    from .planning import build_problem, plan, result_to_dict
+    from .scene import load_scene
+
+    setup = build_problem(load_scene(args.scene))
+    result = plan(setup, args.method, seed=args.seed, time_limit=args.time_limit)
+    stats = result.stats
+    print(
+        f"cmaplan plan: {args.method}: {result.status.label} in {stats['total_seconds']:.3f} s: {result.message}"
+    )
+    if args.out:
+        from pathlib import Path
+
+        write_json_atomically(Path(args.out), result_to_dict(result, args.method, str(args.scene)))
+        print(f"  plan written to {args.out}")
+    return 0 if result.solved else 3
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="cmaplan", description=__doc__)
     sub = parser.add_subparsers(dest="command", required=True)
@@ -19,6 +38,13 @@ def build_parser() -> argparse.ArgumentParser:
     demo.add_argument("--seed", type=int, default=0, help="seed of every random choice")
     demo.add_argument("--out", default="reports/demo", help="folder for the demo's outputs")
     demo.set_defaults(run=_demo)
+    plan = sub.add_parser("plan", help="plan a scene with the hybrid planner or the DMP baseline")
+    plan.add_argument("scene", help="scene file (YAML)")
+    plan.add_argument("--method", choices=("hybrid", "dmp"), default="hybrid")
+    plan.add_argument("--seed", type=int, default=0, help="seed of every random choice")
+    plan.add_argument("--time-limit", type=float, default=10.0, help="planning time limit [s]")
+    plan.add_argument("--out", help="write the plan as JSON here")
+    plan.set_defaults(run=_plan)
     return parser
 
 

@@ -134,3 +134,40 @@ def plan(
     if method == "dmp":
         return _core.plan_dmp_baseline(setup.problem, settings.sampler, seed)
     return _core.HybridPlanner(setup.problem, settings).solve()
+
+
+def result_to_dict(result: _core.PlanResult, method: str, scene_file: str | None = None) -> dict:
+    """A plan as JSON-ready data (what ``cmaplan plan --out`` writes)."""
+    transition = result.transition
+    score = transition.score
+    return {
+        "format": "cmaplan-plan",
+        "version": 1,
+        "scene": scene_file,
+        "method": method,
+        "seed": result.seed,
+        "status": result.status.label,
+        "message": result.message,
+        "handover": result.handover,
+        "path": result.path.tolist(),
+        "dmp_times": list(result.dmp_times),
+        "transition": {
+            "q": transition.q.tolist(),
+            "goal": transition.goal.tolist(),
+            "score": {
+                "dtw": score.dtw,
+                "discontinuity": score.discontinuity,
+                "completion": score.completion,
+                "score": score.score,
+                "accepted": score.accepted,
+            },
+        },
+        "stats": result.stats,
+        "versions": {"cmaplan": _core_version()},
+    }
+
+
+def _core_version() -> str:
+    from . import __version__
+
+    return __version__

@@ -1,9 +1,9 @@
 #include <fcl/fcl.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
-#include <algorithm>
 #include <random>
 #include <set>
 #include <thread>
@@ -227,7 +227,8 @@ TEST(CollisionTwoLink, AttachedObjectCollidesWhereTheBareRobotMisses) {
   // The tool frame is the forearm's frame at x = 0.5; a rod held along its x from x = 0.52 to 1.12.
   world.addObstacle({"wall", box(0.05, 1.0, 1.0), at(1.05, 0, 0.1)});
   EXPECT_FALSE(world.inCollision(q));
-  world.attach({"rod", {cylinder(0.02, 0.6, at(0.32, 0, 0) * Pose(Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitY())))},
+  world.attach({"rod",
+                {cylinder(0.02, 0.6, at(0.32, 0, 0) * Pose(Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitY())))},
                 {"fore"}});
   EXPECT_TRUE(world.inCollision(q));
   const auto contacts = world.contacts(q);
@@ -287,8 +288,10 @@ TEST(CollisionTwoLink, SceneBookkeeping) {
 TEST(CollisionTwoLink, BadInputIsRejectedWithAClearMessage) {
   CollisionWorld world = twoLinkWorld();
   world.addObstacle({"ball", sphere(0.02), at(2, 0, 0)});
-  expectInvalidArgument([&] { world.addObstacle({"ball", sphere(0.02), at(3, 0, 0)}); }, "already taken by an obstacle");
-  expectInvalidArgument([&] { world.addObstacle({"upper", sphere(0.02), at(3, 0, 0)}); }, "already taken by a robot link");
+  expectInvalidArgument([&] { world.addObstacle({"ball", sphere(0.02), at(3, 0, 0)}); },
+                        "already taken by an obstacle");
+  expectInvalidArgument([&] { world.addObstacle({"upper", sphere(0.02), at(3, 0, 0)}); },
+                        "already taken by a robot link");
   expectInvalidArgument([&] { world.addObstacle({"", sphere(0.02), at(3, 0, 0)}); }, "non-empty name");
   expectInvalidArgument([&] { world.removeObstacle("nope"); }, "unknown obstacle 'nope'");
   expectInvalidArgument([&] { world.detach("nope"); }, "unknown attached object 'nope'");
@@ -298,17 +301,22 @@ TEST(CollisionTwoLink, BadInputIsRejectedWithAClearMessage) {
   CollisionShape mesh;
   mesh.type = CollisionShape::Type::Mesh;
   mesh.mesh = "cup.obj";
-  expectInvalidArgument([&] { world.addObstacle({"m", mesh, at(3, 0, 0)}); }, "obstacle 'm': has mesh collision geometry ('cup.obj')");
+  expectInvalidArgument([&] { world.addObstacle({"m", mesh, at(3, 0, 0)}); },
+                        "obstacle 'm': has mesh collision geometry ('cup.obj')");
   expectInvalidArgument([&] { world.attach({"cup", {mesh}, {}}); }, "attached object 'cup' shape 0: has mesh");
   expectInvalidArgument([&] { world.addObstacle({"neg", sphere(-0.1), at(3, 0, 0)}); }, "finite positive radius");
-  expectInvalidArgument([&] { world.addObstacle({"flat", box(0.1, 0, 0.1), at(3, 0, 0)}); }, "finite positive full extents");
-  expectInvalidArgument([&] { world.addObstacle({"nan", cylinder(NAN, 0.1), at(3, 0, 0)}); }, "finite positive (radius, length)");
-  expectInvalidArgument([&] { world.addObstacle({"nanpose", sphere(0.1), at(NAN, 0, 0)}); }, "obstacle 'nanpose' pose: expected a finite pose");
+  expectInvalidArgument([&] { world.addObstacle({"flat", box(0.1, 0, 0.1), at(3, 0, 0)}); },
+                        "finite positive full extents");
+  expectInvalidArgument([&] { world.addObstacle({"nan", cylinder(NAN, 0.1), at(3, 0, 0)}); },
+                        "finite positive (radius, length)");
+  expectInvalidArgument([&] { world.addObstacle({"nanpose", sphere(0.1), at(NAN, 0, 0)}); },
+                        "obstacle 'nanpose' pose: expected a finite pose");
   Pose skew = at(3, 0, 0);
   skew.linear()(0, 1) = 0.5;
   expectInvalidArgument([&] { world.addObstacle({"skew", sphere(0.1), skew}); }, "R R^T = I");
   expectInvalidArgument([&] { world.attach({"empty", {}, {}}); }, "at least one shape");
-  expectInvalidArgument([&] { world.attach({"cup", {sphere(0.01)}, {"panda_hand"}}); }, "touch link 'panda_hand' is not a link");
+  expectInvalidArgument([&] { world.attach({"cup", {sphere(0.01)}, {"panda_hand"}}); },
+                        "touch link 'panda_hand' is not a link");
   expectInvalidArgument([&] { world.isValid(vec({0})); }, "expected 2 joint values, got 1");
   expectInvalidArgument([&] { world.inCollision(vec({0, NAN})); }, "finite");
   expectInvalidArgument([&] { world.contacts(vec({0, 0, 0})); }, "expected 2 joint values, got 3");
@@ -332,10 +340,10 @@ TEST(CollisionTwoLink, RobotLinkWithMeshGeometryIsRejected) {
   options.base_link = "base";
   options.tip_link = "fore";
   const RobotModel robot = RobotModel::fromUrdfString(urdf, options);
-  expectInvalidArgument([&] { CollisionWorld world(robot); }, "link 'upper' of robot 'two_link': has mesh collision geometry");
+  expectInvalidArgument([&] { CollisionWorld world(robot); },
+                        "link 'upper' of robot 'two_link': has mesh collision geometry");
   expectInvalidArgument([&] { CollisionWorld world(robot); }, "needs primitive collision geometry");
 }
-
 
 // --- the Panda ----------------------------------------------------------------------------------
 
@@ -367,11 +375,11 @@ TEST(CollisionPanda, DefaultMatrixIsDeterministicAndKeepsTheArmAgainstItsBase) {
       if (x.name != y.name) EXPECT_EQ(a.isCollisionAllowed(x.name, y.name), b.isCollisionAllowed(x.name, y.name));
     }
   }
-  EXPECT_TRUE(a.isCollisionAllowed("panda_link0", "panda_link1"));    // adjacent
-  EXPECT_TRUE(a.isCollisionAllowed("panda_hand", "panda_leftfinger"));  // adjacent, one chain frame
+  EXPECT_TRUE(a.isCollisionAllowed("panda_link0", "panda_link1"));        // adjacent
+  EXPECT_TRUE(a.isCollisionAllowed("panda_hand", "panda_leftfinger"));    // adjacent, one chain frame
   EXPECT_TRUE(a.isCollisionAllowed("panda_link7", "panda_rightfinger"));  // one chain frame
-  EXPECT_TRUE(a.isCollisionAllowed("panda_link0", "panda_link3"));    // never in contact
-  EXPECT_TRUE(a.isCollisionAllowed("panda_link5", "panda_link7"));    // in contact mid-range
+  EXPECT_TRUE(a.isCollisionAllowed("panda_link0", "panda_link3"));        // never in contact
+  EXPECT_TRUE(a.isCollisionAllowed("panda_link5", "panda_link7"));        // in contact mid-range
   EXPECT_FALSE(a.isCollisionAllowed("panda_link0", "panda_hand"));
   EXPECT_FALSE(a.isCollisionAllowed("panda_link1", "panda_link6"));
   // Without samples only the adjacent, same-frame and mid-range pairs are allowed.
@@ -379,8 +387,8 @@ TEST(CollisionPanda, DefaultMatrixIsDeterministicAndKeepsTheArmAgainstItsBase) {
   EXPECT_TRUE(bare.isCollisionAllowed("panda_link5", "panda_link7"));
   EXPECT_FALSE(bare.isCollisionAllowed("panda_link0", "panda_link3"));
   // The fitted boxes of link 5 and link 7 overlap unless the flange is turned to about 1.4 rad.
-  CollisionWorld no_default(
-      robot, CollisionSettings{.self_collision_samples = 0, .default_configuration = {0, -0.785, 0, -2.356, 0, 1.571, 1.4}});
+  CollisionWorld no_default(robot, CollisionSettings{.self_collision_samples = 0,
+                                                     .default_configuration = {0, -0.785, 0, -2.356, 0, 1.571, 1.4}});
   EXPECT_FALSE(no_default.isCollisionAllowed("panda_link5", "panda_link7"));
   EXPECT_FALSE(no_default.isValid(kHome));
 }
@@ -411,7 +419,8 @@ TEST(CollisionPanda, AttachedCupHitsWhatTheBareArmMissesButNotItsGripper) {
 TEST(CollisionPanda, MotionThroughABoxIsCaughtAndItsEndsAreFree) {
   CollisionWorld world(RobotModel::builtin("panda"));
   // Turning the base joint from -1 to 1 sweeps the hand through x > 0, y = 0.
-  const Eigen::VectorXd q0 = vec({-1, -0.785, 0, -2.356, 0, 1.571, 0.785}), q1 = vec({1, -0.785, 0, -2.356, 0, 1.571, 0.785});
+  const Eigen::VectorXd q0 = vec({-1, -0.785, 0, -2.356, 0, 1.571, 0.785}),
+                        q1 = vec({1, -0.785, 0, -2.356, 0, 1.571, 0.785});
   const Eigen::Vector3d hand = world.robot().linkPose(kHome, "panda_hand").translation();
   world.addObstacle({"box", box(0.1, 0.1, 0.1), at(hand.x(), 0, hand.z())});
   ASSERT_TRUE(world.isValid(q0));
@@ -446,9 +455,12 @@ std::pair<std::string, std::string> canonical(const std::string& a, const std::s
 
 std::shared_ptr<fcl::CollisionGeometryd> referenceGeometry(const CollisionShape& s) {
   switch (s.type) {
-    case CollisionShape::Type::Box: return std::make_shared<fcl::Boxd>(s.size[0], s.size[1], s.size[2]);
-    case CollisionShape::Type::Cylinder: return std::make_shared<fcl::Cylinderd>(s.size[0], s.size[1]);
-    default: return std::make_shared<fcl::Sphered>(s.size[0]);
+    case CollisionShape::Type::Box:
+      return std::make_shared<fcl::Boxd>(s.size[0], s.size[1], s.size[2]);
+    case CollisionShape::Type::Cylinder:
+      return std::make_shared<fcl::Cylinderd>(s.size[0], s.size[1]);
+    default:
+      return std::make_shared<fcl::Sphered>(s.size[0]);
   }
 }
 
@@ -482,7 +494,7 @@ std::vector<ReferenceBody> referenceBodies(const CollisionWorld& world, const Ei
 
 /// All disallowed body pairs, every shape pair through FCL: (contacts as name pairs, min distance).
 std::pair<std::set<std::pair<std::string, std::string>>, double> reference(const CollisionWorld& world,
-                                                                          const Eigen::VectorXd& q) {
+                                                                           const Eigen::VectorXd& q) {
   const auto bodies = referenceBodies(world, q);
   std::set<std::pair<std::string, std::string>> contacts;
   double clearance = std::numeric_limits<double>::infinity();

@@ -88,17 +88,22 @@ TEST(Validator, RejectsASampleInCollision) {
 
 TEST(Validator, RejectsAnEdgeThatClipsAnObstacleBetweenFreeSamples) {
   CollisionWorld world = emptyWorld();
-  const Eigen::Vector3d hand = world.robot().toolPose(offset({0.3})).translation();
+  const Eigen::Vector3d hand = world.robot().toolPose(offset({0.8})).translation();
   world.addObstacle({"post", sphere(0.02), at(hand)});
-  const JointTrajectory tr{{0.0, 4.0}, {home(), offset({0.6})}};
+  const JointTrajectory tr{{0.0, 8.0}, {home(), offset({1.6})}};
   ASSERT_TRUE(world.isValid(tr.positions[0]) && world.isValid(tr.positions[1]));
   ValidationSettings s;
-  s.max_joint_step = 1.0;
+  s.max_joint_step = 2.0;
   const ValidationReport r = validateTrajectory(world, tr, s);
   EXPECT_FALSE(r.valid);
   ASSERT_EQ(r.problem_count, 1) << r.summary();
   EXPECT_EQ(r.problems[0].rfind("edge 0-1: in collision (", 0), 0u) << r.summary();
-  EXPECT_TRUE(mentions(r, "post", "at 50%")) << r.summary();
+  // The first blocked step is named: the obstacle sits at the middle, the hand reaches it earlier.
+  const std::string& p = r.problems[0];
+  ASSERT_NE(p.find("post) at "), std::string::npos) << p;
+  const int percent = std::stoi(p.substr(p.find("post) at ") + 9));
+  EXPECT_GT(percent, 0);
+  EXPECT_LE(percent, 50);
 }
 
 TEST(Validator, RejectsAJointBeyondItsLimit) {
@@ -139,7 +144,7 @@ TEST(Validator, RejectsATiltedToolOnTheUprightRange) {
   const RobotModel& robot = emptyWorld().robot();
   // At home the hand's z axis points down.
   const Eigen::Vector3d down = robot.toolPose(home()).linear() * Eigen::Vector3d::UnitZ();
-  ASSERT_LT(std::acos(-down.z()), 0.01);
+  ASSERT_GT(-down.z(), std::cos(0.01));
   ValidationSettings s;
   s.upright_axis = -Eigen::Vector3d::UnitZ();
   const JointTrajectory turn = timed({home(), offset({0.8})});  // about the vertical base axis

@@ -147,7 +147,10 @@ def test_attached_objects_from_shapes_and_dicts(two_link):
     # The same object as dicts; a ball inside the forearm touches only its touch link.
     two_link.attach(
         "held",
-        [{"type": "sphere", "radius": 0.04, "origin": translation(0.05, 0, 0)}, {"type": "box", "size": [0.01] * 3, "origin": translation(0.1, 0, 0)}],
+        [
+            {"type": "sphere", "radius": 0.04, "origin": translation(0.05, 0, 0)},
+            {"type": "box", "size": [0.01] * 3, "origin": translation(0.1, 0, 0)},
+        ],
         touch_links=["fore"],
     )
     assert not two_link.in_collision(q)
@@ -156,7 +159,7 @@ def test_attached_objects_from_shapes_and_dicts(two_link):
     assert two_link.contacts(q) == [("fore", "held")]
 
 
-def test_batches_match_single_queries_and_release_the_gil(two_link):
+def test_batches_match_single_queries_from_several_threads(two_link):
     two_link.add_cylinder("post", 0.02, 0.5, translation(0, 0.3, 0.25))
     rng = np.random.default_rng(5)
     qs = rng.uniform([-3.2, -3.0], [3.2, 3.0], size=(500, 2))
@@ -197,10 +200,16 @@ def test_bad_input_raises_value_error(two_link):
         (lambda: two_link.add_sphere("s", 0.1, np.eye(3)), "4x4"),
         (lambda: two_link.attach("o", []), "at least one shape"),
         (lambda: two_link.attach("o", [{"type": "cone", "radius": 1}]), "expected type 'box'"),
-        (lambda: two_link.attach("o", [{"type": "sphere", "radius": 1, "colour": 2}]), "unknown key 'colour'"),
+        (
+            lambda: two_link.attach("o", [{"type": "sphere", "radius": 1, "colour": 2}]),
+            "unknown key 'colour'",
+        ),
         (lambda: two_link.attach("o", [{"type": "box"}]), "expected a key 'size'"),
         (lambda: two_link.attach("o", [3]), "expected a CollisionShape or a dict"),
-        (lambda: two_link.attach("o", [{"type": "sphere", "radius": 0.1}], touch_links=["x"]), "touch link 'x'"),
+        (
+            lambda: two_link.attach("o", [{"type": "sphere", "radius": 0.1}], touch_links=["x"]),
+            "touch link 'x'",
+        ),
         (lambda: two_link.is_valid(np.zeros(3)), "q: expected shape (2,)"),
         (lambda: two_link.contacts([0.0, float("nan")]), "finite"),
         (lambda: two_link.clearance([0.0]), "expected shape (2,)"),
@@ -269,8 +278,12 @@ def test_contacts_agree_with_pybullet(bullet, panda):
     """For configurations where the answer is clear (a box overlapping a link by centimetres, or
     more than 2 cm from the whole arm), cmaplan and pybullet name the same links in contact."""
     # Cylinders as true cylinders, not pybullet's default convex-hull approximation.
-    robot = p.loadURDF(cmaplan.urdf_path("panda"), useFixedBase=True, flags=p.URDF_USE_IMPLICIT_CYLINDER,
-                       physicsClientId=bullet)
+    robot = p.loadURDF(
+        cmaplan.urdf_path("panda"),
+        useFixedBase=True,
+        flags=p.URDF_USE_IMPLICIT_CYLINDER,
+        physicsClientId=bullet,
+    )
     names = bullet_link_names(robot, bullet)
     joint_index = {p.getJointInfo(robot, j, physicsClientId=bullet)[1].decode(): j for j in names if j >= 0}
     half = np.array([0.06, 0.05, 0.04])

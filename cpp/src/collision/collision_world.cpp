@@ -1,6 +1,7 @@
 // CollisionWorld's scene, allowed-collision matrix and compiled check lists.
 
 #include <algorithm>
+#include <limits>
 #include <map>
 #include <random>
 
@@ -24,8 +25,8 @@ std::string joinNames(const std::vector<std::string>& names) {
 
 Eigen::VectorXd defaultConfiguration(const RobotModel& robot, const CollisionSettings& settings) {
   if (settings.default_configuration.empty()) return 0.5 * (robot.lowerLimits() + robot.upperLimits());
-  const Eigen::VectorXd q = Eigen::Map<const Eigen::VectorXd>(settings.default_configuration.data(),
-                                                              static_cast<Eigen::Index>(settings.default_configuration.size()));
+  const Eigen::VectorXd q = Eigen::Map<const Eigen::VectorXd>(
+      settings.default_configuration.data(), static_cast<Eigen::Index>(settings.default_configuration.size()));
   robot.checkConfiguration(q, "CollisionSettings.default_configuration");
   return q;
 }
@@ -49,8 +50,9 @@ CollisionWorld::Impl::Impl(const Impl& o)
 int CollisionWorld::Impl::bodyOf(const std::string& name, const char* what) const {
   const auto it = body_index.find(name);
   if (it == body_index.end()) {
-    throw std::invalid_argument(std::string(what) + ": unknown name '" + name +
-                                "'; expected a robot link, attached object or obstacle, one of: " + joinNames(body_names));
+    throw std::invalid_argument(
+        std::string(what) + ": unknown name '" + name +
+        "'; expected a robot link, attached object or obstacle, one of: " + joinNames(body_names));
   }
   return it->second;
 }
@@ -97,12 +99,23 @@ void CollisionWorld::Impl::compileShapes() {
   auto addMovingBody = [&](int body, int frame, const Pose& frame_offset, const std::vector<CollisionShape>& shapes,
                            const std::vector<ShapeGeometry>& geometry) {
     if (shapes.empty()) return;
-    const int begin = static_cast<int>(moving.size());
+    detail::MovingBody mb;
+    mb.body = body;
+    mb.begin = static_cast<int>(moving.size());
+    mb.frame = frame;
+    Eigen::Vector3d lo = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity()), hi = -lo;
     for (size_t k = 0; k < shapes.size(); ++k) {
       const Pose local = frame_offset * shapes[k].origin;
       moving.push_back({frame, local.linear(), local.translation(), geometry[k]});
+      detail::WorldShape in_frame;
+      detail::placeShape(geometry[k], local, in_frame);
+      lo = lo.cwiseMin(in_frame.lo);
+      hi = hi.cwiseMax(in_frame.hi);
     }
-    moving_bodies.push_back({body, begin, static_cast<int>(moving.size())});
+    mb.end = static_cast<int>(moving.size());
+    mb.centre = 0.5 * (lo + hi);
+    mb.half = 0.5 * (hi - lo);
+    moving_bodies.push_back(mb);
   };
   const auto& links = robot.links();
   for (int i = 0; i < linkCount(); ++i) {
@@ -160,9 +173,9 @@ CollisionWorld::CollisionWorld(const RobotModel& robot, const CollisionSettings&
   for (const auto& link : links) {
     std::vector<ShapeGeometry> shapes;
     for (const auto& shape : link.shapes) {
-      shapes.push_back(detail::makeShapeGeometry(
-          shape, "link '" + link.name + "' of robot '" + robot.name() + "'",
-          "; CollisionWorld needs primitive collision geometry in the URDF (fit boxes, cylinders or spheres to the link)"));
+      shapes.push_back(detail::makeShapeGeometry(shape, "link '" + link.name + "' of robot '" + robot.name() + "'",
+                                                 "; CollisionWorld needs primitive collision geometry in the URDF (fit "
+                                                 "boxes, cylinders or spheres to the link)"));
     }
     impl_->link_geometry.push_back(std::move(shapes));
   }
@@ -211,8 +224,8 @@ void CollisionWorld::removeObstacle(const std::string& name) {
   if (it == obstacles.end()) {
     std::vector<std::string> names;
     for (const auto& o : obstacles) names.push_back(o.name);
-    throw std::invalid_argument("removeObstacle: unknown obstacle '" + name + "'; obstacles are: " +
-                                (names.empty() ? std::string("(none)") : joinNames(names)));
+    throw std::invalid_argument("removeObstacle: unknown obstacle '" + name +
+                                "'; obstacles are: " + (names.empty() ? std::string("(none)") : joinNames(names)));
   }
   impl_->obstacle_geometry.erase(impl_->obstacle_geometry.begin() + (it - obstacles.begin()));
   obstacles.erase(it);
@@ -242,8 +255,8 @@ void CollisionWorld::attach(const AttachedObject& object) {
     if (it == impl_->body_index.end() || !impl_->isLink(it->second)) {
       std::vector<std::string> links;
       for (const auto& l : impl_->robot.links()) links.push_back(l.name);
-      throw std::invalid_argument(owner + ": touch link '" + link + "' is not a link of robot '" +
-                                  impl_->robot.name() + "'; links are: " + joinNames(links));
+      throw std::invalid_argument(owner + ": touch link '" + link + "' is not a link of robot '" + impl_->robot.name() +
+                                  "'; links are: " + joinNames(links));
     }
   }
   impl_->attached.push_back(object);
@@ -327,7 +340,8 @@ SelfCollisionReport CollisionWorld::computeNeverCollidingPairs(int samples, std:
   // Candidate link pairs: the disallowed body checks between two links.
   std::vector<const BodyCheck*> candidates;
   for (const BodyCheck& check : w.moving_checks) {
-    if (w.isLink(w.moving_bodies[check.a].body) && w.isLink(w.moving_bodies[check.b].body)) candidates.push_back(&check);
+    if (w.isLink(w.moving_bodies[check.a].body) && w.isLink(w.moving_bodies[check.b].body))
+      candidates.push_back(&check);
   }
   std::vector<int> hits(candidates.size(), 0);
   std::mt19937_64 rng(seed);
@@ -351,6 +365,5 @@ SelfCollisionReport CollisionWorld::computeNeverCollidingPairs(int samples, std:
   w.rebuild();
   return report;
 }
-
 
 }  // namespace cmaplan

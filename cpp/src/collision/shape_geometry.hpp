@@ -20,8 +20,8 @@ struct ShapeGeometry {
   std::shared_ptr<const fcl::CollisionGeometryd> fcl;
   CollisionShape::Type type = CollisionShape::Type::Sphere;
   Eigen::Vector3d size = Eigen::Vector3d::Zero();  ///< as in CollisionShape
-  double outer_radius = 0;  ///< bounding sphere about the shape frame's origin
-  double inner_radius = 0;  ///< inscribed sphere about the same point
+  double outer_radius = 0;                         ///< bounding sphere about the shape frame's origin
+  double inner_radius = 0;                         ///< inscribed sphere about the same point
 };
 
 /// Checks a primitive (type, finite positive sizes, a rigid origin) and builds its geometry.

@@ -21,7 +21,9 @@ namespace cmaplan {
 namespace detail {
 
 using NamePair = std::pair<std::string, std::string>;
-inline NamePair canonical(const std::string& a, const std::string& b) { return a < b ? NamePair{a, b} : NamePair{b, a}; }
+inline NamePair canonical(const std::string& a, const std::string& b) {
+  return a < b ? NamePair{a, b} : NamePair{b, a};
+}
 
 /// A shape that moves with the robot: world pose = chain frame `frame` times (rotation, position).
 struct MovingShape {
@@ -31,10 +33,14 @@ struct MovingShape {
   ShapeGeometry geometry;
 };
 
-/// A link with geometry or an attached object: shapes [begin, end) of the moving shapes.
+/// A link with geometry or an attached object: shapes [begin, end) of the moving shapes, all on
+/// chain frame `frame`, and the box (centre, half extents, in that frame) around them, which
+/// bounds the body in the world without placing its shapes.
 struct MovingBody {
   int body = 0;  ///< index into the body names
   int begin = 0, end = 0;
+  int frame = 0;
+  Eigen::Vector3d centre = Eigen::Vector3d::Zero(), half = Eigen::Vector3d::Zero();
 };
 
 /// An obstacle's shape, placed once when the obstacle is added.
@@ -71,8 +77,9 @@ struct Counters {
 /// Per-thread buffers. One query never needs two at once, so every world on a thread shares them.
 struct Scratch {
   std::vector<Pose> frames;
-  std::vector<WorldShape> shapes;  ///< per moving shape
+  std::vector<WorldShape> shapes;  ///< per moving shape, valid once its body is placed
   std::vector<Bounds> bodies;      ///< per moving body
+  std::vector<char> placed;        ///< per moving body: its shapes are in `shapes`
   Bounds robot;                    ///< all moving bodies
   Eigen::VectorXd q;
 };
@@ -132,11 +139,14 @@ struct CollisionWorld::Impl {
   void rebuild();
 
   // Queries; q is already checked.
+  /// Chain frames and body bounds at q; shapes are placed later, only for bodies that need them.
   void placeMoving(const Eigen::VectorXd& q, detail::Scratch& s) const;
+  /// The placed shapes of moving body `b` (placing them on first use in this query).
+  const detail::WorldShape* shapesOf(int b, detail::Scratch& s) const;
   /// Whether the fixed shape of the group lies within the robot's bounds at all.
   bool fixedGroupReaches(const detail::FixedGroup& group, const detail::Scratch& s, detail::Counters& c) const;
-  bool fixedCheckTouches(const detail::BodyCheck& check, const detail::Scratch& s, detail::Counters& c) const;
-  bool movingCheckTouches(const detail::BodyCheck& check, const detail::Scratch& s, detail::Counters& c) const;
+  bool fixedCheckTouches(const detail::BodyCheck& check, detail::Scratch& s, detail::Counters& c) const;
+  bool movingCheckTouches(const detail::BodyCheck& check, detail::Scratch& s, detail::Counters& c) const;
   bool collides(const Eigen::VectorXd& q, detail::Counters& c) const;
   bool valid(const Eigen::VectorXd& q, detail::Counters& c) const { return robot.withinLimits(q) && !collides(q, c); }
   void record(const detail::Counters& c) const;

@@ -81,22 +81,31 @@ void CollisionWorld::Impl::placeMoving(const Eigen::VectorXd& q, Scratch& s) con
   robot.chainFrames(q, s.frames);
   s.shapes.resize(moving.size());
   s.bodies.resize(moving_bodies.size());
+  s.placed.assign(moving_bodies.size(), 0);
   s.robot.lo.setConstant(std::numeric_limits<double>::infinity());
   s.robot.hi.setConstant(-std::numeric_limits<double>::infinity());
   for (size_t b = 0; b < moving_bodies.size(); ++b) {
-    detail::Bounds& bounds = s.bodies[b];
-    bounds.lo.setConstant(std::numeric_limits<double>::infinity());
-    bounds.hi.setConstant(-std::numeric_limits<double>::infinity());
-    for (int i = moving_bodies[b].begin; i < moving_bodies[b].end; ++i) {
-      const Pose& frame = s.frames[moving[i].frame];
+    const detail::MovingBody& body = moving_bodies[b];
+    const Pose& frame = s.frames[body.frame];
+    const Eigen::Vector3d centre = frame.linear() * body.centre + frame.translation();
+    const Eigen::Vector3d half = frame.linear().cwiseAbs() * body.half;
+    s.bodies[b] = {centre - half, centre + half};
+    s.robot.lo = s.robot.lo.cwiseMin(s.bodies[b].lo);
+    s.robot.hi = s.robot.hi.cwiseMax(s.bodies[b].hi);
+  }
+}
+
+const detail::WorldShape* CollisionWorld::Impl::shapesOf(int b, Scratch& s) const {
+  const detail::MovingBody& body = moving_bodies[b];
+  if (!s.placed[b]) {
+    const Pose& frame = s.frames[body.frame];
+    for (int i = body.begin; i < body.end; ++i) {
       detail::placeShape(moving[i].geometry, frame.linear(), frame.translation(), moving[i].rotation,
                          moving[i].position, s.shapes[i]);
-      bounds.lo = bounds.lo.cwiseMin(s.shapes[i].lo);
-      bounds.hi = bounds.hi.cwiseMax(s.shapes[i].hi);
     }
-    s.robot.lo = s.robot.lo.cwiseMin(bounds.lo);
-    s.robot.hi = s.robot.hi.cwiseMax(bounds.hi);
+    s.placed[b] = 1;
   }
+  return s.shapes.data() + body.begin;
 }
 
 bool CollisionWorld::Impl::fixedGroupReaches(const detail::FixedGroup& group, const Scratch& s, Counters& c) const {
@@ -106,29 +115,34 @@ bool CollisionWorld::Impl::fixedGroupReaches(const detail::FixedGroup& group, co
   return false;
 }
 
-bool CollisionWorld::Impl::fixedCheckTouches(const BodyCheck& check, const Scratch& s, Counters& c) const {
+bool CollisionWorld::Impl::fixedCheckTouches(const BodyCheck& check, Scratch& s, Counters& c) const {
   const detail::FixedShape& f = fixed[check.b];
   if (!detail::boundsOverlap(s.bodies[check.a], f.world.lo, f.world.hi)) {
     ++c.culled;
     return false;
   }
   const detail::MovingBody& body = moving_bodies[check.a];
+  const detail::WorldShape* shapes = shapesOf(check.a, s);
   for (int i = body.begin; i < body.end; ++i) {
-    if (detail::shapesTouch(s.shapes[i], moving[i].geometry, f.world, f.geometry, c)) return true;
+    if (detail::shapesTouch(shapes[i - body.begin], moving[i].geometry, f.world, f.geometry, c)) return true;
   }
   return false;
 }
 
-bool CollisionWorld::Impl::movingCheckTouches(const BodyCheck& check, const Scratch& s, Counters& c) const {
+bool CollisionWorld::Impl::movingCheckTouches(const BodyCheck& check, Scratch& s, Counters& c) const {
   const detail::Bounds& bounds_b = s.bodies[check.b];
   if (!detail::boundsOverlap(s.bodies[check.a], bounds_b.lo, bounds_b.hi)) {
     ++c.culled;
     return false;
   }
   const detail::MovingBody &a = moving_bodies[check.a], &b = moving_bodies[check.b];
+  const detail::WorldShape* shapes_a = shapesOf(check.a, s);
+  const detail::WorldShape* shapes_b = shapesOf(check.b, s);
   for (int i = a.begin; i < a.end; ++i) {
     for (int j = b.begin; j < b.end; ++j) {
-      if (detail::shapesTouch(s.shapes[i], moving[i].geometry, s.shapes[j], moving[j].geometry, c)) return true;
+      if (detail::shapesTouch(shapes_a[i - a.begin], moving[i].geometry, shapes_b[j - b.begin], moving[j].geometry, c)) {
+        return true;
+      }
     }
   }
   return false;
@@ -224,7 +238,8 @@ double CollisionWorld::clearance(const Eigen::VectorXd& q) const {
     const auto &a = s.bodies[check.a], &b = s.bodies[check.b];
     candidates.push_back({detail::boxDistanceLowerBound(a.lo, a.hi, b.lo, b.hi), false, &check});
   }
-  std::sort(candidates.begin(), candidates.end(), [](const Candidate& x, const Candidate& y) { return x.bound < y.bound; });
+  std::sort(candidates.begin(), candidates.end(),
+            [](const Candidate& x, const Candidate& y) { return x.bound < y.bound; });
   double best = std::numeric_limits<double>::infinity();
   auto visit = [&](const detail::WorldShape& a, const detail::ShapeGeometry& ga, const detail::WorldShape& b,
                    const detail::ShapeGeometry& gb) {
@@ -237,13 +252,17 @@ double CollisionWorld::clearance(const Eigen::VectorXd& q) const {
   for (const Candidate& cand : candidates) {
     if (cand.bound >= best) break;
     const detail::MovingBody& a = w.moving_bodies[cand.check->a];
+    const detail::WorldShape* shapes_a = w.shapesOf(cand.check->a, s);
     if (cand.fixed) {
       const detail::FixedShape& f = w.fixed[cand.check->b];
-      for (int i = a.begin; i < a.end; ++i) visit(s.shapes[i], w.moving[i].geometry, f.world, f.geometry);
+      for (int i = a.begin; i < a.end; ++i) visit(shapes_a[i - a.begin], w.moving[i].geometry, f.world, f.geometry);
     } else {
       const detail::MovingBody& b = w.moving_bodies[cand.check->b];
+      const detail::WorldShape* shapes_b = w.shapesOf(cand.check->b, s);
       for (int i = a.begin; i < a.end; ++i) {
-        for (int j = b.begin; j < b.end; ++j) visit(s.shapes[i], w.moving[i].geometry, s.shapes[j], w.moving[j].geometry);
+        for (int j = b.begin; j < b.end; ++j) {
+          visit(shapes_a[i - a.begin], w.moving[i].geometry, shapes_b[j - b.begin], w.moving[j].geometry);
+        }
       }
     }
   }

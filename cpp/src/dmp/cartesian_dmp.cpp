@@ -131,16 +131,18 @@ Eigen::Vector3d quaternionLog2(const Eigen::Quaterniond& q) {
 }
 
 Eigen::Quaterniond quaternionExp2(const Eigen::Vector3d& r) {
-  const double angle = r.norm();
-  if (angle < 0.1) {
+  const double angle2 = r.squaredNorm();
+  if (angle2 < 0.01) {
     // cos(h) and sin(h) / (2 h) by their Taylor series in h = angle / 2 (a rollout step turns by far
-    // less than 0.1 rad): exact to rounding, and no sincos call.
-    const double h2 = 0.25 * angle * angle;
-    const double c = 1 - h2 / 2 * (1 - h2 / 12 * (1 - h2 / 30 * (1 - h2 / 56 * (1 - h2 / 90))));
-    const double k = 0.5 * (1 - h2 / 6 * (1 - h2 / 20 * (1 - h2 / 42 * (1 - h2 / 72 * (1 - h2 / 110)))));
+    // less than 0.1 rad): exact to rounding, and neither a square root nor a sincos call.
+    const double h2 = 0.25 * angle2;
+    const double c =
+        1 - h2 * 0.5 * (1 - h2 * (1.0 / 12) * (1 - h2 * (1.0 / 30) * (1 - h2 * (1.0 / 56) * (1 - h2 * (1.0 / 90)))));
+    const double k = 0.5 * (1 - h2 * (1.0 / 6) *
+                                    (1 - h2 * (1.0 / 20) * (1 - h2 * (1.0 / 42) * (1 - h2 * (1.0 / 72) * (1 - h2 * (1.0 / 110))))));
     return Eigen::Quaterniond(c, k * r.x(), k * r.y(), k * r.z());
   }
-  const double half = 0.5 * angle, k = std::sin(half) / angle;
+  const double angle = std::sqrt(angle2), half = 0.5 * angle, k = std::sin(half) / angle;
   return Eigen::Quaterniond(std::cos(half), k * r.x(), k * r.y(), k * r.z());
 }
 
@@ -337,6 +339,7 @@ void CartesianDmp::integrate(const Boundary& b, const ObstaclePotential* potenti
   const size_t steps = this->steps(), sub = static_cast<size_t>(settings_.substeps);
   const double K = settings_.stiffness, D = damping_, tau = this->tau(), step = dt();
   const double k = step / static_cast<double>(sub) / tau;  // h / tau: both equations are scaled by tau
+  const double inverse_tau = 1.0 / tau;
   const bool avoid = potential != nullptr && !potential->empty();
   const std::vector<Eigen::Vector3d>& points = control_points.empty() ? toolOrigin() : control_points;
   const double torque_gain = settings_.torque_gain;
@@ -358,8 +361,8 @@ void CartesianDmp::integrate(const Boundary& b, const ObstaclePotential* potenti
     pose.linear() = rotation;
     pose.translation() = x;
     out.orientations[i] = q;
-    out.linear_velocities[i] = v / tau;
-    out.angular_velocities[i] = eta / tau;
+    out.linear_velocities[i] = v * inverse_tau;
+    out.angular_velocities[i] = eta * inverse_tau;
   };
   record(0);
 
@@ -371,7 +374,7 @@ void CartesianDmp::integrate(const Boundary& b, const ObstaclePotential* potenti
           K * (quaternionLog2(b.qg * q.conjugate()) - phase->s * dr + b.orientation_map * phase->f_orientation) -
           D * eta;
       if (avoid) {
-        const Eigen::Vector3d velocity = v / tau, omega = eta / tau;
+        const Eigen::Vector3d velocity = v * inverse_tau, omega = eta * inverse_tau;
         for (const Eigen::Vector3d& offset : points) {
           const Eigen::Vector3d arm = rotation * offset;
           const Eigen::Vector3d f = potential->force(x + arm, velocity + omega.cross(arm));

@@ -192,12 +192,12 @@ struct HybridPlanner::Impl {
   }
 
   void promote(TransitionCandidate& c) {
-    c.weight = c.weight >= 0.5 ? 1.0 : std::min(1.0, c.weight / (1.0 - c.weight));
+    c.weight = promotedWeight(c.weight);
     ++stats.promotions;
   }
 
   void penalise(TransitionCandidate& c) {
-    c.weight = c.weight / (c.weight + 1.0);
+    c.weight = penalisedWeight(c.weight);
     ++stats.penalties;
     const TransitionCandidate* best = top();
     if (best && best->weight < settings.reset_weight) {
@@ -213,18 +213,20 @@ struct HybridPlanner::Impl {
   Motion* extend(const ob::State* target, bool& reached) {
     Motion probe{const_cast<ob::State*>(target), nullptr};
     Motion* near = tree.nearest(&probe);
-    const double d = si->distance(near->state, target);
-    ob::State* next = si->allocState();
+    const Eigen::VectorXd from = toVector(near->state), to = toVector(target);
+    const double d = (to - from).norm();
     reached = d <= settings.range;
-    if (reached) {
-      si->copyState(next, target);
-    } else {
-      si->getStateSpace()->interpolate(near->state, target, settings.range / d, next);
-    }
+    // Step in the ambient space, then project: interpolating along the manifold first would trace
+    // the whole geodesic to a possibly distant target.
+    Eigen::VectorXd q = reached ? to : Eigen::VectorXd(from + (to - from) * (settings.range / d));
+    if (!reached && !project(q)) return nullptr;
+    if ((q - from).norm() < 1e-9) return nullptr;
+    ob::State* next = si->allocState();
+    fromVector(q, next);
     Motion* added = nullptr;
-    if (si->distance(near->state, next) > 1e-9 && si->isValid(next) && si->checkMotion(near->state, next)) {
-      added = addMotion(toVector(next), near);
-      if (reached) reached = si->distance(next, target) <= settings.goal_threshold;
+    if (si->isValid(next) && si->checkMotion(near->state, next)) {
+      added = addMotion(q, near);
+      if (reached) reached = (q - to).norm() <= settings.goal_threshold;
     } else {
       reached = false;
     }
@@ -397,6 +399,10 @@ struct HybridPlanner::Impl {
                                          " iterations, " + std::to_string(heap.size()) + " transitions in the heap)");
   }
 };
+
+double promotedWeight(double w) { return w >= 0.5 ? 1.0 : std::min(1.0, w / (1.0 - w)); }
+
+double penalisedWeight(double w) { return w / (w + 1.0); }
 
 HybridPlanner::HybridPlanner(const MotorActionProblem& problem, const HybridPlannerSettings& settings)
     : problem_(problem), settings_(settings) {

@@ -113,14 +113,15 @@ CandidateOutcome TransitionSampler::evaluate(const Eigen::VectorXd& q, const Pos
     out.poses.push_back(poses[i]);
     out.trace.push_back(trace.path[i]);
   }
+  out.score = scoreRollout(out.poses, goal, template_.poses, dmp_.demonstrationGoal(), trace, settings_.score);
   // IsValid of Algorithm 2: the motion the robot would execute, with the held object, collision-free.
   for (size_t i = 1; i < out.trace.size(); ++i) {
     if (!problem_.world.isMotionValid(out.trace[i - 1], out.trace[i], settings_.trace_resolution)) {
+      out.score.accepted = false;
       ++stats_.rollout_invalid;
       return CandidateOutcome::RolloutInvalid;
     }
   }
-  out.score = scoreRollout(out.poses, goal, template_.poses, dmp_.demonstrationGoal(), trace, settings_.score);
   if (!out.score.accepted) {
     ++stats_.below_threshold;
     return CandidateOutcome::BelowThreshold;

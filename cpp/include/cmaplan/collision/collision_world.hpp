@@ -36,7 +36,7 @@ struct AttachedObject {
 
 struct CollisionSettings {
   /// Random configurations sampled by the constructor to find link pairs that never (or always)
-  /// collide; 0 keeps only the adjacent and same-frame pairs allowed.
+  /// collide; 0 skips that step (adjacent, same-frame and default-configuration pairs stay allowed).
   int self_collision_samples = 2000;
   std::uint64_t seed = 0;  ///< seed of those samples, so the default matrix is deterministic
   /// Link pairs in contact at this configuration are allowed (the Setup Assistant's "Default"
@@ -62,16 +62,18 @@ struct SelfCollisionReport {
 
 /// Counters over all queries since construction or resetStats() (summed over threads).
 struct CheckStats {
-  std::uint64_t states = 0;         ///< configurations collision-checked (each motion step counts; states
-                                    ///< outside the joint limits are rejected before and not counted)
-  std::uint64_t narrow_phase = 0;   ///< FCL collide/distance calls
-  std::uint64_t bound_culled = 0;   ///< shape pairs decided by bounding boxes or spheres alone
+  std::uint64_t states = 0;        ///< configurations collision-checked (each motion step counts; states
+                                   ///< outside the joint limits are rejected before and not counted)
+  std::uint64_t narrow_phase = 0;  ///< FCL collide/distance calls
+  std::uint64_t bound_culled = 0;  ///< body or shape pairs decided by bounding boxes or spheres alone
 };
 
 /// Discrete collision checking of a serial robot against primitives with FCL (Pan, Chitta and
 /// Manocha, "FCL: A general purpose library for collision and proximity queries", ICRA 2012).
-/// Every shape pair is first culled by world AABBs and bounding spheres and, when the inscribed
-/// spheres already overlap, accepted without FCL; only the remaining pairs reach FCL's narrow phase.
+/// FCL does not cull by itself, so each query bounds the whole robot, each body and each shape by
+/// world AABBs and tests body pairs top-down; a shape pair is decided by its AABBs and bounding
+/// spheres, or accepted when its inscribed spheres overlap, and only the rest reach FCL's narrow
+/// phase (on the prebuilt, shared geometries with per-query transforms).
 /// The default allowed-collision matrix follows the MoveIt Setup Assistant: adjacent links, links
 /// on the same chain frame, link pairs in contact at a default configuration, and link pairs that
 /// never or always collide over random samples.

@@ -59,7 +59,11 @@ struct DmpSettings {
   double dt = 0.01;
   int substeps = 1;  ///< integration sub-steps per rollout step (stiff obstacle fields)
   /// Extra integration time after tau, during which the phase keeps decaying, so the system settles
-  /// onto the goal. Counted in the rollout's duration.
+  /// onto the goal. Counted in the rollout's duration. At tau the Hoffmann term still holds the
+  /// system K s(tau) |S (g - x0)_learned - (g - x0)| / K away from the goal, s(tau) = exp(-alpha_s):
+  /// zero for the position under RotationDilatation, about 2 % of the mismatch otherwise (None, the
+  /// vertical part under ZRotationDilatation, the orientation when R does not match the new goal
+  /// orientation); obstacles add a lag of their own.
   double settle_time = 0.0;
   Generalisation generalisation = Generalisation::RotationDilatation;
   /// Also rotate the orientation forcing term by R (not scaled): a rigidly rotated task then
@@ -99,7 +103,10 @@ class CartesianDmp {
   void configure(const Pose& start, const Pose& goal);
 
   /// Rolls out from the configured start to the configured goal, pushed away from `potential`'s
-  /// obstacles at every control point (offsets in the tool frame; none: the tool origin).
+  /// obstacles at every control point (offsets in the tool frame; none: the tool origin). Each point
+  /// feels phi(p, dp/dt) at its world position p = x + R r with its world velocity
+  /// dx/dt + omega x (R r); the sum over the points acts on the tool position, and, scaled by
+  /// torque_gain, their torque (R r) x phi on the orientation.
   DmpRollout rollout(const ObstaclePotential* potential = nullptr,
                      const std::vector<Eigen::Vector3d>& control_points = {}) const;
   /// Same, into `out` (reused: no allocation once its vectors have grown).

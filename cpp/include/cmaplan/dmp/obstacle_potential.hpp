@@ -24,7 +24,7 @@ struct ObstaclePotentialSettings {
   double static_gain = 10.0;   ///< A of U_S = A exp(-eta C) / C; 0 disables the static term
   double static_eta = 1.0;     ///< eta of the static term
   double dynamic_gain = 10.0;  ///< lambda of U_D = lambda (-cos theta)^beta |v| / C^eta; 0 disables it
-  double dynamic_beta = 2.0;   ///< beta >= 1 (integers 1..4 take a fast path)
+  double dynamic_beta = 2.0;   ///< beta >= 1 (2 takes the fastest path, 1, 3, 4 a fast one)
   double dynamic_eta = 0.5;    ///< eta of the dynamic term (0.5 and 1 take a fast path)
 
   double margin = 0.02;  ///< added to every half extent (and radius) before fitting [m]
@@ -43,12 +43,14 @@ struct ObstaclePotentialSettings {
   /// C is clamped to at least this before it divides anything: inside or on the surface the force
   /// stays finite and keeps pushing outward along grad C.
   double min_isopotential = 1e-3;
-  /// Cap on |phi| of one control point against one obstacle (static + dynamic). Keeps one step of
-  /// semi-implicit Euler from jumping across a thin field.
+  /// Cap on |phi| of one control point against one obstacle (static + dynamic), in the units of the
+  /// DMP's tau dv/dt (K (g - x) for comparison: 1050 per metre). Keeps one step of semi-implicit Euler
+  /// from jumping across a thin field.
   double max_force = 5000.0;
-  /// Obstacles are skipped where C >= cutoff (tested on the local coordinates before any
-  /// transcendental call). At C = 100 the static force is below 1e-40 and the dynamic one below
-  /// lambda |v| / 10 times the field's decay rate.
+  /// Obstacles are skipped where C >= cutoff (a per-axis bound on the local coordinates first, then
+  /// C itself). The static force there is below 1e-40; the dynamic one decays only as C^-eta, so the
+  /// cutoff does move a rollout slightly: about 5 mm of a 5 cm detour in cmaplan-bench dmp's scene
+  /// (10 obstacles near the path). Infinity gives the exact field at a higher cost.
   double cutoff_isopotential = 100.0;
 };
 

@@ -94,6 +94,11 @@ class HybridPlanner {
   std::atomic<bool> interrupted_{false};
 };
 
+/// The multi-goal weight rules of the authors' code: a goal the tree advanced toward is promoted,
+/// w <- min(1, w / (1 - w)); one it was trapped against is penalised, w <- w / (w + 1).
+double promotedWeight(double w);
+double penalisedWeight(double w);
+
 /// The obstacle-aware DMP alone (the paper's baseline): roll out from FK(start) to the nominal goal
 /// with obstacle avoidance, trace with IK from the start, check and score it.
 PlanResult planDmpBaseline(const MotorActionProblem& problem, const TransitionSamplerSettings& settings,

@@ -1,0 +1,96 @@
+"""The hybrid planner and the DMP baseline on the shipped pouring scene (seeded, count-bounded)."""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+import pytest
+
+import cmaplan
+from cmaplan import _core
+from cmaplan.planning import build_problem, plan
+
+
+def bounded_settings(iterations: int = 3000) -> _core.HybridPlannerSettings:
+    """No wall-clock limit: the same seed gives the same plan on any machine."""
+    return _core.HybridPlannerSettings(time_limit=0.0, max_iterations=iterations)
+
+
+@pytest.fixture(scope="module")
+def setup():
+    return build_problem(cmaplan.load_scene(cmaplan.scene_path("pour_default")))
+
+
+def test_weight_rules_follow_the_authors_code():
+    assert _core.promoted_weight(0.25) == pytest.approx(0.25 / 0.75)
+    assert _core.promoted_weight(0.5) == 1.0
+    assert _core.promoted_weight(0.9) == 1.0
+    assert _core.penalised_weight(0.5) == pytest.approx(1 / 3)
+    w = 0.5
+    for _ in range(4):
+        w = _core.penalised_weight(w)
+    assert w < 0.2  # four failures in a row bring a fresh goal under the reset threshold
+
+
+def test_hybrid_solves_where_the_dmp_baseline_collides(setup):
+    baseline = plan(setup, "dmp", seed=0)
+    assert baseline.status == _core.PlanStatus.DMP_FAILED, baseline.message
+    result = plan(setup, "hybrid", seed=0, time_limit=0.0, settings=bounded_settings())
+    assert result.status == _core.PlanStatus.SOLVED, result.message
+    path = result.path
+    np.testing.assert_allclose(path[0], setup.problem.start)
+    np.testing.assert_allclose(path[result.handover], result.transition.q)
+    assert result.transition.score.accepted
+    world = setup.problem.world
+    for a, b in zip(path[:-1], path[1:]):
+        assert world.is_motion_valid(a, b, 0.01)
+    # The planned part keeps the cup upright; the DMP part tilts it over the bowl.
+    robot = setup.robot
+    for q in path[: result.handover + 1]:
+        assert robot.tool_pose(q)[2, 2] > np.cos(0.05)
+    assert robot.tool_pose(path[-1])[2, 2] < 0.0
+
+
+def test_same_seed_same_plan(setup):
+    a = plan(setup, "hybrid", seed=3, time_limit=0.0, settings=bounded_settings())
+    b = plan(setup, "hybrid", seed=3, time_limit=0.0, settings=bounded_settings())
+    assert a.status == b.status == _core.PlanStatus.SOLVED
+    np.testing.assert_array_equal(a.path, b.path)
+
+
+def test_start_in_collision_is_an_invalid_start(setup):
+    scene = setup.scene
+    blocker = dataclasses.replace(
+        scene.obstacles[0], name="on_the_cup", pose=scene.cup.pose, type="box", size=(0.2, 0.2, 0.3)
+    )
+    crowded = dataclasses.replace(scene, obstacles=(*scene.obstacles, blocker))
+    problem = build_problem(crowded)
+    result = plan(problem, "hybrid", seed=0, time_limit=0.0, settings=bounded_settings(100))
+    assert result.status == _core.PlanStatus.INVALID_START
+    assert "in collision" in result.message
+    assert plan(problem, "dmp").status == _core.PlanStatus.INVALID_START
+
+
+def test_a_bowl_out_of_reach_ends_with_a_clear_status(setup):
+    scene = setup.scene
+    far = dataclasses.replace(scene.bowl, pose=dataclasses.replace(scene.bowl.pose, xyz=(2.5, 0.0, 0.0)))
+    problem = build_problem(dataclasses.replace(scene, bowl=far))
+    settings = bounded_settings(200)
+    settings.max_initial_draws = 100
+    result = plan(problem, "hybrid", seed=0, time_limit=0.0, settings=settings)
+    assert result.status == _core.PlanStatus.NO_TRANSITION_FOUND
+    assert "without IK" in result.message
+
+
+def test_unknown_method_is_rejected(setup):
+    with pytest.raises(ValueError, match="unknown method 'rrt'"):
+        plan(setup, "rrt")
+
+
+def test_bad_planner_settings_are_rejected():
+    with pytest.raises(ValueError, match="never end"):
+        _core.HybridPlanner(build_problem(cmaplan.load_scene(cmaplan.scene_path("pour_default"))).problem,
+                            _core.HybridPlannerSettings(time_limit=0.0, max_iterations=0))
+    with pytest.raises(ValueError, match="unknown field"):
+        _core.HybridPlannerSettings(goal_bais=0.5)
