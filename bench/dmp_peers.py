@@ -10,7 +10,7 @@ movement_primitives' ``CartesianDMP`` (Fabisch, DFKI; the Cython step functions 
 internally at ``int_dt`` (default 1 ms) between output steps, RK4 for the position; it is timed with its
 default and with ``int_dt = dt`` (as many integration steps as cmaplan's semi-implicit Euler).
 
-    python bench/dmp_peers.py [--steps 101 1000] [--repeats 30] [--basis 50]
+    python bench/dmp_peers.py [--steps 101 1000] [--repeats 30] [--peer-repeats 5] [--basis 50]
 """
 
 from __future__ import annotations
@@ -87,7 +87,7 @@ def median_ms(fn, repeats: int) -> float:
     return statistics.median(times)
 
 
-def run(samples: int, repeats: int, basis: int) -> None:
+def run(samples: int, repeats: int, peer_repeats: int, basis: int) -> None:
     t, poses, states = demonstration(samples)
     duration = float(t[-1])
     dt = duration / (samples - 1)
@@ -109,27 +109,31 @@ def run(samples: int, repeats: int, basis: int) -> None:
         peer = CartesianDMP(execution_time=duration, dt=dt, n_weights_per_dim=basis, int_dt=int_dt)
         peer.imitate(t, states)
         peer.configure(start_y=states[0], goal_y=states[-1])
-        peer_repeats = max(3, repeats // 10) if int_dt < dt else repeats
         ms_peer = median_ms(peer.open_loop, peer_repeats)
         _, y = peer.open_loop()
         err_peer = errors(y[:, :3], np.array([rotation_from_wxyz(q) for q in y[:, 3:]]), poses)
         rows.append((f"movement_primitives CartesianDMP ({label})", ms_peer, len(y), err_peer))
 
     print(f"\n{samples} demonstration samples, dt = {dt * 1e3:.3f} ms, {basis} basis functions per dimension")
-    print(f"{'implementation':52s} {'ms/rollout':>11s} {'points':>7s} {'x/cmaplan':>10s} "
-          f"{'max pos err [m]':>16s} {'max rot err [rad]':>18s}")
+    print(
+        f"{'implementation':52s} {'ms/rollout':>11s} {'points':>7s} {'x/cmaplan':>10s} "
+        f"{'max pos err [m]':>16s} {'max rot err [rad]':>18s}"
+    )
     for name, ms, points, (ep, eo) in rows:
         print(f"{name:52s} {ms:11.4f} {points:7d} {ms / ms_ours:10.1f} {ep:16.2e} {eo:18.2e}")
 
 
 def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser = argparse.ArgumentParser(
+        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
     parser.add_argument("--steps", type=int, nargs="+", default=[101, 1000], help="demonstration samples")
-    parser.add_argument("--repeats", type=int, default=30)
+    parser.add_argument("--repeats", type=int, default=30, help="timed cmaplan rollouts")
+    parser.add_argument("--peer-repeats", type=int, default=5, help="timed movement_primitives rollouts")
     parser.add_argument("--basis", type=int, default=50, help="basis functions per dimension (both)")
     args = parser.parse_args()
     for samples in args.steps:
-        run(samples, args.repeats, args.basis)
+        run(samples, args.repeats, args.peer_repeats, args.basis)
 
 
 if __name__ == "__main__":

@@ -37,7 +37,7 @@ REPO_ROOT = Path(__file__).resolve().parents[1]
 MARGIN = 0.005  # [m] clearance between the mesh and the surface of the primitives
 DECIMALS = 5  # 10 um resolution: far below MARGIN, so rounding cannot undo the clearance
 MAX_PIECES = 3  # convex pieces per link: keeps the primitive count (collision cost) small
-MIN_SPLIT_GAIN = 0.15  # a cut must lower the link's largest protrusion by 15 %, or the extra shapes are not worth it
+MIN_SPLIT_GAIN = 0.15  # a cut must make its piece stick out 15 % less, or the extra shapes are not worth it
 PROTRUSION_TOLERANCE = 0.001  # [m] protrusions closer than this count as equal; then volume decides
 SAMPLE_SPACING = 0.002  # [m] mesh surface sampling used to measure protrusion (good to ~1.5 mm)
 SPLIT_QUANTILES = np.linspace(0.1, 0.9, 9)  # candidate split-plane positions along each direction
@@ -660,24 +660,29 @@ def plane_cuts(tris):
 def decompose(tris):
     """Convex pieces covering a link's mesh.
 
-    Start from one piece; then, while there are fewer than MAX_PIECES, try every plane cut of every
-    part and keep the best one (least largest protrusion, volume settling near ties) if it lowers
-    the link's largest protrusion by MIN_SPLIT_GAIN.
+    Start from one piece. Then, while there are fewer than MAX_PIECES, cut the part whose piece
+    sticks out most: of all plane cuts, take the one whose two new pieces stick out least (volume
+    settling near ties), and keep it if they stick out at least MIN_SPLIT_GAIN less than the piece
+    they replace, without any other piece getting worse than that one was.
     """
     mesh_distance = MeshDistance(tris)
     parts = [Part.of(tris)]
     fits = choose_shapes(parts, mesh_distance)
     while len(parts) < MAX_PIECES:
+        worst = max(range(len(parts)), key=lambda i: fits[i][0])
+        before = fits[worst][0]
         candidates = []
-        for i, part in enumerate(parts):
-            for halves in plane_cuts(part.tris):
-                new_parts = parts[:i] + [Part.of(h) for h in halves] + parts[i + 1:]
-                new_fits = choose_shapes(new_parts, mesh_distance)
-                candidates.append((max(f[0] for f in new_fits), sum(f[1] for f in new_fits), (new_parts, new_fits)))
+        for halves in plane_cuts(parts[worst].tris):
+            new_parts = parts[:worst] + [Part.of(h) for h in halves] + parts[worst + 1:]
+            new_fits = choose_shapes(new_parts, mesh_distance)
+            if max(f[0] for f in new_fits) > before:
+                continue  # the cut made a neighbour stick out more than the piece it set out to improve
+            halves_fits = new_fits[worst:worst + 2]
+            candidates.append((max(f[0] for f in halves_fits), sum(f[1] for f in new_fits), (new_parts, new_fits)))
         if not candidates:
             break
         prot, _, (new_parts, new_fits) = least_volume_within(candidates)
-        if prot > (1 - MIN_SPLIT_GAIN) * max(f[0] for f in fits):
+        if prot > (1 - MIN_SPLIT_GAIN) * before:
             break
         parts, fits = new_parts, new_fits
     return [f[2] for f in fits]

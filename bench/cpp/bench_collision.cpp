@@ -2,6 +2,7 @@
 // seeded random household scene with a cup held in the hand.
 
 #include <cmath>
+#include <ctime>
 #include <random>
 
 #include "bench.hpp"
@@ -86,11 +87,19 @@ Eigen::VectorXd nearby(const RobotModel& robot, const Eigen::VectorXd& q, double
   return out;
 }
 
+/// Calls per second of wall-clock time and of this process's CPU time; on a shared machine the
+/// second is the per-core figure.
+struct Rate {
+  double wall = 0, cpu = 0;
+};
+
 template <typename Fn>
-double perSecond(long count, Fn&& fn) {
+Rate perSecond(long count, Fn&& fn) {
   const auto start = std::chrono::steady_clock::now();
+  const std::clock_t cpu_start = std::clock();
   fn();
-  return static_cast<double>(count) / (elapsedMs(start) * 1e-3);
+  const double cpu_s = static_cast<double>(std::clock() - cpu_start) / CLOCKS_PER_SEC;
+  return {static_cast<double>(count) / (elapsedMs(start) * 1e-3), static_cast<double>(count) / cpu_s};
 }
 
 int benchCollision(const Args& args) {
@@ -118,18 +127,18 @@ int benchCollision(const Args& args) {
 
   long valid = 0;
   world.resetStats();
-  const double checks_per_s = perSecond(samples, [&] {
+  const Rate checks = perSecond(samples, [&] {
     for (const auto& q : qs) valid += world.isValid(q) ? 1 : 0;
   });
   const CheckStats check_stats = world.stats();
   long valid_motions = 0;
   world.resetStats();
-  const double motion_per_s = perSecond(motions, [&] {
+  const Rate motion = perSecond(motions, [&] {
     for (const auto& [a, b] : edges) valid_motions += world.isMotionValid(a, b, 0.05) ? 1 : 0;
   });
   const CheckStats motion_stats = world.stats();
   double sink = 0;
-  const double clearance_per_s = perSecond(clearances, [&] {
+  const Rate clearance = perSecond(clearances, [&] {
     for (long i = 0; i < clearances; ++i) sink += std::max(-1.0, std::min(1.0, world.clearance(qs[i])));
   });
 
@@ -140,15 +149,18 @@ int benchCollision(const Args& args) {
   report.add("seed", static_cast<long>(seed));
   report.add("obstacles", obstacle_count);
   report.add("attached_shapes", static_cast<long>(cup ? heldCup().shapes.size() : 0));
-  report.add("checks_per_s", checks_per_s);
-  report.add("mean_us", 1e6 / checks_per_s);
+  report.add("checks_per_s", checks.wall);
+  report.add("checks_per_cpu_s", checks.cpu);
+  report.add("mean_us", 1e6 / checks.wall);
   report.add("valid_fraction", static_cast<double>(valid) / static_cast<double>(samples));
   report.add("narrow_phase_per_check", static_cast<double>(check_stats.narrow_phase) / static_cast<double>(samples));
   report.add("motions", motions);
-  report.add("motion_checks_per_s", motion_per_s);
+  report.add("motion_checks_per_s", motion.wall);
+  report.add("motion_checks_per_cpu_s", motion.cpu);
   report.add("motion_valid_fraction", static_cast<double>(valid_motions) / static_cast<double>(motions));
   report.add("states_per_motion", static_cast<double>(motion_stats.states) / static_cast<double>(motions));
-  report.add("clearance_per_s", clearance_per_s);
+  report.add("clearance_per_s", clearance.wall);
+  report.add("clearance_per_cpu_s", clearance.cpu);
   report.add("checksum", sink);
   report.print(json);
   return 0;

@@ -2,6 +2,7 @@
 
 #include <map>
 #include <sstream>
+#include <tuple>
 
 #include "bindings.hpp"
 #include "cmaplan/collision/collision_world.hpp"
@@ -206,7 +207,10 @@ void exposeWorld(py::module_& m) {
             w.addObstacle({name, box(size, py::none()), optionalPose(pose, "pose")});
           },
           py::arg("name"), py::arg("size"), py::arg("pose") = py::none(),
-          "Add a box obstacle with full extents size (3,) [m], centred on pose (4x4).")
+          "Add a box obstacle.\n\nParameters\n----------\nname : str\n    Unique among links, attached objects and "
+          "obstacles.\n"
+          "size : array_like, shape (3,)\n    Full extents [m].\npose : array_like, shape (4, 4), optional\n"
+          "    The box's centre and axes in the world; identity by default.")
       .def(
           "add_cylinder",
           [](CollisionWorld& w, const std::string& name, double radius, double length, const py::object& pose) {
@@ -264,7 +268,9 @@ void exposeWorld(py::module_& m) {
       .def(
           "is_valid",
           [](const CollisionWorld& w, const py::object& q) { return w.isValid(vectorArg(q, w.robot().dof(), "q")); },
-          py::arg("q"), "Within the joint limits and collision-free; q has shape (dof,).")
+          py::arg("q"),
+          "Whether q is within the joint limits and collision-free.\n\nParameters\n----------\n"
+          "q : array_like, shape (dof,)\n\nReturns\n-------\nbool")
       .def(
           "in_collision",
           [](const CollisionWorld& w, const py::object& q) {
@@ -278,7 +284,10 @@ void exposeWorld(py::module_& m) {
             for (const Contact& c : w.contacts(vectorArg(q, w.robot().dof(), "q"))) out.emplace_back(c.first, c.second);
             return out;
           },
-          py::arg("q"), "Body pairs in contact, each once: list of (moving body, other body) names.")
+          py::arg("q"),
+          "Disallowed body pairs in contact at q, each once.\n\nParameters\n----------\n"
+          "q : array_like, shape (dof,)\n\nReturns\n-------\nlist of (str, str)\n"
+          "    (moving body, other body): a link or attached object, then an obstacle, link or attached object.")
       .def(
           "clearance",
           [](const CollisionWorld& w, const py::object& q) { return w.clearance(vectorArg(q, w.robot().dof(), "q")); },
@@ -295,7 +304,8 @@ void exposeWorld(py::module_& m) {
           py::arg("q0"), py::arg("q1"), py::arg("resolution") = 0.02,
           "Checks the straight joint-space segment at steps of at most resolution [rad] (max-norm), ends included.")
       .def("are_valid", &areValid, py::arg("qs"),
-           "is_valid for a batch: qs (m, dof) -> bool array (m,); runs without the GIL.")
+           "is_valid for a batch, without the GIL.\n\nParameters\n----------\nqs : array_like, shape (m, dof)\n\n"
+           "Returns\n-------\nnumpy.ndarray of bool, shape (m,)")
       .def_property_readonly("stats", &CollisionWorld::stats)
       .def("reset_stats", &CollisionWorld::resetStats)
       .def("__repr__", [](const CollisionWorld& w) {

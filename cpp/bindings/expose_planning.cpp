@@ -144,6 +144,7 @@ void exposePlanner(py::module_& m) {
             .def_readwrite("constrained", &HybridPlannerSettings::constrained, "keep the upright axis vertical")
             .def_readwrite("constraint_tolerance", &HybridPlannerSettings::constraint_tolerance)
             .def_readwrite("shortcut_attempts", &HybridPlannerSettings::shortcut_attempts)
+            .def_readwrite("timing", &HybridPlannerSettings::timing)
             .def_readwrite("sampler", &HybridPlannerSettings::sampler)
             .def_readwrite("seed", &HybridPlannerSettings::seed);
       });
@@ -179,6 +180,8 @@ void exposePlanner(py::module_& m) {
                              })
       .def_readonly("dmp_times", &PlanResult::dmp_times)
       .def_readonly("handover", &PlanResult::handover)
+      .def_readonly("trajectory", &PlanResult::trajectory, "timed plan under the robot's limits")
+      .def_readonly("trajectory_handover", &PlanResult::trajectory_handover)
       .def_readonly("transition", &PlanResult::transition)
       .def_property_readonly("stats", [](const PlanResult& r) { return statsDict(r.stats); })
       .def_readonly("seed", &PlanResult::seed)
@@ -212,11 +215,13 @@ void exposePlanner(py::module_& m) {
   m.def("penalised_weight", &penalisedWeight, py::arg("w"), "w <- w / (w + 1)");
   m.def(
       "plan_dmp_baseline",
-      [](const MotorActionProblem& problem, const TransitionSamplerSettings& settings, std::uint64_t seed) {
+      [](const MotorActionProblem& problem, const TransitionSamplerSettings& settings, std::uint64_t seed,
+         const TimingSettings& timing) {
         py::gil_scoped_release release;
-        return planDmpBaseline(problem, settings, seed);
+        return planDmpBaseline(problem, settings, seed, timing);
       },
       py::arg("problem"), py::arg("settings") = TransitionSamplerSettings{}, py::arg("seed") = 0,
+      py::arg("timing") = TimingSettings{},
       "The obstacle-aware DMP from the start to the nominal goal, traced by IK and scored.");
 }
 

@@ -132,7 +132,7 @@ def plan(
     settings.seed = seed
     settings.time_limit = time_limit
     if method == "dmp":
-        return _core.plan_dmp_baseline(setup.problem, settings.sampler, seed)
+        return _core.plan_dmp_baseline(setup.problem, settings.sampler, seed, settings.timing)
     return _core.HybridPlanner(setup.problem, settings).solve()
 
 
@@ -150,6 +150,12 @@ def result_to_dict(result: _core.PlanResult, method: str, scene_file: str | None
         "message": result.message,
         "handover": result.handover,
         "path": result.path.tolist(),
+        "trajectory": {
+            "times": result.trajectory.times.tolist(),
+            "positions": result.trajectory.positions.tolist(),
+            "handover": result.trajectory_handover,
+        },
+        "execution_seconds": result.trajectory.duration if len(result.trajectory) else 0.0,
         "dmp_times": list(result.dmp_times),
         "transition": {
             "q": transition.q.tolist(),

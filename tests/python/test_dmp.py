@@ -180,7 +180,11 @@ def test_rotated_box_superquadric_matches_the_formula():
         sq.gradient(points[0]), reference_gradient(points[0], frame, sq.semi_axes, sq.exponents), rtol=1e-10
     )
     # Inside the rotated box (corners included) C < 0; beyond a semi-axis along the box's own axes C > 0.
-    corners = np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)]) * [0.1, 0.05, 0.03]
+    corners = np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)]) * [
+        0.1,
+        0.05,
+        0.03,
+    ]
     world_corners = corners @ frame[:3, :3].T + frame[:3, 3]
     assert np.all(sq.value(world_corners) < 0)
     outside = frame[:3, :3] @ np.array([1.02 * sq.semi_axes[0], 0, 0]) + frame[:3, 3]
@@ -193,7 +197,9 @@ def numeric_minus_gradient(f, x, h=1e-6):
 
 def test_forces_are_minus_the_gradient_of_the_potentials():
     frame = pose(rot_z(0.4) @ rot_x(-0.5), [0.0, 0.0, 0.0])
-    potential = cmaplan.ObstaclePotential([("box", (0.2, 0.1, 0.3), frame), ("cylinder", (0.05, 0.2), np.eye(4))])
+    potential = cmaplan.ObstaclePotential(
+        [("box", (0.2, 0.1, 0.3), frame), ("cylinder", (0.05, 0.2), np.eye(4))]
+    )
     rng = np.random.default_rng(5)
     checked = 0
     while checked < 20:
@@ -202,7 +208,10 @@ def test_forces_are_minus_the_gradient_of_the_potentials():
             continue
         v = rng.normal(size=3)
         np.testing.assert_allclose(
-            potential.static_force(x), numeric_minus_gradient(potential.static_potential, x), rtol=1e-5, atol=1e-6
+            potential.static_force(x),
+            numeric_minus_gradient(potential.static_potential, x),
+            rtol=1e-5,
+            atol=1e-6,
         )
         np.testing.assert_allclose(
             potential.dynamic_force(x, v),
@@ -221,7 +230,9 @@ def test_static_force_matches_the_published_formula():
     c = reference_isopotential(x, frame, sq.semi_axes, sq.exponents)
     grad = reference_gradient(x, frame, sq.semi_axes, sq.exponents)
     a, eta = 10.0, 1.0
-    np.testing.assert_allclose(potential.static_force(x), a * np.exp(-eta * c) * (eta / c + 1 / c**2) * grad, rtol=1e-10)
+    np.testing.assert_allclose(
+        potential.static_force(x), a * np.exp(-eta * c) * (eta / c + 1 / c**2) * grad, rtol=1e-10
+    )
     assert potential.static_potential(x) == pytest.approx(a * np.exp(-eta * c) / c, rel=1e-12)
     # The dynamic term acts only when moving toward the obstacle.
     assert potential.dynamic_potential(x, -grad) > 0

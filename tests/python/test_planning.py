@@ -50,6 +50,27 @@ def test_hybrid_solves_where_the_dmp_baseline_collides(setup):
     for q in path[: result.handover + 1]:
         assert robot.tool_pose(q)[2, 2] > np.cos(0.05)
     assert robot.tool_pose(path[-1])[2, 2] < 0.0
+    # An independent check of the timed trajectory: collisions, edges, limits, dynamics, upright part.
+    trajectory = result.trajectory
+    assert trajectory.duration > 0
+    report = _core.validate_trajectory(
+        world,
+        trajectory,
+        _core.ValidationSettings(upright_begin=0, upright_end=result.trajectory_handover + 1, upright_tolerance=0.05),
+    )
+    assert report.valid, report.summary()
+
+
+def test_validator_rejects_a_corrupted_plan(setup):
+    result = plan(setup, "hybrid", seed=0, time_limit=0.0, settings=bounded_settings())
+    assert result.solved
+    trajectory = result.trajectory
+    positions = trajectory.positions.copy()
+    positions[len(positions) // 3, 1] += 0.8  # a jump in the shoulder joint
+    corrupted = _core.JointTrajectory(trajectory.times, positions)
+    report = _core.validate_trajectory(setup.problem.world, corrupted)
+    assert not report.valid
+    assert "jumps" in report.summary()
 
 
 def test_same_seed_same_plan(setup):

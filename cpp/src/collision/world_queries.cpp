@@ -140,7 +140,8 @@ bool CollisionWorld::Impl::movingCheckTouches(const BodyCheck& check, Scratch& s
   const detail::WorldShape* shapes_b = shapesOf(check.b, s);
   for (int i = a.begin; i < a.end; ++i) {
     for (int j = b.begin; j < b.end; ++j) {
-      if (detail::shapesTouch(shapes_a[i - a.begin], moving[i].geometry, shapes_b[j - b.begin], moving[j].geometry, c)) {
+      if (detail::shapesTouch(shapes_a[i - a.begin], moving[i].geometry, shapes_b[j - b.begin], moving[j].geometry,
+                              c)) {
         return true;
       }
     }

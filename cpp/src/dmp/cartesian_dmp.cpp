@@ -185,13 +185,18 @@ size_t CartesianDmp::steps() const {
   return static_cast<size_t>(std::max(1.0, std::ceil((tau() + settings_.settle_time) / dt() - 1e-9)));
 }
 
-Eigen::Matrix<double, 6, 1> CartesianDmp::forcing(double s) const {
-  const Eigen::ArrayXd psi = (-widths_.array() * (s - centres_.array()).square()).exp();
-  const double total = psi.sum();
-  Eigen::Matrix<double, 6, 1> f = Eigen::Matrix<double, 6, 1>::Zero();
-  if (total > 1e-300) f = (s / total) * (weights_.transpose() * psi.matrix());
-  return f;
+Eigen::VectorXd CartesianDmp::activations(double s) const {
+  // The nearest centre is never further than exp(-160) away in activation, so the normalisation is
+  // safe; entries below 1e-100 are dropped so products never reach subnormal numbers (which make the
+  // regression's matrix products many times slower).
+  const Eigen::ArrayXd exponent = widths_.array() * (s - centres_.array()).square();
+  const Eigen::ArrayXd psi = (exponent < 700.0).select((-exponent).exp(), 0.0);
+  Eigen::VectorXd out = (s / std::max(psi.sum(), 1e-300)) * psi.matrix();
+  out = (out.array() < 1e-100).select(0.0, out);
+  return out;
 }
+
+Eigen::Matrix<double, 6, 1> CartesianDmp::forcing(double s) const { return weights_.transpose() * activations(s); }
 
 void CartesianDmp::imitate(const std::vector<double>& times, const std::vector<Pose>& poses) {
   const size_t n = times.size();
@@ -200,11 +205,14 @@ void CartesianDmp::imitate(const std::vector<double>& times, const std::vector<P
   require(n >= 3, "CartesianDmp::imitate: expected at least 3 samples (accelerations need them), got " +
                       std::to_string(n));
   for (size_t j = 0; j < n; ++j) {
-    require(std::isfinite(times[j]), "CartesianDmp::imitate: times[" + std::to_string(j) + "] is not finite");
-    require(j == 0 || times[j] > times[j - 1], "CartesianDmp::imitate: expected strictly increasing times, got times[" +
-                                                   std::to_string(j) + "] = " + str(times[j]) + " after " +
-                                                   str(times[j - 1]));
-    requireRigid(poses[j], "CartesianDmp::imitate: poses[" + std::to_string(j) + "]");
+    const std::string index = "[" + std::to_string(j) + "]";
+    if (!std::isfinite(times[j])) throw std::invalid_argument("CartesianDmp::imitate: times" + index + " is not finite");
+    if (j > 0 && !(times[j] > times[j - 1])) {
+      throw std::invalid_argument("CartesianDmp::imitate: expected strictly increasing times, got times" + index +
+                                  " = " + str(times[j]) + " after " + str(times[j - 1]));
+    }
+    const std::string error = rigidityError(poses[j]);
+    if (!error.empty()) throw std::invalid_argument("CartesianDmp::imitate: poses" + index + ": " + error);
   }
 
   // Time from the first sample; quaternions sign-continuous so finite differences are short turns.
@@ -240,8 +248,7 @@ void CartesianDmp::imitate(const std::vector<double>& times, const std::vector<P
   Eigen::MatrixXd phi(n, nb), target(n, 6);
   for (size_t j = 0; j < n; ++j) {
     const double s = std::exp(-settings_.alpha_s * t[j] / T);
-    const Eigen::ArrayXd psi = (-widths_.array() * (s - centres_.array()).square()).exp();
-    phi.row(j) = (s / std::max(psi.sum(), 1e-300)) * psi.matrix().transpose();
+    phi.row(j) = activations(s).transpose();
     const Eigen::Vector3d r = quaternionLog2(qg * q[j].conjugate());
     target.row(j).head<3>() = ((T * T * xdd[j] - K * (g - x[j]) + D * T * xd[j] + K * s * dg) / K).transpose();
     target.row(j).tail<3>() = ((T * T * omega_d[j] - K * r + D * T * omega[j] + K * s * dr) / K).transpose();
@@ -321,8 +328,10 @@ void CartesianDmp::rollout(const ObstaclePotential* potential, const std::vector
                            DmpRollout& out) const {
   requireTrained("rollout");
   for (size_t i = 0; i < control_points.size(); ++i) {
-    require(control_points[i].allFinite(), "CartesianDmp::rollout: control_points[" + std::to_string(i) +
-                                               "]: expected finite values, got NaN or infinity");
+    if (!control_points[i].allFinite()) {
+      throw std::invalid_argument("CartesianDmp::rollout: control_points[" + std::to_string(i) +
+                                  "]: expected finite values, got NaN or infinity");
+    }
   }
   integrate(boundary_, potential, control_points, out);
 }

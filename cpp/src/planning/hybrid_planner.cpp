@@ -318,6 +318,11 @@ struct HybridPlanner::Impl {
     // The DMP part starts at the transition configuration, which ends the planned part.
     r.path.insert(r.path.end(), goal.trace.begin() + 1, goal.trace.end());
     r.dmp_times = goal.times;
+    // Time: the planned part as fast as the limits allow, the DMP part with its own profile,
+    // slowed only where the limits need it.
+    const JointTrajectory planned_part = timeParameterizePath(problem.robot, planned, settings.timing);
+    r.trajectory = concatenate(planned_part, retimeTimedPath(problem.robot, goal.times, goal.trace, settings.timing));
+    r.trajectory_handover = static_cast<int>(planned_part.size()) - 1;
     r.transition = goal;
     r.message = "reached transition " + std::to_string(goal.id) + " (score " + std::to_string(goal.score.score) +
                 ") with a tree of " + std::to_string(motions.size()) + " nodes";
@@ -419,7 +424,7 @@ PlanResult HybridPlanner::solve(const std::function<bool()>& stop_requested) {
 }
 
 PlanResult planDmpBaseline(const MotorActionProblem& problem, const TransitionSamplerSettings& settings,
-                           std::uint64_t seed) {
+                           std::uint64_t seed, const TimingSettings& timing) {
   const auto started = Clock::now();
   PlanResult r;
   r.seed = seed;
@@ -435,6 +440,7 @@ PlanResult planDmpBaseline(const MotorActionProblem& problem, const TransitionSa
     r.path = c.trace;
     r.dmp_times = c.times;
     r.handover = 0;
+    if (c.trace.size() > 1) r.trajectory = retimeTimedPath(problem.robot, c.times, c.trace, timing);
     r.stats.sampler = sampler.stats();
     switch (outcome) {
       case CandidateOutcome::Accepted:

@@ -143,6 +143,7 @@ class CartesianDmp {
     Eigen::Vector3d f_position, f_orientation;
   };
 
+  Eigen::VectorXd activations(double s) const;  // s psi_i(s) / sum psi(s), (n_basis,)
   void requireTrained(const char* what) const;
   Boundary boundaryFor(const Pose& start, const Pose& goal, const char* what) const;
   void tabulate();

@@ -16,6 +16,7 @@
 #include <string>
 #include <vector>
 
+#include "cmaplan/planning/trajectory.hpp"
 #include "cmaplan/planning/transition_sampler.hpp"
 
 namespace cmaplan {
@@ -47,6 +48,7 @@ struct HybridPlannerSettings {
   bool constrained = true;           ///< keep the tool's upright axis vertical while motion planning
   double constraint_tolerance = 1e-3;  ///< |(a_x, a_y)| of the upright axis on the manifold
   int shortcut_attempts = 100;       ///< random shortcuts of the planned part
+  TimingSettings timing;             ///< time parameterisation of the plan
   TransitionSamplerSettings sampler;
   std::uint64_t seed = 0;
 };
@@ -68,6 +70,8 @@ struct PlanResult {
   std::vector<Eigen::VectorXd> path;   ///< joint waypoints: planned part, then the DMP's IK trace
   std::vector<double> dmp_times;       ///< the DMP part's own timing (one per waypoint from handover on) [s]
   int handover = 0;                    ///< index in `path` where the DMP part starts (the transition)
+  JointTrajectory trajectory;          ///< the timed plan under the robot's limits: what the robot executes
+  int trajectory_handover = 0;         ///< index in `trajectory` where the DMP part starts
   TransitionCandidate transition;      ///< the chosen transition (score, goal, rollout)
   PlanStats stats;
   std::uint64_t seed = 0;
@@ -102,6 +106,6 @@ double penalisedWeight(double w);
 /// The obstacle-aware DMP alone (the paper's baseline): roll out from FK(start) to the nominal goal
 /// with obstacle avoidance, trace with IK from the start, check and score it.
 PlanResult planDmpBaseline(const MotorActionProblem& problem, const TransitionSamplerSettings& settings,
-                           std::uint64_t seed);
+                           std::uint64_t seed, const TimingSettings& timing = {});
 
 }  // namespace cmaplan

@@ -70,8 +70,7 @@ JointLimits effectiveLimits(const RobotModel& robot, double velocity_scale = 1.0
 /// Throws std::invalid_argument unless both scales are in (0, 1] and resolution > 0.
 void checkTimingSettings(const TimingSettings& settings);
 
-/// Time-optimal (on the densified path, within the sufficient conditions below) rest-to-rest timing
-/// of a piecewise-linear joint path through `waypoints` under the joint velocity and acceleration
+/// Rest-to-rest timing, time-optimal on the densified samples, of a piecewise-linear joint path through `waypoints` under the joint velocity and acceleration
 /// limits (effectiveLimits). The path is densified so that no joint moves more than
 /// settings.resolution between samples; consecutive duplicate waypoints are dropped; the result
 /// passes through every waypoint. A single distinct waypoint gives a one-sample trajectory.
@@ -83,8 +82,9 @@ void checkTimingSettings(const TimingSettings& settings);
 /// Kunz and Stilman blend corners with circular arcs; here the corners of the piecewise-linear path
 /// are kept and the speed through each vertex is capped so that the change of direction fits the
 /// acceleration limits within one sample step (at a 180-degree reversal the robot nearly stops).
-/// Everything is done on the discrete samples with the finite-difference conventions above, so
-/// the output respects |v_ki| <= V_i and |a_ki| <= A_i exactly, up to rounding.
+/// Everything is done on the discrete samples: the speeds are the greatest that satisfy sufficient
+/// conditions (derived in trajectory.cpp) for the finite-difference conventions above, so the
+/// output respects |v_ki| <= V_i and |a_ki| <= A_i, with a 1e-9 relative margin against rounding.
 ///
 /// Throws std::invalid_argument for no waypoints, a wrong size, non-finite values or bad settings.
 JointTrajectory timeParameterizePath(const RobotModel& robot, const std::vector<Eigen::VectorXd>& waypoints,
