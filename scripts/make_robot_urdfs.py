@@ -1,22 +1,31 @@
 #!/usr/bin/env python3
 """Generate the shipped robot descriptions in urdf/ from pybullet_data's models.
 
-For each robot the source URDF is read with xml.etree and copied element by element; only the
-<visual> and <collision> mesh elements are replaced. Everything else (links, joints, origins, axes,
-limits, inertials, contact and mimic data) is kept verbatim, so the kinematics and the limits are
-exactly those of pybullet_data.
+Each source URDF is read with xml.etree and written back with only its <visual> and <collision>
+mesh elements replaced. Everything else (link and joint names, the tree, origins, axes, limits,
+inertials, contact, dynamics and mimic data) is kept verbatim, so the kinematics and the limits
+are exactly pybullet_data's.
 
-Each link's collision mesh (scale and collision <origin> applied, so in the link frame) is covered
-by a few convex primitives, each one a box, a plain cylinder or a capsule (written as a cylinder
-plus a sphere at each end, since URDF has no capsule). The fit is conservative: every point of the
-mesh, not only its vertices, lies at least MARGIN inside one of the convex pieces. It is kept tight
-by splitting the mesh with a plane into up to MAX_PIECES parts when that shrinks the total volume
-markedly, and by choosing, per part, the primitive type and orientation of least volume.
+A link's collision mesh (its scale and the collision <origin> applied, so in the link frame) is
+covered by at most MAX_PIECES convex pieces. A piece is a box, a plain cylinder, a capsule or a
+"bullet" (a cylinder rounded at one end); URDF has no capsule, so a rounded end is written as a
+sphere of the cylinder's radius centred on that end face.
 
-The visual elements get the same primitives, with the colour of the source material, so the files
-load without any mesh files. The output is deterministic.
+Conservative: every point of the mesh, not only its vertices, lies at least MARGIN inside one of
+the pieces. The mesh is cut into parts by planes; triangles that cross a cut are clipped, and
+each piece contains all the points of its part, cut points included, with MARGIN. As the pieces
+are convex, each then holds its whole share of the mesh.
 
-Usage: python scripts/make_robot_urdfs.py [--out-dir DIR]
+Tight: the measure of looseness is protrusion, how far the cover's surface reaches beyond the mesh
+(a box corner around a round link, a sphere past a flat end). For each part the shape that sticks
+out least is kept (each shape sized to its least volume along the link-frame and principal axes),
+and the part that sticks out most is cut in two while that makes it stick out markedly less.
+
+The visual elements get the same primitives, with the source's material colours, so the files
+load without any mesh file. The output is deterministic: no randomness, no timing, no set order.
+
+Usage: python scripts/make_robot_urdfs.py [--out-dir DIR] [--quiet]
+Needs numpy, scipy and pybullet (for pybullet_data); prints a per-link summary of the fit.
 """
 
 import argparse
@@ -34,14 +43,15 @@ from scipy.spatial import ConvexHull, QhullError, cKDTree
 
 REPO_ROOT = Path(__file__).resolve().parents[1]
 
-MARGIN = 0.005  # [m] clearance between the mesh and the surface of the primitives
-DECIMALS = 5  # 10 um resolution: far below MARGIN, so rounding cannot undo the clearance
-MAX_PIECES = 3  # convex pieces per link: keeps the primitive count (collision cost) small
+MARGIN = 0.005  # [m] the mesh stays at least this far inside the primitives
+DECIMALS = 5  # written numbers: 10 um resolution, far below MARGIN; sizes are rounded up
+MAX_PIECES = 3  # convex pieces per link, so at most 9 primitives: keeps collision checks cheap
 MIN_SPLIT_GAIN = 0.15  # a cut must make its piece stick out 15 % less, or the extra shapes are not worth it
-PROTRUSION_TOLERANCE = 0.001  # [m] protrusions closer than this count as equal; then volume decides
-SAMPLE_SPACING = 0.002  # [m] mesh surface sampling used to measure protrusion (good to ~1.5 mm)
-SPLIT_QUANTILES = np.linspace(0.1, 0.9, 9)  # candidate split-plane positions along each direction
-MIN_CYLINDER_LENGTH = 1e-4  # [m] capsules shorter than this are written as a single sphere
+PROTRUSION_TOLERANCE = 0.001  # [m] protrusions closer than this count as equal, and volume decides
+SAMPLE_SPACING = 0.002  # [m] spacing of the mesh surface samples protrusion is measured against
+SPLIT_QUANTILES = np.linspace(0.1, 0.9, 9)  # where cut planes are tried, as quantiles of the vertices
+MIN_CYLINDER_LENGTH = 1e-4  # [m] a capsule shorter than this is written as a single sphere
+CHECK_SLACK = 5e-4  # [m] see check_cover
 
 ROBOTS = [
     {
@@ -49,7 +59,7 @@ ROBOTS = [
         "output": "panda.urdf",
         "licence_name": "Apache-2.0",
         "licence_file": "LICENSE.franka_panda.txt",
-        # The Panda folder ships its licence as a separate text file.
+        # The Panda folder ships its licence as a text file of its own.
         "licence_source": "franka_panda/LICENSE.txt",
     },
     {
@@ -57,7 +67,7 @@ ROBOTS = [
         "output": "kuka_iiwa.urdf",
         "licence_name": "BSD-2-Clause",
         "licence_file": "LICENSE.kuka_iiwa.txt",
-        # The iiwa folder has no licence file; its URDF carries the BSD licence in a header comment.
+        # The iiwa folder has no licence file: its URDF carries the licence in its header comment.
         "licence_source": None,
     },
 ]
@@ -68,7 +78,7 @@ ROBOTS = [
 
 
 def rpy_to_matrix(rpy):
-    """URDF roll-pitch-yaw (fixed axes X, then Y, then Z) to a rotation matrix."""
+    """URDF roll-pitch-yaw (fixed axes: X, then Y, then Z) to a rotation matrix."""
     r, p, y = rpy
     cr, sr, cp, sp, cy, sy = math.cos(r), math.sin(r), math.cos(p), math.sin(p), math.cos(y), math.sin(y)
     return np.array(
@@ -81,7 +91,7 @@ def rpy_to_matrix(rpy):
 
 
 def matrix_to_rpy(rot):
-    """Inverse of rpy_to_matrix (pitch in [-pi/2, pi/2]; roll = 0 at gimbal lock)."""
+    """Inverse of rpy_to_matrix (pitch in [-pi/2, pi/2]; roll 0 at gimbal lock)."""
     pitch = math.asin(max(-1.0, min(1.0, -rot[2, 0])))
     if abs(rot[2, 0]) < 1.0 - 1e-12:
         roll = math.atan2(rot[2, 1], rot[2, 2])
@@ -94,7 +104,7 @@ def matrix_to_rpy(rot):
 
 def parse_origin(elem):
     """(rotation, translation) of an element's <origin> child; identity when there is none."""
-    origin = elem.find("origin") if elem is not None else None
+    origin = elem.find("origin")
     if origin is None:
         return np.eye(3), np.zeros(3)
     xyz = np.array([float(v) for v in origin.get("xyz", "0 0 0").split()])
@@ -103,10 +113,9 @@ def parse_origin(elem):
 
 
 def rotation_from_z(axis):
-    """A rotation taking +z onto the unit vector `axis` (URDF cylinders lie along their z axis).
+    """The shortest-arc rotation taking +z onto the unit vector `axis` (URDF cylinders lie along z).
 
-    The shortest-arc rotation is used, so an axis already along z gives the identity and the
-    written rpy stays simple.
+    Shortest arc keeps the written rpy simple: an axis along z gives the identity.
     """
     z = np.array([0.0, 0.0, 1.0])
     cross = np.cross(z, axis)
@@ -119,12 +128,12 @@ def rotation_from_z(axis):
 
 
 def canonical_axis(axis):
-    """The sign of a cylinder axis is arbitrary; fix it so its largest component is positive."""
+    """A direction's sign is arbitrary (e.g. from an eigensolver): fix it so its largest component is positive."""
     axis = axis / np.linalg.norm(axis)
     return axis if axis[np.argmax(np.abs(axis))] > 0 else -axis
 
 
-# The 24 rotations that map the coordinate axes onto each other (signed permutation matrices).
+# The 24 rotations that map the coordinate axes onto one another (signed permutation matrices).
 AXIS_SHUFFLES = [
     shuffle
     for perm in ([0, 1, 2], [0, 2, 1], [1, 0, 2], [1, 2, 0], [2, 0, 1], [2, 1, 0])
@@ -135,7 +144,7 @@ AXIS_SHUFFLES = [
 
 
 def canonical_box_rotation(rot):
-    """Permute and flip a box's axes (which leaves the box unchanged) to stay closest to identity.
+    """Permute and flip a box's axes (the box stays the same) to be as close to identity as possible.
 
     This keeps the written rpy small and readable, whatever order the principal axes came in.
     """
@@ -157,7 +166,7 @@ def load_obj(path):
         if parts[0] == "v":
             vertices.append([float(x) for x in parts[1:4]])
         elif parts[0] == "f":
-            # "f v/vt/vn ..." with 1-based or negative (relative) vertex indices.
+            # "f v/vt/vn ...", with 1-based or negative (counted from the end) vertex indices.
             idx = [int(p.split("/")[0]) for p in parts[1:]]
             idx = [i - 1 if i > 0 else len(vertices) + i for i in idx]
             faces.extend([idx[0], idx[k], idx[k + 1]] for k in range(1, len(idx) - 1))
@@ -169,7 +178,7 @@ def load_stl(path):
     data = Path(path).read_bytes()
     if len(data) >= 84:
         count = struct.unpack("<I", data[80:84])[0]
-        if len(data) == 84 + 50 * count:
+        if len(data) == 84 + 50 * count:  # binary: header, count, then 50-byte records
             record = np.dtype([("normal", "<f4", 3), ("v", "<f4", (3, 3)), ("attr", "<u2")])
             return np.frombuffer(data, dtype=record, count=count, offset=84)["v"].astype(float)
     words = data.decode("ascii").split()
@@ -188,22 +197,19 @@ def load_mesh(path):
 
 
 def resolve_mesh_path(urdf_path, filename):
-    """Mesh file of a URDF <mesh filename>; "package://" is relative to the URDF's folder, as pybullet reads it."""
+    """The file of a <mesh filename>; pybullet reads "package://" as relative to the URDF's folder."""
     if filename.startswith("package://"):
         filename = filename[len("package://"):]
     return Path(urdf_path).parent / filename
 
 
 def link_collision_triangles(urdf_path, link):
-    """All collision-mesh triangles of a link, in the link frame (mesh scale and <origin> applied).
-
-    Returns None for a link without a collision mesh.
-    """
+    """All collision-mesh triangles of a link in the link frame (mesh scale, then <origin>); None if it has none."""
     soups = []
     for collision in link.findall("collision"):
         mesh = collision.find("geometry/mesh")
         if mesh is None:
-            raise ValueError(f"link {link.get('name')}: only mesh collision geometry is expected in the source")
+            raise ValueError(f"link {link.get('name')}: the source is expected to have mesh collision geometry only")
         tris = load_mesh(resolve_mesh_path(urdf_path, mesh.get("filename")))
         scale = np.array([float(v) for v in mesh.get("scale", "1 1 1").split()])
         rot, xyz = parse_origin(collision)
@@ -211,8 +217,13 @@ def link_collision_triangles(urdf_path, link):
     return np.concatenate(soups) if soups else None
 
 
+def soup_points(tris):
+    """Distinct vertices of a triangle soup; a convex piece holding them holds the triangles."""
+    return np.unique(tris.reshape(-1, 3), axis=0)
+
+
 # ----------------------------------------------------------------------------------------------
-# Splitting a triangle soup with a plane
+# Cutting a triangle soup with a plane
 
 
 def clip_polygon(poly, dist):
@@ -230,29 +241,23 @@ def clip_polygon(poly, dist):
 
 
 def fan(poly):
-    """Triangles of a convex polygon given as a vertex list."""
-    return [np.array([poly[0], poly[k], poly[k + 1]]) for k in range(1, len(poly) - 1)]
+    """Triangles (K, 3, 3) of a convex polygon given as a vertex list."""
+    return np.array([[poly[0], poly[k], poly[k + 1]] for k in range(1, len(poly) - 1)]).reshape(-1, 3, 3)
 
 
 def split_soup(tris, normal, offset):
     """Cut a triangle soup by the plane normal.x = offset into the parts below and above it.
 
-    Triangles crossing the plane are clipped, and the cut points go to both sides. So each side's
-    convex cover contains its half of every triangle, and the union of the covers contains the
-    whole mesh surface, and of a closed mesh its inside too, not just the vertices.
+    Triangles crossing the plane are clipped and the cut points go to both sides, so the two
+    parts together are exactly the original surface.
     """
     dist = tris @ normal - offset
     below, above = (dist <= 0).all(axis=1), (dist >= 0).all(axis=1)
     lower, upper = [tris[below]], [tris[above]]
     for i in np.flatnonzero(~below & ~above):
-        lower.append(np.array(fan(clip_polygon(tris[i], dist[i]))).reshape(-1, 3, 3))
-        upper.append(np.array(fan(clip_polygon(tris[i], -dist[i]))).reshape(-1, 3, 3))
+        lower.append(fan(clip_polygon(tris[i], dist[i])))
+        upper.append(fan(clip_polygon(tris[i], -dist[i])))
     return np.concatenate(lower), np.concatenate(upper)
-
-
-def soup_points(tris):
-    """Distinct vertices of a triangle soup (covering them covers the triangles: pieces are convex)."""
-    return np.unique(tris.reshape(-1, 3), axis=0)
 
 
 # ----------------------------------------------------------------------------------------------
@@ -262,13 +267,13 @@ def soup_points(tris):
 def min_enclosing_circle(pts):
     """Smallest circle (centre, radius) containing 2-D points: Welzl's incremental algorithm.
 
-    Runs on the 2-D convex hull, in a fixed pseudo-random order (expected linear time, deterministic),
-    with plain floats since the loops are scalar. The returned radius is recomputed over all the
-    points, so round-off can never leave one outside.
+    Runs on the 2-D convex hull in a fixed pseudo-random order (expected linear time, and
+    deterministic), with plain floats since the loops are scalar. The radius is recomputed over all
+    the points at the end, so round-off cannot leave one outside.
     """
     try:
         hull = pts[ConvexHull(pts).vertices]
-    except QhullError:  # collinear or too few points: the whole set is small enough
+    except QhullError:  # collinear or too few points: use them all
         hull = pts
     hull = [tuple(map(float, p)) for p in hull[np.random.default_rng(0).permutation(len(hull))]]
 
@@ -306,19 +311,20 @@ def min_enclosing_circle(pts):
 
 @dataclass
 class Piece:
-    """One convex cover; all sizes already include MARGIN.
+    """One convex piece of a cover, in the link frame; its sizes already include MARGIN.
 
-    kind "box": a box of full extents `size`. kind "round": a cylinder of `radius` along the z axis
-    of `rotation`, from `start` to `end` (coordinates along that axis, measured from `centre`),
-    with a sphere of the same radius centred on each end listed in `caps` ("start", "end"). Both
-    caps give a capsule; one cap (then end - start >= radius, so the sphere never pokes out of the
-    flat end) gives a bullet; none a plain cylinder. Each of these shapes is convex.
+    kind "box": a box of full extents `size` and axes the columns of `rotation`, centred on `centre`.
+    kind "round": a cylinder of `radius` along the z axis of `rotation`, through `centre`, from
+    `start` to `end` (positions along that axis, relative to `centre`), with a sphere of the same
+    radius centred on each end named in `caps`. Both caps make a capsule, none a plain cylinder,
+    one a bullet; a bullet is at least one radius long, so its sphere never pokes out of the flat
+    end and the shape stays convex.
     """
 
     kind: str
     volume: float
     centre: np.ndarray
-    rotation: np.ndarray  # columns: the piece's axes in the link frame
+    rotation: np.ndarray
     size: np.ndarray = field(default_factory=lambda: np.zeros(3))
     radius: float = 0.0
     start: float = 0.0
@@ -327,13 +333,32 @@ class Piece:
 
     @property
     def label(self):
-        """Short name of the shape, for element names and the summary."""
+        """The shape's name, for element names and the summary."""
         if self.kind == "box":
             return "box"
+        if len(self.caps) == 2 and self.end - self.start < MIN_CYLINDER_LENGTH:
+            return "sphere"
         return {0: "cylinder", 1: "bullet", 2: "capsule"}[len(self.caps)]
 
-
-ROUND_LABELS = ("cylinder", "bullet", "capsule")
+    def depth(self, pts):
+        """Exact distance of each point inside the piece to its surface (negative outside)."""
+        local = (pts - self.centre) @ self.rotation
+        if self.kind == "box":
+            return np.min(self.size / 2 - np.abs(local), axis=1)
+        along, radial = local[:, 2], np.linalg.norm(local[:, :2], axis=1)
+        # Alongside the body the surface is the side or a flat end face; a rounded end adds no
+        # nearer surface there (its hemisphere is never closer than the side).
+        depth = self.radius - radial
+        if "start" not in self.caps:
+            depth = np.minimum(depth, along - self.start)
+        if "end" not in self.caps:
+            depth = np.minimum(depth, self.end - along)
+        # Past a rounded end, the end sphere is the surface.
+        if "start" in self.caps:
+            depth = np.where(along < self.start, self.radius - np.hypot(radial, along - self.start), depth)
+        if "end" in self.caps:
+            depth = np.where(along > self.end, self.radius - np.hypot(radial, along - self.end), depth)
+        return depth
 
 
 def perpendicular_basis(axis):
@@ -345,12 +370,12 @@ def perpendicular_basis(axis):
 
 
 def round_pieces_along(pts, axis):
-    """The best plain cylinder, bullet and capsule around `pts` along the given axis direction.
+    """The least-volume plain cylinder, bullet and capsule around `pts` along a direction.
 
-    Returns a dict label -> Piece. The axis line goes through the centre of the smallest circle
-    enclosing the points' projection (the thinnest cylinder for that direction). Rounded ends may
-    use a wider radius than that circle when it shortens the body enough to win; end spheres are
-    placed as far in as the points allow.
+    Returns {label: Piece}. The axis goes through the centre of the smallest circle enclosing the
+    points' projection (the thinnest cylinder for that direction). Rounded ends may use a wider
+    radius than that circle when it shortens the body enough to pay off; end spheres sit as far in
+    as the points allow.
     """
     axis = canonical_axis(axis)
     e1, e2 = perpendicular_basis(axis)
@@ -369,26 +394,25 @@ def round_pieces_along(pts, axis):
 
     best = {"cylinder": piece(r_min + MARGIN, flat_start, flat_end, ())}
     for r in r_min * (1 + np.linspace(0.0, 0.5, 11)):
-        radius = r + MARGIN  # points within r of the axis segment (or of an end centre) are MARGIN inside
-        # A point beyond a rounded end must lie in its sphere: |along - end| <= sqrt(r^2 - radial^2).
+        radius = r + MARGIN  # a point within r of the axis segment is MARGIN inside
+        # A point past a rounded end must be in its sphere: |along - end| <= sqrt(r^2 - radial^2).
         reach = np.sqrt(np.maximum(r * r - radial * radial, 0.0))
         round_start, round_end = np.min(along + reach), np.max(along - reach)
-        if round_start > round_end:  # one sphere anywhere in [round_end, round_start] holds every point
+        if round_start > round_end:  # then one sphere anywhere in [round_end, round_start] holds them all
             round_start = round_end = (round_start + round_end) / 2
-        candidates = [
+        for cand in (
             piece(radius, round_start, round_end, ("start", "end")),
-            # A bullet's body must be at least one radius long, or its sphere would cross the flat end.
             piece(radius, min(flat_start, round_end - radius), round_end, ("end",)),
             piece(radius, round_start, max(flat_end, round_start + radius), ("start",)),
-        ]
-        for cand in candidates:
-            if cand.label not in best or cand.volume < best[cand.label].volume:
-                best[cand.label] = cand
+        ):
+            label = {0: "cylinder", 1: "bullet", 2: "capsule"}[len(cand.caps)]
+            if label not in best or cand.volume < best[label].volume:
+                best[label] = cand
     return best
 
 
 def box_with_axes(pts, rotation):
-    """The box with the given axes (columns of `rotation`) enclosing `pts` with MARGIN."""
+    """The box with the given axes (columns of `rotation`) holding `pts` with MARGIN."""
     local = pts @ rotation
     lo, hi = local.min(axis=0), local.max(axis=0)
     size = hi - lo + 2 * MARGIN
@@ -397,9 +421,9 @@ def box_with_axes(pts, rotation):
 
 
 def candidate_frames(pts):
-    """Link-frame axes and principal axes of the points: the directions pieces are first tried along.
+    """The link frame's axes and the points' principal axes: the directions shapes are tried along.
 
-    Robot links are mostly built along their own frame axes; PCA catches the oblique parts.
+    Robot links are mostly built along their own frame axes; the principal axes catch oblique parts.
     """
     centred = pts - pts.mean(axis=0)
     _, vecs = np.linalg.eigh(centred.T @ centred)
@@ -412,10 +436,10 @@ def candidate_frames(pts):
 
 
 def fit_shapes(pts):
-    """For each shape (box, cylinder, bullet, capsule), the least-volume one holding `pts` with MARGIN.
+    """{label: Piece}: for each shape (box, cylinder, bullet, capsule) the least-volume one holding `pts`.
 
-    Shapes are tried along the link-frame and the principal axes only: that covers the links well
-    (their parts are built along those axes) and keeps the written orientations simple.
+    Only the candidate_frames directions are tried: they suit the links, and keep the written
+    orientations simple.
     """
     frames = candidate_frames(pts)
     best = {"box": min((box_with_axes(pts, canonical_box_rotation(f)) for f in frames), key=lambda p: p.volume)}
@@ -428,7 +452,7 @@ def fit_shapes(pts):
 
 
 # ----------------------------------------------------------------------------------------------
-# Primitives: URDF shapes, rounding and the containment check
+# URDF primitives
 
 
 @dataclass
@@ -448,36 +472,34 @@ def rounded(x):
 
 
 def rounded_up(x):
-    """Round a size up, so that rounding never shrinks a primitive."""
+    """Round a size up to DECIMALS, so that rounding never shrinks a primitive."""
     scale = 10.0**DECIMALS
     return np.ceil(np.asarray(x, dtype=float) * scale - 1e-6) / scale + 0.0
 
 
 def piece_primitives(piece, tag):
-    """URDF primitives of a convex piece: a box, or a cylinder plus a sphere on each rounded end."""
-    rpy = rounded(matrix_to_rpy(piece.rotation))
+    """The URDF primitives of a piece: a box; or a cylinder plus a sphere on each rounded end."""
     if piece.kind == "box":
-        return [Primitive("box", rounded(piece.centre), rpy, tuple(rounded_up(piece.size)), f"{tag}_box")]
+        return [Primitive("box", rounded(piece.centre), rounded(matrix_to_rpy(piece.rotation)),
+                          tuple(float(v) for v in rounded_up(piece.size)), tag)]
     axis = piece.rotation[:, 2]
     length = piece.end - piece.start
-    if length < MIN_CYLINDER_LENGTH:
-        # Only a capsule gets this short (a bullet is a radius long, a cylinder 2 MARGIN): write one
-        # sphere at its middle, grown by half the length so that it still holds the capsule.
-        centre = rounded(piece.centre + axis * (piece.start + piece.end) / 2)
-        return [Primitive("sphere", centre, np.zeros(3), (float(rounded_up(piece.radius + length / 2)),),
-                          f"{tag}_sphere")]
-    radius = float(rounded_up(piece.radius))
     middle = rounded(piece.centre + axis * (piece.start + piece.end) / 2)
-    prims = [Primitive("cylinder", middle, rpy, (radius, float(rounded_up(length))), f"{tag}_cylinder")]
+    if piece.label == "sphere":
+        # Grown by half the (tiny) length so that the sphere still holds the whole capsule.
+        return [Primitive("sphere", middle, np.zeros(3), (float(rounded_up(piece.radius + length / 2)),), tag)]
+    radius = float(rounded_up(piece.radius))
+    prims = [Primitive("cylinder", middle, rounded(matrix_to_rpy(piece.rotation)),
+                       (radius, float(rounded_up(length))), f"{tag}_cylinder" if piece.caps else tag)]
     for cap in piece.caps:
         where = piece.start if cap == "start" else piece.end
         prims.append(Primitive("sphere", rounded(piece.centre + axis * where), np.zeros(3), (radius,),
-                               f"{tag}_{cap}_sphere"))
+                               f"{tag}_{cap}"))
     return prims
 
 
 def primitive_depth(prim, pts):
-    """How deep each point lies inside the primitive (negative: outside); a lower bound of the distance to its surface."""
+    """Distance of each point inside the primitive to its surface (negative outside)."""
     local = (pts - prim.xyz) @ rpy_to_matrix(prim.rpy)
     if prim.kind == "sphere":
         return prim.dims[0] - np.linalg.norm(local, axis=1)
@@ -485,6 +507,15 @@ def primitive_depth(prim, pts):
         radius, length = prim.dims
         return np.minimum(radius - np.linalg.norm(local[:, :2], axis=1), length / 2 - np.abs(local[:, 2]))
     return np.min(np.asarray(prim.dims) / 2 - np.abs(local), axis=1)
+
+
+def clearance(prims, pts):
+    """Per point, its depth in the deepest single primitive: a lower bound of its depth in the union.
+
+    It can read up to a few tenths of a millimetre low near the seam of a cylinder and its end
+    sphere, where neither primitive alone holds a ball of the union's depth.
+    """
+    return np.max([primitive_depth(p, pts) for p in prims], axis=0)
 
 
 def primitive_volume(prim):
@@ -496,13 +527,8 @@ def primitive_volume(prim):
     return float(np.prod(prim.dims))
 
 
-def clearance(prims, pts):
-    """Per point, the depth inside the union of primitives (the best single primitive's depth)."""
-    return np.max([primitive_depth(p, pts) for p in prims], axis=0)
-
-
 # ----------------------------------------------------------------------------------------------
-# Tightness: how far a cover sticks out beyond the mesh
+# Tightness: how far a cover reaches beyond the mesh
 
 
 def fibonacci_sphere(count):
@@ -517,7 +543,7 @@ UNIT_SPHERE = fibonacci_sphere(200)
 
 
 def surface_samples(prim):
-    """Deterministic points on a primitive's surface, corners and rims included (they stick out most)."""
+    """Points on a primitive's surface, corners and rims included (that is where it sticks out most)."""
     if prim.kind == "sphere":
         local = UNIT_SPHERE * prim.dims[0]
     elif prim.kind == "cylinder":
@@ -535,24 +561,23 @@ def surface_samples(prim):
 
 
 def boundary_samples(prims):
-    """Sample points on the boundary of a union of primitives (surface points inside another are dropped)."""
+    """Points on the boundary of a union of primitives (surface points inside another primitive dropped)."""
     pts = np.concatenate([surface_samples(p) for p in prims])
     return pts[clearance(prims, pts) <= 1e-9]
 
 
 def mesh_surface_samples(tris, spacing=SAMPLE_SPACING):
-    """Points spread over every triangle, about `spacing` apart, plus the vertices (deterministic).
+    """The vertices plus points spread over every triangle about `spacing` apart (deterministic).
 
     Each triangle gets points in proportion to its area, from the R2 low-discrepancy sequence
     folded into the triangle.
     """
-    g = 1.32471795724474602596  # plastic number: the R2 sequence's generator
+    g = 1.32471795724474602596  # the plastic number, generator of the R2 sequence
     steps = np.array([1 / g, 1 / g**2])
     out = [tris.reshape(-1, 3)]
     for tri in tris:
         area = np.linalg.norm(np.cross(tri[1] - tri[0], tri[2] - tri[0])) / 2
-        count = int(np.ceil(area / spacing**2))
-        uv = (0.5 + np.outer(np.arange(count), steps)) % 1.0
+        uv = (0.5 + np.outer(np.arange(int(np.ceil(area / spacing**2))), steps)) % 1.0
         fold = uv.sum(axis=1) > 1
         uv[fold] = 1 - uv[fold]
         out.append(tri[0] + uv[:, :1] * (tri[1] - tri[0]) + uv[:, 1:] * (tri[2] - tri[0]))
@@ -560,7 +585,7 @@ def mesh_surface_samples(tris, spacing=SAMPLE_SPACING):
 
 
 class MeshDistance:
-    """Distance from points to a mesh's surface, through a k-d tree of surface samples."""
+    """Distance from points to a mesh's surface, through a k-d tree of its surface samples."""
 
     def __init__(self, tris):
         self.tree = cKDTree(mesh_surface_samples(tris))
@@ -570,12 +595,12 @@ class MeshDistance:
 
 
 def piece_protrusion(piece, mesh_distance, other_hulls):
-    """How far a piece reaches beyond the mesh: the largest distance from its surface to the mesh.
+    """How far one piece reaches beyond the mesh: the largest distance from its surface to the mesh.
 
-    Surface points inside another part's convex hull are skipped: they lie within the link (near a
-    cut, where the neighbour's piece takes over), not beyond it. Every other surface point is
-    outside the mesh (the piece holds its part with MARGIN), so its distance to the sampled
-    surface is its distance to the mesh.
+    Surface points inside another part's convex hull are skipped: they lie within the link, where
+    the neighbour's piece takes over past a cut, not beyond it. Every other surface point is
+    outside the mesh (the piece holds its part with MARGIN), so its distance to the surface samples
+    is its distance to the mesh.
     """
     pts = boundary_samples(piece_primitives(piece, "probe"))
     for planes in other_hulls:
@@ -586,40 +611,28 @@ def piece_protrusion(piece, mesh_distance, other_hulls):
 
 
 def cover_protrusion(prims, mesh_distance):
-    """The largest distance from the boundary of a link's whole cover to its mesh.
+    """How far a link's whole cover reaches beyond its mesh (the figure the summary reports).
 
-    Every boundary point of the union is outside the mesh (which is inside with MARGIN), so no
-    point needs skipping; this is the figure the summary reports.
+    Every point of the union's boundary is outside the mesh, so none needs skipping.
     """
     return float(mesh_distance(boundary_samples(prims)).max())
 
 
 # ----------------------------------------------------------------------------------------------
-# Decomposing a link into convex pieces
-
-
-def least_volume_within(candidates, tolerance=PROTRUSION_TOLERANCE):
-    """From (protrusion, volume, item) triples: the smallest volume among those sticking out at
-    most `tolerance` more than the best one.
-
-    Protrusion is what makes a cover loose where it matters (a box corner, a sphere past a flat
-    end); volume settles near ties.
-    """
-    best = min(c[0] for c in candidates)
-    return min((c for c in candidates if c[0] <= best + tolerance), key=lambda c: c[1])
+# Covering a link with convex pieces
 
 
 @dataclass
 class Part:
-    """A piece of a link's mesh, with its convex hull's face planes and its candidate shapes."""
+    """A part of a link's mesh, with its convex hull's face planes and its candidate shapes."""
 
     tris: np.ndarray
-    hull: np.ndarray  # rows (n, d) with n.x + d <= 0 inside; None for a flat part
-    shapes: dict  # label -> least-volume Piece of that shape (fit_shapes)
+    hull: np.ndarray  # rows (n, d), n.x + d <= 0 inside; None for a flat part
+    shapes: dict  # fit_shapes
 
     @classmethod
     def of(cls, tris):
-        """Fit the candidate shapes of a triangle soup."""
+        """A part from a triangle soup, its shapes fitted."""
         pts = soup_points(tris)
         try:
             hull = ConvexHull(pts).equations
@@ -628,11 +641,15 @@ class Part:
         return cls(tris, hull, fit_shapes(pts))
 
 
-def choose_shapes(parts, mesh_distance):
-    """(protrusion, volume, piece) per part: its shape that sticks out least (volume settling near ties).
+def least_volume_within(candidates, tolerance=PROTRUSION_TOLERANCE):
+    """From (protrusion, volume, item) triples: the least volume among those sticking out at most
+    `tolerance` more than the best; the first such one on a tie."""
+    best = min(c[0] for c in candidates)
+    return min((c for c in candidates if c[0] <= best + tolerance), key=lambda c: c[1])
 
-    Each part is judged against the hulls of all the other parts (see piece_protrusion).
-    """
+
+def choose_shapes(parts, mesh_distance):
+    """(protrusion, volume, piece) for each part: its shape that sticks out least (volume settles ties)."""
     fits = []
     for part in parts:
         other_hulls = [q.hull for q in parts if q is not part]
@@ -642,13 +659,15 @@ def choose_shapes(parts, mesh_distance):
 
 
 def plane_cuts(tris):
-    """Candidate cuts of a part in two: planes across the link-frame and principal directions, at
-    quantiles of the vertex positions; yields (lower, upper) soups, both non-empty."""
+    """Candidate cuts of a part in two, as (lower, upper) soups, both non-empty.
+
+    The planes are normal to the link-frame and principal axes, at quantiles of the vertices.
+    """
     pts = soup_points(tris)
     normals = []
     for frame in candidate_frames(pts):
         for k in range(3):
-            if all(abs(frame[:, k] @ n) < 0.999 for n in normals):  # principal axes often are frame axes
+            if all(abs(frame[:, k] @ n) < 0.999 for n in normals):  # principal axes are often frame axes
                 normals.append(frame[:, k])
     for normal in normals:
         for offset in np.unique(np.quantile(pts @ normal, SPLIT_QUANTILES).round(6)):
@@ -658,12 +677,12 @@ def plane_cuts(tris):
 
 
 def decompose(tris):
-    """Convex pieces covering a link's mesh.
+    """The convex pieces covering a link's mesh.
 
-    Start from one piece. Then, while there are fewer than MAX_PIECES, cut the part whose piece
-    sticks out most: of all plane cuts, take the one whose two new pieces stick out least (volume
-    settling near ties), and keep it if they stick out at least MIN_SPLIT_GAIN less than the piece
-    they replace, without any other piece getting worse than that one was.
+    Start from one piece. Then, while there are fewer than MAX_PIECES, take the part whose piece
+    sticks out most and find the plane cut whose two new pieces stick out least (volume settling
+    near ties), leaving no other piece sticking out more than the one being replaced. Keep the
+    cut if it makes that piece stick out at least MIN_SPLIT_GAIN less; otherwise stop.
     """
     mesh_distance = MeshDistance(tris)
     parts = [Part.of(tris)]
@@ -676,16 +695,32 @@ def decompose(tris):
             new_parts = parts[:worst] + [Part.of(h) for h in halves] + parts[worst + 1:]
             new_fits = choose_shapes(new_parts, mesh_distance)
             if max(f[0] for f in new_fits) > before:
-                continue  # the cut made a neighbour stick out more than the piece it set out to improve
-            halves_fits = new_fits[worst:worst + 2]
-            candidates.append((max(f[0] for f in halves_fits), sum(f[1] for f in new_fits), (new_parts, new_fits)))
+                continue
+            halves_protrusion = max(f[0] for f in new_fits[worst:worst + 2])
+            candidates.append((halves_protrusion, sum(f[1] for f in new_fits), (new_parts, new_fits)))
         if not candidates:
             break
-        prot, _, (new_parts, new_fits) = least_volume_within(candidates)
-        if prot > (1 - MIN_SPLIT_GAIN) * before:
+        protrusion, _, (new_parts, new_fits) = least_volume_within(candidates)
+        if protrusion > (1 - MIN_SPLIT_GAIN) * before:
             break
         parts, fits = new_parts, new_fits
     return [f[2] for f in fits]
+
+
+def check_cover(name, tris, pieces, prims):
+    """Fail unless the mesh is inside the cover with MARGIN: vertices and surface samples alike.
+
+    On the exact pieces the margin must hold to round-off. The written primitives are checked too,
+    against CHECK_SLACK: their per-primitive depth reads a little low at cylinder/sphere seams (see
+    clearance), and rounding to DECIMALS moves them by micrometres.
+    """
+    pts = np.concatenate([soup_points(tris), mesh_surface_samples(tris)])
+    exact = np.max([piece.depth(pts) for piece in pieces], axis=0)
+    if exact.min() < MARGIN - 1e-9:
+        raise AssertionError(f"{name}: a mesh point is only {exact.min():.6f} m inside the cover")
+    written = clearance(prims, pts)
+    if written.min() < MARGIN - CHECK_SLACK:
+        raise AssertionError(f"{name}: a mesh point is only {written.min():.6f} m inside the written primitives")
 
 
 # ----------------------------------------------------------------------------------------------
@@ -715,68 +750,96 @@ def geometry_element(tag, prim, material=None):
 
 
 def collect_materials(robot):
-    """Colour of each material name, from top-level and visual-level definitions (first one wins)."""
+    """{name: rgba} of the materials, from top-level and visual-level definitions (the first wins)."""
     colours = {}
-    for material in list(robot.findall("material")) + list(robot.findall("link/visual/material")):
+    for material in robot.findall("material") + robot.findall("link/visual/material"):
         color = material.find("color")
         if color is not None and material.get("name") not in colours:
             colours[material.get("name")] = color.get("rgba")
     return colours
 
 
-def visual_material(link):
-    """Name of the material the link's source visual uses, or None."""
-    material = link.find("visual/material")
-    return None if material is None else material.get("name")
-
-
 def replace_geometry(link, prims):
-    """Replace the link's <visual>/<collision> elements by primitives, in place, keeping the order of the rest."""
-    material = visual_material(link)
+    """Replace a link's <visual> and <collision> elements by the primitives, in place.
+
+    The new elements go where the first old one of their kind was; the other children keep their
+    order. Visuals keep the source visual's material, by name.
+    """
+    material = link.find("visual/material")
+    material = None if material is None else material.get("name")
     children = list(link)
     for child in children:
         link.remove(child)
     placed = set()
     for child in children:
-        if child.tag in ("visual", "collision"):
-            if child.tag not in placed:  # the new elements go where the first old one was
-                placed.add(child.tag)
-                for prim in prims:
-                    link.append(geometry_element(child.tag, prim, material if child.tag == "visual" else None))
-        else:
+        if child.tag not in ("visual", "collision"):
             link.append(child)
+        elif child.tag not in placed:
+            placed.add(child.tag)
+            for prim in prims:
+                link.append(geometry_element(child.tag, prim, material if child.tag == "visual" else None))
 
 
-def source_licence_comment(source_path):
-    """The licence text the source URDF carries in its header comments ("LICENSE:" onwards), or None."""
-    # The header comments precede <robot>, where xml.etree does not keep comments: read the raw text.
+def set_top_level_materials(robot, colours):
+    """Define every material once at the top, with its colour, for visuals to refer to by name.
+
+    urdfdom and pybullet both resolve those names, and no definition then hangs on link order.
+    """
+    for material in robot.findall("material"):
+        robot.remove(material)
+    for i, (name, rgba) in enumerate(sorted(colours.items())):
+        material = ET.Element("material", {"name": name})
+        ET.SubElement(material, "color", {"rgba": rgba})
+        robot.insert(i, material)
+
+
+def source_licence_text(source_path):
+    """The licence the source URDF states in its header comments (from "LICENSE:" on), or None."""
+    # xml.etree drops comments, and these precede <robot>: read them from the raw text.
     text = Path(source_path).read_text()
     header = text[: text.index("<robot")]
-    lines = [seg.split("-->")[0].strip() for seg in header.split("<!--")[1:]]
-    if not any(line.startswith("LICENSE:") for line in lines):
+    lines = [segment.split("-->")[0].strip() for segment in header.split("<!--")[1:]]
+    starts = [i for i, line in enumerate(lines) if line.startswith("LICENSE:")]
+    if not starts:
         return None
-    start = next(i for i, line in enumerate(lines) if line.startswith("LICENSE:"))
-    body = [lines[start][len("LICENSE:"):].strip()] + lines[start + 1:]
+    body = [lines[starts[0]][len("LICENSE:"):].strip()] + lines[starts[0] + 1:]
     return "\n".join(body).strip() + "\n"
 
 
 def header_comment(robot_cfg, licence_text):
-    """The generated-file notice (and, for BSD sources, the copyright notice the licence requires kept)."""
+    """The notice at the top of a generated file; for a licence given inline, its text as well
+    (the BSD licence asks for the copyright notice to be kept with the file)."""
     lines = [
         f"Generated by scripts/make_robot_urdfs.py from pybullet_data's {robot_cfg['source']}.",
-        "DO NOT EDIT BY HAND: change the script and run it again.",
+        "Do not edit by hand: change the script and run it again.",
         f"Source licence: {robot_cfg['licence_name']}, see {robot_cfg['licence_file']} next to this file.",
         "Changes from the source: every link's visual and collision meshes are replaced by boxes,",
-        "cylinders and spheres (a cylinder with a sphere at each end forms a capsule) that contain the",
-        f"collision mesh with a {MARGIN * 1000:g} mm margin; links, joints, limits and inertials are unchanged.",
+        "cylinders and spheres (a cylinder with a sphere on an end face rounds that end) that contain",
+        f"the collision mesh with a {MARGIN * 1000:g} mm margin; links, joints, limits and inertials are unchanged.",
     ]
-    if robot_cfg["licence_source"] is None and licence_text:
+    if robot_cfg["licence_source"] is None:
         lines += ["", "Licence of the source model:"] + licence_text.rstrip("\n").split("\n")
     return "<!--\n" + "\n".join("  " + line if line else "" for line in lines) + "\n-->\n"
 
 
+def write_licence(robot_cfg, source, out_dir):
+    """Copy (or, when the source states it inline, extract) the source's licence next to the URDF.
+
+    Returns the licence text when it came from the URDF itself, else None.
+    """
+    target = out_dir / robot_cfg["licence_file"]
+    if robot_cfg["licence_source"] is not None:
+        shutil.copyfile(Path(pybullet_data.getDataPath()) / robot_cfg["licence_source"], target)
+        return None
+    text = source_licence_text(source)
+    if text is None:
+        raise ValueError(f"{source} states no licence")
+    target.write_text(f"Licence of pybullet_data's {robot_cfg['source']}, from its header comment:\n\n{text}")
+    return text
+
+
 def make_robot(robot_cfg, out_dir):
-    """Write one robot's URDF and licence file into out_dir; return a per-link summary."""
+    """Write one robot's URDF and licence file into out_dir; return [(link name, primitives, triangles)]."""
     source = Path(pybullet_data.getDataPath()) / robot_cfg["source"]
     tree = ET.parse(source)
     robot = tree.getroot()
@@ -792,59 +855,39 @@ def make_robot(robot_cfg, out_dir):
             continue
         pieces = decompose(tris)
         prims = [prim for i, piece in enumerate(pieces) for prim in piece_primitives(piece, f"{piece.label}{i}")]
-        depth = clearance(prims, soup_points(tris))
-        # The fit guarantees MARGIN on the exact shapes; rounding may cost a few micrometres at most.
-        if depth.min() < MARGIN - 5e-4:
-            raise AssertionError(f"{link.get('name')}: a mesh vertex is only {depth.min():.6f} m inside")
+        check_cover(link.get("name"), tris, pieces, prims)
         replace_geometry(link, prims)
         summary.append((link.get("name"), prims, tris))
+    set_top_level_materials(robot, colours)
 
-    # Materials go to the top level once, with their colours, and visuals refer to them by name:
-    # urdfdom and pybullet both resolve that, and no definition depends on link order.
-    for material in robot.findall("material"):
-        robot.remove(material)
-    for i, (name, rgba) in enumerate(sorted(colours.items())):
-        material = ET.Element("material", {"name": name})
-        ET.SubElement(material, "color", {"rgba": rgba})
-        robot.insert(i, material)
-
-    ET.indent(tree, space="  ")
     out_dir.mkdir(parents=True, exist_ok=True)
-    licence_text = None
-    if robot_cfg["licence_source"] is not None:
-        shutil.copyfile(Path(pybullet_data.getDataPath()) / robot_cfg["licence_source"],
-                        out_dir / robot_cfg["licence_file"])
-    else:
-        licence_text = source_licence_comment(source)
-        if licence_text is None:
-            raise ValueError(f"{source} carries no licence text")
-        (out_dir / robot_cfg["licence_file"]).write_text(licence_text)
-    body = ET.tostring(robot, encoding="unicode")
-    text = '<?xml version="1.0"?>\n' + header_comment(robot_cfg, licence_text) + body + "\n"
-    (out_dir / robot_cfg["output"]).write_text(text, encoding="ascii")
+    licence_text = write_licence(robot_cfg, source, out_dir)
+    ET.indent(tree, space="  ")
+    text = '<?xml version="1.0"?>\n' + header_comment(robot_cfg, licence_text) + ET.tostring(robot, encoding="unicode")
+    (out_dir / robot_cfg["output"]).write_text(text + "\n", encoding="ascii")
     return summary
 
 
 def print_summary(robot_cfg, summary):
-    """Per link: the primitives, the smallest vertex clearance, and how loose the cover is.
+    """Per link: the primitives, the smallest clearance of a mesh vertex, and how loose the cover is.
 
-    Looseness is given twice: the largest distance from the cover's surface to the mesh surface
-    (the mesh sampled every SAMPLE_SPACING), and the primitives' summed volume over the volume of
-    the mesh's axis-aligned box grown by MARGIN (the figure tests/python/test_robot_urdfs.py bounds).
+    Looseness is shown twice: the largest distance from the cover's surface to the mesh (protrusion,
+    measured against surface samples SAMPLE_SPACING apart), and the summed primitive volume over the
+    volume of the mesh's axis-aligned box grown by MARGIN (tests/python/test_robot_urdfs.py bounds it).
     """
     print(f"{robot_cfg['output']}:")
     for name, prims, tris in summary:
         if not prims:
-            print(f"  {name:20s} no geometry")
+            print(f"  {name:18s} no geometry")
             continue
         pts = soup_points(tris)
-        kinds = ", ".join(f"{sum(p.kind == k for p in prims)} {k}" for k in ("box", "cylinder", "sphere")
-                          if any(p.kind == k for p in prims))
-        far = cover_protrusion(prims, MeshDistance(tris))
+        counts = ", ".join(f"{sum(p.kind == k for p in prims)} {k}" for k in ("box", "cylinder", "sphere")
+                           if any(p.kind == k for p in prims))
+        protrusion = cover_protrusion(prims, MeshDistance(tris))
         grown_box = np.prod(pts.max(axis=0) - pts.min(axis=0) + 2 * MARGIN)
         ratio = sum(primitive_volume(p) for p in prims) / grown_box
-        print(f"  {name:20s} {len(prims)} primitives ({kinds}); min vertex clearance "
-              f"{clearance(prims, pts).min() * 1000:.2f} mm; max protrusion {far * 1000:.1f} mm; "
+        print(f"  {name:18s} {len(prims)} primitives ({counts}); vertex clearance >= "
+              f"{clearance(prims, pts).min() * 1000:.2f} mm; protrusion <= {protrusion * 1000:.1f} mm; "
               f"volume / grown box {ratio:.2f}")
 
 

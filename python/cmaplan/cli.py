@@ -9,7 +9,7 @@ import sys
 def _demo(args: argparse.Namespace) -> int:
     from .demo import run_demo
 
-    return run_demo(seed=args.seed, out=args.out)
+    return run_demo(seed=args.seed, out=args.out, time_limit=args.time_limit)
 
 
 def _plan(args: argparse.Namespace) -> int:
@@ -37,6 +37,7 @@ def build_parser() -> argparse.ArgumentParser:
     demo = sub.add_parser("demo", help="run the end-to-end demo on the default scene")
     demo.add_argument("--seed", type=int, default=0, help="seed of every random choice")
     demo.add_argument("--out", default="reports/demo", help="folder for the demo's outputs")
+    demo.add_argument("--time-limit", type=float, default=10.0, help="planning time limit [s]")
     demo.set_defaults(run=_demo)
     plan = sub.add_parser("plan", help="plan a scene with the hybrid planner or the DMP baseline")
     plan.add_argument("scene", help="scene file (YAML)")

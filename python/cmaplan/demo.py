@@ -1,8 +1,8 @@
-"""``cmaplan demo``: an end-to-end run on the shipped pouring scene.
+"""``cmaplan demo``: the shipped cluttered pouring scene, planned by both methods.
 
-Loads the scene, builds the robot holding the cup and the collision world, grasps the cup by IK from
-the robot's home posture, samples transition configurations around the bowl from the pouring task
-space region, and reports what it found.
+Loads the scene and the pouring demonstration, plans with the obstacle-aware DMP alone (the paper's
+baseline) and with the hybrid planner, validates both timed trajectories independently, prints a
+summary and writes the plans and a summary to the report folder.
 """
 
 from __future__ import annotations
@@ -10,14 +10,11 @@ from __future__ import annotations
 import json
 import os
 import tempfile
-import time
 from pathlib import Path
 
-import numpy as np
-
 from . import _core
+from .planning import build_problem, plan, result_to_dict
 from .scene import load_scene, scene_path
-from .world import PANDA_HOME, collision_world
 
 
 def write_json_atomically(path: Path, data: dict) -> None:
@@ -34,62 +31,41 @@ def write_json_atomically(path: Path, data: dict) -> None:
         raise
 
 
-def grasp_configuration(scene, robot: _core.RobotModel, world: _core.CollisionWorld, seed: int) -> np.ndarray:
-    """IK to the cup's start pose, nearest the home posture, collision-free."""
-    settings = _core.IkSettings(mode=_core.IkMode.DISTANCE, timeout=0.0, max_restarts=200, seed=seed)
-    solver = _core.IkSolver(robot, settings)
-    result = solver.solve(scene.cup.pose.matrix(), PANDA_HOME)
-    if not result.success:
-        raise ValueError("no IK solution grasps the cup at its start pose; move the cup within reach")
-    if not world.is_valid(result.q):
-        contacts = ", ".join(f"{a}-{b}" for a, b in world.contacts(result.q))
-        raise ValueError(f"the grasp configuration is in collision ({contacts})")
-    return result.q
-
-
-def run_demo(seed: int = 0, out: str = "reports/demo") -> int:
-    scene = load_scene(scene_path("pour_default"))
-    robot = scene.robot_model()
-    world = collision_world(scene, robot)
-    started = time.perf_counter()
-    start = grasp_configuration(scene, robot, world, seed)
-
-    region = scene.transition_region()
-    solver = _core.IkSolver(robot, _core.IkSettings(timeout=0.0, max_restarts=20, seed=seed + 1))
-    candidates = region.sample(200, seed)
-    reached, valid, best = 0, 0, None
-    for pose in candidates:
-        result = solver.solve(pose, start)
-        if not result.success:
-            continue
-        reached += 1
-        if world.is_valid(result.q):
-            valid += 1
-            clearance = world.clearance(result.q)
-            if best is None or clearance > best[0]:
-                best = (clearance, result.q)
-    elapsed = time.perf_counter() - started
-
-    summary = {
-        "scene": "pour_default",
-        "seed": seed,
-        "robot": robot.name,
-        "start_configuration": start.round(4).tolist(),
-        "start_clearance_m": round(world.clearance(start), 4),
-        "transition_samples": len(candidates),
-        "transition_ik_solved": reached,
-        "transition_valid": valid,
-        "best_transition_clearance_m": None if best is None else round(best[0], 4),
-        "best_transition_configuration": None if best is None else best[1].round(4).tolist(),
-        "seconds": round(elapsed, 3),
-    }
-    print(f"cmaplan demo: {robot.name} grasps the cup (clearance {summary['start_clearance_m']} m)")
-    print(
-        f"  transition region around the bowl: {len(candidates)} samples, {reached} reachable by IK, "
-        f"{valid} collision-free"
-    )
-    if best is not None:
-        print(f"  most open transition configuration: clearance {best[0]:.3f} m")
-    print(f"  {elapsed:.2f} s; summary written to {Path(out) / 'summary.json'}")
+def run_demo(seed: int = 0, out: str = "reports/demo", time_limit: float = 10.0) -> int:
+    scene_file = scene_path("pour_default")
+    setup = build_problem(load_scene(scene_file))
+    world = setup.problem.world
+    print(f"cmaplan demo: {Path(scene_file).name}: {len(setup.scene.obstacles)} obstacles, seed {seed}")
+    summary = {"scene": str(scene_file), "seed": seed, "methods": {}}
+    for method in ("dmp", "hybrid"):
+        result = plan(setup, method, seed=seed, time_limit=time_limit)
+        trajectory = result.trajectory
+        checked = None
+        if result.solved:
+            settings = _core.ValidationSettings(upright_begin=0, upright_end=result.trajectory_handover + 1)
+            checked = _core.validate_trajectory(world, trajectory, settings)
+        score = result.transition.score
+        entry = {
+            "status": result.status.label,
+            "message": result.message,
+            "computation_seconds": round(result.stats["total_seconds"], 4),
+            "execution_seconds": round(trajectory.duration, 3) if len(trajectory) else None,
+            "score": round(score.score, 4),
+            "dtw": round(score.dtw, 3),
+            "completion": round(score.completion, 3),
+            "valid": None if checked is None else checked.valid,
+        }
+        summary["methods"][method] = entry
+        label = {"dmp": "obstacle-aware DMP", "hybrid": "hybrid planner"}[method]
+        line = f"  {label:>20}: {entry['status']:<12} computation {entry['computation_seconds']:.3f} s"
+        if result.solved:
+            line += f", execution {entry['execution_seconds']:.2f} s, score {entry['score']:.2f}"
+            line += ", validated" if checked.valid else f", INVALID: {checked.summary()}"
+        else:
+            line += f" ({result.message})"
+        print(line)
+        write_json_atomically(Path(out) / f"plan_{method}.json", result_to_dict(result, method, str(scene_file)))
     write_json_atomically(Path(out) / "summary.json", summary)
-    return 0
+    print(f"  plans and summary written to {out}/")
+    hybrid = summary["methods"]["hybrid"]
+    return 0 if hybrid["status"] == "solved" and hybrid["valid"] else 1
