@@ -839,7 +839,7 @@ def write_licence(robot_cfg, source, out_dir):
 
 
 def make_robot(robot_cfg, out_dir):
-    """Write one robot's URDF and licence file into out_dir; return [(link name, primitives, triangles)]."""
+    """Write one robot's URDF and licence file into out_dir; return [(link name, pieces, primitives, triangles)]."""
     source = Path(pybullet_data.getDataPath()) / robot_cfg["source"]
     tree = ET.parse(source)
     robot = tree.getroot()
@@ -851,13 +851,13 @@ def make_robot(robot_cfg, out_dir):
         if tris is None:
             if link.find("visual") is not None:
                 raise ValueError(f"link {link.get('name')} has a visual but no collision mesh to fit")
-            summary.append((link.get("name"), [], None))
+            summary.append((link.get("name"), [], [], None))
             continue
         pieces = decompose(tris)
         prims = [prim for i, piece in enumerate(pieces) for prim in piece_primitives(piece, f"{piece.label}{i}")]
         check_cover(link.get("name"), tris, pieces, prims)
         replace_geometry(link, prims)
-        summary.append((link.get("name"), prims, tris))
+        summary.append((link.get("name"), pieces, prims, tris))
     set_top_level_materials(robot, colours)
 
     out_dir.mkdir(parents=True, exist_ok=True)
@@ -869,25 +869,28 @@ def make_robot(robot_cfg, out_dir):
 
 
 def print_summary(robot_cfg, summary):
-    """Per link: the primitives, the smallest clearance of a mesh vertex, and how loose the cover is.
+    """Per link: the primitives, how deep the mesh lies inside them, and how loose they are.
 
-    Looseness is shown twice: the largest distance from the cover's surface to the mesh (protrusion,
-    measured against surface samples SAMPLE_SPACING apart), and the summed primitive volume over the
-    volume of the mesh's axis-aligned box grown by MARGIN (tests/python/test_robot_urdfs.py bounds it).
+    Clearance is the least depth of a mesh vertex, exact on the fitted pieces and as the written
+    primitives' per-primitive lower bound (see clearance). Looseness is shown twice: the largest
+    distance from the cover's surface to the mesh (protrusion, from sampled surfaces, so good to a
+    couple of millimetres), and the summed primitive volume over the volume of the mesh's
+    axis-aligned box grown by MARGIN (the figure tests/python/test_robot_urdfs.py bounds).
     """
     print(f"{robot_cfg['output']}:")
-    for name, prims, tris in summary:
+    for name, pieces, prims, tris in summary:
         if not prims:
             print(f"  {name:18s} no geometry")
             continue
         pts = soup_points(tris)
         counts = ", ".join(f"{sum(p.kind == k for p in prims)} {k}" for k in ("box", "cylinder", "sphere")
                            if any(p.kind == k for p in prims))
+        exact = np.max([piece.depth(pts) for piece in pieces], axis=0).min()
         protrusion = cover_protrusion(prims, MeshDistance(tris))
         grown_box = np.prod(pts.max(axis=0) - pts.min(axis=0) + 2 * MARGIN)
         ratio = sum(primitive_volume(p) for p in prims) / grown_box
-        print(f"  {name:18s} {len(prims)} primitives ({counts}); vertex clearance >= "
-              f"{clearance(prims, pts).min() * 1000:.2f} mm; protrusion <= {protrusion * 1000:.1f} mm; "
+        print(f"  {name:18s} {len(prims)} primitives ({counts}); clearance {exact * 1000:.2f} mm "
+              f"(per primitive {clearance(prims, pts).min() * 1000:.2f}); max protrusion {protrusion * 1000:.1f} mm; "
               f"volume / grown box {ratio:.2f}")
 
 

@@ -1,6 +1,6 @@
 // cmaplan-bench dmp: time of one obstacle-aware Cartesian DMP rollout on a synthetic pouring-like
 // demonstration, with random boxes and cylinders placed around its path. Options beyond the usual:
-// --substeps N, --cutoff C (ObstaclePotentialSettings.cutoff_isopotential), --max-distance M (how far
+// --substeps N, --cutoff C|none (ObstaclePotentialSettings.cutoff_isopotential), --max-distance M (how far
 // from the path obstacles may be placed, default 0.25 m).
 
 #include <algorithm>
@@ -33,8 +33,8 @@ void pouringDemo(long samples, double duration, std::vector<double>& t, std::vec
     const double u = static_cast<double>(j) / static_cast<double>(samples - 1);
     const double sigma = u * u * u * (10.0 - 15.0 * u + 6.0 * u * u);
     t.push_back(u * duration);
-    poses.push_back(makePose(p0 + sigma * (p1 - p0) + Eigen::Vector3d(0, 0, 0.12 * std::sin(kPi * sigma)),
-                             q0.slerp(sigma, q1)));
+    poses.push_back(
+        makePose(p0 + sigma * (p1 - p0) + Eigen::Vector3d(0, 0, 0.12 * std::sin(kPi * sigma)), q0.slerp(sigma, q1)));
   }
 }
 
@@ -86,7 +86,8 @@ ObstaclePotential randomObstacles(long count, double max_distance, const std::ve
     const Pose& along = path[static_cast<size_t>((0.2 + 0.6 * unit(rng)) * static_cast<double>(path.size() - 1))];
     const double heading = 2 * kPi * unit(rng), radius = 0.08 + (max_distance - 0.08) * unit(rng);
     const Eigen::Vector3d centre =
-        along.translation() + Eigen::Vector3d(radius * std::cos(heading), radius * std::sin(heading), 0.2 * unit(rng) - 0.1);
+        along.translation() +
+        Eigen::Vector3d(radius * std::cos(heading), radius * std::sin(heading), 0.2 * unit(rng) - 0.1);
     CollisionShape shape;
     if (potential.size() % 2 == 0) {
       shape.type = CollisionShape::Type::Box;
@@ -95,7 +96,8 @@ ObstaclePotential randomObstacles(long count, double max_distance, const std::ve
       shape.type = CollisionShape::Type::Cylinder;
       shape.size = Eigen::Vector3d(0.02 + 0.03 * unit(rng), 0.05 + 0.15 * unit(rng), 0);
     }
-    const Pose pose = makePose(centre, Eigen::Quaterniond(Eigen::AngleAxisd(2 * kPi * unit(rng), Eigen::Vector3d::UnitZ())));
+    const Pose pose =
+        makePose(centre, Eigen::Quaterniond(Eigen::AngleAxisd(2 * kPi * unit(rng), Eigen::Vector3d::UnitZ())));
     const Superquadric sq = Superquadric::fit(shape, pose, settings);
     bool clear = true;
     for (const Pose* end : {&start, &goal}) {
@@ -114,7 +116,7 @@ int benchDmp(const Args& args) {
   const long substeps = args.getInt("substeps", 1);
   const auto seed = static_cast<std::uint64_t>(args.getInt("seed", 1));
   ObstaclePotentialSettings field_settings;
-  field_settings.cutoff_isopotential = args.getDouble("cutoff", field_settings.cutoff_isopotential);
+  if (args.get("cutoff", "none") != "none") field_settings.cutoff_isopotential = args.getDouble("cutoff", 0.0);
   const double max_distance = args.getDouble("max-distance", 0.25);
   const bool json = args.flag("json");
   args.rejectUnused();
@@ -150,7 +152,8 @@ int benchDmp(const Args& args) {
   std::mt19937_64 rng(seed);
   const std::vector<Eigen::Vector3d> points = controlPoints(points_count);
   const DmpRollout free = dmp.rollout();
-  const ObstaclePotential potential = randomObstacles(obstacles, max_distance, free.poses, start, goal, points, field_settings, rng);
+  const ObstaclePotential potential =
+      randomObstacles(obstacles, max_distance, free.poses, start, goal, points, field_settings, rng);
   // The same scene without the cutoff, to report what skipping far obstacles changes.
   ObstaclePotentialSettings uncut_settings = field_settings;
   uncut_settings.cutoff_isopotential = std::numeric_limits<double>::infinity();
@@ -215,11 +218,16 @@ int benchDmp(const Args& args) {
   for (size_t i = 0; i < reference.size(); ++i) {
     cutoff_error = std::max(cutoff_error, (reference.poses[i].translation() - rollout.poses[i].translation()).norm());
   }
-  report.add("cutoff_isopotential", field_settings.cutoff_isopotential);
+  if (std::isfinite(field_settings.cutoff_isopotential)) {
+    report.add("cutoff_isopotential", field_settings.cutoff_isopotential);
+  } else {
+    report.add("cutoff_isopotential", std::string("none"));
+  }
   report.add("cutoff_error_m", cutoff_error);
   report.add("deviation_m", [&] {
     double d = 0;
-    for (size_t i = 0; i < free.size(); ++i) d = std::max(d, (free.poses[i].translation() - rollout.poses[i].translation()).norm());
+    for (size_t i = 0; i < free.size(); ++i)
+      d = std::max(d, (free.poses[i].translation() - rollout.poses[i].translation()).norm());
     return d;
   }());
   report.add("goal_error_m", (rollout.poses.back().translation() - goal.translation()).norm());

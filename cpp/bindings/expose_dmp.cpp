@@ -83,16 +83,18 @@ void addObstacles(ObstaclePotential& potential, const py::handle& obstacles) {
     return;
   }
   if (!py::isinstance<py::sequence>(obstacles) || py::isinstance<py::str>(obstacles)) {
-    throw std::invalid_argument("obstacles: expected a list of (type, size, pose) or (CollisionShape, pose) tuples, "
-                                "a CollisionWorld or an ObstaclePotential, got " +
-                                std::string(py::str(py::type::of(obstacles).attr("__name__"))));
+    throw std::invalid_argument(
+        "obstacles: expected a list of (type, size, pose) or (CollisionShape, pose) tuples, "
+        "a CollisionWorld or an ObstaclePotential, got " +
+        std::string(py::str(py::type::of(obstacles).attr("__name__"))));
   }
   const py::sequence list = py::reinterpret_borrow<py::sequence>(obstacles);
   for (size_t i = 0; i < list.size(); ++i) {
     const std::string what = "obstacles[" + std::to_string(i) + "]";
     const py::object item = list[i];
     const bool sequence = py::isinstance<py::sequence>(item) && !py::isinstance<py::str>(item);
-    if (sequence && py::len(item) == 2 && py::isinstance<CollisionShape>(py::reinterpret_borrow<py::sequence>(item)[0])) {
+    if (sequence && py::len(item) == 2 &&
+        py::isinstance<CollisionShape>(py::reinterpret_borrow<py::sequence>(item)[0])) {
       const py::sequence t = py::reinterpret_borrow<py::sequence>(item);
       potential.add(t[0].cast<CollisionShape>(), poseArg(t[1], (what + " pose").c_str()));
       continue;
@@ -119,21 +121,23 @@ PotentialArg potentialArg(const py::object& obstacles, const py::object& setting
   if (obstacles.is_none()) return out;
   if (py::isinstance<ObstaclePotential>(obstacles)) {
     if (!settings.is_none()) {
-      throw std::invalid_argument("potential_settings: only applies to a list of obstacles; an ObstaclePotential "
-                                  "carries its own settings");
+      throw std::invalid_argument(
+          "potential_settings: only applies to a list of obstacles; an ObstaclePotential "
+          "carries its own settings");
     }
     out.borrowed = &obstacles.cast<const ObstaclePotential&>();
     return out;
   }
-  out.owned = std::make_unique<ObstaclePotential>(
-      settings.is_none() ? ObstaclePotentialSettings{} : settings.cast<ObstaclePotentialSettings>());
+  out.owned = std::make_unique<ObstaclePotential>(settings.is_none() ? ObstaclePotentialSettings{}
+                                                                     : settings.cast<ObstaclePotentialSettings>());
   addObstacles(*out.owned, obstacles);
   return out;
 }
 
 void exposeSettings(py::module_& m) {
-  py::enum_<Generalisation>(m, "Generalisation",
-                            "How a CartesianDmp's forcing term follows a new start and goal (DMP++ rotation-dilatation).")
+  py::enum_<Generalisation>(
+      m, "Generalisation",
+      "How a CartesianDmp's forcing term follows a new start and goal (DMP++ rotation-dilatation).")
       .value("ROTATION_DILATATION", Generalisation::RotationDilatation,
              "S = s R, R the minimal rotation between the learned and the new g - x0")
       .value("Z_ROTATION_DILATATION", Generalisation::ZRotationDilatation,
@@ -274,8 +278,9 @@ void exposePotential(py::module_& m) {
           [](const ObstaclePotential& p, const py::object& x) { return p.staticPotential(pointArg(x, "x")); },
           py::arg("x"), "U_S = sum A exp(-eta C) / C at a point (3,) outside every obstacle.")
       .def(
-          "static_force", [](const ObstaclePotential& p, const py::object& x) { return p.staticForce(pointArg(x, "x")); },
-          py::arg("x"), "-grad U_S (3,), unclamped.")
+          "static_force",
+          [](const ObstaclePotential& p, const py::object& x) { return p.staticForce(pointArg(x, "x")); }, py::arg("x"),
+          "-grad U_S (3,), unclamped.")
       .def(
           "dynamic_potential",
           [](const ObstaclePotential& p, const py::object& x, const py::object& v) {
@@ -294,17 +299,18 @@ void exposePotential(py::module_& m) {
             return p.force(pointArg(x, "x"), pointArg(v, "v"));
           },
           py::arg("x"), py::arg("v"), "What a rollout applies: static + dynamic with cutoff, clamp and cap (3,).")
-      .def("__repr__", [](const ObstaclePotential& p) {
-        return "ObstaclePotential(" + std::to_string(p.size()) + " obstacles)";
-      });
+      .def("__repr__",
+           [](const ObstaclePotential& p) { return "ObstaclePotential(" + std::to_string(p.size()) + " obstacles)"; });
 }
 
 py::tuple timesAndPoses(const DmpRollout& r) { return py::make_tuple(timesToArray(r.times), posesToArray(r.poses)); }
 
 void exposeDmp(py::module_& m) {
   py::class_<DmpRollout>(m, "DmpRollout", "One rollout: times, poses, quaternions and velocities at every step.")
-      .def_property_readonly("times", [](const DmpRollout& r) { return timesToArray(r.times); }, "(m,) [s]")
-      .def_property_readonly("poses", [](const DmpRollout& r) { return posesToArray(r.poses); }, "(m, 4, 4)")
+      .def_property_readonly(
+          "times", [](const DmpRollout& r) { return timesToArray(r.times); }, "(m,) [s]")
+      .def_property_readonly(
+          "poses", [](const DmpRollout& r) { return posesToArray(r.poses); }, "(m, 4, 4)")
       .def_property_readonly(
           "quaternions",
           [](const DmpRollout& r) {
@@ -316,11 +322,11 @@ void exposeDmp(py::module_& m) {
             return out;
           },
           "(m, 4) unit, sign-continuous, ordered (qx, qy, qz, qw)")
-      .def_property_readonly("linear_velocities", [](const DmpRollout& r) { return vectorsToArray(r.linear_velocities); },
-                             "(m, 3) [m/s]")
-      .def_property_readonly("angular_velocities",
-                             [](const DmpRollout& r) { return vectorsToArray(r.angular_velocities); },
-                             "(m, 3) in the world [rad/s]")
+      .def_property_readonly(
+          "linear_velocities", [](const DmpRollout& r) { return vectorsToArray(r.linear_velocities); }, "(m, 3) [m/s]")
+      .def_property_readonly(
+          "angular_velocities", [](const DmpRollout& r) { return vectorsToArray(r.angular_velocities); },
+          "(m, 3) in the world [rad/s]")
       .def("__len__", &DmpRollout::size)
       .def("__repr__", [](const DmpRollout& r) {
         return "DmpRollout(" + std::to_string(r.size()) + " steps, " +
@@ -415,12 +421,15 @@ void exposeDmp(py::module_& m) {
       .def_property_readonly("steps", &CartesianDmp::steps, "rollout steps (a rollout has steps + 1 points)")
       .def_property_readonly("start", [](const CartesianDmp& d) { return poseToMatrix(d.start()); })
       .def_property_readonly("goal", [](const CartesianDmp& d) { return poseToMatrix(d.goal()); })
-      .def_property_readonly("demonstration_start", [](const CartesianDmp& d) { return poseToMatrix(d.demonstrationStart()); })
-      .def_property_readonly("demonstration_goal", [](const CartesianDmp& d) { return poseToMatrix(d.demonstrationGoal()); })
-      .def_property_readonly("forcing_map", [](const CartesianDmp& d) { return Eigen::Matrix3d(d.forcingMap()); },
-                             "S (3, 3) for the configured start and goal")
-      .def_property_readonly("weights", [](const CartesianDmp& d) { return Eigen::MatrixXd(d.weights()); },
-                             "(n_basis, 6)")
+      .def_property_readonly("demonstration_start",
+                             [](const CartesianDmp& d) { return poseToMatrix(d.demonstrationStart()); })
+      .def_property_readonly("demonstration_goal",
+                             [](const CartesianDmp& d) { return poseToMatrix(d.demonstrationGoal()); })
+      .def_property_readonly(
+          "forcing_map", [](const CartesianDmp& d) { return Eigen::Matrix3d(d.forcingMap()); },
+          "S (3, 3) for the configured start and goal")
+      .def_property_readonly(
+          "weights", [](const CartesianDmp& d) { return Eigen::MatrixXd(d.weights()); }, "(n_basis, 6)")
       .def("__repr__", [](const CartesianDmp& d) {
         if (!d.trained()) return std::string("CartesianDmp(untrained)");
         return "CartesianDmp(tau=" + std::to_string(d.tau()) + ", dt=" + std::to_string(d.dt()) +
@@ -432,8 +441,9 @@ void exposeDmp(py::module_& m) {
       [](const py::object& learned, const py::object& target, Generalisation mode, double min_extent) {
         Eigen::Matrix3d map, rotation;
         if (!forcingMap(pointArg(learned, "learned"), pointArg(target, "target"), mode, min_extent, map, rotation)) {
-          throw std::invalid_argument("forcing_map: target is shorter than min_extent while learned is not; a "
-                                      "rotation-dilatation needs a direction");
+          throw std::invalid_argument(
+              "forcing_map: target is shorter than min_extent while learned is not; a "
+              "rotation-dilatation needs a direction");
         }
         return py::make_tuple(map, rotation);
       },

@@ -27,6 +27,7 @@ from .demonstrations import demonstration_path, load_demonstration, save_demonst
 from ._core import PouringGoalSettings, PouringTransitionSettings, TaskSpaceRegion, TsrCoordinates
 from ._core import pouring_goal_region, pouring_transition_region
 from .scene import Scene, SceneError, load_scene, parse_scene, save_scene, scene_path, shipped_scenes
+from .generate import LEVELS, generate_scenes, write_scenes
 from ._core import JointTrajectory, TimingSettings, ValidationReport, ValidationSettings
 from ._core import concatenate_trajectories, effective_limits, retime_timed_path, time_parameterize_path
 from ._core import DEFAULT_ACCELERATION_LIMIT, DEFAULT_VELOCITY_LIMIT, validate_trajectory
@@ -60,6 +61,7 @@ __all__ = [
     "PouringGoalSettings", "PouringTransitionSettings", "TaskSpaceRegion", "TsrCoordinates",
     "pouring_goal_region", "pouring_transition_region",
     "Scene", "SceneError", "load_scene", "parse_scene", "save_scene", "scene_path", "shipped_scenes",
+    "LEVELS", "generate_scenes", "write_scenes",
     "JointTrajectory", "TimingSettings", "ValidationReport", "ValidationSettings", "concatenate_trajectories",
     "effective_limits", "retime_timed_path", "time_parameterize_path", "DEFAULT_ACCELERATION_LIMIT",
     "DEFAULT_VELOCITY_LIMIT", "validate_trajectory",

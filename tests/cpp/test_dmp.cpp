@@ -178,7 +178,8 @@ TEST(CartesianDmp, SameInputSameRollout) {
   box.size = Eigen::Vector3d(0.1, 0.1, 0.1);
   potential.add(box, makePose(Eigen::Vector3d(0.5, 0.0, 0.32), Eigen::Quaterniond::Identity()));
   const std::vector<Eigen::Vector3d> points{Eigen::Vector3d::Zero(), Eigen::Vector3d(0, 0, 0.05)};
-  const DmpRollout ra = a.rollout(&potential, points), rb = b.rollout(&potential, points), rc = a.rollout(&potential, points);
+  const DmpRollout ra = a.rollout(&potential, points), rb = b.rollout(&potential, points),
+                   rc = a.rollout(&potential, points);
   ASSERT_EQ(ra.size(), rb.size());
   for (size_t i = 0; i < ra.size(); ++i) {
     EXPECT_EQ(ra.poses[i].matrix(), rb.poses[i].matrix());
@@ -228,9 +229,7 @@ TEST(CartesianDmp, RolloutMatchesAPlainReferenceIntegrator) {
   const Pose motion = aboutZ(0.7, Eigen::Vector3d::Zero());
   const Pose start = motion * demo.poses.front(), goal = demo.poses.back();
   dmp.configure(start, goal);
-  ObstaclePotentialSettings ps;
-  ps.cutoff_isopotential = std::numeric_limits<double>::infinity();
-  ObstaclePotential potential(ps);
+  ObstaclePotential potential;  // no cutoff by default
   CollisionShape cylinder;
   cylinder.type = CollisionShape::Type::Cylinder;
   cylinder.size = Eigen::Vector3d(0.04, 0.3, 0);
@@ -371,7 +370,8 @@ TEST(ObstaclePotential, RotatedBoxIsInsideItsSuperquadric) {
   CollisionShape box;
   box.type = CollisionShape::Type::Box;
   box.size = Eigen::Vector3d(0.2, 0.1, 0.05);
-  box.origin = makePose(Eigen::Vector3d(0.01, 0.02, 0.03), Eigen::Quaterniond(Eigen::AngleAxisd(0.4, Eigen::Vector3d::UnitY())));
+  box.origin =
+      makePose(Eigen::Vector3d(0.01, 0.02, 0.03), Eigen::Quaterniond(Eigen::AngleAxisd(0.4, Eigen::Vector3d::UnitY())));
   ObstaclePotentialSettings settings;
   settings.margin = 0.01;
   for (int trial = 0; trial < 20; ++trial) {
@@ -404,7 +404,8 @@ TEST(ObstaclePotential, RotatedBoxIsInsideItsSuperquadric) {
   CollisionShape slab;
   slab.type = CollisionShape::Type::Box;
   slab.size = Eigen::Vector3d(0.4, 0.02, 0.02);
-  const Pose turned = makePose(Eigen::Vector3d::Zero(), Eigen::Quaterniond(Eigen::AngleAxisd(kPi / 4, Eigen::Vector3d::UnitZ())));
+  const Pose turned =
+      makePose(Eigen::Vector3d::Zero(), Eigen::Quaterniond(Eigen::AngleAxisd(kPi / 4, Eigen::Vector3d::UnitZ())));
   settings.margin = 0;
   const Superquadric sq = Superquadric::fit(slab, turned, settings);
   EXPECT_LT(sq.value(Eigen::Vector3d(0.1, 0.1, 0)), 0.0);
@@ -454,8 +455,7 @@ TEST_P(PotentialGradient, ForcesAreMinusTheGradientOfThePotentials) {
   ObstaclePotentialSettings settings;
   settings.dynamic_beta = GetParam();
   settings.dynamic_eta = GetParam() == 2.0 ? 0.5 : 0.8;
-  settings.cutoff_isopotential = std::numeric_limits<double>::infinity();
-  ObstaclePotential potential(settings);
+  ObstaclePotential potential(settings);  // no cutoff by default: force() is the exact sum
   std::mt19937_64 rng(7);
   std::normal_distribution<double> normal;
   CollisionShape box;
@@ -472,7 +472,8 @@ TEST_P(PotentialGradient, ForcesAreMinusTheGradientOfThePotentials) {
     if (potential.minIsopotential(x) < 0.2) continue;
     const Eigen::Vector3d v = Eigen::Vector3d(normal(rng), normal(rng), normal(rng));
     const Eigen::Vector3d fs = potential.staticForce(x);
-    const Eigen::Vector3d fs_fd = minusGradient([&](const Eigen::Vector3d& p) { return potential.staticPotential(p); }, x, 1e-6);
+    const Eigen::Vector3d fs_fd =
+        minusGradient([&](const Eigen::Vector3d& p) { return potential.staticPotential(p); }, x, 1e-6);
     EXPECT_LT((fs - fs_fd).norm(), 1e-5 * (1.0 + fs.norm())) << "x = " << x.transpose();
     const Eigen::Vector3d fd = potential.dynamicForce(x, v);
     const Eigen::Vector3d fd_fd =
@@ -511,6 +512,7 @@ TEST(ObstaclePotential, DynamicTermActsOnlyTowardTheObstacle) {
 TEST(ObstaclePotential, ForceIsClampedCappedAndCutOff) {
   ObstaclePotentialSettings settings;
   settings.max_force = 100;
+  settings.cutoff_isopotential = 100;
   ObstaclePotential potential(settings);
   CollisionShape box;
   box.type = CollisionShape::Type::Box;
@@ -534,11 +536,13 @@ TEST(ObstaclePotential, VectorisedAndScalarPathsAgree) {
   ObstaclePotentialSettings settings;
   settings.box_exponents = Eigen::Vector3i(2, 4, 6);
   settings.max_force = 2000;
+  settings.cutoff_isopotential = 50;  // both paths skip the same far obstacles
   ObstaclePotential potential(settings);
   for (int i = 0; i < 11; ++i) {
     CollisionShape shape;
-    shape.type = i % 3 == 0 ? CollisionShape::Type::Box : i % 3 == 1 ? CollisionShape::Type::Cylinder
-                                                                      : CollisionShape::Type::Sphere;
+    shape.type = i % 3 == 0   ? CollisionShape::Type::Box
+                 : i % 3 == 1 ? CollisionShape::Type::Cylinder
+                              : CollisionShape::Type::Sphere;
     shape.size = Eigen::Vector3d(0.05 + 0.02 * (i % 4), 0.1, 0.07);
     potential.add(shape, randomPose(rng));
   }
@@ -573,8 +577,9 @@ TEST(CartesianDmp, RejectsBadInput) {
   std::vector<double> t = demo.t;
   EXPECT_NE(invalidArgument([&] { dmp.imitate({0.0, 1.0}, {demo.poses[0], demo.poses[1]}); }).find("at least 3"),
             std::string::npos);
-  EXPECT_NE(invalidArgument([&] { dmp.imitate(std::vector<double>(t.begin(), t.end() - 1), demo.poses); })
-                .find("as many poses as times"),
+  EXPECT_NE(invalidArgument([&] {
+              dmp.imitate(std::vector<double>(t.begin(), t.end() - 1), demo.poses);
+            }).find("as many poses as times"),
             std::string::npos);
   t[5] = t[4];
   EXPECT_NE(invalidArgument([&] { dmp.imitate(t, demo.poses); }).find("strictly increasing"), std::string::npos);
@@ -596,8 +601,9 @@ TEST(CartesianDmp, RejectsBadInput) {
   const std::string same = invalidArgument([&] { dmp.configure(demo.poses.front(), demo.poses.front()); });
   EXPECT_NE(same.find("goal position equals the start position"), std::string::npos);
   EXPECT_NE(same.find("Generalisation::None"), std::string::npos);
-  EXPECT_NE(invalidArgument([&] { dmp.rollout(nullptr, {Eigen::Vector3d(0, std::nan(""), 0)}); }).find("control_points[0]"),
-            std::string::npos);
+  EXPECT_NE(
+      invalidArgument([&] { dmp.rollout(nullptr, {Eigen::Vector3d(0, std::nan(""), 0)}); }).find("control_points[0]"),
+      std::string::npos);
 
   DmpSettings none;
   none.generalisation = Generalisation::None;

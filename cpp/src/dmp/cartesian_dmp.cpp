@@ -27,8 +27,8 @@ void checkSettings(const DmpSettings& s) {
   require(s.smoothing_window <= 1 || s.smoothing_window % 2 == 1,
           "DmpSettings.smoothing_window: expected an odd number of samples (or <= 1 for none), got " +
               std::to_string(s.smoothing_window));
-  require(finite(s.tau), "DmpSettings.tau: expected a finite time (<= 0 for the demonstration's duration), got " +
-                             str(s.tau));
+  require(finite(s.tau),
+          "DmpSettings.tau: expected a finite time (<= 0 for the demonstration's duration), got " + str(s.tau));
   require(finite(s.dt), "DmpSettings.dt: expected a finite step (<= 0 for the demonstration's step), got " + str(s.dt));
   require(s.substeps >= 1, "DmpSettings.substeps: expected >= 1, got " + std::to_string(s.substeps));
   require(finite(s.settle_time) && s.settle_time >= 0,
@@ -138,8 +138,9 @@ Eigen::Quaterniond quaternionExp2(const Eigen::Vector3d& r) {
     const double h2 = 0.25 * angle2;
     const double c =
         1 - h2 * 0.5 * (1 - h2 * (1.0 / 12) * (1 - h2 * (1.0 / 30) * (1 - h2 * (1.0 / 56) * (1 - h2 * (1.0 / 90)))));
-    const double k = 0.5 * (1 - h2 * (1.0 / 6) *
-                                    (1 - h2 * (1.0 / 20) * (1 - h2 * (1.0 / 42) * (1 - h2 * (1.0 / 72) * (1 - h2 * (1.0 / 110))))));
+    const double k =
+        0.5 * (1 - h2 * (1.0 / 6) *
+                       (1 - h2 * (1.0 / 20) * (1 - h2 * (1.0 / 42) * (1 - h2 * (1.0 / 72) * (1 - h2 * (1.0 / 110))))));
     return Eigen::Quaterniond(c, k * r.x(), k * r.y(), k * r.z());
   }
   const double angle = std::sqrt(angle2), half = 0.5 * angle, k = std::sin(half) / angle;
@@ -173,7 +174,8 @@ CartesianDmp::CartesianDmp(const DmpSettings& settings) : settings_(settings) {
   centres_.resize(n);
   widths_.resize(n);
   for (int i = 0; i < n; ++i) centres_[i] = std::exp(-settings.alpha_s * i / n);
-  for (int i = 0; i + 1 < n; ++i) widths_[i] = 1.0 / ((centres_[i + 1] - centres_[i]) * (centres_[i + 1] - centres_[i]));
+  for (int i = 0; i + 1 < n; ++i)
+    widths_[i] = 1.0 / ((centres_[i + 1] - centres_[i]) * (centres_[i + 1] - centres_[i]));
   widths_[n - 1] = widths_[n - 2];
   weights_ = Eigen::MatrixXd::Zero(n, 6);
 }
@@ -202,11 +204,12 @@ void CartesianDmp::imitate(const std::vector<double>& times, const std::vector<P
   const size_t n = times.size();
   require(poses.size() == n, "CartesianDmp::imitate: expected as many poses as times, got " +
                                  std::to_string(poses.size()) + " poses and " + std::to_string(n) + " times");
-  require(n >= 3, "CartesianDmp::imitate: expected at least 3 samples (accelerations need them), got " +
-                      std::to_string(n));
+  require(n >= 3,
+          "CartesianDmp::imitate: expected at least 3 samples (accelerations need them), got " + std::to_string(n));
   for (size_t j = 0; j < n; ++j) {
     const std::string index = "[" + std::to_string(j) + "]";
-    if (!std::isfinite(times[j])) throw std::invalid_argument("CartesianDmp::imitate: times" + index + " is not finite");
+    if (!std::isfinite(times[j]))
+      throw std::invalid_argument("CartesianDmp::imitate: times" + index + " is not finite");
     if (j > 0 && !(times[j] > times[j - 1])) {
       throw std::invalid_argument("CartesianDmp::imitate: expected strictly increasing times, got times" + index +
                                   " = " + str(times[j]) + " after " + str(times[j - 1]));
@@ -257,8 +260,9 @@ void CartesianDmp::imitate(const std::vector<double>& times, const std::vector<P
   normal.selfadjointView<Eigen::Lower>().rankUpdate(phi.transpose());
   normal.diagonal().array() += settings_.regularisation;
   weights_ = normal.selfadjointView<Eigen::Lower>().ldlt().solve(phi.transpose() * target);
-  require(weights_.allFinite(), "CartesianDmp::imitate: the regression failed (non-finite weights); raise "
-                                "DmpSettings.regularisation");
+  require(weights_.allFinite(),
+          "CartesianDmp::imitate: the regression failed (non-finite weights); raise "
+          "DmpSettings.regularisation");
 
   demo_duration_ = duration;
   demo_step_ = duration / static_cast<double>(n - 1);
@@ -285,7 +289,8 @@ void CartesianDmp::tabulate() {
 }
 
 void CartesianDmp::requireTrained(const char* what) const {
-  if (!trained_) throw std::logic_error(std::string("CartesianDmp::") + what + ": no demonstration yet; call imitate() first");
+  if (!trained_)
+    throw std::logic_error(std::string("CartesianDmp::") + what + ": no demonstration yet; call imitate() first");
 }
 
 CartesianDmp::Boundary CartesianDmp::boundaryFor(const Pose& start, const Pose& goal, const char* what) const {
@@ -298,11 +303,13 @@ CartesianDmp::Boundary CartesianDmp::boundaryFor(const Pose& start, const Pose& 
   b.qg = unitQuaternion(goal);
   Eigen::Matrix3d rotation;
   const Eigen::Vector3d learned = demo_goal_.translation() - demo_start_.translation();
-  if (!cmaplan::forcingMap(learned, b.g - b.x0, settings_.generalisation, settings_.min_extent, b.position_map, rotation)) {
+  if (!cmaplan::forcingMap(learned, b.g - b.x0, settings_.generalisation, settings_.min_extent, b.position_map,
+                           rotation)) {
     throw std::invalid_argument(
-        std::string("CartesianDmp::") + what + ": the goal position equals the start position (|g - x0| = " +
-        str((b.g - b.x0).norm()) + " m < min_extent " + str(settings_.min_extent) + " m) but the demonstration moved " +
-        str(learned.norm()) + " m and the rotation-dilatation needs a direction to map it onto; move the goal or use "
+        std::string("CartesianDmp::") + what +
+        ": the goal position equals the start position (|g - x0| = " + str((b.g - b.x0).norm()) + " m < min_extent " +
+        str(settings_.min_extent) + " m) but the demonstration moved " + str(learned.norm()) +
+        " m and the rotation-dilatation needs a direction to map it onto; move the goal or use "
         "Generalisation::None");
   }
   b.orientation_map = settings_.rotate_orientation_forcing ? rotation : Eigen::Matrix3d::Identity();

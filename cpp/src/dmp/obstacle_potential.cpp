@@ -300,7 +300,7 @@ CMAPLAN_INLINE V4 vexp(V4 x) {
   const V4 shifter = splat(6755399441055744.0);  // 1.5 * 2^52: adding it rounds to an integer
   const V4 k = (x * splat(1.4426950408889634) + shifter) - shifter;
   const V4 r = (x - k * splat(0.6931471805599453)) - k * splat(2.3190468138462996e-17);
-  constexpr double f[12] = {1.0,       1.0,       1.0 / 2,    1.0 / 6,      1.0 / 24,      1.0 / 120,
+  constexpr double f[12] = {1.0,       1.0,        1.0 / 2,     1.0 / 6,      1.0 / 24,      1.0 / 120,
                             1.0 / 720, 1.0 / 5040, 1.0 / 40320, 1.0 / 362880, 1.0 / 3628800, 1.0 / 39916800};  // 1/n!
   const V4 r2 = r * r, r4 = r2 * r2, r8 = r4 * r4;
   const V4 p01 = splat(f[0]) + r, p23 = splat(f[2]) + splat(f[3]) * r, p45 = splat(f[4]) + splat(f[5]) * r;
@@ -349,7 +349,8 @@ void blockForces(const ObstaclePotential::Block* blocks, size_t count, const For
 
     V4 f[3] = {zero, zero, zero};
     if (use_static) {
-      const V4 ks = splat(k.static_gain) * vexp(splat(-k.static_eta) * c) * (splat(k.static_eta) + inverse_c) * inverse_c;
+      const V4 ks =
+          splat(k.static_gain) * vexp(splat(-k.static_eta) * c) * (splat(k.static_eta) + inverse_c) * inverse_c;
       for (int i = 0; i < 3; ++i) f[i] = ks * g[i];
     }
     if (use_dynamic) {
@@ -429,9 +430,9 @@ bool ObstaclePotential::vectorised() {
 Eigen::Vector3d ObstaclePotential::force(const Eigen::Vector3d& x, const Eigen::Vector3d& v) const {
 #ifdef CMAPLAN_HAVE_AVX2_KERNEL
   if (cpuHasAvx2()) {
-    const ForceConstants k{settings_.static_gain,  settings_.static_eta,       settings_.dynamic_gain,
-                           settings_.dynamic_beta, settings_.dynamic_eta,      settings_.min_isopotential,
-                           settings_.cutoff_isopotential, settings_.max_force, max_half_power_};
+    const ForceConstants k{settings_.static_gain,         settings_.static_eta,  settings_.dynamic_gain,
+                           settings_.dynamic_beta,        settings_.dynamic_eta, settings_.min_isopotential,
+                           settings_.cutoff_isopotential, settings_.max_force,   max_half_power_};
     Eigen::Vector3d f;
     blockForces(blocks_.data(), blocks_.size(), k, x.data(), v.data(), v.norm(), f.data());
     return f;
@@ -475,8 +476,8 @@ Eigen::Vector3d ObstaclePotential::scalarForce(const Eigen::Vector3d& x, const E
     const double toward = -(g[0] * vl[0] + g[1] * vl[1] + g[2] * vl[2]);
     if (use_dynamic && toward > 0) {
       const double g2 = std::max(g[0] * g[0] + g[1] * g[1] + g[2] * g[2], 1e-300);
-      const double u = s.dynamic_gain * powBeta(toward / (std::sqrt(g2) * speed), s.dynamic_beta) * speed /
-                       powEta(c, s.dynamic_eta);
+      const double u =
+          s.dynamic_gain * powBeta(toward / (std::sqrt(g2) * speed), s.dynamic_beta) * speed / powEta(c, s.dynamic_eta);
       const double kv = s.dynamic_beta * u / toward, kg = s.dynamic_beta * u / g2, kc = s.dynamic_eta * u / c;
       for (int i = 0; i < 3; ++i) f[i] += b.hessian[i].v[l] * p[i] * (kv * vl[i] + kg * g[i]) + kc * g[i];
     }

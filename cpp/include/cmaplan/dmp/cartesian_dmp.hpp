@@ -46,10 +46,10 @@ enum class Generalisation {
 
 /// Parameters of a CartesianDmp. Times in seconds, lengths in metres.
 struct DmpSettings {
-  double stiffness = 1050.0;  ///< K
-  double damping = -1.0;      ///< D; < 0 means critical damping 2 sqrt(K)
-  double alpha_s = 4.0;       ///< decay of the canonical system; s(tau) = exp(-alpha_s)
-  int n_basis = 50;           ///< Gaussian basis functions per dimension (>= 2)
+  double stiffness = 1050.0;     ///< K
+  double damping = -1.0;         ///< D; < 0 means critical damping 2 sqrt(K)
+  double alpha_s = 4.0;          ///< decay of the canonical system; s(tau) = exp(-alpha_s)
+  int n_basis = 50;              ///< Gaussian basis functions per dimension (>= 2)
   double regularisation = 1e-8;  ///< ridge coefficient added to the normal equations
   /// Centred moving-average window (samples, odd) applied to the demonstration's finite-difference
   /// velocities and accelerations; <= 1 disables smoothing.
@@ -117,9 +117,9 @@ class CartesianDmp {
 
   bool trained() const { return trained_; }
   const DmpSettings& settings() const { return settings_; }
-  double tau() const;       ///< execution time [s]
-  double dt() const;        ///< rollout step [s]
-  size_t steps() const;     ///< rollout steps (the rollout has steps() + 1 points)
+  double tau() const;    ///< execution time [s]
+  double dt() const;     ///< rollout step [s]
+  size_t steps() const;  ///< rollout steps (the rollout has steps() + 1 points)
   const Pose& start() const { return start_; }
   const Pose& goal() const { return goal_; }
   const Pose& demonstrationStart() const { return demo_start_; }
@@ -166,8 +166,8 @@ class CartesianDmp {
 /// The rotation-dilatation S mapping `learned` (g - x0 of the demonstration) onto `target` under
 /// `mode`; `rotation` receives R (S = s R). Returns false when `target` is shorter than `min_extent`
 /// while `learned` is not and the mode needs a direction (S is then left as identity).
-bool forcingMap(const Eigen::Vector3d& learned, const Eigen::Vector3d& target, Generalisation mode,
-                double min_extent, Eigen::Matrix3d& map, Eigen::Matrix3d& rotation);
+bool forcingMap(const Eigen::Vector3d& learned, const Eigen::Vector3d& target, Generalisation mode, double min_extent,
+                Eigen::Matrix3d& map, Eigen::Matrix3d& rotation);
 
 /// The rotation vector 2 log(q) of a unit quaternion, for the shorter of q and -q [rad].
 Eigen::Vector3d quaternionLog2(const Eigen::Quaterniond& q);

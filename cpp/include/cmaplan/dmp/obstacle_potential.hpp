@@ -12,6 +12,7 @@
 // C = 0 on the surface, C < 0 inside, C > 0 outside. The forces enter the DMP acceleration unscaled.
 
 #include <Eigen/Geometry>
+#include <limits>
 #include <vector>
 
 #include "cmaplan/robot/robot_model.hpp"
@@ -48,10 +49,11 @@ struct ObstaclePotentialSettings {
   /// from jumping across a thin field.
   double max_force = 5000.0;
   /// Obstacles are skipped where C >= cutoff (a per-axis bound on the local coordinates first, then
-  /// C itself). The static force there is below 1e-40; the dynamic one decays only as C^-eta, so the
-  /// cutoff does move a rollout slightly: about 5 mm of a 5 cm detour in cmaplan-bench dmp's scene
-  /// (10 obstacles near the path). Infinity gives the exact field at a higher cost.
-  double cutoff_isopotential = 100.0;
+  /// C itself), four at a time. Off by default: the static force is negligible beyond C ~ 40, but the
+  /// dynamic one decays only as C^-eta, and a cutoff of 100 moved a rollout by 5-9 mm (of a 5 cm
+  /// detour) in cmaplan-bench dmp's scenes while saving little time there; it pays in large scenes
+  /// whose obstacles are mostly far from the path.
+  double cutoff_isopotential = std::numeric_limits<double>::infinity();
 };
 
 /// One obstacle's superquadric isopotential, in the obstacle's own frame.
@@ -135,11 +137,11 @@ class ObstaclePotential {
     alignas(32) double v[4];
   };
   struct Block {
-    Lanes r[9];                       // rows of R^T (world to local)
+    Lanes r[9];  // rows of R^T (world to local)
     Lanes c[3], inverse_axes[3], bound[3];
-    Lanes half_power[3], power[3];    // n_i and e_i = 2 n_i, as doubles
-    Lanes gradient_scale[3];          // e_i / a_i
-    Lanes hessian[3];                 // e_i (e_i - 1) / a_i^2
+    Lanes half_power[3], power[3];  // n_i and e_i = 2 n_i, as doubles
+    Lanes gradient_scale[3];        // e_i / a_i
+    Lanes hessian[3];               // e_i (e_i - 1) / a_i^2
   };
 
  private:

@@ -1,0 +1,126 @@
+#!/usr/bin/env python3
+"""The hybrid planner against the obstacle-aware DMP baseline on generated scenes (paper section V-A).
+
+For each clutter level (easy, medium, hard) the script generates --scenes scenes with
+cmaplan.generate (seeded by --seed), then plans each scene once with the hybrid planner (time limit
+--time-limit) and once with the DMP baseline, one after the other in this one process, each plan
+seeded with the scene's own seed. Per level and method it prints:
+
+  success   solved runs / runs
+  median    median computation time over all runs [s]; a run that timed out counts at the limit
+  p90       90th percentile of the same times [s]
+  mean ok   mean computation time over the solved runs [s] ("-" when none solved)
+
+Computation time is the planner's own ``stats["total_seconds"]`` (problem construction excluded).
+The paper reports 1.19 / 5.08 / 6.91 s (hybrid) and 0.23-0.30 s (DMP rollout) on its machine.
+
+Usage: python bench/plan_bench.py [--scenes 10] [--time-limit 10] [--seed 0] [--levels easy hard] [--json]
+--json prints one JSON object per level (with every run) instead of the table. A progress line per
+scene goes to stderr.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+
+import numpy as np
+
+from cmaplan import _core
+from cmaplan.demonstrations import demonstration_path, load_demonstration
+from cmaplan.generate import LEVELS, generate_scenes
+from cmaplan.planning import METHODS, build_problem, plan
+
+
+def run_level(level: str, args: argparse.Namespace, demonstration) -> dict:
+    started = time.perf_counter()
+    scenes = generate_scenes(level, args.scenes, args.seed)
+    generation = time.perf_counter() - started
+    print(f"[{level}] generated {len(scenes)} scenes in {generation:.1f} s", file=sys.stderr, flush=True)
+    runs = []
+    for index, scene in enumerate(scenes):
+        setup = build_problem(scene, demonstration)
+        run = {"scene": index, "seed": scene.seed, "obstacles": len(scene.obstacles)}
+        for method in METHODS:
+            result = plan(setup, method, seed=scene.seed, time_limit=args.time_limit)
+            run[method] = {"status": result.status.label, "seconds": float(result.stats["total_seconds"])}
+        runs.append(run)
+        outcome = "  ".join(f"{m} {run[m]['status']} {run[m]['seconds']:.2f} s" for m in METHODS)
+        print(
+            f"[{level} {index + 1}/{len(scenes)}] {run['obstacles']} obstacles: {outcome}",
+            file=sys.stderr,
+            flush=True,
+        )
+    return {
+        "level": level,
+        "scenes": len(scenes),
+        "seed": args.seed,
+        "time_limit": args.time_limit,
+        "generation_seconds": generation,
+        "methods": {m: summarize([r[m] for r in runs], args.time_limit) for m in METHODS},
+        "runs": runs,
+    }
+
+
+def summarize(runs: list[dict], time_limit: float) -> dict:
+    """Success rate and computation times of one method's runs on one level."""
+    timeout = _core.PlanStatus.TIMEOUT.label
+    solved = _core.PlanStatus.SOLVED.label
+    counted = np.array([time_limit if r["status"] == timeout else r["seconds"] for r in runs])
+    ok = [r["seconds"] for r in runs if r["status"] == solved]
+    return {
+        "runs": len(runs),
+        "solved": len(ok),
+        "success_rate": len(ok) / len(runs),
+        "median_seconds": float(np.median(counted)),
+        "p90_seconds": float(np.percentile(counted, 90)),
+        "mean_solved_seconds": float(np.mean(ok)) if ok else None,
+        "statuses": {s: sum(r["status"] == s for r in runs) for s in sorted({r["status"] for r in runs})},
+    }
+
+
+def print_table(levels: list[dict]) -> None:
+    first = levels[0]
+    print(
+        f"plan_bench: {first['scenes']} scenes per level, seed {first['seed']}, "
+        f"hybrid time limit {first['time_limit']:g} s, single-threaded"
+    )
+    print(f"{'level':<8} {'method':<7} {'success':>13} {'median s':>9} {'p90 s':>8} {'mean ok s':>10}  outcomes")
+    for level in levels:
+        for method, s in level["methods"].items():
+            mean = "-" if s["mean_solved_seconds"] is None else f"{s['mean_solved_seconds']:.3f}"
+            outcomes = ", ".join(f"{k} {v}" for k, v in s["statuses"].items())
+            success = f"{s['solved']}/{s['runs']} ({100 * s['success_rate']:.0f}%)"
+            print(
+                f"{level['level']:<8} {method:<7} {success:>13} {s['median_seconds']:>9.3f} "
+                f"{s['p90_seconds']:>8.3f} {mean:>10}  {outcomes}"
+            )
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser.add_argument("--scenes", type=int, default=10, help="scenes per level (default 10)")
+    parser.add_argument("--time-limit", type=float, default=10.0, help="hybrid planner time limit [s] (default 10)")
+    parser.add_argument("--seed", type=int, default=0, help="seed of the scene generator (default 0)")
+    parser.add_argument("--levels", nargs="+", choices=tuple(LEVELS), default=list(LEVELS))
+    parser.add_argument("--json", action="store_true", help="one JSON object per level instead of the table")
+    args = parser.parse_args(argv)
+    if args.scenes < 1:
+        parser.error(f"--scenes must be >= 1, got {args.scenes}")
+    if not args.time_limit > 0:
+        parser.error(f"--time-limit must be > 0, got {args.time_limit}")
+    demonstration = load_demonstration(demonstration_path("pour"))
+    levels = []
+    for level in args.levels:
+        levels.append(run_level(level, args, demonstration))
+        if args.json:
+            print(json.dumps(levels[-1]), flush=True)
+    if not args.json:
+        print_table(levels)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
