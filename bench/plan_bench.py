@@ -27,7 +27,6 @@ import sys
 import time
 
 import numpy as np
-
 from cmaplan import _core
 from cmaplan.demonstrations import demonstration_path, load_demonstration
 from cmaplan.generate import LEVELS, generate_scenes
@@ -87,7 +86,9 @@ def print_table(levels: list[dict]) -> None:
         f"plan_bench: {first['scenes']} scenes per level, seed {first['seed']}, "
         f"hybrid time limit {first['time_limit']:g} s, single-threaded"
     )
-    print(f"{'level':<8} {'method':<7} {'success':>13} {'median s':>9} {'p90 s':>8} {'mean ok s':>10}  outcomes")
+    print(
+        f"{'level':<8} {'method':<7} {'success':>13} {'median s':>9} {'p90 s':>8} {'mean ok s':>10}  outcomes"
+    )
     for level in levels:
         for method, s in level["methods"].items():
             mean = "-" if s["mean_solved_seconds"] is None else f"{s['mean_solved_seconds']:.3f}"
@@ -102,7 +103,9 @@ def print_table(levels: list[dict]) -> None:
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--scenes", type=int, default=10, help="scenes per level (default 10)")
-    parser.add_argument("--time-limit", type=float, default=10.0, help="hybrid planner time limit [s] (default 10)")
+    parser.add_argument(
+        "--time-limit", type=float, default=10.0, help="hybrid planner time limit [s] (default 10)"
+    )
     parser.add_argument("--seed", type=int, default=0, help="seed of the scene generator (default 0)")
     parser.add_argument("--levels", nargs="+", choices=tuple(LEVELS), default=list(LEVELS))
     parser.add_argument("--json", action="store_true", help="one JSON object per level instead of the table")

@@ -22,7 +22,8 @@ out least is kept (each shape sized to its least volume along the link-frame and
 and the part that sticks out most is cut in two while that makes it stick out markedly less.
 
 The visual elements get the same primitives, with the source's material colours, so the files
-load without any mesh file. The output is deterministic: no randomness, no timing, no set order.
+load without any mesh file. The output is deterministic: the one pseudo-random order used (in
+min_enclosing_circle) comes from a fixed seed, and nothing depends on timing.
 
 Usage: python scripts/make_robot_urdfs.py [--out-dir DIR] [--quiet]
 Needs numpy, scipy and pybullet (for pybullet_data); prints a per-link summary of the fit.

@@ -113,8 +113,16 @@ LAYOUT = {
 ATTEMPTS = {"positions": 1000, "grasps": 100, "clutters": 20, "places": 60}
 
 __all__ = [
-    "ATTEMPTS", "ITEMS", "LAYOUT", "LEVELS", "TALL_HEIGHT", "Footprint",
-    "footprint_gap", "generate_scenes", "obstacle_footprint", "write_scenes",
+    "ATTEMPTS",
+    "ITEMS",
+    "LAYOUT",
+    "LEVELS",
+    "TALL_HEIGHT",
+    "Footprint",
+    "footprint_gap",
+    "generate_scenes",
+    "obstacle_footprint",
+    "write_scenes",
 ]
 
 
@@ -156,7 +164,9 @@ def generate_scenes(level: str, count: int, seed: int, base: Scene | None = None
     return [_draw_scene(level, params, base, frame, rng, demonstration) for _ in range(count)]
 
 
-def write_scenes(level: str, count: int, seed: int, out_dir: str | Path, base: Scene | None = None) -> list[Path]:
+def write_scenes(
+    level: str, count: int, seed: int, out_dir: str | Path, base: Scene | None = None
+) -> list[Path]:
     """Generate scenes (see :func:`generate_scenes`) and write them as ``<level>_<index>.yaml``.
 
     Each file is written atomically; ``out_dir`` is created when missing.
@@ -195,7 +205,7 @@ def _check_count(count: int) -> None:
 # footprints (discs and rotated rectangles in the table plane) are.
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class Footprint:
     """A disc (``radius``) or a rectangle (``half`` extents, rotated by ``yaw``) in the table plane."""
 
@@ -255,7 +265,9 @@ def obstacle_footprint(obstacle: Obstacle) -> Footprint:
     centre = m[:2, 3].copy()
     if obstacle.type == "cylinder":
         return Footprint(centre, radius=obstacle.radius)
-    return Footprint(centre, half=(obstacle.size[0] / 2, obstacle.size[1] / 2), yaw=math.atan2(m[1, 0], m[0, 0]))
+    return Footprint(
+        centre, half=(obstacle.size[0] / 2, obstacle.size[1] / 2), yaw=math.atan2(m[1, 0], m[0, 0])
+    )
 
 
 # --------------------------------------------------------------------------------------------------
@@ -274,7 +286,8 @@ class _Frame:
         robot = base.robot.base_pose.matrix()
         self.top = float(table[2, 3] + base.table.size[2] / 2)
         self.table = Footprint(
-            table[:2, 3].copy(), half=(base.table.size[0] / 2, base.table.size[1] / 2),
+            table[:2, 3].copy(),
+            half=(base.table.size[0] / 2, base.table.size[1] / 2),
             yaw=math.atan2(table[1, 0], table[0, 0]),
         )
         self.origin = robot[:2, 3].copy()
@@ -308,7 +321,9 @@ def _draw_scene(level, params, base, frame, rng, demonstration) -> Scene:
     layouts, clutters = ATTEMPTS["grasps"], ATTEMPTS["clutters"]
     rejection = "no layout drawn"
     for _ in range(layouts):
-        task = next(filter(None, (_draw_task_layout(base, frame, rng) for _ in range(ATTEMPTS["positions"]))), None)
+        task = next(
+            filter(None, (_draw_task_layout(base, frame, rng) for _ in range(ATTEMPTS["positions"]))), None
+        )
         if task is None:
             raise ValueError(
                 f"no bowl and cup position fits on the table within reach in {ATTEMPTS['positions']} draws; "
@@ -382,17 +397,24 @@ def _draw_clutter(params, base, frame, rng, bowl_xy, cup_xy) -> tuple[Obstacle, 
     obstacles = []
     names: dict[str, int] = {}
     for index, item in enumerate(_draw_items(params, rng)):
-        # A short corridor may hold fewer than ``between`` obstacles: the rest go around it, but
-        # at least the first one must stand in it.
-        for in_corridor in (True, False) if index < params["between"] else (False,):
-            shape = _place(item, params, frame, rng, bowl_xy, cup_xy, in_corridor, keep_out, placed)
-            if shape is not None:
-                break
-        if shape is None or (index == 0 and not in_corridor):
+        # A short corridor may hold fewer than ``between`` obstacles: the others go around it, but
+        # the first one must stand in it.
+        if index == 0 < params["between"]:
+            regions = (True,)
+        else:
+            regions = (True, False) if index < params["between"] else (False,)
+        placement = next(
+            filter(
+                None,
+                (_place(item, params, frame, rng, bowl_xy, cup_xy, c, keep_out, placed) for c in regions),
+            ),
+            None,
+        )
+        if placement is None:
             return None
-        placed.append(shape[0])
+        placed.append(placement[0])
         names[item] = names.get(item, 0) + 1
-        obstacles.append(_obstacle(f"{item}_{names[item]}", item, *shape, frame.top))
+        obstacles.append(_obstacle(f"{item}_{names[item]}", item, *placement, frame.top))
     return tuple(obstacles)
 
 
@@ -447,7 +469,9 @@ def _draw_shape(item, params, frame, rng, bowl_xy, cup_xy, in_corridor):
     return Footprint(centre, half=(dims[0] / 2, dims[1] / 2), yaw=yaw), dims
 
 
-def _free(shape: Footprint, frame: _Frame, keep_out: Sequence[Footprint], placed: Sequence[Footprint]) -> bool:
+def _free(
+    shape: Footprint, frame: _Frame, keep_out: Sequence[Footprint], placed: Sequence[Footprint]
+) -> bool:
     if not frame.on_table(shape, LAYOUT["table_margin"]):
         return False
     if any(footprint_gap(shape, other) <= 0.0 for other in keep_out):

@@ -10,10 +10,9 @@ from __future__ import annotations
 import dataclasses
 import math
 
+import cmaplan
 import numpy as np
 import pytest
-
-import cmaplan
 from cmaplan.generate import LAYOUT, LEVELS, TALL_HEIGHT, generate_scenes, write_scenes
 from cmaplan.planning import build_problem
 from cmaplan.scene import Obstacle, Scene
@@ -164,7 +163,9 @@ def test_every_scene_has_a_valid_grasp(scenes):
         assert setup.problem.world.is_valid(setup.problem.start), level
         # The start configuration really holds the cup at its start pose.
         np.testing.assert_allclose(
-            setup.robot.tool_pose(setup.problem.start) @ setup.tool_from_cup, scene.cup.pose.matrix(), atol=1e-4
+            setup.robot.tool_pose(setup.problem.start) @ setup.tool_from_cup,
+            scene.cup.pose.matrix(),
+            atol=1e-4,
         )
 
 
@@ -212,11 +213,14 @@ def test_base_scene_must_pour_on_a_level_table():
     scoop = dataclasses.replace(default, task=dataclasses.replace(default.task, type="scoop"))
     with pytest.raises(ValueError, match="expected a base scene with a pour task, got task type 'scoop'"):
         generate_scenes("easy", 1, 0, base=scoop)
-    tilted = dataclasses.replace(
-        default.table.pose, rpy=(0.1, 0.0, 0.0)
-    )
+    tilted = dataclasses.replace(default.table.pose, rpy=(0.1, 0.0, 0.0))
     with pytest.raises(ValueError, match="expected a level table"):
-        generate_scenes("easy", 1, 0, base=dataclasses.replace(default, table=dataclasses.replace(default.table, pose=tilted)))
+        generate_scenes(
+            "easy",
+            1,
+            0,
+            base=dataclasses.replace(default, table=dataclasses.replace(default.table, pose=tilted)),
+        )
 
 
 def test_an_unreachable_cup_is_reported():
@@ -224,4 +228,9 @@ def test_an_unreachable_cup_is_reported():
     # A table far in front of the robot: no bowl and cup position is on it and within reach.
     far = dataclasses.replace(default.table.pose, xyz=(3.0, 0.0, -0.025))
     with pytest.raises(ValueError, match="no bowl and cup position fits on the table within reach"):
-        generate_scenes("easy", 1, 0, base=dataclasses.replace(default, table=dataclasses.replace(default.table, pose=far)))
+        generate_scenes(
+            "easy",
+            1,
+            0,
+            base=dataclasses.replace(default, table=dataclasses.replace(default.table, pose=far)),
+        )

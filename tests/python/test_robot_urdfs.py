@@ -41,16 +41,17 @@ ROBOTS = {
 MIN_CLEARANCE = 0.004
 
 # Summed primitive volume over the volume of the mesh's axis-aligned box grown by the 5 mm margin
-# (growing it keeps the small finger links, where the margin dominates, comparable). A single
-# capsule or cylinder fitting a mesh snugly sums to at most pi/3 (about 1.05) of that box; the
-# shipped covers reach about 1.9 because their pieces overlap where they meet and each end sphere
-# is counted whole although half of it is inside its cylinder. 2.5 leaves room for that, while a
-# cover as loose as one sphere around the box (2.7 for a cube) fails.
+# (growing it keeps the small finger links, where the margin dominates, comparable). A capsule that
+# just fits in that box sums to at most pi/3 (about 1.05) of it, counting both end spheres whole,
+# a cylinder to pi/4. The shipped covers reach 1.9, as their pieces overlap where they meet and
+# half of each end sphere lies inside its cylinder. 2.5 leaves room for that, while a cover as
+# loose as one sphere around the box (2.7 for a cube) fails.
 MAX_VOLUME_RATIO = 2.5
 
-# Largest distance from the surface of a link's primitives to its mesh. One box or one sphere per
-# link sticks out 60 to 110 mm on these arms (corners and caps far beyond the rounded link bodies);
-# the shipped covers stay within about 55 mm, the worst being the iiwa's concave links.
+# Largest distance from the surface of a link's primitives to its mesh (volume alone misses a
+# cover that is small but sticks out in the wrong place). On links 0 to 6 of either arm a single
+# box sticks out 60 to 110 mm, its corners far beyond the rounded link bodies; the shipped covers
+# stay within 55 mm, the worst being the iiwa's concave links 1 and 2.
 MAX_PROTRUSION = 0.060
 
 
@@ -253,6 +254,7 @@ def load(client, path):
 
 @pytest.mark.parametrize("robot", sorted(ROBOTS))
 def test_loads_with_the_sources_joints_and_links(client, robot):
+    """pybullet sees the same links, joints (names, types, limits, axes, frames) and masses."""
     shipped, source = ROBOTS[robot]
     new, old = load(client, shipped), load(client, source)
     assert pybullet.getBodyInfo(new, physicsClientId=client) == pybullet.getBodyInfo(old, physicsClientId=client)
@@ -274,6 +276,7 @@ def test_loads_with_the_sources_joints_and_links(client, robot):
 
 @pytest.mark.parametrize("robot", sorted(ROBOTS))
 def test_forward_kinematics_match_the_source(client, robot):
+    """At random joint positions within the limits, every link frame is where the source puts it."""
     shipped, source = ROBOTS[robot]
     bodies = [load(client, shipped), load(client, source)]
     count = pybullet.getNumJoints(bodies[1], physicsClientId=client)
@@ -315,6 +318,7 @@ def without_geometry(robot):
 
 @pytest.mark.parametrize("robot", sorted(ROBOTS))
 def test_everything_but_geometry_is_the_source_verbatim(robot):
+    """Apart from materials, visuals and collisions, the XML is the source's element for element."""
     shipped, source = ROBOTS[robot]
     assert without_geometry(ET.parse(shipped).getroot()) == without_geometry(ET.parse(source).getroot())
 
@@ -334,6 +338,7 @@ def source_colours(root):
 
 @pytest.mark.parametrize("robot", sorted(ROBOTS))
 def test_only_primitives_and_visuals_mirror_collisions(robot):
+    """Boxes, cylinders and spheres only; visuals equal collisions and keep the source colours."""
     shipped, source = ROBOTS[robot]
     new_root, old_root = ET.parse(shipped).getroot(), ET.parse(source).getroot()
     assert not new_root.findall(".//mesh")
@@ -357,6 +362,7 @@ def test_only_primitives_and_visuals_mirror_collisions(robot):
 
 @pytest.mark.parametrize("robot", sorted(ROBOTS))
 def test_header_names_the_generator_and_the_licence(robot):
+    """The leading comment names the script, the source file and the licence file, which exists."""
     shipped, source = ROBOTS[robot]
     text = shipped.read_text()
     header = text[text.index("<!--"):text.index("-->")]
@@ -373,6 +379,7 @@ def test_header_names_the_generator_and_the_licence(robot):
 
 @pytest.mark.parametrize("robot,link_name", links_with_meshes())
 def test_mesh_is_inside_the_primitives_with_margin(robot, link_name):
+    """(b) Every vertex, and points spread over every triangle, lie MIN_CLEARANCE inside the union."""
     shipped, source = ROBOTS[robot]
     tris = mesh_triangles(source, find_link(source, link_name))
     prims = link_primitives(find_link(shipped, link_name))
@@ -388,6 +395,7 @@ def test_mesh_is_inside_the_primitives_with_margin(robot, link_name):
 
 @pytest.mark.parametrize("robot,link_name", links_with_meshes())
 def test_primitives_are_not_loose(robot, link_name):
+    """(c) Bounded summed volume, and bounded distance from the primitives' surface to the mesh."""
     shipped, source = ROBOTS[robot]
     tris = mesh_triangles(source, find_link(source, link_name))
     prims = link_primitives(find_link(shipped, link_name))

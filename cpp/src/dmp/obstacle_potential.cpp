@@ -4,8 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstring>
-#if defined(__GNUC__) && defined(__x86_64__)
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__)
 #include <immintrin.h>
 #endif
 #include <iterator>
@@ -271,7 +270,8 @@ Eigen::Vector3d ObstaclePotential::dynamicForce(const Eigen::Vector3d& x, const 
   return f;
 }
 
-#if defined(__GNUC__) && defined(__x86_64__)
+// GCC's target pragma compiles the kernel for AVX2 without raising the whole build's baseline.
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__)
 #define CMAPLAN_HAVE_AVX2_KERNEL 1
 #endif
 
