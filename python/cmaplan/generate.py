@@ -339,17 +339,13 @@ def _draw_scene(level, params, base, frame, rng, demonstration) -> Scene:
         if not setup.problem.world.is_valid(setup.problem.start):
             rejection = "the grasping configuration collides with the table or the bowl"
             continue
+        arm = _ArmProbe(empty, setup)
         for _ in range(clutters):
-            obstacles = _draw_clutter(params, base, frame, rng, bowl_xy, cup_xy)
+            obstacles = _draw_clutter(params, base, frame, rng, bowl_xy, cup_xy, arm)
             if obstacles is None:
-                rejection = f"the {level} clutter did not fit around the cup and the bowl"
+                rejection = f"the {level} clutter did not fit around the cup, the bowl and the arm"
                 continue
             scene = dataclasses.replace(empty, obstacles=obstacles)
-            # The grasp does not depend on the obstacles, so the cheap check of the known start
-            # configuration weeds out most draws before the full check below.
-            if not collision_world(scene, setup.robot, setup.tool_from_cup).is_valid(setup.problem.start):
-                rejection = "an obstacle collides with the arm grasping the cup"
-                continue
             if _grasp_valid(scene, demonstration):
                 return scene
             rejection = "no collision-free grasp with the obstacles in place"
@@ -357,6 +353,37 @@ def _draw_scene(level, params, base, frame, rng, demonstration) -> Scene:
         f"could not generate a valid {level} scene in {layouts} layouts of {clutters} clutter draws each "
         f"(last rejection: {rejection}); check the base scene's robot, table and cup"
     )
+
+
+class _ArmProbe:
+    """The collision world of a scene without clutter and the arm's grasping configuration in it.
+
+    The grasp does not depend on the obstacles (IK from the home posture with the scene's seed), so
+    an obstacle is admitted only where it leaves that configuration collision-free: clutter is
+    placed around the arm instead of whole layouts being rejected.
+    """
+
+    def __init__(self, empty: Scene, setup):
+        self.world = collision_world(empty, setup.robot, setup.tool_from_cup)
+        self.q = setup.problem.start
+        self.names: list[str] = []
+
+    def clear(self) -> None:
+        for name in self.names:
+            self.world.remove_obstacle(name)
+        self.names = []
+
+    def admits(self, obstacle: Obstacle) -> bool:
+        """Add the obstacle when the arm clears it; leave the world as it was otherwise."""
+        if obstacle.type == "box":
+            self.world.add_box(obstacle.name, np.asarray(obstacle.size), obstacle.pose.matrix())
+        else:
+            self.world.add_cylinder(obstacle.name, obstacle.radius, obstacle.length, obstacle.pose.matrix())
+        if self.world.is_valid(self.q):
+            self.names.append(obstacle.name)
+            return True
+        self.world.remove_obstacle(obstacle.name)
+        return False
 
 
 def _grasp_valid(scene: Scene, demonstration: _core.Demonstration) -> bool:
@@ -386,8 +413,10 @@ def _draw_task_layout(base: Scene, frame: _Frame, rng: np.random.Generator):
     return bowl, cup, round(frame.yaw + bearing, 4)
 
 
-def _draw_clutter(params, base, frame, rng, bowl_xy, cup_xy) -> tuple[Obstacle, ...] | None:
-    """Obstacles of one level around a bowl and a cup, or None when one of them finds no free place."""
+def _draw_clutter(params, base, frame, rng, bowl_xy, cup_xy, arm: _ArmProbe) -> tuple[Obstacle, ...] | None:
+    """Obstacles of one level around a bowl, a cup and the arm holding it, or None when one of them
+    finds no free place."""
+    arm.clear()
     keep_out = [
         Footprint(cup_xy, radius=base.cup.radius + LAYOUT["cup_gap"]),
         Footprint(bowl_xy, radius=base.bowl.radius + params["bowl_gap"]),
@@ -397,33 +426,32 @@ def _draw_clutter(params, base, frame, rng, bowl_xy, cup_xy) -> tuple[Obstacle, 
     obstacles = []
     names: dict[str, int] = {}
     for index, item in enumerate(_draw_items(params, rng)):
+        name = f"{item}_{names.get(item, 0) + 1}"
         # A short corridor may hold fewer than ``between`` obstacles: the others go around it, but
         # the first one must stand in it.
         if index == 0 < params["between"]:
             regions = (True,)
         else:
             regions = (True, False) if index < params["between"] else (False,)
-        placement = next(
-            filter(
-                None,
-                (_place(item, params, frame, rng, bowl_xy, cup_xy, c, keep_out, placed) for c in regions),
-            ),
-            None,
-        )
-        if placement is None:
+        context = (frame, rng, bowl_xy, cup_xy, keep_out, placed, arm)
+        obstacle = next(filter(None, (_place(name, item, params, c, *context) for c in regions)), None)
+        if obstacle is None:
             return None
-        placed.append(placement[0])
+        placed.append(obstacle_footprint(obstacle))
         names[item] = names.get(item, 0) + 1
-        obstacles.append(_obstacle(f"{item}_{names[item]}", item, *placement, frame.top))
+        obstacles.append(obstacle)
     return tuple(obstacles)
 
 
-def _place(item, params, frame, rng, bowl_xy, cup_xy, in_corridor, keep_out, placed):
-    """(footprint, dimensions) of an item at a free place of its region, or None."""
+def _place(name, item, params, in_corridor, frame, rng, bowl_xy, cup_xy, keep_out, placed, arm):
+    """An obstacle at a free place of its region (the corridor or the clutter around), or None."""
     for _ in range(ATTEMPTS["places"]):
         shape, dims = _draw_shape(item, params, frame, rng, bowl_xy, cup_xy, in_corridor)
-        if shape is not None and _free(shape, frame, keep_out, placed):
-            return shape, dims
+        if shape is None or not _free(shape, frame, keep_out, placed):
+            continue
+        obstacle = _obstacle(name, item, shape, dims, frame.top)
+        if arm.admits(obstacle):
+            return obstacle
     return None
 
 

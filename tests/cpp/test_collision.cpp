@@ -386,11 +386,11 @@ TEST(CollisionPanda, DefaultMatrixIsDeterministicAndKeepsTheArmAgainstItsBase) {
   CollisionWorld bare(robot, CollisionSettings{.self_collision_samples = 0});
   EXPECT_TRUE(bare.isCollisionAllowed("panda_link5", "panda_link7"));
   EXPECT_FALSE(bare.isCollisionAllowed("panda_link0", "panda_link3"));
-  // The fitted boxes of link 5 and link 7 overlap unless the flange is turned to about 1.4 rad.
-  CollisionWorld no_default(robot, CollisionSettings{.self_collision_samples = 0,
-                                                     .default_configuration = {0, -0.785, 0, -2.356, 0, 1.571, 1.4}});
-  EXPECT_FALSE(no_default.isCollisionAllowed("panda_link5", "panda_link7"));
-  EXPECT_FALSE(no_default.isValid(kHome));
+  // Pairs touching at the default configuration are allowed, so that configuration is always free.
+  const std::vector<double> home(kHome.data(), kHome.data() + kHome.size());
+  CollisionWorld at_home(robot, CollisionSettings{.self_collision_samples = 0, .default_configuration = home});
+  EXPECT_TRUE(at_home.isValid(kHome));
+  EXPECT_TRUE(at_home.contacts(kHome).empty());
 }
 
 TEST(CollisionPanda, AttachedCupHitsWhatTheBareArmMissesButNotItsGripper) {

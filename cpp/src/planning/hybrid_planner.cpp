@@ -201,8 +201,10 @@ struct HybridPlanner::Impl {
     ++stats.penalties;
     const TransitionCandidate* best = top();
     if (best && best->weight < settings.reset_weight) {
+      // Every goal looks unreachable: reset the weights and allow more transition samples.
       for (auto& h : heap) h.weight = 0.5;
       ++stats.weight_resets;
+      drawTransitions(settings.initial_transitions);
     }
   }
 
@@ -354,15 +356,6 @@ struct HybridPlanner::Impl {
       if (interrupted || timeUp()) break;
       drawTransitions(1);
     }
-    if (heap.empty()) {
-      return fail(timeUp() ? PlanStatus::Timeout : PlanStatus::NoTransitionFound,
-                  "no DMP rollout from the transition region passed the score threshold (" +
-                      std::to_string(sampler.stats().draws) + " draws: " + std::to_string(sampler.stats().no_ik) +
-                      " without IK, " + std::to_string(sampler.stats().start_invalid) + " in collision, " +
-                      std::to_string(sampler.stats().rollout_invalid) + " invalid rollouts, " +
-                      std::to_string(sampler.stats().below_threshold) + " below threshold)");
-    }
-
     ob::State* target = si->allocState();
     Eigen::VectorXd q;
     PlanResult result;
@@ -371,6 +364,11 @@ struct HybridPlanner::Impl {
       if (settings.max_iterations > 0 && stats.iterations >= settings.max_iterations) break;
       if (stats.iterations % 16 == 0 && (timeUp() || interrupted || (stop_requested && stop_requested()))) break;
       ++stats.iterations;
+      // Transitions keep coming while the tree grows; with none to aim at, sampling is all there is.
+      if (heap.empty()) {
+        drawTransitions(1);
+        continue;
+      }
       if (stats.iterations % settings.sampler_period == 0) drawTransitions(settings.sampler_draws_per_iteration);
 
       TransitionCandidate* goal = unit(rng) < settings.goal_bias ? top() : nullptr;
@@ -400,6 +398,14 @@ struct HybridPlanner::Impl {
     si->freeState(target);
     if (done) return result;
     if (interrupted || (stop_requested && stop_requested())) return fail(PlanStatus::Interrupted, "interrupted");
+    if (heap.empty()) {
+      const TransitionSamplerStats& s = sampler.stats();
+      return fail(PlanStatus::NoTransitionFound,
+                  "no DMP rollout from the transition region passed the score threshold (" + std::to_string(s.draws) +
+                      " draws: " + std::to_string(s.no_ik) + " without IK, " + std::to_string(s.start_invalid) +
+                      " in collision, " + std::to_string(s.rollout_invalid) + " invalid rollouts, " +
+                      std::to_string(s.below_threshold) + " below threshold)");
+    }
     return fail(PlanStatus::Timeout, "no transition reached within the limits (" + std::to_string(stats.iterations) +
                                          " iterations, " + std::to_string(heap.size()) + " transitions in the heap)");
   }

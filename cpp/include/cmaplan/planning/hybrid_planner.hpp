@@ -40,9 +40,9 @@ struct HybridPlannerSettings {
   double goal_threshold = 1e-6;      ///< the tree reaches a transition when this close [rad]
   double resolution = 0.02;          ///< joint-space step of edge collision checks [rad]
   int initial_transitions = 3;       ///< accepted transitions to collect before the tree starts
-  int max_initial_draws = 400;       ///< draws allowed for that before giving up
+  int max_initial_draws = 400;       ///< draws allowed for that before the tree starts anyway
   int sampler_draws_per_iteration = 1;  ///< transition draws interleaved with each tree iteration...
-  int sampler_period = 10;           ///< ...every this many iterations
+  int sampler_period = 3;            ///< ...every this many iterations (every one while the heap is empty)
   int max_heap = 50;                 ///< transitions kept (the lowest-scored are dropped)
   double reset_weight = 0.2;         ///< below this best weight, reset all weights to 0.5
   bool constrained = true;           ///< keep the tool's upright axis vertical while motion planning
