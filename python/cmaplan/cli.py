@@ -31,6 +31,14 @@ def _plan(args: argparse.Namespace) -> int:
     return 0 if result.solved else 3
 
 
+def _generate(args: argparse.Namespace) -> int:
+    from .generate import write_scenes
+
+    paths = write_scenes(args.level, args.count, args.seed, args.out)
+    print(f"cmaplan generate: {len(paths)} {args.level} scenes written to {args.out}")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="cmaplan", description=__doc__)
     sub = parser.add_subparsers(dest="command", required=True)
@@ -46,6 +54,12 @@ def build_parser() -> argparse.ArgumentParser:
     plan.add_argument("--time-limit", type=float, default=10.0, help="planning time limit [s]")
     plan.add_argument("--out", help="write the plan as JSON here")
     plan.set_defaults(run=_plan)
+    gen = sub.add_parser("generate", help="write seeded benchmark scenes of a clutter level")
+    gen.add_argument("level", choices=("easy", "medium", "hard"))
+    gen.add_argument("--count", type=int, default=25, help="scenes to write (the paper uses 25)")
+    gen.add_argument("--seed", type=int, default=0, help="seed of every random choice")
+    gen.add_argument("--out", required=True, help="output folder")
+    gen.set_defaults(run=_generate)
     return parser
 
 

@@ -9,24 +9,22 @@ of a base scene (by default the shipped ``pour_default``) and draws anew:
 3. household clutter: boxes (books, tissue boxes, cereal boxes) and cylinders (cans, jars, bottles)
    standing on the table, their number and size growing with the level, the first few of them in the
    corridor between the cup and the bowl. None overlaps the cup, another obstacle, the robot's base,
-   or a free ring around the bowl that leaves room to pour.
+   a free ring around the bowl that leaves room to pour, or comes near the arm grasping the cup.
 
 A draw is accepted only when the robot can grasp the cup: :func:`cmaplan.planning.build_problem`
 finds an IK solution for the grasp and that start configuration is collision-free. Otherwise the
-next random draw is tried. All draws come from ``numpy.random.default_rng(seed)``, so a seed gives
-the same scenes on any machine, and the first ``k`` scenes of a longer run are the ``k`` scenes of
+next random draw is tried. All draws come from ``numpy.random.default_rng(seed)``, so a seed always
+gives the same scenes, and the first ``k`` scenes of a longer run are the ``k`` scenes of
 a shorter one.
 
-The command line ``python -m cmaplan.generate hard --count 25 --seed 0 --out scenes/hard`` writes
-``hard_000.yaml`` ... ``hard_024.yaml``.
+``write_scenes("hard", 25, 0, "scenes/hard")`` writes ``scenes/hard/hard_000.yaml`` ... ``hard_024.yaml``.
 """
 
 from __future__ import annotations
 
-import argparse
 import dataclasses
+import itertools
 import math
-import sys
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -37,7 +35,7 @@ from . import _core
 from .demonstrations import demonstration_path, load_demonstration
 from .planning import build_problem
 from .scene import GRASP_CUP, Obstacle, Pose, Scene, load_scene, save_scene, scene_path
-from .world import collision_world
+from .world import cup_shapes
 
 #: The clutter levels. Per level:
 #:
@@ -45,8 +43,9 @@ from .world import collision_world
 #: - ``between``: how many of them are placed in the corridor between the cup's start and the bowl
 #:   (at least one is; the others only when they fit, otherwise they go around it);
 #: - ``items``: the household objects drawn from (see :data:`ITEMS`), uniformly;
-#: - ``min_tall``: at least this many of them are tall items (taller than :data:`TALL_HEIGHT` at
-#:   scale 1: they reach above the lowest transition height and block the cup's way at carrying height);
+#: - ``min_tall``: at least this many of them are tall items (bottles, cereal boxes: those reaching
+#:   :data:`TALL_HEIGHT` at scale 1), which stand above the lowest transition height (0.15 m by
+#:   default) and so block the cup's way at carrying height;
 #: - ``scale``: (min, max) of a uniform size factor per object, applied to all its dimensions;
 #: - ``bowl_gap``: free ring around the bowl [m], from its rim to the nearest obstacle.
 LEVELS: dict[str, dict] = {
@@ -88,7 +87,7 @@ ITEMS: dict[str, tuple[str, tuple[tuple[float, float], ...]]] = {
     "cereal_box": ("box", ((0.05, 0.08), (0.15, 0.20), (0.20, 0.30))),
 }
 
-#: An item whose largest height at scale 1 is at least this is "tall" [m].
+#: An item whose height range at scale 1 reaches this is "tall" [m].
 TALL_HEIGHT = 0.20
 
 #: Where the bowl, the cup and the clutter go, in the robot's base frame (x forward, z up) [m, rad].
@@ -97,12 +96,13 @@ LAYOUT = {
     "bowl_bearing": math.radians(60.0),  # |bearing| of the bowl from the robot's forward axis
     "cup_from_bowl": (0.30, 0.50),  # cup start's distance from the bowl centre
     "cup_reach": (0.30, 0.75),  # cup centre's distance from the base
-    "cup_bearing": math.radians(80.0),
+    "cup_bearing": math.radians(80.0),  # |bearing| of the cup from the robot's forward axis
     "clutter_reach": (0.20, 0.90),  # obstacle centres' distance from the base
     "clutter_spread": 0.45,  # obstacle centres within this of the cup-bowl midpoint
     "corridor_half_width": 0.10,  # lateral offset of a corridor obstacle's centre from the cup-bowl line
     "corridor_yaw_jitter": 0.3,  # a corridor box's yaw from across the corridor
     "cup_gap": 0.04,  # from the cup's side to any obstacle (the fingers close around it)
+    "arm_gap": 0.02,  # from the arm grasping the cup to any obstacle
     "obstacle_gap": 0.01,  # between two obstacles
     "base_clearance": 0.20,  # from the base axis to any obstacle
     "table_margin": 0.02,  # from the table's edge to anything on it
@@ -356,15 +356,19 @@ def _draw_scene(level, params, base, frame, rng, demonstration) -> Scene:
 
 
 class _ArmProbe:
-    """The collision world of a scene without clutter and the arm's grasping configuration in it.
+    """The arm holding the cup at its grasping configuration, checked against clutter alone.
 
     The grasp does not depend on the obstacles (IK from the home posture with the scene's seed), so
-    an obstacle is admitted only where it leaves that configuration collision-free: clutter is
-    placed around the arm instead of whole layouts being rejected.
+    an obstacle is admitted only where it stays ``arm_gap`` away from that configuration: clutter is
+    placed around the arm instead of whole layouts being rejected. Contacts among the robot's links
+    and the cup are allowed, so the clearance measures the distance to the clutter only.
     """
 
     def __init__(self, empty: Scene, setup):
-        self.world = collision_world(empty, setup.robot, setup.tool_from_cup)
+        self.world = _core.CollisionWorld(setup.robot)
+        self.world.attach("cup", cup_shapes(empty, setup.tool_from_cup))
+        for a, b in itertools.combinations(self.world.body_names, 2):
+            self.world.allow_collision(a, b)
         self.q = setup.problem.start
         self.names: list[str] = []
 
@@ -379,7 +383,7 @@ class _ArmProbe:
             self.world.add_box(obstacle.name, np.asarray(obstacle.size), obstacle.pose.matrix())
         else:
             self.world.add_cylinder(obstacle.name, obstacle.radius, obstacle.length, obstacle.pose.matrix())
-        if self.world.is_valid(self.q):
+        if self.world.clearance(self.q) >= LAYOUT["arm_gap"]:
             self.names.append(obstacle.name)
             return True
         self.world.remove_obstacle(obstacle.name)
@@ -531,27 +535,3 @@ def _compose(base, frame, bowl_xy, cup_xy, cup_yaw, obstacles, seed) -> Scene:
 def _round(point: np.ndarray) -> np.ndarray:
     """Positions to 0.1 mm: short scene files, and every check sees the coordinates written."""
     return np.round(np.asarray(point, dtype=float), 4)
-
-
-# --------------------------------------------------------------------------------------------------
-
-
-def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(prog="python -m cmaplan.generate", description=__doc__.split("\n")[0])
-    parser.add_argument("level", choices=tuple(LEVELS), help="clutter level")
-    parser.add_argument("--count", type=int, default=25, help="number of scenes (default 25)")
-    parser.add_argument("--seed", type=int, default=0, help="seed of every random choice")
-    parser.add_argument("--out", default=None, help="output folder (default scenes/<level>)")
-    args = parser.parse_args(argv)
-    try:
-        paths = write_scenes(args.level, args.count, args.seed, args.out or Path("scenes") / args.level)
-    except ValueError as error:
-        print(f"cmaplan generate: error: {error}", file=sys.stderr)
-        return 1
-    for path in paths:
-        print(path)
-    return 0
-
-
-if __name__ == "__main__":
-    sys.exit(main())

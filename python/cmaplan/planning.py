@@ -33,6 +33,23 @@ def _yaw_rotation(yaw: float) -> np.ndarray:
     return r
 
 
+def _minimal_rotation(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """The rotation about a @ b's perpendicular that takes unit vector a onto unit vector b."""
+    a, b = a / np.linalg.norm(a), b / np.linalg.norm(b)
+    axis = np.cross(a, b)
+    s, c = np.linalg.norm(axis), float(np.dot(a, b))
+    if s < 1e-12:
+        if c > 0:
+            return np.eye(3)
+        axis = np.cross(a, [1.0, 0.0, 0.0] if abs(a[0]) < 0.9 else [0.0, 1.0, 0.0])
+        s, c = 0.0, -1.0
+        axis /= np.linalg.norm(axis)
+        return 2 * np.outer(axis, axis) - np.eye(3)
+    k = axis / s
+    skew = np.array([[0, -k[2], k[1]], [k[2], 0, -k[0]], [-k[1], k[0], 0]])
+    return np.eye(3) + s * skew + (1 - c) * skew @ skew
+
+
 @dataclass
 class PlanningSetup:
     """A scene turned into a planning problem, with what the simulator and reports need."""
@@ -102,7 +119,11 @@ def build_problem(scene: Scene, demonstration: _core.Demonstration | None = None
     approach = bowl[:3, 3] - cup_start
     yaw = float(np.arctan2(approach[1], approach[0]))
     nominal_goal = _translation(*bowl[:3, 3]) @ _yaw_rotation(yaw) @ _translation(final[0, 3], 0.0, final[2, 3])
-    nominal_goal[:3, :3] = _yaw_rotation(yaw)[:3, :3] @ final[:3, :3]
+    # The demonstration's final tilt toward the bowl, reached from the start orientation by tilting
+    # only (the cup's spin about its axis is the start's, as in the transition sampler).
+    start_rotation = robot.tool_pose(start)[:3, :3]
+    goal_axis = _yaw_rotation(yaw)[:3, :3] @ final[:3, 2]
+    nominal_goal[:3, :3] = _minimal_rotation(start_rotation[:, 2], goal_axis) @ start_rotation
     problem = _core.MotorActionProblem(
         robot=robot,
         world=world,

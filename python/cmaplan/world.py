@@ -7,6 +7,9 @@ import numpy as np
 from . import _core
 from .scene import Scene
 
+#: [m] of the cup's base not checked for collision (see cup_shapes).
+SUPPORT_ALLOWANCE = 0.005
+
 #: A home configuration of the Panda, used to seed IK toward natural arm postures.
 PANDA_HOME = np.array([0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785])
 
@@ -18,8 +21,11 @@ def cup_shapes(scene: Scene, tool_from_cup: np.ndarray | None = None) -> list[_c
     is the cup frame.
     """
     origin = np.eye(4) if tool_from_cup is None else np.asarray(tool_from_cup, dtype=float)
-    origin = origin @ _translation(0.0, 0.0, scene.cup.height / 2)
-    return [_core.CollisionShape.cylinder(scene.cup.radius, scene.cup.height, origin)]
+    # The bottom SUPPORT_ALLOWANCE of the cup is left out, so that a cup resting on the table can be
+    # lifted off it: a DMP rollout settles and tilts by a few degrees before it lifts.
+    length = scene.cup.height - SUPPORT_ALLOWANCE
+    origin = origin @ _translation(0.0, 0.0, SUPPORT_ALLOWANCE + length / 2)
+    return [_core.CollisionShape.cylinder(scene.cup.radius, length, origin)]
 
 
 def collision_world(

@@ -314,7 +314,7 @@ TEST(CartesianDmp, ForcingMapHandlesDegenerateVectors) {
   ASSERT_TRUE(forcingMap(u, target, Generalisation::ZRotationDilatation, 1e-3, S, R));
   EXPECT_TRUE((R * Eigen::Vector3d::UnitZ()).isApprox(Eigen::Vector3d::UnitZ()));
   EXPECT_NEAR((R * u).head<2>().normalized().dot(target.head<2>().normalized()), 1.0, 1e-12);
-  EXPECT_NEAR(S.col(0).norm(), target.norm() / u.norm(), 1e-12);
+  EXPECT_TRUE((S * u).isApprox(target));  // horizontal extent and rise each scaled onto the new ones
   // A vertical learned vector has no horizontal direction: no turn, only the dilatation.
   ASSERT_TRUE(forcingMap(Eigen::Vector3d(0, 0, 0.2), target, Generalisation::ZRotationDilatation, 1e-3, S, R));
   EXPECT_TRUE(R.isIdentity());

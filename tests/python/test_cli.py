@@ -8,10 +8,19 @@ import cmaplan
 from cmaplan.cli import main
 
 
+def test_generate_writes_scenes_that_load(tmp_path, capsys):
+    assert main(["generate", "easy", "--count", "2", "--seed", "4", "--out", str(tmp_path)]) == 0
+    written = sorted(tmp_path.glob("*.yaml"))
+    assert len(written) == 2
+    for path in written:
+        cmaplan.load_scene(path)
+    assert "2 easy scenes" in capsys.readouterr().out
+
+
 def test_plan_writes_a_plan_file(tmp_path, capsys):
     out = tmp_path / "plan.json"
     code = main(["plan", cmaplan.scene_path("pour_default"), "--method", "dmp", "--out", str(out)])
-    assert code == 3  # the baseline's DMP collides in this scene: a plan that did not solve
+    assert code == 3  # the baseline's DMP fails in this cluttered scene: a plan that did not solve
     plan = json.loads(out.read_text())
     assert plan["format"] == "cmaplan-plan"
     assert plan["method"] == "dmp"

@@ -247,6 +247,7 @@ def test_forcing_map():
     np.testing.assert_allclose(r @ r.T, np.eye(3), atol=1e-12)
     s, r = cmaplan.forcing_map(learned, target, cmaplan.Generalisation.Z_ROTATION_DILATATION)
     np.testing.assert_allclose(r[:, 2], [0, 0, 1], atol=1e-12)
+    np.testing.assert_allclose(s @ learned, target, atol=1e-12)
     s, _ = cmaplan.forcing_map(np.zeros(3), target)
     np.testing.assert_array_equal(s, np.eye(3))
     with pytest.raises(ValueError, match="needs a direction"):

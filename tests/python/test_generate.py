@@ -8,6 +8,7 @@ footprint geometry.
 from __future__ import annotations
 
 import dataclasses
+import itertools
 import math
 
 import cmaplan
@@ -16,6 +17,7 @@ import pytest
 from cmaplan.generate import LAYOUT, LEVELS, TALL_HEIGHT, generate_scenes, write_scenes
 from cmaplan.planning import build_problem
 from cmaplan.scene import Obstacle, Scene
+from cmaplan.world import cup_shapes
 
 SEED = 11
 PER_LEVEL = 2
@@ -167,6 +169,22 @@ def test_every_scene_has_a_valid_grasp(scenes):
             scene.cup.pose.matrix(),
             atol=1e-4,
         )
+
+
+def test_clutter_keeps_away_from_the_arm_holding_the_cup(scenes):
+    for level, scene in all_scenes(scenes):
+        setup = build_problem(scene)
+        # Only the arm and the cup against the obstacles: no table, bowl or self-contact pairs.
+        world = cmaplan.CollisionWorld(setup.robot)
+        world.attach("cup", cup_shapes(scene, setup.tool_from_cup))
+        for a, b in itertools.combinations(world.body_names, 2):
+            world.allow_collision(a, b)
+        for obstacle in scene.obstacles:
+            if obstacle.type == "box":
+                world.add_box(obstacle.name, np.asarray(obstacle.size), obstacle.pose.matrix())
+            else:
+                world.add_cylinder(obstacle.name, obstacle.radius, obstacle.length, obstacle.pose.matrix())
+        assert world.clearance(setup.problem.start) >= LAYOUT["arm_gap"] - 1e-9, level
 
 
 def test_scenes_round_trip_through_files(scenes, tmp_path):

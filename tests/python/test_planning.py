@@ -33,7 +33,7 @@ def test_weight_rules_follow_the_authors_code():
     assert w < 0.2  # four failures in a row bring a fresh goal under the reset threshold
 
 
-def test_hybrid_solves_where_the_dmp_baseline_collides(setup):
+def test_hybrid_solves_where_the_dmp_baseline_fails(setup):
     baseline = plan(setup, "dmp", seed=0)
     assert baseline.status == _core.PlanStatus.DMP_FAILED, baseline.message
     result = plan(setup, "hybrid", seed=0, time_limit=0.0, settings=bounded_settings())

@@ -157,11 +157,20 @@ bool forcingMap(const Eigen::Vector3d& learned, const Eigen::Vector3d& target, G
   if (mode == Generalisation::RotationDilatation) {
     rotation = minimalRotation(learned / ln, target / tn);
   } else {
+    // Rotation about the vertical, the horizontal extent and the rise scaled each on its own, so that
+    // S maps the learned start-goal vector exactly onto the new one (as DMP++'s S does) while "up"
+    // stays up: a uniform scale would stretch the demonstrated rise with the horizontal distance and
+    // leave a residual vertical force (a dip before a lift).
     const Eigen::Vector2d lh = learned.head<2>(), th = target.head<2>();
+    double horizontal = tn / ln;
     if (lh.norm() >= min_extent && th.norm() >= min_extent) {
       const double angle = std::atan2(lh.x() * th.y() - lh.y() * th.x(), lh.dot(th));
       rotation = Eigen::AngleAxisd(angle, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+      horizontal = th.norm() / lh.norm();
     }
+    const double vertical = std::abs(learned.z()) >= min_extent ? target.z() / learned.z() : horizontal;
+    map = rotation * Eigen::Vector3d(horizontal, horizontal, vertical).asDiagonal();
+    return true;
   }
   map = (tn / ln) * rotation;
   return true;

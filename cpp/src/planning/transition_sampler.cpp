@@ -25,15 +25,22 @@ void checkSettings(const TransitionSamplerSettings& s) {
 }
 
 /// `goal` turned about the world's vertical through its origin so that the horizontal part of the
-/// tool axis points along the horizontal direction from `start` to `goal`.
+/// held object's axis points along the horizontal direction from `start` to `goal`; its spin about
+/// that axis is then taken from `start` (the minimal rotation tilting the start's axis onto the
+/// goal's), because a spin the demonstration never made would make the DMP tilt the object early.
 Pose alignedGoal(const Pose& start, const Pose& goal, const Eigen::Vector3d& axis) {
-  const Eigen::Vector3d a = goal.linear() * axis;
+  Eigen::Vector3d a = goal.linear() * axis;
   const Eigen::Vector2d lean(a.x(), a.y());
   const Eigen::Vector2d approach = (goal.translation() - start.translation()).head<2>();
-  if (lean.norm() < 1e-6 || approach.norm() < 1e-6) return goal;
-  const double turn = std::atan2(approach.y(), approach.x()) - std::atan2(lean.y(), lean.x());
+  if (lean.norm() > 1e-6 && approach.norm() > 1e-6) {
+    const double turn = std::atan2(approach.y(), approach.x()) - std::atan2(lean.y(), lean.x());
+    a = Eigen::AngleAxisd(turn, Eigen::Vector3d::UnitZ()) * a;
+  }
   Pose out = goal;
-  out.linear() = Eigen::AngleAxisd(turn, Eigen::Vector3d::UnitZ()).toRotationMatrix() * goal.linear();
+  const Eigen::Vector3d a_start = start.linear() * axis;
+  out.linear() = (Eigen::Quaterniond::FromTwoVectors(a_start, a) * Eigen::Quaterniond(start.linear()))
+                     .normalized()
+                     .toRotationMatrix();
   return out;
 }
 

@@ -37,8 +37,10 @@ enum class Generalisation {
   /// their lengths (DMP++). Parallel vectors give R = I; antiparallel ones a half turn about the axis
   /// perpendicular to them that is nearest world z (so two horizontal vectors turn about z).
   RotationDilatation,
-  /// S = s R_z: R_z the rotation about world z between the horizontal parts of the two vectors, s the
-  /// ratio of their full lengths. Keeps "up" up (a new cup and bowl placement on a table).
+  /// S = R_z diag(s_h, s_h, s_v): R_z the rotation about world z between the horizontal parts of the
+  /// two vectors, s_h the ratio of their horizontal lengths, s_v the ratio of their rises (s_h when
+  /// the learned rise is below min_extent), so S maps the learned vector onto the new one. Keeps "up"
+  /// up (a new cup and bowl placement on a table) and the demonstrated lift free of a stretched rise.
   ZRotationDilatation,
   /// S = I: the forcing term is replayed as learned.
   None,
