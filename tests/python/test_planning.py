@@ -115,3 +115,28 @@ def test_bad_planner_settings_are_rejected():
                             _core.HybridPlannerSettings(time_limit=0.0, max_iterations=0))
     with pytest.raises(ValueError, match="unknown field"):
         _core.HybridPlannerSettings(goal_bais=0.5)
+
+
+def test_accepted_transitions_are_scored_continuous_and_collision_free(setup):
+    settings = bounded_settings()
+    result = plan(setup, "hybrid", seed=1, time_limit=0.0, settings=settings)
+    assert result.solved, result.message
+    transition = result.transition
+    score = transition.score
+    assert score.accepted and score.score > settings.sampler.score.gamma
+    assert score.completion >= settings.sampler.score.min_completion
+    trace = transition.trace
+    jumps = np.abs(np.diff(trace, axis=0)).max()
+    assert jumps <= settings.sampler.trace.max_joint_jump + 1e-12
+    world = setup.problem.world
+    assert all(world.is_motion_valid(a, b, 0.01) for a, b in zip(trace[:-1], trace[1:]))
+    # The trace follows the rollout: the tool reaches each traced pose.
+    for q, pose in zip(trace, transition.poses):
+        np.testing.assert_allclose(setup.robot.tool_pose(q)[:3, 3], pose[:3, 3], atol=1e-4)
+
+
+def test_seeded_success_rate_on_the_shipped_scene(setup):
+    solved = sum(
+        plan(setup, "hybrid", seed=seed, time_limit=0.0, settings=bounded_settings()).solved for seed in range(10)
+    )
+    assert solved >= 9
