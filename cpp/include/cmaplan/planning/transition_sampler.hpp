@@ -36,7 +36,7 @@ struct MotorActionProblem {
 };
 
 struct TransitionSamplerSettings {
-  int ik_restarts = 10;            ///< random IK restarts per transition pose
+  int ik_restarts = 3;             ///< random IK restarts per transition pose (unreachable poses are common: fail fast)
   IkTraceSettings trace;           ///< continuity bound of the IK trace of a rollout
   double trace_resolution = 0.02;  ///< joint-space step for collision checks along the traced motion [rad]
   int trace_stride = 2;            ///< trace every k-th rollout pose (the last is always traced)
