@@ -116,7 +116,8 @@ void exposePlanner(py::module_& m) {
   bindSettings<TransitionSamplerSettings>(
       m, "TransitionSamplerSettings", "IK, tracing, scoring and region relaxation of the transition sampler.",
       [](auto& c) {
-        c.def_readwrite("ik_restarts", &TransitionSamplerSettings::ik_restarts)
+        c.def_readwrite("reach_candidates", &TransitionSamplerSettings::reach_candidates)
+            .def_readwrite("ik_restarts", &TransitionSamplerSettings::ik_restarts)
             .def_readwrite("trace", &TransitionSamplerSettings::trace)
             .def_readwrite("trace_resolution", &TransitionSamplerSettings::trace_resolution)
             .def_readwrite("trace_stride", &TransitionSamplerSettings::trace_stride)

@@ -17,6 +17,7 @@ IkSettings transitionIkSettings(const TransitionSamplerSettings& s, std::uint64_
 
 void checkSettings(const TransitionSamplerSettings& s) {
   require(s.ik_restarts >= 0, "TransitionSamplerSettings.ik_restarts: expected >= 0");
+  require(s.reach_candidates >= 1, "TransitionSamplerSettings.reach_candidates: expected >= 1");
   require(s.trace_resolution > 0, "TransitionSamplerSettings.trace_resolution: expected > 0");
   require(s.trace_stride >= 1, "TransitionSamplerSettings.trace_stride: expected >= 1");
   require(s.relax_after >= 1, "TransitionSamplerSettings.relax_after: expected >= 1");
@@ -61,7 +62,18 @@ TransitionSampler::TransitionSampler(const MotorActionProblem& problem, const Tr
 
 CandidateOutcome TransitionSampler::sample(TransitionCandidate& out) {
   ++stats_.draws;
-  const Pose pose = region_.sample(rng_);
+  const Pose tip_from_tool = problem_.robot.options().tool.inverse();
+  const Eigen::Vector3d base = problem_.robot.options().base_pose.translation();
+  Pose pose = region_.sample(rng_);
+  double nearest = ((pose * tip_from_tool).translation() - base).norm();
+  for (int k = 1; k < settings_.reach_candidates; ++k) {
+    const Pose candidate = region_.sample(rng_);
+    const double d = ((candidate * tip_from_tool).translation() - base).norm();
+    if (d < nearest) {
+      nearest = d;
+      pose = candidate;
+    }
+  }
   IkResult ik = ik_.solve(pose, problem_.start);
   if (ik.success && project_ && !project_(ik.q)) ik.success = false;
   CandidateOutcome outcome;
