@@ -54,7 +54,8 @@ def collision_world(
 
 def _links_touching(robot: _core.RobotModel, shapes: list[_core.CollisionShape]) -> list[str]:
     """Robot links in contact with a held object (rigid in the tool frame: any configuration shows it)."""
-    probe = _core.CollisionWorld(robot)
+    # Only object-link contacts matter here: skip the self-collision sampling of the default matrix.
+    probe = _core.CollisionWorld(robot, _core.CollisionSettings(self_collision_samples=0))
     probe.attach("cup", shapes)
     q = np.clip(PANDA_HOME if robot.dof == 7 else np.zeros(robot.dof), robot.lower_limits, robot.upper_limits)
     return sorted({a if b == "cup" else b for a, b in probe.contacts(q) if "cup" in (a, b)})
