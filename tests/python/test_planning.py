@@ -140,3 +140,33 @@ def test_seeded_success_rate_on_the_shipped_scene(setup):
         plan(setup, "hybrid", seed=seed, time_limit=0.0, settings=bounded_settings()).solved for seed in range(10)
     )
     assert solved >= 9
+
+
+def test_ctrl_c_stops_a_running_plan(tmp_path):
+    """SIGINT during solve() ends the search and raises KeyboardInterrupt in the caller."""
+    import signal
+    import subprocess
+    import sys
+
+    script = tmp_path / "long_plan.py"
+    script.write_text(
+        "import dataclasses, sys, cmaplan\n"
+        "from cmaplan import _core\n"
+        "from cmaplan.planning import build_problem, plan\n"
+        "scene = cmaplan.load_scene(cmaplan.scene_path('pour_default'))\n"
+        "far = dataclasses.replace(scene.bowl, pose=dataclasses.replace(scene.bowl.pose, xyz=(2.5, 0.0, 0.0)))\n"
+        "setup = build_problem(dataclasses.replace(scene, bowl=far))\n"
+        "settings = _core.HybridPlannerSettings(time_limit=0.0, max_iterations=10**9)\n"
+        "print('planning', flush=True)\n"
+        "try:\n"
+        "    plan(setup, 'hybrid', time_limit=0.0, settings=settings)\n"
+        "except KeyboardInterrupt:\n"
+        "    print('interrupted', flush=True)\n"
+        "    sys.exit(7)\n"
+    )
+    process = subprocess.Popen([sys.executable, str(script)], stdout=subprocess.PIPE, text=True)
+    assert process.stdout.readline().strip() == "planning"
+    process.send_signal(signal.SIGINT)
+    out, _ = process.communicate(timeout=120)  # an unbounded search: only the interrupt can end it
+    assert process.returncode == 7
+    assert "interrupted" in out

@@ -359,10 +359,14 @@ struct HybridPlanner::Impl {
     ob::State* target = si->allocState();
     Eigen::VectorXd q;
     PlanResult result;
-    bool done = false;
+    bool done = false, stopped = false;
     while (!done) {
       if (settings.max_iterations > 0 && stats.iterations >= settings.max_iterations) break;
-      if (stats.iterations % 16 == 0 && (timeUp() || interrupted || (stop_requested && stop_requested()))) break;
+      if (stats.iterations % 16 == 0) {
+        // Ask once per poll: the Python callback raises KeyboardInterrupt the first time it says yes.
+        stopped = interrupted || (stop_requested && stop_requested());
+        if (stopped || timeUp()) break;
+      }
       ++stats.iterations;
       // Transitions keep coming while the tree grows; with none to aim at, sampling is all there is.
       if (heap.empty()) {
@@ -397,7 +401,7 @@ struct HybridPlanner::Impl {
     }
     si->freeState(target);
     if (done) return result;
-    if (interrupted || (stop_requested && stop_requested())) return fail(PlanStatus::Interrupted, "interrupted");
+    if (stopped) return fail(PlanStatus::Interrupted, "interrupted");
     if (heap.empty()) {
       const TransitionSamplerStats& s = sampler.stats();
       return fail(PlanStatus::NoTransitionFound,
