@@ -15,15 +15,9 @@ import numpy as np
 from . import _core
 from .demonstrations import demonstration_path, load_demonstration
 from .scene import Scene
-from .world import PANDA_HOME, collision_world
+from .world import PANDA_HOME, collision_world, translation
 
 METHODS = ("hybrid", "dmp")
-
-
-def _translation(x: float, y: float, z: float) -> np.ndarray:
-    t = np.eye(4)
-    t[:3, 3] = (x, y, z)
-    return t
 
 
 def _yaw_rotation(yaw: float) -> np.ndarray:
@@ -66,8 +60,8 @@ def default_dmp_settings() -> _core.DmpSettings:
     return _core.DmpSettings(generalisation=_core.Generalisation.Z_ROTATION_DILATATION)
 
 
-def grasp_configuration(scene: Scene, robot: _core.RobotModel, world: _core.CollisionWorld, tool_from_cup, seed: int):
-    """IK to the cup's start pose, nearest the home posture, collision-free."""
+def grasp_configuration(scene: Scene, robot: _core.RobotModel, tool_from_cup: np.ndarray, seed: int) -> np.ndarray:
+    """IK to the cup's start pose, nearest the home posture (the planner checks it for collision)."""
     settings = _core.IkSettings(mode=_core.IkMode.DISTANCE, timeout=0.0, max_restarts=200, seed=seed)
     target = scene.cup.pose.matrix() @ np.linalg.inv(tool_from_cup)
     result = _core.IkSolver(robot, settings).solve(target, PANDA_HOME)
@@ -82,7 +76,7 @@ def build_problem(scene: Scene, demonstration: _core.Demonstration | None = None
         raise ValueError(f"task type {scene.task.type!r} is not supported by this planner yet (expected 'pour')")
     demo = demonstration or load_demonstration(demonstration_path("pour"))
     cup = scene.cup
-    tool_from_cup = _translation(0.0, 0.0, -cup.height)  # the demonstration's tool frame is the rim centre
+    tool_from_cup = translation(0.0, 0.0, -cup.height)  # the demonstration's tool frame is the rim centre
     robot = scene.robot_model().with_tool(scene.cup.grasp.matrix() @ np.linalg.inv(tool_from_cup))
     world = collision_world(scene, robot, tool_from_cup)
     obstacles = [
@@ -95,7 +89,7 @@ def build_problem(scene: Scene, demonstration: _core.Demonstration | None = None
             [0.0, 0.0, -cup.height / 2],  # cup body
             [cup.radius, 0.0, 0.0],  # rim, both sides
             [-cup.radius, 0.0, 0.0],
-            np.linalg.inv(robot.tool)[:3, 3] - 0.0,  # the hand (tool frame origin of the arm's tip)
+            np.linalg.inv(robot.tool)[:3, 3],  # the hand: the tip link's origin in the tool frame
         ]
     )
     dmp = _core.CartesianDmp(default_dmp_settings())
@@ -110,7 +104,7 @@ def build_problem(scene: Scene, demonstration: _core.Demonstration | None = None
     transition_region = _core.pouring_transition_region(bowl, scene.task.transition_settings())
 
     start = (
-        grasp_configuration(scene, robot, world, tool_from_cup, scene.seed)
+        grasp_configuration(scene, robot, tool_from_cup, scene.seed)
         if isinstance(scene.robot.start, str)
         else np.asarray(scene.robot.start, dtype=float)
     )
@@ -118,7 +112,7 @@ def build_problem(scene: Scene, demonstration: _core.Demonstration | None = None
     cup_start = (robot.tool_pose(start))[:3, 3]
     approach = bowl[:3, 3] - cup_start
     yaw = float(np.arctan2(approach[1], approach[0]))
-    nominal_goal = _translation(*bowl[:3, 3]) @ _yaw_rotation(yaw) @ _translation(final[0, 3], 0.0, final[2, 3])
+    nominal_goal = translation(*bowl[:3, 3]) @ _yaw_rotation(yaw) @ translation(final[0, 3], 0.0, final[2, 3])
     # The demonstration's final tilt toward the bowl, reached from the start orientation by tilting
     # only (the cup's spin about its axis is the start's, as in the transition sampler).
     start_rotation = robot.tool_pose(start)[:3, :3]

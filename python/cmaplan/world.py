@@ -24,7 +24,7 @@ def cup_shapes(scene: Scene, tool_from_cup: np.ndarray | None = None) -> list[_c
     # The bottom SUPPORT_ALLOWANCE of the cup is left out, so that a cup resting on the table can be
     # lifted off it: a DMP rollout settles and tilts by a few degrees before it lifts.
     length = scene.cup.height - SUPPORT_ALLOWANCE
-    origin = origin @ _translation(0.0, 0.0, SUPPORT_ALLOWANCE + length / 2)
+    origin = origin @ translation(0.0, 0.0, SUPPORT_ALLOWANCE + length / 2)
     return [_core.CollisionShape.cylinder(scene.cup.radius, length, origin)]
 
 
@@ -40,7 +40,7 @@ def collision_world(
     world = _core.CollisionWorld(robot)
     world.add_box("table", np.asarray(scene.table.size), scene.table.pose.matrix())
     world.allow_collision(robot.base_link, "table")  # the base stands on the table
-    bowl_centre = scene.bowl.pose.matrix() @ _translation(0.0, 0.0, scene.bowl.height / 2)
+    bowl_centre = scene.bowl.pose.matrix() @ translation(0.0, 0.0, scene.bowl.height / 2)
     world.add_cylinder("bowl", scene.bowl.radius, scene.bowl.height, bowl_centre)
     for obstacle in scene.obstacles:
         if obstacle.type == "box":
@@ -61,7 +61,8 @@ def _links_touching(robot: _core.RobotModel, shapes: list[_core.CollisionShape])
     return sorted({a if b == "cup" else b for a, b in probe.contacts(q) if "cup" in (a, b)})
 
 
-def _translation(x: float, y: float, z: float) -> np.ndarray:
+def translation(x: float, y: float, z: float) -> np.ndarray:
+    """A 4x4 pure translation."""
     t = np.eye(4)
     t[:3, 3] = (x, y, z)
     return t

@@ -5,6 +5,7 @@
 #include <functional>
 #include <random>
 
+#include "panda_configurations.hpp"
 #include "cmaplan/planning/trajectory.hpp"
 
 namespace cmaplan {
@@ -12,17 +13,8 @@ namespace {
 
 using Path = std::vector<Eigen::VectorXd>;
 
-const Eigen::VectorXd& home() {
-  static const Eigen::VectorXd q = (Eigen::VectorXd(7) << 0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785).finished();
-  return q;
-}
-
-Eigen::VectorXd offset(std::initializer_list<double> d) {
-  Eigen::VectorXd q = home();
-  int i = 0;
-  for (double v : d) q[i++] += v;
-  return q;
-}
+using test_support::home;
+using test_support::offset;
 
 void expectInvalidArgument(const std::function<void()>& f, const std::string& fragment) {
   try {

@@ -3,22 +3,14 @@
 #include <cmath>
 #include <functional>
 
+#include "panda_configurations.hpp"
 #include "cmaplan/planning/validator.hpp"
 
 namespace cmaplan {
 namespace {
 
-const Eigen::VectorXd& home() {
-  static const Eigen::VectorXd q = (Eigen::VectorXd(7) << 0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785).finished();
-  return q;
-}
-
-Eigen::VectorXd offset(std::initializer_list<double> d) {
-  Eigen::VectorXd q = home();
-  int i = 0;
-  for (double v : d) q[i++] += v;
-  return q;
-}
+using test_support::home;
+using test_support::offset;
 
 // The Panda's default allowed-collision matrix takes a while to compute: build it once.
 const CollisionWorld& emptyWorld() {

@@ -129,14 +129,19 @@ struct HybridPlanner::Impl {
     }
   }
 
+  // Direct views of the state's values: these run for every state the validity checker sees.
   Eigen::VectorXd toVector(const ob::State* st) const {
-    std::vector<double> reals;
-    si->getStateSpace()->copyToReals(reals, st);
-    return Eigen::Map<const Eigen::VectorXd>(reals.data(), static_cast<long>(reals.size()));
+    if (constraint) return *st->as<ob::ConstrainedStateSpace::StateType>();
+    return Eigen::Map<const Eigen::VectorXd>(st->as<ob::RealVectorStateSpace::StateType>()->values,
+                                             problem.robot.dof());
   }
 
   void fromVector(const Eigen::VectorXd& q, ob::State* st) const {
-    si->getStateSpace()->copyFromReals(st, std::vector<double>(q.data(), q.data() + q.size()));
+    if (constraint) {
+      static_cast<Eigen::Map<Eigen::VectorXd>&>(*st->as<ob::ConstrainedStateSpace::StateType>()) = q;
+    } else {
+      Eigen::Map<Eigen::VectorXd>(st->as<ob::RealVectorStateSpace::StateType>()->values, problem.robot.dof()) = q;
+    }
   }
 
   /// Onto the upright manifold and inside the joint limits.
