@@ -1,0 +1,596 @@
+"""Benchmark reports: run records turned into the paper's Fig. 5 and Table I (section V-A).
+
+The benchmark writes one JSON object per run to a JSON Lines file (format ``cmaplan-run``, version 1)::
+
+    {"format": "cmaplan-run", "version": 1, "key": "pour/easy/07/hybrid/0", "task": "pour",
+     "level": "easy", "scene_index": 7, "scene": "easy_07", "method": "hybrid", "seed": 0,
+     "status": "solved", "message": "...", "computation_seconds": 0.21, "execution_seconds": 8.4,
+     "beads": {"total": 50, "bowl": 47, "cup": 1, "elsewhere": 2},
+     "contacts": ["water_bottle"], "simulation_seconds": 3.1,
+     "versions": {"cmaplan": "0.1.0", "pybullet": "3.2.7", "python": "3.11.7"}}
+
+``beads`` and ``execution_seconds`` are ``null`` for a run that was not simulated because it was not
+solved (``simulation_seconds`` may be ``null`` then too); such a run poured 0 beads. A simulated run
+has an ``execution_seconds``, and its bead counts add up to ``total``. Times are seconds, never negative.
+
+:func:`load_records` reads the file strictly: every line is one record with exactly the keys above, of
+the types above, and no two records share a ``key``. Errors are :class:`RecordError`, a ``ValueError``
+naming the file, the line and the key, e.g.
+``runs.jsonl:3: key 'seed': expected an integer, found str "0"``.
+
+From the records:
+
+- :func:`cumulative_counts`: for each bead count ``b``, the runs with at least ``b`` beads in the bowl
+  (one curve of Fig. 5, bottom row); :func:`plot_fig5` draws them per clutter level.
+- :func:`table_one`: per clutter level and method, the mean computation and execution times over the
+  runs with at least one bead in the bowl (Table I), plus the runs that reached the success threshold
+  (90 % of the beads) and the mean beads poured; :func:`table_one_markdown`, :func:`write_table_csv`.
+- :func:`write_report`: all of it into a folder (``cmaplan report RUNS.jsonl --out DIR``).
+"""
+
+from __future__ import annotations
+
+import contextlib
+import csv
+import dataclasses
+import json
+import math
+import os
+import tempfile
+from collections.abc import Callable, Iterable, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import IO, Any
+
+import numpy as np
+
+from .generate import LEVELS
+
+RECORD_FORMAT = "cmaplan-run"
+RECORD_VERSION = 1
+SUMMARY_FORMAT = "cmaplan-report"
+SUMMARY_VERSION = 1
+
+#: The methods, in the paper's column order: the baseline first, then the hybrid planner.
+METHODS = ("dmp", "hybrid")
+#: How the figure and the table name the methods.
+METHOD_LABELS = {"dmp": "obstacle-aware DMP", "hybrid": "hybrid planner"}
+#: Line colours of Fig. 5: the baseline orange, the hybrid planner blue.
+METHOD_COLOURS = {"dmp": "tab:orange", "hybrid": "tab:blue"}
+#: The status of a run that planned.
+SOLVED = "solved"
+#: A run succeeds when at least this percentage of the cup's beads ends up in the bowl.
+SUCCESS_PERCENT = 90
+#: The beads in the cup when no record says otherwise (the paper's 50).
+DEFAULT_BEADS = 50
+#: Size of one panel of Fig. 5 [inches] and the figure's resolution [dots per inch].
+PANEL_SIZE = (4.0, 3.2)
+DPI = 100
+
+__all__ = [
+    "DPI",
+    "METHODS",
+    "PANEL_SIZE",
+    "RecordError",
+    "RunRecords",
+    "SUCCESS_PERCENT",
+    "TableRow",
+    "bead_total",
+    "beads_in_bowl",
+    "check_record",
+    "cumulative_counts",
+    "levels_present",
+    "load_records",
+    "plot_fig5",
+    "success_beads",
+    "summary",
+    "table_one",
+    "table_one_markdown",
+    "write_report",
+    "write_table_csv",
+]
+
+
+class RecordError(ValueError):
+    """A run record that breaks the format: the message names the file, the line and the key."""
+
+
+class RunRecords(list):
+    """The records of a run file, in file order, and the warnings raised while reading it.
+
+    A plain ``list`` of record dicts with one more attribute, ``warnings``: a tuple of messages (a
+    skipped partial last line).
+    """
+
+    def __init__(self, records: Iterable[dict] = (), warnings: Sequence[str] = ()):
+        super().__init__(records)
+        self.warnings = tuple(warnings)
+
+
+# --------------------------------------------------------------------------------------------------
+# Reading run records.
+
+_NUMBER = "a number"
+_INTEGER = "an integer"
+_STRING = "a string"
+
+
+def _kind(value: Any) -> str:
+    return "null" if value is None else type(value).__name__
+
+
+def _found(value: Any) -> str:
+    text = json.dumps(value)
+    return f"{_kind(value)} {text if len(text) <= 40 else text[:37] + '...'}"
+
+
+def _is_integer(value: Any) -> bool:
+    return isinstance(value, int) and not isinstance(value, bool)
+
+
+def _is_number(value: Any) -> bool:
+    return (_is_integer(value) or isinstance(value, float)) and math.isfinite(value)
+
+
+def _check_type(key: str, value: Any, expected: str, nullable: bool = False) -> None:
+    if value is None and nullable:
+        return
+    ok = {_NUMBER: _is_number, _INTEGER: _is_integer, _STRING: lambda v: isinstance(v, str)}[expected]
+    if not ok(value):
+        expected += " or null" if nullable else ""
+        raise RecordError(f"key '{key}': expected {expected}, found {_found(value)}")
+
+
+def _check_non_negative(key: str, value: Any) -> None:
+    if value is not None and value < 0:
+        raise RecordError(f"key '{key}': expected a value >= 0, found {value!r}")
+
+
+def _check_choice(key: str, value: str, choices: Sequence[str]) -> None:
+    if value not in choices:
+        raise RecordError(f"key '{key}': expected one of {', '.join(choices)}, found {value!r}")
+
+
+def _check_beads(beads: Any) -> None:
+    if beads is None:
+        return
+    if not isinstance(beads, dict):
+        raise RecordError(f"key 'beads': expected an object or null, found {_found(beads)}")
+    parts = ("total", "bowl", "cup", "elsewhere")
+    _check_keys(beads, parts, "beads.")
+    for part in parts:
+        _check_type(f"beads.{part}", beads[part], _INTEGER)
+        _check_non_negative(f"beads.{part}", beads[part])
+    placed = beads["bowl"] + beads["cup"] + beads["elsewhere"]
+    if placed != beads["total"]:
+        raise RecordError(
+            f"key 'beads': expected bowl + cup + elsewhere = total ({beads['total']}), found {placed}"
+        )
+
+
+def _check_keys(record: dict, expected: Sequence[str], prefix: str = "") -> None:
+    for key in expected:
+        if key not in record:
+            raise RecordError(f"missing key '{prefix}{key}'")
+    for key in record:
+        if key not in expected:
+            raise RecordError(f"unknown key '{prefix}{key}' (expected one of: {', '.join(expected)})")
+
+
+#: The keys of a record and the type of each.
+_FIELDS = {
+    "format": _STRING,
+    "version": _INTEGER,
+    "key": _STRING,
+    "task": _STRING,
+    "level": _STRING,
+    "scene_index": _INTEGER,
+    "scene": _STRING,
+    "method": _STRING,
+    "seed": _INTEGER,
+    "status": _STRING,
+    "message": _STRING,
+    "computation_seconds": _NUMBER,
+    "execution_seconds": _NUMBER,
+    "beads": None,
+    "contacts": None,
+    "simulation_seconds": _NUMBER,
+    "versions": None,
+}
+_NULLABLE = {"execution_seconds", "simulation_seconds"}
+
+
+def check_record(record: Any) -> None:
+    """Raise :class:`RecordError` unless ``record`` is a valid run record (format version 1)."""
+    if not isinstance(record, dict):
+        raise RecordError(f"expected a JSON object, found {_found(record)}")
+    _check_keys(record, tuple(_FIELDS))
+    for key, expected in _FIELDS.items():
+        if expected is not None:
+            _check_type(key, record[key], expected, nullable=key in _NULLABLE)
+    if record["format"] != RECORD_FORMAT:
+        raise RecordError(f"key 'format': expected {RECORD_FORMAT!r}, found {record['format']!r}")
+    if record["version"] != RECORD_VERSION:
+        raise RecordError(f"key 'version': expected {RECORD_VERSION}, found {record['version']}")
+    _check_choice("level", record["level"], tuple(LEVELS))
+    _check_choice("method", record["method"], METHODS)
+    for key in ("scene_index", "computation_seconds", "execution_seconds", "simulation_seconds"):
+        _check_non_negative(key, record[key])
+    _check_beads(record["beads"])
+    if record["beads"] is not None and record["execution_seconds"] is None:
+        raise RecordError("key 'execution_seconds': expected a number for a simulated run, found null")
+    contacts = record["contacts"]
+    if not isinstance(contacts, list) or not all(isinstance(c, str) for c in contacts):
+        raise RecordError(f"key 'contacts': expected a list of strings, found {_found(contacts)}")
+    versions = record["versions"]
+    if not isinstance(versions, dict) or not all(isinstance(v, str) for v in versions.values()):
+        raise RecordError(f"key 'versions': expected an object of strings, found {_found(versions)}")
+
+
+def _object_without_duplicates(pairs: list[tuple[str, Any]]) -> dict:
+    record = {}
+    for key, value in pairs:
+        if key in record:
+            raise RecordError(f"key '{key}' appears twice in one object")
+        record[key] = value
+    return record
+
+
+def _reject_constant(name: str) -> None:
+    raise RecordError(f"expected finite numbers, found {name}")
+
+
+def _parse_line(line: bytes) -> Any:
+    """The JSON value on one line; ``json.JSONDecodeError`` or ``UnicodeDecodeError`` if it is none."""
+    return json.loads(
+        line.decode("utf-8"), object_pairs_hook=_object_without_duplicates, parse_constant=_reject_constant
+    )
+
+
+def load_records(path: str | os.PathLike, allow_partial_tail: bool = False) -> RunRecords:
+    """Read a run file (JSON Lines, one record per line), strictly.
+
+    Every line must be a valid record (see :func:`check_record`) and no two may share a ``key``.
+
+    Parameters
+    ----------
+    path
+        The run file.
+    allow_partial_tail
+        Skip a last line that is not valid JSON and has no newline after it: what an interrupted
+        benchmark leaves behind. The skipped line is reported in the result's ``warnings``. With
+        ``False`` (the default) such a line is an error like any other.
+
+    Returns
+    -------
+    RunRecords
+        The records in file order (a list of dicts) with the ``warnings``.
+
+    Raises
+    ------
+    RecordError
+        ``"FILE:LINE: message"`` for the first line that breaks the format.
+    """
+    source = str(path)
+    data = Path(path).read_bytes()
+    lines = data.split(b"\n")
+    if lines[-1] == b"":  # the newline that ends the last line
+        lines.pop()
+    records: list[dict] = []
+    warnings: list[str] = []
+    seen: dict[str, int] = {}
+    for number, line in enumerate(lines, start=1):
+        try:
+            try:
+                record = _parse_line(line)
+            except (json.JSONDecodeError, UnicodeDecodeError) as error:
+                if allow_partial_tail and number == len(lines) and not data.endswith(b"\n"):
+                    warnings.append(
+                        f"{source}:{number}: skipped a partial last line ({len(line)} bytes, "
+                        "no newline, not valid JSON): the benchmark was interrupted"
+                    )
+                    break
+                raise RecordError(f"expected one JSON object per line, found invalid JSON: {error}") from None
+            check_record(record)
+            if record["key"] in seen:
+                first = seen[record["key"]]
+                raise RecordError(f"key 'key': duplicate run {record['key']!r}, first on line {first}")
+        except RecordError as error:
+            raise RecordError(f"{source}:{number}: {error}") from None
+        seen[record["key"]] = number
+        records.append(record)
+    return RunRecords(records, warnings)
+
+
+# --------------------------------------------------------------------------------------------------
+# Fig. 5 and Table I.
+
+
+def beads_in_bowl(record: dict) -> int:
+    """The beads a run poured into the bowl: 0 when it was not simulated."""
+    return 0 if record["beads"] is None else record["beads"]["bowl"]
+
+
+def success_beads(total: int) -> int:
+    """The fewest beads in the bowl that count as success: ``SUCCESS_PERCENT`` of ``total``, rounded up."""
+    return -(-total * SUCCESS_PERCENT // 100)
+
+
+def bead_total(records: Iterable[dict]) -> int:
+    """The beads in the cup, the same for every simulated run; :data:`DEFAULT_BEADS` when none was.
+
+    Raises ``ValueError`` when runs disagree: their curves and success rates would not compare.
+    """
+    totals = sorted({r["beads"]["total"] for r in records if r["beads"] is not None})
+    if len(totals) > 1:
+        raise ValueError(f"expected the same bead total in every simulated run, found {totals}")
+    return totals[0] if totals else DEFAULT_BEADS
+
+
+def levels_present(records: Iterable[dict]) -> list[str]:
+    """The clutter levels that have runs, in the order easy, medium, hard."""
+    present = {r["level"] for r in records}
+    return [level for level in LEVELS if level in present]
+
+
+def _select(records: Iterable[dict], method: str, level: str) -> list[dict]:
+    return [r for r in records if r["method"] == method and r["level"] == level]
+
+
+def cumulative_counts(
+    records: Iterable[dict], method: str, level: str, total: int = DEFAULT_BEADS
+) -> np.ndarray:
+    """For each bead count ``b`` in ``0..total``, the runs of ``method`` at ``level`` with at least
+    ``b`` beads in the bowl (a run that was not simulated poured 0 beads).
+
+    Returns
+    -------
+    numpy.ndarray
+        Shape ``(total + 1,)``, integers, non-increasing; element 0 is the number of runs.
+    """
+    if total < 0:
+        raise ValueError(f"expected total >= 0, got {total}")
+    poured = np.array([beads_in_bowl(r) for r in _select(records, method, level)], dtype=np.int64)
+    b = np.arange(total + 1)
+    return (poured[None, :] >= b[:, None]).sum(axis=1)
+
+
+@dataclass(frozen=True)
+class TableRow:
+    """One clutter level and method of Table I (times over the runs that poured at least one bead)."""
+
+    level: str
+    method: str
+    runs: int  #: runs of this method at this level
+    solved: int  #: runs whose status is ``solved``
+    poured: int  #: runs with at least one bead in the bowl
+    mean_computation_seconds: float | None  #: over the ``poured`` runs; None when there are none
+    mean_execution_seconds: float | None  #: over the ``poured`` runs; None when there are none
+    success_beads: int  #: the fewest beads in the bowl that count as success
+    successes: int  #: runs with at least ``success_beads`` beads in the bowl
+    mean_beads: float  #: beads in the bowl, averaged over all ``runs``
+
+    @property
+    def success_rate(self) -> float:
+        """The fraction of runs that succeeded."""
+        return self.successes / self.runs
+
+
+def _mean(values: list[float]) -> float | None:
+    return float(np.mean(values)) if values else None
+
+
+def _row(level: str, method: str, runs: list[dict], threshold: int) -> TableRow:
+    poured = [r for r in runs if beads_in_bowl(r) >= 1]
+    return TableRow(
+        level=level,
+        method=method,
+        runs=len(runs),
+        solved=sum(r["status"] == SOLVED for r in runs),
+        poured=len(poured),
+        mean_computation_seconds=_mean([r["computation_seconds"] for r in poured]),
+        mean_execution_seconds=_mean([r["execution_seconds"] for r in poured]),
+        success_beads=threshold,
+        successes=sum(beads_in_bowl(r) >= threshold for r in runs),
+        mean_beads=float(np.mean([beads_in_bowl(r) for r in runs])),
+    )
+
+
+def table_one(records: Sequence[dict]) -> list[TableRow]:
+    """Table I: one row per clutter level present (easy, medium, hard) and method present at it
+    (the obstacle-aware DMP, then the hybrid planner)."""
+    threshold = success_beads(bead_total(records))
+    rows = []
+    for level in levels_present(records):
+        for method in METHODS:
+            runs = _select(records, method, level)
+            if runs:
+                rows.append(_row(level, method, runs, threshold))
+    return rows
+
+
+def _cell(value: float | None, digits: int) -> str:
+    return "–" if value is None else f"{value:.{digits}f}"
+
+
+def table_one_markdown(rows: Sequence[TableRow]) -> str:
+    """Table I as a Markdown table: a row per clutter level; the columns of the paper (computation and
+    execution times of the obstacle-aware DMP, then of the hybrid planner), then per method the runs
+    that poured at least one bead (of all runs), the runs that reached the success threshold and the
+    mean beads in the bowl. A method without runs at a level, or without a run that poured, shows "–".
+    """
+    by_key = {(row.level, row.method): row for row in rows}
+    thresholds = sorted({row.success_beads for row in rows})
+    success = f">= {thresholds[0]} beads" if len(thresholds) == 1 else f">= {SUCCESS_PERCENT} % beads"
+    columns = ["clutter"]
+    times = ("computation (s)", "execution (s)")
+    columns += [f"{METHOD_LABELS[m]} {part}" for m in METHODS for part in times]
+    for part in ("runs poured", f"runs {success}", "mean beads"):
+        columns += [f"{METHOD_LABELS[m]} {part}" for m in METHODS]
+    alignment = "|" + "|".join([":---"] + ["---:"] * (len(columns) - 1)) + "|"
+    lines = ["| " + " | ".join(columns) + " |", alignment]
+    for level in [lv for lv in LEVELS if any(row.level == lv for row in rows)]:
+        found = [by_key.get((level, m)) for m in METHODS]
+        cells = [level]
+        for row in found:
+            cells += ["–", "–"] if row is None else [
+                _cell(row.mean_computation_seconds, 3),
+                _cell(row.mean_execution_seconds, 2),
+            ]
+        cells += ["–" if row is None else f"{row.poured} / {row.runs}" for row in found]
+        cells += ["–" if row is None else f"{row.successes} / {row.runs}" for row in found]
+        cells += ["–" if row is None else f"{row.mean_beads:.1f}" for row in found]
+        lines.append("| " + " | ".join(cells) + " |")
+    caption = (
+        "Table I: mean computation and execution times over the runs with at least one bead in the bowl; "
+        f"success is at least {SUCCESS_PERCENT} % of the beads in the bowl."
+    )
+    return caption + "\n\n" + "\n".join(lines) + "\n"
+
+
+def _csv_fields() -> list[str]:
+    return [f.name for f in dataclasses.fields(TableRow)] + ["success_rate"]
+
+
+def _write_csv(rows: Sequence[TableRow], f: IO[str]) -> None:
+    writer = csv.DictWriter(f, fieldnames=_csv_fields(), lineterminator="\n")
+    writer.writeheader()
+    for row in rows:
+        values = dataclasses.asdict(row) | {"success_rate": row.success_rate}
+        writer.writerow({k: "" if v is None else v for k, v in values.items()})
+
+
+def write_table_csv(rows: Sequence[TableRow], path: str | os.PathLike) -> Path:
+    """Write Table I as CSV, one row per level and method (an empty cell for a mean with no runs)."""
+    path = Path(path)
+    _write_atomically(path, lambda f: _write_csv(rows, f))
+    return path
+
+
+def summary(records: Sequence[dict]) -> dict:
+    """Per clutter level and method: runs, solved runs, mean beads in the bowl and success rate."""
+    rows = table_one(records)
+    levels: dict[str, dict] = {}
+    for row in rows:
+        levels.setdefault(row.level, {})[row.method] = {
+            "runs": row.runs,
+            "solved": row.solved,
+            "mean_beads": row.mean_beads,
+            "successes": row.successes,
+            "success_rate": row.success_rate,
+        }
+    return {
+        "format": SUMMARY_FORMAT,
+        "version": SUMMARY_VERSION,
+        "beads": bead_total(records),
+        "success_beads": success_beads(bead_total(records)),
+        "levels": levels,
+    }
+
+
+def plot_fig5(records: Sequence[dict], path: str | os.PathLike, total: int | None = None) -> Path:
+    """Draw Fig. 5 (bottom row) as a PNG: a panel per clutter level present, the runs with at least
+    ``b`` beads in the bowl over ``b = 0..total``, the obstacle-aware DMP in orange and the hybrid
+    planner in blue.
+
+    ``total`` defaults to the records' :func:`bead_total`. The figure is ``PANEL_SIZE`` inches per
+    panel at ``DPI``; it is written through a temporary file in the same folder.
+    """
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+    from matplotlib.ticker import MaxNLocator
+
+    levels = levels_present(records)
+    if not levels:
+        raise ValueError(f"expected runs to plot, found none (levels: {', '.join(LEVELS)})")
+    total = bead_total(records) if total is None else total
+    width, height = PANEL_SIZE
+    figure = Figure(figsize=(width * len(levels), height), dpi=DPI, layout="constrained")
+    FigureCanvasAgg(figure)
+    axes = figure.subplots(1, len(levels), squeeze=False)[0]
+    # The runs with at least x beads are constant on (b - 1, b]: each count is held to the left of its b,
+    # from x = -1 on, so that the count at b = 0 (all runs) shows as well.
+    beads = np.arange(-1, total + 1)
+    for ax, level in zip(axes, levels):
+        runs = 0
+        for method in METHODS:
+            counts = cumulative_counts(records, method, level, total)
+            if counts[0] == 0:
+                continue
+            runs = max(runs, int(counts[0]))
+            ax.step(
+                beads,
+                np.concatenate([counts[:1], counts]),
+                where="pre",
+                color=METHOD_COLOURS[method],
+                label=METHOD_LABELS[method],
+            )
+        ax.set_title(level)
+        ax.set_xlim(-1, total)
+        ax.set_ylim(0, runs * 1.05 + 0.5)
+        ax.yaxis.set_major_locator(MaxNLocator(integer=True))
+        ax.set_xlabel("beads in the bowl, b")
+        ax.grid(alpha=0.3)
+        ax.legend(loc="upper right", fontsize="small")
+    axes[0].set_ylabel("runs with at least b beads")
+    task = ", ".join(sorted({r["task"] for r in records}))
+    figure.suptitle(f"{task}: runs with at least b of {total} beads in the bowl")
+    path = Path(path)
+    _write_atomically(path, lambda f: figure.savefig(f, format="png", dpi=DPI), binary=True)
+    return path
+
+
+def write_report(
+    records_path: str | os.PathLike, out_dir: str | os.PathLike, allow_partial_tail: bool = False
+) -> dict[str, Path]:
+    """Read a run file and write its report to ``out_dir``: ``fig5.png`` (:func:`plot_fig5`),
+    ``table1.md`` (:func:`table_one_markdown`), ``table1.csv`` (:func:`write_table_csv`) and
+    ``summary.json`` (:func:`summary`, plus the run file and the loader's warnings).
+
+    Every file is written through a temporary file in ``out_dir``, so none is left half-written.
+
+    Returns
+    -------
+    dict
+        ``{"fig5": path, "table1_markdown": path, "table1_csv": path, "summary": path}``.
+    """
+    records = load_records(records_path, allow_partial_tail=allow_partial_tail)
+    if not records:
+        raise ValueError(f"{records_path}: expected at least one run record, found none")
+    tasks = sorted({r["task"] for r in records})
+    if len(tasks) > 1:
+        raise ValueError(f"{records_path}: expected runs of one task, found {', '.join(tasks)}")
+    out = Path(out_dir)
+    rows = table_one(records)
+    paths = {
+        "fig5": out / "fig5.png",
+        "table1_markdown": out / "table1.md",
+        "table1_csv": out / "table1.csv",
+        "summary": out / "summary.json",
+    }
+    plot_fig5(records, paths["fig5"])
+    markdown = table_one_markdown(rows)
+    _write_atomically(paths["table1_markdown"], lambda f: f.write(markdown))
+    write_table_csv(rows, paths["table1_csv"])
+    document = summary(records) | {
+        "task": tasks[0],
+        "records": str(records_path),
+        "warnings": list(records.warnings),
+    }
+    _write_atomically(paths["summary"], lambda f: f.write(json.dumps(document, indent=2) + "\n"))
+    return paths
+
+
+def _write_atomically(path: Path, write: Callable[[IO], Any], binary: bool = False) -> None:
+    """Call ``write`` on a temporary file next to ``path``, then move it onto ``path`` in one step."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    try:
+        os.chmod(tmp, 0o644)  # mkstemp's file is private to its owner; a report is to be read
+        with os.fdopen(fd, "wb") if binary else os.fdopen(fd, "w", encoding="utf-8", newline="") as f:
+            write(f)
+        os.replace(tmp, path)
+    except BaseException:
+        with contextlib.suppress(FileNotFoundError):
+            os.unlink(tmp)
+        raise
