@@ -1,5 +1,6 @@
 // Python bindings: scoring, the transition sampler's problem, the hybrid planner and the DMP baseline.
 
+#include <cmath>
 #include <csignal>
 
 #include "bindings.hpp"
@@ -30,6 +31,8 @@ py::dict statsDict(const PlanStats& s) {
   d["transition_no_ik"] = s.sampler.no_ik;
   d["transition_in_collision"] = s.sampler.start_invalid;
   d["rollouts_invalid"] = s.sampler.rollout_invalid;
+  d["rollouts_spilling"] = s.sampler.spills;
+  d["rollouts_goal_missed"] = s.sampler.goal_missed;
   d["rollouts_below_threshold"] = s.sampler.below_threshold;
   d["region_relaxations"] = s.sampler.relaxations;
   d["sampling_seconds"] = s.sampling_seconds;
@@ -88,7 +91,7 @@ void exposeProblem(py::module_& m) {
       .def(py::init([](const RobotModel& robot, const CollisionWorld& world, const ObstaclePotential& potential,
                        const py::object& control_points, const CartesianDmp& dmp, const TaskSpaceRegion& transition,
                        const TaskSpaceRegion& goal, const py::object& nominal_goal, const py::object& start,
-                       const py::object& upright_axis) {
+                       const py::object& upright_axis, double spill_radius, double spill_tilt) {
              require(dmp.trained(), "MotorActionProblem: the DMP is not trained (call imitate first)");
              MotorActionProblem p{robot,
                                   world,
@@ -101,14 +104,23 @@ void exposeProblem(py::module_& m) {
                                   vectorArg(start, robot.dof(), "start"),
                                   vectorArg(upright_axis, 3, "upright_axis")};
              require(p.upright_axis.norm() > 1e-9, "upright_axis: expected a non-zero vector");
+             require(std::isfinite(spill_radius) && spill_radius >= 0,
+                     "spill_radius: expected >= 0 m, got " + std::to_string(spill_radius));
+             require(spill_tilt > 0 && spill_tilt <= M_PI,
+                     "spill_tilt: expected an angle in (0, pi] rad, got " + std::to_string(spill_tilt));
+             p.spill_radius = spill_radius;
+             p.spill_tilt = spill_tilt;
              return p;
            }),
            py::arg("robot"), py::arg("world"), py::arg("potential"), py::arg("control_points"), py::arg("dmp"),
            py::arg("transition_region"), py::arg("goal_region"), py::arg("nominal_goal"), py::arg("start"),
-           py::arg("upright_axis") = Eigen::Vector3d::UnitZ())
+           py::arg("upright_axis") = Eigen::Vector3d::UnitZ(), py::arg("spill_radius") = 0.0,
+           py::arg("spill_tilt") = M_PI)
       .def_readonly("robot", &MotorActionProblem::robot)
       .def_readonly("world", &MotorActionProblem::world)
       .def_readonly("start", &MotorActionProblem::start)
+      .def_readonly("spill_radius", &MotorActionProblem::spill_radius, "[m]")
+      .def_readonly("spill_tilt", &MotorActionProblem::spill_tilt, "[rad]")
       .def_property_readonly("nominal_goal", [](const MotorActionProblem& p) { return poseToMatrix(p.nominal_goal); });
 }
 
@@ -126,7 +138,9 @@ void exposePlanner(py::module_& m) {
             .def_readwrite("relax_position", &TransitionSamplerSettings::relax_position)
             .def_readwrite("relax_angle", &TransitionSamplerSettings::relax_angle)
             .def_readwrite("max_relaxations", &TransitionSamplerSettings::max_relaxations)
-            .def_readwrite("align_goal_yaw", &TransitionSamplerSettings::align_goal_yaw);
+            .def_readwrite("align_goal_yaw", &TransitionSamplerSettings::align_goal_yaw)
+            .def_readwrite("goal_position_tolerance", &TransitionSamplerSettings::goal_position_tolerance, "[m]")
+            .def_readwrite("goal_angle_tolerance", &TransitionSamplerSettings::goal_angle_tolerance, "[rad]");
       });
   bindSettings<HybridPlannerSettings>(
       m, "HybridPlannerSettings", "Limits, tree and heap parameters of the hybrid planner.", [](auto& c) {

@@ -1759,7 +1759,7 @@ class MotorActionProblem:
     """
     A complex motor action to plan: robot holding its tool, scene, DMP, regions.
     """
-    def __init__(self, robot: RobotModel, world: CollisionWorld, potential: ObstaclePotential, control_points: typing.Any, dmp: CartesianDmp, transition_region: TaskSpaceRegion, goal_region: TaskSpaceRegion, nominal_goal: typing.Any, start: typing.Any, upright_axis: typing.Any = ...) -> None:
+    def __init__(self, robot: RobotModel, world: CollisionWorld, potential: ObstaclePotential, control_points: typing.Any, dmp: CartesianDmp, transition_region: TaskSpaceRegion, goal_region: TaskSpaceRegion, nominal_goal: typing.Any, start: typing.Any, upright_axis: typing.Any = ..., spill_radius: typing.SupportsFloat | typing.SupportsIndex = 0.0, spill_tilt: typing.SupportsFloat | typing.SupportsIndex = 3.141592653589793) -> None:
         ...
     @property
     def nominal_goal(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[4, 4]"]:
@@ -1767,6 +1767,16 @@ class MotorActionProblem:
     @property
     def robot(self) -> RobotModel:
         ...
+    @property
+    def spill_radius(self) -> float:
+        """
+        [m]
+        """
+    @property
+    def spill_tilt(self) -> float:
+        """
+        [rad]
+        """
     @property
     def start(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
         ...
@@ -1783,6 +1793,22 @@ class TransitionSamplerSettings:
     def __init__(self, **kwargs) -> None:
         ...
     def __repr__(self) -> str:
+        ...
+    @property
+    def goal_angle_tolerance(self) -> float:
+        """
+        [rad]
+        """
+    @goal_angle_tolerance.setter
+    def goal_angle_tolerance(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def goal_position_tolerance(self) -> float:
+        """
+        [m]
+        """
+    @goal_position_tolerance.setter
+    def goal_position_tolerance(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def ik_restarts(self) -> int:

@@ -19,6 +19,11 @@ from .world import PANDA_HOME, collision_world, translation
 
 METHODS = ("hybrid", "dmp")
 
+#: The cup may lean at most this far from upright [rad] ...
+POUR_SPILL_TILT = float(np.radians(45.0))
+#: ... until its rim centre is within the bowl's radius plus this margin [m] of the pour's goal.
+POUR_SPILL_MARGIN = 0.02
+
 
 def _yaw_rotation(yaw: float) -> np.ndarray:
     c, s = np.cos(yaw), np.sin(yaw)
@@ -129,6 +134,8 @@ def build_problem(scene: Scene, demonstration: _core.Demonstration | None = None
         nominal_goal=nominal_goal,
         start=start,
         upright_axis=np.array([0.0, 0.0, 1.0]),
+        spill_radius=scene.bowl.radius + POUR_SPILL_MARGIN,
+        spill_tilt=POUR_SPILL_TILT,
     )
     return PlanningSetup(scene, problem, robot, tool_from_cup, demo)
 

@@ -285,8 +285,10 @@ TEST(CartesianDmp, RolloutMatchesAPlainReferenceIntegrator) {
     max_turn = std::max(max_turn, angleBetween(r.poses[step].linear(), q.toRotationMatrix()));
   }
   EXPECT_GT(min_c, 0.05);  // the clamp never acted, so the reference applies
-  EXPECT_LT(max_position, 1e-9);
-  EXPECT_LT(max_turn, 1e-9);
+  // The rollout's forces come from bodyForce()'s float32 kernel (relative error ~1e-6 against the
+  // double reference), the obstacle moves the tool by > 1 mm: 1e-7 m is 1e-4 of its effect.
+  EXPECT_LT(max_position, 1e-7);
+  EXPECT_LT(max_turn, 1e-7);
 }
 
 TEST(CartesianDmp, ForcingMapHandlesDegenerateVectors) {

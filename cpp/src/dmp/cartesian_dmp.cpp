@@ -3,6 +3,8 @@
 #include "cmaplan/dmp/cartesian_dmp.hpp"
 
 #include <Eigen/Cholesky>
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <stdexcept>
 #include <string>
@@ -391,6 +393,8 @@ void CartesianDmp::integrate(const Boundary& b, const ObstaclePotential* potenti
   };
   record(0);
 
+  constexpr size_t kBatch = 8;
+  std::array<Eigen::Vector3d, kBatch> arms, point_velocities;
   const PhaseSample* phase = table_.data();
   for (size_t i = 1; i <= steps; ++i) {
     for (size_t j = 0; j < sub; ++j, ++phase) {
@@ -399,12 +403,18 @@ void CartesianDmp::integrate(const Boundary& b, const ObstaclePotential* potenti
           K * (quaternionLog2(b.qg * q.conjugate()) - phase->s * dr + b.orientation_map * phase->f_orientation) -
           D * eta;
       if (avoid) {
+        // All control points in one call, up to kBatch at a time (no allocation).
         const Eigen::Vector3d velocity = v * inverse_tau, omega = eta * inverse_tau;
-        for (const Eigen::Vector3d& offset : points) {
-          const Eigen::Vector3d arm = rotation * offset;
-          const Eigen::Vector3d f = potential->force(x + arm, velocity + omega.cross(arm));
+        for (size_t first = 0; first < points.size(); first += kBatch) {
+          const size_t count = std::min(kBatch, points.size() - first);
+          for (size_t n = 0; n < count; ++n) {
+            arms[n] = rotation * points[first + n];
+            point_velocities[n] = velocity + omega.cross(arms[n]);
+          }
+          Eigen::Vector3d f, torque;
+          potential->bodyForce(x, arms.data(), point_velocities.data(), count, f, torque_gain > 0 ? &torque : nullptr);
           acc += f;
-          if (torque_gain > 0) acc_turn += torque_gain * arm.cross(f);
+          if (torque_gain > 0) acc_turn += torque_gain * torque;
         }
       }
       v += k * acc;

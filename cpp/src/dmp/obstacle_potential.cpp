@@ -3,6 +3,7 @@
 #include "cmaplan/dmp/obstacle_potential.hpp"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__)
 #include <immintrin.h>
@@ -73,6 +74,37 @@ bool isRigid(const Pose& pose) {
   return pose.matrix().allFinite() && (r * r.transpose() - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff() < 1e-6 &&
          r.determinant() > 0;
 }
+
+// Fields of bodyForce()'s float32 pair lanes (ObstaclePotential::pair_lanes_), in strides.
+enum PairField : size_t {
+  kRotation = 0,        // rows of R^T (9)
+  kCentreHigh = 9,      // float(c)
+  kCentreLow = 12,      // float(c - float(c)): x - c keeps double accuracy where x and c are close
+  kInverseAxes = 15,    // 1 / a_i
+  kBound = 18,          // cutoff bounds, rounded up
+  kHalfPower = 21,      // n_i
+  kGradientScale = 24,  // e_i / a_i
+  kHessian = 27,        // e_i (e_i - 1) / a_i^2
+  kPairFields = 30,
+};
+constexpr size_t kPairWindow = 16;  // pairs per float32 instruction, at most (AVX-512)
+constexpr size_t kBodyPoints = 8;   // points per pair kernel call
+
+// Up to kBodyPoints points of one body for the pair kernel: x = high + low (floats), velocities, arms
+// and 1 / |v|, one table of 8 floats each (the kernel picks the entry of each lane's point).
+struct BodyLanes {
+  alignas(32) float x_high[3][8];
+  alignas(32) float x_low[3][8];
+  alignas(32) float v[3][8];
+  alignas(32) float arm[3][8];
+  alignas(32) float inverse_speed[8];
+};
+
+struct BodyConstants {
+  float static_gain, static_eta, dynamic_gain, dynamic_eta;
+  float min_isopotential, isopotential_limit, max_force;
+  bool use_static, use_dynamic, eta_half;  // eta_half: dynamic_eta = 0.5, else 1 (dynamic_beta = 2)
+};
 
 // Inflation a_i / h_i of the least-volume superquadric through a box corner: sum_i (h_i / a_i)^e_i = 1
 // with (h_i / a_i)^e_i proportional to 1 / e_i (Lagrange on sum_i log(a_i)); `inverse_sum` = sum 1/e_i
@@ -209,6 +241,38 @@ void ObstaclePotential::add(const Superquadric& superquadric) {
     b.gradient_scale[i].v[lane] = e * inverse;
     b.hessian[i].v[lane] = e * (e - 1) * inverse * inverse;
     max_half_power_ = std::max(max_half_power_, superquadric.exponents()[i] / 2);
+  }
+  // The float32 lanes: grown by doubling (all rewritten), else the new obstacle and the cyclic tail.
+  const size_t count = obstacles_.size();
+  if (pair_stride_ < count + kPairWindow) {
+    pair_stride_ = std::max<size_t>(8, 2 * count) + kPairWindow;
+    pair_lanes_.assign(kPairFields * pair_stride_, 0.0f);
+    for (size_t j = 0; j < count + kPairWindow; ++j) writePairLanes(j, j % count);
+  } else {
+    for (size_t j = count - 1; j < count + kPairWindow; ++j) writePairLanes(j, j % count);
+  }
+}
+
+void ObstaclePotential::writePairLanes(size_t position, size_t obstacle) {
+  const Block& b = blocks_[obstacle / 4];
+  const size_t l = obstacle % 4;
+  auto put = [&](size_t field, double value) {
+    pair_lanes_[field * pair_stride_ + position] = static_cast<float>(value);
+  };
+  for (size_t i = 0; i < 9; ++i) put(kRotation + i, b.r[i].v[l]);
+  for (size_t i = 0; i < 3; ++i) {
+    const double c = b.c[i].v[l];
+    const float high = static_cast<float>(c);
+    put(kCentreHigh + i, high);
+    put(kCentreLow + i, c - static_cast<double>(high));
+    put(kInverseAxes + i, b.inverse_axes[i].v[l]);
+    const float bound = static_cast<float>(b.bound[i].v[l]);
+    pair_lanes_[(kBound + i) * pair_stride_ + position] =
+        static_cast<double>(bound) < b.bound[i].v[l] ? std::nextafter(bound, std::numeric_limits<float>::infinity())
+                                                     : bound;
+    put(kHalfPower + i, b.half_power[i].v[l]);
+    put(kGradientScale + i, b.gradient_scale[i].v[l]);
+    put(kHessian + i, b.hessian[i].v[l]);
   }
 }
 
@@ -405,7 +469,75 @@ void blockForces(const ObstaclePotential::Block* blocks, size_t count, const For
   out[2] = (fz[0] + fz[1]) + (fz[2] + fz[3]);
 }
 
+// The float32 pair kernel of bodyForce(), eight lanes.
+namespace avx2 {
+struct Lanes {
+  static constexpr int kWidth = 8;
+  typedef float F __attribute__((vector_size(32)));
+  typedef int I __attribute__((vector_size(32)));
+  typedef __m256d D;
+  static CMAPLAN_INLINE F load(const float* p) { return _mm256_loadu_ps(p); }
+  // values[index[l] % 8] in lane l (`values`: 8 floats, 32-byte aligned).
+  static CMAPLAN_INLINE F table(const float* values, I index) {
+    return _mm256_permutevar8x32_ps(_mm256_load_ps(values), __m256i(index));
+  }
+  static CMAPLAN_INLINE F max(F a, F b) { return _mm256_max_ps(a, b); }
+  static CMAPLAN_INLINE bool any(I m) { return _mm256_movemask_ps(_mm256_castsi256_ps(__m256i(m))) != 0; }
+  static CMAPLAN_INLINE F rcp(F x) { return _mm256_rcp_ps(x); }      // 12-bit estimate
+  static CMAPLAN_INLINE F rsqrt(F x) { return _mm256_rsqrt_ps(x); }  // 12-bit estimate
+  static CMAPLAN_INLINE D zero() { return _mm256_setzero_pd(); }
+  // Adds the lanes of x to a double accumulator (lanes l and l + 4 in lane l).
+  static CMAPLAN_INLINE void accumulate(F x, D& sum) {
+    sum = _mm256_add_pd(sum, _mm256_add_pd(_mm256_cvtps_pd(_mm256_castps256_ps128(x)),
+                                           _mm256_cvtps_pd(_mm256_extractf128_ps(x, 1))));
+  }
+  static CMAPLAN_INLINE double sum(D s) {
+    const __m128d h = _mm_add_pd(_mm256_castpd256_pd128(s), _mm256_extractf128_pd(s, 1));
+    return _mm_cvtsd_f64(_mm_add_sd(h, _mm_unpackhi_pd(h, h)));
+  }
+};
+#include "cmaplan/dmp/obstacle_pair_kernel.hpp"
+}  // namespace avx2
+
 }  // namespace
+#pragma GCC pop_options
+
+// The same pair kernel sixteen lanes wide.
+#pragma GCC push_options
+#pragma GCC target("avx512f,avx2,fma")
+// GCC 12's AVX-512 intrinsics leave their pass-through operand undefined on purpose, which
+// -Wmaybe-uninitialized and -Wuninitialized report at -O3.
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#pragma GCC diagnostic ignored "-Wuninitialized"
+namespace {
+namespace avx512 {
+struct Lanes {
+  static constexpr int kWidth = 16;
+  typedef float F __attribute__((vector_size(64)));
+  typedef int I __attribute__((vector_size(64)));
+  typedef __m512d D;
+  static CMAPLAN_INLINE F load(const float* p) { return _mm512_loadu_ps(p); }
+  // values[index[l] % 8] in lane l (`values`: 8 floats, 32-byte aligned).
+  static CMAPLAN_INLINE F table(const float* values, I index) {
+    return _mm512_permutexvar_ps(__m512i(index & 7), _mm512_castps256_ps512(_mm256_load_ps(values)));
+  }
+  static CMAPLAN_INLINE F max(F a, F b) { return _mm512_max_ps(a, b); }
+  static CMAPLAN_INLINE bool any(I m) { return _mm512_test_epi32_mask(__m512i(m), __m512i(m)) != 0; }
+  static CMAPLAN_INLINE F rcp(F x) { return _mm512_rcp14_ps(x); }      // 14-bit estimate
+  static CMAPLAN_INLINE F rsqrt(F x) { return _mm512_rsqrt14_ps(x); }  // 14-bit estimate
+  static CMAPLAN_INLINE D zero() { return _mm512_setzero_pd(); }
+  // Adds the lanes of x to a double accumulator (lanes l and l + 8 in lane l).
+  static CMAPLAN_INLINE void accumulate(F x, D& sum) {
+    const __m256 high = _mm256_castpd_ps(_mm512_extractf64x4_pd(_mm512_castps_pd(x), 1));
+    sum = _mm512_add_pd(sum, _mm512_add_pd(_mm512_cvtps_pd(_mm512_castps512_ps256(x)), _mm512_cvtps_pd(high)));
+  }
+  static CMAPLAN_INLINE double sum(D s) { return _mm512_reduce_add_pd(s); }
+};
+#include "cmaplan/dmp/obstacle_pair_kernel.hpp"
+}  // namespace avx512
+}  // namespace
+#pragma GCC diagnostic pop
 #pragma GCC pop_options
 
 namespace {
@@ -416,6 +548,14 @@ bool cpuHasAvx2() {
   }();
   return has;
 }
+std::atomic<bool> avx512_allowed{true};
+bool cpuHasAvx512() {
+  static const bool has = [] {
+    __builtin_cpu_init();
+    return cpuHasAvx2() && __builtin_cpu_supports("avx512f");
+  }();
+  return has && avx512_allowed.load(std::memory_order_relaxed);
+}
 }  // namespace
 #endif
 
@@ -424,6 +564,22 @@ bool ObstaclePotential::vectorised() {
   return cpuHasAvx2();
 #else
   return false;
+#endif
+}
+
+int ObstaclePotential::bodyLanes() {
+#ifdef CMAPLAN_HAVE_AVX2_KERNEL
+  return cpuHasAvx512() ? 16 : cpuHasAvx2() ? 8 : 0;
+#else
+  return 0;
+#endif
+}
+
+void ObstaclePotential::allowAvx512(bool allowed) {
+#ifdef CMAPLAN_HAVE_AVX2_KERNEL
+  avx512_allowed.store(allowed, std::memory_order_relaxed);
+#else
+  (void)allowed;
 #endif
 }
 
@@ -439,6 +595,66 @@ Eigen::Vector3d ObstaclePotential::force(const Eigen::Vector3d& x, const Eigen::
   }
 #endif
   return scalarForce(x, v);
+}
+
+void ObstaclePotential::bodyForce(const Eigen::Vector3d& origin, const Eigen::Vector3d* arms,
+                                  const Eigen::Vector3d* velocities, size_t count, Eigen::Vector3d& force,
+                                  Eigen::Vector3d* torque) const {
+  force.setZero();
+  if (torque != nullptr) torque->setZero();
+  if (obstacles_.empty()) return;
+#ifdef CMAPLAN_HAVE_AVX2_KERNEL
+  const ObstaclePotentialSettings& s = settings_;
+  const bool fast_dynamic = s.dynamic_gain == 0 || (s.dynamic_beta == 2.0 && (s.dynamic_eta == 0.5 || s.dynamic_eta == 1.0));
+  if (cpuHasAvx2() && fast_dynamic && max_half_power_ <= 3) {
+    const float limit = static_cast<float>(std::min(s.cutoff_isopotential, 1e18));
+    const BodyConstants k{static_cast<float>(s.static_gain),
+                          static_cast<float>(s.static_eta),
+                          static_cast<float>(s.dynamic_gain),
+                          static_cast<float>(s.dynamic_eta),
+                          static_cast<float>(s.min_isopotential),
+                          limit,
+                          static_cast<float>(s.max_force),
+                          s.static_gain > 0,
+                          s.dynamic_gain > 0,
+                          s.dynamic_eta == 0.5};
+    // Subnormal float32 results (forces below 1e-38) flush to zero: each would cost a microcode assist.
+    const unsigned csr = _mm_getcsr();
+    _mm_setcsr(csr | 0x8040);  // FTZ | DAZ
+    const auto kernel = cpuHasAvx512() ? avx512::pairKernel(torque != nullptr, max_half_power_)
+                                       : avx2::pairKernel(torque != nullptr, max_half_power_);
+    for (size_t first = 0; first < count; first += kBodyPoints) {
+      const size_t points = std::min(kBodyPoints, count - first);
+      BodyLanes body;  // lanes of absent points are never active, but are set: no indeterminate values
+      for (size_t l = points; l < kBodyPoints; ++l) {
+        for (int i = 0; i < 3; ++i) body.x_high[i][l] = body.x_low[i][l] = body.v[i][l] = body.arm[i][l] = 0.0f;
+        body.inverse_speed[l] = 0.0f;
+      }
+      for (size_t l = 0; l < points; ++l) {
+        const Eigen::Vector3d x = origin + arms[first + l], &v = velocities[first + l];
+        // Below 1e-30 m/s the dynamic force (proportional to |v|) is dropped: 1 / |v| fits a float.
+        const double speed = v.norm();
+        const bool moving = speed > 1e-30;
+        for (int i = 0; i < 3; ++i) {
+          body.x_high[i][l] = static_cast<float>(x[i]);
+          body.x_low[i][l] = static_cast<float>(x[i] - static_cast<double>(body.x_high[i][l]));
+          body.v[i][l] = moving ? static_cast<float>(v[i]) : 0.0f;
+          body.arm[i][l] = static_cast<float>(arms[first + l][i]);
+        }
+        body.inverse_speed[l] = moving ? static_cast<float>(1.0 / speed) : 0.0f;
+      }
+      kernel(pair_lanes_.data(), pair_stride_, obstacles_.size(), k, body, static_cast<int>(points), force.data(),
+             torque != nullptr ? torque->data() : nullptr);
+    }
+    _mm_setcsr(csr);
+    return;
+  }
+#endif
+  for (size_t i = 0; i < count; ++i) {
+    const Eigen::Vector3d f = this->force(origin + arms[i], velocities[i]);
+    force += f;
+    if (torque != nullptr) *torque += arms[i].cross(f);
+  }
 }
 
 Eigen::Vector3d ObstaclePotential::scalarForce(const Eigen::Vector3d& x, const Eigen::Vector3d& v) const {

@@ -413,7 +413,8 @@ struct HybridPlanner::Impl {
                   "no DMP rollout from the transition region passed the score threshold (" + std::to_string(s.draws) +
                       " draws: " + std::to_string(s.no_ik) + " without IK, " + std::to_string(s.start_invalid) +
                       " in collision, " + std::to_string(s.rollout_invalid) + " invalid rollouts, " +
-                      std::to_string(s.below_threshold) + " below threshold)");
+                      std::to_string(s.spills) + " spilling, " + std::to_string(s.goal_missed) + " short of the goal, " + std::to_string(s.below_threshold) +
+                      " below threshold)");
     }
     return fail(PlanStatus::Timeout, "no transition reached within the limits (" + std::to_string(stats.iterations) +
                                          " iterations, " + std::to_string(heap.size()) + " transitions in the heap)");
@@ -450,7 +451,7 @@ PlanResult planDmpBaseline(const MotorActionProblem& problem, const TransitionSa
   } else {
     TransitionSampler sampler(problem, settings, seed);
     TransitionCandidate c;
-    const CandidateOutcome outcome = sampler.evaluate(problem.start, problem.nominal_goal, c);
+    const CandidateOutcome outcome = sampler.evaluate(problem.start, problem.nominal_goal, c, true);
     r.transition = c;
     r.path = c.trace;
     r.dmp_times = c.times;
@@ -465,6 +466,14 @@ PlanResult planDmpBaseline(const MotorActionProblem& problem, const TransitionSa
       case CandidateOutcome::RolloutInvalid:
         r.status = PlanStatus::DmpFailed;
         r.message = "the DMP's traced motion collides";
+        break;
+      case CandidateOutcome::Spills:
+        r.status = PlanStatus::DmpFailed;
+        r.message = "the DMP tilts the held container before it is over the target";
+        break;
+      case CandidateOutcome::GoalMissed:
+        r.status = PlanStatus::DmpFailed;
+        r.message = "the obstacles hold the DMP short of its goal";
         break;
       default:
         r.status = PlanStatus::DmpFailed;

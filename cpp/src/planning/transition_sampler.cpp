@@ -22,6 +22,8 @@ void checkSettings(const TransitionSamplerSettings& s) {
   require(s.trace_stride >= 1, "TransitionSamplerSettings.trace_stride: expected >= 1");
   require(s.relax_after >= 1, "TransitionSamplerSettings.relax_after: expected >= 1");
   require(s.relax_position >= 0 && s.relax_angle >= 0, "TransitionSamplerSettings: expected non-negative relax steps");
+  require(s.goal_position_tolerance > 0, "TransitionSamplerSettings.goal_position_tolerance: expected > 0 m");
+  require(s.goal_angle_tolerance > 0, "TransitionSamplerSettings.goal_angle_tolerance: expected > 0 rad");
   checkScoreSettings(s.score);
 }
 
@@ -103,7 +105,20 @@ CandidateOutcome TransitionSampler::sample(TransitionCandidate& out) {
   return outcome;
 }
 
-CandidateOutcome TransitionSampler::evaluate(const Eigen::VectorXd& q, const Pose& goal, TransitionCandidate& out) {
+bool TransitionSampler::spills(const std::vector<Pose>& rollout, const Pose& goal) const {
+  if (problem_.spill_tilt >= M_PI) return false;
+  const Eigen::Vector3d up = problem_.upright_axis.normalized();
+  const double min_cos = std::cos(problem_.spill_tilt);
+  for (const Pose& pose : rollout) {
+    const Eigen::Vector3d offset = pose.translation() - goal.translation();
+    const double horizontal = (offset - offset.dot(up) * up).norm();
+    if (horizontal > problem_.spill_radius && pose.linear().col(2).dot(up) < min_cos) return true;
+  }
+  return false;
+}
+
+CandidateOutcome TransitionSampler::evaluate(const Eigen::VectorXd& q, const Pose& goal, TransitionCandidate& out,
+                                            bool complete) {
   const Pose start = problem_.robot.toolPose(q);
   dmp_.configure(start, goal);
   dmp_.rollout(&problem_.potential, problem_.control_points, rollout_);
@@ -118,6 +133,14 @@ CandidateOutcome TransitionSampler::evaluate(const Eigen::VectorXd& q, const Pos
   if (n > 1 && (n - 1) % settings_.trace_stride != 0) {
     poses.push_back(rollout_.poses[n - 1]);
     times.push_back(rollout_.times[n - 1]);
+  }
+  const bool spilling = spills(rollout_.poses, goal);
+  if (spilling && !complete) {
+    out = TransitionCandidate{};
+    out.q = q;
+    out.goal = goal;
+    ++stats_.spills;
+    return CandidateOutcome::Spills;
   }
   const IkTrace trace = ik_.trace(poses, q, settings_.trace);
 
@@ -140,6 +163,19 @@ CandidateOutcome TransitionSampler::evaluate(const Eigen::VectorXd& q, const Pos
       ++stats_.rollout_invalid;
       return CandidateOutcome::RolloutInvalid;
     }
+  }
+  if (spilling) {
+    out.score.accepted = false;
+    ++stats_.spills;
+    return CandidateOutcome::Spills;
+  }
+  const Pose& end = rollout_.poses.back();
+  const double position_error = (end.translation() - goal.translation()).norm();
+  const double angle_error = Eigen::AngleAxisd(end.linear().transpose() * goal.linear()).angle();
+  if (position_error > settings_.goal_position_tolerance || angle_error > settings_.goal_angle_tolerance) {
+    out.score.accepted = false;
+    ++stats_.goal_missed;
+    return CandidateOutcome::GoalMissed;
   }
   if (!out.score.accepted) {
     ++stats_.below_threshold;

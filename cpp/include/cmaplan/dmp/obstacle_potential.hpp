@@ -129,8 +129,23 @@ class ObstaclePotential {
   Eigen::Vector3d force(const Eigen::Vector3d& x, const Eigen::Vector3d& v) const;
   /// The same force one obstacle at a time (the portable path; equal to force() up to rounding).
   Eigen::Vector3d scalarForce(const Eigen::Vector3d& x, const Eigen::Vector3d& v) const;
-  /// Whether force() runs the four-lane AVX2 kernel on this CPU.
+  /// What a DMP rollout step applies to a rigid body: the sum of force() over `count` points
+  /// origin + arms[i] with velocities velocities[i], and, when `torque` is not null, the sum of their
+  /// torques arms[i] x phi_i. With AVX2 (see bodyLanes()), dynamic_beta = 2, dynamic_eta = 0.5 or 1 and
+  /// exponents up to 6, the (point, obstacle) pairs run eight (AVX-512: sixteen) to a float32
+  /// instruction, summed in double: a pair's force has a relative error of about 1e-6 / min(C, 1)
+  /// (below 1e-5 wherever the default cap does not act), static forces below A exp(-60) are dropped,
+  /// and so are pairs with C > 1e18. Otherwise force() point by point. No allocation.
+  void bodyForce(const Eigen::Vector3d& origin, const Eigen::Vector3d* arms, const Eigen::Vector3d* velocities,
+                 size_t count, Eigen::Vector3d& force, Eigen::Vector3d* torque = nullptr) const;
+  /// Whether force() runs the four-lane AVX2 kernel (and bodyForce() a float32 one) on this CPU.
   static bool vectorised();
+  /// Float32 lanes of bodyForce()'s pair kernel on this CPU: 16 with AVX-512F (unless disallowed by
+  /// allowAvx512()), 8 with AVX2, 0 without (force() point by point).
+  static int bodyLanes();
+  /// Allows (the default) or forbids bodyForce()'s sixteen-lane AVX-512 kernel, process-wide: a way to
+  /// test and time the eight-lane AVX2 one on a CPU that has both.
+  static void allowAvx512(bool allowed);
 
   /// Four obstacles' hot-path data, one lane each (padding lanes can never be active).
   struct Lanes {
@@ -149,6 +164,12 @@ class ObstaclePotential {
   std::vector<Superquadric> obstacles_;
   std::vector<Block> blocks_;
   int max_half_power_ = 1;
+  // bodyForce()'s float32 copy of the hot-path data, field by field, pair_stride_ floats per field:
+  // obstacle j mod size() at position j, so that eight consecutive (point, obstacle) pairs load as one
+  // unaligned vector even where they wrap from the last obstacle to the first.
+  std::vector<float> pair_lanes_;
+  size_t pair_stride_ = 0;
+  void writePairLanes(size_t position, size_t obstacle);
 };
 
 }  // namespace cmaplan

@@ -33,6 +33,11 @@ struct MotorActionProblem {
   Pose nominal_goal = Pose::Identity();          ///< the task's goal for the DMP baseline
   Eigen::VectorXd start;                         ///< the robot's start configuration
   Eigen::Vector3d upright_axis = Eigen::Vector3d::UnitZ();  ///< tool axis kept vertical while motion planning
+  /// Content kept in a held container until it is over the target: wherever a rollout's tool origin is
+  /// farther than `spill_radius` horizontally from the rollout's goal, the tool axis may lean at most
+  /// `spill_tilt` from `upright_axis`. pi (the default) leaves rollouts free.
+  double spill_radius = 0.0;      ///< [m]
+  double spill_tilt = 3.141592653589793;  ///< [rad]
 };
 
 struct TransitionSamplerSettings {
@@ -52,9 +57,13 @@ struct TransitionSamplerSettings {
   /// Turn each sampled goal about the vertical so that the held object's axis leans away from the
   /// transition, as it leans away from the demonstration's start (a pour faces the way it came from).
   bool align_goal_yaw = true;
+  /// A rollout must end this close to its goal: obstacle potentials can hold a DMP short of its goal,
+  /// and the similarity features (normalised per dimension) do not see that.
+  double goal_position_tolerance = 0.03;  ///< [m]
+  double goal_angle_tolerance = 0.25;     ///< [rad]
 };
 
-enum class CandidateOutcome { Accepted, NoIk, StartInCollision, RolloutInvalid, BelowThreshold };
+enum class CandidateOutcome { Accepted, NoIk, StartInCollision, RolloutInvalid, Spills, GoalMissed, BelowThreshold };
 
 /// A scored transition: a configuration from which the DMP performs the action.
 struct TransitionCandidate {
@@ -69,7 +78,7 @@ struct TransitionCandidate {
 };
 
 struct TransitionSamplerStats {
-  long draws = 0, no_ik = 0, start_invalid = 0, rollout_invalid = 0, below_threshold = 0, accepted = 0;
+  long draws = 0, no_ik = 0, start_invalid = 0, rollout_invalid = 0, spills = 0, goal_missed = 0, below_threshold = 0, accepted = 0;
   int relaxations = 0;
 };
 
@@ -82,14 +91,18 @@ class TransitionSampler {
   CandidateOutcome sample(TransitionCandidate& out);
 
   /// Rolls out, traces, checks and scores the DMP from configuration `q` to `goal` (shared by the
-  /// sampler and the DMP baseline). Returns the outcome; `out` holds whatever was computed.
-  CandidateOutcome evaluate(const Eigen::VectorXd& q, const Pose& goal, TransitionCandidate& out);
+  /// sampler and the DMP baseline). Returns the outcome; `out` holds whatever was computed. A
+  /// spilling rollout is rejected before its IK trace unless `complete` (the baseline executes it).
+  CandidateOutcome evaluate(const Eigen::VectorXd& q, const Pose& goal, TransitionCandidate& out,
+                            bool complete = false);
 
   /// Moves every sampled transition configuration onto a constraint manifold before its DMP is
   /// rolled out (returns false when that fails). Used by constrained motion planning.
   void setProjection(std::function<bool(Eigen::VectorXd&)> project) { project_ = std::move(project); }
 
   const TransitionSamplerStats& stats() const { return stats_; }
+  /// Whether a rollout to `goal` tilts its container beyond the problem's spill limit away from the goal.
+  bool spills(const std::vector<Pose>& rollout, const Pose& goal) const;
   const TaskSpaceRegion& transitionRegion() const { return region_; }
 
  private:

@@ -1,0 +1,184 @@
+// Internal to obstacle_potential.cpp, which includes it once per instruction set (no include guard),
+// inside a namespace that defines `Lanes` (the vector types and the few intrinsics the kernel needs):
+// the float32 (point, obstacle) pair kernel of ObstaclePotential::bodyForce(). Also needs PairField,
+// BodyLanes and BodyConstants, and the GCC vector extensions.
+
+template <class V>
+inline __attribute__((always_inline)) typename V::F splat(float x) {
+  return typename V::F{} + x;
+}
+
+// 1 / x and 1 / sqrt(x): the hardware estimate and one Newton step (relative error below 3e-7).
+template <class V>
+inline __attribute__((always_inline)) typename V::F reciprocal(typename V::F x) {
+  const typename V::F r = V::rcp(x);
+  return r * (2.0f - x * r);
+}
+template <class V>
+inline __attribute__((always_inline)) typename V::F reciprocalSqrt(typename V::F x) {
+  const typename V::F r = V::rsqrt(x);
+  return (0.5f * r) * (3.0f - (x * r) * r);
+}
+
+// exp(x) for x in [-87, 0]: x = k ln 2 + r with |r| <= ln 2 / 2 (Cody-Waite: k ln2_hi is exact), the
+// degree-7 Taylor polynomial of exp(r) (truncation below 5e-9 relative) by Estrin's scheme, and 2^k from
+// its exponent bits.
+template <class V>
+inline __attribute__((always_inline)) typename V::F exponential(typename V::F x) {
+  using F = typename V::F;
+  using I = typename V::I;
+  x = V::max(x, splat<V>(-87.0f));
+  const F shifter = splat<V>(12582912.0f);  // 1.5 * 2^23: adding it rounds to an integer
+  const F k = (x * 1.44269504f + shifter) - shifter;
+  const F r = (x - k * 0.693359375f) - k * -2.12194440e-4f;
+  const F r2 = r * r, r4 = r2 * r2;
+  const F p01 = 1.0f + r, p23 = (1.0f / 2) + (1.0f / 6) * r;
+  const F p45 = (1.0f / 24) + (1.0f / 120) * r, p67 = (1.0f / 720) + (1.0f / 5040) * r;
+  const F p = (p01 + r2 * p23) + r4 * (p45 + r2 * p67);
+  const I bits = (__builtin_convertvector(k, I) + 127) << 23;
+  return p * F(bits);
+}
+
+// The summed force (and with kTorque the torque) of `obstacles` obstacles on `count` <= kBodyPoints
+// points, (point, obstacle) pairs V::kWidth to an instruction: pair j is point j / obstacles against
+// obstacle j % obstacles. Exponents up to 2 kMaxHalf. Adds to force[3] and torque[3].
+template <class V, bool kTorque, int kMaxHalf>
+void pairForces(const float* lanes, size_t stride, size_t obstacles, const BodyConstants& k, const BodyLanes& body,
+                int count, double* force, double* torque) {
+  using F = typename V::F;
+  using I = typename V::I;
+  constexpr int kWidth = V::kWidth;
+  const I n = I{} + static_cast<int>(obstacles);
+  I obstacle, point = I{};
+  for (int l = 0; l < kWidth; ++l) obstacle[l] = l;
+  auto wrap = [&] {  // obstacle -= n and ++point in the lanes that ran past the last obstacle
+    for (I past = obstacle >= n; V::any(past); past = obstacle >= n) {
+      obstacle -= past & n;
+      point -= past;  // true is -1
+    }
+  };
+  wrap();
+  const F zero = splat<V>(0.0f), one = splat<V>(1.0f);
+  const F static_gain = splat<V>(k.static_gain), static_eta = splat<V>(k.static_eta);
+  const F dynamic_gain = splat<V>(k.dynamic_gain), dynamic_eta = splat<V>(k.dynamic_eta);
+  const F min_c = splat<V>(k.min_isopotential), limit = splat<V>(k.isopotential_limit);
+  const F max_force = splat<V>(k.max_force), max_force2 = max_force * max_force;
+  typename V::D f_sum[3], t_sum[3];
+  for (int j = 0; j < 3; ++j) f_sum[j] = t_sum[j] = V::zero();
+  const size_t total = static_cast<size_t>(count) * obstacles;
+  size_t first = 0;  // obstacle of lane 0
+  for (size_t pair = 0; pair < total; pair += kWidth) {
+    if (pair > 0) {
+      obstacle += kWidth;
+      wrap();
+      for (first += kWidth; first >= obstacles; first -= obstacles) {
+      }
+    }
+    const float* base = lanes + first;
+    auto field = [base, stride](size_t f) { return V::load(base + f * stride); };
+    F d[3];
+#pragma GCC unroll 3
+    for (int i = 0; i < 3; ++i) {
+      d[i] = (V::table(body.x_high[i], point) - field(kCentreHigh + i)) +
+             (V::table(body.x_low[i], point) - field(kCentreLow + i));
+    }
+    F y[3];
+#pragma GCC unroll 3
+    for (int i = 0; i < 3; ++i) {
+      y[i] = field(kRotation + 3 * i) * d[0] + field(kRotation + 3 * i + 1) * d[1] + field(kRotation + 3 * i + 2) * d[2];
+    }
+    const I magnitude = I{} + 0x7fffffff;
+    I active = (point < count) & (F(I(y[0]) & magnitude) < field(kBound)) &
+               (F(I(y[1]) & magnitude) < field(kBound + 1)) & (F(I(y[2]) & magnitude) < field(kBound + 2));
+    if (!V::any(active)) continue;
+
+    F c = -one, g[3], p[3];
+#pragma GCC unroll 3
+    for (int i = 0; i < 3; ++i) {
+      const F q = y[i] * field(kInverseAxes + i), t = q * q;
+      // (y/a)^(e-2) = t^(n-1) by multiplication.
+      p[i] = one;
+      if (kMaxHalf >= 2) {
+        const F half = field(kHalfPower + i);
+        p[i] = half > 1.5f ? t : one;
+        if (kMaxHalf >= 3) p[i] = half > 2.5f ? p[i] * t : p[i];
+      }
+      c += p[i] * t;
+      g[i] = field(kGradientScale + i) * q * p[i];
+    }
+    F g2 = g[0] * g[0] + g[1] * g[1] + g[2] * g[2];
+    // Past the cutoff, and where float32 would overflow (C > 1e18: the forces are negligible there).
+    active &= (c < limit) & (g2 < 1e37f);
+    if (!V::any(active)) continue;
+    c = V::max(c, min_c);
+    g2 = V::max(g2, splat<V>(1e-30f));
+    const F inverse_c = reciprocal<V>(c), inverse_g2 = reciprocal<V>(g2);
+
+    F f[3] = {zero, zero, zero};
+    if (k.use_static) {
+      // exp(-eta C) below exp(-60) is dropped, and computed at -60 first: the products stay clear of
+      // subnormal numbers.
+      const F exponent = -static_eta * c;
+      const F ks = exponent > -60.0f ? static_gain * exponential<V>(V::max(exponent, splat<V>(-60.0f))) *
+                                           (static_eta + inverse_c) * inverse_c
+                                     : zero;
+      for (int i = 0; i < 3; ++i) f[i] = ks * g[i];
+    }
+    if (k.use_dynamic) {
+      const F vx = V::table(body.v[0], point), vy = V::table(body.v[1], point), vz = V::table(body.v[2], point);
+      F vl[3];
+#pragma GCC unroll 3
+      for (int i = 0; i < 3; ++i) {
+        vl[i] = field(kRotation + 3 * i) * vx + field(kRotation + 3 * i + 1) * vy + field(kRotation + 3 * i + 2) * vz;
+      }
+      const F toward = -(g[0] * vl[0] + g[1] * vl[1] + g[2] * vl[2]);
+      const I approaching = active & (toward > 0.0f);
+      if (V::any(approaching)) {
+        const F inverse_c_eta = k.eta_half ? reciprocalSqrt<V>(c) : inverse_c;  // C^-eta
+        // u = lambda (-cos theta)^2 |v| / C^eta with cos theta = -toward / (|g| |v|); kv = 2 u / toward.
+        const F w = dynamic_gain * V::table(body.inverse_speed, point) * inverse_g2 * inverse_c_eta;
+        const F kv = (w + w) * toward, u = w * toward * toward;
+        const F kg = (u + u) * inverse_g2, kc = dynamic_eta * u * inverse_c;
+#pragma GCC unroll 3
+        for (int i = 0; i < 3; ++i) {
+          f[i] += approaching ? field(kHessian + i) * p[i] * (kv * vl[i] + kg * g[i]) + kc * g[i] : zero;
+        }
+      }
+    }
+    const F n2 = f[0] * f[0] + f[1] * f[1] + f[2] * f[2];
+    const I over = n2 > max_force2;
+    if (V::any(over)) {
+      const F scale = over ? max_force * reciprocalSqrt<V>(n2) : one;
+      for (auto& fi : f) fi *= scale;
+    }
+    for (auto& fi : f) fi = active ? fi : zero;
+    // Back to the world: R = (R^T)^T.
+    F world[3];
+#pragma GCC unroll 3
+    for (int j = 0; j < 3; ++j) {
+      world[j] = field(kRotation + j) * f[0] + field(kRotation + 3 + j) * f[1] + field(kRotation + 6 + j) * f[2];
+      V::accumulate(world[j], f_sum[j]);
+    }
+    if (kTorque) {
+      const F ax = V::table(body.arm[0], point), ay = V::table(body.arm[1], point), az = V::table(body.arm[2], point);
+      V::accumulate(ay * world[2] - az * world[1], t_sum[0]);
+      V::accumulate(az * world[0] - ax * world[2], t_sum[1]);
+      V::accumulate(ax * world[1] - ay * world[0], t_sum[2]);
+    }
+  }
+  for (int j = 0; j < 3; ++j) {
+    force[j] += V::sum(f_sum[j]);
+    if (kTorque) torque[j] += V::sum(t_sum[j]);
+  }
+}
+
+using PairKernel = void (*)(const float*, size_t, size_t, const BodyConstants&, const BodyLanes&, int, double*,
+                            double*);
+// pairForces for this torque flag and the largest half power n (1 to 3).
+inline PairKernel pairKernel(bool torque, int max_half_power) {
+  static constexpr PairKernel kernels[2][3] = {
+      {pairForces<Lanes, false, 1>, pairForces<Lanes, false, 2>, pairForces<Lanes, false, 3>},
+      {pairForces<Lanes, true, 1>, pairForces<Lanes, true, 2>, pairForces<Lanes, true, 3>},
+  };
+  return kernels[torque ? 1 : 0][max_half_power - 1];
+}
