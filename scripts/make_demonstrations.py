@@ -12,9 +12,10 @@ Frames (also in python/cmaplan/data/README.md):
   pour  - origin at the centre of the bowl's base on the table top, z up, x horizontal from the
           cup's start toward the bowl, y = z cross x. Tool frame: the centre of the cup's opening,
           z along the cup's axis out of the opening, identity when the cup stands upright. The cup
-          (10 cm tall) starts on the table 40 cm from the bowl, is lifted, carried over the bowl's
-          rim, tilted about +y (opening toward the bowl) to 125 degrees, held while pouring, and
-          ends inverted-ish (150 degrees) over the bowl.
+          (10 cm tall) starts on the table 40 cm from the bowl, is lifted, carried to the bowl's
+          rim, tilted slowly about +y (opening toward the bowl) to 125 degrees over the bowl's near
+          side, held while pouring, and ends inverted-ish (150 degrees) 5.5 cm before the bowl's
+          axis, 23 cm above its base.
   scoop - origin at the centre of the plate on the table top, z up, x the drag direction. Tool
           frame: the centre of the scoop's head, x along the handle toward the tip, z the head's
           normal, identity when the scoop is level. The scoop is lowered into the plate tip down,
@@ -42,17 +43,20 @@ class Keyframe:
     tilt_deg: float  # rotation about the frame's +y axis [deg]
 
 
-# Cup rim centre; bowl of radius 8 cm at the origin. At 125 degrees the cup's lip (its lowest rim
-# point, 4 cm from the rim centre) is about 5 cm inside the bowl's rim.
+# Cup rim centre; bowl of radius 8 cm at the origin. The pour is slow and from the bowl's near side:
+# content leaves a tilted cup with some forward speed, so a mouth over the near side puts the stream
+# into the middle of the bowl. At 120 degrees the cup's lip (its lowest rim point) is about 4 cm
+# inside the bowl's rim and 13 cm above it.
 POUR = [
     Keyframe(0.00, (-0.400, 0.000, 0.100), 0.0),  # standing on the table, grasped
     Keyframe(0.35, (-0.400, 0.000, 0.100), 0.0),  # reaction time before moving
-    Keyframe(1.25, (-0.380, 0.010, 0.220), 0.0),  # lift
-    Keyframe(2.35, (-0.130, 0.004, 0.270), 8.0),  # carry toward the bowl, slight anticipatory tilt
-    Keyframe(3.55, (-0.030, 0.000, 0.240), 125.0),  # tilt over the bowl's rim
-    Keyframe(4.35, (-0.026, 0.000, 0.236), 128.0),  # hold while the content pours out
-    Keyframe(5.05, (-0.010, 0.000, 0.250), 150.0),  # end inverted-ish over the bowl
-    Keyframe(5.30, (-0.010, 0.000, 0.250), 150.0),  # settle
+    Keyframe(1.25, (-0.380, 0.010, 0.240), 0.0),  # lift
+    Keyframe(2.35, (-0.140, 0.004, 0.260), 8.0),  # carry toward the bowl, slight anticipatory tilt
+    Keyframe(3.05, (-0.090, 0.000, 0.240), 60.0),  # reach the rim, tilting
+    Keyframe(4.25, (-0.070, 0.000, 0.230), 120.0),  # tilt slowly over the near side: the content runs out
+    Keyframe(5.05, (-0.066, 0.000, 0.226), 125.0),  # hold while the content pours out
+    Keyframe(5.75, (-0.055, 0.000, 0.230), 150.0),  # end inverted-ish over the near side of the bowl
+    Keyframe(6.00, (-0.055, 0.000, 0.230), 150.0),  # settle
 ]
 
 # Scoop head centre; plate surface about 1.5 cm above the table. Positive tilt is tip down.

@@ -91,7 +91,8 @@ void exposeProblem(py::module_& m) {
       .def(py::init([](const RobotModel& robot, const CollisionWorld& world, const ObstaclePotential& potential,
                        const py::object& control_points, const CartesianDmp& dmp, const TaskSpaceRegion& transition,
                        const TaskSpaceRegion& goal, const py::object& nominal_goal, const py::object& start,
-                       const py::object& upright_axis, double spill_radius, double spill_tilt) {
+                       const py::object& upright_axis, double spill_radius, double spill_tilt,
+                       double goal_approach_offset) {
              require(dmp.trained(), "MotorActionProblem: the DMP is not trained (call imitate first)");
              MotorActionProblem p{robot,
                                   world,
@@ -108,6 +109,9 @@ void exposeProblem(py::module_& m) {
                      "spill_radius: expected >= 0 m, got " + std::to_string(spill_radius));
              require(spill_tilt > 0 && spill_tilt <= M_PI,
                      "spill_tilt: expected an angle in (0, pi] rad, got " + std::to_string(spill_tilt));
+             require(std::isfinite(goal_approach_offset),
+                     "goal_approach_offset: expected a finite distance, got " + std::to_string(goal_approach_offset));
+             p.goal_approach_offset = goal_approach_offset;
              p.spill_radius = spill_radius;
              p.spill_tilt = spill_tilt;
              return p;
@@ -115,12 +119,13 @@ void exposeProblem(py::module_& m) {
            py::arg("robot"), py::arg("world"), py::arg("potential"), py::arg("control_points"), py::arg("dmp"),
            py::arg("transition_region"), py::arg("goal_region"), py::arg("nominal_goal"), py::arg("start"),
            py::arg("upright_axis") = Eigen::Vector3d::UnitZ(), py::arg("spill_radius") = 0.0,
-           py::arg("spill_tilt") = M_PI)
+           py::arg("spill_tilt") = M_PI, py::arg("goal_approach_offset") = 0.0)
       .def_readonly("robot", &MotorActionProblem::robot)
       .def_readonly("world", &MotorActionProblem::world)
       .def_readonly("start", &MotorActionProblem::start)
       .def_readonly("spill_radius", &MotorActionProblem::spill_radius, "[m]")
       .def_readonly("spill_tilt", &MotorActionProblem::spill_tilt, "[rad]")
+      .def_readonly("goal_approach_offset", &MotorActionProblem::goal_approach_offset, "[m]")
       .def_property_readonly("nominal_goal", [](const MotorActionProblem& p) { return poseToMatrix(p.nominal_goal); });
 }
 

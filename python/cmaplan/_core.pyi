@@ -1759,8 +1759,13 @@ class MotorActionProblem:
     """
     A complex motor action to plan: robot holding its tool, scene, DMP, regions.
     """
-    def __init__(self, robot: RobotModel, world: CollisionWorld, potential: ObstaclePotential, control_points: typing.Any, dmp: CartesianDmp, transition_region: TaskSpaceRegion, goal_region: TaskSpaceRegion, nominal_goal: typing.Any, start: typing.Any, upright_axis: typing.Any = ..., spill_radius: typing.SupportsFloat | typing.SupportsIndex = 0.0, spill_tilt: typing.SupportsFloat | typing.SupportsIndex = 3.141592653589793) -> None:
+    def __init__(self, robot: RobotModel, world: CollisionWorld, potential: ObstaclePotential, control_points: typing.Any, dmp: CartesianDmp, transition_region: TaskSpaceRegion, goal_region: TaskSpaceRegion, nominal_goal: typing.Any, start: typing.Any, upright_axis: typing.Any = ..., spill_radius: typing.SupportsFloat | typing.SupportsIndex = 0.0, spill_tilt: typing.SupportsFloat | typing.SupportsIndex = 3.141592653589793, goal_approach_offset: typing.SupportsFloat | typing.SupportsIndex = 0.0) -> None:
         ...
+    @property
+    def goal_approach_offset(self) -> float:
+        """
+        [m]
+        """
     @property
     def nominal_goal(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[4, 4]"]:
         ...

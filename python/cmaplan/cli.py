@@ -9,7 +9,92 @@ import sys
 def _demo(args: argparse.Namespace) -> int:
     from .demo import run_demo
 
-    return run_demo(seed=args.seed, out=args.out, time_limit=args.time_limit)
+    return run_demo(seed=args.seed, out=args.out, time_limit=args.time_limit, gui=args.gui)
+
+
+def _simulate(args: argparse.Namespace) -> int:
+    from pathlib import Path
+
+    from .demo import write_json_atomically
+    from .planning import build_problem, load_plan
+    from .scene import load_scene
+    from .simulation import SimulationSettings, simulate
+
+    plan = load_plan(args.plan)
+    if len(plan.trajectory) < 2:
+        raise ValueError(f"{args.plan}: the plan ({plan.status}) has no trajectory to execute")
+    setup = build_problem(load_scene(plan.scene_file))
+    if plan.trajectory.dof != setup.robot.dof:
+        raise ValueError(
+            f"{args.plan}: expected positions of the scene's {setup.robot.dof} robot joints, "
+            f"found {plan.trajectory.dof} per sample"
+        )
+    result = simulate(setup, plan.trajectory, SimulationSettings(seed=args.seed), gui=args.gui)
+    beads = result.beads
+    print(
+        f"cmaplan simulate: {plan.method} plan ({plan.status}), executed {result.execution_seconds:.2f} s: "
+        f"{beads.bowl} of {beads.total} beads in the bowl, {beads.cup} in the cup, {beads.elsewhere} elsewhere"
+    )
+    if result.contacts:
+        print(f"  contacts: {', '.join(result.contacts)}")
+    if args.out:
+        data = {"format": "cmaplan-simulation", "version": 1, "plan": str(args.plan), **result.to_dict()}
+        write_json_atomically(Path(args.out), data)
+        print(f"  result written to {args.out}")
+    return 0
+
+
+def _bench(args: argparse.Namespace) -> int:
+    from pathlib import Path
+
+    from .benchmark import BenchmarkConfig, run_benchmark
+    from .report import table_one, table_one_markdown, write_report
+
+    # --workers 0 is an error for check() to report, not the default.
+    workers = {} if args.workers is None else {"workers": args.workers}
+    config = BenchmarkConfig(
+        levels=tuple(args.levels), count=args.count, scene_seed=args.scene_seed, seed=args.seed,
+        time_limit=args.time_limit, **workers,
+    )
+    config.check()
+    out = Path(args.out)
+    runs = out / "runs.jsonl"
+    print(
+        f"cmaplan bench: {len(config.levels)} levels x {config.count} scenes x {len(config.methods)} methods, "
+        f"{config.workers} workers; records in {runs}"
+    )
+    try:
+        records = run_benchmark(config, runs, progress=not args.quiet)
+    except KeyboardInterrupt:
+        print(f"\ncmaplan bench: interrupted; finished runs are in {runs}: run the same command to resume",
+              file=sys.stderr)
+        return 130
+    written = write_report(runs, out)
+    print(table_one_markdown(table_one(records)))
+    print(f"  report written to {out}/: {', '.join(Path(p).name for p in written.values())}")
+    return 0
+
+
+def _report(args: argparse.Namespace) -> int:
+    from pathlib import Path
+
+    from .report import write_report
+
+    out = args.out or str(Path(args.runs).parent)
+    written = write_report(args.runs, out, allow_partial_tail=args.allow_partial)
+    print(f"cmaplan report: {', '.join(Path(p).name for p in written.values())} written to {out}/")
+    return 0
+
+
+def _render(args: argparse.Namespace) -> int:
+    from .render import render_scene, scene_camera
+    from .scene import load_scene
+
+    scene = load_scene(args.scene)
+    camera = scene_camera(scene, width=args.width, height=args.height)
+    path = render_scene(scene, args.out, camera)
+    print(f"cmaplan render: {path}")
+    return 0
 
 
 def _plan(args: argparse.Namespace) -> int:
@@ -46,6 +131,7 @@ def build_parser() -> argparse.ArgumentParser:
     demo.add_argument("--seed", type=int, default=0, help="seed of every random choice")
     demo.add_argument("--out", default="reports/demo", help="folder for the demo's outputs")
     demo.add_argument("--time-limit", type=float, default=10.0, help="planning time limit [s]")
+    demo.add_argument("--gui", action="store_true", help="show the executions in a pybullet window")
     demo.set_defaults(run=_demo)
     plan = sub.add_parser("plan", help="plan a scene with the hybrid planner or the DMP baseline")
     plan.add_argument("scene", help="scene file (YAML)")
@@ -60,6 +146,33 @@ def build_parser() -> argparse.ArgumentParser:
     gen.add_argument("--seed", type=int, default=0, help="seed of every random choice")
     gen.add_argument("--out", required=True, help="output folder")
     gen.set_defaults(run=_generate)
+    sim = sub.add_parser("simulate", help="execute a plan file in physics and count the beads poured")
+    sim.add_argument("plan", help="plan file (JSON, from cmaplan plan --out)")
+    sim.add_argument("--seed", type=int, default=0, help="seed of the bead placement")
+    sim.add_argument("--gui", action="store_true", help="show the execution in a pybullet window")
+    sim.add_argument("--out", help="write the simulation result as JSON here")
+    sim.set_defaults(run=_simulate)
+    bench = sub.add_parser("bench", help="the paper's benchmark: both methods on generated scenes, simulated")
+    bench.add_argument("--levels", nargs="+", choices=("easy", "medium", "hard"), default=["easy", "medium", "hard"])
+    bench.add_argument("--count", type=int, default=25, help="scenes per level (the paper uses 25)")
+    bench.add_argument("--scene-seed", type=int, default=0, help="seed of the generated scenes")
+    bench.add_argument("--seed", type=int, default=0, help="seed of the planners and the beads")
+    bench.add_argument("--time-limit", type=float, default=10.0, help="planning time limit per run [s]")
+    bench.add_argument("--workers", type=int, help="worker processes (default: the machine's cores)")
+    bench.add_argument("--out", default="reports/bench", help="folder for runs.jsonl and the report")
+    bench.add_argument("--quiet", action="store_true", help="no progress bar")
+    bench.set_defaults(run=_bench)
+    rep = sub.add_parser("report", help="Fig. 5 and Table I from a benchmark's run records")
+    rep.add_argument("runs", help="run records (JSON Lines, from cmaplan bench)")
+    rep.add_argument("--out", help="output folder (default: the records' folder)")
+    rep.add_argument("--allow-partial", action="store_true", help="skip a half-written last line")
+    rep.set_defaults(run=_report)
+    ren = sub.add_parser("render", help="a picture of a scene file")
+    ren.add_argument("scene", help="scene file (YAML)")
+    ren.add_argument("--out", required=True, help="PNG file to write")
+    ren.add_argument("--width", type=int, default=800)
+    ren.add_argument("--height", type=int, default=600)
+    ren.set_defaults(run=_render)
     return parser
 
 
@@ -67,7 +180,7 @@ def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     try:
         return args.run(args)
-    except (ValueError, FileNotFoundError) as error:
+    except (ValueError, OSError) as error:  # bad input, a missing file, a folder that cannot be written
         print(f"cmaplan {args.command}: error: {error}", file=sys.stderr)
         return 1
 

@@ -1,8 +1,18 @@
-"""``cmaplan demo``: the shipped cluttered pouring scene, planned by both methods.
+"""``cmaplan demo``: the paper's pouring experiment on the shipped cluttered scene, planned by both methods.
 
 Loads the scene and the pouring demonstration, plans with the obstacle-aware DMP alone (the paper's
-baseline) and with the hybrid planner, validates both timed trajectories independently, prints a
-summary and writes the plans and a summary to the report folder.
+baseline) and with the hybrid planner, validates both timed trajectories independently, executes them
+in physics (the baseline as far as its IK trace reached even when it failed; the hybrid planner only a
+solved plan) and counts the beads poured into the bowl. It prints a summary per method and writes to
+the report folder:
+
+- ``plan_dmp.json``, ``plan_hybrid.json``: the plans (``cmaplan plan --out``'s format);
+- ``runs.jsonl``: a run record per method (:mod:`cmaplan.report`'s format, ``level`` null);
+- ``summary.json``: the plans' and the executions' figures per method;
+- ``scene.png``: the scene before the motion; ``path_hybrid.png``, ``path_dmp.png``: the planned cup
+  rim path, the motion-planned part in :data:`PLANNED_COLOUR`, the DMP's in :data:`DMP_COLOUR`;
+  ``pour_hybrid_1.png`` .. ``pour_hybrid_4.png``: the hybrid execution at :data:`POUR_FRAMES` of its
+  trajectory; ``end_hybrid.png``, ``end_dmp.png``: the executions' end states after settling.
 """
 
 from __future__ import annotations
@@ -12,9 +22,21 @@ import os
 import tempfile
 from pathlib import Path
 
-from . import _core
-from .planning import build_problem, plan, result_to_dict
+import numpy as np
+
+from . import _core, render
+from .planning import PlanningSetup, build_problem, plan, result_to_dict
+from .report import METHOD_LABELS, METHODS, RECORD_FORMAT, RECORD_VERSION, check_record
 from .scene import load_scene, scene_path
+from .simulation import PouringSimulation, SimulationResult, SimulationSettings
+
+#: The demo's scene (a shipped one).
+SCENE = "pour_default"
+#: Path markers: the motion-planned part of a trajectory (before the handover) and the DMP's part.
+PLANNED_COLOUR = (0.12, 0.47, 0.71, 1.0)  # blue
+DMP_COLOUR = (1.0, 0.50, 0.05, 1.0)  # orange
+#: When the pictures of the hybrid execution are taken: fractions of its trajectory's duration.
+POUR_FRAMES = (0.25, 0.5, 0.75, 1.0)
 
 
 def write_json_atomically(path: Path, data: dict) -> None:
@@ -31,41 +53,193 @@ def write_json_atomically(path: Path, data: dict) -> None:
         raise
 
 
-def run_demo(seed: int = 0, out: str = "reports/demo", time_limit: float = 10.0) -> int:
-    scene_file = scene_path("pour_default")
+def write_records(path: Path, records: list[dict]) -> None:
+    """Write run records as JSON Lines, each checked first, the whole file replaced in one step."""
+    for record in records:
+        check_record(record)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    try:
+        with os.fdopen(fd, "w") as f:
+            f.write("".join(json.dumps(record) + "\n" for record in records))
+        os.chmod(tmp, 0o644)
+        os.replace(tmp, path)
+    except BaseException:
+        os.unlink(tmp)
+        raise
+
+
+def draw_path(
+    simulation: PouringSimulation, setup: PlanningSetup, trajectory: _core.JointTrajectory, handover: int
+) -> list[int]:
+    """Markers along a trajectory's tool frame (the cup's rim centre): before ``handover`` in
+    :data:`PLANNED_COLOUR`, from it on in :data:`DMP_COLOUR`. Returns the marker bodies."""
+    points = np.asarray(setup.robot.tool_poses(np.asarray(trajectory.positions)))[:, :3, 3]
+    handover = min(max(handover, 0), len(points))
+    p, client = simulation.p, simulation.client
+    # The DMP's part starts at the handover sample, so the two parts meet.
+    markers = render.add_path(p, client, points[: handover + 1], PLANNED_COLOUR) if handover > 0 else []
+    return markers + render.add_path(p, client, points[handover:], DMP_COLOUR)
+
+
+def picture(simulation: PouringSimulation, camera: render.Camera, path: Path, written: list[Path]) -> None:
+    """Render a simulation world, write the PNG and note its path in ``written``."""
+    written.append(render.write_png(path, render.render(simulation.p, simulation.client, camera)))
+
+
+def simulate_method(
+    setup: PlanningSetup,
+    trajectory: _core.JointTrajectory,
+    settings: SimulationSettings,
+    camera: render.Camera,
+    out: Path,
+    method: str,
+    gui: bool,
+    written: list[Path],
+) -> SimulationResult:
+    """Execute a trajectory in physics and picture it: its end state (``end_METHOD.png``) and, for the
+    hybrid planner, the execution at :data:`POUR_FRAMES` (``pour_hybrid_K.png``); the pictures' paths
+    are appended to ``written``."""
+    with PouringSimulation(setup.scene, setup.robot, settings, gui=gui) as simulation:
+        duration = float(trajectory.duration)
+        frames = list(POUR_FRAMES) if method == "hybrid" else []
+        taken: list[Path] = []
+
+        def on_step(t: float) -> None:
+            # Each frame once, at the first step at or after its time (the last motion step reaches 1.0).
+            if len(taken) < len(frames) and t >= frames[len(taken)] * duration - 1e-9:
+                picture(simulation, camera, out / f"pour_{method}_{len(taken) + 1}.png", taken)
+
+        result = simulation.execute(trajectory, on_step=on_step)
+        if len(taken) != len(frames):
+            raise RuntimeError(
+                f"expected {len(frames)} pictures of the {method} execution, took {len(taken)}"
+            )
+        written += taken
+        picture(simulation, camera, out / f"end_{method}.png", written)
+    return result
+
+
+def run_record(
+    method: str, seed: int, scene_name: str, result: _core.PlanResult, simulated: SimulationResult | None
+) -> dict:
+    """The run record of one method (see :mod:`cmaplan.report`): a single scene, so no clutter level."""
+    from .benchmark import run_key, versions
+
+    return {
+        "format": RECORD_FORMAT,
+        "version": RECORD_VERSION,
+        "key": run_key("pour", "demo", 0, method, seed),
+        "task": "pour",
+        "level": None,
+        "scene_index": 0,
+        "scene": scene_name,
+        "method": method,
+        "seed": seed,
+        "status": result.status.label,
+        "message": result.message,
+        "computation_seconds": float(result.stats["total_seconds"]),
+        "execution_seconds": None if simulated is None else simulated.execution_seconds,
+        "beads": None if simulated is None else simulated.beads.to_dict(),
+        "contacts": [] if simulated is None else simulated.contacts,
+        "simulation_seconds": None if simulated is None else simulated.wall_seconds,
+        "versions": versions(),
+    }
+
+
+def _report_line(method: str, entry: dict, checked) -> str:
+    line = f"  {METHOD_LABELS[method]:>18}: {entry['status']:<12}"
+    line += f" computation {entry['computation_seconds']:.3f} s"
+    if entry["status"] == "solved":
+        line += f", score {entry['score']:.2f}"
+        line += ", validated" if checked.valid else f", INVALID: {checked.summary()}"
+    else:
+        line += f" ({entry['message']})"
+    beads = entry["beads"]
+    if beads is None:
+        return line + "; not executed"
+    contacts = ", ".join(entry["contacts"]) or "none"
+    line += f"\n  {'':>18}  executed {entry['execution_seconds']:.2f} s"
+    line += " (as far as the plan reached)" if entry["status"] != "solved" else ""
+    line += f": {beads['bowl']} of {beads['total']} beads in the bowl, contacts: {contacts}"
+    if entry["cup_dropped"]:
+        line += ", the cup was dropped"
+    return line
+
+
+def run_demo(seed: int = 0, out: str = "reports/demo", time_limit: float = 10.0, gui: bool = False) -> int:
+    """Plan, validate, execute and picture both methods on the demo's scene (see the module docstring).
+
+    ``gui=True`` shows the executions in a pybullet window. Returns 0 when the hybrid plan is solved,
+    valid and executed; 1 otherwise.
+    """
+    scene_file = scene_path(SCENE)
+    scene_name = Path(scene_file).stem
     setup = build_problem(load_scene(scene_file))
     world = setup.problem.world
+    folder = Path(out)
+    settings = SimulationSettings(seed=seed)
+    camera = render.scene_camera(setup.scene)
     print(f"cmaplan demo: {Path(scene_file).name}: {len(setup.scene.obstacles)} obstacles, seed {seed}")
-    summary = {"scene": str(scene_file), "seed": seed, "methods": {}}
-    for method in ("dmp", "hybrid"):
+    summary = {"scene": str(scene_file), "seed": seed, "beads": settings.beads, "methods": {}}
+    results, checks = {}, {}
+    written: list[Path] = []
+    for method in METHODS:
         result = plan(setup, method, seed=seed, time_limit=time_limit)
-        trajectory = result.trajectory
-        checked = None
+        results[method] = result
+        checks[method] = None
         if result.solved:
-            settings = _core.ValidationSettings(upright_begin=0, upright_end=result.trajectory_handover + 1)
-            checked = _core.validate_trajectory(world, trajectory, settings)
+            validation = _core.ValidationSettings(upright_begin=0, upright_end=result.trajectory_handover + 1)
+            checks[method] = _core.validate_trajectory(world, result.trajectory, validation)
+        write_json_atomically(folder / f"plan_{method}.json", result_to_dict(result, method, str(scene_file)))
+
+    # The pictures before the motion, in a world of their own: the markers never meet an execution.
+    with render.start_simulation(setup, settings) as pictures:
+        picture(pictures, camera, folder / "scene.png", written)
+        for method in METHODS:
+            trajectory = results[method].trajectory
+            if len(trajectory) == 0:
+                continue
+            markers = draw_path(pictures, setup, trajectory, results[method].trajectory_handover)
+            picture(pictures, camera, folder / f"path_{method}.png", written)
+            for marker in markers:
+                pictures.p.removeBody(marker, physicsClientId=pictures.client)
+
+    records = []
+    for method in METHODS:
+        result, checked = results[method], checks[method]
+        # The baseline executes as far as its IK trace reached; the hybrid planner only a solved plan.
+        executable = len(result.trajectory) > 1 and (result.solved or method == "dmp")
+        simulated = (
+            simulate_method(setup, result.trajectory, settings, camera, folder, method, gui, written)
+            if executable
+            else None
+        )
+        record = run_record(method, seed, scene_name, result, simulated)
+        records.append(record)
         score = result.transition.score
         entry = {
-            "status": result.status.label,
-            "message": result.message,
-            "computation_seconds": round(result.stats["total_seconds"], 4),
-            "execution_seconds": round(trajectory.duration, 3) if len(trajectory) else None,
+            "status": record["status"],
+            "message": record["message"],
+            "computation_seconds": record["computation_seconds"],
+            "execution_seconds": record["execution_seconds"],
             "score": round(score.score, 4),
             "dtw": round(score.dtw, 3),
             "completion": round(score.completion, 3),
             "valid": None if checked is None else checked.valid,
+            "simulated": simulated is not None,
+            "beads": record["beads"],
+            "contacts": record["contacts"],
+            "moved_obstacles": [] if simulated is None else simulated.moved_obstacles,
+            "cup_dropped": None if simulated is None else simulated.cup_dropped,
+            "max_tracking_error": None if simulated is None else simulated.max_tracking_error,
+            "simulation_seconds": record["simulation_seconds"],
         }
         summary["methods"][method] = entry
-        label = {"dmp": "obstacle-aware DMP", "hybrid": "hybrid planner"}[method]
-        line = f"  {label:>20}: {entry['status']:<12} computation {entry['computation_seconds']:.3f} s"
-        if result.solved:
-            line += f", execution {entry['execution_seconds']:.2f} s, score {entry['score']:.2f}"
-            line += ", validated" if checked.valid else f", INVALID: {checked.summary()}"
-        else:
-            line += f" ({result.message})"
-        print(line)
-        write_json_atomically(Path(out) / f"plan_{method}.json", result_to_dict(result, method, str(scene_file)))
-    write_json_atomically(Path(out) / "summary.json", summary)
-    print(f"  plans and summary written to {out}/")
+        print(_report_line(method, entry, checked))
+    write_records(folder / "runs.jsonl", records)
+    summary["pictures"] = [path.name for path in written]
+    write_json_atomically(folder / "summary.json", summary)
+    print(f"  plans, runs, summary and pictures written to {out}/")
     hybrid = summary["methods"]["hybrid"]
-    return 0 if hybrid["status"] == "solved" and hybrid["valid"] else 1
+    return 0 if hybrid["status"] == "solved" and hybrid["valid"] and hybrid["simulated"] else 1

@@ -8,7 +8,10 @@ baseline on it.
 
 from __future__ import annotations
 
+import json
+import os
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 
@@ -136,6 +139,7 @@ def build_problem(scene: Scene, demonstration: _core.Demonstration | None = None
         upright_axis=np.array([0.0, 0.0, 1.0]),
         spill_radius=scene.bowl.radius + POUR_SPILL_MARGIN,
         spill_tilt=POUR_SPILL_TILT,
+        goal_approach_offset=-float(final[0, 3]),  # the demonstration ends this far before the bowl's axis
     )
     return PlanningSetup(scene, problem, robot, tool_from_cup, demo)
 
@@ -199,3 +203,114 @@ def _core_version() -> str:
     from . import __version__
 
     return __version__
+
+
+PLAN_FORMAT = "cmaplan-plan"
+PLAN_VERSION = 1
+
+
+@dataclass
+class PlanFile:
+    """A plan read back from a ``cmaplan plan --out`` file."""
+
+    path: str
+    scene_file: str
+    method: str
+    seed: int
+    status: str
+    trajectory: _core.JointTrajectory
+    handover: int
+
+
+def load_plan(path: str | os.PathLike) -> PlanFile:
+    """Read and check a plan file; errors say what was expected and what was found.
+
+    The scene is looked up as written in the plan, then relative to the plan file's folder.
+
+    Raises
+    ------
+    FileNotFoundError
+        When the plan file, or the scene file it names, does not exist.
+    ValueError
+        For anything else wrong, naming the plan file and the key.
+    """
+    path = Path(path)
+    try:
+        data = json.loads(path.read_text(encoding="utf-8"))
+    except FileNotFoundError:
+        raise FileNotFoundError(f"plan file not found: {path}") from None
+    except IsADirectoryError:
+        raise ValueError(f"{path}: expected a plan file, found a directory") from None
+    except (json.JSONDecodeError, UnicodeDecodeError) as error:
+        raise ValueError(f"{path}: not a JSON plan file ({error})") from None
+
+    def fail(message: str) -> ValueError:
+        return ValueError(f"{path}: {message}")
+
+    def integer(value) -> bool:
+        return isinstance(value, int) and not isinstance(value, bool)
+
+    if not isinstance(data, dict):
+        raise fail(f"expected a JSON object, found {type(data).__name__}")
+    if data.get("format") != PLAN_FORMAT:
+        raise fail(f"key 'format': expected {PLAN_FORMAT!r}, found {data.get('format')!r}")
+    if not integer(data.get("version")) or data["version"] != PLAN_VERSION:
+        raise fail(f"key 'version': expected {PLAN_VERSION}, found {data.get('version')!r}")
+    for key in ("scene", "method", "seed", "status", "trajectory"):
+        if key not in data:
+            raise fail(f"missing key {key!r}")
+    if data["method"] not in METHODS:
+        raise fail(f"key 'method': expected one of {', '.join(METHODS)}, found {data['method']!r}")
+    if not isinstance(data["scene"], str) or not data["scene"]:
+        raise fail(f"key 'scene': expected the scene file's path, found {data['scene']!r}")
+    if not integer(data["seed"]) or data["seed"] < 0:
+        raise fail(f"key 'seed': expected an integer >= 0, found {data['seed']!r}")
+    if not isinstance(data["status"], str):
+        raise fail(f"key 'status': expected a string, found {data['status']!r}")
+    trajectory = data["trajectory"]
+    if not isinstance(trajectory, dict) or not {"times", "positions", "handover"} <= trajectory.keys():
+        raise fail("key 'trajectory': expected an object with 'times', 'positions' and 'handover'")
+    arrays = {}
+    for key in ("times", "positions"):
+        try:
+            values = np.asarray(trajectory[key])
+        except ValueError:  # rows of different lengths
+            values = None
+        if values is None or values.dtype.kind not in "iuf":
+            kinds = {"U": "strings", "b": "booleans", "O": "nulls, objects or mixed values"}
+            found = "rows of different lengths" if values is None else kinds.get(values.dtype.kind, "others")
+            raise fail(f"key 'trajectory.{key}': expected numbers, found {found}")
+        arrays[key] = values.astype(float)
+    times, positions = arrays["times"], arrays["positions"]
+    if times.shape == (0,) and positions.shape == (0,):  # a plan that did not solve: no samples
+        positions = positions.reshape(0, 0)
+    elif times.ndim != 1 or positions.ndim != 2 or len(times) != len(positions) or positions.shape[1] < 1:
+        raise fail(
+            f"key 'trajectory': expected n times and n x dof positions (dof >= 1), found shapes "
+            f"{times.shape} and {positions.shape}"
+        )
+    if not (np.all(np.isfinite(times)) and np.all(np.isfinite(positions))):
+        raise fail("key 'trajectory': expected finite numbers, found NaN or infinity")
+    if len(times) > 1 and not np.all(np.diff(times) > 0):
+        raise fail("key 'trajectory': expected increasing times")
+    handover = trajectory["handover"]
+    if not integer(handover) or not 0 <= handover < max(len(times), 1):
+        raise fail(
+            f"key 'trajectory.handover': expected an index into the {len(times)} samples, found {handover!r}"
+        )
+    written = Path(data["scene"])
+    scene_file = written
+    if not written.is_absolute() and not written.exists():
+        scene_file = path.parent / written
+    if not scene_file.exists():
+        looked = str(written) if scene_file == written else f"{written} and {scene_file}"
+        raise FileNotFoundError(f"{path}: the plan's scene file was not found (looked for {looked})")
+    return PlanFile(
+        path=str(path),
+        scene_file=str(scene_file),
+        method=data["method"],
+        seed=data["seed"],
+        status=data["status"],
+        trajectory=_core.JointTrajectory(times, positions),
+        handover=handover,
+    )

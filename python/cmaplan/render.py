@@ -27,21 +27,49 @@ class Camera:
     def check(self) -> None:
         if not (isinstance(self.width, int) and isinstance(self.height, int) and 16 <= self.width <= 4096
                 and 16 <= self.height <= 4096):
-            raise ValueError(f"Camera: expected an image size within 16..4096 pixels, got {self.width}x{self.height}")
+            raise ValueError(
+                f"Camera: expected an image size within 16..4096 pixels, got {self.width}x{self.height}"
+            )
         if not (np.isfinite(self.distance) and self.distance > 0):
             raise ValueError(f"Camera.distance: expected > 0 m, got {self.distance!r}")
         if not 1.0 <= self.fov <= 170.0:
             raise ValueError(f"Camera.fov: expected 1..170 degrees, got {self.fov!r}")
 
 
+#: How far the camera turns from straight in front of the robot toward the bowl's side [deg].
+SIDE_ANGLE = 5.0
+#: How far the camera looks down [deg]: enough to see the cup and the bowl over the clutter.
+SCENE_PITCH = -45.0
+#: The height the camera looks at [m]: about the middle of the arm's reach over the table.
+TARGET_HEIGHT = 0.3
+
+
 def scene_camera(scene, width: int = 800, height: int = 600) -> Camera:
-    """A camera that frames the cup, the bowl and the clutter, seen from the front left of the robot."""
-    points = [scene.cup.pose.xyz, scene.bowl.pose.xyz, *(o.pose.xyz for o in scene.obstacles)]
-    centre = np.mean(np.asarray(points, dtype=float), axis=0)
-    spread = float(np.max(np.linalg.norm(np.asarray(points)[:, :2] - centre[:2], axis=1), initial=0.3))
+    """A camera that frames the robot, the cup, the bowl and the clutter, the bowl unobstructed.
+
+    It stands in front of the robot, facing it across the table, turned by :data:`SIDE_ANGLE` toward
+    the side the robot pours to (the bowl's side of the cup), and looks down by :data:`SCENE_PITCH`
+    at the middle of the robot's base, the cup, the bowl and the obstacles, :data:`TARGET_HEIGHT` above
+    the table, from far enough that the arm raised over them stays in the picture.
+    """
+    base = np.asarray(scene.robot.base_pose.xyz, dtype=float)
+    cup = np.asarray(scene.cup.pose.xyz, dtype=float)
+    bowl = np.asarray(scene.bowl.pose.xyz, dtype=float)
+    points = np.asarray([base, cup, bowl, *(o.pose.xyz for o in scene.obstacles)], dtype=float)
+    low, high = points[:, :2].min(axis=0), points[:, :2].max(axis=0)
+    centre = (low + high) / 2
+    half_diagonal = float(np.linalg.norm(high - low)) / 2
+    forward = (cup[:2] + bowl[:2]) / 2 - base[:2]  # the robot looks at the cup and the bowl
+    if np.linalg.norm(forward) < 1e-9:
+        forward = np.array([1.0, 0.0])
+    side = np.sign(forward[0] * (bowl - cup)[1] - forward[1] * (bowl - cup)[0]) or 1.0  # bowl left: +1
+    # pybullet's yaw 0 puts the camera on the -y side looking along +y: the camera's azimuth is yaw - 90.
+    azimuth = np.degrees(np.arctan2(forward[1], forward[0])) + side * SIDE_ANGLE
     return Camera(
-        target=(float(centre[0]), float(centre[1]), 0.12),
-        distance=max(1.1, 1.2 + 1.6 * spread),
+        target=(float(centre[0]), float(centre[1]), TARGET_HEIGHT),
+        distance=max(1.2, 1.0 + 1.4 * half_diagonal),
+        yaw=float(azimuth + 90.0),
+        pitch=SCENE_PITCH,
         width=width,
         height=height,
     )
@@ -51,7 +79,8 @@ def render(p, client: int, camera: Camera) -> np.ndarray:
     """An RGB image (height, width, 3) of the world, by pybullet's software renderer."""
     camera.check()
     view = p.computeViewMatrixFromYawPitchRoll(
-        cameraTargetPosition=list(camera.target), distance=camera.distance, yaw=camera.yaw, pitch=camera.pitch,
+        cameraTargetPosition=list(camera.target), distance=camera.distance, yaw=camera.yaw,
+        pitch=camera.pitch,
         roll=0.0, upAxisIndex=2, physicsClientId=client,
     )
     projection = p.computeProjectionMatrixFOV(
@@ -65,7 +94,9 @@ def render(p, client: int, camera: Camera) -> np.ndarray:
     return np.ascontiguousarray(image[:, :, :3])
 
 
-def add_markers(p, client: int, points: np.ndarray, rgba=(0.1, 0.45, 0.95, 1.0), radius: float = 0.006) -> list[int]:
+def add_markers(
+    p, client: int, points: np.ndarray, rgba=(0.1, 0.45, 0.95, 1.0), radius: float = 0.006
+) -> list[int]:
     """Small spheres at ``points`` (n, 3), drawn only: no mass, no collision."""
     points = np.asarray(points, dtype=float).reshape(-1, 3)
     if len(points) == 0:
@@ -78,21 +109,90 @@ def add_markers(p, client: int, points: np.ndarray, rgba=(0.1, 0.45, 0.95, 1.0),
     ]
 
 
+def spaced(points: np.ndarray, spacing: float) -> np.ndarray:
+    """The points of a path (n, 3) at least ``spacing`` apart along it: the first, every point that far
+    from the last one kept, and the last."""
+    points = np.asarray(points, dtype=float).reshape(-1, 3)
+    if not (np.isfinite(spacing) and spacing > 0):
+        raise ValueError(f"expected a spacing > 0 m, got {spacing!r}")
+    if len(points) == 0:
+        return points
+    kept = [0]
+    for k in range(1, len(points)):
+        if np.linalg.norm(points[k] - points[kept[-1]]) >= spacing:
+            kept.append(k)
+    if kept[-1] != len(points) - 1:
+        kept.append(len(points) - 1)
+    return points[kept]
+
+
+def add_path(
+    p,
+    client: int,
+    points: np.ndarray,
+    rgba=(0.1, 0.45, 0.95, 1.0),
+    spacing: float = 0.012,
+    radius: float = 0.006,
+) -> list[int]:
+    """A path drawn as markers (see :func:`add_markers`) about ``spacing`` apart along it."""
+    return add_markers(p, client, spaced(points, spacing), rgba=rgba, radius=radius)
+
+
+def start_simulation(setup, settings=None, gui: bool = False):
+    """A planning setup's scene in a simulation world of its own, before any motion: the robot at the
+    problem's start configuration holding the cup, the beads settled in the cup (as an execution begins).
+
+    The world is for pictures: drawing in it (markers) changes no execution. Close it when done.
+    """
+    from .simulation import PouringSimulation
+
+    simulation = PouringSimulation(setup.scene, setup.robot, settings, gui=gui)
+    try:
+        simulation.prepare(np.asarray(setup.problem.start, dtype=float))
+    except BaseException:
+        simulation.close()
+        raise
+    return simulation
+
+
+def render_scene(scene_file_or_scene, out_png: str | Path, camera: Camera | None = None) -> Path:
+    """Picture a scene before the motion (``cmaplan render SCENE --out PNG``).
+
+    ``scene_file_or_scene`` is a scene file or a loaded :class:`~cmaplan.scene.Scene`. The robot stands at
+    its start configuration (the scene's joint angles, or the IK grasp of the cup) holding the cup with
+    the beads in it; ``camera`` defaults to :func:`scene_camera`. Returns the PNG's path.
+    """
+    from .planning import build_problem
+    from .scene import Scene, load_scene
+
+    scene = scene_file_or_scene if isinstance(scene_file_or_scene, Scene) else load_scene(scene_file_or_scene)
+    camera = camera or scene_camera(scene)
+    camera.check()
+    with start_simulation(build_problem(scene)) as simulation:
+        image = render(simulation.p, simulation.client, camera)
+    return write_png(out_png, image)
+
+
 def png_bytes(image: np.ndarray) -> bytes:
     """An 8-bit RGB or grey image as PNG data."""
     image = np.asarray(image)
-    if image.dtype != np.uint8 or image.ndim not in (2, 3) or (image.ndim == 3 and image.shape[2] not in (3, 4)):
-        raise ValueError(f"expected a uint8 image of shape (h, w), (h, w, 3) or (h, w, 4), got {image.dtype} {image.shape}")
+    channels_ok = image.ndim == 2 or (image.ndim == 3 and image.shape[2] in (3, 4))
+    if image.dtype != np.uint8 or not channels_ok:
+        raise ValueError(
+            f"expected a uint8 image of shape (h, w), (h, w, 3) or (h, w, 4), got {image.dtype} {image.shape}"
+        )
     height, width = image.shape[:2]
     colour = {2: 0, 3: 2}[image.ndim] if image.ndim == 2 or image.shape[2] == 3 else 6
     rows = image.reshape(height, -1)
     raw = b"".join(b"\x00" + rows[y].tobytes() for y in range(height))
 
     def chunk(kind: bytes, data: bytes) -> bytes:
-        return struct.pack(">I", len(data)) + kind + data + struct.pack(">I", zlib.crc32(kind + data) & 0xFFFFFFFF)
+        crc = zlib.crc32(kind + data) & 0xFFFFFFFF
+        return struct.pack(">I", len(data)) + kind + data + struct.pack(">I", crc)
 
     header = struct.pack(">IIBBBBB", width, height, 8, colour, 0, 0, 0)
-    return b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", header) + chunk(b"IDAT", zlib.compress(raw, 6)) + chunk(b"IEND", b"")
+    chunks = chunk(b"IHDR", header) + chunk(b"IDAT", zlib.compress(raw, 6)) + chunk(b"IEND", b"")
+    return b"\x89PNG\r\n\x1a\n" + chunks
 
 
 def write_png(path: str | Path, image: np.ndarray) -> Path:

@@ -9,6 +9,10 @@ The benchmark writes one JSON object per run to a JSON Lines file (format ``cmap
      "contacts": ["water_bottle"], "simulation_seconds": 3.1,
      "versions": {"cmaplan": "0.1.0", "pybullet": "3.2.7", "python": "3.11.7"}}
 
+``level`` is one of the clutter levels, or ``null`` for a run on a single scene of no level (the pouring
+scene of ``cmaplan demo``): such runs are grouped under :data:`NO_LEVEL` in the figure, the table and the
+summary, after the levels.
+
 ``beads`` and ``execution_seconds`` are ``null`` for a run that was not simulated because it was not
 solved (``simulation_seconds`` may be ``null`` then too); such a run poured 0 beads. A simulated run
 has an ``execution_seconds``, and its bead counts add up to ``total``. Times are seconds, never negative.
@@ -63,6 +67,8 @@ SOLVED = "solved"
 SUCCESS_PERCENT = 90
 #: The beads in the cup when no record says otherwise (the paper's 50).
 DEFAULT_BEADS = 50
+#: How the figure, the table and the summary name the group of runs whose ``level`` is null.
+NO_LEVEL = "no level"
 #: Size of one panel of Fig. 5 [inches] and the figure's resolution [dots per inch].
 PANEL_SIZE = (4.0, 3.2)
 DPI = 100
@@ -70,6 +76,7 @@ DPI = 100
 __all__ = [
     "DPI",
     "METHODS",
+    "NO_LEVEL",
     "PANEL_SIZE",
     "RecordError",
     "RunRecords",
@@ -79,6 +86,7 @@ __all__ = [
     "beads_in_bowl",
     "check_record",
     "cumulative_counts",
+    "level_label",
     "levels_present",
     "load_records",
     "plot_fig5",
@@ -197,7 +205,7 @@ _FIELDS = {
     "simulation_seconds": _NUMBER,
     "versions": None,
 }
-_NULLABLE = {"execution_seconds", "simulation_seconds"}
+_NULLABLE = {"level", "execution_seconds", "simulation_seconds"}
 
 
 def check_record(record: Any) -> None:
@@ -212,7 +220,8 @@ def check_record(record: Any) -> None:
         raise RecordError(f"key 'format': expected {RECORD_FORMAT!r}, found {record['format']!r}")
     if record["version"] != RECORD_VERSION:
         raise RecordError(f"key 'version': expected {RECORD_VERSION}, found {record['version']}")
-    _check_choice("level", record["level"], tuple(LEVELS))
+    if record["level"] is not None:
+        _check_choice("level", record["level"], tuple(LEVELS))
     _check_choice("method", record["method"], METHODS)
     for key in ("scene_index", "computation_seconds", "execution_seconds", "simulation_seconds"):
         _check_non_negative(key, record[key])
@@ -327,18 +336,24 @@ def bead_total(records: Iterable[dict]) -> int:
     return totals[0] if totals else DEFAULT_BEADS
 
 
-def levels_present(records: Iterable[dict]) -> list[str]:
-    """The clutter levels that have runs, in the order easy, medium, hard."""
+def levels_present(records: Iterable[dict]) -> list[str | None]:
+    """The clutter levels that have runs, in the order easy, medium, hard, then ``None`` when some runs
+    have no level."""
     present = {r["level"] for r in records}
-    return [level for level in LEVELS if level in present]
+    return [level for level in (*LEVELS, None) if level in present]
 
 
-def _select(records: Iterable[dict], method: str, level: str) -> list[dict]:
+def level_label(level: str | None) -> str:
+    """How the figure, the table and the summary name a level: the runs of no level :data:`NO_LEVEL`."""
+    return NO_LEVEL if level is None else level
+
+
+def _select(records: Iterable[dict], method: str, level: str | None) -> list[dict]:
     return [r for r in records if r["method"] == method and r["level"] == level]
 
 
 def cumulative_counts(
-    records: Iterable[dict], method: str, level: str, total: int = DEFAULT_BEADS
+    records: Iterable[dict], method: str, level: str | None, total: int = DEFAULT_BEADS
 ) -> np.ndarray:
     """For each bead count ``b`` in ``0..total``, the runs of ``method`` at ``level`` with at least
     ``b`` beads in the bowl (a run that was not simulated poured 0 beads).
@@ -359,7 +374,7 @@ def cumulative_counts(
 class TableRow:
     """One clutter level and method of Table I (times over the runs that poured at least one bead)."""
 
-    level: str
+    level: str | None  #: None for the runs of no level
     method: str
     runs: int  #: runs of this method at this level
     solved: int  #: runs whose status is ``solved``
@@ -380,7 +395,7 @@ def _mean(values: list[float]) -> float | None:
     return float(np.mean(values)) if values else None
 
 
-def _row(level: str, method: str, runs: list[dict], threshold: int) -> TableRow:
+def _row(level: str | None, method: str, runs: list[dict], threshold: int) -> TableRow:
     poured = [r for r in runs if beads_in_bowl(r) >= 1]
     return TableRow(
         level=level,
@@ -397,8 +412,8 @@ def _row(level: str, method: str, runs: list[dict], threshold: int) -> TableRow:
 
 
 def table_one(records: Sequence[dict]) -> list[TableRow]:
-    """Table I: one row per clutter level present (easy, medium, hard) and method present at it
-    (the obstacle-aware DMP, then the hybrid planner)."""
+    """Table I: one row per clutter level present (easy, medium, hard, then the runs of no level) and
+    method present at it (the obstacle-aware DMP, then the hybrid planner)."""
     threshold = success_beads(bead_total(records))
     rows = []
     for level in levels_present(records):
@@ -429,9 +444,9 @@ def table_one_markdown(rows: Sequence[TableRow]) -> str:
         columns += [f"{METHOD_LABELS[m]} {part}" for m in METHODS]
     alignment = "|" + "|".join([":---"] + ["---:"] * (len(columns) - 1)) + "|"
     lines = ["| " + " | ".join(columns) + " |", alignment]
-    for level in [lv for lv in LEVELS if any(row.level == lv for row in rows)]:
+    for level in levels_present([{"level": row.level} for row in rows]):
         found = [by_key.get((level, m)) for m in METHODS]
-        cells = [level]
+        cells = [level_label(level)]
         for row in found:
             cells += ["–", "–"] if row is None else [
                 _cell(row.mean_computation_seconds, 3),
@@ -461,18 +476,20 @@ def _write_csv(rows: Sequence[TableRow], f: IO[str]) -> None:
 
 
 def write_table_csv(rows: Sequence[TableRow], path: str | os.PathLike) -> Path:
-    """Write Table I as CSV, one row per level and method (an empty cell for a mean with no runs)."""
+    """Write Table I as CSV, one row per level and method (an empty cell for a mean with no runs, and for
+    the level of the runs of no level)."""
     path = Path(path)
     _write_atomically(path, lambda f: _write_csv(rows, f))
     return path
 
 
 def summary(records: Sequence[dict]) -> dict:
-    """Per clutter level and method: runs, solved runs, mean beads in the bowl and success rate."""
+    """Per clutter level (the runs of no level under :data:`NO_LEVEL`) and method: runs, solved runs, mean
+    beads in the bowl and success rate."""
     rows = table_one(records)
     levels: dict[str, dict] = {}
     for row in rows:
-        levels.setdefault(row.level, {})[row.method] = {
+        levels.setdefault(level_label(row.level), {})[row.method] = {
             "runs": row.runs,
             "solved": row.solved,
             "mean_beads": row.mean_beads,
@@ -525,7 +542,7 @@ def plot_fig5(records: Sequence[dict], path: str | os.PathLike, total: int | Non
                 color=METHOD_COLOURS[method],
                 label=METHOD_LABELS[method],
             )
-        ax.set_title(level)
+        ax.set_title(level_label(level))
         ax.set_xlim(-1, total)
         ax.set_ylim(0, runs * 1.05 + 0.5)
         ax.yaxis.set_major_locator(MaxNLocator(integer=True))

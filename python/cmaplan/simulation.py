@@ -83,20 +83,31 @@ class SimulationSettings:
     seed: int = 0  # bead placement jitter
 
     def check(self) -> None:
-        positive = ("bead_radius", "bead_density", "time_step", "cup_mass", "bowl_mass", "obstacle_density")
+        """Raise ValueError naming the first field out of its range."""
+
+        def number(value) -> bool:
+            return isinstance(value, (int, float, np.integer, np.floating)) and not isinstance(value, bool)
+
+        positive = ("bead_radius", "bead_density", "time_step", "cup_mass", "bowl_mass", "obstacle_density",
+                    "position_gain")
         for name in positive:
             value = getattr(self, name)
-            if not (np.isfinite(value) and value > 0):
+            if not (number(value) and np.isfinite(value) and value > 0):
                 raise ValueError(f"SimulationSettings.{name}: expected > 0, got {value!r}")
         non_negative = ("bead_friction", "bead_rolling_friction", "bead_restitution", "settle_before",
-                        "hold_after", "settle_after", "obstacle_min_mass", "table_friction")
+                        "hold_after", "settle_after", "obstacle_min_mass", "table_friction",
+                        "velocity_gain")
         for name in non_negative:
             value = getattr(self, name)
-            if not (np.isfinite(value) and value >= 0):
+            if not (number(value) and np.isfinite(value) and value >= 0):
                 raise ValueError(f"SimulationSettings.{name}: expected >= 0, got {value!r}")
-        for name, least in (("beads", 0), ("solver_iterations", 1), ("wall_segments", 8), ("contact_period", 1)):
+        integers = (
+            ("beads", 0), ("solver_iterations", 1), ("wall_segments", 8), ("contact_period", 1), ("seed", 0)
+        )
+        for name, least in integers:
             value = getattr(self, name)
-            if not isinstance(value, int) or value < least:
+            integer = isinstance(value, (int, np.integer)) and not isinstance(value, bool)
+            if not integer or value < least:
                 raise ValueError(f"SimulationSettings.{name}: expected an integer >= {least}, got {value!r}")
         if self.wall_segments > MAX_PRIMITIVES - 1:
             raise ValueError(
@@ -134,7 +145,7 @@ class SimulationResult:
     simulated_seconds: float  # everything simulated, settling included
     wall_seconds: float
     max_tracking_error: float  # [rad] largest joint deviation from the plan during the motion
-    cup_dropped: bool  # the grasp constraint was released because the cup left the hand
+    cup_dropped: bool  # the cup ended more than 2 cm from where the grasp holds it
     moved_obstacles: list[str] = field(default_factory=list)  # obstacles displaced by more than 1 cm
 
     def to_dict(self) -> dict:
@@ -158,11 +169,15 @@ def _matrix(position, quaternion, p) -> np.ndarray:
 
 
 def container_shapes(radius: float, height: float, wall: float, segments: int) -> list[dict]:
-    """A cup or bowl as primitives in its base frame: a base disc and a ring of wall boxes."""
+    """A cup or bowl as primitives in its base frame: a base disc and a ring of wall boxes.
+
+    The ring is the regular polygon inscribed in the outer radius (neighbouring boxes meet at their
+    outer corners, so there is no gap), so the container never reaches beyond the cylinder the
+    planner checked.
+    """
     shapes = [dict(type="cylinder", radius=radius, length=wall, xyz=(0.0, 0.0, wall / 2))]
-    mid = radius - wall / 2
-    # Each segment's length covers its arc at the outer radius, so neighbours overlap and leave no gap.
-    half_length = radius * np.tan(np.pi / segments) + 1e-4
+    mid = radius * np.cos(np.pi / segments) - wall / 2
+    half_length = radius * np.sin(np.pi / segments)
     for k in range(segments):
         a = 2 * np.pi * k / segments
         shapes.append(
@@ -202,6 +217,7 @@ class PouringSimulation:
             raise RuntimeError("pybullet could not start a physics server" + (" with a window" if gui else ""))
         self._model = robot
         self._closed = False
+        self._prepared = False
         try:
             self._build()
         except BaseException:
@@ -357,7 +373,7 @@ class PouringSimulation:
         for index, value in zip(self.joint_indices, q):
             p.resetJointState(robot, index, float(value), physicsClientId=c)
         for index, upper in self._fingers:
-            p.resetJointState(robot, index, min(upper, self.scene.cup.radius), physicsClientId=c)
+            p.resetJointState(robot, index, self._finger_target(upper), physicsClientId=c)
 
     def hand_pose(self) -> np.ndarray:
         """World pose of the tip link's URDF frame."""
@@ -412,15 +428,19 @@ class PouringSimulation:
         per_layer = len(ring)
         layers = -(-s.beads // per_layer)
         top = cup.wall + r + spacing * layers
-        if top > cup.height + 0.5:
-            raise ValueError(f"{s.beads} beads of radius {r} m do not fit in the cup")
+        if top > cup.height:
+            raise ValueError(
+                f"{s.beads} beads of radius {r} m do not fit in the cup: {per_layer} a layer, they stack "
+                f"{top:.3g} m high, above the rim at {cup.height} m"
+            )
         collision = p.createCollisionShape(p.GEOM_SPHERE, radius=r, physicsClientId=c)
         visual = p.createVisualShape(p.GEOM_SPHERE, radius=r, rgbaColor=[0.75, 0.76, 0.8, 1], physicsClientId=c)
         cup_pose = self.body_pose("cup")
         for k in range(s.beads):
             layer, slot = divmod(k, per_layer)
             x, y = ring[slot]
-            jitter = rng.uniform(-0.1, 0.1, 2) * r
+            # Small enough that no two beads start inside each other (each moves less than half the gap).
+            jitter = rng.uniform(-1.0, 1.0, 2) * 0.9 * (spacing - 2 * r) / (2 * np.sqrt(2))
             local = np.array([x + jitter[0], y + jitter[1], cup.wall + r * 1.02 + spacing * layer, 1.0])
             position = (cup_pose @ local)[:3]
             bead = p.createMultiBody(
@@ -448,11 +468,29 @@ class PouringSimulation:
             forces=self.effort_limits, positionGains=[s.position_gain] * n, velocityGains=[s.velocity_gain] * n,
             physicsClientId=self.client,
         )
-        for index, _ in self._fingers:
+        for index, upper in self._fingers:
             p.setJointMotorControl2(
-                self.bodies["robot"], index, p.POSITION_CONTROL, targetPosition=min(0.04, self.scene.cup.radius),
+                self.bodies["robot"], index, p.POSITION_CONTROL, targetPosition=self._finger_target(upper),
                 force=20.0, physicsClientId=self.client,
             )
+
+    def _finger_target(self, upper: float) -> float:
+        """Each finger open by the cup's radius (the fingers close across the cup), within its limit."""
+        return min(upper, self.scene.cup.radius)
+
+    def prepare(self, q0: np.ndarray) -> None:
+        """The state before the motion: the arm at ``q0`` holding the cup, the beads settled in it."""
+        if self._prepared:
+            raise RuntimeError("this simulation has already been prepared: a PouringSimulation executes once")
+        q0 = np.asarray(q0, dtype=float)
+        if q0.shape != (self._model.dof,) or not np.all(np.isfinite(q0)):
+            raise ValueError(f"expected {self._model.dof} finite joint values, got {q0!r}")
+        if not self._model.within_limits(q0, 1e-6):
+            raise ValueError("the trajectory's first configuration is outside the robot's joint limits")
+        self._prepared = True
+        self.grasp(q0)
+        self.fill_cup()
+        self.step(int(round(self.settings.settle_before / self.settings.time_step)))
 
     def joint_positions(self) -> np.ndarray:
         states = self.p.getJointStates(self.bodies["robot"], self.joint_indices, physicsClientId=self.client)
@@ -468,7 +506,9 @@ class PouringSimulation:
         for name in (*self.obstacle_names, "bowl"):
             body = self.bodies[name]
             for mover in ("robot", "cup"):
-                if p.getContactPoints(self.bodies[mover], body, physicsClientId=c):
+                # pybullet also reports pairs a little apart (within its contact margin): only touching counts.
+                points = p.getContactPoints(self.bodies[mover], body, physicsClientId=c)
+                if any(point[8] <= 0.0 for point in points):
                     touched.add(name)
                     break
         return touched
@@ -481,14 +521,11 @@ class PouringSimulation:
         """Run the whole execution: settle the beads, follow the trajectory, hold, settle, count."""
         s = self.settings
         started = time.perf_counter()
+        self._check_trajectory(trajectory)
         q0 = np.asarray(trajectory.positions[0])
-        if not self._model.within_limits(q0, 1e-6):
-            raise ValueError("the trajectory's first configuration is outside the robot's joint limits")
-        self.grasp(q0)
-        self.fill_cup()
-        obstacles_before = {n: self.body_pose(n)[:3, 3] for n in self.obstacle_names}
+        self.prepare(q0)
         steps_before = int(round(s.settle_before / s.time_step))
-        self.step(steps_before)
+        obstacles_before = {n: self.body_pose(n)[:3, 3] for n in self.obstacle_names}
         t0, duration = float(trajectory.times[0]), float(trajectory.duration)
         steps = int(np.ceil(duration / s.time_step))
         times = t0 + np.minimum(np.arange(1, steps + 1) * s.time_step, duration)
@@ -499,9 +536,9 @@ class PouringSimulation:
         for k in range(steps):
             self._hold(targets[k], velocities[k])
             self.step()
+            worst = max(worst, float(np.max(np.abs(self.joint_positions() - targets[k]))))
             if k % s.contact_period == 0:
                 contacts |= self._touching()
-                worst = max(worst, float(np.max(np.abs(self.joint_positions() - targets[k]))))
             if on_step is not None:
                 on_step(times[k] - t0)
         final = targets[-1] if steps else q0
@@ -526,6 +563,16 @@ class PouringSimulation:
             cup_dropped=self._cup_dropped(),
             moved_obstacles=moved,
         )
+
+    def _check_trajectory(self, trajectory: _core.JointTrajectory) -> None:
+        dof = len(self.joint_indices)
+        if len(trajectory) < 1:
+            raise ValueError("the trajectory is empty: nothing to simulate")
+        positions, times = np.asarray(trajectory.positions), np.asarray(trajectory.times)
+        if positions.ndim != 2 or positions.shape[1] != dof or not np.all(np.isfinite(positions)):
+            raise ValueError(f"expected a finite trajectory of {dof} joints, got shape {positions.shape}")
+        if not np.all(np.isfinite(times)) or np.any(np.diff(times) <= 0):
+            raise ValueError("expected finite, increasing trajectory times")
 
     def _cup_dropped(self) -> bool:
         held = self.hand_pose() @ self.scene.cup.grasp.matrix()
@@ -562,13 +609,6 @@ def simulate(
     gui: bool = False,
 ) -> SimulationResult:
     """Execute a timed joint trajectory of a planning setup (planning.build_problem) in physics."""
-    if len(trajectory) < 1:
-        raise ValueError("the trajectory is empty: nothing to simulate")
-    positions = np.asarray(trajectory.positions)
-    if positions.shape[1] != setup.robot.dof or not np.all(np.isfinite(positions)):
-        raise ValueError(
-            f"expected a finite trajectory of {setup.robot.dof} joints, got shape {positions.shape}"
-        )
     with PouringSimulation(setup.scene, setup.robot, settings, gui=gui) as simulation:
         return simulation.execute(trajectory)
 

@@ -2,10 +2,20 @@
 
 from __future__ import annotations
 
+import copy
 import json
+import struct
+from pathlib import Path
 
 import cmaplan
+import pytest
+from cmaplan import benchmark
 from cmaplan.cli import main
+from cmaplan.planning import load_plan
+from cmaplan.report import RecordError, load_records
+from cmaplan.scene import SceneError
+
+PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
 
 
 def test_generate_writes_scenes_that_load(tmp_path, capsys):
@@ -38,3 +48,314 @@ def test_bad_scene_file_is_a_clear_error(tmp_path, capsys):
     assert main(["plan", str(tmp_path / "missing.yaml")]) == 1
     assert "missing.yaml" in capsys.readouterr().err
     assert not (tmp_path / "plan.json").exists()
+
+
+# -- simulate ------------------------------------------------------------------------------------------
+
+
+@pytest.fixture(scope="module")
+def planned(tmp_path_factory):
+    """An easy generated scene and a plan of it by the DMP baseline (fast, and it solves this scene)."""
+    folder = tmp_path_factory.mktemp("planned")
+    assert main(["generate", "easy", "--count", "1", "--seed", "0", "--out", str(folder)]) == 0
+    (scene,) = folder.glob("*.yaml")
+    plan = folder / "plan.json"
+    assert main(["plan", str(scene), "--method", "dmp", "--time-limit", "2", "--out", str(plan)]) == 0
+    return scene, plan
+
+
+def test_simulate_executes_a_plan_file(planned, tmp_path, capsys):
+    _, plan = planned
+    capsys.readouterr()
+    out = tmp_path / "sim.json"
+    assert main(["simulate", str(plan), "--out", str(out)]) == 0
+    printed = capsys.readouterr().out
+    assert "dmp plan (solved)" in printed and "beads in the bowl" in printed
+    result = json.loads(out.read_text())
+    assert result["format"] == "cmaplan-simulation" and result["plan"] == str(plan)
+    beads = result["beads"]
+    assert beads["total"] == 50 and beads["bowl"] + beads["cup"] + beads["elsewhere"] == 50
+    assert f"{beads['bowl']} of 50 beads in the bowl" in printed
+
+
+def _mutated(plan: dict, change) -> dict:
+    plan = copy.deepcopy(plan)
+    change(plan)
+    return plan
+
+
+def _set(*keys_and_value):
+    *keys, last, value = keys_and_value
+
+    def change(plan: dict) -> None:
+        for key in keys:
+            plan = plan[key]
+        plan[last] = value
+
+    return change
+
+
+def _nan_position(plan: dict) -> None:
+    plan["trajectory"]["positions"][3][2] = float("nan")
+
+
+def _six_joints(plan: dict) -> None:
+    trajectory = plan["trajectory"]
+    trajectory["positions"] = [q[:6] for q in trajectory["positions"]]
+
+
+def _no_samples(plan: dict) -> None:  # what a plan that did not solve holds
+    plan["status"] = "timeout"
+    plan["trajectory"] = {"times": [], "positions": [], "handover": 0}
+
+
+BAD_PLANS = {
+    "wrong format": (_set("format", "cmaplan-scene"), "key 'format': expected 'cmaplan-plan'"),
+    "version true": (_set("version", True), "key 'version': expected 1"),
+    "no trajectory": (lambda plan: plan.pop("trajectory"), "missing key 'trajectory'"),
+    "trajectory not an object": (_set("trajectory", [0.0, 1.0]), "key 'trajectory': expected an object"),
+    "NaN position": (_nan_position, "expected finite numbers, found NaN"),
+    "times as strings": (
+        lambda plan: plan["trajectory"].update(times=[str(t) for t in plan["trajectory"]["times"]]),
+        "key 'trajectory.times': expected numbers, found strings",
+    ),
+    "times decreasing": (
+        lambda plan: plan["trajectory"].update(times=plan["trajectory"]["times"][::-1]),
+        "expected increasing times",
+    ),
+    "handover null": (_set("trajectory", "handover", None), "key 'trajectory.handover': expected an index"),
+    "seed null": (_set("seed", None), "key 'seed': expected an integer >= 0"),
+    "unknown method": (_set("method", "rrt"), "key 'method': expected one of"),
+    "missing scene file": (_set("scene", "no_such_scene.yaml"), "scene file was not found"),
+    "six joints": (_six_joints, "expected positions of the scene's 7 robot joints, found 6"),
+    "no samples": (_no_samples, "the plan (timeout) has no trajectory to execute"),
+}
+
+
+@pytest.mark.parametrize("case", BAD_PLANS)
+def test_simulate_rejects_a_bad_plan_file(case, planned, tmp_path, capsys):
+    change, message = BAD_PLANS[case]
+    _, plan = planned
+    data = _mutated(json.loads(plan.read_text()), change)
+    bad = tmp_path / "bad.json"
+    bad.write_text(json.dumps(data))  # NaN is written as the bare constant, which Python's JSON reads
+    out = tmp_path / "sim.json"
+    capsys.readouterr()
+    assert main(["simulate", str(bad), "--out", str(out)]) == 1
+    err = capsys.readouterr().err
+    assert err.startswith("cmaplan simulate: error: ") and err.count("\n") == 1
+    assert message in err and str(bad) in err
+    assert not out.exists()
+
+
+@pytest.mark.parametrize(
+    "text, message",
+    [
+        ("{not json", "not a JSON plan file"),
+        ("[1, 2]", "expected a JSON object, found list"),
+        ("", "not a JSON plan file"),
+    ],
+)
+def test_simulate_rejects_a_file_that_is_no_plan(text, message, tmp_path, capsys):
+    bad = tmp_path / "bad.json"
+    bad.write_text(text)
+    out = tmp_path / "sim.json"
+    assert main(["simulate", str(bad), "--out", str(out)]) == 1
+    err = capsys.readouterr().err
+    assert message in err and str(bad) in err
+    assert not out.exists()
+
+
+def test_simulate_names_a_missing_plan_file_or_a_folder(tmp_path, capsys):
+    assert main(["simulate", str(tmp_path / "missing.json")]) == 1
+    assert "plan file not found" in capsys.readouterr().err
+    assert main(["simulate", str(tmp_path)]) == 1
+    assert "expected a plan file, found a directory" in capsys.readouterr().err
+
+
+def test_a_plan_finds_its_scene_next_to_it(planned, tmp_path, monkeypatch):
+    scene, plan = planned
+    data = json.loads(plan.read_text())
+    data["scene"] = scene.name  # relative to the plan's folder, not to the working directory
+    moved = scene.parent / "relative.json"
+    moved.write_text(json.dumps(data))
+    monkeypatch.chdir(tmp_path)
+    loaded = load_plan(moved)
+    assert Path(loaded.scene_file) == scene
+    assert loaded.method == "dmp" and loaded.seed == 0 and len(loaded.trajectory) > 1
+
+
+# -- render --------------------------------------------------------------------------------------------
+
+
+def test_render_writes_a_png_of_the_requested_size(planned, tmp_path, capsys):
+    scene, _ = planned
+    out = tmp_path / "pictures" / "x.png"
+    assert main(["render", str(scene), "--out", str(out), "--width", "160", "--height", "120"]) == 0
+    data = out.read_bytes()
+    assert data[:8] == PNG_SIGNATURE
+    length, kind, width, height = struct.unpack(">I4sII", data[8:24])
+    assert (length, kind, width, height) == (13, b"IHDR", 160, 120)
+    assert data[-12:] == b"\x00\x00\x00\x00IEND\xaeB`\x82"
+    assert str(out) in capsys.readouterr().out
+
+
+def test_render_rejects_a_bad_size_or_scene(planned, tmp_path, capsys):
+    scene, _ = planned
+    out = tmp_path / "x.png"
+    assert main(["render", str(scene), "--out", str(out), "--width", "0"]) == 1
+    assert "image size within 16..4096 pixels" in capsys.readouterr().err
+    assert main(["render", str(tmp_path / "none.yaml"), "--out", str(out)]) == 1
+    assert "scene file not found" in capsys.readouterr().err
+    assert not out.exists()
+
+
+# -- report --------------------------------------------------------------------------------------------
+
+
+def record(level: str, method: str, scene: int, bowl: int | None) -> dict:
+    """A run record made by hand; ``bowl=None`` is a run that did not plan and was not simulated."""
+    simulated = bowl is not None
+    return {
+        "format": "cmaplan-run",
+        "version": 1,
+        "key": f"pour/{level}/{scene:02d}/{method}/0",
+        "task": "pour",
+        "level": level,
+        "scene_index": scene,
+        "scene": f"{level}_{scene:02d}",
+        "method": method,
+        "seed": 0,
+        "status": "solved" if simulated else "timeout",
+        "message": "",
+        "computation_seconds": 0.25,
+        "execution_seconds": 9.0 if simulated else None,
+        "beads": {"total": 50, "bowl": bowl, "cup": 50 - bowl, "elsewhere": 0} if simulated else None,
+        "contacts": [],
+        "simulation_seconds": 2.0 if simulated else None,
+        "versions": {"cmaplan": "0.1.0"},
+    }
+
+
+RECORDS = [
+    record("easy", "dmp", 0, 12),
+    record("easy", "hybrid", 0, 48),
+    record("easy", "dmp", 1, None),
+    record("easy", "hybrid", 1, 50),
+]
+
+
+def write_records(path: Path, records: list[dict], tail: str = "") -> Path:
+    path.write_text("".join(json.dumps(r) + "\n" for r in records) + tail)
+    return path
+
+
+def test_report_writes_the_figure_and_the_tables(tmp_path, capsys):
+    runs = write_records(tmp_path / "runs.jsonl", RECORDS)
+    out = tmp_path / "report"
+    assert main(["report", str(runs), "--out", str(out)]) == 0
+    assert sorted(p.name for p in out.iterdir()) == ["fig5.png", "summary.json", "table1.csv", "table1.md"]
+    assert (out / "fig5.png").read_bytes()[:8] == PNG_SIGNATURE
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["format"] == "cmaplan-report" and summary["records"] == str(runs)
+    easy = summary["levels"]["easy"]
+    assert easy["dmp"]["runs"] == 2 and easy["dmp"]["successes"] == 0
+    assert easy["hybrid"]["successes"] == 2 and easy["hybrid"]["mean_beads"] == 49.0
+    assert "| easy |" in (out / "table1.md").read_text()
+    assert "fig5.png" in capsys.readouterr().out
+    # Without --out the report goes next to the records.
+    assert main(["report", str(runs)]) == 0
+    assert (tmp_path / "table1.csv").exists()
+
+
+def test_report_names_the_bad_line(tmp_path, capsys):
+    bad = dict(RECORDS[2], seed="0")
+    runs = write_records(tmp_path / "runs.jsonl", [RECORDS[0], RECORDS[1], bad])
+    out = tmp_path / "report"
+    assert main(["report", str(runs), "--out", str(out)]) == 1
+    err = capsys.readouterr().err
+    assert f"{runs}:3: key 'seed': expected an integer" in err
+    assert not out.exists()
+
+
+def test_report_skips_a_partial_last_line_only_when_asked(tmp_path, capsys):
+    runs = write_records(tmp_path / "runs.jsonl", RECORDS, tail='{"format": "cmaplan-r')
+    out = tmp_path / "report"
+    assert main(["report", str(runs), "--out", str(out)]) == 1
+    assert f"{runs}:5: expected one JSON object per line" in capsys.readouterr().err
+    assert main(["report", str(runs), "--out", str(out), "--allow-partial"]) == 0
+    assert json.loads((out / "summary.json").read_text())["warnings"][0].startswith(f"{runs}:5: skipped")
+
+
+def test_report_on_a_missing_file(tmp_path, capsys):
+    assert main(["report", str(tmp_path / "none.jsonl")]) == 1
+    assert "none.jsonl" in capsys.readouterr().err
+
+
+# -- bench ---------------------------------------------------------------------------------------------
+
+
+def fake_run(run) -> dict:
+    """What ``benchmark.execute_run`` returns, without planning or simulating: the hybrid pours more."""
+    return record(run.level, run.method, run.scene_index, 45 if run.method == "hybrid" else 5)
+
+
+BENCH = ["bench", "--levels", "easy", "--count", "1", "--workers", "1", "--time-limit", "2", "--quiet"]
+
+
+def test_bench_writes_the_runs_and_the_report(tmp_path, monkeypatch, capsys):
+    # The real benchmark (planning and physics) is in test_benchmark.py: here only the command's bookkeeping.
+    monkeypatch.setattr(benchmark, "execute_run", fake_run)
+    out = tmp_path / "bench"
+    assert main([*BENCH, "--out", str(out)]) == 0
+    records = load_records(out / "runs.jsonl")
+    assert [r["key"] for r in records] == ["pour/easy/00/dmp/0", "pour/easy/00/hybrid/0"]
+    assert sorted(p.name for p in out.iterdir()) == [
+        "fig5.png", "runs.jsonl", "summary.json", "table1.csv", "table1.md"
+    ]
+    printed = capsys.readouterr().out
+    assert "1 levels x 1 scenes x 2 methods, 1 workers" in printed
+    assert "Table I" in printed and "| easy |" in printed
+
+
+def test_bench_interrupted_says_how_to_resume(tmp_path, monkeypatch, capsys):
+    calls = []
+
+    def interrupted(run):
+        calls.append(run.key)
+        if len(calls) == 2:
+            raise KeyboardInterrupt
+        return fake_run(run)
+
+    monkeypatch.setattr(benchmark, "execute_run", interrupted)
+    out = tmp_path / "bench"
+    assert main([*BENCH, "--out", str(out)]) == 130
+    assert "run the same command to resume" in capsys.readouterr().err
+    assert [r["key"] for r in load_records(out / "runs.jsonl")] == ["pour/easy/00/dmp/0"]
+    assert not (out / "summary.json").exists()
+
+    monkeypatch.setattr(benchmark, "execute_run", fake_run)
+    assert main([*BENCH, "--out", str(out)]) == 0
+    assert len(load_records(out / "runs.jsonl")) == 2
+
+
+@pytest.mark.parametrize(
+    "option, message",
+    [(["--workers", "0"], "workers >= 1, got 0"), (["--count", "0"], "scene count >= 1, got 0"),
+     (["--time-limit", "-1"], "time limit > 0 s, got -1.0")],
+)
+def test_bench_rejects_bad_settings(option, message, tmp_path, monkeypatch, capsys):
+    monkeypatch.setattr(benchmark, "execute_run", fake_run)
+    out = tmp_path / "bench"
+    assert main([*BENCH, "--out", str(out), *option]) == 1
+    assert message in capsys.readouterr().err
+    assert not out.exists()
+
+
+# -- errors --------------------------------------------------------------------------------------------
+
+
+def test_input_errors_are_value_errors():
+    # cli.main turns ValueError and OSError into exit code 1 with a one-line message.
+    assert issubclass(RecordError, ValueError)
+    assert issubclass(SceneError, ValueError)

@@ -335,6 +335,37 @@ def test_write_report_writes_every_file(tmp_path):
     assert summary["levels"]["hard"].keys() == {"hybrid"}
 
 
+def test_runs_of_no_level_are_read_and_reported_after_the_levels(tmp_path):
+    # A single-scene run (cmaplan demo): level null, grouped under "no level" after easy and hard.
+    single = [
+        dict(run("easy", method, 0, bowl, computation=0.2, execution=seconds), key=f"pour/demo/00/{method}/0",
+             level=None, scene="pour_default")
+        for method, bowl, seconds in (("dmp", 12, 3.0), ("hybrid", 48, 8.0))
+    ]
+    path = write_records(tmp_path / "runs.jsonl", [*RECORDS, *single])
+    assert [r["level"] for r in load_records(path)[-2:]] == [None, None]
+    rows = table_one(load_records(path))
+    assert [(r.level, r.method) for r in rows][-3:] == [("hard", "hybrid"), (None, "dmp"), (None, "hybrid")]
+    assert (rows[-1].runs, rows[-1].successes, rows[-1].mean_execution_seconds) == (1, 1, 8.0)
+    np.testing.assert_array_equal(cumulative_counts(single, "dmp", None)[[0, 12, 13]], [1, 1, 0])
+    paths = write_report(path, tmp_path / "report")
+    width, height = PANEL_SIZE
+    # A panel each for easy, hard and no level.
+    assert imread_shape(paths["fig5"]) == (round(height * DPI), round(3 * width * DPI))
+    rows = [line.split("|")[1].strip() for line in paths["table1_markdown"].read_text().splitlines()[4:]]
+    assert rows == ["easy", "hard", "no level"]
+    summary = json.loads(paths["summary"].read_text())
+    assert summary["levels"]["no level"]["hybrid"]["mean_beads"] == 48.0
+    with paths["table1_csv"].open() as f:
+        assert [r["level"] for r in csv.DictReader(f)][-2:] == ["", ""]
+
+
+def test_level_must_be_a_string_or_null(tmp_path):
+    path = write_records(tmp_path / "runs.jsonl", [dict(RECORDS[0], level=3)])
+    with pytest.raises(RecordError, match=r":1: key 'level': expected a string or null, found int 3$"):
+        load_records(path)
+
+
 def test_write_report_passes_on_a_partial_tail_warning(tmp_path):
     path = write_lines(tmp_path / "runs.jsonl", [json.dumps(RECORDS[0]), '{"format": "cmap'], end="")
     with pytest.raises(RecordError):

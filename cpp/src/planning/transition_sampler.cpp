@@ -31,7 +31,8 @@ void checkSettings(const TransitionSamplerSettings& s) {
 /// held object's axis points along the horizontal direction from `start` to `goal`; its spin about
 /// that axis is then taken from `start` (the minimal rotation tilting the start's axis onto the
 /// goal's), because a spin the demonstration never made would make the DMP tilt the object early.
-Pose alignedGoal(const Pose& start, const Pose& goal, const Eigen::Vector3d& axis) {
+/// Then moved `offset` back along that direction.
+Pose alignedGoal(const Pose& start, const Pose& goal, const Eigen::Vector3d& axis, double offset) {
   Eigen::Vector3d a = goal.linear() * axis;
   const Eigen::Vector2d lean(a.x(), a.y());
   const Eigen::Vector2d approach = (goal.translation() - start.translation()).head<2>();
@@ -40,6 +41,7 @@ Pose alignedGoal(const Pose& start, const Pose& goal, const Eigen::Vector3d& axi
     a = Eigen::AngleAxisd(turn, Eigen::Vector3d::UnitZ()) * a;
   }
   Pose out = goal;
+  if (approach.norm() > 1e-6) out.translation().head<2>() -= offset * approach.normalized();
   const Eigen::Vector3d a_start = start.linear() * axis;
   out.linear() = (Eigen::Quaterniond::FromTwoVectors(a_start, a) * Eigen::Quaterniond(start.linear()))
                      .normalized()
@@ -87,7 +89,9 @@ CandidateOutcome TransitionSampler::sample(TransitionCandidate& out) {
     outcome = CandidateOutcome::StartInCollision;
   } else {
     Pose goal = problem_.goal_region.sample(rng_);
-    if (settings_.align_goal_yaw) goal = alignedGoal(problem_.robot.toolPose(ik.q), goal, problem_.upright_axis);
+    if (settings_.align_goal_yaw) {
+      goal = alignedGoal(problem_.robot.toolPose(ik.q), goal, problem_.upright_axis, problem_.goal_approach_offset);
+    }
     outcome = evaluate(ik.q, goal, out);
   }
   // The paper relaxes the region when valid sampling keeps failing, so that exploration goes on.

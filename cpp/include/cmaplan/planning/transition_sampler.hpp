@@ -38,6 +38,10 @@ struct MotorActionProblem {
   /// `spill_tilt` from `upright_axis`. pi (the default) leaves rollouts free.
   double spill_radius = 0.0;      ///< [m]
   double spill_tilt = 3.141592653589793;  ///< [rad]
+  /// Where the demonstration ends short of its target, horizontally along its approach [m]: each
+  /// sampled goal (drawn around the target's axis) moves this far back toward the transition, as a
+  /// pour ends with the cup's mouth over the near side of the bowl and the stream reaching its middle.
+  double goal_approach_offset = 0.0;
 };
 
 struct TransitionSamplerSettings {

@@ -1,0 +1,311 @@
+"""The paper's pouring benchmark: both methods on generated scenes, planned and simulated, one record a run.
+
+For each clutter level, ``count`` scenes are generated from ``scene_seed`` (the same scenes for both
+methods); every (level, scene, method) run plans with the given planning ``seed`` and time limit,
+simulates the plan with the beads, and appends one JSON line to the run file: written whole and
+flushed to disk before the next, so an interrupted benchmark resumes where it stopped (finished runs
+are not repeated; a half-written last line is dropped). Runs are spread over worker processes.
+Afterwards ``report.write_report`` turns the run file into Fig. 5 and Table I.
+"""
+
+from __future__ import annotations
+
+import concurrent.futures
+import json
+import math
+import multiprocessing
+import os
+import platform
+import sys
+import tempfile
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Callable, Iterable, Sequence
+
+from . import report
+from .generate import LEVELS, generate_scenes
+from .planning import METHODS
+
+RECORD_FORMAT = "cmaplan-run"
+RECORD_VERSION = 1
+
+
+@dataclass(frozen=True)
+class Run:
+    """One benchmark run: a scene (as YAML text) and a method."""
+
+    key: str
+    task: str
+    level: str
+    scene_index: int
+    scene_name: str
+    scene_yaml: str
+    method: str
+    seed: int
+    time_limit: float
+
+
+@dataclass
+class BenchmarkConfig:
+    """What to run. The defaults are the paper's: 3 levels x 25 scenes x both methods."""
+
+    levels: Sequence[str] = ("easy", "medium", "hard")
+    count: int = 25
+    scene_seed: int = 0
+    methods: Sequence[str] = ("dmp", "hybrid")
+    seed: int = 0
+    time_limit: float = 10.0
+    workers: int = field(default_factory=lambda: os.cpu_count() or 1)
+
+    def check(self) -> None:
+        """Raise ValueError naming the first setting out of its range."""
+        for name in ("levels", "methods"):
+            values = getattr(self, name)
+            if isinstance(values, str):
+                raise ValueError(f"expected a sequence of {name}, got the string {values!r}")
+            repeated = sorted({v for v in values if list(values).count(v) > 1})
+            if repeated:  # the same run twice: two records of one key, which the run file rejects
+                names = ", ".join(map(repr, repeated))
+                raise ValueError(f"expected each of the {name} once, got {names} twice")
+        for level in self.levels:
+            if level not in LEVELS:
+                raise ValueError(f"unknown clutter level {level!r}; expected one of: {', '.join(LEVELS)}")
+        for method in self.methods:
+            if method not in METHODS:
+                raise ValueError(f"unknown method {method!r}; expected one of: {', '.join(METHODS)}")
+        if not self.levels or not self.methods:
+            raise ValueError("expected at least one level and one method")
+        if isinstance(self.count, bool) or not isinstance(self.count, int) or self.count < 1:
+            raise ValueError(f"expected a scene count >= 1, got {self.count!r}")
+        for name in ("scene_seed", "seed"):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, int) or value < 0:
+                raise ValueError(f"expected {name} to be an integer >= 0, got {value!r}")
+        limit = self.time_limit
+        number = isinstance(limit, (int, float)) and not isinstance(limit, bool)
+        if not (number and math.isfinite(limit) and limit > 0):
+            raise ValueError(f"expected a finite time limit > 0 s, got {limit!r}")
+        if isinstance(self.workers, bool) or not isinstance(self.workers, int) or self.workers < 1:
+            raise ValueError(f"expected workers >= 1, got {self.workers!r}")
+
+
+def run_key(task: str, level: str, index: int, method: str, seed: int) -> str:
+    return f"{task}/{level}/{index:02d}/{method}/{seed}"
+
+
+def benchmark_runs(config: BenchmarkConfig) -> list[Run]:
+    """Every run of the benchmark, scenes generated (deterministically) once for both methods."""
+    config.check()
+    runs = []
+    for level in config.levels:
+        for index, scene in enumerate(generate_scenes(level, config.count, config.scene_seed)):
+            text = scene.to_yaml()
+            for method in config.methods:
+                runs.append(
+                    Run(
+                        key=run_key("pour", level, index, method, config.seed),
+                        task="pour",
+                        level=level,
+                        scene_index=index,
+                        scene_name=f"{level}_{index:02d}",
+                        scene_yaml=text,
+                        method=method,
+                        seed=config.seed,
+                        time_limit=config.time_limit,
+                    )
+                )
+    return runs
+
+
+def versions() -> dict[str, str]:
+    from . import __version__
+
+    try:
+        from importlib.metadata import version
+
+        pybullet_version = version("pybullet")
+    except Exception:  # pragma: no cover - pybullet installed without metadata
+        pybullet_version = "unknown"
+    return {"cmaplan": __version__, "pybullet": pybullet_version, "python": platform.python_version()}
+
+
+def execute_run(run: Run) -> dict:
+    """Plan and simulate one run; the record (never raises for a plan or simulation failure)."""
+    from .planning import build_problem, plan
+    from .scene import parse_scene
+    from .simulation import SimulationSettings, simulate
+
+    scene = parse_scene(run.scene_yaml, source=run.scene_name)
+    record = {
+        "format": RECORD_FORMAT,
+        "version": RECORD_VERSION,
+        "key": run.key,
+        "task": run.task,
+        "level": run.level,
+        "scene_index": run.scene_index,
+        "scene": run.scene_name,
+        "method": run.method,
+        "seed": run.seed,
+        "status": "error",
+        "message": "",
+        "computation_seconds": 0.0,
+        "execution_seconds": None,
+        "beads": None,
+        "contacts": [],
+        "simulation_seconds": None,
+        "versions": versions(),
+    }
+    try:
+        setup = build_problem(scene)
+    except ValueError as error:
+        record.update(status="invalid_scene", message=str(error))
+        return record
+    result = plan(setup, run.method, seed=run.seed, time_limit=run.time_limit)
+    record.update(
+        status=result.status.label, message=result.message, computation_seconds=float(result.stats["total_seconds"])
+    )
+    # The baseline executes as far as its IK trace reached; the hybrid planner only a solved plan.
+    executable = len(result.trajectory) > 1 and (result.solved or run.method == "dmp")
+    if not executable:
+        return record
+    simulated = simulate(setup, result.trajectory, SimulationSettings(seed=run.seed))
+    record.update(
+        execution_seconds=simulated.execution_seconds,
+        beads=simulated.beads.to_dict(),
+        contacts=simulated.contacts,
+        simulation_seconds=simulated.wall_seconds,
+    )
+    return record
+
+
+# -- the run file ------------------------------------------------------------------------------------
+
+
+def finished_records(path: Path) -> list[dict]:
+    """The records already in a run file (none if it does not exist); a half-written last line is dropped."""
+    if not path.exists():
+        return []
+    records = report.load_records(path, allow_partial_tail=True)
+    if records.warnings or not _ends_a_line(path):
+        # Rewrite the file without the interrupted line (or with the newline its last record lacks),
+        # so that new records start on a line of their own.
+        lines = "".join(json.dumps(r) + "\n" for r in records)
+        fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+        try:
+            with os.fdopen(fd, "w") as f:
+                f.write(lines)
+                f.flush()
+                os.fsync(f.fileno())
+            os.chmod(tmp, 0o644)
+            os.replace(tmp, path)
+        except BaseException:
+            os.unlink(tmp)
+            raise
+    return list(records)
+
+
+def _ends_a_line(path: Path) -> bool:
+    """Whether a file is empty or ends with a newline."""
+    with open(path, "rb") as f:
+        if f.seek(0, os.SEEK_END) == 0:
+            return True
+        f.seek(-1, os.SEEK_END)
+        return f.read(1) == b"\n"
+
+
+def append_record(path: Path, record: dict) -> None:
+    """Append one record as one line, in one write, flushed to disk."""
+    report.check_record(record)
+    line = (json.dumps(record) + "\n").encode()
+    fd = os.open(path, os.O_WRONLY | os.O_APPEND | os.O_CREAT, 0o644)
+    try:
+        os.write(fd, line)
+        os.fsync(fd)
+    finally:
+        os.close(fd)
+
+
+# -- running -----------------------------------------------------------------------------------------
+
+
+class Progress:
+    """A one-line progress bar on a terminal; a line every 10 % elsewhere."""
+
+    def __init__(self, total: int, done: int = 0, stream=None) -> None:
+        self.total, self.done = total, done
+        self.stream = stream or sys.stderr
+        self.started = time.monotonic()
+        self.tty = hasattr(self.stream, "isatty") and self.stream.isatty()
+        self._last_tenth = -1
+        self.show()
+
+    def advance(self, note: str = "") -> None:
+        self.done += 1
+        self.show(note)
+
+    def _tenth(self) -> int:
+        """The tenths of the runs done, counted exactly."""
+        return self.done * 10 // self.total if self.total else 10
+
+    def show(self, note: str = "") -> None:
+        elapsed = time.monotonic() - self.started
+        fraction = self.done / self.total if self.total else 1.0
+        if self.tty:
+            width = 30
+            bar = "#" * int(width * fraction) + "-" * (width - int(width * fraction))
+            text = f"\r[{bar}] {self.done}/{self.total} runs, {elapsed:.0f} s {note[:40]:<40}"
+            self.stream.write(text)
+            if self.done >= self.total:
+                self.stream.write("\n")
+            self.stream.flush()
+        elif self._tenth() != self._last_tenth:
+            self._last_tenth = self._tenth()
+            print(f"  {self.done}/{self.total} runs, {elapsed:.0f} s", file=self.stream, flush=True)
+
+
+def run_benchmark(
+    config: BenchmarkConfig,
+    path: str | os.PathLike,
+    progress: bool = True,
+    on_record: Callable[[dict], None] | None = None,
+) -> list[dict]:
+    """Run every unfinished run of the benchmark, appending records to ``path``; all records at the end."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    runs = benchmark_runs(config)
+    done = {record["key"]: record for record in finished_records(path)}
+    todo = [run for run in runs if run.key not in done]
+    bar = Progress(len(runs), len(runs) - len(todo)) if progress else None
+    records = dict(done)
+
+    def finish(record: dict) -> None:
+        append_record(path, record)
+        records[record["key"]] = record
+        if on_record is not None:
+            on_record(record)
+        if bar is not None:
+            beads = record["beads"]
+            bar.advance(f"{record['scene']} {record['method']}: {beads['bowl'] if beads else 0} beads")
+
+    if config.workers == 1 or len(todo) <= 1:
+        for run in todo:
+            finish(execute_run(run))
+    else:
+        # Fresh interpreters: the parent's pybullet and OMPL state is not forked into the workers.
+        context = multiprocessing.get_context("spawn")
+        pool = concurrent.futures.ProcessPoolExecutor(min(config.workers, len(todo)), mp_context=context)
+        try:
+            futures = [pool.submit(execute_run, run) for run in todo]
+            for future in concurrent.futures.as_completed(futures):
+                finish(future.result())
+        except BaseException:
+            pool.shutdown(wait=False, cancel_futures=True)
+            raise
+        pool.shutdown()
+    order = {run.key: i for i, run in enumerate(runs)}
+    return sorted(records.values(), key=lambda r: order.get(r["key"], len(order)))
+
+
+def records_by_key(records: Iterable[dict]) -> dict[str, dict]:
+    return {record["key"]: record for record in records}

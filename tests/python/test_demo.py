@@ -1,0 +1,83 @@
+"""``cmaplan demo`` end to end: both methods planned, executed in physics, recorded and pictured.
+
+One run of the demo (planning, two executions, eleven pictures) serves every check below.
+"""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+from cmaplan.demo import DMP_COLOUR, PLANNED_COLOUR, run_demo
+from cmaplan.report import load_records, success_beads
+
+PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
+PICTURES = [
+    "scene.png",
+    "path_dmp.png",
+    "path_hybrid.png",
+    "end_dmp.png",
+    "pour_hybrid_1.png",
+    "pour_hybrid_2.png",
+    "pour_hybrid_3.png",
+    "pour_hybrid_4.png",
+    "end_hybrid.png",
+]
+
+
+def pixels_near(image: np.ndarray, rgba) -> int:
+    """Pixels within a shading's reach of a colour."""
+    return int((np.abs(image[..., :3] - np.asarray(rgba[:3])).max(axis=-1) < 0.12).sum())
+
+
+def test_demo_plans_executes_records_and_pictures_both_methods(tmp_path, capsys):
+    from matplotlib.image import imread
+
+    out = tmp_path / "demo"
+    assert run_demo(seed=0, out=str(out)) == 0
+    printed = capsys.readouterr().out
+    assert "hybrid planner: solved" in printed and "of 50 beads in the bowl" in printed
+
+    names = {"plan_dmp.json", "plan_hybrid.json", "runs.jsonl", "summary.json", *PICTURES}
+    assert sorted(p.name for p in out.iterdir()) == sorted(names)  # and no temporary file left behind
+
+    images = {}
+    for name in PICTURES:
+        path = out / name
+        assert path.read_bytes()[:8] == PNG_SIGNATURE, name
+        image = imread(path)[..., :3]
+        assert image.shape == (600, 800, 3), name
+        colours = np.unique((image * 255).astype(np.uint8).reshape(-1, 3), axis=0)
+        assert len(colours) > 50, f"{name}: {len(colours)} colours"
+        images[name] = image
+    # The paths are drawn: the motion-planned part in blue, the DMP's in orange; the scene has neither.
+    assert pixels_near(images["scene.png"], PLANNED_COLOUR) == 0
+    assert pixels_near(images["scene.png"], DMP_COLOUR) == 0
+    assert pixels_near(images["path_hybrid.png"], PLANNED_COLOUR) > 100
+    assert pixels_near(images["path_hybrid.png"], DMP_COLOUR) > 100
+    assert pixels_near(images["path_dmp.png"], DMP_COLOUR) > 30  # the baseline has no motion-planned part
+    assert pixels_near(images["path_dmp.png"], PLANNED_COLOUR) == 0
+    frames = [images[f"pour_hybrid_{k}.png"] for k in (1, 2, 3, 4)]
+    assert all(np.abs(a - b).max() > 0.1 for a, b in zip(frames, frames[1:]))  # the arm moves between frames
+
+    records = load_records(out / "runs.jsonl")
+    assert [r["key"] for r in records] == ["pour/demo/00/dmp/0", "pour/demo/00/hybrid/0"]
+    assert all(r["level"] is None and r["scene"] == "pour_default" for r in records)
+    dmp, hybrid = records
+    assert hybrid["status"] == "solved" and hybrid["beads"]["total"] == 50
+    assert hybrid["beads"]["bowl"] >= success_beads(50)  # the paper's success: 90 % of the beads
+    assert dmp["beads"] is not None  # the baseline executes as far as it planned, solved or not
+
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["pictures"] == PICTURES
+    for record in records:
+        entry = summary["methods"][record["method"]]
+        for key in ("status", "message", "computation_seconds", "execution_seconds", "beads", "contacts",
+                    "simulation_seconds"):
+            assert entry[key] == record[key], (record["method"], key)
+        assert entry["simulated"] is True
+        plan = json.loads((out / f"plan_{record['method']}.json").read_text())
+        assert plan["status"] == record["status"]
+        assert plan["execution_seconds"] == pytest.approx(record["execution_seconds"])
+    assert summary["methods"]["hybrid"]["valid"] is True
