@@ -19,9 +19,8 @@ import argparse
 import statistics
 import time
 
-import numpy as np
-
 import cmaplan
+import numpy as np
 
 
 def quaternion_wxyz(r: np.ndarray) -> np.ndarray:

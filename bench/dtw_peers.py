@@ -31,9 +31,8 @@ import argparse
 import statistics
 import time
 
-import numpy as np
-
 import cmaplan
+import numpy as np
 
 try:
     import fastdtw as fastdtw_pkg

@@ -200,7 +200,7 @@ def load_mesh(path):
 def resolve_mesh_path(urdf_path, filename):
     """The file of a <mesh filename>; pybullet reads "package://" as relative to the URDF's folder."""
     if filename.startswith("package://"):
-        filename = filename[len("package://"):]
+        filename = filename[len("package://") :]
     return Path(urdf_path).parent / filename
 
 
@@ -210,7 +210,9 @@ def link_collision_triangles(urdf_path, link):
     for collision in link.findall("collision"):
         mesh = collision.find("geometry/mesh")
         if mesh is None:
-            raise ValueError(f"link {link.get('name')}: the source is expected to have mesh collision geometry only")
+            raise ValueError(
+                f"link {link.get('name')}: the source is expected to have mesh collision geometry only"
+            )
         tris = load_mesh(resolve_mesh_path(urdf_path, mesh.get("filename")))
         scale = np.array([float(v) for v in mesh.get("scale", "1 1 1").split()])
         rot, xyz = parse_origin(collision)
@@ -390,8 +392,16 @@ def round_pieces_along(pts, axis):
 
     def piece(radius, start, end, caps):
         volume = math.pi * radius**2 * (end - start) + len(caps) * 2 / 3 * math.pi * radius**3
-        return Piece(kind="round", volume=volume, centre=centre, rotation=rotation,
-                     radius=radius, start=start, end=end, caps=caps)
+        return Piece(
+            kind="round",
+            volume=volume,
+            centre=centre,
+            rotation=rotation,
+            radius=radius,
+            start=start,
+            end=end,
+            caps=caps,
+        )
 
     best = {"cylinder": piece(r_min + MARGIN, flat_start, flat_end, ())}
     for r in r_min * (1 + np.linspace(0.0, 0.5, 11)):
@@ -417,8 +427,13 @@ def box_with_axes(pts, rotation):
     local = pts @ rotation
     lo, hi = local.min(axis=0), local.max(axis=0)
     size = hi - lo + 2 * MARGIN
-    return Piece(kind="box", volume=float(np.prod(size)), centre=rotation @ ((lo + hi) / 2),
-                 rotation=rotation, size=size)
+    return Piece(
+        kind="box",
+        volume=float(np.prod(size)),
+        centre=rotation @ ((lo + hi) / 2),
+        rotation=rotation,
+        size=size,
+    )
 
 
 def candidate_frames(pts):
@@ -443,7 +458,9 @@ def fit_shapes(pts):
     orientations simple.
     """
     frames = candidate_frames(pts)
-    best = {"box": min((box_with_axes(pts, canonical_box_rotation(f)) for f in frames), key=lambda p: p.volume)}
+    best = {
+        "box": min((box_with_axes(pts, canonical_box_rotation(f)) for f in frames), key=lambda p: p.volume)
+    }
     for frame in frames:
         for k in range(3):
             for label, cand in round_pieces_along(pts, frame[:, k]).items():
@@ -481,21 +498,38 @@ def rounded_up(x):
 def piece_primitives(piece, tag):
     """The URDF primitives of a piece: a box; or a cylinder plus a sphere on each rounded end."""
     if piece.kind == "box":
-        return [Primitive("box", rounded(piece.centre), rounded(matrix_to_rpy(piece.rotation)),
-                          tuple(float(v) for v in rounded_up(piece.size)), tag)]
+        return [
+            Primitive(
+                "box",
+                rounded(piece.centre),
+                rounded(matrix_to_rpy(piece.rotation)),
+                tuple(float(v) for v in rounded_up(piece.size)),
+                tag,
+            )
+        ]
     axis = piece.rotation[:, 2]
     length = piece.end - piece.start
     middle = rounded(piece.centre + axis * (piece.start + piece.end) / 2)
     if piece.label == "sphere":
         # Grown by half the (tiny) length so that the sphere still holds the whole capsule.
-        return [Primitive("sphere", middle, np.zeros(3), (float(rounded_up(piece.radius + length / 2)),), tag)]
+        return [
+            Primitive("sphere", middle, np.zeros(3), (float(rounded_up(piece.radius + length / 2)),), tag)
+        ]
     radius = float(rounded_up(piece.radius))
-    prims = [Primitive("cylinder", middle, rounded(matrix_to_rpy(piece.rotation)),
-                       (radius, float(rounded_up(length))), f"{tag}_cylinder" if piece.caps else tag)]
+    prims = [
+        Primitive(
+            "cylinder",
+            middle,
+            rounded(matrix_to_rpy(piece.rotation)),
+            (radius, float(rounded_up(length))),
+            f"{tag}_cylinder" if piece.caps else tag,
+        )
+    ]
     for cap in piece.caps:
         where = piece.start if cap == "start" else piece.end
-        prims.append(Primitive("sphere", rounded(piece.centre + axis * where), np.zeros(3), (radius,),
-                               f"{tag}_{cap}"))
+        prims.append(
+            Primitive("sphere", rounded(piece.centre + axis * where), np.zeros(3), (radius,), f"{tag}_{cap}")
+        )
     return prims
 
 
@@ -551,8 +585,13 @@ def surface_samples(prim):
         radius, length = prim.dims
         angle = np.linspace(0, 2 * math.pi, 32, endpoint=False)
         ring = np.stack([np.cos(angle), np.sin(angle)], axis=1)
-        side = [np.column_stack([radius * ring, np.full(len(ring), z)]) for z in np.linspace(-length / 2, length / 2, 5)]
-        caps = [np.column_stack([0.5 * radius * ring, np.full(len(ring), z)]) for z in (-length / 2, length / 2)]
+        side = [
+            np.column_stack([radius * ring, np.full(len(ring), z)])
+            for z in np.linspace(-length / 2, length / 2, 5)
+        ]
+        caps = [
+            np.column_stack([0.5 * radius * ring, np.full(len(ring), z)]) for z in (-length / 2, length / 2)
+        ]
         local = np.concatenate(side + caps)
     else:
         grid = np.linspace(-1, 1, 7)
@@ -654,7 +693,9 @@ def choose_shapes(parts, mesh_distance):
     fits = []
     for part in parts:
         other_hulls = [q.hull for q in parts if q is not part]
-        options = [(piece_protrusion(p, mesh_distance, other_hulls), p.volume, p) for p in part.shapes.values()]
+        options = [
+            (piece_protrusion(p, mesh_distance, other_hulls), p.volume, p) for p in part.shapes.values()
+        ]
         fits.append(least_volume_within(options))
     return fits
 
@@ -693,11 +734,11 @@ def decompose(tris):
         before = fits[worst][0]
         candidates = []
         for halves in plane_cuts(parts[worst].tris):
-            new_parts = parts[:worst] + [Part.of(h) for h in halves] + parts[worst + 1:]
+            new_parts = parts[:worst] + [Part.of(h) for h in halves] + parts[worst + 1 :]
             new_fits = choose_shapes(new_parts, mesh_distance)
             if max(f[0] for f in new_fits) > before:
                 continue
-            halves_protrusion = max(f[0] for f in new_fits[worst:worst + 2])
+            halves_protrusion = max(f[0] for f in new_fits[worst : worst + 2])
             candidates.append((halves_protrusion, sum(f[1] for f in new_fits), (new_parts, new_fits)))
         if not candidates:
             break
@@ -721,7 +762,9 @@ def check_cover(name, tris, pieces, prims):
         raise AssertionError(f"{name}: a mesh point is only {exact.min():.6f} m inside the cover")
     written = clearance(prims, pts)
     if written.min() < MARGIN - CHECK_SLACK:
-        raise AssertionError(f"{name}: a mesh point is only {written.min():.6f} m inside the written primitives")
+        raise AssertionError(
+            f"{name}: a mesh point is only {written.min():.6f} m inside the written primitives"
+        )
 
 
 # ----------------------------------------------------------------------------------------------
@@ -803,7 +846,7 @@ def source_licence_text(source_path):
     starts = [i for i, line in enumerate(lines) if line.startswith("LICENSE:")]
     if not starts:
         return None
-    body = [lines[starts[0]][len("LICENSE:"):].strip()] + lines[starts[0] + 1:]
+    body = [lines[starts[0]][len("LICENSE:") :].strip()] + lines[starts[0] + 1 :]
     return "\n".join(body).strip() + "\n"
 
 
@@ -855,7 +898,9 @@ def make_robot(robot_cfg, out_dir):
             summary.append((link.get("name"), [], [], None))
             continue
         pieces = decompose(tris)
-        prims = [prim for i, piece in enumerate(pieces) for prim in piece_primitives(piece, f"{piece.label}{i}")]
+        prims = [
+            prim for i, piece in enumerate(pieces) for prim in piece_primitives(piece, f"{piece.label}{i}")
+        ]
         check_cover(link.get("name"), tris, pieces, prims)
         replace_geometry(link, prims)
         summary.append((link.get("name"), pieces, prims, tris))
@@ -864,7 +909,11 @@ def make_robot(robot_cfg, out_dir):
     out_dir.mkdir(parents=True, exist_ok=True)
     licence_text = write_licence(robot_cfg, source, out_dir)
     ET.indent(tree, space="  ")
-    text = '<?xml version="1.0"?>\n' + header_comment(robot_cfg, licence_text) + ET.tostring(robot, encoding="unicode")
+    text = (
+        '<?xml version="1.0"?>\n'
+        + header_comment(robot_cfg, licence_text)
+        + ET.tostring(robot, encoding="unicode")
+    )
     (out_dir / robot_cfg["output"]).write_text(text + "\n", encoding="ascii")
     return summary
 
@@ -884,21 +933,28 @@ def print_summary(robot_cfg, summary):
             print(f"  {name:18s} no geometry")
             continue
         pts = soup_points(tris)
-        counts = ", ".join(f"{sum(p.kind == k for p in prims)} {k}" for k in ("box", "cylinder", "sphere")
-                           if any(p.kind == k for p in prims))
+        counts = ", ".join(
+            f"{sum(p.kind == k for p in prims)} {k}"
+            for k in ("box", "cylinder", "sphere")
+            if any(p.kind == k for p in prims)
+        )
         exact = np.max([piece.depth(pts) for piece in pieces], axis=0).min()
         protrusion = cover_protrusion(prims, MeshDistance(tris))
         grown_box = np.prod(pts.max(axis=0) - pts.min(axis=0) + 2 * MARGIN)
         ratio = sum(primitive_volume(p) for p in prims) / grown_box
-        print(f"  {name:18s} {len(prims)} primitives ({counts}); clearance {exact * 1000:.2f} mm "
-              f"(per primitive {clearance(prims, pts).min() * 1000:.2f}); max protrusion {protrusion * 1000:.1f} mm; "
-              f"volume / grown box {ratio:.2f}")
+        print(
+            f"  {name:18s} {len(prims)} primitives ({counts}); clearance {exact * 1000:.2f} mm "
+            f"(per primitive {clearance(prims, pts).min() * 1000:.2f}); max protrusion {protrusion * 1000:.1f} mm; "
+            f"volume / grown box {ratio:.2f}"
+        )
 
 
 def main(argv=None):
     """Generate every robot in ROBOTS."""
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    parser.add_argument("--out-dir", type=Path, default=REPO_ROOT / "urdf", help="output folder (default: urdf/)")
+    parser.add_argument(
+        "--out-dir", type=Path, default=REPO_ROOT / "urdf", help="output folder (default: urdf/)"
+    )
     parser.add_argument("--quiet", action="store_true", help="do not print the per-link summary")
     args = parser.parse_args(argv)
     for robot_cfg in ROBOTS:

@@ -10,31 +10,74 @@ from __future__ import annotations
 from importlib import resources as _resources
 
 # Robot model and inverse kinematics.
-from ._core import IkMode, IkResult, IkSettings, IkSolver, IkTrace, IkTraceSettings, RobotModel
-
 # Collision.
-from ._core import CheckStats, CollisionSettings, CollisionShape, CollisionWorld
-
 # Movement primitives, DTW, scoring.
-from ._core import CartesianDmp, DmpRollout, DmpSettings, Generalisation, forcing_map
-from ._core import ObstaclePotential, ObstaclePotentialSettings, Superquadric
-from ._core import Demonstration, DtwMethod, FeatureSet, SimilaritySettings, dtw, fastdtw, warping_path_cost
-from ._core import similarity_cost, similarity_features
-from ._core import ScoreForm, ScoreParts, ScoreSettings, combine_score, score_rollout
-
 # Task space regions, planning, trajectories.
-from ._core import PouringGoalSettings, PouringTransitionSettings, TaskSpaceRegion, TsrCoordinates
-from ._core import pouring_goal_region, pouring_transition_region
-from ._core import HybridPlanner, HybridPlannerSettings, MotorActionProblem, PlanResult, PlanStatus
-from ._core import TransitionCandidate, TransitionSamplerSettings, plan_dmp_baseline
-from ._core import JointTrajectory, TimingSettings, ValidationReport, ValidationSettings
-from ._core import concatenate_trajectories, effective_limits, retime_timed_path, time_parameterize_path
-from ._core import DEFAULT_ACCELERATION_LIMIT, DEFAULT_VELOCITY_LIMIT, validate_trajectory
+from ._core import (
+    DEFAULT_ACCELERATION_LIMIT,
+    DEFAULT_VELOCITY_LIMIT,
+    CartesianDmp,
+    CheckStats,
+    CollisionSettings,
+    CollisionShape,
+    CollisionWorld,
+    Demonstration,
+    DmpRollout,
+    DmpSettings,
+    DtwMethod,
+    FeatureSet,
+    Generalisation,
+    HybridPlanner,
+    HybridPlannerSettings,
+    IkMode,
+    IkResult,
+    IkSettings,
+    IkSolver,
+    IkTrace,
+    IkTraceSettings,
+    JointTrajectory,
+    MotorActionProblem,
+    ObstaclePotential,
+    ObstaclePotentialSettings,
+    PlanResult,
+    PlanStatus,
+    PouringGoalSettings,
+    PouringTransitionSettings,
+    RobotModel,
+    ScoreForm,
+    ScoreParts,
+    ScoreSettings,
+    SimilaritySettings,
+    Superquadric,
+    TaskSpaceRegion,
+    TimingSettings,
+    TransitionCandidate,
+    TransitionSamplerSettings,
+    TsrCoordinates,
+    ValidationReport,
+    ValidationSettings,
+    combine_score,
+    concatenate_trajectories,
+    dtw,
+    effective_limits,
+    fastdtw,
+    forcing_map,
+    plan_dmp_baseline,
+    pouring_goal_region,
+    pouring_transition_region,
+    retime_timed_path,
+    score_rollout,
+    similarity_cost,
+    similarity_features,
+    time_parameterize_path,
+    validate_trajectory,
+    warping_path_cost,
+)
 
 # The Python driver.
 from .demonstrations import demonstration_path, load_demonstration, save_demonstration
-from .scene import Scene, SceneError, load_scene, parse_scene, save_scene, scene_path, shipped_scenes
 from .generate import LEVELS, generate_scenes, write_scenes
+from .scene import Scene, SceneError, load_scene, parse_scene, save_scene, scene_path, shipped_scenes
 
 __version__ = "0.1.0"
 

@@ -17,13 +17,14 @@ import multiprocessing
 import os
 import platform
 import sys
-import tempfile
 import time
+from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Callable, Iterable, Sequence
+from typing import Callable
 
 from . import report
+from .files import write_atomically
 from .generate import LEVELS, generate_scenes
 from .planning import METHODS
 
@@ -163,7 +164,9 @@ def execute_run(run: Run) -> dict:
         return record
     result = plan(setup, run.method, seed=run.seed, time_limit=run.time_limit)
     record.update(
-        status=result.status.label, message=result.message, computation_seconds=float(result.stats["total_seconds"])
+        status=result.status.label,
+        message=result.message,
+        computation_seconds=float(result.stats["total_seconds"]),
     )
     # The baseline executes as far as its IK trace reached; the hybrid planner only a solved plan.
     executable = len(result.trajectory) > 1 and (result.solved or run.method == "dmp")
@@ -190,18 +193,7 @@ def finished_records(path: Path) -> list[dict]:
     if records.warnings or not _ends_a_line(path):
         # Rewrite the file without the interrupted line (or with the newline its last record lacks),
         # so that new records start on a line of their own.
-        lines = "".join(json.dumps(r) + "\n" for r in records)
-        fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-        try:
-            with os.fdopen(fd, "w") as f:
-                f.write(lines)
-                f.flush()
-                os.fsync(f.fileno())
-            os.chmod(tmp, 0o644)
-            os.replace(tmp, path)
-        except BaseException:
-            os.unlink(tmp)
-            raise
+        write_atomically(path, "".join(json.dumps(r) + "\n" for r in records))
     return list(records)
 
 

@@ -15,7 +15,7 @@ def _demo(args: argparse.Namespace) -> int:
 def _simulate(args: argparse.Namespace) -> int:
     from pathlib import Path
 
-    from .demo import write_json_atomically
+    from .files import write_json_atomically
     from .planning import build_problem, load_plan
     from .scene import load_scene
     from .simulation import SimulationSettings, simulate
@@ -33,7 +33,8 @@ def _simulate(args: argparse.Namespace) -> int:
     beads = result.beads
     print(
         f"cmaplan simulate: {plan.method} plan ({plan.status}), executed {result.execution_seconds:.2f} s: "
-        f"{beads.bowl} of {beads.total} beads in the bowl, {beads.cup} in the cup, {beads.elsewhere} elsewhere"
+        f"{beads.bowl} of {beads.total} beads in the bowl, {beads.cup} in the cup, "
+        f"{beads.elsewhere} elsewhere"
     )
     if result.contacts:
         print(f"  contacts: {', '.join(result.contacts)}")
@@ -53,21 +54,28 @@ def _bench(args: argparse.Namespace) -> int:
     # --workers 0 is an error for check() to report, not the default.
     workers = {} if args.workers is None else {"workers": args.workers}
     config = BenchmarkConfig(
-        levels=tuple(args.levels), count=args.count, scene_seed=args.scene_seed, seed=args.seed,
-        time_limit=args.time_limit, **workers,
+        levels=tuple(args.levels),
+        count=args.count,
+        scene_seed=args.scene_seed,
+        seed=args.seed,
+        time_limit=args.time_limit,
+        **workers,
     )
     config.check()
     out = Path(args.out)
     runs = out / "runs.jsonl"
     print(
-        f"cmaplan bench: {len(config.levels)} levels x {config.count} scenes x {len(config.methods)} methods, "
+        f"cmaplan bench: {len(config.levels)} levels x {config.count} scenes x "
+        f"{len(config.methods)} methods, "
         f"{config.workers} workers; records in {runs}"
     )
     try:
         records = run_benchmark(config, runs, progress=not args.quiet)
     except KeyboardInterrupt:
-        print(f"\ncmaplan bench: interrupted; finished runs are in {runs}: run the same command to resume",
-              file=sys.stderr)
+        print(
+            f"\ncmaplan bench: interrupted; finished runs are in {runs}: run the same command to resume",
+            file=sys.stderr,
+        )
         return 130
     written = write_report(runs, out)
     print(table_one_markdown(table_one(records)))
@@ -98,7 +106,7 @@ def _render(args: argparse.Namespace) -> int:
 
 
 def _plan(args: argparse.Namespace) -> int:
-    from .demo import write_json_atomically
+    from .files import write_json_atomically
     from .planning import build_problem, plan, result_to_dict
     from .scene import load_scene
 
@@ -106,7 +114,8 @@ def _plan(args: argparse.Namespace) -> int:
     result = plan(setup, args.method, seed=args.seed, time_limit=args.time_limit)
     stats = result.stats
     print(
-        f"cmaplan plan: {args.method}: {result.status.label} in {stats['total_seconds']:.3f} s: {result.message}"
+        f"cmaplan plan: {args.method}: {result.status.label} in {stats['total_seconds']:.3f} s: "
+        f"{result.message}"
     )
     if args.out:
         from pathlib import Path
@@ -153,7 +162,9 @@ def build_parser() -> argparse.ArgumentParser:
     sim.add_argument("--out", help="write the simulation result as JSON here")
     sim.set_defaults(run=_simulate)
     bench = sub.add_parser("bench", help="the paper's benchmark: both methods on generated scenes, simulated")
-    bench.add_argument("--levels", nargs="+", choices=("easy", "medium", "hard"), default=["easy", "medium", "hard"])
+    bench.add_argument(
+        "--levels", nargs="+", choices=("easy", "medium", "hard"), default=["easy", "medium", "hard"]
+    )
     bench.add_argument("--count", type=int, default=25, help="scenes per level (the paper uses 25)")
     bench.add_argument("--scene-seed", type=int, default=0, help="seed of the generated scenes")
     bench.add_argument("--seed", type=int, default=0, help="seed of the planners and the beads")

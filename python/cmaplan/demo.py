@@ -18,13 +18,12 @@ the report folder:
 from __future__ import annotations
 
 import json
-import os
-import tempfile
 from pathlib import Path
 
 import numpy as np
 
 from . import _core, render
+from .files import write_atomically, write_json_atomically
 from .planning import PlanningSetup, build_problem, plan, result_to_dict
 from .report import METHOD_LABELS, METHODS, RECORD_FORMAT, RECORD_VERSION, check_record
 from .scene import load_scene, scene_path
@@ -39,34 +38,11 @@ DMP_COLOUR = (1.0, 0.50, 0.05, 1.0)  # orange
 POUR_FRAMES = (0.25, 0.5, 0.75, 1.0)
 
 
-def write_json_atomically(path: Path, data: dict) -> None:
-    """Write ``data`` as JSON to ``path`` through a temporary file, so no half-written file remains."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "w") as f:
-            json.dump(data, f, indent=2)
-            f.write("\n")
-        os.replace(tmp, path)
-    except BaseException:
-        os.unlink(tmp)
-        raise
-
-
 def write_records(path: Path, records: list[dict]) -> None:
     """Write run records as JSON Lines, each checked first, the whole file replaced in one step."""
     for record in records:
         check_record(record)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "w") as f:
-            f.write("".join(json.dumps(record) + "\n" for record in records))
-        os.chmod(tmp, 0o644)
-        os.replace(tmp, path)
-    except BaseException:
-        os.unlink(tmp)
-        raise
+    write_atomically(path, "".join(json.dumps(record) + "\n" for record in records))
 
 
 def draw_path(

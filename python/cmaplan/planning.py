@@ -68,7 +68,9 @@ def default_dmp_settings() -> _core.DmpSettings:
     return _core.DmpSettings(generalisation=_core.Generalisation.Z_ROTATION_DILATATION)
 
 
-def grasp_configuration(scene: Scene, robot: _core.RobotModel, tool_from_cup: np.ndarray, seed: int) -> np.ndarray:
+def grasp_configuration(
+    scene: Scene, robot: _core.RobotModel, tool_from_cup: np.ndarray, seed: int
+) -> np.ndarray:
     """IK to the cup's start pose, nearest the home posture (the planner checks it for collision)."""
     settings = _core.IkSettings(mode=_core.IkMode.DISTANCE, timeout=0.0, max_restarts=200, seed=seed)
     target = scene.cup.pose.matrix() @ np.linalg.inv(tool_from_cup)
@@ -81,14 +83,18 @@ def grasp_configuration(scene: Scene, robot: _core.RobotModel, tool_from_cup: np
 def build_problem(scene: Scene, demonstration: _core.Demonstration | None = None) -> PlanningSetup:
     """The planning problem of a pouring scene (see the module docstring)."""
     if scene.task.type != "pour":
-        raise ValueError(f"task type {scene.task.type!r} is not supported by this planner yet (expected 'pour')")
+        raise ValueError(
+            f"task type {scene.task.type!r} is not supported by this planner yet (expected 'pour')"
+        )
     demo = demonstration or load_demonstration(demonstration_path("pour"))
     cup = scene.cup
     tool_from_cup = translation(0.0, 0.0, -cup.height)  # the demonstration's tool frame is the rim centre
     robot = scene.robot_model().with_tool(scene.cup.grasp.matrix() @ np.linalg.inv(tool_from_cup))
     world = collision_world(scene, robot, tool_from_cup)
     obstacles = [
-        ("box", np.asarray(o.size), o.pose.matrix()) if o.type == "box" else ("cylinder", np.array([o.radius, o.length]), o.pose.matrix())
+        ("box", np.asarray(o.size), o.pose.matrix())
+        if o.type == "box"
+        else ("cylinder", np.array([o.radius, o.length]), o.pose.matrix())
         for o in scene.obstacles
     ]
     potential = _core.ObstaclePotential(obstacles)

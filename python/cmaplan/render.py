@@ -2,14 +2,14 @@
 
 from __future__ import annotations
 
-import os
 import struct
-import tempfile
 import zlib
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
+
+from .files import write_atomically
 
 
 @dataclass
@@ -25,8 +25,12 @@ class Camera:
     fov: float = 50.0  # vertical field of view [deg]
 
     def check(self) -> None:
-        if not (isinstance(self.width, int) and isinstance(self.height, int) and 16 <= self.width <= 4096
-                and 16 <= self.height <= 4096):
+        if not (
+            isinstance(self.width, int)
+            and isinstance(self.height, int)
+            and 16 <= self.width <= 4096
+            and 16 <= self.height <= 4096
+        ):
             raise ValueError(
                 f"Camera: expected an image size within 16..4096 pixels, got {self.width}x{self.height}"
             )
@@ -79,16 +83,26 @@ def render(p, client: int, camera: Camera) -> np.ndarray:
     """An RGB image (height, width, 3) of the world, by pybullet's software renderer."""
     camera.check()
     view = p.computeViewMatrixFromYawPitchRoll(
-        cameraTargetPosition=list(camera.target), distance=camera.distance, yaw=camera.yaw,
+        cameraTargetPosition=list(camera.target),
+        distance=camera.distance,
+        yaw=camera.yaw,
         pitch=camera.pitch,
-        roll=0.0, upAxisIndex=2, physicsClientId=client,
+        roll=0.0,
+        upAxisIndex=2,
+        physicsClientId=client,
     )
     projection = p.computeProjectionMatrixFOV(
         fov=camera.fov, aspect=camera.width / camera.height, nearVal=0.05, farVal=10.0, physicsClientId=client
     )
     _, _, rgba, _, _ = p.getCameraImage(
-        camera.width, camera.height, view, projection, renderer=p.ER_TINY_RENDERER,
-        lightDirection=[0.6, -0.4, 1.0], shadow=1, physicsClientId=client,
+        camera.width,
+        camera.height,
+        view,
+        projection,
+        renderer=p.ER_TINY_RENDERER,
+        lightDirection=[0.6, -0.4, 1.0],
+        shadow=1,
+        physicsClientId=client,
     )
     image = np.reshape(np.asarray(rgba, dtype=np.uint8), (camera.height, camera.width, 4))
     return np.ascontiguousarray(image[:, :, :3])
@@ -103,8 +117,12 @@ def add_markers(
         return []
     visual = p.createVisualShape(p.GEOM_SPHERE, radius=radius, rgbaColor=list(rgba), physicsClientId=client)
     return [
-        p.createMultiBody(baseMass=0.0, baseVisualShapeIndex=visual, basePosition=list(map(float, point)),
-                          physicsClientId=client)
+        p.createMultiBody(
+            baseMass=0.0,
+            baseVisualShapeIndex=visual,
+            basePosition=list(map(float, point)),
+            physicsClientId=client,
+        )
         for point in points
     ]
 
@@ -197,15 +215,4 @@ def png_bytes(image: np.ndarray) -> bytes:
 
 def write_png(path: str | Path, image: np.ndarray) -> Path:
     """Write an image as a PNG file atomically (a temporary file in the same folder, then a rename)."""
-    path = Path(path)
-    data = png_bytes(image)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "wb") as f:
-            f.write(data)
-        os.replace(tmp, path)
-    except BaseException:
-        os.unlink(tmp)
-        raise
-    return path
+    return write_atomically(path, png_bytes(image))

@@ -34,13 +34,12 @@ From the records:
 
 from __future__ import annotations
 
-import contextlib
 import csv
 import dataclasses
+import io
 import json
 import math
 import os
-import tempfile
 from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -48,6 +47,7 @@ from typing import IO, Any
 
 import numpy as np
 
+from .files import write_atomically
 from .generate import LEVELS
 
 RECORD_FORMAT = "cmaplan-run"
@@ -448,10 +448,14 @@ def table_one_markdown(rows: Sequence[TableRow]) -> str:
         found = [by_key.get((level, m)) for m in METHODS]
         cells = [level_label(level)]
         for row in found:
-            cells += ["–", "–"] if row is None else [
-                _cell(row.mean_computation_seconds, 3),
-                _cell(row.mean_execution_seconds, 2),
-            ]
+            cells += (
+                ["–", "–"]
+                if row is None
+                else [
+                    _cell(row.mean_computation_seconds, 3),
+                    _cell(row.mean_execution_seconds, 2),
+                ]
+            )
         cells += ["–" if row is None else f"{row.poured} / {row.runs}" for row in found]
         cells += ["–" if row is None else f"{row.successes} / {row.runs}" for row in found]
         cells += ["–" if row is None else f"{row.mean_beads:.1f}" for row in found]
@@ -548,7 +552,7 @@ def plot_fig5(records: Sequence[dict], path: str | os.PathLike, total: int | Non
         ax.yaxis.set_major_locator(MaxNLocator(integer=True))
         ax.set_xlabel("beads in the bowl, b")
         ax.grid(alpha=0.3)
-        ax.legend(loc="upper right", fontsize="small")
+        ax.legend(loc="lower left", fontsize="small")
     axes[0].set_ylabel("runs with at least b beads")
     task = ", ".join(sorted({r["task"] for r in records}))
     figure.suptitle(f"{task}: runs with at least b of {total} beads in the bowl")
@@ -599,15 +603,7 @@ def write_report(
 
 
 def _write_atomically(path: Path, write: Callable[[IO], Any], binary: bool = False) -> None:
-    """Call ``write`` on a temporary file next to ``path``, then move it onto ``path`` in one step."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        os.chmod(tmp, 0o644)  # mkstemp's file is private to its owner; a report is to be read
-        with os.fdopen(fd, "wb") if binary else os.fdopen(fd, "w", encoding="utf-8", newline="") as f:
-            write(f)
-        os.replace(tmp, path)
-    except BaseException:
-        with contextlib.suppress(FileNotFoundError):
-            os.unlink(tmp)
-        raise
+    """Call ``write`` on an in-memory file, then write its content to ``path`` atomically."""
+    buffer: IO = io.BytesIO() if binary else io.StringIO(newline="")
+    write(buffer)
+    write_atomically(path, buffer.getvalue())

@@ -19,7 +19,6 @@ import dataclasses
 import math
 import os
 import re
-import tempfile
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from importlib import resources
@@ -30,6 +29,7 @@ import numpy as np
 import yaml
 
 from . import _core
+from .files import write_atomically
 
 SCENE_VERSION = 1
 QUATERNION_TOLERANCE = 1e-6
@@ -804,21 +804,7 @@ def save_scene(scene: Scene, path: str | Path) -> None:
         scene = dataclasses.replace(
             scene, robot=dataclasses.replace(scene.robot, urdf=Path(moved).as_posix()), base_dir=str(folder)
         )
-    text = scene.to_yaml()
-    fd, temporary = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=folder)
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8") as out:
-            out.write(text)
-            out.flush()
-            os.fsync(out.fileno())
-        os.chmod(temporary, 0o644)
-        os.replace(temporary, path)
-    except BaseException:
-        try:
-            os.unlink(temporary)
-        except FileNotFoundError:
-            pass
-        raise
+    write_atomically(path, scene.to_yaml())
 
 
 def shipped_scenes() -> list:

@@ -18,9 +18,10 @@ import contextlib
 import ctypes
 import os
 import time
+from collections.abc import Iterator
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
-from typing import Callable, Iterator
+from typing import Callable
 
 import numpy as np
 
@@ -88,21 +89,40 @@ class SimulationSettings:
         def number(value) -> bool:
             return isinstance(value, (int, float, np.integer, np.floating)) and not isinstance(value, bool)
 
-        positive = ("bead_radius", "bead_density", "time_step", "cup_mass", "bowl_mass", "obstacle_density",
-                    "position_gain")
+        positive = (
+            "bead_radius",
+            "bead_density",
+            "time_step",
+            "cup_mass",
+            "bowl_mass",
+            "obstacle_density",
+            "position_gain",
+        )
         for name in positive:
             value = getattr(self, name)
             if not (number(value) and np.isfinite(value) and value > 0):
                 raise ValueError(f"SimulationSettings.{name}: expected > 0, got {value!r}")
-        non_negative = ("bead_friction", "bead_rolling_friction", "bead_restitution", "settle_before",
-                        "hold_after", "settle_after", "obstacle_min_mass", "table_friction",
-                        "velocity_gain")
+        non_negative = (
+            "bead_friction",
+            "bead_rolling_friction",
+            "bead_restitution",
+            "settle_before",
+            "hold_after",
+            "settle_after",
+            "obstacle_min_mass",
+            "table_friction",
+            "velocity_gain",
+        )
         for name in non_negative:
             value = getattr(self, name)
             if not (number(value) and np.isfinite(value) and value >= 0):
                 raise ValueError(f"SimulationSettings.{name}: expected >= 0, got {value!r}")
         integers = (
-            ("beads", 0), ("solver_iterations", 1), ("wall_segments", 8), ("contact_period", 1), ("seed", 0)
+            ("beads", 0),
+            ("solver_iterations", 1),
+            ("wall_segments", 8),
+            ("contact_period", 1),
+            ("seed", 0),
         )
         for name, least in integers:
             value = getattr(self, name)
@@ -111,11 +131,14 @@ class SimulationSettings:
                 raise ValueError(f"SimulationSettings.{name}: expected an integer >= {least}, got {value!r}")
         if self.wall_segments > MAX_PRIMITIVES - 1:
             raise ValueError(
-                f"SimulationSettings.wall_segments: expected at most {MAX_PRIMITIVES - 1} (pybullet's compound limit), "
+                f"SimulationSettings.wall_segments: expected at most {MAX_PRIMITIVES - 1} "
+                "(pybullet's compound limit), "
                 f"got {self.wall_segments}"
             )
         if self.bead_restitution > 1:
-            raise ValueError(f"SimulationSettings.bead_restitution: expected <= 1, got {self.bead_restitution!r}")
+            raise ValueError(
+                f"SimulationSettings.bead_restitution: expected <= 1, got {self.bead_restitution!r}"
+            )
 
     @property
     def bead_mass(self) -> float:
@@ -214,7 +237,9 @@ class PouringSimulation:
         with _quiet():
             self.client = p.connect(p.GUI if gui else p.DIRECT)
         if self.client < 0:
-            raise RuntimeError("pybullet could not start a physics server" + (" with a window" if gui else ""))
+            raise RuntimeError(
+                "pybullet could not start a physics server" + (" with a window" if gui else "")
+            )
         self._model = robot
         self._closed = False
         self._prepared = False
@@ -268,7 +293,9 @@ class PouringSimulation:
                 shape = dict(type="cylinder", radius=obstacle.radius, length=obstacle.length, xyz=(0, 0, 0))
                 volume = float(np.pi * obstacle.radius**2 * obstacle.length)
             mass = max(s.obstacle_min_mass, s.obstacle_density * volume)
-            self.bodies[obstacle.name] = self._body([shape], obstacle.pose.matrix(), mass, (0.55, 0.62, 0.75, 1.0))
+            self.bodies[obstacle.name] = self._body(
+                [shape], obstacle.pose.matrix(), mass, (0.55, 0.62, 0.75, 1.0)
+            )
         bowl = scene.bowl
         self.bodies["bowl"] = self._body(
             container_shapes(bowl.radius, bowl.height, bowl.wall, s.wall_segments),
@@ -292,24 +319,33 @@ class PouringSimulation:
         p, c = self.p, self.client
 
         def arrays(items: list[dict]) -> dict:
-            return dict(
-                shapeTypes=[p.GEOM_BOX if shape["type"] == "box" else p.GEOM_CYLINDER for shape in items],
-                halfExtents=[list(map(float, shape.get("half_extents", (0, 0, 0)))) for shape in items],
-                radii=[float(shape.get("radius", 0.0)) for shape in items],
-                lengths=[float(shape.get("length", 0.0)) for shape in items],
-            ), [list(map(float, shape["xyz"])) for shape in items], [
-                list(p.getQuaternionFromEuler((0, 0, shape.get("yaw", 0.0)))) for shape in items
-            ]
+            return (
+                dict(
+                    shapeTypes=[p.GEOM_BOX if shape["type"] == "box" else p.GEOM_CYLINDER for shape in items],
+                    halfExtents=[list(map(float, shape.get("half_extents", (0, 0, 0)))) for shape in items],
+                    radii=[float(shape.get("radius", 0.0)) for shape in items],
+                    lengths=[float(shape.get("length", 0.0)) for shape in items],
+                ),
+                [list(map(float, shape["xyz"])) for shape in items],
+                [list(p.getQuaternionFromEuler((0, 0, shape.get("yaw", 0.0)))) for shape in items],
+            )
 
         if len(shapes) > MAX_PRIMITIVES:
             raise ValueError(f"a body is made of at most {MAX_PRIMITIVES} primitives, got {len(shapes)}")
         kinds, positions, orientations = arrays(shapes)
         collision = p.createCollisionShapeArray(
-            **kinds, collisionFramePositions=positions, collisionFrameOrientations=orientations, physicsClientId=c
+            **kinds,
+            collisionFramePositions=positions,
+            collisionFrameOrientations=orientations,
+            physicsClientId=c,
         )
         visual = p.createVisualShapeArray(
-            **kinds, rgbaColors=[list(rgba)] * len(shapes), meshScales=[[1.0, 1.0, 1.0]] * len(shapes),
-            visualFramePositions=positions, visualFrameOrientations=orientations, physicsClientId=c,
+            **kinds,
+            rgbaColors=[list(rgba)] * len(shapes),
+            meshScales=[[1.0, 1.0, 1.0]] * len(shapes),
+            visualFramePositions=positions,
+            visualFrameOrientations=orientations,
+            physicsClientId=c,
         )
         position, quaternion = _pose(pose)
         return p.createMultiBody(
@@ -331,8 +367,12 @@ class PouringSimulation:
         position, quaternion = _pose(scene.robot.base_pose.matrix())
         with _quiet():
             robot = p.loadURDF(
-                str(urdf), position, quaternion, useFixedBase=True,
-                flags=p.URDF_USE_INERTIA_FROM_FILE, physicsClientId=c,
+                str(urdf),
+                position,
+                quaternion,
+                useFixedBase=True,
+                flags=p.URDF_USE_INERTIA_FROM_FILE,
+                physicsClientId=c,
             )
         if robot < 0:
             raise ValueError(f"pybullet could not load the robot URDF {urdf}")
@@ -381,7 +421,9 @@ class PouringSimulation:
         return _matrix(state[4], state[5], self.p)
 
     def body_pose(self, name: str) -> np.ndarray:
-        position, quaternion = self.p.getBasePositionAndOrientation(self.bodies[name], physicsClientId=self.client)
+        position, quaternion = self.p.getBasePositionAndOrientation(
+            self.bodies[name], physicsClientId=self.client
+        )
         return _matrix(position, quaternion, self.p)
 
     def grasp(self, q: np.ndarray) -> None:
@@ -401,8 +443,17 @@ class PouringSimulation:
         parent = np.linalg.inv(inertial) @ self.scene.cup.grasp.matrix()
         parent_position, parent_quaternion = _pose(parent)
         self.constraint = p.createConstraint(
-            robot, self.tip_index, self.bodies["cup"], -1, p.JOINT_FIXED, [0, 0, 0],
-            parent_position, [0, 0, 0], parent_quaternion, [0, 0, 0, 1], physicsClientId=c,
+            robot,
+            self.tip_index,
+            self.bodies["cup"],
+            -1,
+            p.JOINT_FIXED,
+            [0, 0, 0],
+            parent_position,
+            [0, 0, 0],
+            parent_quaternion,
+            [0, 0, 0, 1],
+            physicsClientId=c,
         )
         p.changeConstraint(self.constraint, maxForce=2000, physicsClientId=c)
         self._hold(q)
@@ -424,7 +475,9 @@ class PouringSimulation:
         ring = [(0.0, 0.0)]
         for radius in np.arange(spacing, inner + 1e-9, spacing):
             n = int(2 * np.pi * radius / spacing)
-            ring += [(radius * np.cos(2 * np.pi * k / n), radius * np.sin(2 * np.pi * k / n)) for k in range(n)]
+            ring += [
+                (radius * np.cos(2 * np.pi * k / n), radius * np.sin(2 * np.pi * k / n)) for k in range(n)
+            ]
         per_layer = len(ring)
         layers = -(-s.beads // per_layer)
         top = cup.wall + r + spacing * layers
@@ -434,7 +487,9 @@ class PouringSimulation:
                 f"{top:.3g} m high, above the rim at {cup.height} m"
             )
         collision = p.createCollisionShape(p.GEOM_SPHERE, radius=r, physicsClientId=c)
-        visual = p.createVisualShape(p.GEOM_SPHERE, radius=r, rgbaColor=[0.75, 0.76, 0.8, 1], physicsClientId=c)
+        visual = p.createVisualShape(
+            p.GEOM_SPHERE, radius=r, rgbaColor=[0.75, 0.76, 0.8, 1], physicsClientId=c
+        )
         cup_pose = self.body_pose("cup")
         for k in range(s.beads):
             layer, slot = divmod(k, per_layer)
@@ -444,12 +499,20 @@ class PouringSimulation:
             local = np.array([x + jitter[0], y + jitter[1], cup.wall + r * 1.02 + spacing * layer, 1.0])
             position = (cup_pose @ local)[:3]
             bead = p.createMultiBody(
-                baseMass=s.bead_mass, baseCollisionShapeIndex=collision, baseVisualShapeIndex=visual,
-                basePosition=list(map(float, position)), physicsClientId=c,
+                baseMass=s.bead_mass,
+                baseCollisionShapeIndex=collision,
+                baseVisualShapeIndex=visual,
+                basePosition=list(map(float, position)),
+                physicsClientId=c,
             )
             p.changeDynamics(
-                bead, -1, lateralFriction=s.bead_friction, rollingFriction=s.bead_rolling_friction,
-                spinningFriction=s.bead_rolling_friction, restitution=s.bead_restitution, physicsClientId=c,
+                bead,
+                -1,
+                lateralFriction=s.bead_friction,
+                rollingFriction=s.bead_rolling_friction,
+                spinningFriction=s.bead_rolling_friction,
+                restitution=s.bead_restitution,
+                physicsClientId=c,
             )
             self.beads.append(bead)
         for name in ("cup", "bowl"):
@@ -462,16 +525,24 @@ class PouringSimulation:
         s = self.settings
         n = len(self.joint_indices)
         p.setJointMotorControlArray(
-            self.bodies["robot"], self.joint_indices, p.POSITION_CONTROL,
+            self.bodies["robot"],
+            self.joint_indices,
+            p.POSITION_CONTROL,
             targetPositions=list(map(float, q)),
             targetVelocities=[0.0] * n if velocity is None else list(map(float, velocity)),
-            forces=self.effort_limits, positionGains=[s.position_gain] * n, velocityGains=[s.velocity_gain] * n,
+            forces=self.effort_limits,
+            positionGains=[s.position_gain] * n,
+            velocityGains=[s.velocity_gain] * n,
             physicsClientId=self.client,
         )
         for index, upper in self._fingers:
             p.setJointMotorControl2(
-                self.bodies["robot"], index, p.POSITION_CONTROL, targetPosition=self._finger_target(upper),
-                force=20.0, physicsClientId=self.client,
+                self.bodies["robot"],
+                index,
+                p.POSITION_CONTROL,
+                targetPosition=self._finger_target(upper),
+                force=20.0,
+                physicsClientId=self.client,
             )
 
     def _finger_target(self, upper: float) -> float:
@@ -506,7 +577,8 @@ class PouringSimulation:
         for name in (*self.obstacle_names, "bowl"):
             body = self.bodies[name]
             for mover in ("robot", "cup"):
-                # pybullet also reports pairs a little apart (within its contact margin): only touching counts.
+                # pybullet also reports pairs a little apart (within its contact margin): only
+                # touching counts.
                 points = p.getContactPoints(self.bodies[mover], body, physicsClientId=c)
                 if any(point[8] <= 0.0 for point in points):
                     touched.add(name)
@@ -550,7 +622,9 @@ class PouringSimulation:
             if on_step is not None:
                 on_step(duration + (k + 1) * s.time_step)
         moved = [
-            n for n in self.obstacle_names if np.linalg.norm(self.body_pose(n)[:3, 3] - obstacles_before[n]) > 0.01
+            n
+            for n in self.obstacle_names
+            if np.linalg.norm(self.body_pose(n)[:3, 3] - obstacles_before[n]) > 0.01
         ]
         simulated = (steps_before + steps) * s.time_step + s.hold_after + s.settle_after
         return SimulationResult(
@@ -582,20 +656,28 @@ class PouringSimulation:
 
     def bead_positions(self) -> np.ndarray:
         p, c = self.p, self.client
-        return np.array([p.getBasePositionAndOrientation(b, physicsClientId=c)[0] for b in self.beads]).reshape(-1, 3)
+        return np.array(
+            [p.getBasePositionAndOrientation(b, physicsClientId=c)[0] for b in self.beads]
+        ).reshape(-1, 3)
 
     def count_beads(self) -> BeadCount:
         positions = self.bead_positions()
         scene = self.scene
-        in_bowl = inside_container(positions, self.body_pose("bowl"), scene.bowl.radius, scene.bowl.height, scene.bowl.wall)
-        in_cup = inside_container(positions, self.body_pose("cup"), scene.cup.radius, scene.cup.height, scene.cup.wall)
+        in_bowl = inside_container(
+            positions, self.body_pose("bowl"), scene.bowl.radius, scene.bowl.height, scene.bowl.wall
+        )
+        in_cup = inside_container(
+            positions, self.body_pose("cup"), scene.cup.radius, scene.cup.height, scene.cup.wall
+        )
         in_cup &= ~in_bowl
         bowl, cup = int(in_bowl.sum()), int(in_cup.sum())
         return BeadCount(total=len(positions), bowl=bowl, cup=cup, elsewhere=len(positions) - bowl - cup)
 
 
-def inside_container(points: np.ndarray, pose: np.ndarray, radius: float, height: float, wall: float) -> np.ndarray:
-    """Which points lie in a container's interior: the cylinder inside its walls, above its base, below its rim."""
+def inside_container(
+    points: np.ndarray, pose: np.ndarray, radius: float, height: float, wall: float
+) -> np.ndarray:
+    """Which points lie in a container's interior: inside its walls, above its base, below its rim."""
     points = np.asarray(points, dtype=float).reshape(-1, 3)
     local = (points - pose[:3, 3]) @ pose[:3, :3]
     radial = np.hypot(local[:, 0], local[:, 1])
@@ -611,4 +693,3 @@ def simulate(
     """Execute a timed joint trajectory of a planning setup (planning.build_problem) in physics."""
     with PouringSimulation(setup.scene, setup.robot, settings, gui=gui) as simulation:
         return simulation.execute(trajectory)
-

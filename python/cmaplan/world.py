@@ -34,7 +34,8 @@ def collision_world(
     """Table, bowl and obstacles as obstacles; the cup attached to the robot's tool frame.
 
     The robot's base link may touch the table it stands on. The links allowed to touch the cup are
-    those in contact with it when the hand holds it: the fingers and the hand. The bowl is modelled as a solid cylinder, so the cup never dips into it.
+    those in contact with it when the hand holds it: the fingers and the hand. The bowl is modelled as
+    a solid cylinder, so the cup never dips into it.
     """
     robot = robot or scene.robot_model()
     world = _core.CollisionWorld(robot)

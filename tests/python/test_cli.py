@@ -311,7 +311,11 @@ def test_bench_writes_the_runs_and_the_report(tmp_path, monkeypatch, capsys):
     records = load_records(out / "runs.jsonl")
     assert [r["key"] for r in records] == ["pour/easy/00/dmp/0", "pour/easy/00/hybrid/0"]
     assert sorted(p.name for p in out.iterdir()) == [
-        "fig5.png", "runs.jsonl", "summary.json", "table1.csv", "table1.md"
+        "fig5.png",
+        "runs.jsonl",
+        "summary.json",
+        "table1.csv",
+        "table1.md",
     ]
     printed = capsys.readouterr().out
     assert "1 levels x 1 scenes x 2 methods, 1 workers" in printed
@@ -341,8 +345,11 @@ def test_bench_interrupted_says_how_to_resume(tmp_path, monkeypatch, capsys):
 
 @pytest.mark.parametrize(
     "option, message",
-    [(["--workers", "0"], "workers >= 1, got 0"), (["--count", "0"], "scene count >= 1, got 0"),
-     (["--time-limit", "-1"], "time limit > 0 s, got -1.0")],
+    [
+        (["--workers", "0"], "workers >= 1, got 0"),
+        (["--count", "0"], "scene count >= 1, got 0"),
+        (["--time-limit", "-1"], "time limit > 0 s, got -1.0"),
+    ],
 )
 def test_bench_rejects_bad_settings(option, message, tmp_path, monkeypatch, capsys):
     monkeypatch.setattr(benchmark, "execute_run", fake_run)

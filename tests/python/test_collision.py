@@ -5,11 +5,10 @@ from __future__ import annotations
 
 import threading
 
+import cmaplan
 import numpy as np
 import pybullet as p
 import pytest
-
-import cmaplan
 
 HOME = np.array([0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785])
 FOLDED = np.array([0.0, 0.6, 0.0, -2.8, 0.0, 1.7, 0.785])  # the hand down on the base

@@ -73,8 +73,15 @@ def test_demo_plans_executes_records_and_pictures_both_methods(tmp_path, capsys)
     assert summary["pictures"] == PICTURES
     for record in records:
         entry = summary["methods"][record["method"]]
-        for key in ("status", "message", "computation_seconds", "execution_seconds", "beads", "contacts",
-                    "simulation_seconds"):
+        for key in (
+            "status",
+            "message",
+            "computation_seconds",
+            "execution_seconds",
+            "beads",
+            "contacts",
+            "simulation_seconds",
+        ):
             assert entry[key] == record[key], (record["method"], key)
         assert entry["simulated"] is True
         plan = json.loads((out / f"plan_{record['method']}.json").read_text())

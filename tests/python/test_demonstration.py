@@ -5,10 +5,9 @@ from __future__ import annotations
 import importlib.resources
 from pathlib import Path
 
+import cmaplan
 import numpy as np
 import pytest
-
-import cmaplan
 
 HEADER = "t,x,y,z,qx,qy,qz,qw"
 

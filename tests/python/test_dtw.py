@@ -2,10 +2,9 @@
 
 from __future__ import annotations
 
+import cmaplan
 import numpy as np
 import pytest
-
-import cmaplan
 
 
 def reference_dtw(x: np.ndarray, y: np.ndarray, window: int | None = None) -> tuple[float, np.ndarray]:

@@ -4,10 +4,9 @@ from __future__ import annotations
 
 import dataclasses
 
+import cmaplan
 import numpy as np
 import pytest
-
-import cmaplan
 from cmaplan import _core
 from cmaplan.planning import build_problem, plan
 
@@ -56,7 +55,9 @@ def test_hybrid_solves_where_the_dmp_baseline_fails(setup):
     report = _core.validate_trajectory(
         world,
         trajectory,
-        _core.ValidationSettings(upright_begin=0, upright_end=result.trajectory_handover + 1, upright_tolerance=0.05),
+        _core.ValidationSettings(
+            upright_begin=0, upright_end=result.trajectory_handover + 1, upright_tolerance=0.05
+        ),
     )
     assert report.valid, report.summary()
 
@@ -111,8 +112,10 @@ def test_unknown_method_is_rejected(setup):
 
 def test_bad_planner_settings_are_rejected():
     with pytest.raises(ValueError, match="never end"):
-        _core.HybridPlanner(build_problem(cmaplan.load_scene(cmaplan.scene_path("pour_default"))).problem,
-                            _core.HybridPlannerSettings(time_limit=0.0, max_iterations=0))
+        _core.HybridPlanner(
+            build_problem(cmaplan.load_scene(cmaplan.scene_path("pour_default"))).problem,
+            _core.HybridPlannerSettings(time_limit=0.0, max_iterations=0),
+        )
     with pytest.raises(ValueError, match="unknown field"):
         _core.HybridPlannerSettings(goal_bais=0.5)
 
@@ -137,7 +140,8 @@ def test_accepted_transitions_are_scored_continuous_and_collision_free(setup):
 
 def test_seeded_success_rate_on_the_shipped_scene(setup):
     solved = sum(
-        plan(setup, "hybrid", seed=seed, time_limit=0.0, settings=bounded_settings()).solved for seed in range(10)
+        plan(setup, "hybrid", seed=seed, time_limit=0.0, settings=bounded_settings()).solved
+        for seed in range(10)
     )
     assert solved >= 9
 
@@ -154,7 +158,9 @@ def test_ctrl_c_stops_a_running_plan(tmp_path):
         "from cmaplan import _core\n"
         "from cmaplan.planning import build_problem, plan\n"
         "scene = cmaplan.load_scene(cmaplan.scene_path('pour_default'))\n"
-        "far = dataclasses.replace(scene.bowl, pose=dataclasses.replace(scene.bowl.pose, xyz=(2.5, 0.0, 0.0)))\n"
+        "far = dataclasses.replace(\n"
+        "    scene.bowl, pose=dataclasses.replace(scene.bowl.pose, xyz=(2.5, 0.0, 0.0))\n"
+        ")\n"
         "setup = build_problem(dataclasses.replace(scene, bowl=far))\n"
         "settings = _core.HybridPlannerSettings(time_limit=0.0, max_iterations=10**9)\n"
         "print('planning', flush=True)\n"

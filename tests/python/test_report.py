@@ -338,8 +338,12 @@ def test_write_report_writes_every_file(tmp_path):
 def test_runs_of_no_level_are_read_and_reported_after_the_levels(tmp_path):
     # A single-scene run (cmaplan demo): level null, grouped under "no level" after easy and hard.
     single = [
-        dict(run("easy", method, 0, bowl, computation=0.2, execution=seconds), key=f"pour/demo/00/{method}/0",
-             level=None, scene="pour_default")
+        dict(
+            run("easy", method, 0, bowl, computation=0.2, execution=seconds),
+            key=f"pour/demo/00/{method}/0",
+            level=None,
+            scene="pour_default",
+        )
         for method, bowl, seconds in (("dmp", 12, 3.0), ("hybrid", 48, 8.0))
     ]
     path = write_records(tmp_path / "runs.jsonl", [*RECORDS, *single])

@@ -2,11 +2,10 @@
 
 from __future__ import annotations
 
+import cmaplan
 import numpy as np
 import pybullet as p
 import pytest
-
-import cmaplan
 
 ROBOTS = ["panda", "kuka_iiwa"]
 

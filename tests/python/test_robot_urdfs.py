@@ -97,11 +97,17 @@ def read_stl(path):
     data = path.read_bytes()
     count = struct.unpack("<I", data[80:84])[0] if len(data) >= 84 else -1
     if len(data) == 84 + 50 * count:
-        rows = np.frombuffer(data, dtype=np.dtype([("n", "<f4", 3), ("v", "<f4", (3, 3)), ("a", "<u2")]),
-                             count=count, offset=84)
+        rows = np.frombuffer(
+            data,
+            dtype=np.dtype([("n", "<f4", 3), ("v", "<f4", (3, 3)), ("a", "<u2")]),
+            count=count,
+            offset=84,
+        )
         return rows["v"].astype(float)
     words = data.decode("ascii").split()
-    return np.array([float(words[i + k]) for i, w in enumerate(words) if w == "vertex" for k in (1, 2, 3)]).reshape(-1, 3, 3)
+    return np.array(
+        [float(words[i + k]) for i, w in enumerate(words) if w == "vertex" for k in (1, 2, 3)]
+    ).reshape(-1, 3, 3)
 
 
 def mesh_triangles(source_urdf, link):
@@ -138,7 +144,9 @@ def area_samples(tris, spacing, seed=0):
     chosen = tris[rng.choice(len(tris), size=count, p=areas / areas.sum())]
     uv = rng.random((count, 2))
     uv[uv.sum(axis=1) > 1] = 1 - uv[uv.sum(axis=1) > 1]
-    points = chosen[:, 0] + uv[:, :1] * (chosen[:, 1] - chosen[:, 0]) + uv[:, 1:] * (chosen[:, 2] - chosen[:, 0])
+    points = (
+        chosen[:, 0] + uv[:, :1] * (chosen[:, 1] - chosen[:, 0]) + uv[:, 1:] * (chosen[:, 2] - chosen[:, 0])
+    )
     return np.concatenate([tris.reshape(-1, 3), points])
 
 
@@ -190,13 +198,20 @@ def primitive_surface(prim, count=400):
     if kind == "sphere":
         i = np.arange(count) + 0.5
         polar, azimuth = np.arccos(1 - 2 * i / count), math.pi * (1 + math.sqrt(5)) * i
-        local = dims[0] * np.stack([np.cos(azimuth) * np.sin(polar), np.sin(azimuth) * np.sin(polar), np.cos(polar)], 1)
+        local = dims[0] * np.stack(
+            [np.cos(azimuth) * np.sin(polar), np.sin(azimuth) * np.sin(polar), np.cos(polar)], 1
+        )
     elif kind == "cylinder":
         radius, length = dims
         angle = np.linspace(0, 2 * math.pi, 48, endpoint=False)
         ring = np.stack([np.cos(angle), np.sin(angle)], 1)
-        local = np.concatenate([np.column_stack([f * radius * ring, np.full(len(ring), z)])
-                                for z in np.linspace(-length / 2, length / 2, 9) for f in (1.0, 0.5)])
+        local = np.concatenate(
+            [
+                np.column_stack([f * radius * ring, np.full(len(ring), z)])
+                for z in np.linspace(-length / 2, length / 2, 9)
+                for f in (1.0, 0.5)
+            ]
+        )
     else:
         grid = np.linspace(-1, 1, 11)
         cube = np.array(np.meshgrid(grid, grid, grid)).reshape(3, -1).T
@@ -208,7 +223,7 @@ def nearest_distance(pts, cloud, chunk=500):
     """Distance from each point to the nearest point of `cloud` (brute force, in chunks)."""
     out = []
     for start in range(0, len(pts), chunk):
-        diff = pts[start:start + chunk, None, :] - cloud[None, :, :]
+        diff = pts[start : start + chunk, None, :] - cloud[None, :, :]
         out.append(np.sqrt(np.min(np.einsum("ijk,ijk->ij", diff, diff), axis=1)))
     return np.concatenate(out)
 
@@ -257,7 +272,9 @@ def test_loads_with_the_sources_joints_and_links(client, robot):
     """pybullet sees the same links, joints (names, types, limits, axes, frames) and masses."""
     shipped, source = ROBOTS[robot]
     new, old = load(client, shipped), load(client, source)
-    assert pybullet.getBodyInfo(new, physicsClientId=client) == pybullet.getBodyInfo(old, physicsClientId=client)
+    assert pybullet.getBodyInfo(new, physicsClientId=client) == pybullet.getBodyInfo(
+        old, physicsClientId=client
+    )
     count = pybullet.getNumJoints(old, physicsClientId=client)
     assert pybullet.getNumJoints(new, physicsClientId=client) == count
     for j in range(count):
@@ -290,8 +307,10 @@ def test_forward_kinematics_match_the_source(client, robot):
             for body in bodies:
                 pybullet.resetJointState(body, j, q, physicsClientId=client)
         for j in range(count):
-            frames = [pybullet.getLinkState(b, j, computeForwardKinematics=True, physicsClientId=client)[4:6]
-                      for b in bodies]
+            frames = [
+                pybullet.getLinkState(b, j, computeForwardKinematics=True, physicsClientId=client)[4:6]
+                for b in bodies
+            ]
             np.testing.assert_allclose(frames[0][0], frames[1][0], atol=1e-12)
             np.testing.assert_allclose(frames[0][1], frames[1][1], atol=1e-12)
 
@@ -350,8 +369,12 @@ def test_only_primitives_and_visuals_mirror_collisions(robot):
             assert not collisions and not visuals, f"{name} had no geometry in the source"
             continue
         assert collisions, f"{name} lost its collision geometry"
-        assert [canonical(c.find("geometry")) for c in collisions] == [canonical(v.find("geometry")) for v in visuals]
-        assert [canonical(c.find("origin")) for c in collisions] == [canonical(v.find("origin")) for v in visuals]
+        assert [canonical(c.find("geometry")) for c in collisions] == [
+            canonical(v.find("geometry")) for v in visuals
+        ]
+        assert [canonical(c.find("origin")) for c in collisions] == [
+            canonical(v.find("origin")) for v in visuals
+        ]
         for collision in collisions:
             assert [g.tag for g in collision.find("geometry")] in (["box"], ["cylinder"], ["sphere"])
         material = old_link.find("visual/material").get("name")
@@ -365,7 +388,7 @@ def test_header_names_the_generator_and_the_licence(robot):
     """The leading comment names the script, the source file and the licence file, which exists."""
     shipped, source = ROBOTS[robot]
     text = shipped.read_text()
-    header = text[text.index("<!--"):text.index("-->")]
+    header = text[text.index("<!--") : text.index("-->")]
     assert text.index("<!--") < text.index("<robot")
     assert "scripts/make_robot_urdfs.py" in header and "Do not edit by hand" in header
     assert str(source.relative_to(DATA_DIR)) in header
@@ -386,11 +409,15 @@ def test_mesh_is_inside_the_primitives_with_margin(robot, link_name):
     vertices = np.unique(tris.reshape(-1, 3), axis=0)
     depth = union_depth(prims, vertices)
     worst = vertices[np.argmin(depth)]
-    assert depth.min() >= MIN_CLEARANCE, f"{link_name}: vertex {worst} only {depth.min() * 1000:.2f} mm inside"
+    assert depth.min() >= MIN_CLEARANCE, (
+        f"{link_name}: vertex {worst} only {depth.min() * 1000:.2f} mm inside"
+    )
     # The triangles between the vertices too: primitives are convex, but their union is not.
     samples = surface_points(tris, spacing=0.004)
     depth = union_depth(prims, samples)
-    assert depth.min() >= MIN_CLEARANCE, f"{link_name}: a surface point only {depth.min() * 1000:.2f} mm inside"
+    assert depth.min() >= MIN_CLEARANCE, (
+        f"{link_name}: a surface point only {depth.min() * 1000:.2f} mm inside"
+    )
 
 
 @pytest.mark.parametrize("robot,link_name", links_with_meshes())

@@ -2,10 +2,9 @@
 
 from __future__ import annotations
 
+import cmaplan
 import numpy as np
 import pytest
-
-import cmaplan
 from cmaplan import _core
 
 

@@ -166,17 +166,26 @@ def test_count_beads_on_hand_placed_beads(default_setup):
         cup_pose = sim.body_pose("cup")
         inner_bowl, inner_cup = bowl.radius - bowl.wall - r, cup.radius - cup.wall - r
         places = [
-            *transform(moved_bowl, [(0, 0, bowl.wall + r), (inner_bowl, 0, bowl.wall + r),
-                                    (0, -inner_bowl, 3 * r + bowl.wall), (0.02, 0.02, bowl.height - r)]),
-            *transform(cup_pose, [(0, 0, cup.wall + r), (inner_cup, 0, cup.wall + r),
-                                  (0, 0, cup.height - r)]),
+            *transform(
+                moved_bowl,
+                [
+                    (0, 0, bowl.wall + r),
+                    (inner_bowl, 0, bowl.wall + r),
+                    (0, -inner_bowl, 3 * r + bowl.wall),
+                    (0.02, 0.02, bowl.height - r),
+                ],
+            ),
+            *transform(
+                cup_pose, [(0, 0, cup.wall + r), (inner_cup, 0, cup.wall + r), (0, 0, cup.height - r)]
+            ),
             (0.2, -0.5, r),  # on the table
             *transform(moved_bowl, [(0, 0, bowl.height + 2 * r)]),  # above the bowl's rim
             *transform(bowl.pose.matrix(), [(0, 0, bowl.wall + r)]),  # where the bowl was
         ]
         for bead, position in zip(sim.beads, places):
-            p.resetBasePositionAndOrientation(bead, list(map(float, position)), (0, 0, 0, 1),
-                                              physicsClientId=c)
+            p.resetBasePositionAndOrientation(
+                bead, list(map(float, position)), (0, 0, 0, 1), physicsClientId=c
+            )
         np.testing.assert_allclose(sim.bead_positions(), np.array(places), atol=1e-9)
         assert sim.count_beads() == BeadCount(total=10, bowl=4, cup=3, elsewhere=3)
 
@@ -305,7 +314,7 @@ def test_dumping_the_cup_before_the_bowl_puts_no_bead_in(default_setup, waypoint
 
 
 def test_obstacles_are_pushed_by_the_arm(default_setup):
-    scene, robot = default_setup.scene, default_setup.robot
+    robot = default_setup.robot
     start = np.asarray(default_setup.problem.start)
     swept = start.copy()
     swept[0] += 0.7  # swing the arm toward the bowl, low over the table, through the bottle and the jar

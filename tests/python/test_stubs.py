@@ -25,4 +25,6 @@ def stub_names() -> set[str]:
 def test_stubs_cover_the_module():
     public = {name for name in dir(core) if not name.startswith("_")}
     missing = public - stub_names()
-    assert not missing, f"_core.pyi is out of date (regenerate with scripts/make_stubs.sh); missing: {sorted(missing)}"
+    assert not missing, (
+        f"_core.pyi is out of date (regenerate with scripts/make_stubs.sh); missing: {sorted(missing)}"
+    )

@@ -3,10 +3,9 @@ finite differences recomputed in NumPy."""
 
 from __future__ import annotations
 
+import cmaplan
 import numpy as np
 import pytest
-
-import cmaplan
 
 HOME = np.array([0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785])
 
