@@ -35,7 +35,7 @@ SCENE = "pour_default"
 PLANNED_COLOUR = (0.12, 0.47, 0.71, 1.0)  # blue
 DMP_COLOUR = (1.0, 0.50, 0.05, 1.0)  # orange
 #: When the pictures of the hybrid execution are taken: fractions of its trajectory's duration.
-POUR_FRAMES = (0.25, 0.5, 0.75, 1.0)
+POUR_FRAMES = (0.25, 0.6, 0.75, 1.0)
 
 
 def write_records(path: Path, records: list[dict]) -> None:
@@ -74,17 +74,18 @@ def simulate_method(
     written: list[Path],
 ) -> SimulationResult:
     """Execute a trajectory in physics and picture it: its end state (``end_METHOD.png``) and, for the
-    hybrid planner, the execution at :data:`POUR_FRAMES` (``pour_hybrid_K.png``); the pictures' paths
-    are appended to ``written``."""
+    hybrid planner, the execution at :data:`POUR_FRAMES` (``pour_hybrid_K.png``, seen from the side
+    of the bowl by ``render.pour_camera``); the pictures' paths are appended to ``written``."""
     with PouringSimulation(setup.scene, setup.robot, settings, gui=gui) as simulation:
         duration = float(trajectory.duration)
         frames = list(POUR_FRAMES) if method == "hybrid" else []
+        close = render.pour_camera(setup.scene, camera.width, camera.height)
         taken: list[Path] = []
 
         def on_step(t: float) -> None:
             # Each frame once, at the first step at or after its time (the last motion step reaches 1.0).
             if len(taken) < len(frames) and t >= frames[len(taken)] * duration - 1e-9:
-                picture(simulation, camera, out / f"pour_{method}_{len(taken) + 1}.png", taken)
+                picture(simulation, close, out / f"pour_{method}_{len(taken) + 1}.png", taken)
 
         result = simulation.execute(trajectory, on_step=on_step)
         if len(taken) != len(frames):

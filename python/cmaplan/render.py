@@ -79,6 +79,23 @@ def scene_camera(scene, width: int = 800, height: int = 600) -> Camera:
     )
 
 
+def pour_camera(scene, width: int = 800, height: int = 600) -> Camera:
+    """A close camera on the bowl, looking along the way the cup comes from, so that the pour (the
+    cup over the bowl, the beads falling into it) is seen from the side."""
+    cup = np.asarray(scene.cup.pose.xyz, dtype=float)
+    bowl = np.asarray(scene.bowl.pose.xyz, dtype=float)
+    approach = bowl[:2] - cup[:2]
+    azimuth = np.degrees(np.arctan2(approach[1], approach[0])) if np.linalg.norm(approach) > 1e-9 else 0.0
+    return Camera(
+        target=(float(bowl[0]), float(bowl[1]), float(bowl[2]) + 0.18),
+        distance=0.95,
+        yaw=float(azimuth),
+        pitch=-22.0,
+        width=width,
+        height=height,
+    )
+
+
 def render(p, client: int, camera: Camera) -> np.ndarray:
     """An RGB image (height, width, 3) of the world, by pybullet's software renderer."""
     camera.check()
