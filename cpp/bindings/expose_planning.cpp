@@ -152,6 +152,8 @@ void exposePlanner(py::module_& m) {
         c.def_readwrite("time_limit", &HybridPlannerSettings::time_limit, "[s]; <= 0: none")
             .def_readwrite("max_iterations", &HybridPlannerSettings::max_iterations, "<= 0: none")
             .def_readwrite("goal_bias", &HybridPlannerSettings::goal_bias)
+            .def_readwrite("weighted_goal_bias", &HybridPlannerSettings::weighted_goal_bias,
+                           "scale the bias by the top transition's weight / 0.5 (at most 1)")
             .def_readwrite("range", &HybridPlannerSettings::range, "tree step [rad]")
             .def_readwrite("goal_threshold", &HybridPlannerSettings::goal_threshold)
             .def_readwrite("resolution", &HybridPlannerSettings::resolution, "edge check step [rad]")

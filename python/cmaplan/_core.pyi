@@ -2,13 +2,10 @@
 cmaplan's C++ core: robot model, IK, collision, movement primitives, planning.
 """
 from __future__ import annotations
-
 import collections.abc
-import typing
-
 import numpy
 import numpy.typing
-
+import typing
 __all__: list[str] = ['CartesianDmp', 'CheckStats', 'CollisionSettings', 'CollisionShape', 'CollisionWorld', 'DEFAULT_ACCELERATION_LIMIT', 'DEFAULT_VELOCITY_LIMIT', 'Demonstration', 'DmpRollout', 'DmpSettings', 'DtwMethod', 'FeatureSet', 'Generalisation', 'HybridPlanner', 'HybridPlannerSettings', 'IkMode', 'IkResult', 'IkSettings', 'IkSolver', 'IkTrace', 'IkTraceSettings', 'JointTrajectory', 'MIN_DEMONSTRATION_SAMPLES', 'MotorActionProblem', 'ObstaclePotential', 'ObstaclePotentialSettings', 'PlanResult', 'PlanStatus', 'PouringGoalSettings', 'PouringTransitionSettings', 'RobotModel', 'ScoreForm', 'ScoreParts', 'ScoreSettings', 'SimilaritySettings', 'Superquadric', 'TaskSpaceRegion', 'TimingSettings', 'TransitionCandidate', 'TransitionSamplerSettings', 'TsrCoordinates', 'ValidationReport', 'ValidationSettings', 'combine_score', 'concatenate_trajectories', 'dtw', 'effective_limits', 'fastdtw', 'forcing_map', 'load_demonstration_csv', 'parse_demonstration_csv', 'penalised_weight', 'plan_dmp_baseline', 'pouring_goal_region', 'pouring_transition_region', 'promoted_weight', 'retime_timed_path', 'save_demonstration_csv', 'score_rollout', 'similarity_cost', 'similarity_features', 'time_parameterize_path', 'validate_trajectory', 'warping_path_cost']
 class RobotModel:
     """
@@ -1981,6 +1978,14 @@ class HybridPlannerSettings:
         """
     @time_limit.setter
     def time_limit(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def weighted_goal_bias(self) -> bool:
+        """
+        scale the bias by the top transition's weight / 0.5 (at most 1)
+        """
+    @weighted_goal_bias.setter
+    def weighted_goal_bias(self, arg0: bool) -> None:
         ...
 class PlanStatus:
     """

@@ -343,6 +343,26 @@ TEST(CartesianDmp, QuaternionLogAndExpAreInverse) {
   }
 }
 
+// The rollout's polynomial log against the arc tangent form, over every half angle from 0 to pi / 2
+// (both signs of w), to a relative 2e-15.
+TEST(CartesianDmp, UnitQuaternionLogMatchesTheArcTangentForm) {
+  std::mt19937_64 rng(9);
+  std::normal_distribution<double> normal;
+  double worst = 0;
+  for (int i = 0; i <= 20000; ++i) {
+    const double angle = i < 100 ? 1e-10 * i : 3.14159265358979323846 * (i - 100) / 19900.0;
+    const Eigen::Vector3d r = Eigen::Vector3d(normal(rng), normal(rng), normal(rng)).normalized() * angle;
+    Eigen::Quaterniond q = quaternionExp2(r);
+    if (i % 2 == 1) q.coeffs() = -q.coeffs();
+    const Eigen::Vector3d expected = quaternionLog2(q), fast = unitQuaternionLog2(q);
+    const double error = (fast - expected).norm() / std::max(expected.norm(), 1e-300);
+    EXPECT_LT(error, 2e-15) << "angle " << angle;
+    worst = std::max(worst, error);
+  }
+  EXPECT_GT(worst, 0.0);  // not the same function
+  EXPECT_EQ(unitQuaternionLog2(Eigen::Quaterniond::Identity()), Eigen::Vector3d::Zero());
+}
+
 TEST(CartesianDmp, ZeroMotionDemonstrationAllowsAnyGoal) {
   Demo demo = pouringDemo();
   for (Pose& p : demo.poses) p.translation() = Eigen::Vector3d(0.5, 0, 0.3);  // orientation only

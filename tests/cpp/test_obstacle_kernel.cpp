@@ -4,7 +4,9 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <random>
+#include <stdexcept>
 #include <vector>
 
 #include "cmaplan/dmp/obstacle_potential.hpp"
@@ -76,33 +78,45 @@ Body randomBody(const ObstaclePotential& potential, int points, std::mt19937_64&
   return body;
 }
 
-// |bodyForce - reference| <= 1e-4 of the sum of the pairs' |force| (per pair: the published
-// potential's accuracy, whatever the cancellations between obstacles), for force and torque.
-void expectMatchesReference(const ObstaclePotential& potential, const Body& body, double* worst) {
-  Eigen::Vector3d f_ref = Eigen::Vector3d::Zero(), t_ref = Eigen::Vector3d::Zero();
+// The double reference of a body's force and torque, with the sums of the pairs' |force| (and
+// |arm| |force|) the errors are measured against.
+struct Reference {
+  Eigen::Vector3d force = Eigen::Vector3d::Zero(), torque = Eigen::Vector3d::Zero();
   double scale = 0, torque_scale = 0;
+};
+
+Reference referenceFor(const ObstaclePotential& potential, const Body& body) {
+  Reference r;
   for (size_t i = 0; i < body.arms.size(); ++i) {
     const Eigen::Vector3d x = body.origin + body.arms[i];
     const Eigen::Vector3d f = potential.scalarForce(x, body.velocities[i]);
-    f_ref += f;
-    t_ref += body.arms[i].cross(f);
+    r.force += f;
+    r.torque += body.arms[i].cross(f);
     for (const Superquadric& sq : potential.superquadrics()) {  // one pair at a time for the scale
       ObstaclePotential single(potential.settings());
       single.add(sq);
       const double norm = single.scalarForce(x, body.velocities[i]).norm();
-      scale += norm;
-      torque_scale += body.arms[i].norm() * norm;
+      r.scale += norm;
+      r.torque_scale += body.arms[i].norm() * norm;
     }
   }
+  return r;
+}
+
+// |bodyForce - reference| <= 1e-4 of the sum of the pairs' |force| (per pair: the published
+// potential's accuracy, whatever the cancellations between obstacles), for force and torque.
+void expectMatchesReference(const ObstaclePotential& potential, const Body& body, double* worst) {
+  const Reference reference = referenceFor(potential, body);
   Eigen::Vector3d f, t;
   potential.bodyForce(body.origin, body.arms.data(), body.velocities.data(), body.arms.size(), f, &t);
   Eigen::Vector3d f_only;
   potential.bodyForce(body.origin, body.arms.data(), body.velocities.data(), body.arms.size(), f_only);
   EXPECT_EQ(f, f_only);  // the torque costs nothing in the force
   ASSERT_TRUE(f.allFinite() && t.allFinite());
-  const double error = (f - f_ref).norm() / (scale + 1e-12), torque_error = (t - t_ref).norm() / (torque_scale + 1e-12);
-  EXPECT_LT(error, 1e-4) << "force " << f.transpose() << " reference " << f_ref.transpose();
-  EXPECT_LT(torque_error, 1e-4) << "torque " << t.transpose() << " reference " << t_ref.transpose();
+  const double error = (f - reference.force).norm() / (reference.scale + 1e-12),
+               torque_error = (t - reference.torque).norm() / (reference.torque_scale + 1e-12);
+  EXPECT_LT(error, 1e-4) << "force " << f.transpose() << " reference " << reference.force.transpose();
+  EXPECT_LT(torque_error, 1e-4) << "torque " << t.transpose() << " reference " << reference.torque.transpose();
   *worst = std::max({*worst, error, torque_error});
 }
 
@@ -163,6 +177,54 @@ TEST_P(BodyForce, MatchesTheReferenceUncappedAndWithACutoff) {
   EXPECT_GT(checked, 20);
 }
 
+// rigidBodyForce() computes the arms and point velocities in the kernel's lanes: it matches the double
+// reference as bodyForce() does, and bodyForce() on the same arms to float32 rounding. Bodies of 1 to
+// 8 points turning about random axes, some at rest.
+TEST_P(BodyForce, RigidBodyMatchesTheReferenceAndBodyForce) {
+  std::mt19937_64 rng(31);
+  std::normal_distribution<double> normal;
+  double worst = 0;
+  for (int obstacles : {1, 10, 13}) {
+    const ObstaclePotential potential = randomScene(obstacles, {}, rng);
+    for (int points : {1, 3, 8}) {
+      for (int trial = 0; trial < 15; ++trial) {
+        Body body = randomBody(potential, points, rng);
+        const Eigen::Matrix3d rotation =
+            Eigen::Quaterniond(normal(rng), normal(rng), normal(rng), normal(rng)).normalized().toRotationMatrix();
+        const bool rest = trial % 5 == 4;
+        Eigen::Vector3d velocity = Eigen::Vector3d::Zero(), omega = Eigen::Vector3d::Zero();
+        if (!rest) {
+          velocity = Eigen::Vector3d(normal(rng), normal(rng), normal(rng));
+          omega = 3.0 * Eigen::Vector3d(normal(rng), normal(rng), normal(rng));
+        }
+        std::vector<Eigen::Vector3d> offsets;
+        for (size_t i = 0; i < body.arms.size(); ++i) {
+          offsets.push_back(rotation.transpose() * body.arms[i]);
+          body.arms[i] = rotation * offsets.back();
+          body.velocities[i] = velocity + omega.cross(body.arms[i]);
+        }
+        const RigidBodyPoints rigid(offsets.data(), offsets.size());
+        ASSERT_EQ(rigid.size(), offsets.size());
+        EXPECT_EQ(rigid[0], offsets[0]);
+        Eigen::Vector3d f, t, f_only, f_body, t_body;
+        potential.rigidBodyForce(body.origin, rotation, velocity, omega, rigid, f, &t);
+        potential.rigidBodyForce(body.origin, rotation, velocity, omega, rigid, f_only);
+        EXPECT_EQ(f, f_only);
+        potential.bodyForce(body.origin, body.arms.data(), body.velocities.data(), body.arms.size(), f_body, &t_body);
+        const Reference reference = referenceFor(potential, body);
+        const double error = (f - reference.force).norm() / (reference.scale + 1e-12);
+        const double torque_error = (t - reference.torque).norm() / (reference.torque_scale + 1e-12);
+        EXPECT_LT(error, 1e-4) << "force " << f.transpose() << " reference " << reference.force.transpose();
+        EXPECT_LT(torque_error, 1e-4) << "torque " << t.transpose() << " reference " << reference.torque.transpose();
+        EXPECT_LT((f - f_body).norm(), 1e-5 * (reference.scale + 1e-12)) << f.transpose() << " " << f_body.transpose();
+        EXPECT_LT((t - t_body).norm(), 1e-5 * (reference.torque_scale + 1e-12));
+        worst = std::max({worst, error, torque_error});
+      }
+    }
+  }
+  if (ObstaclePotential::bodyLanes() > 0) EXPECT_GT(worst, 0.0);  // the float32 kernel did run
+}
+
 TEST_P(BodyForce, OtherDynamicPowersUseTheDoublePath) {
   std::mt19937_64 rng(29);
   ObstaclePotentialSettings settings;
@@ -187,6 +249,40 @@ TEST(BodyForceEdges, EmptyFieldAndNoPoints) {
   f.setOnes();
   potential.bodyForce(Eigen::Vector3d::Zero(), arms.data(), velocities.data(), 0, f);
   EXPECT_EQ(f, Eigen::Vector3d::Zero());
+}
+
+TEST(BodyForceEdges, RigidBodyPointsCheckTheirInput) {
+  const std::vector<Eigen::Vector3d> nine(9, Eigen::Vector3d::Zero());
+  EXPECT_THROW(RigidBodyPoints(nine.data(), nine.size()), std::invalid_argument);
+  std::vector<Eigen::Vector3d> bad(2, Eigen::Vector3d::Zero());
+  bad[1].y() = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_THROW(RigidBodyPoints(bad.data(), bad.size()), std::invalid_argument);
+  std::mt19937_64 rng(5);
+  const ObstaclePotential potential = randomScene(4, {}, rng);
+  Eigen::Vector3d f(1, 1, 1);
+  potential.rigidBodyForce(Eigen::Vector3d::Zero(), Eigen::Matrix3d::Identity(), Eigen::Vector3d::UnitX(),
+                           Eigen::Vector3d::Zero(), RigidBodyPoints(), f);
+  EXPECT_EQ(f, Eigen::Vector3d::Zero());
+}
+
+// Inside the scope bodyForce() skips its own switch of the mode: the same forces; the previous mode
+// is back afterwards.
+TEST(BodyForceEdges, SubnormalFlushScopeKeepsForcesAndRestoresTheMode) {
+  std::mt19937_64 rng(7);
+  const ObstaclePotential potential = randomScene(10, {}, rng);
+  const Body body = randomBody(potential, 5, rng);
+  Eigen::Vector3d outside, inside;
+  potential.bodyForce(body.origin, body.arms.data(), body.velocities.data(), body.arms.size(), outside);
+  volatile double tiny = 1e-310;  // subnormal
+  {
+    const SubnormalsFlushedToZero scope;
+    potential.bodyForce(body.origin, body.arms.data(), body.velocities.data(), body.arms.size(), inside);
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__)
+    EXPECT_EQ(tiny * 0.5, 0.0);
+#endif
+  }
+  EXPECT_EQ(inside, outside);
+  EXPECT_GT(tiny * 0.5, 0.0);
 }
 
 INSTANTIATE_TEST_SUITE_P(Avx512, BodyForce, ::testing::Values(true, false),

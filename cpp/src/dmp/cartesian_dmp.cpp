@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <optional>
 #include <stdexcept>
 #include <string>
 
@@ -111,6 +112,44 @@ Eigen::Matrix3d minimalRotation(const Eigen::Vector3d& u, const Eigen::Vector3d&
   return Eigen::AngleAxisd(std::atan2(sine, cosine), axis / sine).toRotationMatrix();
 }
 
+// quaternionExp2() by series below this squared angle [rad^2].
+constexpr double kSeriesAngle2 = 0.01;
+
+// exp(r / 2) for |r|^2 = angle2 < kSeriesAngle2: cos(h) and sin(h) / (2 h) by their Taylor series in
+// h = angle / 2 (a rollout step turns by far less than 0.1 rad) to h^10, by Estrin's scheme in h^2:
+// exact to rounding (the next terms are below 1e-24), and neither a square root nor a sincos call.
+inline Eigen::Quaterniond smallQuaternionExp2(const Eigen::Vector3d& r, double angle2) {
+  const double h2 = 0.25 * angle2, h4 = h2 * h2, h8 = h4 * h4;
+  const double c =
+      ((1 - 0.5 * h2) + h4 * ((1.0 / 24) - (1.0 / 720) * h2)) + h8 * ((1.0 / 40320) - (1.0 / 3628800) * h2);
+  const double k = 0.5 * (((1 - (1.0 / 6) * h2) + h4 * ((1.0 / 120) - (1.0 / 5040) * h2)) +
+                          h8 * ((1.0 / 362880) - (1.0 / 39916800) * h2));
+  return Eigen::Quaterniond(c, k * r.x(), k * r.y(), k * r.z());
+}
+
+// 2 log(q) of a quaternion that is unit to rounding, for the shorter of q and -q: with cos(h) = |w| and
+// sin(h) = |u|, the rotation vector is 2 (h / sin h) u, and h / sin h = acos(|w|) / sqrt(1 - w^2) is
+// analytic in |w| on [0, 1] (its nearest singularity is at -1). A degree-20 polynomial in
+// z = 1 - 2 |w| (the truncated Chebyshev series, converted to powers of z) gives it to a relative error
+// below 1e-15 (checked against quaternionLog2 in the tests): no square root, division or arc tangent
+// on the rollout's critical path. Off the unit sphere by a relative d, the result is off by about d.
+inline Eigen::Vector3d unitLog2(const Eigen::Quaterniond& q) {
+  static constexpr double a[21] = {
+      1.2091995761561452,     0.2636001412812842,     0.0697331920520466,     0.019837146922535395,
+      0.005861628974968727,   0.00177292845988117,    0.0005447739879775449,  0.00016930995961019217,
+      5.3073704288684066e-05, 1.6749076473628142e-05, 5.314282985085204e-06,  1.693858421768224e-06,
+      5.418683406699376e-07,  1.734340909220755e-07,  5.574227407434407e-08,  1.8551459340931942e-08,
+      6.046741440890457e-09,  1.4991854424550866e-09, 4.6135961717652663e-10, 3.5450620217147844e-10,
+      1.2032064233835627e-10};
+  const double w = q.w(), z = 1.0 - 2.0 * std::abs(w);
+  const double z2 = z * z, z4 = z2 * z2, z8 = z4 * z4, z16 = z8 * z8;
+  auto pair = [&](int i) { return a[i] + a[i + 1] * z; };
+  const double p0 = pair(0) + z2 * pair(2), p4 = pair(4) + z2 * pair(6), p8 = pair(8) + z2 * pair(10);
+  const double p12 = pair(12) + z2 * pair(14), p16 = pair(16) + z2 * pair(18);
+  const double ratio = ((p0 + z4 * p4) + z8 * (p8 + z4 * p12)) + z16 * (p16 + z4 * a[20]);  // h / sin h
+  return std::copysign(2.0 * ratio, w) * q.vec();
+}
+
 const std::vector<Eigen::Vector3d>& toolOrigin() {
   static const std::vector<Eigen::Vector3d> origin{Eigen::Vector3d::Zero()};
   return origin;
@@ -132,19 +171,11 @@ Eigen::Vector3d quaternionLog2(const Eigen::Quaterniond& q) {
   return (2.0 * half_angle / n) * u;
 }
 
+Eigen::Vector3d unitQuaternionLog2(const Eigen::Quaterniond& q) { return unitLog2(q); }
+
 Eigen::Quaterniond quaternionExp2(const Eigen::Vector3d& r) {
   const double angle2 = r.squaredNorm();
-  if (angle2 < 0.01) {
-    // cos(h) and sin(h) / (2 h) by their Taylor series in h = angle / 2 (a rollout step turns by far
-    // less than 0.1 rad): exact to rounding, and neither a square root nor a sincos call.
-    const double h2 = 0.25 * angle2;
-    const double c =
-        1 - h2 * 0.5 * (1 - h2 * (1.0 / 12) * (1 - h2 * (1.0 / 30) * (1 - h2 * (1.0 / 56) * (1 - h2 * (1.0 / 90)))));
-    const double k =
-        0.5 * (1 - h2 * (1.0 / 6) *
-                       (1 - h2 * (1.0 / 20) * (1 - h2 * (1.0 / 42) * (1 - h2 * (1.0 / 72) * (1 - h2 * (1.0 / 110))))));
-    return Eigen::Quaterniond(c, k * r.x(), k * r.y(), k * r.z());
-  }
+  if (angle2 < kSeriesAngle2) return smallQuaternionExp2(r, angle2);
   const double angle = std::sqrt(angle2), half = 0.5 * angle, k = std::sin(half) / angle;
   return Eigen::Quaterniond(std::cos(half), k * r.x(), k * r.y(), k * r.z());
 }
@@ -384,43 +415,58 @@ void CartesianDmp::integrate(const Boundary& b, const ObstaclePotential* potenti
   auto record = [&](size_t i) {
     out.times[i] = static_cast<double>(i) * step;
     Pose& pose = out.poses[i];
-    pose.setIdentity();
-    pose.linear() = rotation;
+    pose.linear() = rotation;  // every entry written once (no setIdentity() first)
     pose.translation() = x;
+    pose.matrix().row(3) = Eigen::RowVector4d(0, 0, 0, 1);
     out.orientations[i] = q;
     out.linear_velocities[i] = v * inverse_tau;
     out.angular_velocities[i] = eta * inverse_tau;
   };
   record(0);
 
-  constexpr size_t kBatch = 8;
-  std::array<Eigen::Vector3d, kBatch> arms, point_velocities;
+  // The control points in chunks of RigidBodyPoints::kMaxPoints, laid out once for the whole rollout
+  // (the first kPreparedChunks chunks; any further ones at every step).
+  constexpr size_t kChunk = RigidBodyPoints::kMaxPoints, kPreparedChunks = 4;
+  const size_t chunks = avoid ? (points.size() + kChunk - 1) / kChunk : 0;
+  std::array<RigidBodyPoints, kPreparedChunks> prepared;
+  auto chunk = [&](size_t c) {
+    return RigidBodyPoints(points.data() + c * kChunk, std::min(kChunk, points.size() - c * kChunk));
+  };
+  for (size_t c = 0; c < std::min(chunks, kPreparedChunks); ++c) prepared[c] = chunk(c);
+  // The float32 force kernel runs with subnormals flushed to zero: set once here, not at every call.
+  std::optional<SubnormalsFlushedToZero> flushed;
+  if (avoid) flushed.emplace();
+
+  const bool apply_torque = avoid && torque_gain > 0;
   const PhaseSample* phase = table_.data();
   for (size_t i = 1; i <= steps; ++i) {
     for (size_t j = 0; j < sub; ++j, ++phase) {
+      // In the order of the equations, the orientation's logarithm before the obstacle forces: its chain
+      // of operations then runs alongside theirs (the forces first, or the whole orientation update
+      // before them, measured slower).
       Eigen::Vector3d acc = K * (b.g - x - phase->s * dg + b.position_map * phase->f_position) - D * v;
       Eigen::Vector3d acc_turn =
-          K * (quaternionLog2(b.qg * q.conjugate()) - phase->s * dr + b.orientation_map * phase->f_orientation) -
+          K * (unitLog2(b.qg * q.conjugate()) - phase->s * dr + b.orientation_map * phase->f_orientation) -
           D * eta;
       if (avoid) {
-        // All control points in one call, up to kBatch at a time (no allocation).
         const Eigen::Vector3d velocity = v * inverse_tau, omega = eta * inverse_tau;
-        for (size_t first = 0; first < points.size(); first += kBatch) {
-          const size_t count = std::min(kBatch, points.size() - first);
-          for (size_t n = 0; n < count; ++n) {
-            arms[n] = rotation * points[first + n];
-            point_velocities[n] = velocity + omega.cross(arms[n]);
-          }
+        for (size_t c = 0; c < chunks; ++c) {
           Eigen::Vector3d f, torque;
-          potential->bodyForce(x, arms.data(), point_velocities.data(), count, f, torque_gain > 0 ? &torque : nullptr);
+          potential->rigidBodyForce(x, rotation, velocity, omega, c < kPreparedChunks ? prepared[c] : chunk(c), f,
+                                    apply_torque ? &torque : nullptr);
           acc += f;
-          if (torque_gain > 0) acc_turn += torque_gain * torque;
+          if (apply_torque) acc_turn += torque_gain * torque;
         }
       }
       v += k * acc;
       x += k * v;
       eta += k * acc_turn;
-      q = (quaternionExp2(k * eta) * q).normalized();
+      const Eigen::Vector3d r = k * eta;
+      const double angle2 = r.squaredNorm();
+      q = (angle2 < kSeriesAngle2 ? smallQuaternionExp2(r, angle2) : quaternionExp2(r)) * q;
+      // q stays unit to rounding: one Newton step of 1 / sqrt(|q|^2) from 1 renormalises it (its error
+      // is 3/8 of the squared deviation) without a square root or a division.
+      q.coeffs() *= 1.5 - 0.5 * q.squaredNorm();
       rotation = q.toRotationMatrix();
     }
     record(i);

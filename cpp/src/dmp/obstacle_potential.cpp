@@ -89,15 +89,18 @@ enum PairField : size_t {
 };
 constexpr size_t kPairWindow = 16;  // pairs per float32 instruction, at most (AVX-512)
 constexpr size_t kBodyPoints = 8;   // points per pair kernel call
+static_assert(kBodyPoints == RigidBodyPoints::kMaxPoints, "a RigidBodyPoints is one pair kernel call");
 
 // Up to kBodyPoints points of one body for the pair kernel: x = high + low (floats), velocities, arms
-// and 1 / |v|, one table of 8 floats each (the kernel picks the entry of each lane's point).
+// and 1 / |v|, one table of 8 floats each (the kernel picks the entry of each lane's point). Vectors, so
+// that a kernel that fills them itself keeps them in registers.
+typedef float BodyTable __attribute__((vector_size(32)));
 struct BodyLanes {
-  alignas(32) float x_high[3][8];
-  alignas(32) float x_low[3][8];
-  alignas(32) float v[3][8];
-  alignas(32) float arm[3][8];
-  alignas(32) float inverse_speed[8];
+  BodyTable x_high[3];
+  BodyTable x_low[3];
+  BodyTable v[3];
+  BodyTable arm[3];
+  BodyTable inverse_speed;
 };
 
 struct BodyConstants {
@@ -105,6 +108,39 @@ struct BodyConstants {
   float min_isopotential, isopotential_limit, max_force;
   bool use_static, use_dynamic, eta_half;  // eta_half: dynamic_eta = 0.5, else 1 (dynamic_beta = 2)
 };
+
+// A rigid body for the pair kernel: doubles, column-major rotation, offsets as in RigidBodyPoints.
+struct RigidBodyInput {
+  const double* origin;
+  const double* rotation;
+  const double* velocity;
+  const double* omega;
+  const double (*offsets)[kBodyPoints];
+  int count;
+};
+
+// The float32 kernel applies: dynamic_beta = 2 and dynamic_eta = 0.5 or 1 (or no dynamic term), powers
+// up to 6.
+bool bodyKernelApplies(const ObstaclePotentialSettings& s, int max_half_power) {
+  const bool fast_dynamic =
+      s.dynamic_gain == 0 || (s.dynamic_beta == 2.0 && (s.dynamic_eta == 0.5 || s.dynamic_eta == 1.0));
+  return fast_dynamic && max_half_power <= 3;
+}
+
+BodyConstants bodyConstants(const ObstaclePotentialSettings& s) {
+  return {static_cast<float>(s.static_gain),
+          static_cast<float>(s.static_eta),
+          static_cast<float>(s.dynamic_gain),
+          static_cast<float>(s.dynamic_eta),
+          static_cast<float>(s.min_isopotential),
+          static_cast<float>(std::min(s.cutoff_isopotential, 1e18)),
+          static_cast<float>(s.max_force),
+          s.static_gain > 0,
+          s.dynamic_gain > 0,
+          s.dynamic_eta == 0.5};
+}
+
+constexpr unsigned kFlushSubnormals = 0x8040;  // MXCSR FTZ | DAZ
 
 // Inflation a_i / h_i of the least-volume superquadric through a box corner: sum_i (h_i / a_i)^e_i = 1
 // with (h_i / a_i)^e_i proportional to 1 / e_i (Lagrange on sum_i log(a_i)); `inverse_sum` = sum 1/e_i
@@ -477,10 +513,8 @@ struct Lanes {
   typedef int I __attribute__((vector_size(32)));
   typedef __m256d D;
   static CMAPLAN_INLINE F load(const float* p) { return _mm256_loadu_ps(p); }
-  // values[index[l] % 8] in lane l (`values`: 8 floats, 32-byte aligned).
-  static CMAPLAN_INLINE F table(const float* values, I index) {
-    return _mm256_permutevar8x32_ps(_mm256_load_ps(values), __m256i(index));
-  }
+  // values[index[l] % 8] in lane l.
+  static CMAPLAN_INLINE F table(BodyTable values, I index) { return _mm256_permutevar8x32_ps(values, __m256i(index)); }
   static CMAPLAN_INLINE F max(F a, F b) { return _mm256_max_ps(a, b); }
   static CMAPLAN_INLINE bool any(I m) { return _mm256_movemask_ps(_mm256_castsi256_ps(__m256i(m))) != 0; }
   static CMAPLAN_INLINE F rcp(F x) { return _mm256_rcp_ps(x); }      // 12-bit estimate
@@ -518,9 +552,9 @@ struct Lanes {
   typedef int I __attribute__((vector_size(64)));
   typedef __m512d D;
   static CMAPLAN_INLINE F load(const float* p) { return _mm512_loadu_ps(p); }
-  // values[index[l] % 8] in lane l (`values`: 8 floats, 32-byte aligned).
-  static CMAPLAN_INLINE F table(const float* values, I index) {
-    return _mm512_permutexvar_ps(__m512i(index & 7), _mm512_castps256_ps512(_mm256_load_ps(values)));
+  // values[index[l] % 8] in lane l.
+  static CMAPLAN_INLINE F table(BodyTable values, I index) {
+    return _mm512_permutexvar_ps(__m512i(index & 7), _mm512_castps256_ps512(values));
   }
   static CMAPLAN_INLINE F max(F a, F b) { return _mm512_max_ps(a, b); }
   static CMAPLAN_INLINE bool any(I m) { return _mm512_test_epi32_mask(__m512i(m), __m512i(m)) != 0; }
@@ -536,6 +570,7 @@ struct Lanes {
 };
 #include "cmaplan/dmp/obstacle_pair_kernel.hpp"
 }  // namespace avx512
+
 }  // namespace
 #pragma GCC diagnostic pop
 #pragma GCC pop_options
@@ -604,23 +639,12 @@ void ObstaclePotential::bodyForce(const Eigen::Vector3d& origin, const Eigen::Ve
   if (torque != nullptr) torque->setZero();
   if (obstacles_.empty()) return;
 #ifdef CMAPLAN_HAVE_AVX2_KERNEL
-  const ObstaclePotentialSettings& s = settings_;
-  const bool fast_dynamic = s.dynamic_gain == 0 || (s.dynamic_beta == 2.0 && (s.dynamic_eta == 0.5 || s.dynamic_eta == 1.0));
-  if (cpuHasAvx2() && fast_dynamic && max_half_power_ <= 3) {
-    const float limit = static_cast<float>(std::min(s.cutoff_isopotential, 1e18));
-    const BodyConstants k{static_cast<float>(s.static_gain),
-                          static_cast<float>(s.static_eta),
-                          static_cast<float>(s.dynamic_gain),
-                          static_cast<float>(s.dynamic_eta),
-                          static_cast<float>(s.min_isopotential),
-                          limit,
-                          static_cast<float>(s.max_force),
-                          s.static_gain > 0,
-                          s.dynamic_gain > 0,
-                          s.dynamic_eta == 0.5};
+  if (cpuHasAvx2() && bodyKernelApplies(settings_, max_half_power_)) {
+    const BodyConstants k = bodyConstants(settings_);
     // Subnormal float32 results (forces below 1e-38) flush to zero: each would cost a microcode assist.
     const unsigned csr = _mm_getcsr();
-    _mm_setcsr(csr | 0x8040);  // FTZ | DAZ
+    const bool switch_mode = (csr & kFlushSubnormals) != kFlushSubnormals;
+    if (switch_mode) _mm_setcsr(csr | kFlushSubnormals);
     const auto kernel = cpuHasAvx512() ? avx512::pairKernel(torque != nullptr, max_half_power_)
                                        : avx2::pairKernel(torque != nullptr, max_half_power_);
     for (size_t first = 0; first < count; first += kBodyPoints) {
@@ -646,7 +670,7 @@ void ObstaclePotential::bodyForce(const Eigen::Vector3d& origin, const Eigen::Ve
       kernel(pair_lanes_.data(), pair_stride_, obstacles_.size(), k, body, static_cast<int>(points), force.data(),
              torque != nullptr ? torque->data() : nullptr);
     }
-    _mm_setcsr(csr);
+    if (switch_mode) _mm_setcsr(csr);
     return;
   }
 #endif
@@ -656,6 +680,55 @@ void ObstaclePotential::bodyForce(const Eigen::Vector3d& origin, const Eigen::Ve
     if (torque != nullptr) *torque += arms[i].cross(f);
   }
 }
+
+void ObstaclePotential::rigidBodyForce(const Eigen::Vector3d& origin, const Eigen::Matrix3d& rotation,
+                                       const Eigen::Vector3d& velocity, const Eigen::Vector3d& omega,
+                                       const RigidBodyPoints& points, Eigen::Vector3d& force,
+                                       Eigen::Vector3d* torque) const {
+  force.setZero();
+  if (torque != nullptr) torque->setZero();
+  if (obstacles_.empty() || points.size() == 0) return;
+#ifdef CMAPLAN_HAVE_AVX2_KERNEL
+  if (cpuHasAvx2() && bodyKernelApplies(settings_, max_half_power_)) {
+    const BodyConstants k = bodyConstants(settings_);
+    const RigidBodyInput in{origin.data(), rotation.data(),  velocity.data(),
+                            omega.data(),  points.offsets_, static_cast<int>(points.size())};
+    const unsigned csr = _mm_getcsr();
+    const bool switch_mode = (csr & kFlushSubnormals) != kFlushSubnormals;
+    if (switch_mode) _mm_setcsr(csr | kFlushSubnormals);
+    double* t = torque != nullptr ? torque->data() : nullptr;
+    const auto kernel = cpuHasAvx512() ? avx512::rigidBodyKernel(torque != nullptr, max_half_power_)
+                                       : avx2::rigidBodyKernel(torque != nullptr, max_half_power_);
+    kernel(pair_lanes_.data(), pair_stride_, obstacles_.size(), k, in, force.data(), t);
+    if (switch_mode) _mm_setcsr(csr);
+    return;
+  }
+#endif
+  Eigen::Vector3d arms[RigidBodyPoints::kMaxPoints], velocities[RigidBodyPoints::kMaxPoints];
+  for (size_t i = 0; i < points.size(); ++i) {
+    arms[i] = rotation * points[i];
+    velocities[i] = velocity + omega.cross(arms[i]);
+  }
+  bodyForce(origin, arms, velocities, points.size(), force, torque);
+}
+
+RigidBodyPoints::RigidBodyPoints(const Eigen::Vector3d* offsets, size_t count) : count_(count) {
+  require(count <= kMaxPoints, "RigidBodyPoints: expected at most " + std::to_string(kMaxPoints) +
+                                   " points, got " + std::to_string(count));
+  for (size_t i = 0; i < count; ++i) {
+    require(offsets[i].allFinite(),
+            "RigidBodyPoints: expected finite offsets, got NaN or infinity at point " + std::to_string(i));
+    for (int j = 0; j < 3; ++j) offsets_[j][i] = offsets[i][j];
+  }
+}
+
+#ifdef CMAPLAN_HAVE_AVX2_KERNEL
+SubnormalsFlushedToZero::SubnormalsFlushedToZero() : saved_(_mm_getcsr()) { _mm_setcsr(saved_ | kFlushSubnormals); }
+SubnormalsFlushedToZero::~SubnormalsFlushedToZero() { _mm_setcsr(saved_); }
+#else
+SubnormalsFlushedToZero::SubnormalsFlushedToZero() = default;
+SubnormalsFlushedToZero::~SubnormalsFlushedToZero() = default;
+#endif
 
 Eigen::Vector3d ObstaclePotential::scalarForce(const Eigen::Vector3d& x, const Eigen::Vector3d& v) const {
   const ObstaclePotentialSettings& s = settings_;

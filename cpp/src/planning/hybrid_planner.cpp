@@ -380,7 +380,13 @@ struct HybridPlanner::Impl {
       }
       if (stats.iterations % settings.sampler_period == 0) drawTransitions(settings.sampler_draws_per_iteration);
 
-      TransitionCandidate* goal = unit(rng) < settings.goal_bias ? top() : nullptr;
+      // Aim at the top transition. With weighted_goal_bias the bias scales with its weight: a fresh
+      // transition (0.5) or a promoted one gets all of it, one the tree keeps failing to reach less,
+      // which leaves those iterations to exploring.
+      TransitionCandidate* best = top();
+      const double bias =
+          settings.weighted_goal_bias ? settings.goal_bias * std::min(1.0, best->weight / 0.5) : settings.goal_bias;
+      TransitionCandidate* goal = unit(rng) < bias ? best : nullptr;
       if (goal) {
         ++stats.goal_biased;
         fromVector(goal->q, target);

@@ -173,6 +173,9 @@ bool forcingMap(const Eigen::Vector3d& learned, const Eigen::Vector3d& target, G
 
 /// The rotation vector 2 log(q) of a unit quaternion, for the shorter of q and -q [rad].
 Eigen::Vector3d quaternionLog2(const Eigen::Quaterniond& q);
+/// quaternionLog2() for a quaternion that is unit to rounding, as the rollout evaluates it: a degree-20
+/// polynomial in |w| (relative error below 1e-15; off the unit sphere by a relative d, off by about d).
+Eigen::Vector3d unitQuaternionLog2(const Eigen::Quaterniond& q);
 /// The unit quaternion exp(r / 2) of a rotation vector r.
 Eigen::Quaterniond quaternionExp2(const Eigen::Vector3d& r);
 

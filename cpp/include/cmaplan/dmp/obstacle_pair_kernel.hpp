@@ -1,7 +1,9 @@
 // Internal to obstacle_potential.cpp, which includes it once per instruction set (no include guard),
 // inside a namespace that defines `Lanes` (the vector types and the few intrinsics the kernel needs):
-// the float32 (point, obstacle) pair kernel of ObstaclePotential::bodyForce(). Also needs PairField,
-// BodyLanes and BodyConstants, and the GCC vector extensions.
+// the float32 (point, obstacle) pair kernel of ObstaclePotential::bodyForce() and rigidBodyForce(). Also
+// needs PairField, BodyLanes, BodyConstants and RigidBodyInput, and the GCC vector extensions.
+
+alignas(64) constexpr int kLaneIndex[16] = {0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15};
 
 template <class V>
 inline __attribute__((always_inline)) typename V::F splat(float x) {
@@ -41,16 +43,20 @@ inline __attribute__((always_inline)) typename V::F exponential(typename V::F x)
 
 // The summed force (and with kTorque the torque) of `obstacles` obstacles on `count` <= kBodyPoints
 // points, (point, obstacle) pairs V::kWidth to an instruction: pair j is point j / obstacles against
-// obstacle j % obstacles. Exponents up to 2 kMaxHalf. Adds to force[3] and torque[3].
+// obstacle j % obstacles. Exponents up to 2 kMaxHalf. Each lane sums its count x obstacles / V::kWidth
+// pairs in float32 (a rounding error of that many times 6e-8 of their magnitudes: 2 for 3 points and
+// 10 obstacles), the lanes are summed in double. Adds to force[3] and torque[3].
 template <class V, bool kTorque, int kMaxHalf>
-void pairForces(const float* lanes, size_t stride, size_t obstacles, const BodyConstants& k, const BodyLanes& body,
-                int count, double* force, double* torque) {
+inline __attribute__((always_inline)) void pairForcesInline(const float* lanes, size_t stride, size_t obstacles,
+                                                            const BodyConstants& k, const BodyLanes& body, int count,
+                                                            double* force, double* torque) {
   using F = typename V::F;
   using I = typename V::I;
   constexpr int kWidth = V::kWidth;
   const I n = I{} + static_cast<int>(obstacles);
+  static_assert(sizeof(I) <= sizeof(kLaneIndex), "a vector of lane indices");
   I obstacle, point = I{};
-  for (int l = 0; l < kWidth; ++l) obstacle[l] = l;
+  __builtin_memcpy(&obstacle, kLaneIndex, sizeof(I));  // a constant load (lane by lane: a chain of inserts)
   auto wrap = [&] {  // obstacle -= n and ++point in the lanes that ran past the last obstacle
     for (I past = obstacle >= n; V::any(past); past = obstacle >= n) {
       obstacle -= past & n;
@@ -63,8 +69,7 @@ void pairForces(const float* lanes, size_t stride, size_t obstacles, const BodyC
   const F dynamic_gain = splat<V>(k.dynamic_gain), dynamic_eta = splat<V>(k.dynamic_eta);
   const F min_c = splat<V>(k.min_isopotential), limit = splat<V>(k.isopotential_limit);
   const F max_force = splat<V>(k.max_force), max_force2 = max_force * max_force;
-  typename V::D f_sum[3], t_sum[3];
-  for (int j = 0; j < 3; ++j) f_sum[j] = t_sum[j] = V::zero();
+  F f_sum[3] = {zero, zero, zero}, t_sum[3] = {zero, zero, zero};  // per lane, over this call's vectors
   const size_t total = static_cast<size_t>(count) * obstacles;
   size_t first = 0;  // obstacle of lane 0
   for (size_t pair = 0; pair < total; pair += kWidth) {
@@ -157,19 +162,33 @@ void pairForces(const float* lanes, size_t stride, size_t obstacles, const BodyC
 #pragma GCC unroll 3
     for (int j = 0; j < 3; ++j) {
       world[j] = field(kRotation + j) * f[0] + field(kRotation + 3 + j) * f[1] + field(kRotation + 6 + j) * f[2];
-      V::accumulate(world[j], f_sum[j]);
+      f_sum[j] += world[j];
     }
     if (kTorque) {
       const F ax = V::table(body.arm[0], point), ay = V::table(body.arm[1], point), az = V::table(body.arm[2], point);
-      V::accumulate(ay * world[2] - az * world[1], t_sum[0]);
-      V::accumulate(az * world[0] - ax * world[2], t_sum[1]);
-      V::accumulate(ax * world[1] - ay * world[0], t_sum[2]);
+      t_sum[0] += ay * world[2] - az * world[1];
+      t_sum[1] += az * world[0] - ax * world[2];
+      t_sum[2] += ax * world[1] - ay * world[0];
     }
   }
+  // The lanes in double.
   for (int j = 0; j < 3; ++j) {
-    force[j] += V::sum(f_sum[j]);
-    if (kTorque) torque[j] += V::sum(t_sum[j]);
+    typename V::D sum = V::zero();
+    V::accumulate(f_sum[j], sum);
+    force[j] += V::sum(sum);
+    if (kTorque) {
+      sum = V::zero();
+      V::accumulate(t_sum[j], sum);
+      torque[j] += V::sum(sum);
+    }
   }
+}
+
+// The same, out of line: bodyForce()'s kernel (rigidBodyPairForces inlines it after its own fill).
+template <class V, bool kTorque, int kMaxHalf>
+void pairForces(const float* lanes, size_t stride, size_t obstacles, const BodyConstants& k, const BodyLanes& body,
+                int count, double* force, double* torque) {
+  pairForcesInline<V, kTorque, kMaxHalf>(lanes, stride, obstacles, k, body, count, force, torque);
 }
 
 using PairKernel = void (*)(const float*, size_t, size_t, const BodyConstants&, const BodyLanes&, int, double*,
@@ -179,6 +198,71 @@ inline PairKernel pairKernel(bool torque, int max_half_power) {
   static constexpr PairKernel kernels[2][3] = {
       {pairForces<Lanes, false, 1>, pairForces<Lanes, false, 2>, pairForces<Lanes, false, 3>},
       {pairForces<Lanes, true, 1>, pairForces<Lanes, true, 2>, pairForces<Lanes, true, 3>},
+  };
+  return kernels[torque ? 1 : 0][max_half_power - 1];
+}
+
+// A rigid body's lanes for pairForces: arms R r, positions x + R r and point velocities v + omega x R r
+// of up to kBodyPoints points in double (eight lanes: one AVX-512 instruction, or two AVX2 ones), then
+// the float32 tables, each one vector (in registers once inlined into the pair loop; element by element
+// through memory, the loads of whole tables would wait for the stores to retire).
+inline __attribute__((always_inline)) void fillRigidBody(const RigidBodyInput& in, BodyLanes& body) {
+  typedef double D8 __attribute__((vector_size(64)));
+  typedef long long M8 __attribute__((vector_size(64)));
+  typedef float F8 __attribute__((vector_size(32)));
+  typedef int I8 __attribute__((vector_size(32)));
+  static_assert(kBodyPoints == 8, "the rigid body lanes are eight doubles wide");
+  D8 offset[3], arm[3];
+  for (int i = 0; i < 3; ++i) offset[i] = *reinterpret_cast<const D8*>(in.offsets[i]);
+  const double* r = in.rotation;  // column-major: R(i, j) = r[i + 3 j]
+#pragma GCC unroll 3
+  for (int i = 0; i < 3; ++i) arm[i] = r[i] * offset[0] + r[i + 3] * offset[1] + r[i + 6] * offset[2];
+  const double* w = in.omega;
+  const D8 velocity[3] = {in.velocity[0] + (w[1] * arm[2] - w[2] * arm[1]),
+                          in.velocity[1] + (w[2] * arm[0] - w[0] * arm[2]),
+                          in.velocity[2] + (w[0] * arm[1] - w[1] * arm[0])};
+  const D8 speed2 = velocity[0] * velocity[0] + velocity[1] * velocity[1] + velocity[2] * velocity[2];
+  // Below 1e-18 m/s the dynamic force (proportional to |v|) is dropped: |v|^2 stays a normal float.
+  const I8 moving = __builtin_convertvector(M8(speed2 > 1e-36), I8);
+  const F8 zero = F8{} + 0.0f;
+  // x = high + low with high x truncated to float32's 24 significant bits (its exponent, sign and 23
+  // leading mantissa bits, so exactly a float): one logical operation on the chain to the kernel's
+  // x - c, where rounding to float32 and back would take two conversions.
+  const M8 float_bits = M8{} + static_cast<long long>(0xffffffffe0000000ull);
+#pragma GCC unroll 3
+  for (int i = 0; i < 3; ++i) {
+    const D8 x = in.origin[i] + arm[i];
+    const D8 high = D8(M8(x) & float_bits);
+    body.x_high[i] = __builtin_convertvector(high, F8);
+    body.x_low[i] = __builtin_convertvector(x - high, F8);
+    body.v[i] = moving ? __builtin_convertvector(velocity[i], F8) : zero;
+    body.arm[i] = __builtin_convertvector(arm[i], F8);
+  }
+  // 1 / |v|: the estimate and two Newton steps (float32 rounding).
+  const F8 s2 = moving ? __builtin_convertvector(speed2, F8) : zero + 1.0f;
+  F8 y = _mm256_rsqrt_ps(s2);
+  y = (0.5f * y) * (3.0f - (s2 * y) * y);
+  y = (0.5f * y) * (3.0f - (s2 * y) * y);
+  body.inverse_speed = moving ? y : zero;
+}
+
+// The force (and torque) of all obstacles on a rigid body's points (see fillRigidBody), the fill and
+// the pair loop in one function: the tables stay in registers.
+template <bool kTorque, int kMaxHalf>
+void rigidBodyPairForces(const float* lanes, size_t stride, size_t obstacles, const BodyConstants& k,
+                         const RigidBodyInput& in, double* force, double* torque) {
+  BodyLanes body;
+  fillRigidBody(in, body);
+  pairForcesInline<Lanes, kTorque, kMaxHalf>(lanes, stride, obstacles, k, body, in.count, force, torque);
+}
+
+using RigidBodyKernel = void (*)(const float*, size_t, size_t, const BodyConstants&, const RigidBodyInput&, double*,
+                                 double*);
+// rigidBodyPairForces for this torque flag and the largest half power n (1 to 3).
+inline RigidBodyKernel rigidBodyKernel(bool torque, int max_half_power) {
+  static constexpr RigidBodyKernel kernels[2][3] = {
+      {rigidBodyPairForces<false, 1>, rigidBodyPairForces<false, 2>, rigidBodyPairForces<false, 3>},
+      {rigidBodyPairForces<true, 1>, rigidBodyPairForces<true, 2>, rigidBodyPairForces<true, 3>},
   };
   return kernels[torque ? 1 : 0][max_half_power - 1];
 }

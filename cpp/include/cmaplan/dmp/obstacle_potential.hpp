@@ -95,6 +95,39 @@ class Superquadric {
   Eigen::Vector3i exponents_{2, 2, 2};
 };
 
+/// Up to kMaxPoints control points of a rigid body in its own frame, laid out for
+/// ObstaclePotential::rigidBodyForce(): prepared once (a rollout's points) and read at every step.
+class RigidBodyPoints {
+ public:
+  static constexpr size_t kMaxPoints = 8;
+  RigidBodyPoints() = default;
+  /// `count` <= kMaxPoints finite offsets in the body frame [m]; throws std::invalid_argument otherwise.
+  RigidBodyPoints(const Eigen::Vector3d* offsets, size_t count);
+  size_t size() const { return count_; }
+  Eigen::Vector3d operator[](size_t i) const { return {offsets_[0][i], offsets_[1][i], offsets_[2][i]}; }
+
+ private:
+  friend class ObstaclePotential;
+  alignas(64) double offsets_[3][kMaxPoints] = {};  // x, y, z of each point; absent points are 0
+  size_t count_ = 0;
+};
+
+/// While it lives, this thread's SSE arithmetic flushes subnormal numbers to zero (the FTZ and DAZ
+/// flags of MXCSR on x86-64; elsewhere it does nothing), the mode bodyForce()'s float32 kernel runs in:
+/// bodyForce() and rigidBodyForce() then skip their own switch of the mode (two writes of MXCSR per
+/// call). Restores the previous mode when destroyed. Scoped to a loop of calls (a DMP rollout); the
+/// numbers it flushes are below 1e-38 in float32 and 1e-308 in double.
+class SubnormalsFlushedToZero {
+ public:
+  SubnormalsFlushedToZero();
+  ~SubnormalsFlushedToZero();
+  SubnormalsFlushedToZero(const SubnormalsFlushedToZero&) = delete;
+  SubnormalsFlushedToZero& operator=(const SubnormalsFlushedToZero&) = delete;
+
+ private:
+  unsigned saved_ = 0;
+};
+
 /// The potential field of a scene's obstacles: the sum of every obstacle's static and dynamic
 /// potential (Ginesi et al. 2019, 2021). Built once per scene; const methods are thread-safe.
 class ObstaclePotential {
@@ -133,11 +166,22 @@ class ObstaclePotential {
   /// origin + arms[i] with velocities velocities[i], and, when `torque` is not null, the sum of their
   /// torques arms[i] x phi_i. With AVX2 (see bodyLanes()), dynamic_beta = 2, dynamic_eta = 0.5 or 1 and
   /// exponents up to 6, the (point, obstacle) pairs run eight (AVX-512: sixteen) to a float32
-  /// instruction, summed in double: a pair's force has a relative error of about 1e-6 / min(C, 1)
-  /// (below 1e-5 wherever the default cap does not act), static forces below A exp(-60) are dropped,
-  /// and so are pairs with C > 1e18. Otherwise force() point by point. No allocation.
+  /// instruction, summed lane by lane in float32 (pairs / lanes of them) and across the lanes in double:
+  /// a pair's force has a relative error of about 1e-6 / min(C, 1) (below 1e-5 wherever the default cap
+  /// does not act), static forces below A exp(-60) are dropped, and so are pairs with C > 1e18.
+  /// Otherwise force() point by point. No allocation.
   void bodyForce(const Eigen::Vector3d& origin, const Eigen::Vector3d* arms, const Eigen::Vector3d* velocities,
                  size_t count, Eigen::Vector3d& force, Eigen::Vector3d* torque = nullptr) const;
+  /// bodyForce() for the points of a rigid body at `origin` with orientation `rotation`, moving at
+  /// `velocity` [m/s] and turning at `omega` [rad/s]: point i at origin + arm_i, arm_i = rotation *
+  /// points[i], with velocity + omega x arm_i; torques arm_i x phi_i. The arms, positions and point
+  /// velocities are computed in the kernel's lanes (in double, then rounded to float32 as bodyForce()
+  /// rounds its inputs), so a DMP step makes one call without tables of its own; 1 / |v| is a float32
+  /// reciprocal square root, and the dynamic force of a point slower than 1e-18 m/s is dropped.
+  /// Without the float32 kernel, bodyForce() on the computed arms. No allocation.
+  void rigidBodyForce(const Eigen::Vector3d& origin, const Eigen::Matrix3d& rotation, const Eigen::Vector3d& velocity,
+                      const Eigen::Vector3d& omega, const RigidBodyPoints& points, Eigen::Vector3d& force,
+                      Eigen::Vector3d* torque = nullptr) const;
   /// Whether force() runs the four-lane AVX2 kernel (and bodyForce() a float32 one) on this CPU.
   static bool vectorised();
   /// Float32 lanes of bodyForce()'s pair kernel on this CPU: 16 with AVX-512F (unless disallowed by

@@ -36,7 +36,8 @@ struct HybridPlannerSettings {
   double time_limit = 10.0;          ///< [s] wall clock; <= 0: none (then max_iterations bounds it)
   long max_iterations = 200000;      ///< tree iterations; <= 0: none
   double goal_bias = 0.5;            ///< probability of extending toward the top transition
-  double range = 0.3;                ///< tree extension step in joint space [rad]
+  bool weighted_goal_bias = true;    ///< scale the bias by the top transition's weight / 0.5 (at most 1)
+  double range = 0.5;                ///< tree extension step in joint space [rad]
   double goal_threshold = 1e-6;      ///< the tree reaches a transition when this close [rad]
   double resolution = 0.02;          ///< joint-space step of edge collision checks [rad]
   int initial_transitions = 3;       ///< accepted transitions to collect before the tree starts
@@ -46,7 +47,9 @@ struct HybridPlannerSettings {
   int max_heap = 50;                 ///< transitions kept (the lowest-scored are dropped)
   double reset_weight = 0.2;         ///< below this best weight, reset all weights to 0.5
   bool constrained = true;           ///< keep the tool's upright axis vertical while motion planning
-  double constraint_tolerance = 1e-3;  ///< |(a_x, a_y)| of the upright axis on the manifold
+  /// |(a_x, a_y)| of the upright axis on the manifold: 0.04 is a tilt of 2.3 degrees, far from spilling,
+  /// and loose enough for the projection to find its way through clutter.
+  double constraint_tolerance = 0.04;
   int shortcut_attempts = 100;       ///< random shortcuts of the planned part
   TimingSettings timing;             ///< time parameterisation of the plan
   TransitionSamplerSettings sampler;
