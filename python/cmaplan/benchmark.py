@@ -16,20 +16,22 @@ import math
 import multiprocessing
 import os
 import platform
+import signal
 import sys
 import time
-from collections.abc import Iterable, Sequence
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Callable
 
 from . import report
-from .files import write_atomically
+from .files import write_atomically, write_json_atomically
 from .generate import LEVELS, generate_scenes
 from .planning import METHODS
+from .report import RECORD_FORMAT, RECORD_VERSION
 
-RECORD_FORMAT = "cmaplan-run"
-RECORD_VERSION = 1
+#: The status of a run whose planning or simulation raised: recorded, and run again on resume.
+ERROR_STATUS = "error"
 
 
 @dataclass(frozen=True)
@@ -148,7 +150,7 @@ def execute_run(run: Run) -> dict:
         "scene": run.scene_name,
         "method": run.method,
         "seed": run.seed,
-        "status": "error",
+        "status": ERROR_STATUS,
         "message": "",
         "computation_seconds": 0.0,
         "execution_seconds": None,
@@ -162,17 +164,21 @@ def execute_run(run: Run) -> dict:
     except ValueError as error:
         record.update(status="invalid_scene", message=str(error))
         return record
-    result = plan(setup, run.method, seed=run.seed, time_limit=run.time_limit)
-    record.update(
-        status=result.status.label,
-        message=result.message,
-        computation_seconds=float(result.stats["total_seconds"]),
-    )
-    # The baseline executes as far as its IK trace reached; the hybrid planner only a solved plan.
-    executable = len(result.trajectory) > 1 and (result.solved or run.method == "dmp")
-    if not executable:
+    try:
+        result = plan(setup, run.method, seed=run.seed, time_limit=run.time_limit)
+        record.update(
+            status=result.status.label,
+            message=result.message,
+            computation_seconds=float(result.stats["total_seconds"]),
+        )
+        # The baseline executes as far as its IK trace reached; the hybrid planner only a solved plan.
+        executable = len(result.trajectory) > 1 and (result.solved or run.method == "dmp")
+        if not executable:
+            return record
+        simulated = simulate(setup, result.trajectory, SimulationSettings(seed=run.seed))
+    except Exception as error:  # one broken run is recorded (and retried on resume), not fatal
+        record.update(status=ERROR_STATUS, message=f"{type(error).__name__}: {error}")
         return record
-    simulated = simulate(setup, result.trajectory, SimulationSettings(seed=run.seed))
     record.update(
         execution_seconds=simulated.execution_seconds,
         beads=simulated.beads.to_dict(),
@@ -186,15 +192,37 @@ def execute_run(run: Run) -> dict:
 
 
 def finished_records(path: Path) -> list[dict]:
-    """The records already in a run file (none if it does not exist); a half-written last line is dropped."""
+    """The records already in a run file (none if it does not exist). A half-written last line and the
+    records of runs that raised an error (to be run again) are dropped from the file."""
     if not path.exists():
         return []
     records = report.load_records(path, allow_partial_tail=True)
-    if records.warnings or not _ends_a_line(path):
-        # Rewrite the file without the interrupted line (or with the newline its last record lacks),
-        # so that new records start on a line of their own.
-        write_atomically(path, "".join(json.dumps(r) + "\n" for r in records))
-    return list(records)
+    kept = [r for r in records if r["status"] != ERROR_STATUS]
+    if records.warnings or len(kept) != len(records) or not _ends_a_line(path):
+        # Rewrite the file without them (and with the newline its last record may lack), so that new
+        # records start on a line of their own and no key appears twice.
+        write_atomically(path, "".join(json.dumps(r) + "\n" for r in kept))
+    return kept
+
+
+def check_settings(path: Path, config: BenchmarkConfig) -> None:
+    """Tie a run file to the settings that made it: resuming with other settings would mix runs of
+    different scenes or limits under the same keys. Writes ``<runs>.settings.json`` the first time;
+    a mismatch is a ValueError."""
+    settings_path = path.with_name(path.name + ".settings.json")
+    settings = {"scene_seed": config.scene_seed, "time_limit": config.time_limit, "seed": config.seed}
+    if settings_path.exists():
+        try:
+            recorded = json.loads(settings_path.read_text())
+        except (json.JSONDecodeError, UnicodeDecodeError) as error:
+            raise ValueError(f"{settings_path}: not a settings file ({error})") from None
+        if recorded != settings:
+            raise ValueError(
+                f"{path} holds runs made with other settings ({recorded}; now {settings}): "
+                "resume with the same settings or write to another folder"
+            )
+    else:  # a new run file (or one from before settings were recorded: taken as made with these)
+        write_json_atomically(settings_path, settings)
 
 
 def _ends_a_line(path: Path) -> bool:
@@ -266,6 +294,7 @@ def run_benchmark(
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     runs = benchmark_runs(config)
+    check_settings(path, config)
     done = {record["key"]: record for record in finished_records(path)}
     todo = [run for run in runs if run.key not in done]
     bar = Progress(len(runs), len(runs) - len(todo)) if progress else None
@@ -285,19 +314,25 @@ def run_benchmark(
             finish(execute_run(run))
     else:
         # Fresh interpreters: the parent's pybullet and OMPL state is not forked into the workers.
+        # Workers ignore Ctrl-C: the parent stops them, so that no half-done run reaches the file.
         context = multiprocessing.get_context("spawn")
-        pool = concurrent.futures.ProcessPoolExecutor(min(config.workers, len(todo)), mp_context=context)
+        pool = concurrent.futures.ProcessPoolExecutor(
+            min(config.workers, len(todo)), mp_context=context, initializer=_ignore_interrupts
+        )
         try:
             futures = [pool.submit(execute_run, run) for run in todo]
             for future in concurrent.futures.as_completed(futures):
                 finish(future.result())
         except BaseException:
+            processes = list((pool._processes or {}).values())  # noqa: SLF001 - no public way to stop them
             pool.shutdown(wait=False, cancel_futures=True)
+            for process in processes:
+                process.terminate()
             raise
         pool.shutdown()
     order = {run.key: i for i, run in enumerate(runs)}
     return sorted(records.values(), key=lambda r: order.get(r["key"], len(order)))
 
 
-def records_by_key(records: Iterable[dict]) -> dict[str, dict]:
-    return {record["key"]: record for record in records}
+def _ignore_interrupts() -> None:
+    signal.signal(signal.SIGINT, signal.SIG_IGN)

@@ -29,7 +29,12 @@ def _simulate(args: argparse.Namespace) -> int:
             f"{args.plan}: expected positions of the scene's {setup.robot.dof} robot joints, "
             f"found {plan.trajectory.dof} per sample"
         )
-    result = simulate(setup, plan.trajectory, SimulationSettings(seed=args.seed), gui=args.gui)
+    result = simulate(
+        setup,
+        plan.trajectory,
+        SimulationSettings(seed=plan.seed if args.seed is None else args.seed),
+        gui=args.gui,
+    )
     beads = result.beads
     print(
         f"cmaplan simulate: {plan.method} plan ({plan.status}), executed {result.execution_seconds:.2f} s: "
@@ -157,7 +162,7 @@ def build_parser() -> argparse.ArgumentParser:
     gen.set_defaults(run=_generate)
     sim = sub.add_parser("simulate", help="execute a plan file in physics and count the beads poured")
     sim.add_argument("plan", help="plan file (JSON, from cmaplan plan --out)")
-    sim.add_argument("--seed", type=int, default=0, help="seed of the bead placement")
+    sim.add_argument("--seed", type=int, help="seed of the bead placement (default: the plan's seed)")
     sim.add_argument("--gui", action="store_true", help="show the execution in a pybullet window")
     sim.add_argument("--out", help="write the simulation result as JSON here")
     sim.set_defaults(run=_simulate)
@@ -194,6 +199,12 @@ def main(argv: list[str] | None = None) -> int:
     except (ValueError, OSError) as error:  # bad input, a missing file, a folder that cannot be written
         print(f"cmaplan {args.command}: error: {error}", file=sys.stderr)
         return 1
+    except RuntimeError as error:  # the physics server or the planner could not do what was asked
+        print(f"cmaplan {args.command}: failed: {error}", file=sys.stderr)
+        return 1
+    except KeyboardInterrupt:
+        print(f"cmaplan {args.command}: interrupted", file=sys.stderr)
+        return 130
 
 
 if __name__ == "__main__":

@@ -22,9 +22,10 @@ from .world import PANDA_HOME, collision_world, translation
 
 METHODS = ("hybrid", "dmp")
 
-#: The cup may lean at most this far from upright [rad] ...
+#: A rollout may lean the cup at most this far from upright [rad] ...
 POUR_SPILL_TILT = float(np.radians(45.0))
-#: ... until its rim centre is within the bowl's radius plus this margin [m] of the pour's goal.
+#: ... until its rim centre is within the bowl's radius plus this margin [m] of the rollout's goal
+#: (horizontally; the goal is the demonstration's end over the near side of the bowl).
 POUR_SPILL_MARGIN = 0.02
 
 

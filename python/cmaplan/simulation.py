@@ -70,8 +70,8 @@ class SimulationSettings:
     time_step: float = 1.0 / 240.0  # [s]
     solver_iterations: int = 20
     settle_before: float = 1.0  # [s] beads settle in the cup before the motion
-    hold_after: float = 2.0  # [s] the last configuration is held while the beads run out
-    settle_after: float = 1.0  # [s] then the arm holds still and everything comes to rest
+    hold_after: float = 2.0  # [s] the last configuration is held while the beads run out...
+    settle_after: float = 1.0  # [s] ...and this much longer, for everything to come to rest
     cup_mass: float = 0.15  # [kg]
     bowl_mass: float = 0.4  # [kg]
     obstacle_density: float = 400.0  # [kg/m^3] household objects: between a cereal box and a full bottle
@@ -80,7 +80,7 @@ class SimulationSettings:
     wall_segments: int = 15  # wall boxes around a container (the base and 15 walls: pybullet's maximum)
     position_gain: float = 0.3  # pybullet's motor position gain
     velocity_gain: float = 1.0
-    contact_period: int = 4  # steps between contact checks
+    contact_period: int = 1  # steps between contact checks (1: every step, no touch is missed)
     seed: int = 0  # bead placement jitter
 
     def check(self) -> None:
@@ -392,6 +392,12 @@ class PouringSimulation:
             raise ValueError(f"the simulated robot {urdf} has no joints named {', '.join(missing)}")
         self.joint_indices = [joints[n][0] for n in names]
         self.effort_limits = [float(joints[n][1]) for n in names]
+        weak = [n for n, effort in zip(names, self.effort_limits) if not effort > 0]
+        if weak:
+            raise ValueError(
+                f"the simulated robot {urdf} gives no effort limit for {', '.join(weak)} "
+                "(expected <limit effort=...> > 0: the joint motors would have no force)"
+            )
         tip = self._model.tip_link
         if tip not in links:
             raise ValueError(f"the simulated robot {urdf} has no link named {tip!r}")
@@ -466,18 +472,25 @@ class PouringSimulation:
         cup = self.scene.cup
         rng = np.random.default_rng(s.seed)
         r = s.bead_radius
-        inner = cup.radius - cup.wall - r * 1.05
+        inner = interior_radius(cup.radius, cup.wall, s.wall_segments) - r * 1.05
         if inner < 0:
             raise ValueError(
                 f"beads of radius {r} m do not fit in a cup of radius {cup.radius} m with {cup.wall} m walls"
             )
+        # Rings of beads from the wall inward, each bead at least `spacing` from its neighbours (the
+        # chord between neighbours, not the arc), a bead in the middle when there is room for it.
         spacing = 2.05 * r
-        ring = [(0.0, 0.0)]
-        for radius in np.arange(spacing, inner + 1e-9, spacing):
-            n = int(2 * np.pi * radius / spacing)
+        ring = []
+        radius = inner
+        while radius >= spacing / 2:
+            n = int(np.pi / np.arcsin(min(1.0, spacing / (2 * radius))))
             ring += [
                 (radius * np.cos(2 * np.pi * k / n), radius * np.sin(2 * np.pi * k / n)) for k in range(n)
             ]
+            radius -= spacing
+        innermost = radius + spacing
+        if not ring or innermost >= spacing:
+            ring.append((0.0, 0.0))
         per_layer = len(ring)
         layers = -(-s.beads // per_layer)
         top = cup.wall + r + spacing * layers
@@ -602,7 +615,7 @@ class PouringSimulation:
         steps = int(np.ceil(duration / s.time_step))
         times = t0 + np.minimum(np.arange(1, steps + 1) * s.time_step, duration)
         targets = np.asarray(trajectory.sample(times)).reshape(steps, -1) if steps else np.empty((0, len(q0)))
-        velocities = np.gradient(targets, s.time_step, axis=0) if steps > 1 else np.zeros_like(targets)
+        velocities = np.gradient(targets, times, axis=0) if steps > 1 else np.zeros_like(targets)
         contacts: set[str] = set()
         worst = 0.0
         for k in range(steps):
@@ -615,7 +628,8 @@ class PouringSimulation:
                 on_step(times[k] - t0)
         final = targets[-1] if steps else q0
         self._hold(final)
-        for k in range(int(round((s.hold_after + s.settle_after) / s.time_step))):
+        steps_after = int(round((s.hold_after + s.settle_after) / s.time_step))
+        for k in range(steps_after):
             self.step()
             if k % s.contact_period == 0:
                 contacts |= self._touching()
@@ -626,7 +640,7 @@ class PouringSimulation:
             for n in self.obstacle_names
             if np.linalg.norm(self.body_pose(n)[:3, 3] - obstacles_before[n]) > 0.01
         ]
-        simulated = (steps_before + steps) * s.time_step + s.hold_after + s.settle_after
+        simulated = (steps_before + steps + steps_after) * s.time_step
         return SimulationResult(
             beads=self.count_beads(),
             contacts=sorted(contacts),
@@ -663,25 +677,37 @@ class PouringSimulation:
     def count_beads(self) -> BeadCount:
         positions = self.bead_positions()
         scene = self.scene
-        in_bowl = inside_container(
-            positions, self.body_pose("bowl"), scene.bowl.radius, scene.bowl.height, scene.bowl.wall
-        )
-        in_cup = inside_container(
-            positions, self.body_pose("cup"), scene.cup.radius, scene.cup.height, scene.cup.wall
-        )
-        in_cup &= ~in_bowl
+        n = self.settings.wall_segments
+        bowl, cup = scene.bowl, scene.cup
+        in_bowl = inside_container(positions, self.body_pose("bowl"), bowl.radius, bowl.height, bowl.wall, n)
+        in_cup = inside_container(positions, self.body_pose("cup"), cup.radius, cup.height, cup.wall, n)
+        # A bead in the cup is not poured, even when the cup itself ended up in the bowl.
+        in_bowl &= ~in_cup
         bowl, cup = int(in_bowl.sum()), int(in_cup.sum())
         return BeadCount(total=len(positions), bowl=bowl, cup=cup, elsewhere=len(positions) - bowl - cup)
 
 
+def interior_radius(radius: float, wall: float, segments: int | None = None) -> float:
+    """The radius of the circle inside a container's walls: those of a cylinder, or of the ring of
+    ``segments`` wall boxes that container_shapes inscribes in it."""
+    return (radius if segments is None else radius * np.cos(np.pi / segments)) - wall
+
+
 def inside_container(
-    points: np.ndarray, pose: np.ndarray, radius: float, height: float, wall: float
+    points: np.ndarray,
+    pose: np.ndarray,
+    radius: float,
+    height: float,
+    wall: float,
+    segments: int | None = None,
 ) -> np.ndarray:
-    """Which points lie in a container's interior: inside its walls, above its base, below its rim."""
+    """Which points lie in a container's interior: inside its walls (see interior_radius), above its
+    base, below its rim."""
     points = np.asarray(points, dtype=float).reshape(-1, 3)
     local = (points - pose[:3, 3]) @ pose[:3, :3]
     radial = np.hypot(local[:, 0], local[:, 1])
-    return (radial <= radius - wall) & (local[:, 2] >= wall - 1e-3) & (local[:, 2] <= height)
+    inner = interior_radius(radius, wall, segments)
+    return (radial <= inner) & (local[:, 2] >= wall - 1e-3) & (local[:, 2] <= height)
 
 
 def simulate(

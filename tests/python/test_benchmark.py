@@ -291,3 +291,46 @@ def test_one_easy_scene_planned_and_simulated_with_both_methods(tmp_path, monkey
 
     monkeypatch.setattr(benchmark, "execute_run", no_run)
     assert run_benchmark(config, path, progress=False) == records
+
+
+def test_a_run_that_raises_is_recorded_as_an_error_and_run_again_on_resume(tmp_path, monkeypatch):
+    config = BenchmarkConfig(**SMALL)
+    runs = benchmark_runs(config)
+    path = tmp_path / "runs.jsonl"
+    # The real execute_run, with the simulator failing for the first hybrid run only.
+    import cmaplan.simulation
+
+    real_simulate = cmaplan.simulation.simulate
+    calls = []
+
+    def flaky_simulate(setup, trajectory, settings=None, gui=False):
+        calls.append(1)
+        if len(calls) == 1:
+            raise RuntimeError("physics server lost")
+        return real_simulate(setup, trajectory, settings, gui)
+
+    monkeypatch.setattr(cmaplan.simulation, "simulate", flaky_simulate)
+    record = benchmark.execute_run(runs[1])  # hybrid on scene 0: planned, then the simulation raises
+    assert record["status"] == benchmark.ERROR_STATUS
+    assert record["message"] == "RuntimeError: physics server lost"
+    assert record["beads"] is None
+
+    # A run file holding that error record: resuming runs that run again and replaces its record.
+    fake = FakeRuns()
+    monkeypatch.setattr(benchmark, "execute_run", fake)
+    append_record(path, fake_record(runs[0]))
+    append_record(path, record)
+    run_benchmark(config, path, progress=False)
+    assert runs[1].key in fake.keys and runs[0].key not in fake.keys
+    statuses = {r["key"]: r["status"] for r in load_records(path)}
+    assert statuses[runs[1].key] == "solved" and len(statuses) == len(runs)
+
+
+def test_resuming_with_other_settings_is_refused(tmp_path, fake_runs):
+    path = tmp_path / "runs.jsonl"
+    run_benchmark(BenchmarkConfig(**SMALL), path, progress=False)
+    before = path.read_bytes()
+    for change in ({"scene_seed": 1}, {"time_limit": 3.0}, {"seed": 2}):
+        with pytest.raises(ValueError, match="other settings"):
+            run_benchmark(BenchmarkConfig(**{**SMALL, **change}), path, progress=False)
+    assert path.read_bytes() == before

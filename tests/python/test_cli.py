@@ -313,6 +313,7 @@ def test_bench_writes_the_runs_and_the_report(tmp_path, monkeypatch, capsys):
     assert sorted(p.name for p in out.iterdir()) == [
         "fig5.png",
         "runs.jsonl",
+        "runs.jsonl.settings.json",
         "summary.json",
         "table1.csv",
         "table1.md",

@@ -190,6 +190,30 @@ def test_count_beads_on_hand_placed_beads(default_setup):
         assert sim.count_beads() == BeadCount(total=10, bowl=4, cup=3, elsewhere=3)
 
 
+def test_beads_in_a_cup_dropped_into_the_bowl_are_not_poured(default_setup):
+    scene = default_setup.scene
+    bowl, cup = scene.bowl, scene.cup
+    settings = SimulationSettings(beads=2)
+    r = settings.bead_radius
+    with PouringSimulation(scene, default_setup.robot, settings) as sim:
+        sim.fill_cup()
+        p, c = sim.p, sim.client
+        # The cup stands in the middle of the bowl, one bead in it, one in the bowl beside it.
+        cup_pose = bowl.pose.matrix() @ pose_from((0.0, 0.0, bowl.wall), (0.0, 0.0, 0.0))
+        p.resetBasePositionAndOrientation(
+            sim.bodies["cup"], cup_pose[:3, 3].tolist(), (0, 0, 0, 1), physicsClientId=c
+        )
+        places = [
+            *transform(cup_pose, [(0, 0, cup.wall + r)]),
+            *transform(bowl.pose.matrix(), [(cup.radius + 2 * r, 0, bowl.wall + r)]),
+        ]
+        for bead, position in zip(sim.beads, places):
+            p.resetBasePositionAndOrientation(
+                bead, list(map(float, position)), (0, 0, 0, 1), physicsClientId=c
+            )
+        assert sim.count_beads() == BeadCount(total=2, bowl=1, cup=1, elsewhere=0)
+
+
 # --------------------------------------------------------------------------------------------------
 # Filling the cup.
 

@@ -356,16 +356,20 @@ struct HybridPlanner::Impl {
     addMotion(start, nullptr);
 
     // Algorithm 2 first: a few transitions to aim at.
+    bool done = false, stopped = false;
     for (int draws = 0; static_cast<int>(heap.size()) < settings.initial_transitions && draws < settings.max_initial_draws;
          ++draws) {
       if (interrupted || timeUp()) break;
+      if (draws % 16 == 15 && stop_requested && stop_requested()) {
+        stopped = true;
+        break;
+      }
       drawTransitions(1);
     }
     ob::State* target = si->allocState();
     Eigen::VectorXd q;
     PlanResult result;
-    bool done = false, stopped = false;
-    while (!done) {
+    while (!done && !stopped) {
       if (settings.max_iterations > 0 && stats.iterations >= settings.max_iterations) break;
       if (stats.iterations % 16 == 0) {
         // Ask once per poll: the Python callback raises KeyboardInterrupt the first time it says yes.

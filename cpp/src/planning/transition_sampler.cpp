@@ -111,12 +111,11 @@ CandidateOutcome TransitionSampler::sample(TransitionCandidate& out) {
 
 bool TransitionSampler::spills(const std::vector<Pose>& rollout, const Pose& goal) const {
   if (problem_.spill_tilt >= M_PI) return false;
-  const Eigen::Vector3d up = problem_.upright_axis.normalized();
+  const Eigen::Vector3d axis = problem_.upright_axis.normalized();  // in the tool frame
   const double min_cos = std::cos(problem_.spill_tilt);
   for (const Pose& pose : rollout) {
-    const Eigen::Vector3d offset = pose.translation() - goal.translation();
-    const double horizontal = (offset - offset.dot(up) * up).norm();
-    if (horizontal > problem_.spill_radius && pose.linear().col(2).dot(up) < min_cos) return true;
+    const double horizontal = (pose.translation() - goal.translation()).head<2>().norm();
+    if (horizontal > problem_.spill_radius && (pose.linear() * axis).z() < min_cos) return true;
   }
   return false;
 }

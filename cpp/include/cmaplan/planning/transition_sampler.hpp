@@ -33,9 +33,10 @@ struct MotorActionProblem {
   Pose nominal_goal = Pose::Identity();          ///< the task's goal for the DMP baseline
   Eigen::VectorXd start;                         ///< the robot's start configuration
   Eigen::Vector3d upright_axis = Eigen::Vector3d::UnitZ();  ///< tool axis kept vertical while motion planning
-  /// Content kept in a held container until it is over the target: wherever a rollout's tool origin is
-  /// farther than `spill_radius` horizontally from the rollout's goal, the tool axis may lean at most
-  /// `spill_tilt` from `upright_axis`. pi (the default) leaves rollouts free.
+  /// Content kept in a held container until it nears where it is poured: wherever a rollout's tool
+  /// origin is farther than `spill_radius` horizontally from the rollout's goal, the tool's
+  /// `upright_axis` may lean at most `spill_tilt` from the world's vertical. pi (the default) leaves
+  /// rollouts free.
   double spill_radius = 0.0;      ///< [m]
   double spill_tilt = 3.141592653589793;  ///< [rad]
   /// Where the demonstration ends short of its target, horizontally along its approach [m]: each
