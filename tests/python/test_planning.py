@@ -138,6 +138,51 @@ def test_accepted_transitions_are_scored_continuous_and_collision_free(setup):
         np.testing.assert_allclose(setup.robot.tool_pose(q)[:3, 3], pose[:3, 3], atol=1e-4)
 
 
+def test_accepted_rollouts_end_at_their_goal_and_keep_the_cup_upright_away_from_it(setup):
+    result = plan(setup, "hybrid", seed=1, time_limit=0.0, settings=bounded_settings())
+    assert result.solved, result.message
+    transition, problem = result.transition, setup.problem
+    poses, goal = np.asarray(transition.poses), transition.goal
+    sampler = _core.TransitionSamplerSettings()
+    assert np.linalg.norm(poses[-1][:3, 3] - goal[:3, 3]) <= sampler.goal_position_tolerance + 1e-3
+    far = np.linalg.norm(poses[:, :2, 3] - goal[:2, 3], axis=1) > problem.spill_radius
+    tilt = np.arccos(np.clip(poses[:, 2, 2], -1.0, 1.0))
+    assert far.any() and np.all(tilt[far] <= problem.spill_tilt + 1e-9)
+    # The goal keeps the demonstration's offset before the bowl's axis, toward the transition.
+    bowl = setup.scene.bowl.pose.matrix()[:3, 3]
+    offset = np.linalg.norm(goal[:2, 3] - bowl[:2])
+    assert problem.goal_approach_offset > 0.04
+    assert abs(offset - problem.goal_approach_offset) <= 0.03 * np.sqrt(2) + 1e-9
+    toward_start = poses[0][:2, 3] - bowl[:2]
+    assert np.dot(goal[:2, 3] - bowl[:2], toward_start) > 0
+
+
+def test_the_baseline_reports_a_spilling_dmp_and_still_executes_it(monkeypatch):
+    import cmaplan.planning
+
+    scene = cmaplan.load_scene(cmaplan.scene_path("pour_default"))
+    free = dataclasses.replace(scene, obstacles=())  # nothing in the way: the traced motion is free
+    assert plan(build_problem(free), "dmp", seed=0).stats["rollouts_spilling"] == 0
+    monkeypatch.setattr(cmaplan.planning, "POUR_SPILL_TILT", 0.02)  # any lean away from the goal spills
+    result = plan(build_problem(free), "dmp", seed=0)
+    assert result.status.label == "dmp_failed"
+    assert "before it is over the target" in result.message
+    assert result.stats["rollouts_spilling"] == 1
+    assert len(result.trajectory) > 1  # traced all the same: the baseline executes what it has
+
+
+def test_rollouts_short_of_their_goal_are_rejected(setup):
+    settings = bounded_settings(200)
+    settings.sampler.goal_position_tolerance = 1e-9  # no rollout ends exactly on its goal
+    result = plan(setup, "hybrid", seed=0, time_limit=0.0, settings=settings)
+    assert not result.solved
+    assert result.stats["rollouts_accepted"] == 0 and result.stats["rollouts_goal_missed"] > 0
+    with pytest.raises(ValueError, match="goal_position_tolerance"):
+        bad = _core.HybridPlannerSettings()
+        bad.sampler.goal_position_tolerance = 0.0
+        plan(setup, "hybrid", seed=0, settings=bad)
+
+
 def test_seeded_success_rate_on_the_shipped_scene(setup):
     solved = sum(
         plan(setup, "hybrid", seed=seed, time_limit=0.0, settings=bounded_settings()).solved
@@ -163,8 +208,8 @@ def test_ctrl_c_stops_a_running_plan(tmp_path):
         ")\n"
         "setup = build_problem(dataclasses.replace(scene, bowl=far))\n"
         "settings = _core.HybridPlannerSettings(time_limit=0.0, max_iterations=10**9)\n"
-        "print('planning', flush=True)\n"
-        "try:\n"
+        "try:\n"  # the signal may arrive as soon as 'planning' is out: inside the try
+        "    print('planning', flush=True)\n"
         "    plan(setup, 'hybrid', time_limit=0.0, settings=settings)\n"
         "except KeyboardInterrupt:\n"
         "    print('interrupted', flush=True)\n"
