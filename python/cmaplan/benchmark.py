@@ -111,7 +111,7 @@ def benchmark_runs(config: BenchmarkConfig) -> list[Run]:
                         task="pour",
                         level=level,
                         scene_index=index,
-                        scene_name=f"{level}_{index:02d}",
+                        scene_name=f"{level}_{index:03d}",  # as write_scenes names the file
                         scene_yaml=text,
                         method=method,
                         seed=config.seed,

@@ -125,7 +125,9 @@ def _plan(args: argparse.Namespace) -> int:
     if args.out:
         from pathlib import Path
 
-        write_json_atomically(Path(args.out), result_to_dict(result, args.method, str(args.scene)))
+        # The scene's absolute path: `cmaplan simulate` finds it from any folder.
+        scene_file = str(Path(args.scene).resolve())
+        write_json_atomically(Path(args.out), result_to_dict(result, args.method, scene_file))
         print(f"  plan written to {args.out}")
     return 0 if result.solved else 3
 

@@ -22,6 +22,10 @@ from .world import PANDA_HOME, collision_world, translation
 
 METHODS = ("hybrid", "dmp")
 
+#: The plan files ``cmaplan plan --out`` writes and ``load_plan`` reads.
+PLAN_FORMAT = "cmaplan-plan"
+PLAN_VERSION = 1
+
 #: A rollout may lean the cup at most this far from upright [rad] ...
 POUR_SPILL_TILT = float(np.radians(45.0))
 #: ... until its rim centre is within the bowl's radius plus this margin [m] of the rollout's goal
@@ -174,8 +178,8 @@ def result_to_dict(result: _core.PlanResult, method: str, scene_file: str | None
     transition = result.transition
     score = transition.score
     return {
-        "format": "cmaplan-plan",
-        "version": 1,
+        "format": PLAN_FORMAT,
+        "version": PLAN_VERSION,
         "scene": scene_file,
         "method": method,
         "seed": result.seed,
@@ -210,10 +214,6 @@ def _core_version() -> str:
     from . import __version__
 
     return __version__
-
-
-PLAN_FORMAT = "cmaplan-plan"
-PLAN_VERSION = 1
 
 
 @dataclass

@@ -88,7 +88,7 @@ def test_both_methods_run_on_the_same_scenes():
     for (level, index), methods in by_scene.items():
         assert sorted(methods) == ["dmp", "hybrid"]
         assert methods["dmp"].scene_yaml == methods["hybrid"].scene_yaml
-        assert methods["dmp"].scene_name == methods["hybrid"].scene_name == f"{level}_{index:02d}"
+        assert methods["dmp"].scene_name == methods["hybrid"].scene_name == f"{level}_{index:03d}"
     # Different scenes of a level are different scenes.
     assert by_scene[("easy", 0)]["dmp"].scene_yaml != by_scene[("easy", 1)]["dmp"].scene_yaml
 
@@ -276,7 +276,7 @@ def test_one_easy_scene_planned_and_simulated_with_both_methods(tmp_path, monkey
     by_method = {r["method"]: r for r in records}
     assert sorted(by_method) == ["dmp", "hybrid"]
     for record in records:
-        assert record["level"] == "easy" and record["scene"] == "easy_00" and record["seed"] == 0
+        assert record["level"] == "easy" and record["scene"] == "easy_000" and record["seed"] == 0
         assert record["computation_seconds"] > 0
         assert set(record["versions"]) == {"cmaplan", "pybullet", "python"}
     hybrid = by_method["hybrid"]
