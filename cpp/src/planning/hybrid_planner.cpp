@@ -89,6 +89,9 @@ struct HybridPlanner::Impl {
   std::mt19937_64 rng;
   std::uniform_real_distribution<double> unit{0.0, 1.0};
   std::shared_ptr<UprightConstraint> constraint;
+  /// The same constraint at a tight tolerance, for the final path: samples that wander within the
+  /// search's tolerance zig-zag, and the time parameterisation slows at every corner.
+  std::shared_ptr<UprightConstraint> tight;
   ob::SpaceInformationPtr si;
   ompl::NearestNeighborsLinear<Motion*> tree;
   std::vector<Motion*> motions;
@@ -109,6 +112,7 @@ struct HybridPlanner::Impl {
     space->setBounds(bounds);
     if (s.constrained) {
       constraint = std::make_shared<UprightConstraint>(p.robot, p.upright_axis, s.constraint_tolerance);
+      tight = std::make_shared<UprightConstraint>(p.robot, p.upright_axis, std::min(s.constraint_tolerance, 1e-4));
       auto css = std::make_shared<ob::ProjectedStateSpace>(space, constraint);
       css->setDelta(s.resolution);
       si = std::make_shared<ob::ConstrainedSpaceInformation>(css);
@@ -293,6 +297,39 @@ struct HybridPlanner::Impl {
     return out;
   }
 
+  /// The planned path sampled at the resolution, the samples between two vertices projected at the
+  /// tight tolerance (joint-space interpolation, then projection): a smooth curve on the manifold
+  /// with corners only at the vertices. A segment whose samples fail (projection, limits, a step
+  /// longer than twice the resolution, a collision) keeps the manifold geodesic of densify().
+  std::vector<Eigen::VectorXd> smoothed(const std::vector<Eigen::VectorXd>& path) const {
+    if (!tight) return densify(path);
+    std::vector<Eigen::VectorXd> out{path.front()};
+    std::vector<Eigen::VectorXd> segment;
+    for (size_t k = 1; k < path.size(); ++k) {
+      const Eigen::VectorXd &a = path[k - 1], &b = path[k];
+      const int steps = std::max(1, static_cast<int>(std::ceil((b - a).cwiseAbs().maxCoeff() / settings.resolution)));
+      segment.clear();
+      bool ok = true;
+      for (int s = 1; s <= steps && ok; ++s) {
+        Eigen::VectorXd q = b;
+        if (s < steps) {
+          q = a + (b - a) * (static_cast<double>(s) / steps);
+          ok = tight->project(q) && problem.robot.withinLimits(q);
+        }
+        const Eigen::VectorXd& previous = segment.empty() ? a : segment.back();
+        ok = ok && (q - previous).cwiseAbs().maxCoeff() <= 2 * settings.resolution &&
+             problem.world.isMotionValid(previous, q, settings.resolution);
+        segment.push_back(std::move(q));
+      }
+      if (!ok) {
+        const std::vector<Eigen::VectorXd> geodesic = densify({a, b});
+        segment.assign(geodesic.begin() + 1, geodesic.end());
+      }
+      out.insert(out.end(), segment.begin(), segment.end());
+    }
+    return out;
+  }
+
   bool timeUp() const {
     return settings.time_limit > 0 && secondsSince(started) >= settings.time_limit;
   }
@@ -317,7 +354,7 @@ struct HybridPlanner::Impl {
   PlanResult solved(Motion* end, const TransitionCandidate& goal) {
     std::vector<Eigen::VectorXd> planned = treePath(end);
     shortcut(planned);
-    planned = densify(planned);
+    planned = smoothed(planned);
     PlanResult r;
     r.status = PlanStatus::Solved;
     r.path = planned;
