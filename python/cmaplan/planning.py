@@ -73,6 +73,20 @@ def default_dmp_settings() -> _core.DmpSettings:
     return _core.DmpSettings(generalisation=_core.Generalisation.Z_ROTATION_DILATATION)
 
 
+def default_timing() -> _core.TimingSettings:
+    """70 % of the joint velocity limits and 50 % of the acceleration limits: at the full limits the
+    simulated arm, its motors held to the URDF's effort limits with the filled cup in the hand, lags
+    its trajectory by up to 0.9 rad in places; at these it follows within about 0.02 rad."""
+    return _core.TimingSettings(velocity_scale=0.7, acceleration_scale=0.5)
+
+
+def default_planner_settings() -> _core.HybridPlannerSettings:
+    """The planner's defaults with :func:`default_timing`."""
+    settings = _core.HybridPlannerSettings()
+    settings.timing = default_timing()
+    return settings
+
+
 def grasp_configuration(
     scene: Scene, robot: _core.RobotModel, tool_from_cup: np.ndarray, seed: int
 ) -> np.ndarray:
@@ -165,7 +179,7 @@ def plan(
     """Plan with the hybrid planner (``"hybrid"``) or the obstacle-aware DMP alone (``"dmp"``)."""
     if method not in METHODS:
         raise ValueError(f"unknown method {method!r}; expected one of: {', '.join(METHODS)}")
-    settings = settings or _core.HybridPlannerSettings()
+    settings = settings or default_planner_settings()
     settings.seed = seed
     settings.time_limit = time_limit
     if method == "dmp":
