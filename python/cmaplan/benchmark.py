@@ -133,23 +133,20 @@ def versions() -> dict[str, str]:
     return {"cmaplan": __version__, "pybullet": pybullet_version, "python": platform.python_version()}
 
 
-def execute_run(run: Run) -> dict:
-    """Plan and simulate one run; the record (never raises for a plan or simulation failure)."""
-    from .planning import build_problem, plan
-    from .scene import parse_scene
-    from .simulation import SimulationSettings, simulate
-
-    scene = parse_scene(run.scene_yaml, source=run.scene_name)
-    record = {
+def new_record(
+    key: str, task: str, level: str | None, scene_index: int, scene: str, method: str, seed: int
+) -> dict:
+    """A run record (see :mod:`cmaplan.report`) before anything ran: status error, nothing simulated."""
+    return {
         "format": RECORD_FORMAT,
         "version": RECORD_VERSION,
-        "key": run.key,
-        "task": run.task,
-        "level": run.level,
-        "scene_index": run.scene_index,
-        "scene": run.scene_name,
-        "method": run.method,
-        "seed": run.seed,
+        "key": key,
+        "task": task,
+        "level": level,
+        "scene_index": scene_index,
+        "scene": scene,
+        "method": method,
+        "seed": seed,
         "status": ERROR_STATUS,
         "message": "",
         "computation_seconds": 0.0,
@@ -159,6 +156,41 @@ def execute_run(run: Run) -> dict:
         "simulation_seconds": None,
         "versions": versions(),
     }
+
+
+def plan_fields(result) -> dict:
+    """A record's fields from a PlanResult."""
+    return {
+        "status": result.status.label,
+        "message": result.message,
+        "computation_seconds": float(result.stats["total_seconds"]),
+    }
+
+
+def simulation_fields(simulated) -> dict:
+    """A record's fields from a SimulationResult."""
+    return {
+        "execution_seconds": simulated.execution_seconds,
+        "beads": simulated.beads.to_dict(),
+        "contacts": simulated.contacts,
+        "simulation_seconds": simulated.wall_seconds,
+    }
+
+
+def executes(result, method: str) -> bool:
+    """Whether a plan is executed: the baseline as far as its IK trace reached (a DMP has no notion of
+    failure), the hybrid planner only a solved plan."""
+    return len(result.trajectory) > 1 and (result.solved or method == "dmp")
+
+
+def execute_run(run: Run) -> dict:
+    """Plan and simulate one run; the record (never raises for a plan or simulation failure)."""
+    from .planning import build_problem, plan
+    from .scene import parse_scene
+    from .simulation import SimulationSettings, simulate
+
+    scene = parse_scene(run.scene_yaml, source=run.scene_name)
+    record = new_record(run.key, run.task, run.level, run.scene_index, run.scene_name, run.method, run.seed)
     try:
         setup = build_problem(scene)
     except ValueError as error:
@@ -166,25 +198,14 @@ def execute_run(run: Run) -> dict:
         return record
     try:
         result = plan(setup, run.method, seed=run.seed, time_limit=run.time_limit)
-        record.update(
-            status=result.status.label,
-            message=result.message,
-            computation_seconds=float(result.stats["total_seconds"]),
-        )
-        # The baseline executes as far as its IK trace reached; the hybrid planner only a solved plan.
-        executable = len(result.trajectory) > 1 and (result.solved or run.method == "dmp")
-        if not executable:
+        record.update(plan_fields(result))
+        if not executes(result, run.method):
             return record
         simulated = simulate(setup, result.trajectory, SimulationSettings(seed=run.seed))
     except Exception as error:  # one broken run is recorded (and retried on resume), not fatal
         record.update(status=ERROR_STATUS, message=f"{type(error).__name__}: {error}")
         return record
-    record.update(
-        execution_seconds=simulated.execution_seconds,
-        beads=simulated.beads.to_dict(),
-        contacts=simulated.contacts,
-        simulation_seconds=simulated.wall_seconds,
-    )
+    record.update(simulation_fields(simulated))
     return record
 
 

@@ -22,10 +22,10 @@ from pathlib import Path
 
 import numpy as np
 
-from . import _core, render
+from . import _core, benchmark, render
 from .files import write_atomically, write_json_atomically
 from .planning import PlanningSetup, build_problem, plan, result_to_dict
-from .report import METHOD_LABELS, METHODS, RECORD_FORMAT, RECORD_VERSION, check_record
+from .report import METHOD_LABELS, METHODS, check_record
 from .scene import load_scene, scene_path
 from .simulation import PouringSimulation, SimulationResult, SimulationSettings
 
@@ -101,27 +101,13 @@ def run_record(
     method: str, seed: int, scene_name: str, result: _core.PlanResult, simulated: SimulationResult | None
 ) -> dict:
     """The run record of one method (see :mod:`cmaplan.report`): a single scene, so no clutter level."""
-    from .benchmark import run_key, versions
-
-    return {
-        "format": RECORD_FORMAT,
-        "version": RECORD_VERSION,
-        "key": run_key("pour", "demo", 0, method, seed),
-        "task": "pour",
-        "level": None,
-        "scene_index": 0,
-        "scene": scene_name,
-        "method": method,
-        "seed": seed,
-        "status": result.status.label,
-        "message": result.message,
-        "computation_seconds": float(result.stats["total_seconds"]),
-        "execution_seconds": None if simulated is None else simulated.execution_seconds,
-        "beads": None if simulated is None else simulated.beads.to_dict(),
-        "contacts": [] if simulated is None else simulated.contacts,
-        "simulation_seconds": None if simulated is None else simulated.wall_seconds,
-        "versions": versions(),
-    }
+    record = benchmark.new_record(
+        benchmark.run_key("pour", "demo", 0, method, seed), "pour", None, 0, scene_name, method, seed
+    )
+    record.update(benchmark.plan_fields(result))
+    if simulated is not None:
+        record.update(benchmark.simulation_fields(simulated))
+    return record
 
 
 def _report_line(method: str, entry: dict, checked) -> str:
@@ -185,8 +171,7 @@ def run_demo(seed: int = 0, out: str = "reports/demo", time_limit: float = 10.0,
     records = []
     for method in METHODS:
         result, checked = results[method], checks[method]
-        # The baseline executes as far as its IK trace reached; the hybrid planner only a solved plan.
-        executable = len(result.trajectory) > 1 and (result.solved or method == "dmp")
+        executable = benchmark.executes(result, method)
         simulated = (
             simulate_method(setup, result.trajectory, settings, camera, folder, method, gui, written)
             if executable
