@@ -562,6 +562,9 @@ class PouringSimulation:
         """Each finger open by the cup's radius (the fingers close across the cup), within its limit."""
         return min(upper, self.scene.cup.radius)
 
+    def _settle_steps(self) -> int:
+        return int(round(self.settings.settle_before / self.settings.time_step))
+
     def prepare(self, q0: np.ndarray) -> None:
         """The state before the motion: the arm at ``q0`` holding the cup, the beads settled in it."""
         if self._prepared:
@@ -574,7 +577,7 @@ class PouringSimulation:
         self._prepared = True
         self.grasp(q0)
         self.fill_cup()
-        self.step(int(round(self.settings.settle_before / self.settings.time_step)))
+        self.step(self._settle_steps())
 
     def joint_positions(self) -> np.ndarray:
         states = self.p.getJointStates(self.bodies["robot"], self.joint_indices, physicsClientId=self.client)
@@ -609,7 +612,7 @@ class PouringSimulation:
         self._check_trajectory(trajectory)
         q0 = np.asarray(trajectory.positions[0])
         self.prepare(q0)
-        steps_before = int(round(s.settle_before / s.time_step))
+        steps_before = self._settle_steps()
         obstacles_before = {n: self.body_pose(n)[:3, 3] for n in self.obstacle_names}
         t0, duration = float(trajectory.times[0]), float(trajectory.duration)
         steps = int(np.ceil(duration / s.time_step))

@@ -211,7 +211,7 @@ struct HybridPlanner::Impl {
     const TransitionCandidate* best = top();
     if (best && best->weight < settings.reset_weight) {
       // Every goal looks unreachable: reset the weights and allow more transition samples.
-      for (auto& h : heap) h.weight = 0.5;
+      for (auto& h : heap) h.weight = kFreshWeight;
       ++stats.weight_resets;
       drawTransitions(settings.initial_transitions);
     }
@@ -422,11 +422,11 @@ struct HybridPlanner::Impl {
       if (stats.iterations % settings.sampler_period == 0) drawTransitions(settings.sampler_draws_per_iteration);
 
       // Aim at the top transition. With weighted_goal_bias the bias scales with its weight: a fresh
-      // transition (0.5) or a promoted one gets all of it, one the tree keeps failing to reach less,
-      // which leaves those iterations to exploring.
+      // transition (kFreshWeight) or a promoted one gets all of it, one the tree keeps failing to
+      // reach less, which leaves those iterations to exploring.
       TransitionCandidate* best = top();
-      const double bias =
-          settings.weighted_goal_bias ? settings.goal_bias * std::min(1.0, best->weight / 0.5) : settings.goal_bias;
+      const double scale = settings.weighted_goal_bias ? std::min(1.0, best->weight / kFreshWeight) : 1.0;
+      const double bias = settings.goal_bias * scale;
       TransitionCandidate* goal = unit(rng) < bias ? best : nullptr;
       if (goal) {
         ++stats.goal_biased;

@@ -70,6 +70,9 @@ struct TransitionSamplerSettings {
 
 enum class CandidateOutcome { Accepted, NoIk, StartInCollision, RolloutInvalid, Spills, GoalMissed, BelowThreshold };
 
+/// The multi-goal weight of a new transition, and of every transition after a reset (the authors' code).
+constexpr double kFreshWeight = 0.5;
+
 /// A scored transition: a configuration from which the DMP performs the action.
 struct TransitionCandidate {
   Eigen::VectorXd q;                   ///< transition configuration (the DMP's start)
@@ -78,7 +81,7 @@ struct TransitionCandidate {
   std::vector<Pose> poses;             ///< tool poses of the traced samples
   std::vector<Eigen::VectorXd> trace;  ///< joint path following the rollout, starting at q
   ScoreParts score;
-  double weight = 0.5;                 ///< multi-goal weight, adapted by the tree
+  double weight = kFreshWeight;        ///< multi-goal weight, adapted by the tree
   long id = 0;
 };
 
