@@ -141,7 +141,9 @@ void exposeSettings(py::module_& m) {
       .value("ROTATION_DILATATION", Generalisation::RotationDilatation,
              "S = s R, R the minimal rotation between the learned and the new g - x0")
       .value("Z_ROTATION_DILATATION", Generalisation::ZRotationDilatation,
-             "S = s R_z: rotation about world z only (keeps 'up' up)")
+             "S = R_z diag(s_h, s_h, s_v): rotation about world z, horizontal and vertical extents scaled apart")
+      .value("Z_ROTATION_HORIZONTAL_DILATATION", Generalisation::ZRotationHorizontalDilatation,
+             "S = R_z diag(s_h, s_h, 1): as Z_ROTATION_DILATATION, the vertical part as learned")
       .value("NONE", Generalisation::None, "S = I: the forcing term as learned");
 
   bindSettings<DmpSettings>(m, "DmpSettings", "Parameters of a CartesianDmp (times in s, lengths in m).", [](auto& c) {

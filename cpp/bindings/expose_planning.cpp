@@ -92,7 +92,7 @@ void exposeProblem(py::module_& m) {
                        const py::object& control_points, const CartesianDmp& dmp, const TaskSpaceRegion& transition,
                        const TaskSpaceRegion& goal, const py::object& nominal_goal, const py::object& start,
                        const py::object& upright_axis, double spill_radius, double spill_tilt,
-                       double goal_approach_offset) {
+                       double goal_approach_offset, const py::object& heading_axis) {
              require(dmp.trained(), "MotorActionProblem: the DMP is not trained (call imitate first)");
              MotorActionProblem p{robot,
                                   world,
@@ -112,6 +112,10 @@ void exposeProblem(py::module_& m) {
              require(std::isfinite(goal_approach_offset),
                      "goal_approach_offset: expected a finite distance, got " + std::to_string(goal_approach_offset));
              p.goal_approach_offset = goal_approach_offset;
+             if (!heading_axis.is_none()) {
+               p.heading_axis = vectorArg(heading_axis, 3, "heading_axis");
+               require(p.heading_axis.norm() > 1e-9, "heading_axis: expected a non-zero vector or None");
+             }
              p.spill_radius = spill_radius;
              p.spill_tilt = spill_tilt;
              return p;
@@ -119,13 +123,21 @@ void exposeProblem(py::module_& m) {
            py::arg("robot"), py::arg("world"), py::arg("potential"), py::arg("control_points"), py::arg("dmp"),
            py::arg("transition_region"), py::arg("goal_region"), py::arg("nominal_goal"), py::arg("start"),
            py::arg("upright_axis") = Eigen::Vector3d::UnitZ(), py::arg("spill_radius") = 0.0,
-           py::arg("spill_tilt") = M_PI, py::arg("goal_approach_offset") = 0.0)
+           py::arg("spill_tilt") = M_PI, py::arg("goal_approach_offset") = 0.0, py::arg("heading_axis") = py::none())
       .def_readonly("robot", &MotorActionProblem::robot)
       .def_readonly("world", &MotorActionProblem::world)
       .def_readonly("start", &MotorActionProblem::start)
       .def_readonly("spill_radius", &MotorActionProblem::spill_radius, "[m]")
       .def_readonly("spill_tilt", &MotorActionProblem::spill_tilt, "[rad]")
       .def_readonly("goal_approach_offset", &MotorActionProblem::goal_approach_offset, "[m]")
+      .def_property_readonly(
+          "heading_axis",
+          [](const MotorActionProblem& p) -> py::object {
+            if (p.heading_axis.isZero()) return py::none();
+            return py::cast(Eigen::Vector3d(p.heading_axis));
+          },
+          "the tool axis turned toward the target and along the approach, or None")
+      .def_readonly("upright_axis", &MotorActionProblem::upright_axis)
       .def_property_readonly("nominal_goal", [](const MotorActionProblem& p) { return poseToMatrix(p.nominal_goal); });
 }
 

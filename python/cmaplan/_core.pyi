@@ -743,13 +743,16 @@ class Generalisation:
     
       ROTATION_DILATATION : S = s R, R the minimal rotation between the learned and the new g - x0
     
-      Z_ROTATION_DILATATION : S = s R_z: rotation about world z only (keeps 'up' up)
+      Z_ROTATION_DILATATION : S = R_z diag(s_h, s_h, s_v): rotation about world z, horizontal and vertical extents scaled apart
+    
+      Z_ROTATION_HORIZONTAL_DILATATION : S = R_z diag(s_h, s_h, 1): as Z_ROTATION_DILATATION, the vertical part as learned
     
       NONE : S = I: the forcing term as learned
     """
     NONE: typing.ClassVar[Generalisation]
     ROTATION_DILATATION: typing.ClassVar[Generalisation]
     Z_ROTATION_DILATATION: typing.ClassVar[Generalisation]
+    Z_ROTATION_HORIZONTAL_DILATATION: typing.ClassVar[Generalisation]
     __members__: typing.ClassVar[dict[str, Generalisation]]
     @typing.overload
     def __eq__(self, other: Generalisation) -> bool:
@@ -1759,12 +1762,17 @@ class MotorActionProblem:
     """
     A complex motor action to plan: robot holding its tool, scene, DMP, regions.
     """
-    def __init__(self, robot: RobotModel, world: CollisionWorld, potential: ObstaclePotential, control_points: typing.Any, dmp: CartesianDmp, transition_region: TaskSpaceRegion, goal_region: TaskSpaceRegion, nominal_goal: typing.Any, start: typing.Any, upright_axis: typing.Any = ..., spill_radius: typing.SupportsFloat | typing.SupportsIndex = 0.0, spill_tilt: typing.SupportsFloat | typing.SupportsIndex = 3.141592653589793, goal_approach_offset: typing.SupportsFloat | typing.SupportsIndex = 0.0) -> None:
+    def __init__(self, robot: RobotModel, world: CollisionWorld, potential: ObstaclePotential, control_points: typing.Any, dmp: CartesianDmp, transition_region: TaskSpaceRegion, goal_region: TaskSpaceRegion, nominal_goal: typing.Any, start: typing.Any, upright_axis: typing.Any = ..., spill_radius: typing.SupportsFloat | typing.SupportsIndex = 0.0, spill_tilt: typing.SupportsFloat | typing.SupportsIndex = 3.141592653589793, goal_approach_offset: typing.SupportsFloat | typing.SupportsIndex = 0.0, heading_axis: typing.Any = None) -> None:
         ...
     @property
     def goal_approach_offset(self) -> float:
         """
         [m]
+        """
+    @property
+    def heading_axis(self) -> typing.Any:
+        """
+        the tool axis turned toward the target and along the approach, or None
         """
     @property
     def nominal_goal(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[4, 4]"]:
@@ -1784,6 +1792,9 @@ class MotorActionProblem:
         """
     @property
     def start(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        ...
+    @property
+    def upright_axis(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
         ...
     @property
     def world(self) -> CollisionWorld:

@@ -1,4 +1,5 @@
-"""The paper's pouring benchmark: both methods on generated scenes, planned and simulated, one record a run.
+"""The paper's benchmark, for any shipped task: both methods on generated scenes, planned and simulated,
+one record a run.
 
 For each clutter level, ``count`` scenes are generated from ``scene_seed`` (the same scenes for both
 methods); every (level, scene, method) run plans with the given planning ``seed`` and time limit,
@@ -53,6 +54,7 @@ class Run:
 class BenchmarkConfig:
     """What to run. The defaults are the paper's: 3 levels x 25 scenes x both methods."""
 
+    task: str = "pour"
     levels: Sequence[str] = ("easy", "medium", "hard")
     count: int = 25
     scene_seed: int = 0
@@ -63,6 +65,14 @@ class BenchmarkConfig:
 
     def check(self) -> None:
         """Raise ValueError naming the first setting out of its range."""
+        from .scene import shipped_scenes
+
+        tasks = [name[: -len("_default")] for name in shipped_scenes() if name.endswith("_default")]
+        if self.task not in tasks:
+            raise ValueError(
+                f"unknown task {self.task!r} for the benchmark; expected one of: {', '.join(tasks)} "
+                "(a shipped task with a default scene to generate from)"
+            )
         for name in ("levels", "methods"):
             values = getattr(self, name)
             if isinstance(values, str):
@@ -102,13 +112,15 @@ def benchmark_runs(config: BenchmarkConfig) -> list[Run]:
     config.check()
     runs = []
     for level in config.levels:
-        for index, scene in enumerate(generate_scenes(level, config.count, config.scene_seed)):
+        for index, scene in enumerate(
+            generate_scenes(level, config.count, config.scene_seed, task=config.task)
+        ):
             text = scene.to_yaml()
             for method in config.methods:
                 runs.append(
                     Run(
-                        key=run_key("pour", level, index, method, config.seed),
-                        task="pour",
+                        key=run_key(config.task, level, index, method, config.seed),
+                        task=config.task,
                         level=level,
                         scene_index=index,
                         scene_name=f"{level}_{index:03d}",  # as write_scenes names the file
@@ -134,14 +146,15 @@ def versions() -> dict[str, str]:
 
 
 def new_record(
-    key: str, task: str, level: str | None, scene_index: int, scene: str, method: str, seed: int
+    key: str, task, level: str | None, scene_index: int, scene: str, method: str, seed: int
 ) -> dict:
-    """A run record (see :mod:`cmaplan.report`) before anything ran: status error, nothing simulated."""
+    """A run record (see :mod:`cmaplan.report`) of a task (a :class:`~cmaplan.task.TaskDefinition`)
+    before anything ran: status error, nothing simulated."""
     return {
         "format": RECORD_FORMAT,
         "version": RECORD_VERSION,
         "key": key,
-        "task": task,
+        "task": task.name,
         "level": level,
         "scene_index": scene_index,
         "scene": scene,
@@ -151,8 +164,14 @@ def new_record(
         "message": "",
         "computation_seconds": 0.0,
         "execution_seconds": None,
+        "measure": task.success.measure,
+        "success_beads": task.success.min_beads,
         "beads": None,
+        "delivered": None,
         "contacts": [],
+        "moved_obstacles": [],
+        "tool_dropped": None,
+        "max_tracking_error": None,
         "simulation_seconds": None,
         "versions": versions(),
     }
@@ -172,7 +191,11 @@ def simulation_fields(simulated) -> dict:
     return {
         "execution_seconds": simulated.execution_seconds,
         "beads": simulated.beads.to_dict(),
+        "delivered": simulated.delivered,
         "contacts": simulated.contacts,
+        "moved_obstacles": simulated.moved_obstacles,
+        "tool_dropped": simulated.tool_dropped,
+        "max_tracking_error": simulated.max_tracking_error,
         "simulation_seconds": simulated.wall_seconds,
     }
 
@@ -190,7 +213,8 @@ def execute_run(run: Run) -> dict:
     from .simulation import SimulationSettings, simulate
 
     scene = parse_scene(run.scene_yaml, source=run.scene_name)
-    record = new_record(run.key, run.task, run.level, run.scene_index, run.scene_name, run.method, run.seed)
+    task = scene.task_definition()
+    record = new_record(run.key, task, run.level, run.scene_index, run.scene_name, run.method, run.seed)
     try:
         setup = build_problem(scene)
     except ValueError as error:
@@ -231,7 +255,12 @@ def check_settings(path: Path, config: BenchmarkConfig) -> None:
     different scenes or limits under the same keys. Writes ``<runs>.settings.json`` the first time;
     a mismatch is a ValueError."""
     settings_path = path.with_name(path.name + ".settings.json")
-    settings = {"scene_seed": config.scene_seed, "time_limit": config.time_limit, "seed": config.seed}
+    settings = {
+        "task": config.task,
+        "scene_seed": config.scene_seed,
+        "time_limit": config.time_limit,
+        "seed": config.seed,
+    }
     if settings_path.exists():
         try:
             recorded = json.loads(settings_path.read_text())
@@ -327,8 +356,7 @@ def run_benchmark(
         if on_record is not None:
             on_record(record)
         if bar is not None:
-            beads = record["beads"]
-            bar.advance(f"{record['scene']} {record['method']}: {beads['bowl'] if beads else 0} beads")
+            bar.advance(f"{record['scene']} {record['method']}: {report.delivered(record)} beads")
 
     if config.workers == 1 or len(todo) <= 1:
         for run in todo:

@@ -5,11 +5,15 @@ from __future__ import annotations
 import argparse
 import sys
 
+#: The shipped tasks with a default scene (demo, generate and bench take them by name).
+TASKS = ("pour", "scoop")
+
 
 def _demo(args: argparse.Namespace) -> int:
     from .demo import run_demo
 
-    return run_demo(seed=args.seed, out=args.out, time_limit=args.time_limit, gui=args.gui)
+    out = args.out or f"reports/demo{'' if args.task == 'pour' else '_' + args.task}"
+    return run_demo(seed=args.seed, out=out, time_limit=args.time_limit, gui=args.gui, task=args.task)
 
 
 def _simulate(args: argparse.Namespace) -> int:
@@ -35,11 +39,12 @@ def _simulate(args: argparse.Namespace) -> int:
         SimulationSettings(seed=plan.seed if args.seed is None else args.seed),
         gui=args.gui,
     )
-    beads = result.beads
+    beads, task = result.beads, setup.task
     print(
         f"cmaplan simulate: {plan.method} plan ({plan.status}), executed {result.execution_seconds:.2f} s: "
-        f"{beads.bowl} of {beads.total} beads in the bowl, {beads.cup} in the cup, "
-        f"{beads.elsewhere} elsewhere"
+        f"{beads.target} of {beads.total} beads in the {task.target.name}, {beads.tool} in the "
+        f"{task.tool.name}, {beads.elsewhere} elsewhere; {result.delivered} delivered "
+        f"({task.success.measure}, success from {task.success.min_beads})"
     )
     if result.contacts:
         print(f"  contacts: {', '.join(result.contacts)}")
@@ -59,6 +64,7 @@ def _bench(args: argparse.Namespace) -> int:
     # --workers 0 is an error for check() to report, not the default.
     workers = {} if args.workers is None else {"workers": args.workers}
     config = BenchmarkConfig(
+        task=args.task,
         levels=tuple(args.levels),
         count=args.count,
         scene_seed=args.scene_seed,
@@ -70,7 +76,7 @@ def _bench(args: argparse.Namespace) -> int:
     out = Path(args.out)
     runs = out / "runs.jsonl"
     print(
-        f"cmaplan bench: {len(config.levels)} levels x {config.count} scenes x "
+        f"cmaplan bench: {config.task}: {len(config.levels)} levels x {config.count} scenes x "
         f"{len(config.methods)} methods, "
         f"{config.workers} workers; records in {runs}"
     )
@@ -82,8 +88,10 @@ def _bench(args: argparse.Namespace) -> int:
             file=sys.stderr,
         )
         return 130
+    from .report import measure
+
     written = write_report(runs, out)
-    print(table_one_markdown(table_one(records)))
+    print(table_one_markdown(table_one(records), measure(records)))
     print(f"  report written to {out}/: {', '.join(Path(p).name for p in written.values())}")
     return 0
 
@@ -135,17 +143,20 @@ def _plan(args: argparse.Namespace) -> int:
 def _generate(args: argparse.Namespace) -> int:
     from .generate import write_scenes
 
-    paths = write_scenes(args.level, args.count, args.seed, args.out)
-    print(f"cmaplan generate: {len(paths)} {args.level} scenes written to {args.out}")
+    paths = write_scenes(args.level, args.count, args.seed, args.out, task=args.task)
+    print(f"cmaplan generate: {len(paths)} {args.level} {args.task} scenes written to {args.out}")
     return 0
 
 
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="cmaplan", description=__doc__)
     sub = parser.add_subparsers(dest="command", required=True)
-    demo = sub.add_parser("demo", help="run the end-to-end demo on the default scene")
+    demo = sub.add_parser("demo", help="run the end-to-end demo on a task's default scene")
+    demo.add_argument("--task", choices=TASKS, default="pour", help="the shipped task to demonstrate")
     demo.add_argument("--seed", type=int, default=0, help="seed of every random choice")
-    demo.add_argument("--out", default="reports/demo", help="folder for the demo's outputs")
+    demo.add_argument(
+        "--out", help="folder for the demo's outputs (default: reports/demo, reports/demo_scoop for scooping)"
+    )
     demo.add_argument("--time-limit", type=float, default=10.0, help="planning time limit [s]")
     demo.add_argument("--gui", action="store_true", help="show the executions in a pybullet window")
     demo.set_defaults(run=_demo)
@@ -158,17 +169,19 @@ def build_parser() -> argparse.ArgumentParser:
     plan.set_defaults(run=_plan)
     gen = sub.add_parser("generate", help="write seeded benchmark scenes of a clutter level")
     gen.add_argument("level", choices=("easy", "medium", "hard"))
+    gen.add_argument("--task", choices=TASKS, default="pour", help="the shipped task whose scene to vary")
     gen.add_argument("--count", type=int, default=25, help="scenes to write (the paper uses 25)")
     gen.add_argument("--seed", type=int, default=0, help="seed of every random choice")
     gen.add_argument("--out", required=True, help="output folder")
     gen.set_defaults(run=_generate)
-    sim = sub.add_parser("simulate", help="execute a plan file in physics and count the beads poured")
+    sim = sub.add_parser("simulate", help="execute a plan file in physics and count the beads delivered")
     sim.add_argument("plan", help="plan file (JSON, from cmaplan plan --out)")
     sim.add_argument("--seed", type=int, help="seed of the bead placement (default: the plan's seed)")
     sim.add_argument("--gui", action="store_true", help="show the execution in a pybullet window")
     sim.add_argument("--out", help="write the simulation result as JSON here")
     sim.set_defaults(run=_simulate)
     bench = sub.add_parser("bench", help="the paper's benchmark: both methods on generated scenes, simulated")
+    bench.add_argument("--task", choices=TASKS, default="pour", help="the shipped task to benchmark")
     bench.add_argument(
         "--levels", nargs="+", choices=("easy", "medium", "hard"), default=["easy", "medium", "hard"]
     )

@@ -1,17 +1,19 @@
-"""``cmaplan demo``: the paper's pouring experiment on the shipped cluttered scene, planned by both methods.
+"""``cmaplan demo``: the paper's experiment on a task's shipped cluttered scene, planned by both methods.
 
-Loads the scene and the pouring demonstration, plans with the obstacle-aware DMP alone (the paper's
-baseline) and with the hybrid planner, validates both timed trajectories independently, executes them
-in physics (the baseline as far as its IK trace reached even when it failed; the hybrid planner only a
-solved plan) and counts the beads poured into the bowl. It prints a summary per method and writes to
-the report folder:
+Loads the task's default scene (``pour_default``, ``scoop_default``) and its demonstration, plans with
+the obstacle-aware DMP alone (the paper's baseline) and with the hybrid planner, validates both timed
+trajectories independently, executes them in physics (the baseline as far as its IK trace reached even
+when it failed; the hybrid planner only a solved plan) and counts the beads the task's success measure
+counts (poured into the bowl, held in the scoop). It prints a summary per method and writes to the
+report folder:
 
 - ``plan_dmp.json``, ``plan_hybrid.json``: the plans (``cmaplan plan --out``'s format);
 - ``runs.jsonl``: a run record per method (:mod:`cmaplan.report`'s format, ``level`` null);
 - ``summary.json``: the plans' and the executions' figures per method;
-- ``scene.png``: the scene before the motion; ``path_hybrid.png``, ``path_dmp.png``: the planned cup
-  rim path, the motion-planned part in :data:`PLANNED_COLOUR`, the DMP's in :data:`DMP_COLOUR`;
-  ``pour_hybrid_1.png`` .. ``pour_hybrid_4.png``: the hybrid execution at :data:`POUR_FRAMES` of its
+- ``scene.png``: the scene before the motion; ``path_hybrid.png``, ``path_dmp.png``: the planned tool
+  path (the demonstration's tool frame), the motion-planned part in :data:`PLANNED_COLOUR`, the
+  DMP's in :data:`DMP_COLOUR`;
+  ``action_hybrid_1.png`` .. ``action_hybrid_4.png``: the hybrid execution at :data:`ACTION_FRAMES` of its
   trajectory; ``end_hybrid.png``, ``end_dmp.png``: the executions' end states after settling.
 """
 
@@ -24,18 +26,16 @@ import numpy as np
 
 from . import _core, benchmark, render
 from .files import write_atomically, write_json_atomically
-from .planning import PlanningSetup, build_problem, plan, result_to_dict
+from .planning import PlanningSetup, build_problem, plan, result_to_dict, validation_settings
 from .report import METHOD_LABELS, METHODS, check_record
 from .scene import load_scene, scene_path
-from .simulation import PouringSimulation, SimulationResult, SimulationSettings
+from .simulation import ActionSimulation, SimulationResult, SimulationSettings
 
-#: The demo's scene (a shipped one).
-SCENE = "pour_default"
 #: Path markers: the motion-planned part of a trajectory (before the handover) and the DMP's part.
 PLANNED_COLOUR = (0.12, 0.47, 0.71, 1.0)  # blue
 DMP_COLOUR = (1.0, 0.50, 0.05, 1.0)  # orange
 #: When the pictures of the hybrid execution are taken: fractions of its trajectory's duration.
-POUR_FRAMES = (0.25, 0.6, 0.75, 1.0)
+ACTION_FRAMES = (0.25, 0.6, 0.75, 1.0)
 
 
 def write_records(path: Path, records: list[dict]) -> None:
@@ -46,10 +46,10 @@ def write_records(path: Path, records: list[dict]) -> None:
 
 
 def draw_path(
-    simulation: PouringSimulation, setup: PlanningSetup, trajectory: _core.JointTrajectory, handover: int
+    simulation: ActionSimulation, setup: PlanningSetup, trajectory: _core.JointTrajectory, handover: int
 ) -> list[int]:
-    """Markers along a trajectory's tool frame (the cup's rim centre): before ``handover`` in
-    :data:`PLANNED_COLOUR`, from it on in :data:`DMP_COLOUR`. Returns the marker bodies."""
+    """Markers along a trajectory's tool frame (the demonstration's: a cup's rim centre): before
+    ``handover`` in :data:`PLANNED_COLOUR`, from it on in :data:`DMP_COLOUR`. Returns the marker bodies."""
     points = np.asarray(setup.robot.tool_poses(np.asarray(trajectory.positions)))[:, :3, 3]
     handover = min(max(handover, 0), len(points))
     p, client = simulation.p, simulation.client
@@ -58,7 +58,7 @@ def draw_path(
     return markers + render.add_path(p, client, points[handover:], DMP_COLOUR)
 
 
-def picture(simulation: PouringSimulation, camera: render.Camera, path: Path, written: list[Path]) -> None:
+def picture(simulation: ActionSimulation, camera: render.Camera, path: Path, written: list[Path]) -> None:
     """Render a simulation world, write the PNG and note its path in ``written``."""
     written.append(render.write_png(path, render.render(simulation.p, simulation.client, camera)))
 
@@ -74,18 +74,18 @@ def simulate_method(
     written: list[Path],
 ) -> SimulationResult:
     """Execute a trajectory in physics and picture it: its end state (``end_METHOD.png``) and, for the
-    hybrid planner, the execution at :data:`POUR_FRAMES` (``pour_hybrid_K.png``, seen from the side
-    of the bowl by ``render.pour_camera``); the pictures' paths are appended to ``written``."""
-    with PouringSimulation(setup.scene, setup.robot, settings, gui=gui) as simulation:
+    hybrid planner, the execution at :data:`ACTION_FRAMES` (``action_hybrid_K.png``, seen from the side
+    of the target by ``render.action_camera``); the pictures' paths are appended to ``written``."""
+    with ActionSimulation(setup.scene, setup.robot, settings, gui=gui) as simulation:
         duration = float(trajectory.duration)
-        frames = list(POUR_FRAMES) if method == "hybrid" else []
-        close = render.pour_camera(setup.scene, camera.width, camera.height)
+        frames = list(ACTION_FRAMES) if method == "hybrid" else []
+        close = render.action_camera(setup.scene, camera.width, camera.height)
         taken: list[Path] = []
 
         def on_step(t: float) -> None:
             # Each frame once, at the first step at or after its time (the last motion step reaches 1.0).
             if len(taken) < len(frames) and t >= frames[len(taken)] * duration - 1e-9:
-                picture(simulation, close, out / f"pour_{method}_{len(taken) + 1}.png", taken)
+                picture(simulation, close, out / f"action_{method}_{len(taken) + 1}.png", taken)
 
         result = simulation.execute(trajectory, on_step=on_step)
         if len(taken) != len(frames):
@@ -98,11 +98,17 @@ def simulate_method(
 
 
 def run_record(
-    method: str, seed: int, scene_name: str, result: _core.PlanResult, simulated: SimulationResult | None
+    setup: PlanningSetup,
+    method: str,
+    seed: int,
+    scene_name: str,
+    result: _core.PlanResult,
+    simulated: SimulationResult | None,
 ) -> dict:
     """The run record of one method (see :mod:`cmaplan.report`): a single scene, so no clutter level."""
+    task = setup.task
     record = benchmark.new_record(
-        benchmark.run_key("pour", "demo", 0, method, seed), "pour", None, 0, scene_name, method, seed
+        benchmark.run_key(task.name, "demo", 0, method, seed), task, None, 0, scene_name, method, seed
     )
     record.update(benchmark.plan_fields(result))
     if simulated is not None:
@@ -110,7 +116,7 @@ def run_record(
     return record
 
 
-def _report_line(method: str, entry: dict, checked) -> str:
+def _report_line(setup: PlanningSetup, method: str, entry: dict, checked) -> str:
     line = f"  {METHOD_LABELS[method]:>18}: {entry['status']:<12}"
     line += f" computation {entry['computation_seconds']:.3f} s"
     if entry["status"] == "solved":
@@ -124,27 +130,47 @@ def _report_line(method: str, entry: dict, checked) -> str:
     contacts = ", ".join(entry["contacts"]) or "none"
     line += f"\n  {'':>18}  executed {entry['execution_seconds']:.2f} s"
     line += " (as far as the plan reached)" if entry["status"] != "solved" else ""
-    line += f": {beads['bowl']} of {beads['total']} beads in the bowl, contacts: {contacts}"
-    if entry["cup_dropped"]:
-        line += ", the cup was dropped"
+    task = setup.task
+    if task.success.measure == "in_target":
+        line += f": {beads['target']} of {beads['total']} beads in the {task.target.name}"
+    else:
+        line += f": {beads['tool']} of {beads['total']} beads held in the {task.tool.name}"
+        line += f" {entry['tool_height']:.2f} m above the table"
+    line += f" (success from {task.success.min_beads}), contacts: {contacts}"
+    if entry["tool_dropped"]:
+        line += f", the {task.tool.name} was dropped"
     return line
 
 
-def run_demo(seed: int = 0, out: str = "reports/demo", time_limit: float = 10.0, gui: bool = False) -> int:
-    """Plan, validate, execute and picture both methods on the demo's scene (see the module docstring).
+def run_demo(
+    seed: int = 0, out: str = "reports/demo", time_limit: float = 10.0, gui: bool = False, task: str = "pour"
+) -> int:
+    """Plan, validate, execute and picture both methods on a shipped task's default scene (see the
+    module docstring).
 
     ``gui=True`` shows the executions in a pybullet window. Returns 0 when the hybrid plan is solved,
     valid and executed; 1 otherwise.
     """
-    scene_file = scene_path(SCENE)
+    scene_file = scene_path(f"{task}_default")
     scene_name = Path(scene_file).stem
     setup = build_problem(load_scene(scene_file))
     world = setup.problem.world
     folder = Path(out)
     settings = SimulationSettings(seed=seed)
     camera = render.scene_camera(setup.scene)
-    print(f"cmaplan demo: {Path(scene_file).name}: {len(setup.scene.obstacles)} obstacles, seed {seed}")
-    summary = {"scene": str(scene_file), "seed": seed, "beads": settings.beads, "methods": {}}
+    print(
+        f"cmaplan demo: {setup.task.name}, {Path(scene_file).name}: {len(setup.scene.obstacles)} obstacles, "
+        f"seed {seed}"
+    )
+    summary = {
+        "task": setup.task.name,
+        "scene": str(scene_file),
+        "seed": seed,
+        "beads": setup.task.content.count,
+        "measure": setup.task.success.measure,
+        "success_beads": setup.task.success.min_beads,
+        "methods": {},
+    }
     results, checks = {}, {}
     written: list[Path] = []
     for method in METHODS:
@@ -152,8 +178,9 @@ def run_demo(seed: int = 0, out: str = "reports/demo", time_limit: float = 10.0,
         results[method] = result
         checks[method] = None
         if result.solved:
-            validation = _core.ValidationSettings(upright_begin=0, upright_end=result.trajectory_handover + 1)
-            checks[method] = _core.validate_trajectory(world, result.trajectory, validation)
+            checks[method] = _core.validate_trajectory(
+                world, result.trajectory, validation_settings(setup, result)
+            )
         write_json_atomically(folder / f"plan_{method}.json", result_to_dict(result, method, str(scene_file)))
 
     # The pictures before the motion, in a world of their own: the markers never meet an execution.
@@ -177,7 +204,7 @@ def run_demo(seed: int = 0, out: str = "reports/demo", time_limit: float = 10.0,
             if executable
             else None
         )
-        record = run_record(method, seed, scene_name, result, simulated)
+        record = run_record(setup, method, seed, scene_name, result, simulated)
         records.append(record)
         score = result.transition.score
         entry = {
@@ -191,14 +218,16 @@ def run_demo(seed: int = 0, out: str = "reports/demo", time_limit: float = 10.0,
             "valid": None if checked is None else checked.valid,
             "simulated": simulated is not None,
             "beads": record["beads"],
+            "delivered": record["delivered"],
             "contacts": record["contacts"],
-            "moved_obstacles": [] if simulated is None else simulated.moved_obstacles,
-            "cup_dropped": None if simulated is None else simulated.cup_dropped,
-            "max_tracking_error": None if simulated is None else simulated.max_tracking_error,
+            "moved_obstacles": record["moved_obstacles"],
+            "tool_dropped": record["tool_dropped"],
+            "tool_height": None if simulated is None else simulated.tool_height,
+            "max_tracking_error": record["max_tracking_error"],
             "simulation_seconds": record["simulation_seconds"],
         }
         summary["methods"][method] = entry
-        print(_report_line(method, entry, checked))
+        print(_report_line(setup, method, entry, checked))
     write_records(folder / "runs.jsonl", records)
     summary["pictures"] = [path.name for path in written]
     write_json_atomically(folder / "summary.json", summary)

@@ -1,17 +1,20 @@
-"""Random benchmark scenes for the pouring task at three degrees of clutter (paper section V-A, Fig. 5).
+"""Random benchmark scenes at three degrees of clutter (paper section V-A, Fig. 5), for any task.
 
-Every scene keeps the robot, the table, the cup (geometry and grasp), the bowl's geometry and the task
-of a base scene (by default the shipped ``pour_default``) and draws anew:
+Every scene keeps the robot, the table and the task of a base scene (by default the shipped
+``<task>_default``, e.g. ``pour_default``) and draws anew:
 
-1. the bowl, on the table in front of the robot within the arm's comfortable reach;
-2. the cup's start, upright, 0.30-0.50 m from the bowl (the demonstration starts 40 cm away), its
-   side facing the robot so that the hand grasps it radially from the base;
+1. the target (the bowl, the plate), on the table in front of the robot within the arm's comfortable
+   reach;
+2. the tool's start (the cup standing upright, the scoop held at its start height), 0.30-0.50 m from
+   the target (the demonstrations start 22-40 cm away), its x axis pointing away from the robot's
+   base, so that the hand grasps a cup radially;
 3. household clutter: boxes (books, tissue boxes, cereal boxes) and cylinders (cans, jars, bottles)
    standing on the table, their number and size growing with the level, the first few of them in the
-   corridor between the cup and the bowl. None overlaps the cup, another obstacle, the robot's base,
-   a free ring around the bowl that leaves room to pour, or comes near the arm grasping the cup.
+   corridor between the tool and the target. None overlaps the tool, another obstacle, the robot's
+   base, a free ring around the target that leaves room for the action, or comes near the arm
+   grasping the tool.
 
-A draw is accepted only when the robot can grasp the cup: :func:`cmaplan.planning.build_problem`
+A draw is accepted only when the robot can grasp the tool: :func:`cmaplan.planning.build_problem`
 finds an IK solution for the grasp and that start configuration is collision-free. Otherwise the
 next random draw is tried. All draws come from ``numpy.random.default_rng(seed)``, so a seed always
 gives the same scenes, and the first ``k`` scenes of a longer run are the ``k`` scenes of
@@ -32,22 +35,21 @@ from pathlib import Path
 import numpy as np
 
 from . import _core
-from .demonstrations import demonstration_path, load_demonstration
 from .planning import build_problem
-from .scene import GRASP_CUP, Obstacle, Pose, Scene, load_scene, save_scene, scene_path
-from .world import cup_shapes
+from .scene import GRASP_TOOL, Obstacle, Placement, Pose, Scene, load_scene, save_scene, scene_path
+from .world import TOOL, tool_shapes
 
 #: The clutter levels. Per level:
 #:
 #: - ``obstacles``: (fewest, most) obstacles, drawn uniformly;
-#: - ``between``: how many of them are placed in the corridor between the cup's start and the bowl
+#: - ``between``: how many of them are placed in the corridor between the tool's start and the target
 #:   (at least one is; the others only when they fit, otherwise they go around it);
 #: - ``items``: the household objects drawn from (see :data:`ITEMS`), uniformly;
 #: - ``min_tall``: at least this many of them are tall items (bottles, cereal boxes: those reaching
 #:   :data:`TALL_HEIGHT` at scale 1), which stand above the lowest transition height (0.15 m by
-#:   default) and so block the cup's way at carrying height;
+#:   default) and so block the tool's way at carrying height;
 #: - ``scale``: (min, max) of a uniform size factor per object, applied to all its dimensions;
-#: - ``bowl_gap``: free ring around the bowl [m], from its rim to the nearest obstacle.
+#: - ``target_gap``: free ring around the target [m], from its edge to the nearest obstacle.
 LEVELS: dict[str, dict] = {
     "easy": {
         "obstacles": (2, 3),
@@ -55,7 +57,7 @@ LEVELS: dict[str, dict] = {
         "items": ("can", "jar", "book", "tissue_box"),
         "min_tall": 0,
         "scale": (0.8, 1.0),
-        "bowl_gap": 0.10,
+        "target_gap": 0.10,
     },
     "medium": {
         "obstacles": (4, 6),
@@ -63,7 +65,7 @@ LEVELS: dict[str, dict] = {
         "items": ("can", "jar", "book", "book_stack", "tissue_box", "bottle"),
         "min_tall": 1,
         "scale": (0.9, 1.1),
-        "bowl_gap": 0.08,
+        "target_gap": 0.08,
     },
     "hard": {
         "obstacles": (7, 10),
@@ -71,7 +73,7 @@ LEVELS: dict[str, dict] = {
         "items": ("can", "jar", "book_stack", "tissue_box", "bottle", "cereal_box"),
         "min_tall": 3,
         "scale": (1.0, 1.2),
-        "bowl_gap": 0.07,
+        "target_gap": 0.07,
     },
 }
 
@@ -90,26 +92,26 @@ ITEMS: dict[str, tuple[str, tuple[tuple[float, float], ...]]] = {
 #: An item whose height range at scale 1 reaches this is "tall" [m].
 TALL_HEIGHT = 0.20
 
-#: Where the bowl, the cup and the clutter go, in the robot's base frame (x forward, z up) [m, rad].
+#: Where the target, the tool and the clutter go, in the robot's base frame (x forward, z up) [m, rad].
 LAYOUT = {
-    "bowl_reach": (0.35, 0.65),  # bowl centre's distance from the base
-    "bowl_bearing": math.radians(60.0),  # |bearing| of the bowl from the robot's forward axis
-    "cup_from_bowl": (0.30, 0.50),  # cup start's distance from the bowl centre
-    "cup_reach": (0.30, 0.75),  # cup centre's distance from the base
-    "cup_bearing": math.radians(80.0),  # |bearing| of the cup from the robot's forward axis
+    "target_reach": (0.35, 0.65),  # target centre's distance from the base
+    "target_bearing": math.radians(60.0),  # |bearing| of the target from the robot's forward axis
+    "tool_from_target": (0.30, 0.50),  # tool start's distance from the target centre
+    "tool_reach": (0.30, 0.75),  # tool centre's distance from the base
+    "tool_bearing": math.radians(80.0),  # |bearing| of the tool from the robot's forward axis
     "clutter_reach": (0.20, 0.90),  # obstacle centres' distance from the base
-    "clutter_spread": 0.45,  # obstacle centres within this of the cup-bowl midpoint
-    "corridor_half_width": 0.10,  # lateral offset of a corridor obstacle's centre from the cup-bowl line
+    "clutter_spread": 0.45,  # obstacle centres within this of the tool-target midpoint
+    "corridor_half_width": 0.10,  # lateral offset of a corridor obstacle's centre from the tool-target line
     "corridor_yaw_jitter": 0.3,  # a corridor box's yaw from across the corridor
-    "cup_gap": 0.04,  # from the cup's side to any obstacle (the fingers close around it)
-    "arm_gap": 0.02,  # from the arm grasping the cup to any obstacle
+    "tool_gap": 0.04,  # from the tool's footprint to any obstacle (the fingers close around a cup)
+    "arm_gap": 0.02,  # from the arm grasping the tool to any obstacle
     "obstacle_gap": 0.01,  # between two obstacles
     "base_clearance": 0.20,  # from the base axis to any obstacle
     "table_margin": 0.02,  # from the table's edge to anything on it
 }
 
-#: Draws tried before giving up: bowl and cup positions per grasp check, grasp checks (bowl and cup
-#: layouts) per scene, clutter layouts per bowl and cup layout, positions per obstacle.
+#: Draws tried before giving up: target and tool positions per grasp check, grasp checks (target and
+#: tool layouts) per scene, clutter layouts per target and tool layout, positions per obstacle.
 ATTEMPTS = {"positions": 1000, "grasps": 100, "clutters": 20, "places": 60}
 
 __all__ = [
@@ -126,7 +128,9 @@ __all__ = [
 ]
 
 
-def generate_scenes(level: str, count: int, seed: int, base: Scene | None = None) -> list[Scene]:
+def generate_scenes(
+    level: str, count: int, seed: int, base: Scene | None = None, task: str = "pour"
+) -> list[Scene]:
     """Draw ``count`` benchmark scenes of a clutter level.
 
     Parameters
@@ -138,13 +142,15 @@ def generate_scenes(level: str, count: int, seed: int, base: Scene | None = None
     seed : int
         Seed of every random choice (``numpy.random.default_rng(seed)``), at least 0.
     base : Scene, optional
-        Robot, table, cup, bowl geometry and task to keep; the shipped ``pour_default`` by default.
-        Its table must be level and its task a pour.
+        Robot, table and task to keep; the shipped ``<task>_default`` scene by default. Its table must
+        be level.
+    task : str
+        The shipped task whose default scene is the base when ``base`` is None (``"pour"``, ``"scoop"``).
 
     Returns
     -------
     list of Scene
-        Scenes whose ``robot.start`` is ``grasp_cup`` and whose ``seed`` is a per-scene seed drawn
+        Scenes whose ``robot.start`` is ``grasp_tool`` and whose ``seed`` is a per-scene seed drawn
         from ``seed``.
 
     Raises
@@ -157,15 +163,15 @@ def generate_scenes(level: str, count: int, seed: int, base: Scene | None = None
     _check_count(count)
     if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
         raise ValueError(f"expected a seed that is an integer >= 0, got {seed!r}")
-    base = base if base is not None else load_scene(scene_path("pour_default"))
+    base = base if base is not None else load_scene(scene_path(f"{task}_default"))
     frame = _Frame(base)
-    demonstration = load_demonstration(demonstration_path("pour"))
+    demonstration = base.task_definition().load_demonstration()
     rng = np.random.default_rng(int(seed))
     return [_draw_scene(level, params, base, frame, rng, demonstration) for _ in range(count)]
 
 
 def write_scenes(
-    level: str, count: int, seed: int, out_dir: str | Path, base: Scene | None = None
+    level: str, count: int, seed: int, out_dir: str | Path, base: Scene | None = None, task: str = "pour"
 ) -> list[Path]:
     """Generate scenes (see :func:`generate_scenes`) and write them as ``<level>_<index>.yaml``.
 
@@ -176,7 +182,7 @@ def write_scenes(
     list of Path
         The files written, in order.
     """
-    scenes = generate_scenes(level, count, seed, base)
+    scenes = generate_scenes(level, count, seed, base, task)
     folder = Path(out_dir)
     folder.mkdir(parents=True, exist_ok=True)
     paths = []
@@ -278,8 +284,6 @@ class _Frame:
     """The robot's base frame in the plane and the table top, from the base scene."""
 
     def __init__(self, base: Scene):
-        if base.task.type != "pour":
-            raise ValueError(f"expected a base scene with a pour task, got task type {base.task.type!r}")
         table = base.table.pose.matrix()
         if table[2, 2] < math.cos(1e-6):
             raise ValueError("expected a level table (roll and pitch 0) in the base scene")
@@ -326,24 +330,24 @@ def _draw_scene(level, params, base, frame, rng, demonstration) -> Scene:
         )
         if task is None:
             raise ValueError(
-                f"no bowl and cup position fits on the table within reach in {ATTEMPTS['positions']} draws; "
-                "check the base scene's table, robot base pose, cup and bowl radii"
+                f"no target and tool position fits on the table within reach in {ATTEMPTS['positions']} "
+                "draws; check the base scene's table, robot base pose and the task's tool and target sizes"
             )
-        bowl_xy, cup_xy, cup_yaw = task
-        empty = _compose(base, frame, bowl_xy, cup_xy, cup_yaw, (), scene_seed)
+        target_xy, tool_xy, tool_yaw = task
+        empty = _compose(base, frame, target_xy, tool_xy, tool_yaw, (), scene_seed)
         try:
             setup = build_problem(empty, demonstration)
         except ValueError as error:
             rejection = str(error)
             continue
         if not setup.problem.world.is_valid(setup.problem.start):
-            rejection = "the grasping configuration collides with the table or the bowl"
+            rejection = "the grasping configuration collides with the table or the target"
             continue
         arm = _ArmProbe(empty, setup)
         for _ in range(clutters):
-            obstacles = _draw_clutter(params, base, frame, rng, bowl_xy, cup_xy, arm)
+            obstacles = _draw_clutter(params, base, frame, rng, target_xy, tool_xy, arm)
             if obstacles is None:
-                rejection = f"the {level} clutter did not fit around the cup, the bowl and the arm"
+                rejection = f"the {level} clutter did not fit around the tool, the target and the arm"
                 continue
             scene = dataclasses.replace(empty, obstacles=obstacles)
             if _grasp_valid(scene, demonstration):
@@ -351,22 +355,22 @@ def _draw_scene(level, params, base, frame, rng, demonstration) -> Scene:
             rejection = "no collision-free grasp with the obstacles in place"
     raise ValueError(
         f"could not generate a valid {level} scene in {layouts} layouts of {clutters} clutter draws each "
-        f"(last rejection: {rejection}); check the base scene's robot, table and cup"
+        f"(last rejection: {rejection}); check the base scene's robot and table and the task's tool"
     )
 
 
 class _ArmProbe:
-    """The arm holding the cup at its grasping configuration, checked against clutter alone.
+    """The arm holding the tool at its grasping configuration, checked against clutter alone.
 
     The grasp does not depend on the obstacles (IK from the home posture with the scene's seed), so
     an obstacle is admitted only where it stays ``arm_gap`` away from that configuration: clutter is
     placed around the arm instead of whole layouts being rejected. Contacts among the robot's links
-    and the cup are allowed, so the clearance measures the distance to the clutter only.
+    and the tool are allowed, so the clearance measures the distance to the clutter only.
     """
 
     def __init__(self, empty: Scene, setup):
         self.world = _core.CollisionWorld(setup.robot)
-        self.world.attach("cup", cup_shapes(empty, setup.tool_from_cup))
+        self.world.attach(TOOL, tool_shapes(empty, setup.tool_from_body))
         for a, b in itertools.combinations(self.world.body_names, 2):
             self.world.allow_collision(a, b)
         self.q = setup.problem.start
@@ -399,31 +403,37 @@ def _grasp_valid(scene: Scene, demonstration: _core.Demonstration) -> bool:
 
 
 def _draw_task_layout(base: Scene, frame: _Frame, rng: np.random.Generator):
-    """The bowl's centre, the cup's centre and the cup's yaw, or None when the draw misses the table."""
-    reach = LAYOUT["bowl_reach"]
-    bowl = _round(frame.world(rng.uniform(*reach), rng.uniform(-1, 1) * LAYOUT["bowl_bearing"]))
+    """The target's centre, the tool's centre and the tool's yaw, or None when the draw misses the table."""
+    task = base.task_definition()
+    reach = LAYOUT["target_reach"]
+    target = _round(frame.world(rng.uniform(*reach), rng.uniform(-1, 1) * LAYOUT["target_bearing"]))
     margin = LAYOUT["table_margin"]
-    if not frame.on_table(Footprint(bowl, radius=base.bowl.radius), margin):
+    if not frame.on_table(Footprint(target, radius=task.target.footprint_radius()), margin):
         return None
     angle = rng.uniform(-math.pi, math.pi)
-    cup = _round(bowl + rng.uniform(*LAYOUT["cup_from_bowl"]) * np.array([math.cos(angle), math.sin(angle)]))
-    distance, bearing = frame.polar(cup)
-    low, high = LAYOUT["cup_reach"]
-    if not (low <= distance <= high and abs(bearing) <= LAYOUT["cup_bearing"]):
+    tool = _round(
+        target + rng.uniform(*LAYOUT["tool_from_target"]) * np.array([math.cos(angle), math.sin(angle)])
+    )
+    distance, bearing = frame.polar(tool)
+    low, high = LAYOUT["tool_reach"]
+    if not (low <= distance <= high and abs(bearing) <= LAYOUT["tool_bearing"]):
         return None
-    if not frame.on_table(Footprint(cup, radius=base.cup.radius), margin):
+    if not frame.on_table(Footprint(tool, radius=task.tool.footprint_radius()), margin):
         return None
-    # The grasp's approach (the cup frame's x axis) points away from the base: a radial side grasp.
-    return bowl, cup, round(frame.yaw + bearing, 4)
+    # The tool's x axis points away from the base (a cup's grasp approaches along it: a radial side grasp).
+    return target, tool, round(frame.yaw + bearing, 4)
 
 
-def _draw_clutter(params, base, frame, rng, bowl_xy, cup_xy, arm: _ArmProbe) -> tuple[Obstacle, ...] | None:
-    """Obstacles of one level around a bowl, a cup and the arm holding it, or None when one of them
+def _draw_clutter(
+    params, base, frame, rng, target_xy, tool_xy, arm: _ArmProbe
+) -> tuple[Obstacle, ...] | None:
+    """Obstacles of one level around a target, a tool and the arm holding it, or None when one of them
     finds no free place."""
     arm.clear()
+    task = base.task_definition()
     keep_out = [
-        Footprint(cup_xy, radius=base.cup.radius + LAYOUT["cup_gap"]),
-        Footprint(bowl_xy, radius=base.bowl.radius + params["bowl_gap"]),
+        Footprint(tool_xy, radius=task.tool.footprint_radius() + LAYOUT["tool_gap"]),
+        Footprint(target_xy, radius=task.target.footprint_radius() + params["target_gap"]),
         Footprint(frame.origin, radius=LAYOUT["base_clearance"]),
     ]
     placed: list[Footprint] = []
@@ -437,7 +447,7 @@ def _draw_clutter(params, base, frame, rng, bowl_xy, cup_xy, arm: _ArmProbe) -> 
             regions = (True,)
         else:
             regions = (True, False) if index < params["between"] else (False,)
-        context = (frame, rng, bowl_xy, cup_xy, keep_out, placed, arm)
+        context = (frame, rng, target_xy, tool_xy, keep_out, placed, arm)
         obstacle = next(filter(None, (_place(name, item, params, c, *context) for c in regions)), None)
         if obstacle is None:
             return None
@@ -447,10 +457,10 @@ def _draw_clutter(params, base, frame, rng, bowl_xy, cup_xy, arm: _ArmProbe) -> 
     return tuple(obstacles)
 
 
-def _place(name, item, params, in_corridor, frame, rng, bowl_xy, cup_xy, keep_out, placed, arm):
+def _place(name, item, params, in_corridor, frame, rng, target_xy, tool_xy, keep_out, placed, arm):
     """An obstacle at a free place of its region (the corridor or the clutter around), or None."""
     for _ in range(ATTEMPTS["places"]):
-        shape, dims = _draw_shape(item, params, frame, rng, bowl_xy, cup_xy, in_corridor)
+        shape, dims = _draw_shape(item, params, frame, rng, target_xy, tool_xy, in_corridor)
         if shape is None or not _free(shape, frame, keep_out, placed):
             continue
         obstacle = _obstacle(name, item, shape, dims, frame.top)
@@ -473,24 +483,24 @@ def _is_tall(item: str) -> bool:
     return ITEMS[item][1][-1][1] >= TALL_HEIGHT
 
 
-def _draw_shape(item, params, frame, rng, bowl_xy, cup_xy, in_corridor):
+def _draw_shape(item, params, frame, rng, target_xy, tool_xy, in_corridor):
     """A footprint and the (rounded) dimensions of one item at a random place of its region."""
     kind, ranges = ITEMS[item]
     scale = rng.uniform(*params["scale"])
     dims = tuple(round(float(rng.uniform(*r)) * scale, 3) for r in ranges)
     yaw = float(rng.uniform(0.0, math.pi))
     if in_corridor:
-        along = bowl_xy - cup_xy
+        along = target_xy - tool_xy
         across = np.array([-along[1], along[0]]) / np.linalg.norm(along)
         offset = rng.uniform(-1, 1) * LAYOUT["corridor_half_width"]
-        centre = cup_xy + rng.uniform(0.0, 1.0) * along + offset * across
+        centre = tool_xy + rng.uniform(0.0, 1.0) * along + offset * across
         # A box stands across the corridor, its thinner side along it, like a wall in the way.
         thin = 0.0 if dims[0] <= dims[1] else math.pi / 2
         yaw = math.atan2(along[1], along[0]) + thin + rng.uniform(-1, 1) * LAYOUT["corridor_yaw_jitter"]
     else:
         radius = LAYOUT["clutter_spread"] * math.sqrt(rng.uniform())
         angle = rng.uniform(-math.pi, math.pi)
-        centre = (bowl_xy + cup_xy) / 2 + radius * np.array([math.cos(angle), math.sin(angle)])
+        centre = (target_xy + tool_xy) / 2 + radius * np.array([math.cos(angle), math.sin(angle)])
         low, high = LAYOUT["clutter_reach"]
         if not low <= frame.polar(centre)[0] <= high:
             return None, dims
@@ -520,16 +530,17 @@ def _obstacle(name: str, item: str, shape: Footprint, dims: tuple, top: float) -
     return Obstacle(name=name, type="box", size=dims, pose=pose)
 
 
-def _compose(base, frame, bowl_xy, cup_xy, cup_yaw, obstacles, seed) -> Scene:
+def _compose(base, frame, target_xy, tool_xy, tool_yaw, obstacles, seed) -> Scene:
     top = frame.top
-    cup = dataclasses.replace(
-        base.cup, pose=Pose(xyz=(float(cup_xy[0]), float(cup_xy[1]), top), rpy=(0.0, 0.0, float(cup_yaw)))
+    height = top + base.task_definition().tool.start_height
+    tool = Placement(
+        pose=Pose(xyz=(float(tool_xy[0]), float(tool_xy[1]), height), rpy=(0.0, 0.0, float(tool_yaw)))
     )
-    bowl = dataclasses.replace(
-        base.bowl, pose=Pose(xyz=(float(bowl_xy[0]), float(bowl_xy[1]), top), rpy=(0.0, 0.0, 0.0))
+    target = Placement(pose=Pose(xyz=(float(target_xy[0]), float(target_xy[1]), top), rpy=(0.0, 0.0, 0.0)))
+    robot = dataclasses.replace(base.robot, start=GRASP_TOOL)
+    return dataclasses.replace(
+        base, robot=robot, tool=tool, target=target, obstacles=tuple(obstacles), seed=seed
     )
-    robot = dataclasses.replace(base.robot, start=GRASP_CUP)
-    return dataclasses.replace(base, robot=robot, cup=cup, bowl=bowl, obstacles=tuple(obstacles), seed=seed)
 
 
 def _round(point: np.ndarray) -> np.ndarray:

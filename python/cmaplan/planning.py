@@ -1,9 +1,10 @@
-"""From a scene and a demonstration to a planned complex motor action.
+"""From a scene and its task to a planned complex motor action.
 
-``build_problem`` gathers what the C++ planner needs: the robot holding the cup by its rim frame (the
-frame the pouring demonstration is recorded in), the collision world, the obstacles as DMP
+``build_problem`` gathers what the C++ planner needs from the scene and the task it names: the robot
+holding the tool by the demonstration's tool frame, the collision world, the obstacles as DMP
 potentials, the trained DMP and the task space regions; ``plan`` runs the hybrid planner or the DMP
-baseline on it.
+baseline on it. Nothing here knows a particular task: pouring and scooping differ only in their task
+files.
 """
 
 from __future__ import annotations
@@ -16,8 +17,8 @@ from pathlib import Path
 import numpy as np
 
 from . import _core
-from .demonstrations import demonstration_path, load_demonstration
 from .scene import Scene
+from .task import TaskDefinition
 from .world import PANDA_HOME, collision_world, translation
 
 METHODS = ("hybrid", "dmp")
@@ -25,12 +26,6 @@ METHODS = ("hybrid", "dmp")
 #: The plan files ``cmaplan plan --out`` writes and ``load_plan`` reads.
 PLAN_FORMAT = "cmaplan-plan"
 PLAN_VERSION = 1
-
-#: A rollout may lean the cup at most this far from upright [rad] ...
-POUR_SPILL_TILT = float(np.radians(45.0))
-#: ... until its rim centre is within the bowl's radius plus this margin [m] of the rollout's goal
-#: (horizontally; the goal is the demonstration's end over the near side of the bowl).
-POUR_SPILL_MARGIN = 0.02
 
 
 def _yaw_rotation(yaw: float) -> np.ndarray:
@@ -62,15 +57,11 @@ class PlanningSetup:
     """A scene turned into a planning problem, with what the simulator and reports need."""
 
     scene: Scene
+    task: TaskDefinition
     problem: _core.MotorActionProblem
-    robot: _core.RobotModel  # tool frame: the cup's rim centre
-    tool_from_cup: np.ndarray  # the cup's base frame in the tool frame
+    robot: _core.RobotModel  # tool frame: the demonstration's tool frame
+    tool_from_body: np.ndarray  # the tool's body frame in the robot's tool frame
     demonstration: _core.Demonstration
-
-
-def default_dmp_settings() -> _core.DmpSettings:
-    """Pouring generalises by a rotation about the vertical: 'up' must stay up."""
-    return _core.DmpSettings(generalisation=_core.Generalisation.Z_ROTATION_DILATATION)
 
 
 def default_timing() -> _core.TimingSettings:
@@ -80,36 +71,41 @@ def default_timing() -> _core.TimingSettings:
     return _core.TimingSettings(velocity_scale=0.7, acceleration_scale=0.5)
 
 
-def default_planner_settings() -> _core.HybridPlannerSettings:
-    """The planner's defaults with :func:`default_timing`."""
+def default_planner_settings(task: TaskDefinition | None = None) -> _core.HybridPlannerSettings:
+    """The planner's defaults with :func:`default_timing`, and the task's constraint and score weights."""
     settings = _core.HybridPlannerSettings()
     settings.timing = default_timing()
+    if task is not None:
+        settings.constrained = task.constraint.type == "upright"
+        settings.constraint_tolerance = task.constraint.tolerance
+        sampler = settings.sampler
+        sampler.score = task.score_settings()
+        settings.sampler = sampler
     return settings
 
 
 def grasp_configuration(
-    scene: Scene, robot: _core.RobotModel, tool_from_cup: np.ndarray, seed: int
+    scene: Scene, robot: _core.RobotModel, tool_from_body: np.ndarray, seed: int, name: str = "tool"
 ) -> np.ndarray:
-    """IK to the cup's start pose, nearest the home posture (the planner checks it for collision)."""
+    """IK to the tool's start pose, nearest the home posture (the planner checks it for collision)."""
     settings = _core.IkSettings(mode=_core.IkMode.DISTANCE, timeout=0.0, max_restarts=200, seed=seed)
-    target = scene.cup.pose.matrix() @ np.linalg.inv(tool_from_cup)
+    target = scene.tool.pose.matrix() @ np.linalg.inv(tool_from_body)
     result = _core.IkSolver(robot, settings).solve(target, PANDA_HOME)
     if not result.success:
-        raise ValueError("no IK solution grasps the cup at its start pose; move the cup within reach")
+        raise ValueError(f"no IK solution grasps the {name} at its start pose; move the {name} within reach")
     return result.q
 
 
-def build_problem(scene: Scene, demonstration: _core.Demonstration | None = None) -> PlanningSetup:
-    """The planning problem of a pouring scene (see the module docstring)."""
-    if scene.task.type != "pour":
-        raise ValueError(
-            f"task type {scene.task.type!r} is not supported by this planner yet (expected 'pour')"
-        )
-    demo = demonstration or load_demonstration(demonstration_path("pour"))
-    cup = scene.cup
-    tool_from_cup = translation(0.0, 0.0, -cup.height)  # the demonstration's tool frame is the rim centre
-    robot = scene.robot_model().with_tool(scene.cup.grasp.matrix() @ np.linalg.inv(tool_from_cup))
-    world = collision_world(scene, robot, tool_from_cup)
+def build_problem(
+    scene: Scene, demonstration: _core.Demonstration | None = None, task: TaskDefinition | None = None
+) -> PlanningSetup:
+    """The planning problem of a scene and its task (see the module docstring); ``task`` replaces the
+    scene's task when given."""
+    task = task or scene.task_definition()
+    demo = demonstration or task.load_demonstration()
+    tool_from_body = task.tool_from_body()
+    robot = scene.robot_model().with_tool(task.tool.grasp.matrix() @ np.linalg.inv(tool_from_body))
+    world = collision_world(scene, robot, tool_from_body, task)
     obstacles = [
         ("box", np.asarray(o.size), o.pose.matrix())
         if o.type == "box"
@@ -117,40 +113,40 @@ def build_problem(scene: Scene, demonstration: _core.Demonstration | None = None
         for o in scene.obstacles
     ]
     potential = _core.ObstaclePotential(obstacles)
-    control_points = np.array(
-        [
-            [0.0, 0.0, -cup.height / 2],  # cup body
-            [cup.radius, 0.0, 0.0],  # rim, both sides
-            [-cup.radius, 0.0, 0.0],
-            np.linalg.inv(robot.tool)[:3, 3],  # the hand: the tip link's origin in the tool frame
-        ]
-    )
-    dmp = _core.CartesianDmp(default_dmp_settings())
+    hand = np.linalg.inv(robot.tool)[:3, 3]  # the tip link's origin in the tool frame
+    control_points = np.array([*task.tool.control_points, hand])
+    dmp = _core.CartesianDmp(task.dmp_settings())
     dmp.imitate(demo.t, demo.poses)
 
-    bowl = scene.bowl.pose.matrix()
+    target = scene.target.pose.matrix()
     final = demo.poses[-1]
-    tilt = float(np.arccos(np.clip(final[2, 2], -1.0, 1.0)))
-    goal_overrides = dict(height=float(final[2, 3]), tilt=tilt, cup_height=0.0)
-    goal_settings = _core.PouringGoalSettings(**goal_overrides)
-    goal_region = _core.pouring_goal_region(bowl, goal_settings)
-    transition_region = _core.pouring_transition_region(bowl, scene.task.transition_settings())
+    goal_region = task.goal_region(target, final)
+    transition_region = task.transition.tsr(target)
 
     start = (
-        grasp_configuration(scene, robot, tool_from_cup, scene.seed)
+        grasp_configuration(scene, robot, tool_from_body, scene.seed, task.tool.name)
         if isinstance(scene.robot.start, str)
         else np.asarray(scene.robot.start, dtype=float)
     )
-    # The baseline's goal: the demonstration's final pose over the bowl, facing away from the cup.
-    cup_start = (robot.tool_pose(start))[:3, 3]
-    approach = bowl[:3, 3] - cup_start
+    upright = np.asarray(task.upright_axis)
+    heading = None if task.heading_axis is None else np.asarray(task.heading_axis)
+    # The baseline's goal: the demonstration's final pose relative to the target, facing the way the
+    # tool comes from.
+    start_pose = robot.tool_pose(start)
+    approach = target[:3, 3] - start_pose[:3, 3]
     yaw = float(np.arctan2(approach[1], approach[0]))
-    nominal_goal = translation(*bowl[:3, 3]) @ _yaw_rotation(yaw) @ translation(final[0, 3], 0.0, final[2, 3])
-    # The demonstration's final tilt toward the bowl, reached from the start orientation by tilting
-    # only (the cup's spin about its axis is the start's, as in the transition sampler).
-    start_rotation = robot.tool_pose(start)[:3, :3]
-    goal_axis = _yaw_rotation(yaw)[:3, :3] @ final[:3, 2]
-    nominal_goal[:3, :3] = _minimal_rotation(start_rotation[:, 2], goal_axis) @ start_rotation
+    nominal_goal = (
+        translation(*target[:3, 3]) @ _yaw_rotation(yaw) @ translation(final[0, 3], 0.0, final[2, 3])
+    )
+    if heading is None:
+        # The demonstration's final lean, reached from the start orientation by tilting only (the
+        # tool's spin about its upright axis is the start's, as in the transition sampler).
+        start_rotation = start_pose[:3, :3]
+        goal_axis = _yaw_rotation(yaw)[:3, :3] @ final[:3, :3] @ upright
+        nominal_goal[:3, :3] = _minimal_rotation(start_rotation @ upright, goal_axis) @ start_rotation
+    else:
+        nominal_goal[:3, :3] = _yaw_rotation(yaw)[:3, :3] @ final[:3, :3]
+    spill = task.spill
     problem = _core.MotorActionProblem(
         robot=robot,
         world=world,
@@ -161,12 +157,13 @@ def build_problem(scene: Scene, demonstration: _core.Demonstration | None = None
         goal_region=goal_region,
         nominal_goal=nominal_goal,
         start=start,
-        upright_axis=np.array([0.0, 0.0, 1.0]),
-        spill_radius=scene.bowl.radius + POUR_SPILL_MARGIN,
-        spill_tilt=POUR_SPILL_TILT,
-        goal_approach_offset=-float(final[0, 3]),  # the demonstration ends this far before the bowl's axis
+        upright_axis=upright,
+        spill_radius=0.0 if spill is None else spill.radius,
+        spill_tilt=np.pi if spill is None else spill.tilt,
+        goal_approach_offset=-float(final[0, 3]),  # the demonstration ends this far before the target's axis
+        heading_axis=heading,
     )
-    return PlanningSetup(scene, problem, robot, tool_from_cup, demo)
+    return PlanningSetup(scene, task, problem, robot, tool_from_body, demo)
 
 
 def plan(
@@ -179,12 +176,21 @@ def plan(
     """Plan with the hybrid planner (``"hybrid"``) or the obstacle-aware DMP alone (``"dmp"``)."""
     if method not in METHODS:
         raise ValueError(f"unknown method {method!r}; expected one of: {', '.join(METHODS)}")
-    settings = settings or default_planner_settings()
+    settings = settings or default_planner_settings(setup.task)
     settings.seed = seed
     settings.time_limit = time_limit
     if method == "dmp":
         return _core.plan_dmp_baseline(setup.problem, settings.sampler, seed, settings.timing)
     return _core.HybridPlanner(setup.problem, settings).solve()
+
+
+def validation_settings(setup: PlanningSetup, result: _core.PlanResult) -> _core.ValidationSettings:
+    """How to re-check a plan independently of the planner: every state and edge, the limits, and
+    (when the task keeps a constraint) the tool's upright axis vertical over the motion-planned part."""
+    settings = _core.ValidationSettings(upright_axis=np.asarray(setup.task.upright_axis))
+    if setup.task.constraint.type == "upright":
+        settings.upright_begin, settings.upright_end = 0, result.trajectory_handover + 1
+    return settings
 
 
 def result_to_dict(result: _core.PlanResult, method: str, scene_file: str | None = None) -> dict:

@@ -40,33 +40,35 @@ class Camera:
             raise ValueError(f"Camera.fov: expected 1..170 degrees, got {self.fov!r}")
 
 
-#: How far the camera turns from straight in front of the robot toward the bowl's side [deg].
+#: How far the camera turns from straight in front of the robot toward the target's side [deg].
 SIDE_ANGLE = 5.0
-#: How far the camera looks down [deg]: enough to see the cup and the bowl over the clutter.
+#: How far the camera looks down [deg]: enough to see the tool and the target over the clutter.
 SCENE_PITCH = -45.0
 #: The height the camera looks at [m]: about the middle of the arm's reach over the table.
 TARGET_HEIGHT = 0.3
 
 
 def scene_camera(scene, width: int = 800, height: int = 600) -> Camera:
-    """A camera that frames the robot, the cup, the bowl and the clutter, the bowl unobstructed.
+    """A camera that frames the robot, the tool, the target and the clutter, the target unobstructed.
 
     It stands in front of the robot, facing it across the table, turned by :data:`SIDE_ANGLE` toward
-    the side the robot pours to (the bowl's side of the cup), and looks down by :data:`SCENE_PITCH`
-    at the middle of the robot's base, the cup, the bowl and the obstacles, :data:`TARGET_HEIGHT` above
+    the side the robot acts on (the target's side of the tool), and looks down by :data:`SCENE_PITCH`
+    at the middle of the robot's base, the tool, the target and the obstacles, :data:`TARGET_HEIGHT` above
     the table, from far enough that the arm raised over them stays in the picture.
     """
     base = np.asarray(scene.robot.base_pose.xyz, dtype=float)
-    cup = np.asarray(scene.cup.pose.xyz, dtype=float)
-    bowl = np.asarray(scene.bowl.pose.xyz, dtype=float)
-    points = np.asarray([base, cup, bowl, *(o.pose.xyz for o in scene.obstacles)], dtype=float)
+    tool = np.asarray(scene.tool.pose.xyz, dtype=float)
+    target = np.asarray(scene.target.pose.xyz, dtype=float)
+    points = np.asarray([base, tool, target, *(o.pose.xyz for o in scene.obstacles)], dtype=float)
     low, high = points[:, :2].min(axis=0), points[:, :2].max(axis=0)
     centre = (low + high) / 2
     half_diagonal = float(np.linalg.norm(high - low)) / 2
-    forward = (cup[:2] + bowl[:2]) / 2 - base[:2]  # the robot looks at the cup and the bowl
+    forward = (tool[:2] + target[:2]) / 2 - base[:2]  # the robot looks at the tool and the target
     if np.linalg.norm(forward) < 1e-9:
         forward = np.array([1.0, 0.0])
-    side = np.sign(forward[0] * (bowl - cup)[1] - forward[1] * (bowl - cup)[0]) or 1.0  # bowl left: +1
+    side = (
+        np.sign(forward[0] * (target - tool)[1] - forward[1] * (target - tool)[0]) or 1.0
+    )  # target left: +1
     # pybullet's yaw 0 puts the camera on the -y side looking along +y: the camera's azimuth is yaw - 90.
     azimuth = np.degrees(np.arctan2(forward[1], forward[0])) + side * SIDE_ANGLE
     return Camera(
@@ -79,15 +81,15 @@ def scene_camera(scene, width: int = 800, height: int = 600) -> Camera:
     )
 
 
-def pour_camera(scene, width: int = 800, height: int = 600) -> Camera:
-    """A close camera on the bowl, looking along the way the cup comes from, so that the pour (the
-    cup over the bowl, the beads falling into it) is seen from the side."""
-    cup = np.asarray(scene.cup.pose.xyz, dtype=float)
-    bowl = np.asarray(scene.bowl.pose.xyz, dtype=float)
-    approach = bowl[:2] - cup[:2]
+def action_camera(scene, width: int = 800, height: int = 600) -> Camera:
+    """A close camera on the target, looking along the way the tool comes from, so that the action
+    (the cup over the bowl and the beads falling into it, the scoop in the plate) is seen from the side."""
+    tool = np.asarray(scene.tool.pose.xyz, dtype=float)
+    target = np.asarray(scene.target.pose.xyz, dtype=float)
+    approach = target[:2] - tool[:2]
     azimuth = np.degrees(np.arctan2(approach[1], approach[0])) if np.linalg.norm(approach) > 1e-9 else 0.0
     return Camera(
-        target=(float(bowl[0]), float(bowl[1]), float(bowl[2]) + 0.18),
+        target=(float(target[0]), float(target[1]), float(target[2]) + 0.18),
         distance=0.95,
         yaw=float(azimuth),
         pitch=-22.0,
@@ -175,13 +177,13 @@ def add_path(
 
 def start_simulation(setup, settings=None, gui: bool = False):
     """A planning setup's scene in a simulation world of its own, before any motion: the robot at the
-    problem's start configuration holding the cup, the beads settled in the cup (as an execution begins).
+    problem's start configuration holding the tool, the beads settled (as an execution begins).
 
     The world is for pictures: drawing in it (markers) changes no execution. Close it when done.
     """
-    from .simulation import PouringSimulation
+    from .simulation import ActionSimulation
 
-    simulation = PouringSimulation(setup.scene, setup.robot, settings, gui=gui)
+    simulation = ActionSimulation(setup.scene, setup.robot, settings, gui=gui)
     try:
         simulation.prepare(np.asarray(setup.problem.start, dtype=float))
     except BaseException:
@@ -194,7 +196,7 @@ def render_scene(scene_file_or_scene, out_png: str | Path, camera: Camera | None
     """Picture a scene before the motion (``cmaplan render SCENE --out PNG``).
 
     ``scene_file_or_scene`` is a scene file or a loaded :class:`~cmaplan.scene.Scene`. The robot stands at
-    its start configuration (the scene's joint angles, or the IK grasp of the cup) holding the cup with
+    its start configuration (the scene's joint angles, or the IK grasp of the tool) holding the tool with
     the beads in it; ``camera`` defaults to :func:`scene_camera`. Returns the PNG's path.
     """
     from .planning import build_problem

@@ -1,20 +1,27 @@
 """Benchmark reports: run records turned into the paper's Fig. 5 and Table I (section V-A).
 
-The benchmark writes one JSON object per run to a JSON Lines file (format ``cmaplan-run``, version 1)::
+The benchmark writes one JSON object per run to a JSON Lines file (format ``cmaplan-run``, version 2)::
 
-    {"format": "cmaplan-run", "version": 1, "key": "pour/easy/07/hybrid/0", "task": "pour",
+    {"format": "cmaplan-run", "version": 2, "key": "pour/easy/07/hybrid/0", "task": "pour",
      "level": "easy", "scene_index": 7, "scene": "easy_07", "method": "hybrid", "seed": 0,
      "status": "solved", "message": "...", "computation_seconds": 0.21, "execution_seconds": 8.4,
-     "beads": {"total": 50, "bowl": 47, "cup": 1, "elsewhere": 2},
-     "contacts": ["water_bottle"], "simulation_seconds": 3.1,
+     "measure": "in_target", "success_beads": 45,
+     "beads": {"total": 50, "target": 47, "tool": 1, "elsewhere": 2}, "delivered": 47,
+     "contacts": ["water_bottle"], "moved_obstacles": [], "tool_dropped": false,
+     "max_tracking_error": 0.012, "simulation_seconds": 3.1,
      "versions": {"cmaplan": "0.1.0", "pybullet": "3.2.7", "python": "3.11.7"}}
+
+``measure`` and ``success_beads`` are the task's success measure (``in_target``: beads delivered into
+the target, as poured; ``in_tool``: beads held by the tool, as scooped) and the fewest beads that count
+as success; ``delivered`` is the count the measure takes from ``beads``.
 
 ``level`` is one of the clutter levels, or ``null`` for a run on a single scene of no level (the pouring
 scene of ``cmaplan demo``): such runs are grouped under :data:`NO_LEVEL` in the figure, the table and the
 summary, after the levels.
 
-``beads`` and ``execution_seconds`` are ``null`` for a run that was not simulated because it was not
-solved (``simulation_seconds`` may be ``null`` then too); such a run poured 0 beads. A simulated run
+``beads``, ``delivered``, ``tool_dropped``, ``max_tracking_error`` and ``execution_seconds`` are ``null``
+for a run that was not simulated because it was not solved (``simulation_seconds`` may be ``null`` then
+too); such a run delivered 0 beads. A simulated run
 has an ``execution_seconds``, and its bead counts add up to ``total``. Times are seconds, never negative.
 
 :func:`load_records` reads the file strictly: every line is one record with exactly the keys above, of
@@ -24,11 +31,11 @@ naming the file, the line and the key, e.g.
 
 From the records:
 
-- :func:`cumulative_counts`: for each bead count ``b``, the runs with at least ``b`` beads in the bowl
+- :func:`cumulative_counts`: for each bead count ``b``, the runs that delivered at least ``b`` beads
   (one curve of Fig. 5, bottom row); :func:`plot_fig5` draws them per clutter level.
 - :func:`table_one`: per clutter level and method, the mean computation and execution times over the
-  runs with at least one bead in the bowl (Table I), plus the runs that reached the success threshold
-  (90 % of the beads) and the mean beads poured; :func:`table_one_markdown`, :func:`write_table_csv`.
+  runs that delivered at least one bead (Table I), plus the runs that reached the task's success
+  threshold and the mean beads delivered; :func:`table_one_markdown`, :func:`write_table_csv`.
 - :func:`write_report`: all of it into a folder (``cmaplan report RUNS.jsonl --out DIR``).
 """
 
@@ -51,7 +58,7 @@ from .files import write_atomically
 from .generate import LEVELS
 
 RECORD_FORMAT = "cmaplan-run"
-RECORD_VERSION = 1
+RECORD_VERSION = 2
 SUMMARY_FORMAT = "cmaplan-report"
 SUMMARY_VERSION = 1
 
@@ -63,10 +70,10 @@ METHOD_LABELS = {"dmp": "obstacle-aware DMP", "hybrid": "hybrid planner"}
 METHOD_COLOURS = {"dmp": "tab:orange", "hybrid": "tab:blue"}
 #: The status of a run that planned.
 SOLVED = "solved"
-#: A run succeeds when at least this percentage of the cup's beads ends up in the bowl.
-SUCCESS_PERCENT = 90
-#: The beads in the cup when no record says otherwise (the paper's 50).
+#: The beads of a run when no record says otherwise (the paper's 50).
 DEFAULT_BEADS = 50
+#: What the success measures count, for the figure and the table.
+MEASURE_LABELS = {"in_target": "beads in the target", "in_tool": "beads held by the tool"}
 #: How the figure, the table and the summary name the group of runs whose ``level`` is null.
 NO_LEVEL = "no level"
 #: Size of one panel of Fig. 5 [inches] and the figure's resolution [dots per inch].
@@ -80,10 +87,9 @@ __all__ = [
     "PANEL_SIZE",
     "RecordError",
     "RunRecords",
-    "SUCCESS_PERCENT",
     "TableRow",
     "bead_total",
-    "beads_in_bowl",
+    "delivered",
     "check_record",
     "cumulative_counts",
     "level_label",
@@ -164,15 +170,15 @@ def _check_beads(beads: Any) -> None:
         return
     if not isinstance(beads, dict):
         raise RecordError(f"key 'beads': expected an object or null, found {_found(beads)}")
-    parts = ("total", "bowl", "cup", "elsewhere")
+    parts = ("total", "target", "tool", "elsewhere")
     _check_keys(beads, parts, "beads.")
     for part in parts:
         _check_type(f"beads.{part}", beads[part], _INTEGER)
         _check_non_negative(f"beads.{part}", beads[part])
-    placed = beads["bowl"] + beads["cup"] + beads["elsewhere"]
+    placed = beads["target"] + beads["tool"] + beads["elsewhere"]
     if placed != beads["total"]:
         raise RecordError(
-            f"key 'beads': expected bowl + cup + elsewhere = total ({beads['total']}), found {placed}"
+            f"key 'beads': expected target + tool + elsewhere = total ({beads['total']}), found {placed}"
         )
 
 
@@ -200,16 +206,22 @@ _FIELDS = {
     "message": _STRING,
     "computation_seconds": _NUMBER,
     "execution_seconds": _NUMBER,
+    "measure": _STRING,
+    "success_beads": _INTEGER,
     "beads": None,
+    "delivered": _INTEGER,
     "contacts": None,
+    "moved_obstacles": None,
+    "tool_dropped": None,
+    "max_tracking_error": _NUMBER,
     "simulation_seconds": _NUMBER,
     "versions": None,
 }
-_NULLABLE = {"level", "execution_seconds", "simulation_seconds"}
+_NULLABLE = {"level", "execution_seconds", "simulation_seconds", "delivered", "max_tracking_error"}
 
 
 def check_record(record: Any) -> None:
-    """Raise :class:`RecordError` unless ``record`` is a valid run record (format version 1)."""
+    """Raise :class:`RecordError` unless ``record`` is a valid run record (format version 2)."""
     if not isinstance(record, dict):
         raise RecordError(f"expected a JSON object, found {_found(record)}")
     _check_keys(record, tuple(_FIELDS))
@@ -223,14 +235,44 @@ def check_record(record: Any) -> None:
     if record["level"] is not None:
         _check_choice("level", record["level"], tuple(LEVELS))
     _check_choice("method", record["method"], METHODS)
-    for key in ("scene_index", "computation_seconds", "execution_seconds", "simulation_seconds"):
+    _check_choice("measure", record["measure"], tuple(MEASURE_LABELS))
+    for key in (
+        "scene_index",
+        "computation_seconds",
+        "execution_seconds",
+        "simulation_seconds",
+        "success_beads",
+        "delivered",
+        "max_tracking_error",
+    ):
         _check_non_negative(key, record[key])
     _check_beads(record["beads"])
-    if record["beads"] is not None and record["execution_seconds"] is None:
-        raise RecordError("key 'execution_seconds': expected a number for a simulated run, found null")
-    contacts = record["contacts"]
-    if not isinstance(contacts, list) or not all(isinstance(c, str) for c in contacts):
-        raise RecordError(f"key 'contacts': expected a list of strings, found {_found(contacts)}")
+    beads = record["beads"]
+    simulated = {
+        "execution_seconds": record["execution_seconds"],
+        "delivered": record["delivered"],
+        "max_tracking_error": record["max_tracking_error"],
+        "tool_dropped": record["tool_dropped"],
+    }
+    for key, value in simulated.items():
+        if (beads is None) != (value is None):
+            expected = "a value for a simulated run" if beads is not None else "null for a run not simulated"
+            raise RecordError(f"key '{key}': expected {expected}, found {_found(value)}")
+    if record["tool_dropped"] is not None and not isinstance(record["tool_dropped"], bool):
+        raise RecordError(
+            f"key 'tool_dropped': expected a boolean or null, found {_found(record['tool_dropped'])}"
+        )
+    if beads is not None:
+        most = beads["target"] if record["measure"] == "in_target" else beads["tool"]
+        if record["delivered"] > most:
+            part = "target" if record["measure"] == "in_target" else "tool"
+            raise RecordError(
+                f"key 'delivered': expected at most beads.{part} ({most}), found {record['delivered']}"
+            )
+    for key in ("contacts", "moved_obstacles"):
+        names = record[key]
+        if not isinstance(names, list) or not all(isinstance(c, str) for c in names):
+            raise RecordError(f"key '{key}': expected a list of strings, found {_found(names)}")
     versions = record["versions"]
     if not isinstance(versions, dict) or not all(isinstance(v, str) for v in versions.values()):
         raise RecordError(f"key 'versions': expected an object of strings, found {_found(versions)}")
@@ -315,18 +357,31 @@ def load_records(path: str | os.PathLike, allow_partial_tail: bool = False) -> R
 # Fig. 5 and Table I.
 
 
-def beads_in_bowl(record: dict) -> int:
-    """The beads a run poured into the bowl: 0 when it was not simulated."""
-    return 0 if record["beads"] is None else record["beads"]["bowl"]
+def delivered(record: dict) -> int:
+    """The beads a run delivered under its task's measure: 0 when it was not simulated."""
+    return 0 if record["delivered"] is None else record["delivered"]
 
 
-def success_beads(total: int) -> int:
-    """The fewest beads in the bowl that count as success: ``SUCCESS_PERCENT`` of ``total``, rounded up."""
-    return -(-total * SUCCESS_PERCENT // 100)
+def _common(records: Iterable[dict], key: str) -> Any:
+    values = sorted({r[key] for r in records})
+    if len(values) > 1:
+        raise ValueError(f"expected the same {key} in every run, found {values}")
+    return values[0] if values else None
+
+
+def success_beads(records: Iterable[dict]) -> int:
+    """The fewest delivered beads that count as success, the same in every run."""
+    value = _common(records, "success_beads")
+    return DEFAULT_BEADS if value is None else value
+
+
+def measure(records: Iterable[dict]) -> str:
+    """The success measure, the same in every run (``in_target`` when there are none)."""
+    return _common(records, "measure") or "in_target"
 
 
 def bead_total(records: Iterable[dict]) -> int:
-    """The beads in the cup, the same for every simulated run; :data:`DEFAULT_BEADS` when none was.
+    """The beads of a run, the same for every simulated run; :data:`DEFAULT_BEADS` when none was.
 
     Raises ``ValueError`` when runs disagree: their curves and success rates would not compare.
     """
@@ -355,8 +410,8 @@ def _select(records: Iterable[dict], method: str, level: str | None) -> list[dic
 def cumulative_counts(
     records: Iterable[dict], method: str, level: str | None, total: int = DEFAULT_BEADS
 ) -> np.ndarray:
-    """For each bead count ``b`` in ``0..total``, the runs of ``method`` at ``level`` with at least
-    ``b`` beads in the bowl (a run that was not simulated poured 0 beads).
+    """For each bead count ``b`` in ``0..total``, the runs of ``method`` at ``level`` that delivered at
+    least ``b`` beads (a run that was not simulated delivered 0).
 
     Returns
     -------
@@ -365,25 +420,25 @@ def cumulative_counts(
     """
     if total < 0:
         raise ValueError(f"expected total >= 0, got {total}")
-    poured = np.array([beads_in_bowl(r) for r in _select(records, method, level)], dtype=np.int64)
+    poured = np.array([delivered(r) for r in _select(records, method, level)], dtype=np.int64)
     b = np.arange(total + 1)
     return (poured[None, :] >= b[:, None]).sum(axis=1)
 
 
 @dataclass(frozen=True)
 class TableRow:
-    """One clutter level and method of Table I (times over the runs that poured at least one bead)."""
+    """One clutter level and method of Table I (times over the runs that delivered at least one bead)."""
 
     level: str | None  #: None for the runs of no level
     method: str
     runs: int  #: runs of this method at this level
     solved: int  #: runs whose status is ``solved``
-    poured: int  #: runs with at least one bead in the bowl
+    poured: int  #: runs that delivered at least one bead
     mean_computation_seconds: float | None  #: over the ``poured`` runs; None when there are none
     mean_execution_seconds: float | None  #: over the ``poured`` runs; None when there are none
-    success_beads: int  #: the fewest beads in the bowl that count as success
-    successes: int  #: runs with at least ``success_beads`` beads in the bowl
-    mean_beads: float  #: beads in the bowl, averaged over all ``runs``
+    success_beads: int  #: the fewest delivered beads that count as success
+    successes: int  #: runs that delivered at least ``success_beads`` beads
+    mean_beads: float  #: beads delivered, averaged over all ``runs``
 
     @property
     def success_rate(self) -> float:
@@ -396,7 +451,7 @@ def _mean(values: list[float]) -> float | None:
 
 
 def _row(level: str | None, method: str, runs: list[dict], threshold: int) -> TableRow:
-    poured = [r for r in runs if beads_in_bowl(r) >= 1]
+    poured = [r for r in runs if delivered(r) >= 1]
     return TableRow(
         level=level,
         method=method,
@@ -406,15 +461,16 @@ def _row(level: str | None, method: str, runs: list[dict], threshold: int) -> Ta
         mean_computation_seconds=_mean([r["computation_seconds"] for r in poured]),
         mean_execution_seconds=_mean([r["execution_seconds"] for r in poured]),
         success_beads=threshold,
-        successes=sum(beads_in_bowl(r) >= threshold for r in runs),
-        mean_beads=float(np.mean([beads_in_bowl(r) for r in runs])),
+        successes=sum(delivered(r) >= threshold for r in runs),
+        mean_beads=float(np.mean([delivered(r) for r in runs])),
     )
 
 
 def table_one(records: Sequence[dict]) -> list[TableRow]:
     """Table I: one row per clutter level present (easy, medium, hard, then the runs of no level) and
     method present at it (the obstacle-aware DMP, then the hybrid planner)."""
-    threshold = success_beads(bead_total(records))
+    bead_total(records)  # runs of other bead counts do not compare
+    threshold = success_beads(records)
     rows = []
     for level in levels_present(records):
         for method in METHODS:
@@ -428,19 +484,20 @@ def _cell(value: float | None, digits: int) -> str:
     return "–" if value is None else f"{value:.{digits}f}"
 
 
-def table_one_markdown(rows: Sequence[TableRow]) -> str:
+def table_one_markdown(rows: Sequence[TableRow], counted: str = "in_target") -> str:
     """Table I as a Markdown table: a row per clutter level; the columns of the paper (computation and
     execution times of the obstacle-aware DMP, then of the hybrid planner), then per method the runs
-    that poured at least one bead (of all runs), the runs that reached the success threshold and the
-    mean beads in the bowl. A method without runs at a level, or without a run that poured, shows "–".
+    that delivered at least one bead (of all runs), the runs that reached the success threshold and the
+    mean beads delivered (``counted``: the task's measure). A method without runs at a level, or without
+    a run that delivered, shows "–".
     """
     by_key = {(row.level, row.method): row for row in rows}
     thresholds = sorted({row.success_beads for row in rows})
-    success = f">= {thresholds[0]} beads" if len(thresholds) == 1 else f">= {SUCCESS_PERCENT} % beads"
+    success = f">= {thresholds[0]} beads" if len(thresholds) == 1 else ">= the success beads"
     columns = ["clutter"]
     times = ("computation (s)", "execution (s)")
     columns += [f"{METHOD_LABELS[m]} {part}" for m in METHODS for part in times]
-    for part in ("runs poured", f"runs {success}", "mean beads"):
+    for part in ("runs delivering", f"runs {success}", "mean beads"):
         columns += [f"{METHOD_LABELS[m]} {part}" for m in METHODS]
     alignment = "|" + "|".join([":---"] + ["---:"] * (len(columns) - 1)) + "|"
     lines = ["| " + " | ".join(columns) + " |", alignment]
@@ -460,9 +517,10 @@ def table_one_markdown(rows: Sequence[TableRow]) -> str:
         cells += ["–" if row is None else f"{row.successes} / {row.runs}" for row in found]
         cells += ["–" if row is None else f"{row.mean_beads:.1f}" for row in found]
         lines.append("| " + " | ".join(cells) + " |")
+    label = MEASURE_LABELS[counted]
     caption = (
-        "Table I: mean computation and execution times over the runs with at least one bead in the bowl; "
-        f"success is at least {SUCCESS_PERCENT} % of the beads in the bowl."
+        f"Table I: mean computation and execution times over the runs with at least one of the {label}; "
+        f"success is at least {', '.join(map(str, thresholds))} {label}."
     )
     return caption + "\n\n" + "\n".join(lines) + "\n"
 
@@ -489,7 +547,7 @@ def write_table_csv(rows: Sequence[TableRow], path: str | os.PathLike) -> Path:
 
 def summary(records: Sequence[dict]) -> dict:
     """Per clutter level (the runs of no level under :data:`NO_LEVEL`) and method: runs, solved runs, mean
-    beads in the bowl and success rate."""
+    beads delivered and success rate."""
     rows = table_one(records)
     levels: dict[str, dict] = {}
     for row in rows:
@@ -504,14 +562,15 @@ def summary(records: Sequence[dict]) -> dict:
         "format": SUMMARY_FORMAT,
         "version": SUMMARY_VERSION,
         "beads": bead_total(records),
-        "success_beads": success_beads(bead_total(records)),
+        "measure": measure(records),
+        "success_beads": success_beads(records),
         "levels": levels,
     }
 
 
 def plot_fig5(records: Sequence[dict], path: str | os.PathLike, total: int | None = None) -> Path:
     """Draw Fig. 5 (bottom row) as a PNG: a panel per clutter level present, the runs with at least
-    ``b`` beads in the bowl over ``b = 0..total``, the obstacle-aware DMP in orange and the hybrid
+    ``b`` beads delivered over ``b = 0..total``, the obstacle-aware DMP in orange and the hybrid
     planner in blue.
 
     ``total`` defaults to the records' :func:`bead_total`. The figure is ``PANEL_SIZE`` inches per
@@ -522,6 +581,7 @@ def plot_fig5(records: Sequence[dict], path: str | os.PathLike, total: int | Non
     from matplotlib.ticker import MaxNLocator
 
     levels = levels_present(records)
+    label = MEASURE_LABELS[measure(records)]
     if not levels:
         raise ValueError(f"expected runs to plot, found none (levels: {', '.join(LEVELS)})")
     total = bead_total(records) if total is None else total
@@ -550,12 +610,12 @@ def plot_fig5(records: Sequence[dict], path: str | os.PathLike, total: int | Non
         ax.set_xlim(-1, total)
         ax.set_ylim(0, runs * 1.05 + 0.5)
         ax.yaxis.set_major_locator(MaxNLocator(integer=True))
-        ax.set_xlabel("beads in the bowl, b")
+        ax.set_xlabel(f"{label}, b")
         ax.grid(alpha=0.3)
         ax.legend(loc="lower left", fontsize="small")
     axes[0].set_ylabel("runs with at least b beads")
     task = ", ".join(sorted({r["task"] for r in records}))
-    figure.suptitle(f"{task}: runs with at least b of {total} beads in the bowl")
+    figure.suptitle(f"{task}: runs with at least b of {total} {label}")
     path = Path(path)
     _write_atomically(path, lambda f: figure.savefig(f, format="png", dpi=DPI), binary=True)
     return path
@@ -590,7 +650,7 @@ def write_report(
         "summary": out / "summary.json",
     }
     plot_fig5(records, paths["fig5"])
-    markdown = table_one_markdown(rows)
+    markdown = table_one_markdown(rows, measure(records))
     _write_atomically(paths["table1_markdown"], lambda f: f.write(markdown))
     write_table_csv(rows, paths["table1_csv"])
     document = summary(records) | {

@@ -1,6 +1,7 @@
-"""Scene files: a strict YAML description of a tabletop pouring or scooping problem.
+"""Scene files: a strict YAML description of a tabletop problem: the robot, the table, the clutter, and
+where the task's tool and target are (the task itself is a task file, see :mod:`cmaplan.task`).
 
-Format version 1, SI units (metres) and radians. The world frame has its origin at the robot's base
+Format version 2, SI units (metres) and radians. The world frame has its origin at the robot's base
 on the table top, z up. Every pose is ``{xyz: [x, y, z], rpy: [roll, pitch, yaw]}`` with
 ``R = Rz(yaw) Ry(pitch) Rx(roll)`` (the URDF convention) or ``{xyz: [...], quat_xyzw: [x, y, z, w]}``
 with a unit quaternion (norm within 1e-6 of 1).
@@ -31,20 +32,20 @@ import yaml
 from . import _core
 from .files import write_atomically
 
-SCENE_VERSION = 1
+SCENE_VERSION = 2
 QUATERNION_TOLERANCE = 1e-6
-GRASP_CUP = "grasp_cup"  #: robot.start value: begin from an IK solution that grasps the cup at its start pose
+GRASP_TOOL = (
+    "grasp_tool"  #: robot.start value: begin from an IK solution that grasps the tool at its start pose
+)
 
 __all__ = [
-    "Bowl",
-    "Cup",
     "Obstacle",
+    "Placement",
     "Pose",
     "Robot",
     "Scene",
     "SceneError",
     "Table",
-    "Task",
     "load_scene",
     "parse_scene",
     "save_scene",
@@ -144,6 +145,12 @@ class _Version(_Spec):
     def parse(self, value: Any) -> int:
         if isinstance(value, bool) or not isinstance(value, int):
             raise SceneError(f"expected the integer {SCENE_VERSION}, got {_kind(value)}")
+        if value == 1:
+            raise SceneError(
+                f"unsupported version 1 (this reader reads version {SCENE_VERSION}): version 2 names a task "
+                "file in 'task' and places its tool and target in 'tool' and 'target', where version 1 had "
+                "'cup' and 'bowl' sections"
+            )
         if value != SCENE_VERSION:
             raise SceneError(f"unsupported version {value} (this reader reads version {SCENE_VERSION})")
         return value
@@ -184,18 +191,18 @@ class _Vector(_Spec):
 
 
 class _Start(_Spec):
-    """A joint configuration, or the word ``grasp_cup``."""
+    """A joint configuration, or the word ``grasp_tool``."""
 
     def parse(self, value: Any) -> str | tuple[float, ...]:
         if isinstance(value, str):
-            if value != GRASP_CUP:
+            if value != GRASP_TOOL:
                 raise SceneError(
-                    f"expected a list of joint values or the string '{GRASP_CUP}', got {value!r}"
+                    f"expected a list of joint values or the string '{GRASP_TOOL}', got {value!r}"
                 )
             return value
         if not isinstance(value, (list, tuple)):
             raise SceneError(
-                f"expected a list of joint values or the string '{GRASP_CUP}', got {_kind(value)}"
+                f"expected a list of joint values or the string '{GRASP_TOOL}', got {_kind(value)}"
             )
         return _Vector(None).parse(value)
 
@@ -436,7 +443,7 @@ class Robot(_Schema):
         _Text(), doc="shipped robot name, or a path to a .urdf file relative to the scene file"
     )
     base_pose: Pose = _field(_Nested(Pose), _IDENTITY, "pose of the base link in the world")
-    start: str | tuple[float, ...] = _field(_Start(), doc="joint configuration [rad], or 'grasp_cup'")
+    start: str | tuple[float, ...] = _field(_Start(), doc="joint configuration [rad], or 'grasp_tool'")
     base_link: str | None = _field(_Text(), None, "first link of the chain (required for a URDF path)")
     tip_link: str | None = _field(_Text(), None, "hand link of the chain (required for a URDF path)")
 
@@ -466,38 +473,11 @@ class Table(_Schema):
     pose: Pose = _field(_Nested(Pose), doc="pose of the box's centre")
 
 
-def _check_vessel(radius: float, height: float, wall: float) -> None:
-    if wall >= radius:
-        raise SceneError(f"expected wall < radius, got wall {wall!r} m >= radius {radius!r} m", ("wall",))
-    if wall >= height:
-        raise SceneError(f"expected wall < height, got wall {wall!r} m >= height {height!r} m", ("wall",))
-
-
 @dataclass(frozen=True)
-class Cup(_Schema):
-    """The cup: an open cylinder. Its frame has the origin at the centre of the base, z out of the mouth."""
+class Placement(_Schema):
+    """Where the task's tool (its body frame) starts, or where its target stands."""
 
-    radius: float = _field(_POSITIVE, doc="outer radius [m]")
-    height: float = _field(_POSITIVE, doc="outer height [m]")
-    wall: float = _field(_POSITIVE, doc="wall and base thickness [m]")
-    pose: Pose = _field(_Nested(Pose), doc="start pose of the cup frame (on the table)")
-    grasp: Pose = _field(_Nested(Pose), doc="the cup frame in the robot's hand (tool) frame")
-
-    def _check(self) -> None:
-        _check_vessel(self.radius, self.height, self.wall)
-
-
-@dataclass(frozen=True)
-class Bowl(_Schema):
-    """The bowl: an open cylinder; frame at the centre of the base, z up."""
-
-    radius: float = _field(_POSITIVE, doc="outer radius [m]")
-    height: float = _field(_POSITIVE, doc="outer height (the rim above the base) [m]")
-    wall: float = _field(_POSITIVE, doc="wall and base thickness [m]")
-    pose: Pose = _field(_Nested(Pose), doc="pose of the bowl frame")
-
-    def _check(self) -> None:
-        _check_vessel(self.radius, self.height, self.wall)
+    pose: Pose = _field(_Nested(Pose), doc="pose of the object's body frame")
 
 
 @dataclass(frozen=True)
@@ -529,52 +509,16 @@ class Obstacle(_Schema):
 
 
 @dataclass(frozen=True)
-class Task(_Schema):
-    """What to do with the cup: ``pour`` or ``scoop``, with optional overrides of the region settings.
-
-    ``transition`` overrides fields of :class:`cmaplan.PouringTransitionSettings` and ``goal`` those of
-    :class:`cmaplan.PouringGoalSettings` (``cup_height`` comes from the cup). Scooping uses the same
-    region families for now.
-    """
-
-    type: str = _field(_Text(("pour", "scoop")), doc="pour or scoop")
-    transition: tuple[tuple[str, float], ...] = _field(
-        _Overrides(_core.PouringTransitionSettings), (), "overrides of PouringTransitionSettings"
-    )
-    goal: tuple[tuple[str, float], ...] = _field(
-        _Overrides(_core.PouringGoalSettings, excluded=("cup_height",)),
-        (),
-        "overrides of PouringGoalSettings",
-    )
-
-    def transition_settings(self) -> _core.PouringTransitionSettings:
-        return _core.PouringTransitionSettings(**dict(self.transition))
-
-    def goal_settings(self, cup_height: float) -> _core.PouringGoalSettings:
-        return _core.PouringGoalSettings(cup_height=cup_height, **dict(self.goal))
-
-    def _check(self) -> None:
-        for key, build in (
-            ("transition", lambda: _core.pouring_transition_region(np.eye(4), self.transition_settings())),
-            ("goal", lambda: _core.pouring_goal_region(np.eye(4), self.goal_settings(0.1))),
-        ):
-            try:
-                build()
-            except ValueError as error:
-                raise SceneError(str(error), (key,)) from None
-
-
-@dataclass(frozen=True)
 class Scene(_Schema):
     """A tabletop problem. ``base_dir`` (the scene file's folder) resolves relative URDF paths."""
 
     version: int = _field(_Version(), doc=f"format version, {SCENE_VERSION}")
     robot: Robot = _field(_Nested(Robot))
     table: Table = _field(_Nested(Table))
-    cup: Cup = _field(_Nested(Cup))
-    bowl: Bowl = _field(_Nested(Bowl))
+    task: str = _field(_Text(), doc="a shipped task (pour, scoop) or a task file relative to the scene file")
+    tool: Placement = _field(_Nested(Placement), doc="the tool's start pose")
+    target: Placement = _field(_Nested(Placement), doc="the target's pose")
     obstacles: tuple[Obstacle, ...] = _field(_ListOf(Obstacle), (), "boxes and cylinders on the table")
-    task: Task = _field(_Nested(Task))
     seed: int = _field(_Integer(0, 2**64 - 1), doc="seed of every random choice")
     base_dir: str | None = field(default=None, compare=False, repr=False)
 
@@ -588,13 +532,16 @@ class Scene(_Schema):
                 )
             seen[obstacle.name] = i
         self._check_start()
-        lowest = self.task.transition_settings().min_height
-        if lowest <= self.bowl.height:
-            raise SceneError(
-                f"transition min_height {lowest!r} m is not above the bowl rim (bowl.height "
-                f"{self.bowl.height!r} m); set task.transition.min_height",
-                ("task", "transition"),
-            )
+        try:
+            self.task_definition()
+        except (FileNotFoundError, ValueError) as error:  # a task file's own errors name it and the place
+            raise SceneError(str(error), ("task",)) from None
+
+    def task_definition(self):
+        """The task the scene names (:class:`cmaplan.task.TaskDefinition`), read once per file version."""
+        from .task import resolve_task
+
+        return resolve_task(self.task, self.base_dir)
 
     def _check_start(self) -> None:
         if isinstance(self.robot.start, str):
@@ -635,20 +582,12 @@ class Scene(_Schema):
             raise SceneError(str(error), ("robot", "urdf")) from None
 
     def robot_model(self) -> _core.RobotModel:
-        """The arm placed at ``robot.base_pose`` holding the cup: its tool frame is the cup frame."""
+        """The arm placed at ``robot.base_pose`` holding the tool: its tool frame is the tool's body frame."""
         return (
             self.base_robot_model()
             .with_base_pose(self.robot.base_pose.matrix())
-            .with_tool(self.cup.grasp.matrix())
+            .with_tool(self.task_definition().tool.grasp.matrix())
         )
-
-    def transition_region(self) -> _core.TaskSpaceRegion:
-        """Transition states: the cup upright around the bowl (settings with the task's overrides)."""
-        return _core.pouring_transition_region(self.bowl.pose.matrix(), self.task.transition_settings())
-
-    def goal_region(self) -> _core.TaskSpaceRegion:
-        """DMP goals: the cup's mouth over the bowl, tilted (settings with the task's overrides)."""
-        return _core.pouring_goal_region(self.bowl.pose.matrix(), self.task.goal_settings(self.cup.height))
 
     def obstacle(self, name: str) -> Obstacle:
         for obstacle in self.obstacles:

@@ -1,12 +1,14 @@
-"""Pouring in physics: a scene built in pybullet, steel beads in the cup, a plan executed by the motors.
+"""A task executed in physics: a scene built in pybullet, its beads, a plan executed by the motors.
 
-The same scene file the planner used gives the table, the robot (the same URDF), the cup and the bowl
-as containers (a base and a ring of wall segments), and the obstacles as free rigid bodies resting on
-the table: a plan that hits one pushes it over. The cup is a dynamic body held in the hand by a fixed
-constraint at the scene's grasp; the beads are settled in it before the motion starts. The robot then
-follows the timed joint trajectory through its joint motors at 240 Hz, each joint within its URDF
-effort limit, holds the last configuration while the beads run out, and everything settles before the
-beads are counted: in the bowl's interior, in the cup's, or elsewhere.
+The same scene file the planner used gives the table, the robot (the same URDF), the task's tool and
+target (a vessel as a base and a ring of wall segments, or the task's compound of boxes and
+cylinders), and the obstacles as free rigid bodies resting on the table: a plan that hits one pushes
+it over. The tool is a dynamic body held in the hand by a fixed constraint at the task's grasp. The
+task's beads start in the tool (pouring) or on the target (scooping) and settle before the motion
+starts. The robot then follows the timed joint trajectory through its joint motors at 240 Hz, each
+joint within its URDF effort limit, holds the last configuration, and everything settles before the
+beads are counted: in the target's interior, in the tool, or elsewhere. The task's success measure
+says which count a run delivers.
 
 ``simulate(setup, trajectory)`` runs one execution headless (``gui=True`` opens a window) and returns
 a ``SimulationResult``.
@@ -59,25 +61,18 @@ def _pybullet():
 
 @dataclass
 class SimulationSettings:
-    """Physics and bead parameters (SI units). Defaults: 50 steel beads of 6 mm radius, 240 Hz."""
+    """Physics parameters (SI units). The beads' number, size and material come from the task."""
 
-    beads: int = 50
-    bead_radius: float = 0.006  # [m]
-    bead_density: float = 7850.0  # [kg/m^3] steel
-    bead_friction: float = 0.4
-    bead_rolling_friction: float = 0.0005
-    bead_restitution: float = 0.5
+    beads: int | None = None  # None: the task's content.count
     time_step: float = 1.0 / 240.0  # [s]
     solver_iterations: int = 20
-    settle_before: float = 1.0  # [s] beads settle in the cup before the motion
+    settle_before: float = 1.0  # [s] beads settle before the motion
     hold_after: float = 2.0  # [s] the last configuration is held while the beads run out...
     settle_after: float = 1.0  # [s] ...and this much longer, for everything to come to rest
-    cup_mass: float = 0.15  # [kg]
-    bowl_mass: float = 0.4  # [kg]
     obstacle_density: float = 400.0  # [kg/m^3] household objects: between a cereal box and a full bottle
     obstacle_min_mass: float = 0.05  # [kg]
     table_friction: float = 0.6
-    wall_segments: int = 15  # wall boxes around a container (the base and 15 walls: pybullet's maximum)
+    wall_segments: int = 15  # wall boxes around a vessel (the base and 15 walls: pybullet's maximum)
     position_gain: float = 0.3  # pybullet's motor position gain
     velocity_gain: float = 1.0
     contact_period: int = 1  # steps between contact checks (1: every step, no touch is missed)
@@ -89,23 +84,11 @@ class SimulationSettings:
         def number(value) -> bool:
             return isinstance(value, (int, float, np.integer, np.floating)) and not isinstance(value, bool)
 
-        positive = (
-            "bead_radius",
-            "bead_density",
-            "time_step",
-            "cup_mass",
-            "bowl_mass",
-            "obstacle_density",
-            "position_gain",
-        )
-        for name in positive:
+        for name in ("time_step", "obstacle_density", "position_gain"):
             value = getattr(self, name)
             if not (number(value) and np.isfinite(value) and value > 0):
                 raise ValueError(f"SimulationSettings.{name}: expected > 0, got {value!r}")
         non_negative = (
-            "bead_friction",
-            "bead_rolling_friction",
-            "bead_restitution",
             "settle_before",
             "hold_after",
             "settle_after",
@@ -118,12 +101,13 @@ class SimulationSettings:
             if not (number(value) and np.isfinite(value) and value >= 0):
                 raise ValueError(f"SimulationSettings.{name}: expected >= 0, got {value!r}")
         integers = (
-            ("beads", 0),
             ("solver_iterations", 1),
             ("wall_segments", 8),
             ("contact_period", 1),
             ("seed", 0),
         )
+        if self.beads is not None:
+            integers = (("beads", 0), *integers)
         for name, least in integers:
             value = getattr(self, name)
             integer = isinstance(value, (int, np.integer)) and not isinstance(value, bool)
@@ -135,23 +119,15 @@ class SimulationSettings:
                 "(pybullet's compound limit), "
                 f"got {self.wall_segments}"
             )
-        if self.bead_restitution > 1:
-            raise ValueError(
-                f"SimulationSettings.bead_restitution: expected <= 1, got {self.bead_restitution!r}"
-            )
-
-    @property
-    def bead_mass(self) -> float:
-        return self.bead_density * 4.0 / 3.0 * np.pi * self.bead_radius**3
 
 
 @dataclass
 class BeadCount:
-    """Where the beads ended up."""
+    """Where the beads ended up: in the target's interior, held by the tool, or elsewhere."""
 
     total: int
-    bowl: int
-    cup: int
+    target: int
+    tool: int
     elsewhere: int
 
     def to_dict(self) -> dict:
@@ -163,12 +139,16 @@ class SimulationResult:
     """One simulated execution."""
 
     beads: BeadCount
-    contacts: list[str]  # obstacles the robot or the cup touched (and the bowl, named "bowl")
+    delivered: int  # the beads the task's success measure counts (see TaskDefinition.delivered)
+    contacts: list[
+        str
+    ]  # obstacles the robot or the tool touched (and the target, by its name, when forbidden)
     execution_seconds: float  # the trajectory's duration: the motion, not the hold and settle
     simulated_seconds: float  # everything simulated, settling included
     wall_seconds: float
     max_tracking_error: float  # [rad] largest joint deviation from the plan during the motion
-    cup_dropped: bool  # the cup ended more than 2 cm from where the grasp holds it
+    tool_dropped: bool  # the tool ended more than 2 cm from where the grasp holds it
+    tool_height: float  # [m] of the tool's body frame above the table at the end
     moved_obstacles: list[str] = field(default_factory=list)  # obstacles displaced by more than 1 cm
 
     def to_dict(self) -> dict:
@@ -184,6 +164,15 @@ def _pose(matrix: np.ndarray) -> tuple[list[float], list[float]]:
     return list(map(float, matrix[:3, 3])), list(map(float, _quaternion_from_rotation(matrix[:3, :3])))
 
 
+def _orientation(shape: dict, p) -> list[float]:
+    """A primitive's xyzw quaternion: from its ``rotation`` matrix, or its ``yaw`` about z."""
+    if "rotation" in shape:
+        from .scene import _quaternion_from_rotation
+
+        return list(map(float, _quaternion_from_rotation(np.asarray(shape["rotation"]))))
+    return list(p.getQuaternionFromEuler((0, 0, shape.get("yaw", 0.0))))
+
+
 def _matrix(position, quaternion, p) -> np.ndarray:
     m = np.eye(4)
     m[:3, :3] = np.reshape(p.getMatrixFromQuaternion(quaternion), (3, 3))
@@ -191,14 +180,17 @@ def _matrix(position, quaternion, p) -> np.ndarray:
     return m
 
 
-def container_shapes(radius: float, height: float, wall: float, segments: int) -> list[dict]:
-    """A cup or bowl as primitives in its base frame: a base disc and a ring of wall boxes.
+def container_shapes(
+    radius: float, height: float, wall: float, segments: int, base: float | None = None
+) -> list[dict]:
+    """A vessel (cup, bowl, plate) as primitives in its base frame: a base disc and a ring of wall boxes.
 
     The ring is the regular polygon inscribed in the outer radius (neighbouring boxes meet at their
     outer corners, so there is no gap), so the container never reaches beyond the cylinder the
     planner checked.
     """
-    shapes = [dict(type="cylinder", radius=radius, length=wall, xyz=(0.0, 0.0, wall / 2))]
+    base = wall if base is None else base  # the base's thickness
+    shapes = [dict(type="cylinder", radius=radius, length=base, xyz=(0.0, 0.0, base / 2))]
     mid = radius * np.cos(np.pi / segments) - wall / 2
     half_length = radius * np.sin(np.pi / segments)
     for k in range(segments):
@@ -219,7 +211,7 @@ def container_shapes(radius: float, height: float, wall: float, segments: int) -
 MAX_PRIMITIVES = 16
 
 
-class PouringSimulation:
+class ActionSimulation:
     """A scene built in a pybullet world of its own (several can exist side by side)."""
 
     def __init__(
@@ -228,8 +220,11 @@ class PouringSimulation:
         robot: _core.RobotModel,
         settings: SimulationSettings | None = None,
         gui: bool = False,
+        task=None,
     ) -> None:
+        """``task`` (a :class:`~cmaplan.task.TaskDefinition`) replaces the scene's task when given."""
         self.scene = scene
+        self.task = task or scene.task_definition()
         self.settings = settings or SimulationSettings()
         self.settings.check()
         self.p = _pybullet()
@@ -256,7 +251,7 @@ class PouringSimulation:
             self._closed = True
             self.p.disconnect(physicsClientId=self.client)
 
-    def __enter__(self) -> PouringSimulation:
+    def __enter__(self) -> ActionSimulation:
         return self
 
     def __exit__(self, *exc) -> None:
@@ -296,23 +291,23 @@ class PouringSimulation:
             self.bodies[obstacle.name] = self._body(
                 [shape], obstacle.pose.matrix(), mass, (0.55, 0.62, 0.75, 1.0)
             )
-        bowl = scene.bowl
-        self.bodies["bowl"] = self._body(
-            container_shapes(bowl.radius, bowl.height, bowl.wall, s.wall_segments),
-            bowl.pose.matrix(),
-            s.bowl_mass,
-            (0.85, 0.85, 0.80, 1.0),
+        task = self.task
+        self.bodies["target"] = self._body(
+            self._shapes(task.target), scene.target.pose.matrix(), task.target.mass, (0.85, 0.85, 0.80, 1.0)
         )
         self._build_robot()
-        cup = scene.cup
-        self.bodies["cup"] = self._body(
-            container_shapes(cup.radius, cup.height, cup.wall, s.wall_segments),
-            cup.pose.matrix(),
-            s.cup_mass,
-            (0.80, 0.25, 0.20, 1.0),
+        self.bodies["tool"] = self._body(
+            self._shapes(task.tool), scene.tool.pose.matrix(), task.tool.mass, (0.80, 0.25, 0.20, 1.0)
         )
         self.obstacle_names = [o.name for o in scene.obstacles]
         self.beads: list[int] = []
+
+    def _shapes(self, obj) -> list[dict]:
+        """A task object's primitives in its body frame."""
+        if obj.vessel is not None:
+            v = obj.vessel
+            return container_shapes(v.radius, v.height, v.wall, self.settings.wall_segments, v.floor)
+        return [shape.primitive() for shape in obj.shapes]
 
     def _body(self, shapes: list[dict], pose: np.ndarray, mass: float, rgba) -> int:
         """A rigid body of at most MAX_PRIMITIVES primitives (positions and yaw in the body frame)."""
@@ -327,7 +322,7 @@ class PouringSimulation:
                     lengths=[float(shape.get("length", 0.0)) for shape in items],
                 ),
                 [list(map(float, shape["xyz"])) for shape in items],
-                [list(p.getQuaternionFromEuler((0, 0, shape.get("yaw", 0.0)))) for shape in items],
+                [_orientation(shape, p) for shape in items],
             )
 
         if len(shapes) > MAX_PRIMITIVES:
@@ -402,7 +397,7 @@ class PouringSimulation:
         if tip not in links:
             raise ValueError(f"the simulated robot {urdf} has no link named {tip!r}")
         self.tip_index = links[tip]
-        # The links that hold the cup: the tip link and every link below it (hand, fingers).
+        # The links that hold the tool: the tip link and every link below it (hand, fingers).
         below = {self.tip_index}
         for j in range(p.getNumJoints(robot, physicsClientId=c)):
             parent = p.getJointInfo(robot, j, physicsClientId=c)[16]
@@ -413,7 +408,7 @@ class PouringSimulation:
     # -- state ------------------------------------------------------------------------------------
 
     def set_configuration(self, q: np.ndarray) -> None:
-        """Place the arm at q (and the fingers at the cup's width), with the cup in the hand."""
+        """Place the arm at q (and the fingers at the tool's grip width)."""
         p, c = self.p, self.client
         robot = self.bodies["robot"]
         for index, value in zip(self.joint_indices, q):
@@ -433,25 +428,24 @@ class PouringSimulation:
         return _matrix(position, quaternion, self.p)
 
     def grasp(self, q: np.ndarray) -> None:
-        """Put the arm at q and fix the cup in the hand at the scene's grasp transform."""
+        """Put the arm at q and fix the tool in the hand at the task's grasp transform."""
         p, c = self.p, self.client
         self.set_configuration(q)
-        hand = self.hand_pose()
-        cup_pose = hand @ self.scene.cup.grasp.matrix()
-        position, quaternion = _pose(cup_pose)
-        p.resetBasePositionAndOrientation(self.bodies["cup"], position, quaternion, physicsClientId=c)
+        grasp = self.task.tool.grasp.matrix()
+        position, quaternion = _pose(self.hand_pose() @ grasp)
+        tool = self.bodies["tool"]
+        p.resetBasePositionAndOrientation(tool, position, quaternion, physicsClientId=c)
         robot = self.bodies["robot"]
         for link in self.hand_links:
-            p.setCollisionFilterPair(robot, self.bodies["cup"], link, -1, 0, physicsClientId=c)
+            p.setCollisionFilterPair(robot, tool, link, -1, 0, physicsClientId=c)
         # Constraint frames are relative to the links' centres of mass.
         info = p.getDynamicsInfo(robot, self.tip_index, physicsClientId=c)
         inertial = _matrix(info[3], info[4], p)
-        parent = np.linalg.inv(inertial) @ self.scene.cup.grasp.matrix()
-        parent_position, parent_quaternion = _pose(parent)
+        parent_position, parent_quaternion = _pose(np.linalg.inv(inertial) @ grasp)
         self.constraint = p.createConstraint(
             robot,
             self.tip_index,
-            self.bodies["cup"],
+            tool,
             -1,
             p.JOINT_FIXED,
             [0, 0, 0],
@@ -464,20 +458,40 @@ class PouringSimulation:
         p.changeConstraint(self.constraint, maxForce=2000, physicsClientId=c)
         self._hold(q)
 
-    def fill_cup(self) -> None:
-        """Drop the beads into the cup in a jittered column and let them settle."""
-        p, c, s = self.p, self.client, self.settings
-        if s.beads == 0:
+    def bead_count(self) -> int:
+        """The beads of this simulation: the settings' override, or the task's."""
+        return self.task.content.count if self.settings.beads is None else self.settings.beads
+
+    def place_beads(self) -> None:
+        """Put the task's beads where they start (in the tool, or on the target) and let them settle."""
+        content = self.task.content
+        if self.bead_count() == 0:
             return
-        cup = self.scene.cup
+        if content.start == "in_tool":
+            vessel, body, name = self.task.tool.vessel, self.bodies["tool"], self.task.tool.name
+            slots = self._ring_slots(vessel, vessel.radius - vessel.wall, (0.0, 0.0), name)
+        else:
+            vessel, body, name = self.task.target.vessel, self.bodies["target"], self.task.target.name
+            patch = content.patch_radius or vessel.radius - vessel.wall
+            slots = self._ring_slots(vessel, patch, content.patch_centre, name)
+        pose = self._base_pose(body)
+        self._spawn(pose, slots)
+
+    def _ring_slots(self, vessel, patch: float, centre, name: str) -> list[tuple[float, float, float]]:
+        """Bead centres in a vessel's frame: rings inside ``patch`` (and its walls), layer on layer."""
+        s, content = self.settings, self.task.content
+        count, r = self.bead_count(), content.radius
         rng = np.random.default_rng(s.seed)
-        r = s.bead_radius
-        inner = interior_radius(cup.radius, cup.wall, s.wall_segments) - r * 1.05
+        inner = min(
+            interior_radius(vessel.radius, vessel.wall, s.wall_segments) - float(np.hypot(*centre)), patch
+        )
+        inner -= r * 1.05
         if inner < 0:
             raise ValueError(
-                f"beads of radius {r} m do not fit in a cup of radius {cup.radius} m with {cup.wall} m walls"
+                f"beads of radius {r} m do not fit in the {name} (radius {vessel.radius} m, "
+                f"walls {vessel.wall} m)"
             )
-        # Rings of beads from the wall inward, each bead at least `spacing` from its neighbours (the
+        # Rings of beads from the edge inward, each bead at least `spacing` from its neighbours (the
         # chord between neighbours, not the arc), a bead in the middle when there is room for it.
         spacing = 2.05 * r
         ring = []
@@ -492,27 +506,42 @@ class PouringSimulation:
         if not ring or innermost >= spacing:
             ring.append((0.0, 0.0))
         per_layer = len(ring)
-        layers = -(-s.beads // per_layer)
-        top = cup.wall + r + spacing * layers
-        if top > cup.height:
+        layers = -(-count // per_layer)
+        top = vessel.floor + r + spacing * layers
+        if content.start == "in_tool" and top > vessel.height:
             raise ValueError(
-                f"{s.beads} beads of radius {r} m do not fit in the cup: {per_layer} a layer, they stack "
-                f"{top:.3g} m high, above the rim at {cup.height} m"
+                f"{count} beads of radius {r} m do not fit in the {name}: {per_layer} a layer, they stack "
+                f"{top:.3g} m high, above the rim at {vessel.height} m"
             )
-        collision = p.createCollisionShape(p.GEOM_SPHERE, radius=r, physicsClientId=c)
-        visual = p.createVisualShape(
-            p.GEOM_SPHERE, radius=r, rgbaColor=[0.75, 0.76, 0.8, 1], physicsClientId=c
-        )
-        cup_pose = self.body_pose("cup")
-        for k in range(s.beads):
+        slots = []
+        for k in range(count):
             layer, slot = divmod(k, per_layer)
             x, y = ring[slot]
             # Small enough that no two beads start inside each other (each moves less than half the gap).
             jitter = rng.uniform(-1.0, 1.0, 2) * 0.9 * (spacing - 2 * r) / (2 * np.sqrt(2))
-            local = np.array([x + jitter[0], y + jitter[1], cup.wall + r * 1.02 + spacing * layer, 1.0])
-            position = (cup_pose @ local)[:3]
+            slots.append(
+                (
+                    centre[0] + x + jitter[0],
+                    centre[1] + y + jitter[1],
+                    vessel.floor + r * 1.02 + spacing * layer,
+                )
+            )
+        return slots
+
+    def _base_pose(self, body: int) -> np.ndarray:
+        position, quaternion = self.p.getBasePositionAndOrientation(body, physicsClientId=self.client)
+        return _matrix(position, quaternion, self.p)
+
+    def _spawn(self, frame: np.ndarray, slots) -> None:
+        p, c, content = self.p, self.client, self.task.content
+        collision = p.createCollisionShape(p.GEOM_SPHERE, radius=content.radius, physicsClientId=c)
+        visual = p.createVisualShape(
+            p.GEOM_SPHERE, radius=content.radius, rgbaColor=[0.75, 0.76, 0.8, 1], physicsClientId=c
+        )
+        for local in slots:
+            position = (frame @ np.array([*local, 1.0]))[:3]
             bead = p.createMultiBody(
-                baseMass=s.bead_mass,
+                baseMass=content.mass,
                 baseCollisionShapeIndex=collision,
                 baseVisualShapeIndex=visual,
                 basePosition=list(map(float, position)),
@@ -521,15 +550,15 @@ class PouringSimulation:
             p.changeDynamics(
                 bead,
                 -1,
-                lateralFriction=s.bead_friction,
-                rollingFriction=s.bead_rolling_friction,
-                spinningFriction=s.bead_rolling_friction,
-                restitution=s.bead_restitution,
+                lateralFriction=content.friction,
+                rollingFriction=content.rolling_friction,
+                spinningFriction=content.rolling_friction,
+                restitution=content.restitution,
                 physicsClientId=c,
             )
             self.beads.append(bead)
-        for name in ("cup", "bowl"):
-            p.changeDynamics(self.bodies[name], -1, restitution=s.bead_restitution, physicsClientId=c)
+        for name in ("tool", "target"):
+            p.changeDynamics(self.bodies[name], -1, restitution=content.restitution, physicsClientId=c)
 
     # -- running ----------------------------------------------------------------------------------
 
@@ -559,16 +588,16 @@ class PouringSimulation:
             )
 
     def _finger_target(self, upper: float) -> float:
-        """Each finger open by the cup's radius (the fingers close across the cup), within its limit."""
-        return min(upper, self.scene.cup.radius)
+        """Each finger open by half the tool's grip width (the fingers close across it), within its limit."""
+        return min(upper, self.task.tool.grip_width() / 2)
 
     def _settle_steps(self) -> int:
         return int(round(self.settings.settle_before / self.settings.time_step))
 
     def prepare(self, q0: np.ndarray) -> None:
-        """The state before the motion: the arm at ``q0`` holding the cup, the beads settled in it."""
+        """The state before the motion: the arm at ``q0`` holding the tool, the beads settled."""
         if self._prepared:
-            raise RuntimeError("this simulation has already been prepared: a PouringSimulation executes once")
+            raise RuntimeError("this simulation has already been prepared: an ActionSimulation executes once")
         q0 = np.asarray(q0, dtype=float)
         if q0.shape != (self._model.dof,) or not np.all(np.isfinite(q0)):
             raise ValueError(f"expected {self._model.dof} finite joint values, got {q0!r}")
@@ -576,7 +605,7 @@ class PouringSimulation:
             raise ValueError("the trajectory's first configuration is outside the robot's joint limits")
         self._prepared = True
         self.grasp(q0)
-        self.fill_cup()
+        self.place_beads()
         self.step(self._settle_steps())
 
     def joint_positions(self) -> np.ndarray:
@@ -588,16 +617,20 @@ class PouringSimulation:
             self.p.stepSimulation(physicsClientId=self.client)
 
     def _touching(self) -> set[str]:
+        """Obstacles the robot or the tool touch, and the target (by its name) when the robot touches
+        it or the tool may not."""
         p, c = self.p, self.client
         touched = set()
-        for name in (*self.obstacle_names, "bowl"):
+        both = ("robot", "tool")
+        for name in (*self.obstacle_names, "target"):
             body = self.bodies[name]
-            for mover in ("robot", "cup"):
+            movers = ("robot",) if name == "target" and self.task.target.tool_contact else both
+            for mover in movers:
                 # pybullet also reports pairs a little apart (within its contact margin): only
                 # touching counts.
                 points = p.getContactPoints(self.bodies[mover], body, physicsClientId=c)
                 if any(point[8] <= 0.0 for point in points):
-                    touched.add(name)
+                    touched.add(self.task.target.name if name == "target" else name)
                     break
         return touched
 
@@ -644,14 +677,18 @@ class PouringSimulation:
             if np.linalg.norm(self.body_pose(n)[:3, 3] - obstacles_before[n]) > 0.01
         ]
         simulated = (steps_before + steps + steps_after) * s.time_step
+        beads = self.count_beads()
+        height = self.tool_height()
         return SimulationResult(
-            beads=self.count_beads(),
+            beads=beads,
+            delivered=self.task.delivered(beads.target, beads.tool, height),
             contacts=sorted(contacts),
             execution_seconds=duration,
             simulated_seconds=simulated,
             wall_seconds=time.perf_counter() - started,
             max_tracking_error=worst,
-            cup_dropped=self._cup_dropped(),
+            tool_dropped=self._tool_dropped(),
+            tool_height=height,
             moved_obstacles=moved,
         )
 
@@ -665,9 +702,15 @@ class PouringSimulation:
         if not np.all(np.isfinite(times)) or np.any(np.diff(times) <= 0):
             raise ValueError("expected finite, increasing trajectory times")
 
-    def _cup_dropped(self) -> bool:
-        held = self.hand_pose() @ self.scene.cup.grasp.matrix()
-        return bool(np.linalg.norm(held[:3, 3] - self.body_pose("cup")[:3, 3]) > 0.02)
+    def _tool_dropped(self) -> bool:
+        held = self.hand_pose() @ self.task.tool.grasp.matrix()
+        return bool(np.linalg.norm(held[:3, 3] - self.body_pose("tool")[:3, 3]) > 0.02)
+
+    def tool_height(self) -> float:
+        """Height of the tool's body frame above the table top [m]."""
+        table = self.scene.table
+        top = table.pose.matrix()[2, 3] + table.size[2] / 2
+        return float(self.body_pose("tool")[2, 3] - top)
 
     # -- counting ---------------------------------------------------------------------------------
 
@@ -679,15 +722,28 @@ class PouringSimulation:
 
     def count_beads(self) -> BeadCount:
         positions = self.bead_positions()
-        scene = self.scene
         n = self.settings.wall_segments
-        bowl, cup = scene.bowl, scene.cup
-        in_bowl = inside_container(positions, self.body_pose("bowl"), bowl.radius, bowl.height, bowl.wall, n)
-        in_cup = inside_container(positions, self.body_pose("cup"), cup.radius, cup.height, cup.wall, n)
-        # A bead in the cup is not poured, even when the cup itself ended up in the bowl.
-        in_bowl &= ~in_cup
-        bowl, cup = int(in_bowl.sum()), int(in_cup.sum())
-        return BeadCount(total=len(positions), bowl=bowl, cup=cup, elsewhere=len(positions) - bowl - cup)
+        in_tool = _inside(positions, self.body_pose("tool"), self.task.tool, n)
+        in_target = _inside(positions, self.body_pose("target"), self.task.target, n)
+        # A bead in the tool is not delivered to the target, even when the tool itself ended up in it.
+        in_target &= ~in_tool
+        target, tool = int(in_target.sum()), int(in_tool.sum())
+        return BeadCount(
+            total=len(positions), target=target, tool=tool, elsewhere=len(positions) - target - tool
+        )
+
+
+def _inside(points: np.ndarray, pose: np.ndarray, obj, segments: int) -> np.ndarray:
+    """Which points a task object holds: a vessel's interior, or a tool's ``holds`` box."""
+    if obj.vessel is not None:
+        v = obj.vessel
+        return inside_container(points, pose, v.radius, v.height, v.wall, segments, v.floor)
+    holds = getattr(obj, "holds", None)
+    if holds is None:
+        return np.zeros(len(points), dtype=bool)
+    box = pose @ holds.pose.matrix()
+    local = (np.asarray(points, dtype=float).reshape(-1, 3) - box[:3, 3]) @ box[:3, :3]
+    return np.all(np.abs(local) <= np.asarray(holds.size) / 2, axis=1)
 
 
 def interior_radius(radius: float, wall: float, segments: int | None = None) -> float:
@@ -703,14 +759,16 @@ def inside_container(
     height: float,
     wall: float,
     segments: int | None = None,
+    base: float | None = None,
 ) -> np.ndarray:
     """Which points lie in a container's interior: inside its walls (see interior_radius), above its
-    base, below its rim."""
+    base (``base`` thick, the wall's thickness by default), below its rim."""
     points = np.asarray(points, dtype=float).reshape(-1, 3)
     local = (points - pose[:3, 3]) @ pose[:3, :3]
     radial = np.hypot(local[:, 0], local[:, 1])
     inner = interior_radius(radius, wall, segments)
-    return (radial <= inner) & (local[:, 2] >= wall - 1e-3) & (local[:, 2] <= height)
+    floor = wall if base is None else base
+    return (radial <= inner) & (local[:, 2] >= floor - 1e-3) & (local[:, 2] <= height)
 
 
 def simulate(
@@ -720,5 +778,5 @@ def simulate(
     gui: bool = False,
 ) -> SimulationResult:
     """Execute a timed joint trajectory of a planning setup (planning.build_problem) in physics."""
-    with PouringSimulation(setup.scene, setup.robot, settings, gui=gui) as simulation:
+    with ActionSimulation(setup.scene, setup.robot, settings, gui=gui, task=setup.task) as simulation:
         return simulation.execute(trajectory)

@@ -22,6 +22,7 @@ from cmaplan.benchmark import (
 from cmaplan.generate import generate_scenes
 from cmaplan.report import RecordError, load_records
 from cmaplan.scene import parse_scene
+from records import make_record
 
 #: Two easy scenes x both methods: four runs, no physics (with the fake run function).
 SMALL = dict(levels=("easy",), count=2, time_limit=2.0, workers=1)
@@ -29,25 +30,18 @@ SMALL = dict(levels=("easy",), count=2, time_limit=2.0, workers=1)
 
 def fake_record(run: benchmark.Run, bowl: int = 40) -> dict:
     """A valid record for a run, as if it had been planned and simulated."""
-    return {
-        "format": "cmaplan-run",
-        "version": 1,
-        "key": run.key,
-        "task": run.task,
-        "level": run.level,
-        "scene_index": run.scene_index,
-        "scene": run.scene_name,
-        "method": run.method,
-        "seed": run.seed,
-        "status": "solved",
-        "message": "fake",
-        "computation_seconds": 0.5,
-        "execution_seconds": 8.0,
-        "beads": {"total": 50, "bowl": bowl, "cup": 50 - bowl, "elsewhere": 0},
-        "contacts": [],
-        "simulation_seconds": 1.0,
-        "versions": {"cmaplan": "test"},
-    }
+    return make_record(
+        run.level,
+        run.method,
+        run.scene_index,
+        bowl,
+        task=run.task,
+        computation=0.5,
+        execution=8.0,
+        seed=run.seed,
+        key=run.key,
+        scene_name=run.scene_name,
+    )
 
 
 class FakeRuns:
@@ -173,7 +167,7 @@ def test_resume_drops_a_partial_line_and_skips_finished_runs(tmp_path, fake_runs
     assert sorted(r["key"] for r in loaded) == sorted(run.key for run in runs)
     assert loaded[:2] == finished  # the finished records kept as they were, in front
     assert [r["key"] for r in records] == [run.key for run in runs]
-    assert records[0]["beads"]["bowl"] == 11 and records[2]["beads"]["bowl"] == 22
+    assert records[0]["delivered"] == 11 and records[2]["delivered"] == 22
 
 
 def test_finished_records_rewrites_the_file_without_the_partial_line(tmp_path):
@@ -282,7 +276,8 @@ def test_one_easy_scene_planned_and_simulated_with_both_methods(tmp_path, monkey
     hybrid = by_method["hybrid"]
     assert hybrid["status"] == "solved", hybrid["message"]
     assert hybrid["beads"] is not None and hybrid["beads"]["total"] == 50
-    assert hybrid["beads"]["bowl"] > 0
+    assert hybrid["beads"]["target"] > 0 and hybrid["delivered"] == hybrid["beads"]["target"]
+    assert hybrid["measure"] == "in_target" and hybrid["success_beads"] == 45
     assert hybrid["execution_seconds"] > 0
 
     # Run again: everything is finished, nothing is planned or simulated.

@@ -14,6 +14,7 @@ from cmaplan.cli import main
 from cmaplan.planning import load_plan
 from cmaplan.report import RecordError, load_records
 from cmaplan.scene import SceneError
+from records import make_record
 
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
 
@@ -24,7 +25,7 @@ def test_generate_writes_scenes_that_load(tmp_path, capsys):
     assert len(written) == 2
     for path in written:
         cmaplan.load_scene(path)
-    assert "2 easy scenes" in capsys.readouterr().out
+    assert "2 easy pour scenes" in capsys.readouterr().out
 
 
 def test_plan_writes_a_plan_file(tmp_path, capsys):
@@ -41,7 +42,7 @@ def test_plan_writes_a_plan_file(tmp_path, capsys):
 
 def test_bad_scene_file_is_a_clear_error(tmp_path, capsys):
     scene = tmp_path / "bad.yaml"
-    scene.write_text("version: 1\ncolour: red\n")
+    scene.write_text("version: 2\ncolour: red\n")
     assert main(["plan", str(scene)]) == 1
     err = capsys.readouterr().err
     assert "unknown key 'colour'" in err
@@ -74,8 +75,9 @@ def test_simulate_executes_a_plan_file(planned, tmp_path, capsys):
     result = json.loads(out.read_text())
     assert result["format"] == "cmaplan-simulation" and result["plan"] == str(plan)
     beads = result["beads"]
-    assert beads["total"] == 50 and beads["bowl"] + beads["cup"] + beads["elsewhere"] == 50
-    assert f"{beads['bowl']} of 50 beads in the bowl" in printed
+    assert beads["total"] == 50 and beads["target"] + beads["tool"] + beads["elsewhere"] == 50
+    assert f"{beads['target']} of 50 beads in the bowl" in printed
+    assert result["delivered"] == beads["target"]
 
 
 def _mutated(plan: dict, change) -> dict:
@@ -215,26 +217,15 @@ def test_render_rejects_a_bad_size_or_scene(planned, tmp_path, capsys):
 
 def record(level: str, method: str, scene: int, bowl: int | None) -> dict:
     """A run record made by hand; ``bowl=None`` is a run that did not plan and was not simulated."""
-    simulated = bowl is not None
-    return {
-        "format": "cmaplan-run",
-        "version": 1,
-        "key": f"pour/{level}/{scene:02d}/{method}/0",
-        "task": "pour",
-        "level": level,
-        "scene_index": scene,
-        "scene": f"{level}_{scene:02d}",
-        "method": method,
-        "seed": 0,
-        "status": "solved" if simulated else "timeout",
-        "message": "",
-        "computation_seconds": 0.25,
-        "execution_seconds": 9.0 if simulated else None,
-        "beads": {"total": 50, "bowl": bowl, "cup": 50 - bowl, "elsewhere": 0} if simulated else None,
-        "contacts": [],
-        "simulation_seconds": 2.0 if simulated else None,
-        "versions": {"cmaplan": "0.1.0"},
-    }
+    return make_record(
+        level,
+        method,
+        scene,
+        bowl,
+        computation=0.25,
+        execution=9.0,
+        status=None if bowl is not None else "timeout",
+    )
 
 
 RECORDS = [

@@ -10,7 +10,7 @@ import json
 import numpy as np
 import pytest
 from cmaplan.demo import DMP_COLOUR, PLANNED_COLOUR, run_demo
-from cmaplan.report import load_records, success_beads
+from cmaplan.report import load_records
 
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
 PICTURES = [
@@ -18,10 +18,10 @@ PICTURES = [
     "path_dmp.png",
     "path_hybrid.png",
     "end_dmp.png",
-    "pour_hybrid_1.png",
-    "pour_hybrid_2.png",
-    "pour_hybrid_3.png",
-    "pour_hybrid_4.png",
+    "action_hybrid_1.png",
+    "action_hybrid_2.png",
+    "action_hybrid_3.png",
+    "action_hybrid_4.png",
     "end_hybrid.png",
 ]
 
@@ -58,7 +58,7 @@ def test_demo_plans_executes_records_and_pictures_both_methods(tmp_path, capsys)
     assert pixels_near(images["path_hybrid.png"], DMP_COLOUR) > 100
     assert pixels_near(images["path_dmp.png"], DMP_COLOUR) > 30  # the baseline has no motion-planned part
     assert pixels_near(images["path_dmp.png"], PLANNED_COLOUR) == 0
-    frames = [images[f"pour_hybrid_{k}.png"] for k in (1, 2, 3, 4)]
+    frames = [images[f"action_hybrid_{k}.png"] for k in (1, 2, 3, 4)]
     assert all(np.abs(a - b).max() > 0.1 for a, b in zip(frames, frames[1:]))  # the arm moves between frames
 
     records = load_records(out / "runs.jsonl")
@@ -66,7 +66,7 @@ def test_demo_plans_executes_records_and_pictures_both_methods(tmp_path, capsys)
     assert all(r["level"] is None and r["scene"] == "pour_default" for r in records)
     dmp, hybrid = records
     assert hybrid["status"] == "solved" and hybrid["beads"]["total"] == 50
-    assert hybrid["beads"]["bowl"] >= success_beads(50)  # the paper's success: 90 % of the beads
+    assert hybrid["delivered"] == hybrid["beads"]["target"] >= hybrid["success_beads"] == 45
     assert dmp["beads"] is not None  # the baseline executes as far as it planned, solved or not
 
     summary = json.loads((out / "summary.json").read_text())

@@ -17,7 +17,7 @@ import pytest
 from cmaplan.generate import LAYOUT, LEVELS, TALL_HEIGHT, generate_scenes, write_scenes
 from cmaplan.planning import build_problem
 from cmaplan.scene import Obstacle, Scene
-from cmaplan.world import cup_shapes
+from cmaplan.world import TOOL, tool_shapes
 
 SEED = 11
 PER_LEVEL = 2
@@ -113,21 +113,22 @@ def test_obstacle_count_and_size_grow_with_the_level(scenes):
 def test_bowl_and_cup_placed_within_reach(scenes):
     for level, scene in all_scenes(scenes):
         base = np.array(scene.robot.base_pose.xyz[:2])
-        bowl, cup = np.array(scene.bowl.pose.xyz[:2]), np.array(scene.cup.pose.xyz[:2])
-        assert LAYOUT["bowl_reach"][0] <= np.linalg.norm(bowl - base) <= LAYOUT["bowl_reach"][1], level
-        assert LAYOUT["cup_from_bowl"][0] <= np.linalg.norm(cup - bowl) <= LAYOUT["cup_from_bowl"][1], level
-        assert scene.cup.pose.matrix()[2, 2] == pytest.approx(1.0)  # upright
-        assert scene.cup.pose.xyz[2] == pytest.approx(table_top(scene))
-        assert scene.bowl.pose.xyz[2] == pytest.approx(table_top(scene))
+        bowl, cup = np.array(scene.target.pose.xyz[:2]), np.array(scene.tool.pose.xyz[:2])
+        assert LAYOUT["target_reach"][0] <= np.linalg.norm(bowl - base) <= LAYOUT["target_reach"][1], level
+        assert LAYOUT["tool_from_target"][0] <= np.linalg.norm(cup - bowl) <= LAYOUT["tool_from_target"][1], (
+            level
+        )
+        assert scene.tool.pose.matrix()[2, 2] == pytest.approx(1.0)  # upright
+        assert scene.tool.pose.xyz[2] == pytest.approx(table_top(scene))
+        assert scene.target.pose.xyz[2] == pytest.approx(table_top(scene))
 
 
 def test_obstacles_rest_on_the_table_apart_from_everything(scenes):
     default = cmaplan.load_scene(cmaplan.scene_path("pour_default"))
     for level, scene in all_scenes(scenes):
-        assert scene.cup == dataclasses.replace(default.cup, pose=scene.cup.pose)
-        assert scene.bowl == dataclasses.replace(default.bowl, pose=scene.bowl.pose)
+        assert scene.task == default.task and scene.robot.urdf == default.robot.urdf
         top, table = table_top(scene), scene.table
-        bowl, cup = np.array(scene.bowl.pose.xyz[:2]), np.array(scene.cup.pose.xyz[:2])
+        bowl, cup = np.array(scene.target.pose.xyz[:2]), np.array(scene.tool.pose.xyz[:2])
         for i, obstacle in enumerate(scene.obstacles):
             where = f"{level}: {obstacle.name}"
             m = obstacle.pose.matrix()
@@ -136,10 +137,12 @@ def test_obstacles_rest_on_the_table_apart_from_everything(scenes):
             points = outline(obstacle)
             table_local = np.abs(points - np.array(table.pose.xyz[:2]))
             assert np.all(table_local <= np.array(table.size[:2]) / 2), where
-            gap_bowl = np.linalg.norm(points - bowl, axis=1).min() - scene.bowl.radius
-            assert gap_bowl >= LEVELS[level]["bowl_gap"] - 1e-9, where
-            gap_cup = np.linalg.norm(points - cup, axis=1).min() - scene.cup.radius
-            assert gap_cup >= LAYOUT["cup_gap"] - 1e-9, where
+            gap_bowl = (
+                np.linalg.norm(points - bowl, axis=1).min() - scene.task_definition().target.vessel.radius
+            )
+            assert gap_bowl >= LEVELS[level]["target_gap"] - 1e-9, where
+            gap_cup = np.linalg.norm(points - cup, axis=1).min() - scene.task_definition().tool.vessel.radius
+            assert gap_cup >= LAYOUT["tool_gap"] - 1e-9, where
             for other in scene.obstacles[i + 1 :]:
                 gap = min(distance_to(points, other).min(), distance_to(outline(other), obstacle).min())
                 assert gap >= LAYOUT["obstacle_gap"] - 1e-9, f"{where} and {other.name}: gap {gap}"
@@ -147,7 +150,7 @@ def test_obstacles_rest_on_the_table_apart_from_everything(scenes):
 
 def test_some_obstacles_stand_between_the_cup_and_the_bowl(scenes):
     for level, scene in all_scenes(scenes):
-        bowl, cup = np.array(scene.bowl.pose.xyz[:2]), np.array(scene.cup.pose.xyz[:2])
+        bowl, cup = np.array(scene.target.pose.xyz[:2]), np.array(scene.tool.pose.xyz[:2])
         length = np.linalg.norm(bowl - cup)
         along = (bowl - cup) / length
         between = 0
@@ -160,13 +163,13 @@ def test_some_obstacles_stand_between_the_cup_and_the_bowl(scenes):
 
 def test_every_scene_has_a_valid_grasp(scenes):
     for level, scene in all_scenes(scenes):
-        assert scene.robot.start == "grasp_cup"
+        assert scene.robot.start == "grasp_tool"
         setup = build_problem(scene)
         assert setup.problem.world.is_valid(setup.problem.start), level
         # The start configuration really holds the cup at its start pose.
         np.testing.assert_allclose(
-            setup.robot.tool_pose(setup.problem.start) @ setup.tool_from_cup,
-            scene.cup.pose.matrix(),
+            setup.robot.tool_pose(setup.problem.start) @ setup.tool_from_body,
+            scene.tool.pose.matrix(),
             atol=1e-4,
         )
 
@@ -176,7 +179,7 @@ def test_clutter_keeps_away_from_the_arm_holding_the_cup(scenes):
         setup = build_problem(scene)
         # Only the arm and the cup against the obstacles: no table, bowl or self-contact pairs.
         world = cmaplan.CollisionWorld(setup.robot)
-        world.attach("cup", cup_shapes(scene, setup.tool_from_cup))
+        world.attach(TOOL, tool_shapes(scene, setup.tool_from_body))
         for a, b in itertools.combinations(world.body_names, 2):
             world.allow_collision(a, b)
         for obstacle in scene.obstacles:
@@ -226,11 +229,8 @@ def test_bad_arguments_write_no_files(tmp_path):
     assert not (tmp_path / "out").exists()
 
 
-def test_base_scene_must_pour_on_a_level_table():
+def test_base_scene_must_have_a_level_table():
     default = cmaplan.load_scene(cmaplan.scene_path("pour_default"))
-    scoop = dataclasses.replace(default, task=dataclasses.replace(default.task, type="scoop"))
-    with pytest.raises(ValueError, match="expected a base scene with a pour task, got task type 'scoop'"):
-        generate_scenes("easy", 1, 0, base=scoop)
     tilted = dataclasses.replace(default.table.pose, rpy=(0.1, 0.0, 0.0))
     with pytest.raises(ValueError, match="expected a level table"):
         generate_scenes(
@@ -243,9 +243,9 @@ def test_base_scene_must_pour_on_a_level_table():
 
 def test_an_unreachable_cup_is_reported():
     default = cmaplan.load_scene(cmaplan.scene_path("pour_default"))
-    # A table far in front of the robot: no bowl and cup position is on it and within reach.
+    # A table far in front of the robot: no target and tool position is on it and within reach.
     far = dataclasses.replace(default.table.pose, xyz=(3.0, 0.0, -0.025))
-    with pytest.raises(ValueError, match="no bowl and cup position fits on the table within reach"):
+    with pytest.raises(ValueError, match="no target and tool position fits on the table within reach"):
         generate_scenes(
             "easy",
             1,

@@ -84,7 +84,7 @@ def test_same_seed_same_plan(setup):
 def test_start_in_collision_is_an_invalid_start(setup):
     scene = setup.scene
     blocker = dataclasses.replace(
-        scene.obstacles[0], name="on_the_cup", pose=scene.cup.pose, type="box", size=(0.2, 0.2, 0.3)
+        scene.obstacles[0], name="on_the_cup", pose=scene.tool.pose, type="box", size=(0.2, 0.2, 0.3)
     )
     crowded = dataclasses.replace(scene, obstacles=(*scene.obstacles, blocker))
     problem = build_problem(crowded)
@@ -96,8 +96,8 @@ def test_start_in_collision_is_an_invalid_start(setup):
 
 def test_a_bowl_out_of_reach_ends_with_a_clear_status(setup):
     scene = setup.scene
-    far = dataclasses.replace(scene.bowl, pose=dataclasses.replace(scene.bowl.pose, xyz=(2.5, 0.0, 0.0)))
-    problem = build_problem(dataclasses.replace(scene, bowl=far))
+    far = dataclasses.replace(scene.target, pose=dataclasses.replace(scene.target.pose, xyz=(2.5, 0.0, 0.0)))
+    problem = build_problem(dataclasses.replace(scene, target=far))
     settings = bounded_settings(200)
     settings.max_initial_draws = 100
     result = plan(problem, "hybrid", seed=0, time_limit=0.0, settings=settings)
@@ -149,7 +149,7 @@ def test_accepted_rollouts_end_at_their_goal_and_keep_the_cup_upright_away_from_
     tilt = np.arccos(np.clip(poses[:, 2, 2], -1.0, 1.0))
     assert far.any() and np.all(tilt[far] <= problem.spill_tilt + 1e-9)
     # The goal keeps the demonstration's offset before the bowl's axis, toward the transition.
-    bowl = setup.scene.bowl.pose.matrix()[:3, 3]
+    bowl = setup.scene.target.pose.matrix()[:3, 3]
     offset = np.linalg.norm(goal[:2, 3] - bowl[:2])
     assert problem.goal_approach_offset > 0.04
     assert abs(offset - problem.goal_approach_offset) <= 0.03 * np.sqrt(2) + 1e-9
@@ -157,14 +157,14 @@ def test_accepted_rollouts_end_at_their_goal_and_keep_the_cup_upright_away_from_
     assert np.dot(goal[:2, 3] - bowl[:2], toward_start) > 0
 
 
-def test_the_baseline_reports_a_spilling_dmp_and_still_executes_it(monkeypatch):
-    import cmaplan.planning
-
+def test_the_baseline_reports_a_spilling_dmp_and_still_executes_it():
     scene = cmaplan.load_scene(cmaplan.scene_path("pour_default"))
     free = dataclasses.replace(scene, obstacles=())  # nothing in the way: the traced motion is free
-    assert plan(build_problem(free), "dmp", seed=0).stats["rollouts_spilling"] == 0
-    monkeypatch.setattr(cmaplan.planning, "POUR_SPILL_TILT", 0.02)  # any lean away from the goal spills
-    result = plan(build_problem(free), "dmp", seed=0)
+    setup = build_problem(free)
+    assert plan(setup, "dmp", seed=0).stats["rollouts_spilling"] == 0
+    task = setup.task
+    strict = dataclasses.replace(task, spill=dataclasses.replace(task.spill, tilt=0.02))  # any lean spills
+    result = plan(build_problem(free, task=strict), "dmp", seed=0)
     assert result.status.label == "dmp_failed"
     assert "before it is over the target" in result.message
     assert result.stats["rollouts_spilling"] == 1
@@ -204,9 +204,9 @@ def test_ctrl_c_stops_a_running_plan(tmp_path):
         "from cmaplan.planning import build_problem, plan\n"
         "scene = cmaplan.load_scene(cmaplan.scene_path('pour_default'))\n"
         "far = dataclasses.replace(\n"
-        "    scene.bowl, pose=dataclasses.replace(scene.bowl.pose, xyz=(2.5, 0.0, 0.0))\n"
+        "    scene.target, pose=dataclasses.replace(scene.target.pose, xyz=(2.5, 0.0, 0.0))\n"
         ")\n"
-        "setup = build_problem(dataclasses.replace(scene, bowl=far))\n"
+        "setup = build_problem(dataclasses.replace(scene, target=far))\n"
         "settings = _core.HybridPlannerSettings(time_limit=0.0, max_iterations=10**9)\n"
         "try:\n"  # the signal may arrive as soon as 'planning' is out: inside the try
         "    print('planning', flush=True)\n"

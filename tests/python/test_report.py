@@ -22,6 +22,7 @@ from cmaplan.report import (
     write_report,
     write_table_csv,
 )
+from records import make_record
 
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
 
@@ -30,26 +31,10 @@ def run(
     level: str, method: str, scene: int, bowl: int | None, computation: float = 1.0, execution: float = 10.0
 ) -> dict:
     """A run record; ``bowl=None`` is a run that was not solved and so not simulated."""
-    simulated = bowl is not None
-    return {
-        "format": "cmaplan-run",
-        "version": 1,
-        "key": f"pour/{level}/{scene:02d}/{method}/0",
-        "task": "pour",
-        "level": level,
-        "scene_index": scene,
-        "scene": f"{level}_{scene:02d}",
-        "method": method,
-        "seed": 0,
-        "status": "solved" if simulated else ("dmp_failed" if method == "dmp" else "timeout"),
-        "message": "",
-        "computation_seconds": computation,
-        "execution_seconds": execution if simulated else None,
-        "beads": {"total": 50, "bowl": bowl, "cup": 50 - bowl, "elsewhere": 0} if simulated else None,
-        "contacts": [],
-        "simulation_seconds": 2.0 if simulated else 0.0,
-        "versions": {"cmaplan": "0.1.0", "pybullet": "3.2.7", "python": "3.11.7"},
-    }
+    record = make_record(level, method, scene, bowl, computation=computation, execution=execution)
+    if bowl is None:
+        record["simulation_seconds"] = 0.0
+    return record
 
 
 # easy: the DMP pours 0 (simulated), 10, 45 and 50 beads in four scenes and fails to plan a fifth;
@@ -136,7 +121,7 @@ def test_table_one_without_a_run_that_poured():
 
 def test_table_one_refuses_mixed_bead_totals():
     other = run("easy", "dmp", 9, 20)
-    other["beads"] = {"total": 100, "bowl": 20, "cup": 80, "elsewhere": 0}
+    other["beads"] = {"total": 100, "target": 20, "tool": 80, "elsewhere": 0}
     with pytest.raises(ValueError, match=r"same bead total .* \[50, 100\]"):
         table_one([*RECORDS, other])
 
@@ -202,8 +187,8 @@ def test_missing_key_names_the_key(tmp_path):
 
 def test_missing_bead_count_names_the_key(tmp_path):
     broken = run("easy", "dmp", 0, 10)
-    del broken["beads"]["cup"]
-    with pytest.raises(RecordError, match=r":1: missing key 'beads\.cup'"):
+    del broken["beads"]["tool"]
+    with pytest.raises(RecordError, match=r":1: missing key 'beads\.tool'"):
         load_records(write_records(tmp_path / "runs.jsonl", [broken]))
 
 
@@ -216,7 +201,11 @@ def test_missing_bead_count_names_the_key(tmp_path):
         ("execution_seconds", "8.4", "key 'execution_seconds': expected a number or null, found str \"8.4\""),
         ("level", "extreme", "key 'level': expected one of easy, medium, hard, found 'extreme'"),
         ("method", "rrt", "key 'method': expected one of dmp, hybrid, found 'rrt'"),
-        ("version", 2, "key 'version': expected 1, found 2"),
+        ("version", 1, "key 'version': expected 2, found 1"),
+        ("measure", "in_bowl", "key 'measure': expected one of in_target, in_tool, found 'in_bowl'"),
+        ("delivered", None, "key 'delivered': expected a value for a simulated run, found null"),
+        ("tool_dropped", 1, "key 'tool_dropped': expected a boolean or null, found int 1"),
+        ("moved_obstacles", [3], "key 'moved_obstacles': expected a list of strings, found list [3]"),
         ("beads", [50, 47], "key 'beads': expected an object or null, found list [50, 47]"),
         ("contacts", "bottle", "key 'contacts': expected a list of strings, found str \"bottle\""),
         ("colour", "red", "unknown key 'colour'"),
@@ -232,8 +221,17 @@ def test_wrong_type_names_the_key_expected_and_found(tmp_path, key, value, messa
 
 def test_bead_counts_must_add_up(tmp_path):
     broken = run("easy", "dmp", 0, 10)
-    broken["beads"]["bowl"] = 60
-    with pytest.raises(RecordError, match=r"expected bowl \+ cup \+ elsewhere = total \(50\), found 100"):
+    broken["beads"]["target"] = 60
+    with pytest.raises(RecordError, match=r"expected target \+ tool \+ elsewhere = total \(50\), found 100"):
+        load_records(write_records(tmp_path / "runs.jsonl", [broken]))
+
+
+def test_delivered_beads_cannot_exceed_those_counted(tmp_path):
+    broken = run("easy", "dmp", 0, 10)
+    broken["delivered"] = 11
+    with pytest.raises(
+        RecordError, match=r"key 'delivered': expected at most beads\.target \(10\), found 11"
+    ):
         load_records(write_records(tmp_path / "runs.jsonl", [broken]))
 
 

@@ -17,22 +17,12 @@ DATA = Path(__file__).resolve().parents[1] / "data" / "scenes"
 
 # A small valid scene; each bad-file test breaks one thing in a copy of it.
 MINIMAL = {
-    "version": 1,
+    "version": 2,
+    "task": "pour",
     "robot": {"urdf": "panda", "start": [0.0, -0.5, 0.0, -2.0, 0.0, 1.6, 0.8]},
     "table": {"size": [1.0, 1.0, 0.05], "pose": {"xyz": [0.4, 0.0, -0.025], "rpy": [0, 0, 0]}},
-    "cup": {
-        "radius": 0.035,
-        "height": 0.1,
-        "wall": 0.004,
-        "pose": {"xyz": [0.5, -0.2, 0.0], "rpy": [0, 0, 0]},
-        "grasp": {"xyz": [0.07, 0.0, 0.105], "rpy": [0, -1.5707963267948966, 0]},
-    },
-    "bowl": {
-        "radius": 0.08,
-        "height": 0.07,
-        "wall": 0.005,
-        "pose": {"xyz": [0.45, 0.3, 0.0], "quat_xyzw": [0, 0, 0, 1]},
-    },
+    "tool": {"pose": {"xyz": [0.5, -0.2, 0.0], "rpy": [0, 0, 0]}},
+    "target": {"pose": {"xyz": [0.45, 0.3, 0.0], "quat_xyzw": [0, 0, 0, 1]}},
     "obstacles": [
         {
             "name": "box",
@@ -48,7 +38,6 @@ MINIMAL = {
             "pose": {"xyz": [0.4, 0.1, 0.06], "rpy": [0, 0, 0]},
         },
     ],
-    "task": {"type": "pour"},
     "seed": 3,
 }
 
@@ -68,7 +57,8 @@ def broken(edit) -> dict:
 def test_the_shipped_scene_loads():
     assert "pour_default" in cmaplan.shipped_scenes()
     scene = cmaplan.load_scene(cmaplan.scene_path("pour_default"))
-    assert scene.version == 1 and scene.task.type == "pour" and scene.robot.start == "grasp_cup"
+    assert scene.version == 2 and scene.task == "pour" and scene.robot.start == "grasp_tool"
+    assert scene.task_definition().name == "pour"
     assert 4 <= len(scene.obstacles) <= 6
     assert {o.type for o in scene.obstacles} == {"box", "cylinder"}
     assert scene.robot_model().dof == 7
@@ -78,12 +68,13 @@ def test_the_shipped_scene_is_a_sensible_tabletop():
     scene = cmaplan.load_scene(cmaplan.scene_path("pour_default"))
     table_top = scene.table.pose.xyz[2] + scene.table.size[2] / 2
     assert table_top == pytest.approx(0.0)
-    cup, bowl = np.array(scene.cup.pose.xyz), np.array(scene.bowl.pose.xyz)
+    cup, bowl = np.array(scene.tool.pose.xyz), np.array(scene.target.pose.xyz)
+    task = scene.task_definition()
     assert cup[2] == bowl[2] == table_top
     assert np.linalg.norm(cup[:2] - bowl[:2]) >= 0.40
     assert 0.4 <= np.linalg.norm(cup[:2]) <= 0.65  # about 0.5 m in front of the base
     # Footprints as circles: nothing overlaps, and everything stands on the table top.
-    things = [("cup", cup[:2], scene.cup.radius), ("bowl", bowl[:2], scene.bowl.radius)]
+    things = [("cup", cup[:2], task.tool.vessel.radius), ("bowl", bowl[:2], task.target.vessel.radius)]
     for o in scene.obstacles:
         half_height = o.size[2] / 2 if o.type == "box" else o.length / 2
         assert o.pose.xyz[2] - half_height == pytest.approx(table_top), o.name
@@ -105,7 +96,7 @@ def test_the_shipped_scene_is_a_sensible_tabletop():
 
 def test_the_grasp_holds_an_upright_cup_with_a_horizontal_hand():
     scene = cmaplan.load_scene(cmaplan.scene_path("pour_default"))
-    hand = scene.cup.pose.matrix() @ np.linalg.inv(scene.cup.grasp.matrix())
+    hand = scene.tool.pose.matrix() @ np.linalg.inv(scene.task_definition().tool.grasp.matrix())
     assert abs(hand[2, 2]) < 1e-9  # approach axis horizontal
     assert hand[2, 3] > 0.05  # the hand is above the table top
 
@@ -119,13 +110,10 @@ def test_round_trip(tmp_path):
     assert not list(tmp_path.glob(".*.tmp"))  # the temporary file was renamed, not left behind
 
 
-def test_round_trip_keeps_quaternions_overrides_and_joint_starts(tmp_path):
-    document = broken(lambda d: d["task"].update(transition={"inner_radius": 0.2}, goal={"tilt": 2.2}))
-    scene = cmaplan.load_scene(write(tmp_path, document))
-    assert scene.bowl.pose.quat_xyzw == (0.0, 0.0, 0.0, 1.0)
-    assert dict(scene.task.transition) == {"inner_radius": 0.2}
-    assert scene.transition_region().Bw[0, 0] == pytest.approx(0.2)
-    assert scene.goal_region().Bw[3].mean() == pytest.approx(2.2)
+def test_round_trip_keeps_quaternions_and_joint_starts(tmp_path):
+    scene = cmaplan.load_scene(write(tmp_path, MINIMAL))
+    assert scene.target.pose.quat_xyzw == (0.0, 0.0, 0.0, 1.0)
+    assert scene.robot.start == tuple(MINIMAL["robot"]["start"])
     cmaplan.save_scene(scene, tmp_path / "copy.yaml")
     assert cmaplan.load_scene(tmp_path / "copy.yaml") == scene
     assert cmaplan.parse_scene(scene.to_yaml()) == scene
@@ -158,52 +146,64 @@ def test_poses_convert_to_matrices_both_ways():
 
 
 def test_numbers_in_exponent_notation_are_numbers(tmp_path):
-    text = write(tmp_path, MINIMAL).read_text().replace("wall: 0.004", "wall: 4e-3")
-    assert cmaplan.parse_scene(text).cup.wall == pytest.approx(0.004)
+    text = write(tmp_path, MINIMAL).read_text().replace("length: 0.12", "length: 1.2e-1")
+    assert "1.2e-1" in text
+    assert cmaplan.parse_scene(text).obstacles[1].length == pytest.approx(0.12)
 
 
 # Each kind of bad file and the message it must give (after "<file>: ").
 BAD = {
     "unknown top-level key": (
         lambda d: d.update(colour="red"),
-        r"unknown key 'colour' \(expected one of: version, robot, table, cup, bowl, obstacles, task, seed\)",
+        r"unknown key 'colour' \(expected one of: version, robot, table, task, tool, target, obstacles, "
+        r"seed\)",
     ),
     "unknown nested key": (
         lambda d: d["obstacles"][1].update(colour="red"),
         r"obstacles\[1\]: unknown key 'colour' \(expected one of: name, type, size, radius, length, pose\)",
     ),
     "unknown key in a pose": (
-        lambda d: d["cup"]["grasp"].update(euler=[0, 0, 0]),
-        r"cup\.grasp: unknown key 'euler' \(expected one of: xyz, rpy, quat_xyzw\)",
+        lambda d: d["tool"]["pose"].update(euler=[0, 0, 0]),
+        r"tool\.pose: unknown key 'euler' \(expected one of: xyz, rpy, quat_xyzw\)",
     ),
-    "missing key": (lambda d: d["cup"].pop("grasp"), r"cup: missing required key 'grasp'"),
+    "missing key": (lambda d: d["tool"].pop("pose"), r"tool: missing required key 'pose'"),
     "missing top-level key": (lambda d: d.pop("seed"), r"^[^:]+: missing required key 'seed'$"),
     "missing version": (lambda d: d.pop("version"), r"missing required key 'version'"),
     "bad version": (
-        lambda d: d.update(version=2),
-        r"version: unsupported version 2 \(this reader reads version 1\)",
+        lambda d: d.update(version=3),
+        r"version: unsupported version 3 \(this reader reads version 2\)",
+    ),
+    "a version 1 scene": (
+        lambda d: d.update(version=1),
+        r"version: unsupported version 1 \(this reader reads version 2\): version 2 names a task file",
     ),
     "non-unit quaternion": (
-        lambda d: d["bowl"]["pose"].update(quat_xyzw=[0, 0, 0, 1.1]),
-        r"bowl\.pose\.quat_xyzw: expected a unit quaternion \(norm within 1e-06 of 1\), got norm 1\.1",
+        lambda d: d["target"]["pose"].update(quat_xyzw=[0, 0, 0, 1.1]),
+        r"target\.pose\.quat_xyzw: expected a unit quaternion \(norm within 1e-06 of 1\), got norm 1\.1",
     ),
     "rpy and quaternion": (
-        lambda d: d["bowl"]["pose"].update(rpy=[0, 0, 0]),
-        r"bowl\.pose: expected exactly one of 'rpy', 'quat_xyzw', got both",
+        lambda d: d["target"]["pose"].update(rpy=[0, 0, 0]),
+        r"target\.pose: expected exactly one of 'rpy', 'quat_xyzw', got both",
     ),
     "negative size": (
         lambda d: d["obstacles"][0].update(size=[0.1, -0.1, 0.2]),
         r"obstacles\[0\]\.size\[1\]: expected a number > 0, got -0\.1",
     ),
-    "zero radius": (lambda d: d["bowl"].update(radius=0), r"bowl\.radius: expected a number > 0, got 0\.0"),
-    "NaN": (lambda d: d["cup"].update(radius=float("nan")), r"cup\.radius: expected a number > 0, got nan"),
+    "zero radius": (
+        lambda d: d["obstacles"][1].update(radius=0),
+        r"obstacles\[1\]\.radius: expected a number > 0, got 0\.0",
+    ),
+    "NaN": (
+        lambda d: d["obstacles"][1].update(radius=float("nan")),
+        r"obstacles\[1\]\.radius: expected a number > 0, got nan",
+    ),
     "infinity in a position": (
         lambda d: d["table"]["pose"].update(xyz=[0, float("inf"), 0]),
         r"table\.pose\.xyz\[1\]: expected a finite number, got inf",
     ),
     "wrong type": (
-        lambda d: d["cup"].update(height="tall"),
-        r"cup\.height: expected a number > 0, got the string 'tall'",
+        lambda d: d["obstacles"][1].update(length="tall"),
+        r"obstacles\[1\]\.length: expected a number > 0, got the string 'tall'",
     ),
     "boolean for a number": (
         lambda d: d.update(seed=True),
@@ -233,31 +233,17 @@ BAD = {
         lambda d: d.update(obstacles={"name": "x"}),
         r"obstacles: expected a list, got a mapping",
     ),
-    "wall thicker than the cup": (
-        lambda d: d["cup"].update(wall=0.05),
-        r"cup\.wall: expected wall < radius, got wall 0\.05 m >= radius 0\.035 m",
-    ),
     "unknown task": (
-        lambda d: d["task"].update(type="stir"),
-        r"task\.type: expected one of: pour, scoop; got 'stir'",
+        lambda d: d.update(task="stir"),
+        r"task: unknown shipped task 'stir'; expected one of: pour, scoop",
     ),
-    "unknown override": (
-        lambda d: d["task"].update(transition={"radius": 0.2}),
-        r"task\.transition: unknown key 'radius' \(expected one of: inner_radius, max_height, min_height, "
-        r"outer_radius, tilt_tolerance\)",
+    "missing task file": (
+        lambda d: d.update(task="tasks/stir.yaml"),
+        r"task: task file not found: .*tasks/stir\.yaml",
     ),
-    "cup height is not an override": (
-        lambda d: d["task"].update(goal={"cup_height": 0.2}),
-        r"task\.goal: unknown key 'cup_height'",
-    ),
-    "inconsistent override": (
-        lambda d: d["task"].update(transition={"inner_radius": 0.5}),
-        r"task\.transition: PouringTransitionSettings: expected inner_radius <= outer_radius, "
-        r"got 0\.5 m > 0\.4 m",
-    ),
-    "transition below the rim": (
-        lambda d: d["bowl"].update(height=0.2),
-        r"task\.transition: transition min_height 0\.15 m is not above the bowl rim \(bowl\.height 0\.2 m\)",
+    "task not a string": (
+        lambda d: d.update(task={"type": "pour"}),
+        r"task: expected a non-empty string, got a mapping",
     ),
     "unknown robot": (
         lambda d: d["robot"].update(urdf="pandas"),
@@ -275,9 +261,9 @@ BAD = {
         lambda d: d["robot"]["start"].__setitem__(3, 1.0),
         r"robot\.start\[3\]: panda_joint4 = 1\.0 is outside its limits \[-[\d.]+, -?[\d.]+\]",
     ),
-    "start neither list nor grasp_cup": (
+    "start neither list nor grasp_tool": (
         lambda d: d["robot"].update(start="home"),
-        r"robot\.start: expected a list of joint values or the string 'grasp_cup', got 'home'",
+        r"robot\.start: expected a list of joint values or the string 'grasp_tool', got 'home'",
     ),
 }
 
@@ -342,7 +328,8 @@ def test_dataclasses_validate_when_built_in_python():
         Scene(
             **{
                 **{
-                    f: getattr(scene, f) for f in ("version", "robot", "table", "cup", "bowl", "task", "seed")
+                    f: getattr(scene, f)
+                    for f in ("version", "robot", "table", "tool", "target", "task", "seed")
                 },
                 "obstacles": (obstacle, obstacle),
             }

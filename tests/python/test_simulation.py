@@ -9,17 +9,19 @@ the counts are the same on every run.
 
 from __future__ import annotations
 
+import dataclasses
 import math
+from types import SimpleNamespace
 
 import cmaplan
 import numpy as np
 import pytest
 from cmaplan import _core
-from cmaplan.planning import PlanningSetup, build_problem, plan
+from cmaplan.planning import PlanningSetup, build_problem, default_planner_settings, plan
 from cmaplan.simulation import (
     MAX_PRIMITIVES,
+    ActionSimulation,
     BeadCount,
-    PouringSimulation,
     SimulationSettings,
     container_shapes,
     inside_container,
@@ -69,6 +71,14 @@ def smooth_trajectory(robot: _core.RobotModel, configurations, speed: float = 0.
     trajectory = _core.JointTrajectory(np.array(times), np.array(positions))
     assert np.all(np.abs(trajectory.velocities()) <= speed * limits * 1.01)
     return trajectory
+
+
+def placed(scene, which: str) -> SimpleNamespace:
+    """The scene's tool or target vessel with its pose: radius, height, wall and pose."""
+    vessel = getattr(scene.task_definition(), which).vessel
+    return SimpleNamespace(
+        radius=vessel.radius, height=vessel.height, wall=vessel.wall, pose=getattr(scene, which).pose
+    )
 
 
 def pose_from(xyz, rpy) -> np.ndarray:
@@ -149,21 +159,21 @@ def test_container_walls_close_the_ring_within_the_compound_limit():
 
 def test_count_beads_on_hand_placed_beads(default_setup):
     scene = default_setup.scene
-    bowl, cup = scene.bowl, scene.cup
+    bowl, cup = placed(scene, "target"), placed(scene, "tool")
     settings = SimulationSettings(beads=10)
-    r = settings.bead_radius
-    with PouringSimulation(scene, default_setup.robot, settings) as sim:
-        sim.fill_cup()
+    r = scene.task_definition().content.radius
+    with ActionSimulation(scene, default_setup.robot, settings) as sim:
+        sim.place_beads()
         assert len(sim.beads) == 10
         p, c = sim.p, sim.client
         # Move and tilt the bowl: the count follows the body, not the scene's pose.
         moved_bowl = pose_from(bowl.pose.xyz + np.array([0.05, 0.10, 0.0]), (0.1, 0.0, 0.5))
         quaternion = p.getQuaternionFromEuler((0.1, 0.0, 0.5))
         p.resetBasePositionAndOrientation(
-            sim.bodies["bowl"], moved_bowl[:3, 3].tolist(), quaternion, physicsClientId=c
+            sim.bodies["target"], moved_bowl[:3, 3].tolist(), quaternion, physicsClientId=c
         )
-        np.testing.assert_allclose(sim.body_pose("bowl"), moved_bowl, atol=1e-9)
-        cup_pose = sim.body_pose("cup")
+        np.testing.assert_allclose(sim.body_pose("target"), moved_bowl, atol=1e-9)
+        cup_pose = sim.body_pose("tool")
         inner_bowl, inner_cup = bowl.radius - bowl.wall - r, cup.radius - cup.wall - r
         places = [
             *transform(
@@ -187,21 +197,21 @@ def test_count_beads_on_hand_placed_beads(default_setup):
                 bead, list(map(float, position)), (0, 0, 0, 1), physicsClientId=c
             )
         np.testing.assert_allclose(sim.bead_positions(), np.array(places), atol=1e-9)
-        assert sim.count_beads() == BeadCount(total=10, bowl=4, cup=3, elsewhere=3)
+        assert sim.count_beads() == BeadCount(total=10, target=4, tool=3, elsewhere=3)
 
 
 def test_beads_in_a_cup_dropped_into_the_bowl_are_not_poured(default_setup):
     scene = default_setup.scene
-    bowl, cup = scene.bowl, scene.cup
+    bowl, cup = placed(scene, "target"), placed(scene, "tool")
     settings = SimulationSettings(beads=2)
-    r = settings.bead_radius
-    with PouringSimulation(scene, default_setup.robot, settings) as sim:
-        sim.fill_cup()
+    r = scene.task_definition().content.radius
+    with ActionSimulation(scene, default_setup.robot, settings) as sim:
+        sim.place_beads()
         p, c = sim.p, sim.client
         # The cup stands in the middle of the bowl, one bead in it, one in the bowl beside it.
         cup_pose = bowl.pose.matrix() @ pose_from((0.0, 0.0, bowl.wall), (0.0, 0.0, 0.0))
         p.resetBasePositionAndOrientation(
-            sim.bodies["cup"], cup_pose[:3, 3].tolist(), (0, 0, 0, 1), physicsClientId=c
+            sim.bodies["tool"], cup_pose[:3, 3].tolist(), (0, 0, 0, 1), physicsClientId=c
         )
         places = [
             *transform(cup_pose, [(0, 0, cup.wall + r)]),
@@ -211,64 +221,66 @@ def test_beads_in_a_cup_dropped_into_the_bowl_are_not_poured(default_setup):
             p.resetBasePositionAndOrientation(
                 bead, list(map(float, position)), (0, 0, 0, 1), physicsClientId=c
             )
-        assert sim.count_beads() == BeadCount(total=2, bowl=1, cup=1, elsewhere=0)
+        assert sim.count_beads() == BeadCount(total=2, target=1, tool=1, elsewhere=0)
 
 
 # --------------------------------------------------------------------------------------------------
 # Filling the cup.
 
 
-def assert_beads_stay_in_the_cup(sim: PouringSimulation, seconds: float = 2.0) -> None:
+def assert_beads_stay_in_the_cup(sim: ActionSimulation, seconds: float = 2.0) -> None:
     settings = sim.settings
-    assert len(sim.beads) == settings.beads
-    expected_mass = STEEL_DENSITY * 4.0 / 3.0 * math.pi * settings.bead_radius**3
+    radius = sim.task.content.radius
+    count = sim.bead_count()
+    assert len(sim.beads) == count
+    expected_mass = STEEL_DENSITY * 4.0 / 3.0 * math.pi * radius**3
     for bead in sim.beads:
         assert sim.p.getDynamicsInfo(bead, -1, physicsClientId=sim.client)[0] == pytest.approx(expected_mass)
     positions = sim.bead_positions()
     gaps = np.linalg.norm(positions[:, None] - positions[None], axis=2) + np.eye(len(positions))
     # The column's jitter (up to 0.1 r per axis against a 0.05 r gap) lets neighbours start slightly
     # inside each other, never deeply.
-    assert gaps.min() >= 0.9 * 2 * settings.bead_radius, "beads start deep inside each other"
-    assert sim.count_beads().cup == settings.beads  # placed inside
+    assert gaps.min() >= 0.9 * 2 * radius, "beads start deep inside each other"
+    assert sim.count_beads().tool == count  # placed inside
     sim.step(round(settings.settle_before / settings.time_step))
-    cup_before = sim.body_pose("cup")
+    cup_before = sim.body_pose("tool")
     for _ in range(8):
         sim.step(round(seconds / 8 / settings.time_step))
-        assert sim.count_beads() == BeadCount(total=settings.beads, bowl=0, cup=settings.beads, elsewhere=0)
+        assert sim.count_beads() == BeadCount(total=count, target=0, tool=count, elsewhere=0)
     # The cup stays put and upright (a cup free on the table may turn a little about its axis).
-    cup_after = sim.body_pose("cup")
+    cup_after = sim.body_pose("tool")
     np.testing.assert_allclose(cup_after[:3, 3], cup_before[:3, 3], atol=2e-3)
     np.testing.assert_allclose(cup_after[:3, 2], cup_before[:3, 2], atol=2e-3)
     speeds = [np.linalg.norm(sim.p.getBaseVelocity(b, physicsClientId=sim.client)[0]) for b in sim.beads]
     assert max(speeds) < 0.05, "the beads have not settled"
     # At rest on the base: no bead is left above the cup's rim or sunk into its base.
-    cup_frame = np.linalg.inv(sim.body_pose("cup"))
+    cup_frame = np.linalg.inv(sim.body_pose("tool"))
     heights = (sim.bead_positions() @ cup_frame[:3, :3].T + cup_frame[:3, 3])[:, 2]
-    cup = sim.scene.cup
-    assert heights.min() >= cup.wall + settings.bead_radius * 0.9
+    cup = sim.task.tool.vessel
+    assert heights.min() >= cup.wall + radius * 0.9
     assert heights.max() <= cup.height
 
 
 def test_fill_cup_on_the_table(default_setup):
     scene = default_setup.scene
-    with PouringSimulation(scene, default_setup.robot) as sim:
-        np.testing.assert_allclose(sim.body_pose("cup"), scene.cup.pose.matrix(), atol=1e-9)
-        sim.fill_cup()
+    with ActionSimulation(scene, default_setup.robot) as sim:
+        np.testing.assert_allclose(sim.body_pose("tool"), scene.tool.pose.matrix(), atol=1e-9)
+        sim.place_beads()
         assert_beads_stay_in_the_cup(sim)
-        np.testing.assert_allclose(sim.body_pose("cup")[:3, 3], scene.cup.pose.xyz, atol=2e-3)
+        np.testing.assert_allclose(sim.body_pose("tool")[:3, 3], scene.tool.pose.xyz, atol=2e-3)
 
 
 def test_fill_cup_held_in_the_hand(default_setup, waypoints):
     scene, robot = default_setup.scene, default_setup.robot
-    with PouringSimulation(scene, robot) as sim:
+    with ActionSimulation(scene, robot) as sim:
         sim.grasp(waypoints["lifted"])
         # The cup hangs in the air 0.2 m above the table, where the grasp puts it.
-        held = robot.tool_pose(waypoints["lifted"]) @ default_setup.tool_from_cup
-        np.testing.assert_allclose(sim.body_pose("cup"), held, atol=1e-3)
+        held = robot.tool_pose(waypoints["lifted"]) @ default_setup.tool_from_body
+        np.testing.assert_allclose(sim.body_pose("tool"), held, atol=1e-3)
         assert held[2, 3] == pytest.approx(0.20, abs=1e-3)
-        sim.fill_cup()
+        sim.place_beads()
         assert_beads_stay_in_the_cup(sim)
-        np.testing.assert_allclose(sim.body_pose("cup"), held, atol=3e-3)
+        np.testing.assert_allclose(sim.body_pose("tool"), held, atol=3e-3)
         np.testing.assert_allclose(sim.joint_positions(), waypoints["lifted"], atol=0.02)
 
 
@@ -280,7 +292,8 @@ def test_fill_cup_held_in_the_hand(default_setup, waypoints):
 def easy_plan():
     """An easy generated scene and its hybrid plan (iteration-bounded, so the same on any machine)."""
     setup = build_problem(cmaplan.generate_scenes("easy", 3, 0)[2])
-    settings = _core.HybridPlannerSettings(time_limit=0.0, max_iterations=1000)
+    settings = default_planner_settings(setup.task)
+    settings.max_iterations = 1000
     result = plan(setup, "hybrid", seed=0, time_limit=0.0, settings=settings)
     assert result.status == _core.PlanStatus.SOLVED, result.message
     return setup, result.trajectory
@@ -295,10 +308,10 @@ def easy_result(easy_plan):
 def test_a_planned_pour_fills_the_bowl(easy_plan, easy_result):
     setup, trajectory = easy_plan
     result, settings = easy_result, SimulationSettings()
-    assert result.beads.total == settings.beads
-    assert result.beads.bowl >= 45, result.beads
-    assert result.beads.cup == 0, result.beads
-    assert not result.cup_dropped
+    assert result.beads.total == easy_plan[0].task.content.count
+    assert result.beads.target >= 45, result.beads
+    assert result.beads.tool == 0, result.beads
+    assert not result.tool_dropped
     assert 0 < result.max_tracking_error < 0.05
     # The plan is collision-free: nothing in the clutter is touched or moved.
     assert result.moved_obstacles == []
@@ -321,7 +334,7 @@ def test_dumping_the_cup_before_the_bowl_puts_no_bead_in(default_setup, waypoint
     robot, scene = default_setup.robot, default_setup.scene
     path = [waypoints["start"], waypoints["lifted"], waypoints["inverted"]]
     start, lifted, inverted = robot.tool_poses(np.array(path))
-    bowl = scene.bowl.pose.matrix()[:3, 3]
+    bowl = scene.target.pose.matrix()[:3, 3]
     assert start[2, 2] > 0.99 and lifted[2, 2] > 0.99  # upright until the turn
     assert inverted[2, 2] < -0.95  # then upside down
     assert inverted[2, 3] > 0.2  # in the air
@@ -331,9 +344,9 @@ def test_dumping_the_cup_before_the_bowl_puts_no_bead_in(default_setup, waypoint
     assert all(world.is_motion_valid(a, b, 0.01) for a, b in zip(path[:-1], path[1:]))
 
     result = simulate(default_setup, smooth_trajectory(robot, path))
-    assert result.beads.bowl == 0, result.beads
+    assert result.beads.target == 0, result.beads
     assert result.beads.elsewhere >= 45, result.beads
-    assert not result.cup_dropped
+    assert not result.tool_dropped
     assert result.max_tracking_error < 0.05
 
 
@@ -345,7 +358,7 @@ def test_obstacles_are_pushed_by_the_arm(default_setup):
     assert not default_setup.problem.world.is_motion_valid(start, swept, 0.01)
     trajectory = smooth_trajectory(robot, [start, swept], speed=0.2)
     result = simulate(default_setup, trajectory, SimulationSettings(beads=0))
-    assert result.beads == BeadCount(total=0, bowl=0, cup=0, elsewhere=0)
+    assert result.beads == BeadCount(total=0, target=0, tool=0, elsewhere=0)
     for name in ("water_bottle", "jam_jar"):
         assert name in result.moved_obstacles, result.moved_obstacles
         assert name in result.contacts, result.contacts
@@ -360,11 +373,9 @@ def test_obstacles_are_pushed_by_the_arm(default_setup):
 @pytest.mark.parametrize(
     ("field", "value"),
     [
-        ("bead_radius", -0.006),
-        ("bead_radius", math.nan),
         ("time_step", 0.0),
-        ("bead_friction", -0.1),
-        ("bead_restitution", 1.5),
+        ("time_step", math.nan),
+        ("table_friction", -0.1),
         ("wall_segments", MAX_PRIMITIVES),
         ("wall_segments", 4),
         ("beads", 2.5),
@@ -379,7 +390,7 @@ def test_settings_out_of_range_are_refused(default_setup, field, value):
     with pytest.raises(ValueError, match=rf"SimulationSettings\.{field}\b"):
         settings.check()
     with pytest.raises(ValueError, match=rf"SimulationSettings\.{field}\b"):
-        PouringSimulation(default_setup.scene, default_setup.robot, settings)
+        ActionSimulation(default_setup.scene, default_setup.robot, settings)
 
 
 def test_bad_trajectories_are_refused(default_setup):
@@ -396,20 +407,26 @@ def test_bad_trajectories_are_refused(default_setup):
     with pytest.raises(ValueError, match="outside the robot's joint limits"):
         simulate(default_setup, _core.JointTrajectory(times, np.stack([outside, start])))
     # The same checks guard a simulation driven directly.
-    with PouringSimulation(default_setup.scene, default_setup.robot) as sim:
+    with ActionSimulation(default_setup.scene, default_setup.robot) as sim:
         with pytest.raises(ValueError, match="7 joints"):
             sim.execute(_core.JointTrajectory(times, np.stack([start[:6], start[:6]])))
 
 
+def big_beads(setup, radius: float):
+    task = setup.task
+    return dataclasses.replace(task, content=dataclasses.replace(task.content, radius=radius))
+
+
 @pytest.mark.parametrize(
-    ("settings", "message"),
+    ("radius", "settings", "message"),
     [
-        (SimulationSettings(bead_radius=0.03), "do not fit in a cup of radius"),
-        (SimulationSettings(beads=500), "500 beads .* do not fit in the cup"),
+        (0.03, SimulationSettings(), "do not fit in the cup"),
+        (0.006, SimulationSettings(beads=500), "500 beads .* do not fit in the cup"),
     ],
 )
-def test_beads_that_do_not_fit_in_the_cup_are_refused(default_setup, settings, message):
+def test_beads_that_do_not_fit_in_the_cup_are_refused(default_setup, radius, settings, message):
     start = np.asarray(default_setup.problem.start)
     trajectory = _core.JointTrajectory(np.array([0.0, 1.0]), np.stack([start, start]))
+    setup = dataclasses.replace(default_setup, task=big_beads(default_setup, radius))
     with pytest.raises(ValueError, match=message):
-        simulate(default_setup, trajectory, settings)
+        simulate(setup, trajectory, settings)

@@ -201,7 +201,8 @@ bool forcingMap(const Eigen::Vector3d& learned, const Eigen::Vector3d& target, G
       rotation = Eigen::AngleAxisd(angle, Eigen::Vector3d::UnitZ()).toRotationMatrix();
       horizontal = th.norm() / lh.norm();
     }
-    const double vertical = std::abs(learned.z()) >= min_extent ? target.z() / learned.z() : horizontal;
+    double vertical = std::abs(learned.z()) >= min_extent ? target.z() / learned.z() : horizontal;
+    if (mode == Generalisation::ZRotationHorizontalDilatation) vertical = 1.0;
     map = rotation * Eigen::Vector3d(horizontal, horizontal, vertical).asDiagonal();
     return true;
   }

@@ -49,6 +49,29 @@ Pose alignedGoal(const Pose& start, const Pose& goal, const Eigen::Vector3d& axi
   return out;
 }
 
+/// The angle about the vertical that turns the horizontal part of `axis` (world frame) onto the
+/// horizontal direction `toward`; 0 when either is (nearly) vertical or zero.
+double turnToward(const Eigen::Vector3d& axis, const Eigen::Vector2d& toward) {
+  if (axis.head<2>().norm() < 1e-6 || toward.norm() < 1e-6) return 0.0;
+  return std::atan2(toward.y(), toward.x()) - std::atan2(axis.y(), axis.x());
+}
+
+/// `pose` turned about the vertical through its origin by `angle`.
+Pose turnedAboutVertical(const Pose& pose, double angle) {
+  Pose out = pose;
+  out.linear() = Eigen::AngleAxisd(angle, Eigen::Vector3d::UnitZ()).toRotationMatrix() * pose.linear();
+  return out;
+}
+
+/// `goal` turned about the vertical so that the tool's `heading` axis points along the horizontal
+/// direction from `start` to `goal`, then moved `offset` back along that direction.
+Pose headedGoal(const Pose& start, const Pose& goal, const Eigen::Vector3d& heading, double offset) {
+  const Eigen::Vector2d approach = (goal.translation() - start.translation()).head<2>();
+  Pose out = turnedAboutVertical(goal, turnToward(goal.linear() * heading, approach));
+  if (approach.norm() > 1e-6) out.translation().head<2>() -= offset * approach.normalized();
+  return out;
+}
+
 }  // namespace
 
 TransitionSampler::TransitionSampler(const MotorActionProblem& problem, const TransitionSamplerSettings& settings,
@@ -68,10 +91,19 @@ CandidateOutcome TransitionSampler::sample(TransitionCandidate& out) {
   ++stats_.draws;
   const Pose tip_from_tool = problem_.robot.options().tool.inverse();
   const Eigen::Vector3d base = problem_.robot.options().base_pose.translation();
-  Pose pose = region_.sample(rng_);
+  const bool headed = !problem_.heading_axis.isZero();
+  const Eigen::Vector3d target = problem_.goal_region.T0_w().translation();
+  // A headed tool faces the target from wherever it starts.
+  const auto draw = [&] {
+    const Pose pose = region_.sample(rng_);
+    if (!headed) return pose;
+    const Eigen::Vector2d toward = (target - pose.translation()).head<2>();
+    return turnedAboutVertical(pose, turnToward(pose.linear() * problem_.heading_axis, toward));
+  };
+  Pose pose = draw();
   double nearest = ((pose * tip_from_tool).translation() - base).norm();
   for (int k = 1; k < settings_.reach_candidates; ++k) {
-    const Pose candidate = region_.sample(rng_);
+    const Pose candidate = draw();
     const double d = ((candidate * tip_from_tool).translation() - base).norm();
     if (d < nearest) {
       nearest = d;
@@ -90,7 +122,9 @@ CandidateOutcome TransitionSampler::sample(TransitionCandidate& out) {
   } else {
     Pose goal = problem_.goal_region.sample(rng_);
     if (settings_.align_goal_yaw) {
-      goal = alignedGoal(problem_.robot.toolPose(ik.q), goal, problem_.upright_axis, problem_.goal_approach_offset);
+      const Pose start = problem_.robot.toolPose(ik.q);
+      goal = headed ? headedGoal(start, goal, problem_.heading_axis, problem_.goal_approach_offset)
+                    : alignedGoal(start, goal, problem_.upright_axis, problem_.goal_approach_offset);
     }
     outcome = evaluate(ik.q, goal, out);
   }
@@ -133,7 +167,8 @@ CandidateOutcome TransitionSampler::evaluate(const Eigen::VectorXd& q, const Pos
     poses.push_back(rollout_.poses[i]);
     times.push_back(rollout_.times[i]);
   }
-  if (n > 1 && (n - 1) % settings_.trace_stride != 0) {
+  // The loop took samples 1, 1 + stride, ...: the last one unless n - 2 is a multiple of the stride.
+  if (n > 1 && (n - 2) % settings_.trace_stride != 0) {
     poses.push_back(rollout_.poses[n - 1]);
     times.push_back(rollout_.times[n - 1]);
   }

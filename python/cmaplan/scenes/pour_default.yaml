@@ -1,4 +1,4 @@
-# cmaplan scene, format version 1: SI units (metres), radians.
+# cmaplan scene, format version 2: SI units (metres), radians.
 #
 # World frame: origin at the robot's base on the table top, x forward (away from the robot), y to the
 # robot's left, z up; the table top is the plane z = 0. Poses are {xyz, rpy} with
@@ -6,31 +6,23 @@
 #
 # Pouring from a cup 0.5 m in front of the robot, a little to its right, into a bowl 0.5 m to the
 # cup's left, with household clutter; a water bottle and a jam jar stand between the cup and the bowl.
-version: 1
+version: 2
 seed: 0
+task: pour                 # a shipped task (cmaplan/tasks/pour.yaml) or a task file relative to this one
 
 robot:
   urdf: panda              # a shipped robot (panda_link0 .. panda_hand), or a path to a .urdf file
   base_pose: {xyz: [0.0, 0.0, 0.0], rpy: [0.0, 0.0, 0.0]}
-  start: grasp_cup         # begin holding the cup at its start pose (or a list of 7 joint angles)
+  start: grasp_tool        # begin holding the tool (the cup) at its start pose (or a list of 7 joint angles)
 
 table:                     # a slab; the pose is the box's centre, so the top is at z = 0
   size: [1.2, 1.4, 0.05]
   pose: {xyz: [0.45, 0.0, -0.025], rpy: [0.0, 0.0, 0.0]}
 
-cup:                       # frame: centre of the base, z out of the mouth
-  radius: 0.035
-  height: 0.10
-  wall: 0.004
+tool:                      # the cup, standing on the table (body frame: centre of its base, z up)
   pose: {xyz: [0.50, -0.20, 0.0], rpy: [0.0, 0.0, 0.0]}
-  # The cup frame in the panda_hand frame: a side grasp with the hand horizontal, fingers closing
-  # across the cup 0.07 m above its base (the hand's x axis points down the cup's axis).
-  grasp: {xyz: [0.07, 0.0, 0.105], rpy: [0.0, -1.5707963267948966, 0.0]}
 
-bowl:                      # frame: centre of the base, z up
-  radius: 0.08
-  height: 0.07
-  wall: 0.005
+target:                    # the bowl (frame: centre of its base, z up)
   pose: {xyz: [0.45, 0.30, 0.0], rpy: [0.0, 0.0, 0.0]}
 
 obstacles:                 # boxes (size: full extents) and cylinders (radius, length along z), posed at their centres
@@ -57,9 +49,3 @@ obstacles:                 # boxes (size: full extents) and cylinders (radius, l
     radius: 0.03
     length: 0.30
     pose: {xyz: [0.62, 0.20, 0.15], rpy: [0.0, 0.0, 0.0]}
-
-task:
-  type: pour
-  # Optional overrides of the regions' settings, e.g.
-  # transition: {inner_radius: 0.15, outer_radius: 0.40, min_height: 0.15, max_height: 0.40, tilt_tolerance: 0.1}
-  # goal: {height: 0.30, height_tolerance: 0.03, xy_tolerance: 0.03, tilt: 3.141592653589793, tilt_tolerance: 0.15}

@@ -42,6 +42,10 @@ enum class Generalisation {
   /// the learned rise is below min_extent), so S maps the learned vector onto the new one. Keeps "up"
   /// up (a new cup and bowl placement on a table) and the demonstrated lift free of a stretched rise.
   ZRotationDilatation,
+  /// S = R_z diag(s_h, s_h, 1): as ZRotationDilatation, the vertical part replayed as learned. For
+  /// actions whose heights matter above the target itself (a scoop's dip to a plate), not relative to
+  /// the start's height.
+  ZRotationHorizontalDilatation,
   /// S = I: the forcing term is replayed as learned.
   None,
 };

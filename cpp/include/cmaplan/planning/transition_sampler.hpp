@@ -43,6 +43,13 @@ struct MotorActionProblem {
   /// sampled goal (drawn around the target's axis) moves this far back toward the transition, as a
   /// pour ends with the cup's mouth over the near side of the bowl and the stream reaching its middle.
   double goal_approach_offset = 0.0;
+  /// The tool axis that points along the action (a scoop's handle-to-tip axis), or zero. When set,
+  /// each sampled transition pose is turned about the vertical through its origin so that this axis
+  /// points horizontally toward the goal region's frame origin (the target), and each sampled goal so
+  /// that it points along the approach from the transition, its orientation otherwise the region's
+  /// sample. When zero, goals turn by the horizontal lean of `upright_axis` and keep the transition's
+  /// spin about that axis (a cup is symmetric about it).
+  Eigen::Vector3d heading_axis = Eigen::Vector3d::Zero();
 };
 
 struct TransitionSamplerSettings {

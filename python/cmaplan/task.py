@@ -1,0 +1,701 @@
+"""Task files: a complex motor action described as data (pouring, scooping, or one of your own).
+
+A task names what the planner, the sampler, the simulator and the benchmark need to know about an
+action, so that none of them knows about pouring or scooping in particular:
+
+- ``demonstration``: the recorded motion, tool poses in the target's frame (a shipped one by name, or
+  a CSV/NPZ file relative to the task file);
+- ``tool``: the held object (an open ``vessel`` or a compound of ``shapes``), the demonstration's tool
+  frame in it, the grasp, the points the obstacle potentials repel, where it holds content;
+- ``target``: the object the action is performed on (the bowl, the plate);
+- ``transition``: a task space region of transition poses relative to the target, and ``goal``: the
+  tolerances of the DMP goals around the demonstration's final pose relative to the target (turned
+  about the target's vertical to face the way the tool came from);
+- ``constraint``: kept while motion planning (the tool's ``upright_axis`` vertical, or none);
+- ``scoring``: the weights of the rollout score; ``spill``: how far the tool may lean away from the
+  target; ``content`` and ``success``: the beads and the measure of a successful run in simulation.
+
+The format is strict in the manner of scene files (see :mod:`cmaplan.scene`): unknown keys, missing
+required keys, wrong types and out-of-range values are errors that name the file and the place.
+"""
+
+from __future__ import annotations
+
+import functools
+import math
+import os
+from dataclasses import dataclass, field
+from importlib import resources
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import yaml
+
+from . import _core
+from .scene import (
+    _POSITIVE,
+    Pose,
+    SceneError,
+    _field,
+    _field_names,
+    _Integer,
+    _kind,
+    _ListOf,
+    _Loader,
+    _Nested,
+    _Number,
+    _Overrides,
+    _Schema,
+    _Spec,
+    _Text,
+    _Vector,
+)
+
+TASK_VERSION = 1
+_IDENTITY = Pose.identity()
+_NON_NEGATIVE = _Number(0.0)
+
+#: [m] of a vessel tool's base left out of the planner's collision shape, so that a cup resting on
+#: the table can be lifted off it (a DMP rollout settles and tilts by a few degrees before it lifts).
+SUPPORT_ALLOWANCE = 0.005
+
+#: pybullet's compound shapes hold at most 16 primitives (see cmaplan.simulation).
+MAX_PRIMITIVES = 16
+
+__all__ = [
+    "TaskDefinition",
+    "TaskError",
+    "load_task",
+    "parse_task",
+    "shipped_tasks",
+    "task_path",
+]
+
+
+class TaskError(SceneError):
+    """A task document that breaks the format: the message names the file and the place in it."""
+
+
+class _TaskVersion(_Spec):
+    def parse(self, value: Any) -> int:
+        if isinstance(value, bool) or not isinstance(value, int):
+            raise SceneError(f"expected the integer {TASK_VERSION}, got {_kind(value)}")
+        if value != TASK_VERSION:
+            raise SceneError(f"unsupported task version {value} (this reader reads version {TASK_VERSION})")
+        return value
+
+
+class _Flag(_Spec):
+    def parse(self, value: Any) -> bool:
+        if not isinstance(value, bool):
+            raise SceneError(f"expected true or false, got {_kind(value)}")
+        return value
+
+
+class _Points(_Spec):
+    """A list of 3D points [m]."""
+
+    def parse(self, value: Any) -> tuple[tuple[float, float, float], ...]:
+        if not isinstance(value, (list, tuple)) or not value:
+            raise SceneError(f"expected a non-empty list of [x, y, z] points [m], got {_kind(value)}")
+        out = []
+        for i, item in enumerate(value):
+            try:
+                out.append(_Vector(3, unit=" [m]").parse(item))
+            except SceneError as error:
+                raise error.within(i) from None
+        return tuple(out)
+
+    def dump(self, value: tuple) -> list:
+        return [list(p) for p in value]
+
+
+class _Axis(_Vector):
+    """A non-zero 3-vector, stored normalised."""
+
+    def __init__(self) -> None:
+        super().__init__(3)
+
+    def parse(self, value: Any) -> tuple[float, float, float]:
+        v = np.asarray(super().parse(value))
+        norm = float(np.linalg.norm(v))
+        if norm < 1e-9:
+            raise SceneError("expected a non-zero axis, got [0, 0, 0]")
+        return tuple(float(c) for c in v / norm)
+
+
+_ROWS = {
+    "cartesian": ("x", "y", "z", "roll", "pitch", "yaw"),
+    "cylindrical": ("radius", "azimuth", "z", "roll", "pitch", "yaw"),
+}
+
+
+class _Bounds(_Spec):
+    """The six ranges of a task space region, by name: ``{x: [lo, hi], ...}``; ranges left out are 0."""
+
+    def parse(self, value: Any) -> tuple[tuple[str, float, float], ...]:
+        if isinstance(value, tuple):
+            return value
+        names = sorted(set(_ROWS["cartesian"] + _ROWS["cylindrical"]))
+        if not isinstance(value, dict):
+            raise SceneError(f"expected a mapping of ranges [lower, upper] by coordinate, got {_kind(value)}")
+        out = []
+        for key, item in value.items():
+            if key not in names:
+                raise SceneError(f"unknown key {key!r} (expected one of: {', '.join(names)})")
+            try:
+                low, high = _Vector(2).parse(item)
+            except SceneError as error:
+                raise error.within(key) from None
+            if low > high:
+                raise SceneError(f"expected lower <= upper, got [{low!r}, {high!r}]", (key,))
+            out.append((key, low, high))
+        return tuple(out)
+
+    def dump(self, value: tuple) -> dict:
+        return {name: [low, high] for name, low, high in value}
+
+
+@dataclass(frozen=True)
+class Shape(_Schema):
+    """A box (``size``: full extents) or a cylinder (``radius``, ``length`` along its z axis) posed in an
+    object's frame."""
+
+    type: str = _field(_Text(("box", "cylinder")), doc="box or cylinder")
+    size: tuple[float, float, float] | None = _field(
+        _Vector(3, _POSITIVE, " [m]"), None, "box: full extents [m]"
+    )
+    radius: float | None = _field(_POSITIVE, None, "cylinder: radius [m]")
+    length: float | None = _field(_POSITIVE, None, "cylinder: length along z [m]")
+    pose: Pose = _field(_Nested(Pose), _IDENTITY, "pose of the shape's centre in the object's frame")
+
+    def _check(self) -> None:
+        needs, refuses = (
+            (("size",), ("radius", "length")) if self.type == "box" else (("radius", "length"), ("size",))
+        )
+        for key in needs:
+            if getattr(self, key) is None:
+                raise SceneError(f"a {self.type} needs {key!r}")
+        for key in refuses:
+            if getattr(self, key) is not None:
+                raise SceneError(f"a {self.type} takes {' and '.join(map(repr, needs))}, not {key!r}")
+
+    def collision_shape(self, frame: np.ndarray) -> _core.CollisionShape:
+        """The shape for the planner's collision world, in the frame ``frame`` (the object's pose there)."""
+        origin = frame @ self.pose.matrix()
+        if self.type == "box":
+            return _core.CollisionShape.box(np.asarray(self.size), origin)
+        return _core.CollisionShape.cylinder(self.radius, self.length, origin)
+
+    def primitive(self) -> dict:
+        """The shape as a simulation primitive (see cmaplan.simulation)."""
+        m = self.pose.matrix()
+        out = dict(type=self.type, xyz=tuple(m[:3, 3]), rotation=m[:3, :3])
+        if self.type == "box":
+            out["half_extents"] = tuple(np.asarray(self.size) / 2)
+        else:
+            out.update(radius=self.radius, length=self.length)
+        return out
+
+    def bounding_radius(self) -> float:
+        """The farthest any of the shape's points lies from the object's z axis (an upper bound)."""
+        m = self.pose.matrix()
+        half = (
+            np.asarray(self.size) / 2
+            if self.type == "box"
+            else np.array([self.radius, self.radius, self.length / 2])
+        )
+        corners = np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)]) * half
+        points = corners @ m[:3, :3].T + m[:3, 3]
+        return float(np.max(np.hypot(points[:, 0], points[:, 1])))
+
+
+@dataclass(frozen=True)
+class Vessel(_Schema):
+    """An open cylinder (cup, bowl, plate): frame at the centre of its base, z out of the opening."""
+
+    radius: float = _field(_POSITIVE, doc="outer radius [m]")
+    height: float = _field(_POSITIVE, doc="outer height, base to rim [m]")
+    wall: float = _field(_POSITIVE, doc="wall thickness [m]")
+    base: float | None = _field(_POSITIVE, None, "base thickness [m] (default: the wall's)")
+
+    @property
+    def floor(self) -> float:
+        """Height of the inside of the base above the body frame [m]."""
+        return self.wall if self.base is None else self.base
+
+    def _check(self) -> None:
+        if self.floor >= self.height:
+            raise SceneError(
+                f"expected base < height, got base {self.floor!r} m >= height {self.height!r} m", ("base",)
+            )
+        if self.wall >= self.radius:
+            raise SceneError(
+                f"expected wall < radius, got wall {self.wall!r} m >= radius {self.radius!r} m", ("wall",)
+            )
+        if self.wall >= self.height:
+            raise SceneError(
+                f"expected wall < height, got wall {self.wall!r} m >= height {self.height!r} m", ("wall",)
+            )
+
+
+def _check_body(obj: Any) -> None:
+    if (obj.vessel is None) == (not obj.shapes):
+        got = "both" if obj.vessel is not None else "neither"
+        raise SceneError(f"expected exactly one of 'vessel', 'shapes', got {got}")
+    if len(obj.shapes) > MAX_PRIMITIVES:
+        raise SceneError(
+            f"expected at most {MAX_PRIMITIVES} shapes (pybullet's compound limit), got {len(obj.shapes)}",
+            ("shapes",),
+        )
+
+
+@dataclass(frozen=True)
+class Tool(_Schema):
+    """The held object. Its body frame is what the scene's ``tool.pose`` places and ``grasp`` holds."""
+
+    name: str = _field(_Text(), doc="name of the tool (in contacts and pictures)")
+    vessel: Vessel | None = _field(_Nested(Vessel), None, "an open cylinder (a cup)")
+    shapes: tuple[Shape, ...] = _field(_ListOf(Shape), (), "or a compound of boxes and cylinders (a scoop)")
+    holds: Shape | None = _field(
+        _Nested(Shape), None, "shapes only: the box in which content counts as held (a vessel: its interior)"
+    )
+    frame: Pose = _field(_Nested(Pose), _IDENTITY, "the demonstration's tool frame in the body frame")
+    grasp: Pose = _field(_Nested(Pose), doc="the body frame in the robot's hand (tip link) frame")
+    mass: float = _field(_POSITIVE, doc="[kg]")
+    start_height: float = _field(
+        _NON_NEGATIVE, 0.0, "height of the body frame above the table at the start [m]"
+    )
+    control_points: tuple[tuple[float, float, float], ...] = _field(
+        _Points(),
+        doc="points repelled by obstacles, in the demonstration's tool frame [m] (the hand is added)",
+    )
+    grip: float | None = _field(_POSITIVE, None, "width the fingers close on [m] (a vessel: its diameter)")
+
+    def _check(self) -> None:
+        _check_body(self)
+        if self.holds is not None and self.holds.type != "box":
+            raise SceneError("expected a box", ("holds", "type"))
+        if self.vessel is not None and self.holds is not None:
+            raise SceneError("a vessel holds content in its interior: 'holds' is for a tool made of shapes")
+
+    def grip_width(self) -> float:
+        if self.grip is not None:
+            return self.grip
+        return 2 * self.vessel.radius if self.vessel is not None else 0.02
+
+    def planner_shapes(self, tool_from_body: np.ndarray) -> list[_core.CollisionShape]:
+        """Collision shapes in the robot's tool frame. A vessel is a solid cylinder (conservative)
+        without the bottom SUPPORT_ALLOWANCE, so that it can be lifted off the table it stands on."""
+        if self.vessel is None:
+            return [s.collision_shape(tool_from_body) for s in self.shapes]
+        length = self.vessel.height - SUPPORT_ALLOWANCE
+        origin = tool_from_body.copy()
+        origin[:3, 3] += origin[:3, :3] @ np.array([0.0, 0.0, SUPPORT_ALLOWANCE + length / 2])
+        return [_core.CollisionShape.cylinder(self.vessel.radius, length, origin)]
+
+    def footprint_radius(self) -> float:
+        """Radius of the circle about the body's z axis that covers it (for scene layout)."""
+        if self.vessel is not None:
+            return self.vessel.radius
+        return max(s.bounding_radius() for s in self.shapes)
+
+
+@dataclass(frozen=True)
+class Target(_Schema):
+    """The object acted on; the regions are given in its frame. The planner treats it as a solid (a
+    vessel: a solid cylinder) that the tool may touch only when ``tool_contact`` is set (scooping)."""
+
+    name: str = _field(_Text(), doc="name of the target")
+    vessel: Vessel | None = _field(_Nested(Vessel), None, "an open cylinder (a bowl, a plate)")
+    shapes: tuple[Shape, ...] = _field(_ListOf(Shape), (), "or a compound of boxes and cylinders")
+    mass: float = _field(_POSITIVE, doc="[kg]")
+    tool_contact: bool = _field(_Flag(), False, "the tool may touch and enter the target")
+
+    def _check(self) -> None:
+        _check_body(self)
+
+    def planner_shapes(self) -> list[_core.CollisionShape]:
+        """Collision shapes in the target's frame."""
+        if self.vessel is None:
+            return [s.collision_shape(np.eye(4)) for s in self.shapes]
+        origin = np.eye(4)
+        origin[2, 3] = self.vessel.height / 2
+        return [_core.CollisionShape.cylinder(self.vessel.radius, self.vessel.height, origin)]
+
+    def footprint_radius(self) -> float:
+        if self.vessel is not None:
+            return self.vessel.radius
+        return max(s.bounding_radius() for s in self.shapes)
+
+    def height(self) -> float:
+        """The highest point above the target's frame."""
+        if self.vessel is not None:
+            return self.vessel.height
+        tops = []
+        for s in self.shapes:
+            m = s.pose.matrix()
+            half = np.asarray(s.size) / 2 if s.type == "box" else np.array([s.radius, s.radius, s.length / 2])
+            tops.append(m[2, 3] + float(np.abs(m[2, :3]) @ half))
+        return max(tops)
+
+
+@dataclass(frozen=True)
+class Region(_Schema):
+    """A task space region of the demonstration's tool frame: ``frame`` (w) in the target's frame, the
+    tool frame's offset in w (Tw_e, identity by default) and the six ranges."""
+
+    coordinates: str = _field(_Text(tuple(_ROWS)), "cartesian", "cartesian or cylindrical")
+    frame: Pose = _field(_Nested(Pose), _IDENTITY, "the region's frame w in the target's frame")
+    offset: Pose = _field(_Nested(Pose), _IDENTITY, "the tool frame in w when the displacement is zero")
+    bounds: tuple[tuple[str, float, float], ...] = _field(_Bounds(), doc="ranges by coordinate [m, rad]")
+
+    def _check(self) -> None:
+        rows = _ROWS[self.coordinates]
+        for name, _, _ in self.bounds:
+            if name not in rows:
+                raise SceneError(
+                    f"a {self.coordinates} region has no coordinate {name!r} (expected: {', '.join(rows)})",
+                    ("bounds",),
+                )
+        try:
+            self.tsr(np.eye(4))
+        except ValueError as error:
+            raise SceneError(str(error), ("bounds",)) from None
+
+    def bounds_matrix(self) -> np.ndarray:
+        rows = _ROWS[self.coordinates]
+        b = np.zeros((6, 2))
+        for name, low, high in self.bounds:
+            b[rows.index(name)] = (low, high)
+        return b
+
+    def tsr(self, target_pose: np.ndarray) -> _core.TaskSpaceRegion:
+        coordinates = (
+            _core.TsrCoordinates.CYLINDRICAL
+            if self.coordinates == "cylindrical"
+            else _core.TsrCoordinates.CARTESIAN
+        )
+        return _core.TaskSpaceRegion(
+            target_pose @ self.frame.matrix(), self.offset.matrix(), self.bounds_matrix(), coordinates
+        )
+
+    def lowest(self) -> float:
+        """The region's lowest z in the target frame (for a level region frame)."""
+        return float(self.frame.matrix()[2, 3] + self.bounds_matrix()[2, 0])
+
+
+@dataclass(frozen=True)
+class Goal(_Schema):
+    """DMP goals: the demonstration's final tool pose relative to the target, turned about the target's
+    vertical in any direction, within these tolerances (half-widths)."""
+
+    position_tolerance: tuple[float, float, float] = _field(
+        _Vector(3, _NON_NEGATIVE, " [m]"), (0.03, 0.03, 0.03), "x, y, z [m]"
+    )
+    angle_tolerance: tuple[float, float] = _field(
+        _Vector(2, _NON_NEGATIVE, " [rad]"), (0.15, 0.15), "roll, pitch [rad] (yaw is free)"
+    )
+
+
+@dataclass(frozen=True)
+class Constraint(_Schema):
+    """What motion planning keeps: ``upright`` (the tool's upright axis vertical) or ``none``."""
+
+    type: str = _field(_Text(("upright", "none")), doc="upright or none")
+    tolerance: float = _field(
+        _POSITIVE, 0.04, "upright: the constraint's tolerance (the axis's distance from vertical)"
+    )
+
+
+@dataclass(frozen=True)
+class Spill(_Schema):
+    """A rollout may lean the tool's upright axis at most ``tilt`` from vertical while the tool is more
+    than ``radius`` from its goal, horizontally."""
+
+    tilt: float = _field(_Number(0.0, exclusive=True), doc="[rad]")
+    radius: float = _field(_NON_NEGATIVE, doc="[m]")
+
+    def _check(self) -> None:
+        if self.tilt > math.pi:
+            raise SceneError(f"expected at most pi, got {self.tilt!r}", ("tilt",))
+
+
+@dataclass(frozen=True)
+class Content(_Schema):
+    """The beads the action moves, and where they start: ``in_tool`` (a vessel tool) or ``on_target``
+    (a vessel target, in a patch of ``patch_radius`` around ``patch_centre``)."""
+
+    count: int = _field(_Integer(1, 500), doc="number of beads")
+    radius: float = _field(_POSITIVE, doc="[m]")
+    density: float = _field(_POSITIVE, doc="[kg/m^3]")
+    friction: float = _field(_NON_NEGATIVE, 0.4, "lateral friction")
+    rolling_friction: float = _field(_NON_NEGATIVE, 0.0005, "rolling and spinning friction")
+    restitution: float = _field(_NON_NEGATIVE, 0.5, "restitution")
+    start: str = _field(_Text(("in_tool", "on_target")), doc="in_tool or on_target")
+    patch_centre: tuple[float, float] = _field(
+        _Vector(2, unit=" [m]"), (0.0, 0.0), "on_target: [m] in the target frame"
+    )
+    patch_radius: float | None = _field(
+        _POSITIVE, None, "on_target: radius of the patch [m] (default: the vessel's floor)"
+    )
+
+    def _check(self) -> None:
+        if self.restitution > 1:
+            raise SceneError(f"expected at most 1, got {self.restitution!r}", ("restitution",))
+
+    @property
+    def mass(self) -> float:
+        return self.density * 4.0 / 3.0 * math.pi * self.radius**3
+
+
+@dataclass(frozen=True)
+class Success(_Schema):
+    """A run succeeds when at least ``min_beads`` beads end ``in_target`` (poured) or ``in_tool``
+    (scooped, and then only while the tool is at least ``min_height`` above the table)."""
+
+    measure: str = _field(_Text(("in_target", "in_tool")), doc="in_target or in_tool")
+    min_beads: int = _field(_Integer(1, 500), doc="the fewest beads that count as success")
+    min_height: float | None = _field(
+        _NON_NEGATIVE, None, "in_tool: the tool's body frame's least height above the table [m]"
+    )
+
+
+@dataclass(frozen=True)
+class TaskDefinition(_Schema):
+    """A complex motor action (see the module docstring). ``base_dir`` resolves the demonstration path."""
+
+    version: int = _field(_TaskVersion(), doc=f"format version, {TASK_VERSION}")
+    name: str = _field(_Text(), doc="the task's name (in records and reports)")
+    demonstration: str = _field(_Text(), doc="a shipped demonstration (pour, scoop) or a .csv/.npz path")
+    generalisation: str = _field(
+        _Text(tuple(n.lower() for n in _core.Generalisation.__members__)),
+        "z_rotation_dilatation",
+        "how the DMP adapts the demonstration to new start and goal poses",
+    )
+    tool: Tool = _field(_Nested(Tool))
+    target: Target = _field(_Nested(Target))
+    upright_axis: tuple[float, float, float] = _field(
+        _Axis(), (0.0, 0.0, 1.0), "the tool axis that is vertical when the tool is upright or level"
+    )
+    heading_axis: tuple[float, float, float] | None = _field(
+        _Axis(),
+        None,
+        "the tool axis that points along the action (turned toward the target); none for a symmetric tool",
+    )
+    transition: Region = _field(
+        _Nested(Region), doc="transition poses of the tool frame, in the target frame"
+    )
+    goal: Goal = _field(_Nested(Goal), Goal())
+    constraint: Constraint = _field(_Nested(Constraint), Constraint(type="upright"))
+    spill: Spill | None = _field(
+        _Nested(Spill), None, "the content's spill limit (none: the tool may lean anywhere)"
+    )
+    scoring: tuple[tuple[str, float], ...] = _field(
+        _Overrides(_core.ScoreSettings, excluded=("form", "similarity")), (), "overrides of ScoreSettings"
+    )
+    content: Content = _field(_Nested(Content))
+    success: Success = _field(_Nested(Success))
+    base_dir: str | None = field(default=None, compare=False, repr=False)
+
+    def _check(self) -> None:
+        if self.content.start == "in_tool" and self.tool.vessel is None:
+            raise SceneError("content that starts in_tool needs a vessel tool", ("content", "start"))
+        if self.content.start == "on_target" and self.target.vessel is None:
+            raise SceneError("content that starts on_target needs a vessel target", ("content", "start"))
+        if self.success.measure == "in_tool" and self.tool.vessel is None and self.tool.holds is None:
+            raise SceneError("the in_tool measure needs a vessel tool or tool.holds", ("success", "measure"))
+        if self.success.measure == "in_target" and self.target.vessel is None:
+            raise SceneError("the in_target measure needs a vessel target", ("success", "measure"))
+        if self.success.min_beads > self.content.count:
+            raise SceneError(
+                f"expected at most the content's {self.content.count} beads, got {self.success.min_beads}",
+                ("success", "min_beads"),
+            )
+        if self.heading_axis is not None and abs(float(np.dot(self.heading_axis, self.upright_axis))) > 0.99:
+            raise SceneError("expected a heading axis that is not the upright axis", ("heading_axis",))
+        if self.heading_axis is not None:
+            yaw = dict((n, (lo, hi)) for n, lo, hi in self.transition.bounds).get("yaw", (0.0, 0.0))
+            if yaw[1] - yaw[0] < 2 * math.pi - 1e-6:
+                raise SceneError(
+                    "a headed tool is turned to face the target: expected the transition's yaw free "
+                    f"([-pi, pi]), got [{yaw[0]!r}, {yaw[1]!r}]",
+                    ("transition", "bounds", "yaw"),
+                )
+        if not self.target.tool_contact and self.transition.lowest() <= self.target.height():
+            raise SceneError(
+                f"the transition region's lowest z {self.transition.lowest()!r} m is not above the "
+                f"{self.target.name} ({self.target.height()!r} m high), which the tool may not touch",
+                ("transition", "bounds", "z"),
+            )
+        try:
+            self.score_settings()
+        except ValueError as error:
+            raise SceneError(str(error), ("scoring",)) from None
+
+    # -- what the planner and the simulator take ----------------------------------------------------
+
+    def delivered(self, in_target: int, in_tool: int, tool_height: float) -> int:
+        """The beads a run delivers under the success measure: those in the target, or those the tool
+        holds while it is at least ``success.min_height`` above the table (0 below it)."""
+        if self.success.measure == "in_target":
+            return in_target
+        low = self.success.min_height is not None and tool_height < self.success.min_height
+        return 0 if low else in_tool
+
+    def demonstration_path(self) -> str:
+        from .demonstrations import SHIPPED, demonstration_path
+
+        if self.demonstration in SHIPPED:
+            return demonstration_path(self.demonstration)
+        return str(Path(self.base_dir or ".") / self.demonstration)
+
+    def load_demonstration(self) -> _core.Demonstration:
+        from .demonstrations import load_demonstration
+
+        path = self.demonstration_path()
+        try:
+            return load_demonstration(path)
+        except FileNotFoundError:
+            raise TaskError(f"demonstration file not found: {path}", ("demonstration",)) from None
+
+    def dmp_settings(self) -> _core.DmpSettings:
+        return _core.DmpSettings(generalisation=_core.Generalisation.__members__[self.generalisation.upper()])
+
+    def score_settings(self) -> _core.ScoreSettings:
+        settings = _core.ScoreSettings()
+        for name, value in self.scoring:
+            if value < 0 or (name == "min_completion" and value > 1):
+                expected = "in [0, 1]" if name == "min_completion" else ">= 0"
+                raise ValueError(f"{name}: expected {expected}, got {value!r}")
+            setattr(settings, name, value)
+        return settings
+
+    def tool_from_body(self) -> np.ndarray:
+        """The tool's body frame in the demonstration's tool frame (the robot's tool frame)."""
+        return np.linalg.inv(self.tool.frame.matrix())
+
+    def goal_region(self, target_pose: np.ndarray, final: np.ndarray) -> _core.TaskSpaceRegion:
+        """DMP goals around the target's axis at the demonstration's final height and tilt (``final``:
+        the demonstration's last tool pose in the target frame); the sampler turns each about the vertical
+        and moves it back by the demonstration's final offset (MotorActionProblem.goal_approach_offset)."""
+        rpy = _rpy(final[:3, :3])
+        px, py, pz = self.goal.position_tolerance
+        ar, ap = self.goal.angle_tolerance
+        bounds = np.array(
+            [
+                [-px, px],
+                [-py, py],
+                [final[2, 3] - pz, final[2, 3] + pz],
+                [rpy[0] - ar, rpy[0] + ar],
+                [rpy[1] - ap, rpy[1] + ap],
+                [-math.pi, math.pi],
+            ]
+        )
+        return _core.TaskSpaceRegion(target_pose, np.eye(4), bounds, _core.TsrCoordinates.CARTESIAN)
+
+
+def _rpy(r: np.ndarray) -> tuple[float, float, float]:
+    """RPY (R = Rz(yaw) Ry(pitch) Rx(roll)) of a rotation, pitch in [-pi/2, pi/2]."""
+    pitch = math.asin(max(-1.0, min(1.0, -r[2, 0])))
+    if abs(math.cos(pitch)) < 1e-9:
+        return 0.0, pitch, math.atan2(-r[0, 1], r[1, 1])
+    return math.atan2(r[2, 1], r[2, 2]), pitch, math.atan2(r[1, 0], r[0, 0])
+
+
+# --------------------------------------------------------------------------------------------------
+# Reading.
+
+
+def parse_task(text: str, source: str = "<string>", base_dir: str | Path | None = None) -> TaskDefinition:
+    """Parse task YAML text; ``source`` names it in error messages, ``base_dir`` resolves the
+    demonstration's path.
+
+    Raises
+    ------
+    TaskError
+        (a ValueError) naming ``source`` and the place in the document.
+    """
+    try:
+        document = yaml.load(text, Loader=_Loader)  # noqa: S506 (a SafeLoader subclass)
+    except SceneError as error:
+        raise TaskError(error.message, error.path, source) from None
+    except yaml.MarkedYAMLError as error:
+        mark = error.problem_mark or error.context_mark
+        where = f"line {mark.line + 1}, column {mark.column + 1}: " if mark else ""
+        raise TaskError(
+            f"{where}YAML syntax error: {error.problem or error.context}", source=source
+        ) from None
+    except yaml.YAMLError as error:
+        raise TaskError(f"YAML error: {error}", source=source) from None
+    names = _field_names(TaskDefinition)
+    try:
+        if not isinstance(document, dict):
+            raise SceneError(f"expected a mapping with keys {', '.join(names)}; got {_kind(document)}")
+        if "version" not in document:
+            raise SceneError("missing required key 'version'")
+        try:
+            _TaskVersion().parse(document["version"])
+        except SceneError as error:
+            raise error.within("version") from None
+        for key in document:
+            if key not in names:
+                raise SceneError(f"unknown key {key!r} (expected one of: {', '.join(names)})")
+        return TaskDefinition(**document, base_dir=str(base_dir) if base_dir is not None else None)
+    except SceneError as error:
+        raise TaskError(error.message, error.path, source) from None
+
+
+def load_task(path: str | os.PathLike) -> TaskDefinition:
+    """Read a task file (cached by path and modification time).
+
+    Raises
+    ------
+    FileNotFoundError
+        When the file does not exist.
+    TaskError
+        (a ValueError) for anything else wrong, naming the file and the place in the document.
+    """
+    path = Path(path)
+    if not path.exists():
+        raise FileNotFoundError(f"task file not found: {path}")
+    if not path.is_file():
+        raise TaskError("expected a task file, got a directory", source=str(path))
+    resolved = path.resolve()
+    return _load_cached(str(resolved), resolved.stat().st_mtime_ns, str(path))
+
+
+@functools.lru_cache(maxsize=32)
+def _load_cached(resolved: str, mtime_ns: int, shown: str) -> TaskDefinition:
+    try:
+        text = Path(resolved).read_text(encoding="utf-8")
+    except UnicodeDecodeError as error:
+        raise TaskError(f"expected UTF-8 text: {error}", source=shown) from None
+    return parse_task(text, source=shown, base_dir=Path(resolved).parent)
+
+
+def shipped_tasks() -> list:
+    """Names of the task files shipped in cmaplan/tasks."""
+    folder = resources.files(__package__) / "tasks"
+    return sorted(p.name[: -len(".yaml")] for p in folder.iterdir() if p.name.endswith(".yaml"))
+
+
+def task_path(name: str) -> str:
+    """Path of a shipped task file (``"pour"``, ``"scoop"``)."""
+    path = resources.files(__package__) / "tasks" / f"{name}.yaml"
+    if not path.is_file():
+        raise ValueError(f"unknown shipped task {name!r}; expected one of: {', '.join(shipped_tasks())}")
+    return str(path)
+
+
+def is_shipped_name(reference: str) -> bool:
+    """Whether a scene's task reference names a shipped task (no folder, no .yaml)."""
+    return "/" not in reference and "\\" not in reference and not reference.endswith((".yaml", ".yml"))
+
+
+def resolve_task(reference: str, base_dir: str | None) -> TaskDefinition:
+    """The task a scene names: a shipped task, or a task file relative to the scene's folder."""
+    if is_shipped_name(reference):
+        return load_task(task_path(reference))
+    return load_task(Path(base_dir or ".") / reference)
