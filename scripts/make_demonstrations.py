@@ -19,7 +19,7 @@ Frames (also in python/cmaplan/data/README.md):
   scoop - origin at the centre of the plate on the table top, z up, x the drag direction. Tool
           frame: the centre of the scoop's head, x along the handle toward the tip, z the head's
           normal, identity when the scoop is level. The scoop is lowered into the plate tip down,
-          dragged 12 cm along x, curled up and lifted level.
+          dragged 12 cm along x, curled up and lifted level to 25 cm above the table.
 
 Usage: python scripts/make_demonstrations.py [--out-dir DIR] [--seed S]
 """
@@ -68,7 +68,8 @@ SCOOP = [
     Keyframe(3.10, (0.060, -0.004, 0.020), 5.0),  # drag 12 cm
     Keyframe(3.60, (0.075, 0.000, 0.040), -15.0),  # curl up to keep the food
     Keyframe(4.50, (0.080, 0.000, 0.170), 0.0),  # lift level
-    Keyframe(4.75, (0.080, 0.000, 0.170), 0.0),  # settle
+    Keyframe(5.30, (0.100, 0.000, 0.250), 0.0),  # carry the beans up, 25 cm above the table
+    Keyframe(5.55, (0.100, 0.000, 0.250), 0.0),  # settle
 ]
 
 DEMONSTRATIONS = {

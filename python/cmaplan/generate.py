@@ -432,7 +432,7 @@ def _draw_clutter(
     arm.clear()
     task = base.task_definition()
     keep_out = [
-        Footprint(tool_xy, radius=task.tool.footprint_radius() + LAYOUT["tool_gap"]),
+        *_tool_keep_out(task, tool_xy),
         Footprint(target_xy, radius=task.target.footprint_radius() + params["target_gap"]),
         Footprint(frame.origin, radius=LAYOUT["base_clearance"]),
     ]
@@ -455,6 +455,15 @@ def _draw_clutter(
         names[item] = names.get(item, 0) + 1
         obstacles.append(obstacle)
     return tuple(obstacles)
+
+
+def _tool_keep_out(task, tool_xy) -> list[Footprint]:
+    """The tool's start footprint, kept ``tool_gap`` clear of clutter when the tool stands on the table
+    (the fingers close around it). A tool held above the table at the start has none: the arm probe
+    keeps the clutter clear of the arm and the tool it holds."""
+    if task.tool.start_height > 0:
+        return []
+    return [Footprint(tool_xy, radius=task.tool.footprint_radius() + LAYOUT["tool_gap"])]
 
 
 def _place(name, item, params, in_corridor, frame, rng, target_xy, tool_xy, keep_out, placed, arm):

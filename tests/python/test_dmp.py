@@ -339,3 +339,17 @@ def test_configure_and_rollout_reject_bad_input(dmp):
     replay = cmaplan.CartesianDmp(cmaplan.DmpSettings(generalisation=cmaplan.Generalisation.NONE))
     replay.imitate(*pouring_demo())
     replay.configure(start=demo[0], goal=demo[0])
+
+
+def test_horizontal_dilatation_keeps_the_demonstrated_heights():
+    learned, target = np.array([0.3, 0.0, 0.09]), np.array([0.0, 0.45, 0.02])
+    keep = cmaplan.Generalisation.Z_ROTATION_HORIZONTAL_DILATATION
+    s, r = cmaplan.forcing_map(learned, target, keep)
+    # A quarter turn about z, the horizontal extent stretched 1.5 times, the vertical part as learned.
+    expected = np.array([[0.0, -1.5, 0.0], [1.5, 0.0, 0.0], [0.0, 0.0, 1.0]])
+    np.testing.assert_allclose(s, expected, atol=1e-12)
+    np.testing.assert_allclose(r @ np.array([1.0, 0.0, 0.0]), [0.0, 1.0, 0.0], atol=1e-12)
+    # Where the rise is scaled by the other vertical mode, it maps the learned vector onto the target.
+    scaled, _ = cmaplan.forcing_map(learned, target, cmaplan.Generalisation.Z_ROTATION_DILATATION)
+    np.testing.assert_allclose(scaled @ learned, target, atol=1e-12)
+    assert (s @ learned)[2] == pytest.approx(learned[2])
