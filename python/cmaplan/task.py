@@ -312,17 +312,31 @@ class Target(_Schema):
     shapes: tuple[Shape, ...] = _field(_ListOf(Shape), (), "or a compound of boxes and cylinders")
     mass: float = _field(_POSITIVE, doc="[kg]")
     tool_contact: bool = _field(_Flag(), False, "the tool may touch and enter the target")
+    clearance: float = _field(
+        _NON_NEGATIVE,
+        0.01,
+        "the planner keeps the robot (and a tool that may not touch it) this far away [m]",
+    )
 
     def _check(self) -> None:
         _check_body(self)
 
     def planner_shapes(self) -> list[_core.CollisionShape]:
-        """Collision shapes in the target's frame."""
+        """Collision shapes in the target's frame, grown by ``clearance``: the simulated arm's meshes
+        reach a little beyond the planner's primitives, and it follows its plan within about 0.01 rad."""
+        c = self.clearance
         if self.vessel is None:
-            return [s.collision_shape(np.eye(4)) for s in self.shapes]
+            grown = []
+            for s in self.shapes:
+                origin = s.pose.matrix()
+                if s.type == "box":
+                    grown.append(_core.CollisionShape.box(np.asarray(s.size) + 2 * c, origin))
+                else:
+                    grown.append(_core.CollisionShape.cylinder(s.radius + c, s.length + 2 * c, origin))
+            return grown
         origin = np.eye(4)
-        origin[2, 3] = self.vessel.height / 2
-        return [_core.CollisionShape.cylinder(self.vessel.radius, self.vessel.height, origin)]
+        origin[2, 3] = (self.vessel.height + c) / 2  # the base stays on the table
+        return [_core.CollisionShape.cylinder(self.vessel.radius + c, self.vessel.height + c, origin)]
 
     def footprint_radius(self) -> float:
         if self.vessel is not None:

@@ -1,4 +1,4 @@
-"""Scooping: the demonstration reproduces, a generated easy scene scoops beans, a skimming scoop holds none."""
+"""Scooping: the demonstration reproduces, an easy scene scoops beans, a scoop that misses holds none."""
 
 from __future__ import annotations
 
@@ -69,7 +69,7 @@ def test_an_easy_scene_scoops_beans(easy):
     assert not set(simulated.contacts) & {o.name for o in setup.scene.obstacles}
 
 
-def test_beans_start_spread_on_the_plate_and_a_scoop_passing_above_them_holds_none(easy):
+def test_beans_start_spread_on_the_plate_and_a_scoop_that_misses_them_holds_none(easy):
     setup, result = easy
     with ActionSimulation(setup.scene, setup.robot, SimulationSettings()) as sim:
         sim.prepare(np.asarray(result.trajectory.positions[0]))
@@ -78,13 +78,20 @@ def test_beans_start_spread_on_the_plate_and_a_scoop_passing_above_them_holds_no
         plate = sim.body_pose("target")
         local = (sim.bead_positions() - plate[:3, 3]) @ plate[:3, :3]
         assert np.hypot(local[:, 0], local[:, 1]).max() <= setup.task.content.patch_radius + 0.01
-    # The same plan 5 cm higher (the scoop's start raised): the scoop skims over the beans.
-    raised = dataclasses.replace(setup.scene, target=dataclasses.replace(
-        setup.scene.target, pose=dataclasses.replace(setup.scene.target.pose, xyz=(
-            setup.scene.target.pose.xyz[0], setup.scene.target.pose.xyz[1], -0.06))))
-    lowered = dataclasses.replace(setup, scene=raised)
-    simulated = simulate(lowered, result.trajectory)
-    assert simulated.delivered == 0, simulated.beads
+    # The same motion with the plate moved 25 cm aside (and the clutter taken away): the scoop dips
+    # to the table beside the plate and holds no bean.
+    moved = setup.scene.target.pose
+    offset = np.array([0.0, 0.25, 0.0]) if moved.xyz[1] < 0.2 else np.array([0.0, -0.25, 0.0])
+    aside = dataclasses.replace(
+        setup.scene,
+        obstacles=(),
+        target=dataclasses.replace(
+            setup.scene.target, pose=dataclasses.replace(moved, xyz=tuple(np.asarray(moved.xyz) + offset))
+        ),
+    )
+    simulated = simulate(dataclasses.replace(setup, scene=aside), result.trajectory)
+    assert simulated.beads.tool == 0 and simulated.delivered == 0, simulated.beads
+    assert simulated.beads.target == 40  # the beans stayed on the plate
 
 
 def test_success_needs_the_scoop_lifted(task):

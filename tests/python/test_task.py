@@ -225,3 +225,14 @@ def test_a_task_defined_only_in_data_plans_and_simulates(tmp_path):
     simulated = simulate(setup, result.trajectory)
     assert simulated.beads.total == 20
     assert simulated.delivered == simulated.beads.target >= setup.task.success.min_beads
+
+
+def test_the_planner_keeps_the_target_clearance():
+    bowl = load_task(task_path("pour")).target
+    (shape,) = bowl.planner_shapes()
+    radius, length, _ = shape.size
+    assert shape.type == "cylinder" and bowl.clearance == 0.01
+    assert radius == pytest.approx(bowl.vessel.radius + bowl.clearance)
+    assert length == pytest.approx(bowl.vessel.height + bowl.clearance)
+    assert shape.origin[2, 3] - length / 2 == pytest.approx(0.0)  # standing on the table
+    assert load_task(task_path("scoop")).target.clearance == 0.0

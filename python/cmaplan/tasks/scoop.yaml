@@ -41,6 +41,7 @@ target:
   vessel: {radius: 0.12, height: 0.03, wall: 0.005, base: 0.015}
   mass: 0.6
   tool_contact: true                                     # the scoop drags through the plate
+  clearance: 0.0                                         # the hand passes low over the rim as the scoop curls up
 
 upright_axis: [0.0, 0.0, 1.0]      # the floor's normal: the scoop is level when it is vertical
 heading_axis: [1.0, 0.0, 0.0]      # the scoop points toward the plate and drags along its approach
