@@ -15,6 +15,9 @@ Computation time is the planner's own ``stats["total_seconds"]`` (problem constr
 The paper reports 1.19 / 5.08 / 6.91 s (hybrid) and 0.23-0.30 s (DMP rollout) on its machine.
 
 Usage: python bench/plan_bench.py [--scenes 10] [--time-limit 10] [--seed 0] [--levels easy hard] [--json]
+                                  [--plan-seed S] [--no-connect]
+--plan-seed plans every scene with the same seed (as ``cmaplan bench`` does) instead of its own;
+--no-connect turns off the trees grown from the transitions (HybridPlannerSettings.connect_transitions).
 --json prints one JSON object per level (with every run) instead of the table. A progress line per
 scene goes to stderr.
 """
@@ -30,7 +33,7 @@ import numpy as np
 from cmaplan import _core
 from cmaplan.demonstrations import demonstration_path, load_demonstration
 from cmaplan.generate import LEVELS, generate_scenes
-from cmaplan.planning import METHODS, build_problem, plan
+from cmaplan.planning import METHODS, build_problem, default_planner_settings, plan
 
 
 def run_level(level: str, args: argparse.Namespace, demonstration) -> dict:
@@ -42,8 +45,12 @@ def run_level(level: str, args: argparse.Namespace, demonstration) -> dict:
     for index, scene in enumerate(scenes):
         setup = build_problem(scene, demonstration)
         run = {"scene": index, "seed": scene.seed, "obstacles": len(scene.obstacles)}
+        seed = scene.seed if args.plan_seed is None else args.plan_seed
+        run["seed"] = seed
         for method in METHODS:
-            result = plan(setup, method, seed=scene.seed, time_limit=args.time_limit)
+            settings = default_planner_settings(setup.task)
+            settings.connect_transitions = not args.no_connect
+            result = plan(setup, method, seed=seed, time_limit=args.time_limit, settings=settings)
             run[method] = {"status": result.status.label, "seconds": float(result.stats["total_seconds"])}
         runs.append(run)
         outcome = "  ".join(f"{m} {run[m]['status']} {run[m]['seconds']:.2f} s" for m in METHODS)
@@ -108,6 +115,10 @@ def main(argv: list[str] | None = None) -> int:
     )
     parser.add_argument("--seed", type=int, default=0, help="seed of the scene generator (default 0)")
     parser.add_argument("--levels", nargs="+", choices=tuple(LEVELS), default=list(LEVELS))
+    parser.add_argument(
+        "--plan-seed", type=int, help="plan every scene with this seed (default: the scene's)"
+    )
+    parser.add_argument("--no-connect", action="store_true", help="no trees grown from the transitions")
     parser.add_argument("--json", action="store_true", help="one JSON object per level instead of the table")
     args = parser.parse_args(argv)
     if args.scenes < 1:

@@ -25,6 +25,8 @@ py::dict statsDict(const PlanStats& s) {
   d["promotions"] = s.promotions;
   d["penalties"] = s.penalties;
   d["weight_resets"] = s.weight_resets;
+  d["transition_tree_nodes"] = s.transition_tree_nodes;
+  d["connected"] = s.connected;
   d["rollouts_tried"] = s.sampler.draws - s.sampler.no_ik - s.sampler.start_invalid;
   d["rollouts_accepted"] = s.sampler.accepted;
   d["transition_draws"] = s.sampler.draws;
@@ -178,6 +180,8 @@ void exposePlanner(py::module_& m) {
             .def_readwrite("constrained", &HybridPlannerSettings::constrained, "keep the upright axis vertical")
             .def_readwrite("constraint_tolerance", &HybridPlannerSettings::constraint_tolerance)
             .def_readwrite("shortcut_attempts", &HybridPlannerSettings::shortcut_attempts)
+            .def_readwrite("connect_transitions", &HybridPlannerSettings::connect_transitions,
+                           "grow trees from the transitions and connect the start's tree to them")
             .def_readwrite("timing", &HybridPlannerSettings::timing)
             .def_readwrite("sampler", &HybridPlannerSettings::sampler)
             .def_readwrite("seed", &HybridPlannerSettings::seed);

@@ -1885,6 +1885,14 @@ class HybridPlannerSettings:
     def __repr__(self) -> str:
         ...
     @property
+    def connect_transitions(self) -> bool:
+        """
+        grow trees from the transitions and connect the start's tree to them
+        """
+    @connect_transitions.setter
+    def connect_transitions(self, arg0: bool) -> None:
+        ...
+    @property
     def constrained(self) -> bool:
         """
         keep the upright axis vertical

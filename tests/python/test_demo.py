@@ -55,7 +55,9 @@ def test_demo_plans_executes_records_and_pictures_both_methods(tmp_path, capsys)
     assert pixels_near(images["scene.png"], PLANNED_COLOUR) == 0
     assert pixels_near(images["scene.png"], DMP_COLOUR) == 0
     assert pixels_near(images["path_hybrid.png"], PLANNED_COLOUR) > 100
-    assert pixels_near(images["path_hybrid.png"], DMP_COLOUR) > 100
+    assert (
+        pixels_near(images["path_hybrid.png"], DMP_COLOUR) > 30
+    )  # the DMP part: short when the transition is near the bowl
     assert pixels_near(images["path_dmp.png"], DMP_COLOUR) > 30  # the baseline has no motion-planned part
     assert pixels_near(images["path_dmp.png"], PLANNED_COLOUR) == 0
     frames = [images[f"action_hybrid_{k}.png"] for k in (1, 2, 3, 4)]

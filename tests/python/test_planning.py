@@ -221,3 +221,27 @@ def test_ctrl_c_stops_a_running_plan(tmp_path):
     out, _ = process.communicate(timeout=120)  # an unbounded search: only the interrupt can end it
     assert process.returncode == 7
     assert "interrupted" in out
+
+
+def test_trees_grown_from_the_transitions_connect_to_the_start(setup):
+    # Without goal bias the start's tree reaches a transition only by connecting to a tree grown
+    # from it: the plan must come through that bidirectional step, and hold up to the validator.
+    settings = bounded_settings(4000)
+    settings.goal_bias = 0.0
+    result = plan(setup, "hybrid", seed=2, time_limit=0.0, settings=settings)
+    assert result.solved, result.message
+    assert result.stats["connected"] and result.stats["transition_tree_nodes"] > 0
+    np.testing.assert_allclose(result.path[result.handover], result.transition.q, atol=1e-9)
+    report = _core.validate_trajectory(
+        setup.problem.world,
+        result.trajectory,
+        _core.ValidationSettings(
+            upright_begin=0, upright_end=result.trajectory_handover + 1, upright_tolerance=0.05
+        ),
+    )
+    assert report.valid, report.summary()
+    again = plan(setup, "hybrid", seed=2, time_limit=0.0, settings=settings)
+    np.testing.assert_array_equal(again.path, result.path)  # same seed, same plan
+    settings.connect_transitions = False
+    alone = plan(setup, "hybrid", seed=2, time_limit=0.0, settings=settings)
+    assert not alone.solved and alone.stats["transition_tree_nodes"] == 0

@@ -310,7 +310,7 @@ def test_a_planned_pour_fills_the_bowl(easy_plan, easy_result):
     result, settings = easy_result, SimulationSettings()
     assert result.beads.total == easy_plan[0].task.content.count
     assert result.beads.target >= 45, result.beads
-    assert result.beads.tool == 0, result.beads
+    assert result.beads.tool <= 2, result.beads  # a bead may stay caught in the inverted cup
     assert not result.tool_dropped
     assert 0 < result.max_tracking_error < 0.05
     # The plan is collision-free: nothing in the clutter is touched or moved.

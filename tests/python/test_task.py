@@ -231,7 +231,7 @@ def test_the_planner_keeps_the_target_clearance():
     bowl = load_task(task_path("pour")).target
     (shape,) = bowl.planner_shapes()
     radius, length, _ = shape.size
-    assert shape.type == "cylinder" and bowl.clearance == 0.01
+    assert shape.type == "cylinder" and bowl.clearance == 0.005
     assert radius == pytest.approx(bowl.vessel.radius + bowl.clearance)
     assert length == pytest.approx(bowl.vessel.height + bowl.clearance)
     assert shape.origin[2, 3] - length / 2 == pytest.approx(0.0)  # standing on the table

@@ -82,6 +82,7 @@ struct HybridPlanner::Impl {
   struct Motion {
     ob::State* state = nullptr;
     Motion* parent = nullptr;
+    long transition = -1;  ///< in a transition's tree: that transition's id
   };
 
   const MotorActionProblem& problem;
@@ -94,7 +95,9 @@ struct HybridPlanner::Impl {
   std::shared_ptr<UprightConstraint> tight;
   ob::SpaceInformationPtr si;
   ompl::NearestNeighborsLinear<Motion*> tree;
+  ompl::NearestNeighborsLinear<Motion*> goal_trees;  ///< the transitions' trees, one forest
   std::vector<Motion*> motions;
+  std::vector<Motion*> goal_motions;
   std::vector<TransitionCandidate> heap;
   TransitionSampler sampler;
   PlanStats stats;
@@ -124,12 +127,16 @@ struct HybridPlanner::Impl {
     si->setStateValidityChecker([this](const ob::State* st) { return problem.world.isValid(toVector(st)); });
     si->setup();
     tree.setDistanceFunction([this](const Motion* a, const Motion* b) { return si->distance(a->state, b->state); });
+    goal_trees.setDistanceFunction(
+        [this](const Motion* a, const Motion* b) { return si->distance(a->state, b->state); });
   }
 
   ~Impl() {
-    for (Motion* m : motions) {
-      si->freeState(m->state);
-      delete m;
+    for (auto* list : {&motions, &goal_motions}) {
+      for (Motion* m : *list) {
+        si->freeState(m->state);
+        delete m;
+      }
     }
   }
 
@@ -163,6 +170,23 @@ struct HybridPlanner::Impl {
     return m;
   }
 
+  /// A node of a transition's tree (the root when `parent` is null).
+  Motion* addGoalMotion(const Eigen::VectorXd& q, Motion* parent, long transition) {
+    auto* m = new Motion{si->allocState(), parent, transition};
+    fromVector(q, m->state);
+    goal_motions.push_back(m);
+    goal_trees.add(m);
+    return m;
+  }
+
+  /// The heap's transition of that id, or null when it has been dropped.
+  TransitionCandidate* transitionById(long id) {
+    for (auto& h : heap) {
+      if (h.id == id) return &h;
+    }
+    return nullptr;
+  }
+
   /// A uniform configuration (on the manifold when constrained), drawn from the planner's own seed.
   bool randomConfiguration(Eigen::VectorXd& q) {
     const auto& joints = problem.robot.joints();
@@ -183,6 +207,7 @@ struct HybridPlanner::Impl {
   }
 
   void insert(TransitionCandidate&& candidate) {
+    if (settings.connect_transitions) addGoalMotion(candidate.q, nullptr, candidate.id);
     heap.push_back(std::move(candidate));
     if (static_cast<int>(heap.size()) > settings.max_heap) {
       const auto worst = std::min_element(heap.begin(), heap.end(), [](const auto& a, const auto& b) {
@@ -221,9 +246,14 @@ struct HybridPlanner::Impl {
 
   /// Extends the tree from its nearest node toward `target` by at most `range`. Returns the new
   /// node, or nullptr when the edge is invalid (the tree is trapped in that direction).
-  Motion* extend(const ob::State* target, bool& reached) {
+  Motion* extend(const ob::State* target, bool& reached) { return extendTree(tree, target, reached, -2); }
+
+  /// extend() on the start's tree (`transition` -2) or on the transitions' trees (-1: from the
+  /// nearest node of any of them).
+  Motion* extendTree(ompl::NearestNeighborsLinear<Motion*>& nodes, const ob::State* target, bool& reached,
+                     long transition) {
     Motion probe{const_cast<ob::State*>(target), nullptr};
-    Motion* near = tree.nearest(&probe);
+    Motion* near = nodes.nearest(&probe);
     const Eigen::VectorXd from = toVector(near->state), to = toVector(target);
     const double d = (to - from).norm();
     reached = d <= settings.range;
@@ -236,7 +266,7 @@ struct HybridPlanner::Impl {
     fromVector(q, next);
     Motion* added = nullptr;
     if (si->isValid(next) && si->checkMotion(near->state, next)) {
-      added = addMotion(q, near);
+      added = transition == -2 ? addMotion(q, near) : addGoalMotion(q, near, near->transition);
       if (reached) reached = (q - to).norm() <= settings.goal_threshold;
     } else {
       reached = false;
@@ -351,8 +381,9 @@ struct HybridPlanner::Impl {
     return finish(std::move(r));
   }
 
-  PlanResult solved(Motion* end, const TransitionCandidate& goal) {
-    std::vector<Eigen::VectorXd> planned = treePath(end);
+  PlanResult solved(Motion* end, const TransitionCandidate& goal) { return solved(treePath(end), goal); }
+
+  PlanResult solved(std::vector<Eigen::VectorXd> planned, const TransitionCandidate& goal) {
     shortcut(planned);
     planned = smoothed(planned);
     PlanResult r;
@@ -371,6 +402,29 @@ struct HybridPlanner::Impl {
     r.message = "reached transition " + std::to_string(goal.id) + " (score " + std::to_string(goal.score.score) +
                 ") with a tree of " + std::to_string(motions.size()) + " nodes";
     return finish(std::move(r));
+  }
+
+  /// The bidirectional step: the transitions' trees grow toward `sample`; the start's tree then
+  /// extends toward their new node until it reaches it or is trapped. On success `result` holds the
+  /// plan through that node to its transition.
+  bool connect(const ob::State* sample, PlanResult& result) {
+    bool reached = false;
+    Motion* grown = extendTree(goal_trees, sample, reached, -1);
+    if (!grown) return false;
+    ++stats.transition_tree_nodes;
+    Motion* added = nullptr;
+    reached = false;
+    do {
+      added = extend(grown->state, reached);
+    } while (added && !reached);
+    if (!reached) return false;
+    TransitionCandidate* goal = transitionById(grown->transition);
+    if (!goal) return false;  // dropped from the heap since its tree was grown
+    std::vector<Eigen::VectorXd> path = treePath(motions.back());
+    for (const Motion* m = grown->parent; m; m = m->parent) path.push_back(toVector(m->state));
+    stats.connected = true;
+    result = solved(std::move(path), *goal);
+    return true;
   }
 
   PlanResult run(const std::atomic<bool>& interrupted, const std::function<bool()>& stop_requested) {
@@ -449,6 +503,7 @@ struct HybridPlanner::Impl {
         fromVector(q, target);
         bool reached = false;
         extend(target, reached);
+        if (settings.connect_transitions && goal_trees.size() > 0 && connect(target, result)) done = true;
       }
     }
     si->freeState(target);

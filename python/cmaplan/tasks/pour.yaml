@@ -25,6 +25,7 @@ target:
   name: bowl
   vessel: {radius: 0.08, height: 0.07, wall: 0.005}
   mass: 0.4
+  clearance: 0.005                 # kept between the robot (and the cup) and the bowl while planning
 
 upright_axis: [0.0, 0.0, 1.0]      # the cup's axis
 

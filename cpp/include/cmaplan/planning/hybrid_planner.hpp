@@ -51,6 +51,11 @@ struct HybridPlannerSettings {
   /// and loose enough for the projection to find its way through clutter.
   double constraint_tolerance = 0.04;
   int shortcut_attempts = 100;       ///< random shortcuts of the planned part
+  /// Grow trees from the transitions too, and connect the start's tree to them (RRT-Connect's
+  /// bidirectional step): exploration iterations extend the transitions' trees toward the random
+  /// sample and try to join the start's tree to the new node. Helps where the transitions sit in a
+  /// narrow free pocket that the start's tree rarely enters.
+  bool connect_transitions = true;
   TimingSettings timing;             ///< time parameterisation of the plan
   TransitionSamplerSettings sampler;
   std::uint64_t seed = 0;
@@ -61,6 +66,8 @@ struct PlanStats {
   long tree_nodes = 0;
   long goal_biased = 0;
   long promotions = 0, penalties = 0, weight_resets = 0;
+  long transition_tree_nodes = 0;  ///< nodes of the trees grown from the transitions
+  bool connected = false;          ///< the solution joined the start's tree to a transition's tree
   TransitionSamplerStats sampler;
   double sampling_seconds = 0;   ///< in the transition sampler
   double tree_seconds = 0;       ///< growing the tree
