@@ -90,3 +90,21 @@ def test_demo_plans_executes_records_and_pictures_both_methods(tmp_path, capsys)
         assert plan["status"] == record["status"]
         assert plan["execution_seconds"] == pytest.approx(record["execution_seconds"])
     assert summary["methods"]["hybrid"]["valid"] is True
+
+
+def test_the_scooping_demo_runs_from_the_command_line(tmp_path, capsys):
+    from cmaplan.cli import main
+
+    out = tmp_path / "scoop"
+    assert main(["demo", "--task", "scoop", "--out", str(out)]) == 0
+    printed = capsys.readouterr().out
+    assert "cmaplan demo: scoop, scoop_default.yaml" in printed
+    assert "hybrid planner: solved" in printed and "beads held in the scoop" in printed
+    records = load_records(out / "runs.jsonl")
+    assert [r["key"] for r in records] == ["scoop/demo/00/dmp/0", "scoop/demo/00/hybrid/0"]
+    hybrid = records[1]
+    assert hybrid["measure"] == "in_tool" and hybrid["success_beads"] == 5
+    assert hybrid["beads"]["total"] == 40 and hybrid["delivered"] == hybrid["beads"]["tool"]
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["task"] == "scoop" and summary["methods"]["hybrid"]["tool_height"] >= 0.20
+    assert summary["pictures"] == PICTURES
