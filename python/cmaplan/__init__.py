@@ -78,6 +78,7 @@ from ._core import (
 from .demonstrations import demonstration_path, load_demonstration, save_demonstration
 from .generate import LEVELS, generate_scenes, write_scenes
 from .scene import Scene, SceneError, load_scene, parse_scene, save_scene, scene_path, shipped_scenes
+from .task import TaskDefinition, TaskError, load_task, parse_task, shipped_tasks, task_path
 
 __version__ = "0.1.0"
 
@@ -113,5 +114,6 @@ __all__ = [
     # driver
     "demonstration_path", "load_demonstration", "save_demonstration",
     "Scene", "SceneError", "load_scene", "parse_scene", "save_scene", "scene_path", "shipped_scenes",
+    "TaskDefinition", "TaskError", "load_task", "parse_task", "shipped_tasks", "task_path",
     "LEVELS", "generate_scenes", "write_scenes",
 ]
