@@ -56,7 +56,7 @@ struct TransitionSamplerSettings {
   /// Region samples drawn per transition; the one whose arm tip (the tool frame's origin moved back
   /// to the tip link) lies nearest the robot's base is kept. Regions often leave the held object's
   /// spin free, and with a side grasp half the spins put the hand out of reach.
-  int reach_candidates = 4;
+  int reach_candidates = 8;
   int ik_restarts = 3;             ///< random IK restarts per transition pose (unreachable poses are common: fail fast)
   IkTraceSettings trace;           ///< continuity bound of the IK trace of a rollout
   double trace_resolution = 0.02;  ///< joint-space step for collision checks along the traced motion [rad]
