@@ -104,7 +104,8 @@ def build_problem(
     task = task or scene.task_definition()
     demo = demonstration or task.load_demonstration()
     tool_from_body = task.tool_from_body()
-    robot = scene.robot_model().with_tool(task.tool.grasp.matrix() @ np.linalg.inv(tool_from_body))
+    arm = scene.base_robot_model().with_base_pose(scene.robot.base_pose.matrix())
+    robot = arm.with_tool(task.tool.grasp.matrix() @ np.linalg.inv(tool_from_body))
     world = collision_world(scene, robot, tool_from_body, task)
     obstacles = [
         ("box", np.asarray(o.size), o.pose.matrix())

@@ -672,8 +672,18 @@ def parse_scene(text: str, source: str = "<string>", base_dir: str | Path | None
     SceneError
         (a ValueError) naming ``source`` and the place in the document.
     """
+    document = _yaml_document(text, source)
     try:
-        document = yaml.load(text, Loader=_Loader)  # noqa: S506 (a SafeLoader subclass)
+        _check_top_level(document, Scene, _Version())
+        return Scene(**document, base_dir=str(base_dir) if base_dir is not None else None)
+    except SceneError as error:
+        raise error.in_file(source) from None
+
+
+def _yaml_document(text: str, source: str) -> Any:
+    """The YAML document of ``text``; a SceneError naming ``source`` (and the line) if it is none."""
+    try:
+        return yaml.load(text, Loader=_Loader)  # noqa: S506 (a SafeLoader subclass)
     except SceneError as error:
         raise error.in_file(source) from None
     except yaml.MarkedYAMLError as error:
@@ -684,29 +694,40 @@ def parse_scene(text: str, source: str = "<string>", base_dir: str | Path | None
         ) from None
     except yaml.YAMLError as error:
         raise SceneError(f"YAML error: {error}", source=source) from None
-    try:
-        return _scene_from_document(document, str(base_dir) if base_dir is not None else None)
-    except SceneError as error:
-        raise error.in_file(source) from None
 
 
-def _scene_from_document(document: Any, base_dir: str | None) -> Scene:
-    names = _field_names(Scene)
+def _check_top_level(document: Any, cls: type, version: _Spec) -> None:
+    """A document of ``cls``: a mapping of its keys, its version (read first: it decides how to read
+    the rest) supported."""
+    names = _field_names(cls)
     if document is None:
         raise SceneError(f"expected a mapping with keys {', '.join(names)}; got an empty document")
     if not isinstance(document, dict):
         raise SceneError(f"expected a mapping with keys {', '.join(names)}; got {_kind(document)}")
-    # The version decides how to read the rest, so it is checked before anything else.
     if "version" not in document:
         raise SceneError("missing required key 'version'")
     try:
-        _Version().parse(document["version"])
+        version.parse(document["version"])
     except SceneError as error:
         raise error.within("version") from None
     for key in document:
         if key not in names:
             raise SceneError(f"unknown key {key!r} (expected one of: {', '.join(names)})")
-    return Scene(**document, base_dir=base_dir)
+
+
+def _check_file(path: Path, kind: str, error: type[SceneError]) -> None:
+    """FileNotFoundError when ``path`` does not exist, ``error`` when it is a directory."""
+    if not path.exists():
+        raise FileNotFoundError(f"{kind} file not found: {path}")
+    if not path.is_file():
+        raise error(f"expected a {kind} file, got a directory", source=str(path))
+
+
+def _read_text(path: Path, source: str, error: type[SceneError]) -> str:
+    try:
+        return path.read_text(encoding="utf-8")
+    except UnicodeDecodeError as decode:
+        raise error(f"expected UTF-8 text: {decode}", source=source) from None
 
 
 def load_scene(path: str | Path) -> Scene:
@@ -720,15 +741,8 @@ def load_scene(path: str | Path) -> Scene:
         (a ValueError) for anything else wrong, naming the file and the place in the document.
     """
     path = Path(path)
-    if not path.exists():
-        raise FileNotFoundError(f"scene file not found: {path}")
-    if not path.is_file():
-        raise SceneError("expected a scene file, got a directory", source=str(path))
-    try:
-        text = path.read_text(encoding="utf-8")
-    except UnicodeDecodeError as error:
-        raise SceneError(f"expected UTF-8 text: {error}", source=str(path)) from None
-    return parse_scene(text, source=str(path), base_dir=path.parent)
+    _check_file(path, "scene", SceneError)
+    return parse_scene(_read_text(path, str(path), SceneError), source=str(path), base_dir=path.parent)
 
 
 def save_scene(scene: Scene, path: str | Path) -> None:
@@ -746,15 +760,25 @@ def save_scene(scene: Scene, path: str | Path) -> None:
     write_atomically(path, scene.to_yaml())
 
 
+def _shipped_names(folder: str) -> list:
+    """Names of the YAML files shipped in a package folder (``scenes``, ``tasks``)."""
+    files = resources.files(__package__) / folder
+    return sorted(p.name[: -len(".yaml")] for p in files.iterdir() if p.name.endswith(".yaml"))
+
+
+def _shipped_path(folder: str, name: str, kind: str) -> str:
+    path = resources.files(__package__) / folder / f"{name}.yaml"
+    if not path.is_file():
+        known = ", ".join(_shipped_names(folder))
+        raise ValueError(f"unknown shipped {kind} {name!r}; expected one of: {known}")
+    return str(path)
+
+
 def shipped_scenes() -> list:
     """Names of the scene files shipped in cmaplan/scenes."""
-    folder = resources.files(__package__) / "scenes"
-    return sorted(p.name[: -len(".yaml")] for p in folder.iterdir() if p.name.endswith(".yaml"))
+    return _shipped_names("scenes")
 
 
 def scene_path(name: str) -> str:
     """Path of a shipped scene file (``"pour_default"``)."""
-    path = resources.files(__package__) / "scenes" / f"{name}.yaml"
-    if not path.is_file():
-        raise ValueError(f"unknown shipped scene {name!r}; expected one of: {', '.join(shipped_scenes())}")
-    return str(path)
+    return _shipped_path("scenes", name, "scene")

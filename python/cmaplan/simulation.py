@@ -29,6 +29,7 @@ import numpy as np
 
 from . import _core
 from .scene import Scene
+from .task import MAX_PRIMITIVES
 
 
 @contextlib.contextmanager
@@ -204,11 +205,6 @@ def container_shapes(
             )
         )
     return shapes
-
-
-#: pybullet's compound shapes hold at most 16 primitives: createCollisionShapeArray drops the rest
-#: silently and createVisualShapeArray crashes the process.
-MAX_PRIMITIVES = 16
 
 
 class ActionSimulation:

@@ -25,31 +25,33 @@ import functools
 import math
 import os
 from dataclasses import dataclass, field
-from importlib import resources
 from pathlib import Path
 from typing import Any
 
 import numpy as np
-import yaml
 
 from . import _core
 from .scene import (
     _POSITIVE,
     Pose,
     SceneError,
+    _check_file,
+    _check_top_level,
     _field,
-    _field_names,
     _Integer,
     _kind,
     _ListOf,
-    _Loader,
     _Nested,
     _Number,
     _Overrides,
+    _read_text,
     _Schema,
+    _shipped_names,
+    _shipped_path,
     _Spec,
     _Text,
     _Vector,
+    _yaml_document,
 )
 
 TASK_VERSION = 1
@@ -60,7 +62,8 @@ _NON_NEGATIVE = _Number(0.0)
 #: the table can be lifted off it (a DMP rollout settles and tilts by a few degrees before it lifts).
 SUPPORT_ALLOWANCE = 0.005
 
-#: pybullet's compound shapes hold at most 16 primitives (see cmaplan.simulation).
+#: pybullet's compound shapes hold at most 16 primitives: createCollisionShapeArray drops the rest
+#: silently and createVisualShapeArray crashes the process.
 MAX_PRIMITIVES = 16
 
 __all__ = [
@@ -198,8 +201,9 @@ class Shape(_Schema):
             out.update(radius=self.radius, length=self.length)
         return out
 
-    def bounding_radius(self) -> float:
-        """The farthest any of the shape's points lies from the object's z axis (an upper bound)."""
+    def corners(self) -> np.ndarray:
+        """(8, 3) corners of the shape's bounding box (a cylinder's: its enclosing box) in the object's
+        frame."""
         m = self.pose.matrix()
         half = (
             np.asarray(self.size) / 2
@@ -207,7 +211,11 @@ class Shape(_Schema):
             else np.array([self.radius, self.radius, self.length / 2])
         )
         corners = np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)]) * half
-        points = corners @ m[:3, :3].T + m[:3, 3]
+        return corners @ m[:3, :3].T + m[:3, 3]
+
+    def bounding_radius(self) -> float:
+        """The farthest any of the shape's points lies from the object's z axis (an upper bound)."""
+        points = self.corners()
         return float(np.max(np.hypot(points[:, 0], points[:, 1])))
 
 
@@ -238,6 +246,13 @@ class Vessel(_Schema):
             raise SceneError(
                 f"expected wall < height, got wall {self.wall!r} m >= height {self.height!r} m", ("wall",)
             )
+
+
+def _footprint_radius(obj: Any) -> float:
+    """Radius of the circle about a tool's or target's z axis that covers it (for scene layout)."""
+    if obj.vessel is not None:
+        return obj.vessel.radius
+    return max(s.bounding_radius() for s in obj.shapes)
 
 
 def _check_body(obj: Any) -> None:
@@ -297,9 +312,7 @@ class Tool(_Schema):
 
     def footprint_radius(self) -> float:
         """Radius of the circle about the body's z axis that covers it (for scene layout)."""
-        if self.vessel is not None:
-            return self.vessel.radius
-        return max(s.bounding_radius() for s in self.shapes)
+        return _footprint_radius(self)
 
 
 @dataclass(frozen=True)
@@ -339,20 +352,14 @@ class Target(_Schema):
         return [_core.CollisionShape.cylinder(self.vessel.radius + c, self.vessel.height + c, origin)]
 
     def footprint_radius(self) -> float:
-        if self.vessel is not None:
-            return self.vessel.radius
-        return max(s.bounding_radius() for s in self.shapes)
+        """Radius of the circle about the target's z axis that covers it (for scene layout)."""
+        return _footprint_radius(self)
 
     def height(self) -> float:
         """The highest point above the target's frame."""
         if self.vessel is not None:
             return self.vessel.height
-        tops = []
-        for s in self.shapes:
-            m = s.pose.matrix()
-            half = np.asarray(s.size) / 2 if s.type == "box" else np.array([s.radius, s.radius, s.length / 2])
-            tops.append(m[2, 3] + float(np.abs(m[2, :3]) @ half))
-        return max(tops)
+        return max(float(s.corners()[:, 2].max()) for s in self.shapes)
 
 
 @dataclass(frozen=True)
@@ -632,33 +639,11 @@ def parse_task(text: str, source: str = "<string>", base_dir: str | Path | None 
         (a ValueError) naming ``source`` and the place in the document.
     """
     try:
-        document = yaml.load(text, Loader=_Loader)  # noqa: S506 (a SafeLoader subclass)
-    except SceneError as error:
-        raise TaskError(error.message, error.path, source) from None
-    except yaml.MarkedYAMLError as error:
-        mark = error.problem_mark or error.context_mark
-        where = f"line {mark.line + 1}, column {mark.column + 1}: " if mark else ""
-        raise TaskError(
-            f"{where}YAML syntax error: {error.problem or error.context}", source=source
-        ) from None
-    except yaml.YAMLError as error:
-        raise TaskError(f"YAML error: {error}", source=source) from None
-    names = _field_names(TaskDefinition)
-    try:
-        if not isinstance(document, dict):
-            raise SceneError(f"expected a mapping with keys {', '.join(names)}; got {_kind(document)}")
-        if "version" not in document:
-            raise SceneError("missing required key 'version'")
-        try:
-            _TaskVersion().parse(document["version"])
-        except SceneError as error:
-            raise error.within("version") from None
-        for key in document:
-            if key not in names:
-                raise SceneError(f"unknown key {key!r} (expected one of: {', '.join(names)})")
+        document = _yaml_document(text, source)
+        _check_top_level(document, TaskDefinition, _TaskVersion())
         return TaskDefinition(**document, base_dir=str(base_dir) if base_dir is not None else None)
     except SceneError as error:
-        raise TaskError(error.message, error.path, source) from None
+        raise TaskError(error.message, error.path, error.source or source) from None
 
 
 def load_task(path: str | os.PathLike) -> TaskDefinition:
@@ -672,35 +657,25 @@ def load_task(path: str | os.PathLike) -> TaskDefinition:
         (a ValueError) for anything else wrong, naming the file and the place in the document.
     """
     path = Path(path)
-    if not path.exists():
-        raise FileNotFoundError(f"task file not found: {path}")
-    if not path.is_file():
-        raise TaskError("expected a task file, got a directory", source=str(path))
+    _check_file(path, "task", TaskError)
     resolved = path.resolve()
     return _load_cached(str(resolved), resolved.stat().st_mtime_ns, str(path))
 
 
 @functools.lru_cache(maxsize=32)
 def _load_cached(resolved: str, mtime_ns: int, shown: str) -> TaskDefinition:
-    try:
-        text = Path(resolved).read_text(encoding="utf-8")
-    except UnicodeDecodeError as error:
-        raise TaskError(f"expected UTF-8 text: {error}", source=shown) from None
+    text = _read_text(Path(resolved), shown, TaskError)
     return parse_task(text, source=shown, base_dir=Path(resolved).parent)
 
 
 def shipped_tasks() -> list:
     """Names of the task files shipped in cmaplan/tasks."""
-    folder = resources.files(__package__) / "tasks"
-    return sorted(p.name[: -len(".yaml")] for p in folder.iterdir() if p.name.endswith(".yaml"))
+    return _shipped_names("tasks")
 
 
 def task_path(name: str) -> str:
     """Path of a shipped task file (``"pour"``, ``"scoop"``)."""
-    path = resources.files(__package__) / "tasks" / f"{name}.yaml"
-    if not path.is_file():
-        raise ValueError(f"unknown shipped task {name!r}; expected one of: {', '.join(shipped_tasks())}")
-    return str(path)
+    return _shipped_path("tasks", name, "task")
 
 
 def is_shipped_name(reference: str) -> bool:

@@ -246,12 +246,11 @@ struct HybridPlanner::Impl {
 
   /// Extends the tree from its nearest node toward `target` by at most `range`. Returns the new
   /// node, or nullptr when the edge is invalid (the tree is trapped in that direction).
-  Motion* extend(const ob::State* target, bool& reached) { return extendTree(tree, target, reached, -2); }
+  Motion* extend(const ob::State* target, bool& reached) { return extendTree(tree, target, reached); }
 
-  /// extend() on the start's tree (`transition` -2) or on the transitions' trees (-1: from the
-  /// nearest node of any of them).
-  Motion* extendTree(ompl::NearestNeighborsLinear<Motion*>& nodes, const ob::State* target, bool& reached,
-                     long transition) {
+  /// extend() on the start's tree or on the transitions' trees (`goal_trees`: from the nearest node
+  /// of any of them, the new node in that node's transition's tree).
+  Motion* extendTree(ompl::NearestNeighborsLinear<Motion*>& nodes, const ob::State* target, bool& reached) {
     Motion probe{const_cast<ob::State*>(target), nullptr};
     Motion* near = nodes.nearest(&probe);
     const Eigen::VectorXd from = toVector(near->state), to = toVector(target);
@@ -266,7 +265,7 @@ struct HybridPlanner::Impl {
     fromVector(q, next);
     Motion* added = nullptr;
     if (si->isValid(next) && si->checkMotion(near->state, next)) {
-      added = transition == -2 ? addMotion(q, near) : addGoalMotion(q, near, near->transition);
+      added = &nodes == &tree ? addMotion(q, near) : addGoalMotion(q, near, near->transition);
       if (reached) reached = (q - to).norm() <= settings.goal_threshold;
     } else {
       reached = false;
@@ -366,6 +365,8 @@ struct HybridPlanner::Impl {
 
   PlanResult finish(PlanResult result) {
     stats.tree_nodes = static_cast<long>(motions.size());
+    stats.transition_tree_nodes = std::count_if(goal_motions.begin(), goal_motions.end(),
+                                                [](const Motion* m) { return m->parent != nullptr; });
     stats.sampler = sampler.stats();
     stats.total_seconds = secondsSince(started);
     stats.tree_seconds = stats.total_seconds - stats.sampling_seconds;
@@ -409,9 +410,8 @@ struct HybridPlanner::Impl {
   /// plan through that node to its transition.
   bool connect(const ob::State* sample, PlanResult& result) {
     bool reached = false;
-    Motion* grown = extendTree(goal_trees, sample, reached, -1);
+    Motion* grown = extendTree(goal_trees, sample, reached);
     if (!grown) return false;
-    ++stats.transition_tree_nodes;
     Motion* added = nullptr;
     reached = false;
     do {

@@ -27,32 +27,10 @@ void checkSettings(const TransitionSamplerSettings& s) {
   checkScoreSettings(s.score);
 }
 
-/// `goal` turned about the world's vertical through its origin so that the horizontal part of the
-/// held object's axis points along the horizontal direction from `start` to `goal`; its spin about
-/// that axis is then taken from `start` (the minimal rotation tilting the start's axis onto the
-/// goal's), because a spin the demonstration never made would make the DMP tilt the object early.
-/// Then moved `offset` back along that direction.
-Pose alignedGoal(const Pose& start, const Pose& goal, const Eigen::Vector3d& axis, double offset) {
-  Eigen::Vector3d a = goal.linear() * axis;
-  const Eigen::Vector2d lean(a.x(), a.y());
-  const Eigen::Vector2d approach = (goal.translation() - start.translation()).head<2>();
-  if (lean.norm() > 1e-6 && approach.norm() > 1e-6) {
-    const double turn = std::atan2(approach.y(), approach.x()) - std::atan2(lean.y(), lean.x());
-    a = Eigen::AngleAxisd(turn, Eigen::Vector3d::UnitZ()) * a;
-  }
-  Pose out = goal;
-  if (approach.norm() > 1e-6) out.translation().head<2>() -= offset * approach.normalized();
-  const Eigen::Vector3d a_start = start.linear() * axis;
-  out.linear() = (Eigen::Quaterniond::FromTwoVectors(a_start, a) * Eigen::Quaterniond(start.linear()))
-                     .normalized()
-                     .toRotationMatrix();
-  return out;
-}
-
 /// The angle about the vertical that turns the horizontal part of `axis` (world frame) onto the
 /// horizontal direction `toward`; 0 when either is (nearly) vertical or zero.
 double turnToward(const Eigen::Vector3d& axis, const Eigen::Vector2d& toward) {
-  if (axis.head<2>().norm() < 1e-6 || toward.norm() < 1e-6) return 0.0;
+  if (axis.head<2>().norm() <= 1e-6 || toward.norm() <= 1e-6) return 0.0;
   return std::atan2(toward.y(), toward.x()) - std::atan2(axis.y(), axis.x());
 }
 
@@ -63,12 +41,35 @@ Pose turnedAboutVertical(const Pose& pose, double angle) {
   return out;
 }
 
+/// `pose` moved `offset` back along the horizontal direction `approach` (unmoved when it has none).
+void moveBack(Pose& pose, const Eigen::Vector2d& approach, double offset) {
+  if (approach.norm() > 1e-6) pose.translation().head<2>() -= offset * approach.normalized();
+}
+
+/// `goal` turned about the world's vertical through its origin so that the horizontal part of the
+/// held object's axis points along the horizontal direction from `start` to `goal`; its spin about
+/// that axis is then taken from `start` (the minimal rotation tilting the start's axis onto the
+/// goal's), because a spin the demonstration never made would make the DMP tilt the object early.
+/// Then moved `offset` back along that direction.
+Pose alignedGoal(const Pose& start, const Pose& goal, const Eigen::Vector3d& axis, double offset) {
+  const Eigen::Vector2d approach = (goal.translation() - start.translation()).head<2>();
+  Eigen::Vector3d a = goal.linear() * axis;
+  a = Eigen::AngleAxisd(turnToward(a, approach), Eigen::Vector3d::UnitZ()) * a;
+  Pose out = goal;
+  moveBack(out, approach, offset);
+  const Eigen::Vector3d a_start = start.linear() * axis;
+  out.linear() = (Eigen::Quaterniond::FromTwoVectors(a_start, a) * Eigen::Quaterniond(start.linear()))
+                     .normalized()
+                     .toRotationMatrix();
+  return out;
+}
+
 /// `goal` turned about the vertical so that the tool's `heading` axis points along the horizontal
 /// direction from `start` to `goal`, then moved `offset` back along that direction.
 Pose headedGoal(const Pose& start, const Pose& goal, const Eigen::Vector3d& heading, double offset) {
   const Eigen::Vector2d approach = (goal.translation() - start.translation()).head<2>();
   Pose out = turnedAboutVertical(goal, turnToward(goal.linear() * heading, approach));
-  if (approach.norm() > 1e-6) out.translation().head<2>() -= offset * approach.normalized();
+  moveBack(out, approach, offset);
   return out;
 }
 

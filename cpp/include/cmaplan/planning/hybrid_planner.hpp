@@ -66,7 +66,7 @@ struct PlanStats {
   long tree_nodes = 0;
   long goal_biased = 0;
   long promotions = 0, penalties = 0, weight_resets = 0;
-  long transition_tree_nodes = 0;  ///< nodes of the trees grown from the transitions
+  long transition_tree_nodes = 0;  ///< nodes grown in the transitions' trees (their roots not counted)
   bool connected = false;          ///< the solution joined the start's tree to a transition's tree
   TransitionSamplerStats sampler;
   double sampling_seconds = 0;   ///< in the transition sampler
