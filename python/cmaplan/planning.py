@@ -9,6 +9,7 @@ files.
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import os
 from dataclasses import dataclass
@@ -17,9 +18,11 @@ from pathlib import Path
 import numpy as np
 
 from . import _core
-from .scene import Scene
+from .grasp import Grasp, select_grasp
+from .robot import robot_description
+from .scene import Placement, Pose, Scene
 from .task import TaskDefinition
-from .world import PANDA_HOME, collision_world, translation
+from .world import TOOL, collision_world, translation
 
 METHODS = ("hybrid", "dmp")
 
@@ -62,6 +65,7 @@ class PlanningSetup:
     robot: _core.RobotModel  # tool frame: the demonstration's tool frame
     tool_from_body: np.ndarray  # the tool's body frame in the robot's tool frame
     demonstration: _core.Demonstration
+    grasp: Grasp | None = None  # the chosen start grasp (robot.start: grasp_tool), else None
 
 
 def default_timing() -> _core.TimingSettings:
@@ -84,16 +88,33 @@ def default_planner_settings(task: TaskDefinition | None = None) -> _core.Hybrid
     return settings
 
 
-def grasp_configuration(
-    scene: Scene, robot: _core.RobotModel, tool_from_body: np.ndarray, seed: int, name: str = "tool"
-) -> np.ndarray:
-    """IK to the tool's start pose, nearest the home posture (the planner checks it for collision)."""
-    settings = _core.IkSettings(mode=_core.IkMode.DISTANCE, timeout=0.0, max_restarts=200, seed=seed)
-    target = scene.tool.pose.matrix() @ np.linalg.inv(tool_from_body)
-    result = _core.IkSolver(robot, settings).solve(target, PANDA_HOME)
-    if not result.success:
-        raise ValueError(f"no IK solution grasps the {name} at its start pose; move the {name} within reach")
-    return result.q
+def start_grasp(
+    scene: Scene,
+    task: TaskDefinition,
+    robot: _core.RobotModel,
+    tool_from_body: np.ndarray,
+    world: _core.CollisionWorld,
+) -> Grasp:
+    """The start grasp of a ``robot.start: grasp_tool`` scene (see :mod:`cmaplan.grasp`)."""
+    # Clearance from the clutter and the target: the tool rests on the table and the hand reaches
+    # down to it (the table is still checked for collision, in `world`).
+    clearance_world = collision_world(scene, robot, tool_from_body, task)
+    for body in (TOOL, *robot.link_names):
+        clearance_world.allow_collision(body, "table")
+    upright = np.linalg.inv(tool_from_body)[:3, :3] @ np.asarray(task.upright_axis)  # in the body frame
+    home = robot_description(scene).home_configuration(robot)
+    return select_grasp(
+        scene.tool.pose.matrix(),
+        task.tool.spin,
+        upright,
+        robot,
+        tool_from_body,
+        world,
+        clearance_world,
+        home,
+        scene.seed,
+        task.tool.name,
+    )
 
 
 def build_problem(
@@ -124,11 +145,14 @@ def build_problem(
     goal_region = task.goal_region(target, final)
     transition_region = task.transition.tsr(target)
 
-    start = (
-        grasp_configuration(scene, robot, tool_from_body, scene.seed, task.tool.name)
-        if isinstance(scene.robot.start, str)
-        else np.asarray(scene.robot.start, dtype=float)
-    )
+    grasp = None
+    if isinstance(scene.robot.start, str):
+        grasp = start_grasp(scene, task, robot, tool_from_body, world)
+        start = grasp.q
+        # The scene as planned: the tool where the grasp holds it (turned about its upright axis).
+        scene = dataclasses.replace(scene, tool=Placement(pose=Pose.from_matrix(grasp.tool_pose)))
+    else:
+        start = np.asarray(scene.robot.start, dtype=float)
     upright = np.asarray(task.upright_axis)
     heading = None if task.heading_axis is None else np.asarray(task.heading_axis)
     # The baseline's goal: the demonstration's final pose relative to the target, facing the way the
@@ -164,7 +188,7 @@ def build_problem(
         goal_approach_offset=-float(final[0, 3]),  # the demonstration ends this far before the target's axis
         heading_axis=heading,
     )
-    return PlanningSetup(scene, task, problem, robot, tool_from_body, demo)
+    return PlanningSetup(scene, task, problem, robot, tool_from_body, demo, grasp)
 
 
 def plan(

@@ -287,9 +287,18 @@ class Tool(_Schema):
         doc="points repelled by obstacles, in the demonstration's tool frame [m] (the hand is added)",
     )
     grip: float | None = _field(_POSITIVE, None, "width the fingers close on [m] (a vessel: its diameter)")
+    spin: tuple[float, float] = _field(
+        _Vector(2, unit=" [rad]"),
+        (0.0, 0.0),
+        "the turns about the upright axis (through the body frame's origin) that the grasp may give the "
+        "tool at its start: [-pi, pi] for a tool symmetric about that axis (a cup), [0, 0] for none",
+    )
 
     def _check(self) -> None:
         _check_body(self)
+        lo, hi = self.spin
+        if not -math.pi - 1e-9 <= lo <= 0.0 <= hi <= math.pi + 1e-9:
+            raise SceneError(f"expected -pi <= low <= 0 <= high <= pi, got [{lo!r}, {hi!r}]", ("spin",))
         if self.holds is not None and self.holds.type != "box":
             raise SceneError("expected a box", ("holds", "type"))
         if self.vessel is not None and self.holds is not None:

@@ -5,10 +5,8 @@ from __future__ import annotations
 import numpy as np
 
 from . import _core
+from .robot import robot_description
 from .scene import Scene
-
-#: A home configuration of the Panda, used to seed IK toward natural arm postures.
-PANDA_HOME = np.array([0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785])
 
 #: The names of the held tool and of the target in the collision world.
 TOOL = "tool"
@@ -55,20 +53,23 @@ def collision_world(
         else:
             world.add_cylinder(obstacle.name, obstacle.radius, obstacle.length, obstacle.pose.matrix())
     shapes = tool_shapes(scene, tool_from_body, task)
-    world.attach(TOOL, shapes, touch_links=_links_touching(robot, shapes))
+    home = robot_description(scene).home_configuration(robot)
+    world.attach(TOOL, shapes, touch_links=_links_touching(robot, shapes, home))
     if task.target.tool_contact:
         for name in target_names:
             world.allow_collision(TOOL, name)
     return world
 
 
-def _links_touching(robot: _core.RobotModel, shapes: list[_core.CollisionShape]) -> list[str]:
-    """Robot links in contact with a held object (rigid in the tool frame: any configuration shows it)."""
+def _links_touching(
+    robot: _core.RobotModel, shapes: list[_core.CollisionShape], home: np.ndarray
+) -> list[str]:
+    """Robot links in contact with a held object (rigid in the tool frame: any configuration shows it;
+    the home posture keeps the links clear of each other)."""
     # Only object-link contacts matter here: skip the self-collision sampling of the default matrix.
     probe = _core.CollisionWorld(robot, _core.CollisionSettings(self_collision_samples=0))
     probe.attach(TOOL, shapes)
-    q = np.clip(PANDA_HOME if robot.dof == 7 else np.zeros(robot.dof), robot.lower_limits, robot.upper_limits)
-    return sorted({a if b == TOOL else b for a, b in probe.contacts(q) if TOOL in (a, b)})
+    return sorted({a if b == TOOL else b for a, b in probe.contacts(home) if TOOL in (a, b)})
 
 
 def translation(x: float, y: float, z: float) -> np.ndarray:

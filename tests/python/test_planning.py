@@ -8,6 +8,7 @@ import cmaplan
 import numpy as np
 import pytest
 from cmaplan import _core
+from cmaplan.grasp import GraspError
 from cmaplan.planning import build_problem, plan
 
 
@@ -87,6 +88,12 @@ def test_start_in_collision_is_an_invalid_start(setup):
         scene.obstacles[0], name="on_the_cup", pose=scene.tool.pose, type="box", size=(0.2, 0.2, 0.3)
     )
     crowded = dataclasses.replace(scene, obstacles=(*scene.obstacles, blocker))
+    # Grasping the tool: no grasp exists, and the error says what is in the way.
+    with pytest.raises(GraspError, match="on_the_cup"):
+        build_problem(crowded)
+    # From a given start configuration: the planners report the start in collision.
+    start = tuple(float(v) for v in setup.problem.start)
+    crowded = dataclasses.replace(crowded, robot=dataclasses.replace(scene.robot, start=start))
     problem = build_problem(crowded)
     result = plan(problem, "hybrid", seed=0, time_limit=0.0, settings=bounded_settings(100))
     assert result.status == _core.PlanStatus.INVALID_START

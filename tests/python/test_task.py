@@ -60,6 +60,10 @@ BAD = {
     ),
     "unknown nested key": (lambda d: d["tool"].update(handle=1), r"tool: unknown key 'handle'"),
     "missing key": (lambda d: d["tool"].pop("grasp"), r"tool: missing required key 'grasp'"),
+    "spin without the scene's pose": (
+        lambda d: d["tool"].update(spin=[0.2, 1.0]),
+        r"tool.spin: expected -pi <= low <= 0 <= high <= pi, got \[0.2, 1.0\]",
+    ),
     "bad version": (lambda d: d.update(version=2), r"version: unsupported task version 2"),
     "vessel and shapes": (
         lambda d: d["tool"].update(shapes=[{"type": "box", "size": [0.1, 0.1, 0.1]}]),

@@ -15,6 +15,7 @@ tool:
   # cup 0.07 m above its base (the hand's x axis points down the cup's axis).
   grasp: {xyz: [0.07, 0.0, 0.105], rpy: [0.0, -1.5707963267948966, 0.0]}
   mass: 0.15
+  spin: [-3.141592653589793, 3.141592653589793]          # symmetric about its axis: grasped from any side
   start_height: 0.0                                      # standing on the table
   control_points:                                        # repelled by obstacles (rim frame); the hand is added
     - [0.0, 0.0, -0.05]                                  # the cup's body

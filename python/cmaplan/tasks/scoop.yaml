@@ -28,6 +28,7 @@ tool:
   # closing across the grip 0.10 m along it.
   grasp: {xyz: [-0.17083, 0.0, 0.185], rpy: [0.0, 3.141592653589793, 0.0]}
   grip: 0.020
+  spin: [-0.35, 0.35]                                    # the scene's heading, give or take 20 degrees
   mass: 0.12
   start_height: 0.16                                     # held level, as the demonstration starts
   control_points:                                        # repelled by obstacles; the hand is added

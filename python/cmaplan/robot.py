@@ -1,0 +1,138 @@
+"""Robot descriptions: what the planner and the simulator need to know about an arm beyond its URDF.
+
+A description is a small YAML file beside the URDF, with the URDF's file stem (``urdf/panda.yaml``
+beside ``urdf/panda.urdf``)::
+
+    version: 1
+    base_link: panda_link0          # the chain the planner uses
+    tip_link: panda_hand
+    home: [0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785]   # a natural posture; grasp IK starts here
+    hand_links: [panda_hand, panda_leftfinger, panda_rightfinger]  # links that touch a held tool
+    finger_joints: [panda_finger_joint1, panda_finger_joint2]      # prismatic joints closed on it
+
+Every key but ``version`` is optional. A robot without a description file gets the chain the scene
+names, the middle of its joint limits as home, its tip link as its hand and no fingers. The format is
+strict in the manner of scene files: unknown keys and wrong types are errors naming the file.
+"""
+
+from __future__ import annotations
+
+import functools
+from dataclasses import dataclass
+from importlib import resources
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from . import _core
+from .scene import (
+    Scene,
+    SceneError,
+    _check_file,
+    _check_top_level,
+    _field,
+    _read_text,
+    _Schema,
+    _Spec,
+    _Text,
+    _Vector,
+    _yaml_document,
+)
+
+ROBOT_VERSION = 1
+
+__all__ = ["RobotDescription", "load_robot_description", "robot_description"]
+
+
+class _RobotVersion(_Spec):
+    def parse(self, value: Any) -> int:
+        if isinstance(value, bool) or not isinstance(value, int) or value != ROBOT_VERSION:
+            raise SceneError(f"expected the integer {ROBOT_VERSION}, got {value!r}")
+        return value
+
+
+class _Names(_Spec):
+    def parse(self, value: Any) -> tuple[str, ...]:
+        if not isinstance(value, (list, tuple)):
+            raise SceneError(f"expected a list of names, got {type(value).__name__}")
+        out = []
+        for i, item in enumerate(value):
+            try:
+                out.append(_Text().parse(item))
+            except SceneError as error:
+                raise error.within(i) from None
+        return tuple(out)
+
+    def dump(self, value: tuple) -> list:
+        return list(value)
+
+
+@dataclass(frozen=True)
+class RobotDescription(_Schema):
+    """An arm's description (see the module docstring)."""
+
+    version: int = _field(_RobotVersion(), doc=f"format version, {ROBOT_VERSION}")
+    base_link: str | None = _field(_Text(), None, "first link of the planning chain")
+    tip_link: str | None = _field(_Text(), None, "last link of the planning chain (the hand or flange)")
+    home: tuple[float, ...] | None = _field(_Vector(None, unit=" [rad]"), None, "a natural posture")
+    hand_links: tuple[str, ...] = _field(_Names(), (), "links that touch a held tool")
+    finger_joints: tuple[str, ...] = _field(_Names(), (), "prismatic joints closed on a held tool")
+
+    def home_configuration(self, robot: _core.RobotModel) -> np.ndarray:
+        """``home`` for ``robot`` (checked against its joints), or the middle of its joint limits."""
+        lower, upper = np.asarray(robot.lower_limits), np.asarray(robot.upper_limits)
+        if self.home is None:
+            return 0.5 * (lower + upper)
+        home = np.asarray(self.home, dtype=float)
+        if home.size != robot.dof:
+            raise SceneError(
+                f"expected {robot.dof} joint values for {robot.name}, got {home.size}", ("home",)
+            )
+        outside = [n for i, n in enumerate(robot.joint_names) if not lower[i] <= home[i] <= upper[i]]
+        if outside:
+            raise SceneError(f"outside the joint limits: {', '.join(outside)}", ("home",))
+        return home
+
+    def touch_links(self, robot: _core.RobotModel) -> tuple[str, ...]:
+        """The links that may touch a held tool: ``hand_links`` (the tip link when none are named)."""
+        return self.hand_links or (robot.tip_link,)
+
+
+def parse_robot_description(text: str, source: str = "<string>") -> RobotDescription:
+    """Parse robot description YAML; errors name ``source`` and the place."""
+    try:
+        document = _yaml_document(text, source)
+        _check_top_level(document, RobotDescription, _RobotVersion())
+        return RobotDescription(**document)
+    except SceneError as error:
+        raise error.in_file(source) from None
+
+
+def load_robot_description(path: str | Path) -> RobotDescription:
+    """Read a robot description file (cached by path and modification time)."""
+    path = Path(path)
+    _check_file(path, "robot description", SceneError)
+    resolved = path.resolve()
+    return _load_cached(str(resolved), resolved.stat().st_mtime_ns, str(path))
+
+
+@functools.lru_cache(maxsize=16)
+def _load_cached(resolved: str, mtime_ns: int, shown: str) -> RobotDescription:
+    return parse_robot_description(_read_text(Path(resolved), shown, SceneError), shown)
+
+
+def description_path(scene: Scene) -> Path:
+    """Where a scene's robot description would be: beside its URDF, with the URDF's stem."""
+    urdf = scene.urdf_path()
+    if urdf is None:
+        return Path(str(resources.files("cmaplan") / "urdf" / f"{scene.robot.urdf}.yaml"))
+    return urdf.with_suffix(".yaml")
+
+
+def robot_description(scene: Scene) -> RobotDescription:
+    """The description of a scene's robot, or the defaults when it has none (see the module docstring)."""
+    path = description_path(scene)
+    if not path.is_file():
+        return RobotDescription(version=ROBOT_VERSION)
+    return load_robot_description(path)  # its errors name the description file

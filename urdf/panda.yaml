@@ -1,0 +1,11 @@
+# cmaplan robot description, format version 1: what the planner and the simulator need to know about
+# panda.urdf beyond its kinematics (SI units, radians).
+version: 1
+base_link: panda_link0
+tip_link: panda_hand
+# A natural posture: the elbow up and out, the hand below the wrist. IK for a grasp starts from it.
+home: [0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785]
+# The links that touch a held tool: the hand and its two fingers.
+hand_links: [panda_hand, panda_leftfinger, panda_rightfinger]
+# Prismatic joints closed on a held tool, each by half the tool's grip width.
+finger_joints: [panda_finger_joint1, panda_finger_joint2]
