@@ -19,6 +19,7 @@ tool:
   # cup 0.07 m above its base (the hand's x axis points down the cup's axis).
   grasp: {xyz: [0.07, 0.0, 0.105], rpy: [0.0, -1.5707963267948966, 0.0]}
   mass: 0.15
+  spin: [-3.141592653589793, 3.141592653589793]          # symmetric about its axis: grasped from any side
   start_height: 0.0                                      # standing on the table
   control_points:                                        # repelled by obstacles (rim frame); the hand is added
     - [0.0, 0.0, -0.05]                                  # the cup's body
@@ -54,6 +55,10 @@ constraint: {type: upright, tolerance: 0.04}
 # Beads stay in the cup until it nears the bowl: farther than the bowl's radius + 2 cm from the
 # goal, the cup leans at most 45 degrees.
 spill: {tilt: 0.7853981633974483, radius: 0.10}
+
+# Solved means poured: the executed motion tilts the cup two thirds of the way from the spill tilt to
+# the demonstration's largest tilt, and the beads leave over the bowl's opening.
+delivery: {over_opening: true}
 
 content:
   count: 50

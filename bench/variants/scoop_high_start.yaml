@@ -32,6 +32,7 @@ tool:
   # closing across the grip 0.10 m along it.
   grasp: {xyz: [-0.17083, 0.0, 0.185], rpy: [0.0, 3.141592653589793, 0.0]}
   grip: 0.020
+  spin: [-0.35, 0.35]                                    # the scene's heading, give or take 20 degrees
   mass: 0.12
   start_height: 0.16                                     # held level, as the demonstration starts
   control_points:                                        # repelled by obstacles; the hand is added
@@ -67,6 +68,9 @@ goal:
   angle_tolerance: [0.05, 0.05]
 
 constraint: {type: upright, tolerance: 0.04}
+
+# Solved means scooped: the executed motion carries the scoop, level, to the height success counts at.
+delivery: {lift: true}
 
 content:
   count: 40

@@ -36,6 +36,7 @@ py::dict statsDict(const PlanStats& s) {
   d["rollouts_spilling"] = s.sampler.spills;
   d["rollouts_goal_missed"] = s.sampler.goal_missed;
   d["rollouts_below_threshold"] = s.sampler.below_threshold;
+  d["rollouts_undelivered"] = s.sampler.undelivered;
   d["region_relaxations"] = s.sampler.relaxations;
   d["sampling_seconds"] = s.sampling_seconds;
   d["tree_seconds"] = s.tree_seconds;
@@ -88,13 +89,34 @@ void exposeScoring(py::module_& m) {
 }
 
 void exposeProblem(py::module_& m) {
+  bindSettings<DeliveryRule>(
+      m, "DeliveryRule", "What the executed part of a DMP motion must do for the action to be delivered.",
+      [](auto& c) {
+        c.def_readwrite("min_tilt", &DeliveryRule::min_tilt, "[rad]; 0: none")
+            .def_readwrite("lift_height", &DeliveryRule::lift_height, "[m] world z; -inf: none")
+            .def_readwrite("lift_point", &DeliveryRule::lift_point, "tool frame [m]")
+            .def_readwrite("lift_max_tilt", &DeliveryRule::lift_max_tilt, "[rad]")
+            .def_readwrite("over_opening", &DeliveryRule::over_opening)
+            .def_readwrite("rim_centre", &DeliveryRule::rim_centre, "tool frame [m]")
+            .def_readwrite("rim_radius", &DeliveryRule::rim_radius, "[m]")
+            .def_readwrite("opening_centre", &DeliveryRule::opening_centre, "world [m]")
+            .def_readwrite("opening_radius", &DeliveryRule::opening_radius, "[m]");
+      });
+  m.def(
+      "delivery_failure",
+      [](const DeliveryRule& rule, const py::object& upright_axis, double spill_tilt, const py::object& poses) {
+        return deliveryFailure(rule, vectorArg(upright_axis, 3, "upright_axis"), spill_tilt, posesArg(poses, "poses"));
+      },
+      py::arg("rule"), py::arg("upright_axis"), py::arg("spill_tilt"), py::arg("poses"),
+      "Why executed tool poses (m, 4, 4) do not deliver the action under a rule; empty when they do.");
   py::class_<MotorActionProblem>(m, "MotorActionProblem",
                                  "A complex motor action to plan: robot holding its tool, scene, DMP, regions.")
       .def(py::init([](const RobotModel& robot, const CollisionWorld& world, const ObstaclePotential& potential,
                        const py::object& control_points, const CartesianDmp& dmp, const TaskSpaceRegion& transition,
                        const TaskSpaceRegion& goal, const py::object& nominal_goal, const py::object& start,
                        const py::object& upright_axis, double spill_radius, double spill_tilt,
-                       double goal_approach_offset, const py::object& heading_axis) {
+                       double goal_approach_offset, const py::object& heading_axis, double goal_lateral_offset,
+                       double goal_lean_angle, const DeliveryRule& delivery) {
              require(dmp.trained(), "MotorActionProblem: the DMP is not trained (call imitate first)");
              MotorActionProblem p{robot,
                                   world,
@@ -114,6 +136,12 @@ void exposeProblem(py::module_& m) {
              require(std::isfinite(goal_approach_offset),
                      "goal_approach_offset: expected a finite distance, got " + std::to_string(goal_approach_offset));
              p.goal_approach_offset = goal_approach_offset;
+             require(std::isfinite(goal_lateral_offset) && std::isfinite(goal_lean_angle),
+                     "goal_lateral_offset, goal_lean_angle: expected finite values");
+             p.goal_lateral_offset = goal_lateral_offset;
+             p.goal_lean_angle = goal_lean_angle;
+             checkDeliveryRule(delivery);
+             p.delivery = delivery;
              if (!heading_axis.is_none()) {
                p.heading_axis = vectorArg(heading_axis, 3, "heading_axis");
                require(p.heading_axis.norm() > 1e-9, "heading_axis: expected a non-zero vector or None");
@@ -125,7 +153,9 @@ void exposeProblem(py::module_& m) {
            py::arg("robot"), py::arg("world"), py::arg("potential"), py::arg("control_points"), py::arg("dmp"),
            py::arg("transition_region"), py::arg("goal_region"), py::arg("nominal_goal"), py::arg("start"),
            py::arg("upright_axis") = Eigen::Vector3d::UnitZ(), py::arg("spill_radius") = 0.0,
-           py::arg("spill_tilt") = M_PI, py::arg("goal_approach_offset") = 0.0, py::arg("heading_axis") = py::none())
+           py::arg("spill_tilt") = M_PI, py::arg("goal_approach_offset") = 0.0, py::arg("heading_axis") = py::none(),
+           py::arg("goal_lateral_offset") = 0.0, py::arg("goal_lean_angle") = 0.0,
+           py::arg("delivery") = DeliveryRule{})
       .def_readonly("robot", &MotorActionProblem::robot)
       .def_readonly("world", &MotorActionProblem::world)
       .def_readonly("start", &MotorActionProblem::start)
@@ -140,6 +170,10 @@ void exposeProblem(py::module_& m) {
           },
           "the tool axis turned toward the target and along the approach, or None")
       .def_readonly("upright_axis", &MotorActionProblem::upright_axis)
+      .def_readonly("goal_lateral_offset", &MotorActionProblem::goal_lateral_offset, "[m]")
+      .def_readonly("goal_lean_angle", &MotorActionProblem::goal_lean_angle, "[rad]")
+      .def_property_readonly(
+          "delivery", [](const MotorActionProblem& p) { return p.delivery; }, "a copy of the problem's DeliveryRule")
       .def_property_readonly("nominal_goal", [](const MotorActionProblem& p) { return poseToMatrix(p.nominal_goal); });
 }
 
@@ -206,6 +240,8 @@ void exposePlanner(py::module_& m) {
                                return rowsToArray(c.trace, c.q.size());
                              })
       .def_readonly("score", &TransitionCandidate::score)
+      .def_readonly("undelivered", &TransitionCandidate::undelivered,
+                    "why the executed motion does not deliver the action; empty when it does")
       .def_readonly("weight", &TransitionCandidate::weight)
       .def_readonly("id", &TransitionCandidate::id);
 

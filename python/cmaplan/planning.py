@@ -55,6 +55,24 @@ def _minimal_rotation(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     return np.eye(3) + s * skew + (1 - c) * skew @ skew
 
 
+def approach_frame(demonstration: _core.Demonstration) -> _core.Demonstration:
+    """The demonstration turned about its frame's vertical (through the target) so that its approach,
+    the horizontal direction from its start toward the target, is the frame's x axis: whatever way
+    the demonstration was recorded, the planner reads the same motion (the DMP's generalisation, the
+    goals, the offsets, the scoring's template). Unchanged when it starts above the target."""
+    start = demonstration.poses[0][:3, 3]
+    if np.hypot(start[0], start[1]) < 1e-3:
+        return demonstration
+    turn = _yaw_rotation(-float(np.arctan2(-start[1], -start[0])))
+    return _core.Demonstration(demonstration.t, turn @ np.asarray(demonstration.poses))
+
+
+def largest_tilt(poses: np.ndarray, upright: np.ndarray) -> float:
+    """The largest angle between the tool's upright axis and the vertical over poses (m, 4, 4) [rad]."""
+    axes = np.asarray(poses)[:, :3, :3] @ (upright / np.linalg.norm(upright))
+    return float(np.max(np.arccos(np.clip(axes[:, 2], -1.0, 1.0))))
+
+
 @dataclass
 class PlanningSetup:
     """A scene turned into a planning problem, with what the simulator and reports need."""
@@ -123,7 +141,7 @@ def build_problem(
     """The planning problem of a scene and its task (see the module docstring); ``task`` replaces the
     scene's task when given."""
     task = task or scene.task_definition()
-    demo = demonstration or task.load_demonstration()
+    demo = approach_frame(demonstration or task.load_demonstration())
     tool_from_body = task.tool_from_body()
     arm = scene.base_robot_model().with_base_pose(scene.robot.base_pose.matrix())
     robot = arm.with_tool(task.tool.grasp.matrix() @ np.linalg.inv(tool_from_body))
@@ -172,6 +190,8 @@ def build_problem(
     else:
         nominal_goal[:3, :3] = _yaw_rotation(yaw)[:3, :3] @ final[:3, :3]
     spill = task.spill
+    lean = final[:3, :3] @ upright
+    table_top = scene.table.pose.xyz[2] + scene.table.size[2] / 2
     problem = _core.MotorActionProblem(
         robot=robot,
         world=world,
@@ -187,6 +207,9 @@ def build_problem(
         spill_tilt=np.pi if spill is None else spill.tilt,
         goal_approach_offset=-float(final[0, 3]),  # the demonstration ends this far before the target's axis
         heading_axis=heading,
+        goal_lateral_offset=float(final[1, 3]),  # and this far to the left of its approach
+        goal_lean_angle=float(np.arctan2(lean[1], lean[0])) if np.hypot(lean[0], lean[1]) > 1e-3 else 0.0,
+        delivery=task.delivery_rule(target, table_top, largest_tilt(demo.poses, upright)),
     )
     return PlanningSetup(scene, task, problem, robot, tool_from_body, demo, grasp)
 

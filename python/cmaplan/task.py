@@ -453,6 +453,33 @@ class Spill(_Schema):
 
 
 @dataclass(frozen=True)
+class Delivery(_Schema):
+    """What the executed motion (the part of a DMP rollout that IK follows, not the rollout) must do for
+    a plan to count as solved; the planner rejects transitions whose motion does not."""
+
+    tilt: float | None = _field(
+        _NON_NEGATIVE,
+        None,
+        "the least tilt of the upright axis from vertical the executed motion reaches [rad]; default: two "
+        "thirds of the way from spill.tilt to the demonstration's largest tilt (0 without a spill limit)",
+    )
+    over_opening: bool = _field(
+        _Flag(),
+        False,
+        "while tilted past spill.tilt, the content leaves over the target's opening: the tool's lip (the "
+        "lowest point of its rim; inverted, the rim's centre) within the target's radius (vessels only)",
+    )
+    lift: bool = _field(
+        _Flag(),
+        False,
+        "the executed motion lifts the tool's body frame to success.min_height above the table",
+    )
+    lift_tilt: float = _field(
+        _Number(0.0, exclusive=True), 0.35, "lift: the tool within this tilt of level as it does [rad]"
+    )
+
+
+@dataclass(frozen=True)
 class Content(_Schema):
     """The beads the action moves, and where they start: ``in_tool`` (a vessel tool) or ``on_target``
     (a vessel target, in a patch of ``patch_radius`` around ``patch_centre``)."""
@@ -522,6 +549,7 @@ class TaskDefinition(_Schema):
     spill: Spill | None = _field(
         _Nested(Spill), None, "the content's spill limit (none: the tool may lean anywhere)"
     )
+    delivery: Delivery = _field(_Nested(Delivery), Delivery(), "what the executed motion must do")
     scoring: tuple[tuple[str, float], ...] = _field(
         _Overrides(_core.ScoreSettings, excluded=("form", "similarity")), (), "overrides of ScoreSettings"
     )
@@ -563,6 +591,15 @@ class TaskDefinition(_Schema):
             self.score_settings()
         except ValueError as error:
             raise SceneError(str(error), ("scoring",)) from None
+        if self.delivery.over_opening and (self.tool.vessel is None or self.target.vessel is None):
+            raise SceneError("expected a vessel tool and a vessel target", ("delivery", "over_opening"))
+        if self.delivery.over_opening and self.spill is None:
+            raise SceneError(
+                "the tilt past which content leaves is spill.tilt: expected a spill section",
+                ("delivery", "over_opening"),
+            )
+        if self.delivery.lift and self.success.min_height is None:
+            raise SceneError("expected success.min_height, the height to lift to", ("delivery", "lift"))
 
     # -- what the planner and the simulator take ----------------------------------------------------
 
@@ -601,6 +638,30 @@ class TaskDefinition(_Schema):
                 raise ValueError(f"{name}: expected {expected}, got {value!r}")
             setattr(settings, name, value)
         return settings
+
+    def delivery_rule(
+        self, target_pose: np.ndarray, table_top: float, demonstration_tilt: float
+    ) -> _core.DeliveryRule:
+        """The planner's :class:`DeliveryRule` for a target placed at ``target_pose`` on a table whose top
+        is at ``table_top``; ``demonstration_tilt`` is the demonstration's largest tilt [rad]."""
+        d, rule = self.delivery, _core.DeliveryRule()
+        if d.tilt is not None:
+            rule.min_tilt = d.tilt
+        elif self.spill is not None and demonstration_tilt > self.spill.tilt:
+            rule.min_tilt = self.spill.tilt + 2.0 / 3.0 * (demonstration_tilt - self.spill.tilt)
+        tool_from_body = self.tool_from_body()
+        if d.lift:
+            rule.lift_height = table_top + self.success.min_height
+            rule.lift_point = tool_from_body[:3, 3]
+            rule.lift_max_tilt = d.lift_tilt
+        if d.over_opening:
+            vessel, target = self.tool.vessel, self.target.vessel
+            rule.over_opening = True
+            rule.rim_centre = (tool_from_body @ np.array([0.0, 0.0, vessel.height, 1.0]))[:3]
+            rule.rim_radius = vessel.radius
+            rule.opening_centre = (target_pose @ np.array([0.0, 0.0, target.height, 1.0]))[:3]
+            rule.opening_radius = target.radius
+        return rule
 
     def tool_from_body(self) -> np.ndarray:
         """The tool's body frame in the demonstration's tool frame (the robot's tool frame)."""

@@ -6,6 +6,9 @@
 #include "cmaplan/errors.hpp"
 
 namespace cmaplan {
+namespace {
+constexpr double kAuthorsSeriesLength = 150.0;
+}  // namespace
 
 void checkScoreSettings(const ScoreSettings& s) {
   require(std::isfinite(s.w1) && std::isfinite(s.w2) && std::isfinite(s.w3) && s.w1 >= 0 && s.w2 >= 0 && s.w3 >= 0,
@@ -19,7 +22,8 @@ void checkScoreSettings(const ScoreSettings& s) {
 double combineScore(double dtw, double discontinuity, double completion, const ScoreSettings& s) {
   if (completion <= 0) return 0.0;
   const double d = std::max(dtw, s.min_distance);
-  if (s.form == ScoreForm::AuthorsCode) return 10.0 / (0.002 * d + 5.0 / completion);
+  // The authors' constant weighs a raw DTW sum over two series of about 75 samples each (D is per sample).
+  if (s.form == ScoreForm::AuthorsCode) return 10.0 / (0.002 * kAuthorsSeriesLength * d + 5.0 / completion);
   return s.w1 / d + s.w2 / std::max(discontinuity, s.min_jump) + s.w3 * completion;
 }
 

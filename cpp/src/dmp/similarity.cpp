@@ -2,6 +2,7 @@
 
 #include "cmaplan/dmp/similarity.hpp"
 
+#include <cmath>
 #include <string>
 
 #include "cmaplan/dmp/demonstration.hpp"
@@ -11,6 +12,7 @@ namespace cmaplan {
 namespace {
 
 constexpr double kConstantRange = 1e-12;
+constexpr double kMinApproach = 1e-3;  // [m] a shorter horizontal start-to-end move has no direction
 
 void checkPoses(const std::vector<Pose>& poses, const Pose& goal, const char* what) {
   require(!poses.empty(), std::string(what) + ": expected at least one pose, got none");
@@ -61,8 +63,19 @@ Series similarityFeatures(const std::vector<Pose>& poses, const Pose& goal, Feat
       f(r, 1) = d.z();
     }
   } else {
+    // Orientations in the trajectory's own approach frame (turned about the vertical so that its
+    // horizontal start-to-end direction is x): the features do not depend on the way the scene, or
+    // the frame a demonstration was recorded in, faces.
     const Eigen::Vector3d last = poses.back().translation();
-    const Eigen::MatrixXd q = continuousQuaternions(poses);
+    const Eigen::Vector2d approach = (last - poses.front().translation()).head<2>();
+    const double heading = approach.norm() > kMinApproach ? std::atan2(approach.y(), approach.x()) : 0.0;
+    const Eigen::Matrix3d unturn = Eigen::AngleAxisd(-heading, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+    std::vector<Pose> turned(poses.size());
+    for (size_t i = 0; i < poses.size(); ++i) {
+      turned[i] = Pose::Identity();
+      turned[i].linear() = unturn * poses[i].linear();
+    }
+    const Eigen::MatrixXd q = continuousQuaternions(turned);
     for (size_t r = 0; r < kept.size(); ++r) {
       const Eigen::Vector3d d = poses[kept[r]].translation() - last;
       f(r, 0) = d.head<2>().squaredNorm();
@@ -79,8 +92,11 @@ double similarityCost(const std::vector<Pose>& rollout_poses, const Pose& rollou
                       const SimilaritySettings& settings) {
   const Series a = similarityFeatures(rollout_poses, rollout_goal, settings.features, settings.downsample);
   const Series b = similarityFeatures(template_poses, template_goal, settings.features, settings.downsample);
-  if (settings.method == DtwMethod::FastDtw) return fastDtw(a, b, settings.radius).distance;
-  return dtwDistance(a, b, settings.window);
+  // Per sample of the two series: the DTW sum grows with their lengths (a demonstration's duration
+  // and rate, a trace's completion), the mean cost along the warping path does not.
+  const double length = static_cast<double>(a.rows() + b.rows());
+  if (settings.method == DtwMethod::FastDtw) return fastDtw(a, b, settings.radius).distance / length;
+  return dtwDistance(a, b, settings.window) / length;
 }
 
 }  // namespace cmaplan

@@ -515,8 +515,8 @@ struct HybridPlanner::Impl {
                   "no DMP rollout from the transition region passed the score threshold (" + std::to_string(s.draws) +
                       " draws: " + std::to_string(s.no_ik) + " without IK, " + std::to_string(s.start_invalid) +
                       " in collision, " + std::to_string(s.rollout_invalid) + " invalid rollouts, " +
-                      std::to_string(s.spills) + " spilling, " + std::to_string(s.goal_missed) + " short of the goal, " + std::to_string(s.below_threshold) +
-                      " below threshold)");
+                      std::to_string(s.spills) + " spilling, " + std::to_string(s.goal_missed) + " short of the goal, " + std::to_string(s.undelivered) +
+                      " not delivering the action, " + std::to_string(s.below_threshold) + " below threshold)");
     }
     return fail(PlanStatus::Timeout, "no transition reached within the limits (" + std::to_string(stats.iterations) +
                                          " iterations, " + std::to_string(heap.size()) + " transitions in the heap)");
@@ -562,6 +562,11 @@ PlanResult planDmpBaseline(const MotorActionProblem& problem, const TransitionSa
     r.stats.sampler = sampler.stats();
     switch (outcome) {
       case CandidateOutcome::Accepted:
+        if (!c.undelivered.empty()) {  // executed all the same (complete), but not a solution
+          r.status = PlanStatus::DmpFailed;
+          r.message = c.undelivered;
+          break;
+        }
         r.status = PlanStatus::Solved;
         r.message = "the DMP from the start passed (score " + std::to_string(c.score.score) + ")";
         break;

@@ -1,5 +1,6 @@
 #include "cmaplan/planning/transition_sampler.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include "cmaplan/errors.hpp"
@@ -41,22 +42,32 @@ Pose turnedAboutVertical(const Pose& pose, double angle) {
   return out;
 }
 
-/// `pose` moved `offset` back along the horizontal direction `approach` (unmoved when it has none).
-void moveBack(Pose& pose, const Eigen::Vector2d& approach, double offset) {
-  if (approach.norm() > 1e-6) pose.translation().head<2>() -= offset * approach.normalized();
+/// `pose` moved `offset` back along the horizontal direction `approach` and `lateral` to its left
+/// (unmoved when it has none).
+void moveBack(Pose& pose, const Eigen::Vector2d& approach, double offset, double lateral) {
+  if (approach.norm() <= 1e-6) return;
+  const Eigen::Vector2d along = approach.normalized();
+  pose.translation().head<2>() += -offset * along + lateral * Eigen::Vector2d(-along.y(), along.x());
+}
+
+/// `direction` turned by `angle` about the vertical.
+Eigen::Vector2d turned(const Eigen::Vector2d& direction, double angle) {
+  return Eigen::Rotation2Dd(angle) * direction;
 }
 
 /// `goal` turned about the world's vertical through its origin so that the horizontal part of the
-/// held object's axis points along the horizontal direction from `start` to `goal`; its spin about
-/// that axis is then taken from `start` (the minimal rotation tilting the start's axis onto the
-/// goal's), because a spin the demonstration never made would make the DMP tilt the object early.
-/// Then moved `offset` back along that direction.
-Pose alignedGoal(const Pose& start, const Pose& goal, const Eigen::Vector3d& axis, double offset) {
+/// held object's axis points along the horizontal direction from `start` to `goal` turned by the
+/// problem's goal_lean_angle; its spin about that axis is then taken from `start` (the minimal
+/// rotation tilting the start's axis onto the goal's), because a spin the demonstration never made
+/// would make the DMP tilt the object early. Then moved back and across that direction as the
+/// demonstration ends.
+Pose alignedGoal(const Pose& start, const Pose& goal, const MotorActionProblem& problem) {
+  const Eigen::Vector3d& axis = problem.upright_axis;
   const Eigen::Vector2d approach = (goal.translation() - start.translation()).head<2>();
   Eigen::Vector3d a = goal.linear() * axis;
-  a = Eigen::AngleAxisd(turnToward(a, approach), Eigen::Vector3d::UnitZ()) * a;
+  a = Eigen::AngleAxisd(turnToward(a, turned(approach, problem.goal_lean_angle)), Eigen::Vector3d::UnitZ()) * a;
   Pose out = goal;
-  moveBack(out, approach, offset);
+  moveBack(out, approach, problem.goal_approach_offset, problem.goal_lateral_offset);
   const Eigen::Vector3d a_start = start.linear() * axis;
   out.linear() = (Eigen::Quaterniond::FromTwoVectors(a_start, a) * Eigen::Quaterniond(start.linear()))
                      .normalized()
@@ -64,16 +75,78 @@ Pose alignedGoal(const Pose& start, const Pose& goal, const Eigen::Vector3d& axi
   return out;
 }
 
-/// `goal` turned about the vertical so that the tool's `heading` axis points along the horizontal
-/// direction from `start` to `goal`, then moved `offset` back along that direction.
-Pose headedGoal(const Pose& start, const Pose& goal, const Eigen::Vector3d& heading, double offset) {
+/// `goal` turned about the vertical so that the tool's heading axis points along the horizontal
+/// direction from `start` to `goal`, then moved back and across that direction as the
+/// demonstration ends.
+Pose headedGoal(const Pose& start, const Pose& goal, const MotorActionProblem& problem) {
   const Eigen::Vector2d approach = (goal.translation() - start.translation()).head<2>();
-  Pose out = turnedAboutVertical(goal, turnToward(goal.linear() * heading, approach));
-  moveBack(out, approach, offset);
+  Pose out = turnedAboutVertical(goal, turnToward(goal.linear() * problem.heading_axis, approach));
+  moveBack(out, approach, problem.goal_approach_offset, problem.goal_lateral_offset);
   return out;
 }
 
+double tiltOf(const Pose& pose, const Eigen::Vector3d& axis) {
+  return std::acos(std::clamp((pose.linear() * axis).z(), -1.0, 1.0));
+}
+
+std::string degrees(double radians) { return std::to_string(static_cast<int>(std::lround(radians * 180.0 / M_PI))); }
+std::string centimetres(double metres) {
+  return std::to_string(static_cast<int>(std::lround(metres * 100.0)));
+}
+
 }  // namespace
+
+void checkDeliveryRule(const DeliveryRule& r) {
+  require(std::isfinite(r.min_tilt) && r.min_tilt >= 0 && r.min_tilt <= M_PI,
+          "DeliveryRule.min_tilt: expected an angle in [0, pi] rad, got " + std::to_string(r.min_tilt));
+  require(!std::isnan(r.lift_height) && r.lift_height < std::numeric_limits<double>::infinity(),
+          "DeliveryRule.lift_height: expected a finite height or -infinity, got " + std::to_string(r.lift_height));
+  require(r.lift_max_tilt > 0 && r.lift_max_tilt <= M_PI,
+          "DeliveryRule.lift_max_tilt: expected an angle in (0, pi] rad, got " + std::to_string(r.lift_max_tilt));
+  require(r.lift_point.allFinite() && r.rim_centre.allFinite() && r.opening_centre.allFinite(),
+          "DeliveryRule: expected finite points");
+  require(std::isfinite(r.rim_radius) && r.rim_radius >= 0,
+          "DeliveryRule.rim_radius: expected >= 0 m, got " + std::to_string(r.rim_radius));
+  require(!r.over_opening || (std::isfinite(r.opening_radius) && r.opening_radius > 0),
+          "DeliveryRule.opening_radius: expected > 0 m, got " + std::to_string(r.opening_radius));
+}
+
+std::string deliveryFailure(const DeliveryRule& rule, const Eigen::Vector3d& upright_axis, double spill_tilt,
+                            const std::vector<Pose>& executed) {
+  const Eigen::Vector3d axis = upright_axis.normalized();
+  double max_tilt = 0.0;
+  bool lifted = !std::isfinite(rule.lift_height);
+  for (size_t i = 0; i < executed.size(); ++i) {
+    const Pose& pose = executed[i];
+    const double tilt = tiltOf(pose, axis);
+    max_tilt = std::max(max_tilt, tilt);
+    if (!lifted && (pose * rule.lift_point).z() >= rule.lift_height && tilt <= rule.lift_max_tilt) lifted = true;
+    if (!rule.over_opening || tilt <= spill_tilt) continue;
+    // Up to a quarter turn the content leaves over the rim's lowest point; inverted, through the mouth.
+    Eigen::Vector3d exit = pose * rule.rim_centre;
+    if (tilt < M_PI / 2) {
+      const Eigen::Vector3d a = pose.linear() * axis;
+      const Eigen::Vector3d down = -(Eigen::Vector3d::UnitZ() - a.z() * a);
+      if (down.norm() > 1e-9) exit += rule.rim_radius * down.normalized();
+    }
+    const double off_axis = (exit - rule.opening_centre).head<2>().norm();
+    if (off_axis > rule.opening_radius || exit.z() < rule.opening_centre.z()) {
+      return "the executed motion tilts the tool " + degrees(tilt) + " degrees with its content leaving " +
+             centimetres(off_axis) + " cm from the target's axis (its opening: " + centimetres(rule.opening_radius) +
+             " cm), at traced sample " + std::to_string(i) + " of " + std::to_string(executed.size());
+    }
+  }
+  if (max_tilt < rule.min_tilt) {
+    return "the executed motion tilts the tool at most " + degrees(max_tilt) + " degrees; the action needs " +
+           degrees(rule.min_tilt) + " (IK followed the rollout only " + std::to_string(executed.size()) +
+           " samples)";
+  }
+  if (!lifted) {
+    return "the executed motion never lifts the tool to " + centimetres(rule.lift_height) +
+           " cm within " + degrees(rule.lift_max_tilt) + " degrees of level";
+  }
+  return {};
+}
 
 TransitionSampler::TransitionSampler(const MotorActionProblem& problem, const TransitionSamplerSettings& settings,
                                      std::uint64_t seed)
@@ -84,6 +157,7 @@ TransitionSampler::TransitionSampler(const MotorActionProblem& problem, const Tr
       region_(problem.transition_region),
       dmp_(problem.dmp) {
   checkSettings(settings);
+  checkDeliveryRule(problem.delivery);
   require(problem.dmp.trained(), "TransitionSampler: the problem's DMP is not trained (call imitate first)");
   template_ = problem.dmp.templateRollout();
 }
@@ -124,8 +198,7 @@ CandidateOutcome TransitionSampler::sample(TransitionCandidate& out) {
     Pose goal = problem_.goal_region.sample(rng_);
     if (settings_.align_goal_yaw) {
       const Pose start = problem_.robot.toolPose(ik.q);
-      goal = headed ? headedGoal(start, goal, problem_.heading_axis, problem_.goal_approach_offset)
-                    : alignedGoal(start, goal, problem_.upright_axis, problem_.goal_approach_offset);
+      goal = headed ? headedGoal(start, goal, problem_) : alignedGoal(start, goal, problem_);
     }
     outcome = evaluate(ik.q, goal, out);
   }
@@ -215,6 +288,16 @@ CandidateOutcome TransitionSampler::evaluate(const Eigen::VectorXd& q, const Pos
     out.score.accepted = false;
     ++stats_.goal_missed;
     return CandidateOutcome::GoalMissed;
+  }
+  // Solved means delivered: judge the motion that will be executed, the IK trace, not the rollout.
+  std::vector<Pose> executed;
+  executed.reserve(out.trace.size());
+  for (const Eigen::VectorXd& qi : out.trace) executed.push_back(problem_.robot.toolPose(qi));
+  out.undelivered = deliveryFailure(problem_.delivery, problem_.upright_axis, problem_.spill_tilt, executed);
+  if (!out.undelivered.empty() && !complete) {
+    out.score.accepted = false;
+    ++stats_.undelivered;
+    return CandidateOutcome::Undelivered;
   }
   if (!out.score.accepted) {
     ++stats_.below_threshold;

@@ -52,6 +52,10 @@ constraint: {type: upright, tolerance: 0.04}
 # goal, the cup leans at most 45 degrees.
 spill: {tilt: 0.7853981633974483, radius: 0.10}
 
+# Solved means poured: the executed motion tilts the cup two thirds of the way from the spill tilt to
+# the demonstration's largest tilt, and the beads leave over the bowl's opening.
+delivery: {over_opening: true}
+
 content:
   count: 50
   radius: 0.006

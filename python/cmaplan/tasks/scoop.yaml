@@ -65,6 +65,9 @@ goal:
 
 constraint: {type: upright, tolerance: 0.04}
 
+# Solved means scooped: the executed motion carries the scoop, level, to the height success counts at.
+delivery: {lift: true}
+
 content:
   count: 40
   radius: 0.0055

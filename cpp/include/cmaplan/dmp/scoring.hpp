@@ -21,7 +21,7 @@ enum class ScoreForm { Paper, AuthorsCode };
 
 struct ScoreSettings {
   ScoreForm form = ScoreForm::Paper;
-  double w1 = 1.0;               ///< weight of the similarity 1 / D
+  double w1 = 0.01;              ///< weight of the similarity 1 / D (D per sample, see similarityCost)
   double w2 = 0.05;              ///< weight of the continuity 1 / c_dis [rad]
   double w3 = 1.0;               ///< weight of the completion c_comp
   double gamma = 1.5;            ///< acceptance threshold on W

@@ -9,8 +9,11 @@
 //    and the height relative to the goal. Invariant to rotations of the scene about the vertical.
 //  - OrientationAware (the authors' public code): the squared planar distance to the trajectory's
 //    final point, the height relative to that point, and the orientation quaternion (x, y, z, w,
-//    sign-continuous along the trajectory, first sample with w >= 0). The goal is not used: the
-//    final point takes its place. The trajectory is downsampled 1/8 first.
+//    sign-continuous along the trajectory, first sample with w >= 0), the orientation expressed in
+//    the trajectory's approach frame (turned about the vertical so that its horizontal start-to-end
+//    direction is x), so that the features do not depend on the way a scene or a demonstration's
+//    frame faces. The goal is not used: the final point takes its place. The trajectory is
+//    downsampled 1/8 first.
 //
 // Min-max normalisation maps each feature column to [0, 1] over the (downsampled) trajectory; a
 // column that is constant (range <= 1e-12) maps to 0, so that a feature that does not vary adds no
@@ -58,7 +61,9 @@ std::vector<int> downsampleIndices(int n, int stride);
 /// non-finite poses or a negative stride.
 Series similarityFeatures(const std::vector<Pose>& poses, const Pose& goal, FeatureSet features, int downsample = 0);
 
-/// DTW distance D between the features of a rollout and those of the template motion; 0 for
+/// DTW distance D between the features of a rollout and those of the template motion, divided by the
+/// two series' combined length (n + m samples, an upper bound of the warping path's length): a mean
+/// cost per aligned sample that does not grow with a demonstration's duration or sampling rate. 0 for
 /// identical trajectories, growing with differences in shape.
 double similarityCost(const std::vector<Pose>& rollout_poses, const Pose& rollout_goal,
                       const std::vector<Pose>& template_poses, const Pose& template_goal,

@@ -7,8 +7,10 @@
 #include <Eigen/Core>
 #include <cstdint>
 #include <functional>
+#include <limits>
 #include <memory>
 #include <random>
+#include <string>
 #include <vector>
 
 #include "cmaplan/collision/collision_world.hpp"
@@ -19,6 +21,36 @@
 #include "cmaplan/robot/ik.hpp"
 
 namespace cmaplan {
+
+/// What the executed part of a DMP motion (the poses of its IK trace, not the rollout) must do for
+/// the action to be delivered: a motion that IK follows only part of the way, or that tilts the tool
+/// where its content misses the target, is not a solution. Task data; every part is off by default.
+struct DeliveryRule {
+  /// The executed motion tilts the upright axis at least this far from the world's vertical [rad]
+  /// (a pour that stops before it pours is rejected). 0: no requirement.
+  double min_tilt = 0.0;
+  /// The executed motion lifts `lift_point` (tool frame) to at least this world height [m] with the
+  /// upright axis within `lift_max_tilt` of the vertical (a scoop carries its content up).
+  /// -infinity: no requirement.
+  double lift_height = -std::numeric_limits<double>::infinity();
+  Eigen::Vector3d lift_point = Eigen::Vector3d::Zero();
+  double lift_max_tilt = 3.141592653589793;  ///< [rad]
+  /// While the upright axis is tilted past the problem's spill_tilt, the content leaves over the
+  /// target's opening: up to a quarter turn the lowest point of the rim (the lip), beyond it the rim's
+  /// centre, lies within `opening_radius` of the vertical axis through `opening_centre` and above it.
+  bool over_opening = false;
+  Eigen::Vector3d rim_centre = Eigen::Vector3d::Zero();  ///< the centre of the tool's rim, tool frame
+  double rim_radius = 0.0;                               ///< [m]
+  Eigen::Vector3d opening_centre = Eigen::Vector3d::Zero();  ///< world: the centre of the target's rim
+  double opening_radius = 0.0;                               ///< [m]
+};
+
+/// Why an executed motion does not deliver: empty when it does.
+std::string deliveryFailure(const DeliveryRule& rule, const Eigen::Vector3d& upright_axis, double spill_tilt,
+                            const std::vector<Pose>& executed);
+
+/// Throws std::invalid_argument naming the field when a rule's value is out of range.
+void checkDeliveryRule(const DeliveryRule& rule);
 
 /// Everything a complex motor action needs, in one place: the robot holding its tool, the scene,
 /// the trained DMP and the task's regions.
@@ -50,6 +82,14 @@ struct MotorActionProblem {
   /// sample. When zero, goals turn by the horizontal lean of `upright_axis` and keep the transition's
   /// spin about that axis (a cup is symmetric about it).
   Eigen::Vector3d heading_axis = Eigen::Vector3d::Zero();
+  /// Where the demonstration ends to the left of its approach, horizontally [m]: each sampled goal
+  /// moves this far across the approach too (a sideways pour ends beside the target).
+  double goal_lateral_offset = 0.0;
+  /// The demonstration's final lean relative to its approach (the angle about the vertical from the
+  /// approach direction to the horizontal part of upright_axis) [rad]: 0 for a tool that leans
+  /// along its approach (a forward pour), pi / 2 for one that leans to the left of it.
+  double goal_lean_angle = 0.0;
+  DeliveryRule delivery;  ///< what the executed motion must do (see DeliveryRule)
 };
 
 struct TransitionSamplerSettings {
@@ -75,7 +115,9 @@ struct TransitionSamplerSettings {
   double goal_angle_tolerance = 0.25;     ///< [rad]
 };
 
-enum class CandidateOutcome { Accepted, NoIk, StartInCollision, RolloutInvalid, Spills, GoalMissed, BelowThreshold };
+enum class CandidateOutcome {
+  Accepted, NoIk, StartInCollision, RolloutInvalid, Spills, GoalMissed, BelowThreshold, Undelivered
+};
 
 /// The multi-goal weight of a new transition, and of every transition after a reset (the authors' code).
 constexpr double kFreshWeight = 0.5;
@@ -88,12 +130,14 @@ struct TransitionCandidate {
   std::vector<Pose> poses;             ///< tool poses of the traced samples
   std::vector<Eigen::VectorXd> trace;  ///< joint path following the rollout, starting at q
   ScoreParts score;
+  std::string undelivered;             ///< why the executed motion does not deliver; empty when it does
   double weight = kFreshWeight;        ///< multi-goal weight, adapted by the tree
   long id = 0;
 };
 
 struct TransitionSamplerStats {
-  long draws = 0, no_ik = 0, start_invalid = 0, rollout_invalid = 0, spills = 0, goal_missed = 0, below_threshold = 0, accepted = 0;
+  long draws = 0, no_ik = 0, start_invalid = 0, rollout_invalid = 0, spills = 0, goal_missed = 0, below_threshold = 0,
+       undelivered = 0, accepted = 0;
   int relaxations = 0;
 };
 

@@ -1,0 +1,211 @@
+"""Solved means delivered, scoring that does not depend on a demonstration's rate or duration, and
+demonstrations recorded in any frame."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import cmaplan
+import numpy as np
+import pytest
+from cmaplan import _core
+from cmaplan.planning import approach_frame, build_problem, plan
+
+
+def bounded(iterations: int = 3000) -> _core.HybridPlannerSettings:
+    return _core.HybridPlannerSettings(time_limit=0.0, max_iterations=iterations)
+
+
+@pytest.fixture(scope="module")
+def pour():
+    return build_problem(cmaplan.load_scene(cmaplan.scene_path("pour_default")))
+
+
+@pytest.fixture(scope="module")
+def scoop():
+    return build_problem(cmaplan.load_scene(cmaplan.scene_path("scoop_default")))
+
+
+def _at_target(setup, poses: np.ndarray) -> np.ndarray:
+    """Demonstration poses (in the target's frame) placed at the scene's target."""
+    return setup.scene.target.pose.matrix() @ np.asarray(poses)
+
+
+def _failure(setup, poses) -> str:
+    problem = setup.problem
+    return _core.delivery_failure(problem.delivery, problem.upright_axis, problem.spill_tilt, poses)
+
+
+def _turn(poses: np.ndarray, angle: float) -> np.ndarray:
+    c, s = math.cos(angle), math.sin(angle)
+    turn = np.eye(4)
+    turn[:2, :2] = [[c, -s], [s, c]]
+    return turn @ np.asarray(poses)
+
+
+# -- solved means delivered ---------------------------------------------------------------------------
+
+
+def test_the_pouring_demonstration_delivers_and_its_early_stop_does_not(pour):
+    poses = _at_target(pour, pour.demonstration.poses)
+    assert _failure(pour, poses) == ""
+    # IK followed it only until the cup had tilted 60 degrees: no pour.
+    tilt = np.degrees(np.arccos(np.clip(poses[:, 2, 2], -1, 1)))
+    stop = int(np.argmax(tilt > 60))
+    assert "tilts the tool at most" in _failure(pour, poses[:stop])
+    # The same motion 6 cm farther from the bowl tilts where the beads miss it.
+    away = poses.copy()
+    approach = pour.demonstration.poses[0][:3, 3] - pour.demonstration.poses[-1][:3, 3]
+    away[:, :2, 3] += 0.06 * approach[:2] / np.linalg.norm(approach[:2])
+    assert "content leaving" in _failure(pour, away)
+
+
+def test_the_scooping_demonstration_lifts_and_its_early_stop_does_not(scoop):
+    poses = _at_target(scoop, scoop.demonstration.poses)
+    assert _failure(scoop, poses) == ""
+    assert "never lifts" in _failure(scoop, poses[: int(0.75 * len(poses))])
+
+
+def test_a_plan_whose_trace_stops_before_the_pour_is_rejected(pour):
+    result = plan(pour, "hybrid", seed=0, time_limit=0.0, settings=bounded())
+    assert result.solved, result.message
+    assert result.transition.undelivered == ""
+    executed = pour.robot.tool_poses(result.transition.trace)
+    assert _failure(pour, executed) == ""
+    # Rollouts whose executed part does not pour are counted and never returned.
+    assert result.stats["rollouts_undelivered"] >= 0
+    # A rule that asks for more tilt than any rollout reaches: nothing is solved, and the message says why.
+    problem = pour.problem
+    rule = problem.delivery
+    rule.min_tilt = math.pi
+    strict = dataclasses.replace(pour, problem=_replace_delivery(pour, rule))
+    failed = plan(strict, "hybrid", seed=0, time_limit=0.0, settings=bounded(300))
+    assert not failed.solved
+    assert failed.stats["rollouts_undelivered"] > 0
+    assert failed.stats["rollouts_accepted"] == 0
+
+
+def _replace_delivery(setup, rule) -> _core.MotorActionProblem:
+    p = setup.problem
+    return _core.MotorActionProblem(
+        robot=p.robot,
+        world=p.world,
+        potential=_core.ObstaclePotential(
+            [
+                ("box", np.asarray(o.size), o.pose.matrix())
+                if o.type == "box"
+                else ("cylinder", np.array([o.radius, o.length]), o.pose.matrix())
+                for o in setup.scene.obstacles
+            ]
+        ),
+        control_points=np.array([*setup.task.tool.control_points, np.linalg.inv(setup.robot.tool)[:3, 3]]),
+        dmp=_trained(setup),
+        transition_region=setup.task.transition.tsr(setup.scene.target.pose.matrix()),
+        goal_region=setup.task.goal_region(setup.scene.target.pose.matrix(), setup.demonstration.poses[-1]),
+        nominal_goal=p.nominal_goal,
+        start=p.start,
+        upright_axis=p.upright_axis,
+        spill_radius=p.spill_radius,
+        spill_tilt=p.spill_tilt,
+        goal_approach_offset=p.goal_approach_offset,
+        goal_lateral_offset=p.goal_lateral_offset,
+        goal_lean_angle=p.goal_lean_angle,
+        delivery=rule,
+    )
+
+
+def _trained(setup) -> _core.CartesianDmp:
+    dmp = _core.CartesianDmp(setup.task.dmp_settings())
+    dmp.imitate(setup.demonstration.t, setup.demonstration.poses)
+    return dmp
+
+
+def test_delivery_rules_come_from_the_task(pour, scoop):
+    rule = pour.problem.delivery
+    assert rule.over_opening and rule.opening_radius == pytest.approx(pour.task.target.vessel.radius)
+    spill = pour.task.spill.tilt
+    assert spill < rule.min_tilt < math.radians(150)
+    lift = scoop.problem.delivery
+    assert not lift.over_opening and lift.min_tilt == 0.0
+    assert lift.lift_height == pytest.approx(scoop.task.success.min_height)
+
+
+# -- scoring independent of the demonstration's rate and duration -------------------------------------
+
+
+def _stretched(demo: _core.Demonstration, stretch: float) -> _core.Demonstration:
+    """The same motion performed ``stretch`` times as slowly."""
+    return _core.Demonstration(np.asarray(demo.t) * stretch, demo.poses)
+
+
+def _rollout_and_template(demo: _core.Demonstration):
+    """A rollout of a DMP trained on ``demo`` from a moved start to a moved goal, and its template."""
+    dmp = _core.CartesianDmp(_core.DmpSettings(generalisation=_core.Generalisation.Z_ROTATION_DILATATION))
+    dmp.imitate(demo.t, demo.poses)
+    _, template = dmp.template_rollout()
+    template = np.asarray(template)
+    start, goal = _turn(template[:1], 0.7)[0], template[-1].copy()
+    start[:3, 3] += [0.05, -0.1, 0.08]
+    goal[:3, 3] += [0.03, 0.0, 0.0]
+    dmp.configure(start=start, goal=goal)
+    _, poses = dmp.rollout()
+    return np.asarray(poses), goal, template
+
+
+def test_scoring_is_invariant_to_the_demonstration_rate_and_duration(pour):
+    rollout, goal, template = _rollout_and_template(pour.demonstration)
+    base = _core.similarity_cost(rollout, goal, template, template[-1])
+    assert base > 0.01
+    # Both series at half the rate: D per sample stays (a DTW sum would halve).
+    half = _core.similarity_cost(rollout[::2], goal, template[::2], template[-1])
+    assert half == pytest.approx(base, rel=0.15)
+    # A demonstration performed 1.8 times as slowly: rollouts 1.8 times as long, the same D.
+    for stretch in (1.8, 0.6):
+        slow_rollout, slow_goal, slow_template = _rollout_and_template(
+            _stretched(pour.demonstration, stretch)
+        )
+        assert len(slow_template) == pytest.approx(stretch * len(template), rel=0.02)
+        slow = _core.similarity_cost(slow_rollout, slow_goal, slow_template, slow_template[-1])
+        assert slow == pytest.approx(base, rel=0.15), stretch
+
+
+def test_the_similarity_of_a_turned_motion_is_the_same(pour):
+    _, template = _trained(pour).template_rollout()
+    template = np.asarray(template)
+    goal = template[-1]
+    for angle in (0.6, math.pi / 2, 2.5, -2.0):
+        turned = _turn(template, angle)
+        cost = _core.similarity_cost(turned, turned[-1], template, goal)
+        assert cost == pytest.approx(0.0, abs=1e-6), angle
+
+
+# -- a demonstration recorded in any frame -------------------------------------------------------------
+
+
+def test_a_demonstration_in_a_turned_frame_plans_like_the_original(pour):
+    demo = pour.demonstration  # already in its approach frame
+    turned = _core.Demonstration(demo.t, _turn(demo.poses, 2.2))
+    canonical = approach_frame(turned)
+    np.testing.assert_allclose(np.asarray(canonical.poses), np.asarray(demo.poses), atol=1e-9)
+    setup = build_problem(pour.scene, demonstration=turned, task=pour.task)
+    p, q = pour.problem, setup.problem
+    assert q.goal_approach_offset == pytest.approx(p.goal_approach_offset, abs=1e-9)
+    assert q.goal_lateral_offset == pytest.approx(p.goal_lateral_offset, abs=1e-9)
+    assert q.goal_lean_angle == pytest.approx(p.goal_lean_angle, abs=1e-9)
+    np.testing.assert_allclose(q.nominal_goal, p.nominal_goal, atol=1e-6)
+    result = plan(setup, "hybrid", seed=0, time_limit=0.0, settings=bounded())
+    assert result.solved, result.message
+    assert result.transition.undelivered == ""
+
+
+def test_a_sideways_pour_keeps_its_lean_and_offset_relative_to_the_approach(pour):
+    # Tilt about the approach axis (the cup's mouth to its left) and end to the left of the approach.
+    demo = pour.demonstration
+    poses = np.asarray(demo.poses).copy()
+    swap = np.eye(4)
+    swap[:3, :3] = [[0.0, -1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 1.0]]  # +90 deg about z
+    poses[:, :3, :3] = swap[:3, :3] @ poses[:, :3, :3] @ swap[:3, :3].T
+    sideways = _core.Demonstration(demo.t, poses)
+    setup = build_problem(pour.scene, demonstration=sideways, task=pour.task)
+    assert setup.problem.goal_lean_angle == pytest.approx(math.pi / 2, abs=0.05)
