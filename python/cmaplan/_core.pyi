@@ -6,7 +6,7 @@ import collections.abc
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['CartesianDmp', 'CheckStats', 'CollisionSettings', 'CollisionShape', 'CollisionWorld', 'DEFAULT_ACCELERATION_LIMIT', 'DEFAULT_VELOCITY_LIMIT', 'Demonstration', 'DmpRollout', 'DmpSettings', 'DtwMethod', 'FeatureSet', 'Generalisation', 'HybridPlanner', 'HybridPlannerSettings', 'IkMode', 'IkResult', 'IkSettings', 'IkSolver', 'IkTrace', 'IkTraceSettings', 'JointTrajectory', 'MIN_DEMONSTRATION_SAMPLES', 'MotorActionProblem', 'ObstaclePotential', 'ObstaclePotentialSettings', 'PlanResult', 'PlanStatus', 'PouringGoalSettings', 'PouringTransitionSettings', 'RobotModel', 'ScoreForm', 'ScoreParts', 'ScoreSettings', 'SimilaritySettings', 'Superquadric', 'TaskSpaceRegion', 'TimingSettings', 'TransitionCandidate', 'TransitionSamplerSettings', 'TsrCoordinates', 'ValidationReport', 'ValidationSettings', 'combine_score', 'concatenate_trajectories', 'dtw', 'effective_limits', 'fastdtw', 'forcing_map', 'load_demonstration_csv', 'parse_demonstration_csv', 'penalised_weight', 'plan_dmp_baseline', 'pouring_goal_region', 'pouring_transition_region', 'promoted_weight', 'retime_timed_path', 'save_demonstration_csv', 'score_rollout', 'similarity_cost', 'similarity_features', 'time_parameterize_path', 'validate_trajectory', 'warping_path_cost']
+__all__: list[str] = ['CartesianDmp', 'CheckStats', 'CollisionSettings', 'CollisionShape', 'CollisionWorld', 'DEFAULT_ACCELERATION_LIMIT', 'DEFAULT_VELOCITY_LIMIT', 'DeliveryRule', 'Demonstration', 'DmpRollout', 'DmpSettings', 'DtwMethod', 'FeatureSet', 'Generalisation', 'HybridPlanner', 'HybridPlannerSettings', 'IkMode', 'IkResult', 'IkSettings', 'IkSolver', 'IkTrace', 'IkTraceSettings', 'JointTrajectory', 'MIN_DEMONSTRATION_SAMPLES', 'MotorActionProblem', 'ObstaclePotential', 'ObstaclePotentialSettings', 'PlanResult', 'PlanStatus', 'PouringGoalSettings', 'PouringTransitionSettings', 'RobotModel', 'ScoreForm', 'ScoreParts', 'ScoreSettings', 'SimilaritySettings', 'Superquadric', 'TaskSpaceRegion', 'TimingSettings', 'TransitionCandidate', 'TransitionSamplerSettings', 'TsrCoordinates', 'ValidationReport', 'ValidationSettings', 'combine_score', 'concatenate_trajectories', 'delivery_failure', 'dtw', 'effective_limits', 'fastdtw', 'forcing_map', 'load_demonstration_csv', 'parse_demonstration_csv', 'penalised_weight', 'plan_dmp_baseline', 'pouring_goal_region', 'pouring_transition_region', 'promoted_weight', 'retime_timed_path', 'save_demonstration_csv', 'score_rollout', 'similarity_cost', 'similarity_features', 'time_parameterize_path', 'validate_trajectory', 'warping_path_cost']
 class RobotModel:
     """
     A serial chain read from a URDF: forward kinematics, Jacobian, limits.
@@ -1758,16 +1758,104 @@ class ScoreParts:
     @property
     def score(self) -> float:
         ...
+class DeliveryRule:
+    """
+    What the executed part of a DMP motion must do for the action to be delivered.
+    """
+    over_opening: bool
+    def __init__(self, **kwargs) -> None:
+        ...
+    def __repr__(self) -> str:
+        ...
+    @property
+    def lift_height(self) -> float:
+        """
+        [m] world z; -inf: none
+        """
+    @lift_height.setter
+    def lift_height(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def lift_max_tilt(self) -> float:
+        """
+        [rad]
+        """
+    @lift_max_tilt.setter
+    def lift_max_tilt(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def lift_point(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
+        """
+        tool frame [m]
+        """
+    @lift_point.setter
+    def lift_point(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"]) -> None:
+        ...
+    @property
+    def min_tilt(self) -> float:
+        """
+        [rad]; 0: none
+        """
+    @min_tilt.setter
+    def min_tilt(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def opening_centre(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
+        """
+        world [m]
+        """
+    @opening_centre.setter
+    def opening_centre(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"]) -> None:
+        ...
+    @property
+    def opening_radius(self) -> float:
+        """
+        [m]
+        """
+    @opening_radius.setter
+    def opening_radius(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def rim_centre(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
+        """
+        tool frame [m]
+        """
+    @rim_centre.setter
+    def rim_centre(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"]) -> None:
+        ...
+    @property
+    def rim_radius(self) -> float:
+        """
+        [m]
+        """
+    @rim_radius.setter
+    def rim_radius(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
 class MotorActionProblem:
     """
     A complex motor action to plan: robot holding its tool, scene, DMP, regions.
     """
-    def __init__(self, robot: RobotModel, world: CollisionWorld, potential: ObstaclePotential, control_points: typing.Any, dmp: CartesianDmp, transition_region: TaskSpaceRegion, goal_region: TaskSpaceRegion, nominal_goal: typing.Any, start: typing.Any, upright_axis: typing.Any = ..., spill_radius: typing.SupportsFloat | typing.SupportsIndex = 0.0, spill_tilt: typing.SupportsFloat | typing.SupportsIndex = 3.141592653589793, goal_approach_offset: typing.SupportsFloat | typing.SupportsIndex = 0.0, heading_axis: typing.Any = None) -> None:
+    def __init__(self, robot: RobotModel, world: CollisionWorld, potential: ObstaclePotential, control_points: typing.Any, dmp: CartesianDmp, transition_region: TaskSpaceRegion, goal_region: TaskSpaceRegion, nominal_goal: typing.Any, start: typing.Any, upright_axis: typing.Any = ..., spill_radius: typing.SupportsFloat | typing.SupportsIndex = 0.0, spill_tilt: typing.SupportsFloat | typing.SupportsIndex = 3.141592653589793, goal_approach_offset: typing.SupportsFloat | typing.SupportsIndex = 0.0, heading_axis: typing.Any = None, goal_lateral_offset: typing.SupportsFloat | typing.SupportsIndex = 0.0, goal_lean_angle: typing.SupportsFloat | typing.SupportsIndex = 0.0, delivery: DeliveryRule = ...) -> None:
         ...
+    @property
+    def delivery(self) -> DeliveryRule:
+        """
+        a copy of the problem's DeliveryRule
+        """
     @property
     def goal_approach_offset(self) -> float:
         """
         [m]
+        """
+    @property
+    def goal_lateral_offset(self) -> float:
+        """
+        [m]
+        """
+    @property
+    def goal_lean_angle(self) -> float:
+        """
+        [rad]
         """
     @property
     def heading_axis(self) -> typing.Any:
@@ -2089,6 +2177,11 @@ class TransitionCandidate:
     def trace(self) -> numpy.typing.NDArray[numpy.float64]:
         ...
     @property
+    def undelivered(self) -> str:
+        """
+        why the executed motion does not deliver the action; empty when it does
+        """
+    @property
     def weight(self) -> float:
         ...
 class PlanResult:
@@ -2153,6 +2246,10 @@ def concatenate_trajectories(a: JointTrajectory, b: JointTrajectory) -> JointTra
     """
     a followed by b; b must start where a ends (within 1e-9), its first sample is dropped and
     its times shifted.
+    """
+def delivery_failure(rule: DeliveryRule, upright_axis: typing.Any, spill_tilt: typing.SupportsFloat | typing.SupportsIndex, poses: typing.Any) -> str:
+    """
+    Why executed tool poses (m, 4, 4) do not deliver the action under a rule; empty when they do.
     """
 def dtw(x: typing.Any, y: typing.Any, *, window: typing.Any = None, return_path: bool = False) -> typing.Any:
     """

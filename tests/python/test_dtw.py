@@ -205,7 +205,9 @@ def test_cost_is_the_dtw_of_the_features():
     fa = cmaplan.similarity_features(a, a[-1])
     fb = cmaplan.similarity_features(b, b[-1])
     ref, _ = reference_dtw(fa, fb, 5)
-    assert cmaplan.similarity_cost(a, a[-1], b, b[-1], settings) == pytest.approx(ref, rel=1e-9)
+    # Per sample of the two series: the DTW sum over their combined length.
+    expected = ref / (len(fa) + len(fb))
+    assert cmaplan.similarity_cost(a, a[-1], b, b[-1], settings) == pytest.approx(expected, rel=1e-9)
 
 
 def test_shipped_demonstration_scores_itself_zero_and_a_resampled_copy_low():

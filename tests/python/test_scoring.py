@@ -55,7 +55,8 @@ def test_the_weighted_sum_of_the_paper_and_the_authors_form():
     paper = _core.ScoreSettings(w1=1.0, w2=0.05, w3=1.0)
     assert _core.combine_score(2.0, 0.1, 0.9, paper) == pytest.approx(1 / 2.0 + 0.05 / 0.1 + 0.9)
     code = _core.ScoreSettings(form=_core.ScoreForm.AUTHORS_CODE)
-    assert _core.combine_score(100.0, 0.1, 0.8, code) == pytest.approx(10 / (0.002 * 100 + 5 / 0.8))
+    # The authors' constant weighs a DTW sum over about 150 samples; D is per sample.
+    assert _core.combine_score(0.5, 0.1, 0.8, code) == pytest.approx(10 / (0.002 * 150 * 0.5 + 5 / 0.8))
     assert _core.combine_score(1.0, 0.1, 0.0, paper) == 0.0
 
 
