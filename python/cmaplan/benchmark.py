@@ -208,6 +208,7 @@ def executes(result, method: str) -> bool:
 
 def execute_run(run: Run) -> dict:
     """Plan and simulate one run; the record (never raises for a plan or simulation failure)."""
+    from .grasp import GraspError
     from .planning import build_problem, plan
     from .scene import parse_scene
     from .simulation import SimulationSettings, simulate
@@ -217,6 +218,9 @@ def execute_run(run: Run) -> dict:
     record = new_record(run.key, task, run.level, run.scene_index, run.scene_name, run.method, run.seed)
     try:
         setup = build_problem(scene)
+    except GraspError as error:  # no collision-free grasp of the tool at its start
+        record.update(status="invalid_start", message=str(error))
+        return record
     except ValueError as error:
         record.update(status="invalid_scene", message=str(error))
         return record
