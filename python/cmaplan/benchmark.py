@@ -1,12 +1,15 @@
-"""The paper's benchmark, for any shipped task: both methods on generated scenes, planned and simulated,
-one record a run.
+"""The paper's benchmark, for any task: both methods on generated scenes or on scene files, planned and
+simulated, one record a run.
 
-For each clutter level, ``count`` scenes are generated from ``scene_seed`` (the same scenes for both
-methods); every (level, scene, method) run plans with the given planning ``seed`` and time limit,
-simulates the plan with the beads, and appends one JSON line to the run file: written whole and
-flushed to disk before the next, so an interrupted benchmark resumes where it stopped (finished runs
-are not repeated; a half-written last line is dropped). Runs are spread over worker processes.
-Afterwards ``report.write_report`` turns the run file into Fig. 5 and Table I.
+For each clutter level, ``count`` scenes of a scene family are generated from ``scene_seed`` (the same
+scenes for both methods), or every scene file in a folder is read (``scenes``); every (scene, method)
+run plans with the given planning ``seed`` and time limit, simulates the plan with the beads, and
+appends one JSON line to the run file: written whole and flushed to disk before the next, so an
+interrupted benchmark resumes where it stopped (finished runs are not repeated; a half-written last line
+is dropped). Runs are spread over worker processes. A task given as a file (or a shipped task without
+a default scene) replaces the scenes' own task in every run: a variant of a task (another
+demonstration, say) on the same scenes. Afterwards ``report.write_report`` turns the run file into
+Fig. 5 and Table I.
 """
 
 from __future__ import annotations
@@ -27,12 +30,17 @@ from typing import Callable
 
 from . import report
 from .files import write_atomically, write_json_atomically
-from .generate import LEVELS, generate_scenes
+from .generate import DEFAULT_FAMILY, FAMILIES, LEVELS, generate_scenes, scene_name
 from .planning import METHODS
 from .report import RECORD_FORMAT, RECORD_VERSION
 
 #: The status of a run whose planning or simulation raised: recorded, and run again on resume.
 ERROR_STATUS = "error"
+#: The ``family`` of runs on scene files, and the ``level`` of scene files directly in the folder.
+FILES_FAMILY = "files"
+CUSTOM_LEVEL = "custom"
+#: The task benchmarked on generated scenes when none is given.
+DEFAULT_TASK = "pour"
 
 
 @dataclass(frozen=True)
@@ -40,7 +48,7 @@ class Run:
     """One benchmark run: a scene (as YAML text) and a method."""
 
     key: str
-    task: str
+    task: str  # the name of the task performed
     level: str
     scene_index: int
     scene_name: str
@@ -48,13 +56,26 @@ class Run:
     method: str
     seed: int
     time_limit: float
+    family: str = DEFAULT_FAMILY  # the scene family, FILES_FAMILY for a scene file
+    scene_file: str | None = None  # the scene file read (None: a generated scene)
+    base_dir: str | None = None  # the folder the scene's relative paths start from
+    task_file: str | None = None  # the task replacing the scene's: a shipped name or a file's path
 
 
 @dataclass
 class BenchmarkConfig:
-    """What to run. The defaults are the paper's: 3 levels x 25 scenes x both methods."""
+    """What to run. The defaults are the paper's: 3 levels x 25 scenes x both methods.
 
-    task: str = "pour"
+    ``task`` is a shipped task (``pour``, ``scoop``) or a task file. On generated scenes (``scenes`` None)
+    it defaults to ``pour``; a shipped task with a default scene is generated from that scene, another
+    task (a file) replaces the task of the scenes generated for the shipped task with the same tool and
+    target. On scene files (``scenes``: a folder, read recursively) each scene's own task runs unless
+    ``task`` is given, which replaces it. ``family`` is the generated scenes' family (see
+    :data:`cmaplan.generate.FAMILIES`); ``levels``, ``count``, ``scene_seed`` and ``family`` do not apply
+    to scene files.
+    """
+
+    task: str | None = None
     levels: Sequence[str] = ("easy", "medium", "hard")
     count: int = 25
     scene_seed: int = 0
@@ -62,17 +83,22 @@ class BenchmarkConfig:
     seed: int = 0
     time_limit: float = 10.0
     workers: int = field(default_factory=lambda: os.cpu_count() or 1)
+    family: str = DEFAULT_FAMILY
+    scenes: str | os.PathLike | None = None
 
     def check(self) -> None:
-        """Raise ValueError naming the first setting out of its range."""
-        from .scene import shipped_scenes
-
-        tasks = [name[: -len("_default")] for name in shipped_scenes() if name.endswith("_default")]
-        if self.task not in tasks:
-            raise ValueError(
-                f"unknown task {self.task!r} for the benchmark; expected one of: {', '.join(tasks)} "
-                "(a shipped task with a default scene to generate from)"
-            )
+        """Raise ValueError naming the first setting out of its range (FileNotFoundError for a missing
+        task file or scene folder)."""
+        if not isinstance(self.family, str) or self.family not in FAMILIES:
+            raise ValueError(f"unknown scene family {self.family!r}; expected one of: {', '.join(FAMILIES)}")
+        if self.scenes is not None:
+            if self.family != DEFAULT_FAMILY:
+                raise ValueError("a scene family is for generated scenes, not for scene files")
+            scene_files(self.scenes)
+        if self.task is not None or self.scenes is None:
+            load_benchmark_task(self.task_reference())
+        if self.scenes is None:
+            generator_task(self.task_reference())
         for name in ("levels", "methods"):
             values = getattr(self, name)
             if isinstance(values, str):
@@ -102,32 +128,160 @@ class BenchmarkConfig:
         if isinstance(self.workers, bool) or not isinstance(self.workers, int) or self.workers < 1:
             raise ValueError(f"expected workers >= 1, got {self.workers!r}")
 
+    def task_reference(self) -> str | None:
+        """The task setting as runs take it: a shipped task's name or a task file's absolute path; None
+        for scene files that keep their own tasks."""
+        if self.task is None:
+            return None if self.scenes is not None else DEFAULT_TASK
+        if _is_task_name(self.task):
+            return self.task
+        return str(Path(self.task).resolve())
 
-def run_key(task: str, level: str, index: int, method: str, seed: int) -> str:
-    return f"{task}/{level}/{index:02d}/{method}/{seed}"
+    def replacing_task(self) -> str | None:
+        """The task that replaces the scenes' own in every run (a reference, see :meth:`task_reference`),
+        or None."""
+        reference = self.task_reference()
+        if reference is None or (self.scenes is None and reference in _generator_tasks()):
+            return None
+        return reference
+
+
+def _is_task_name(reference: str) -> bool:
+    from .task import is_shipped_name
+
+    return is_shipped_name(reference)
+
+
+def load_benchmark_task(reference: str):
+    """A task (:class:`~cmaplan.task.TaskDefinition`) by shipped name or by file path."""
+    from .task import load_task, shipped_tasks, task_path
+
+    if not isinstance(reference, str) or not reference:
+        raise ValueError(f"expected a task name or a task file, got {reference!r}")
+    if _is_task_name(reference):
+        if reference not in shipped_tasks():
+            raise ValueError(
+                f"unknown task {reference!r}; expected a shipped task ({', '.join(shipped_tasks())}) "
+                "or a task file (.yaml)"
+            )
+        return load_task(task_path(reference))
+    return load_task(reference)
+
+
+def _generator_tasks() -> list[str]:
+    """The shipped tasks with a default scene to generate scenes from."""
+    from .scene import shipped_scenes
+
+    return [name[: -len("_default")] for name in shipped_scenes() if name.endswith("_default")]
+
+
+def generator_task(reference: str) -> str:
+    """The shipped task whose default scene the benchmark's scenes are generated from: the task itself
+    when it has one, else the one with the same tool and target (a variant of it)."""
+    tasks = _generator_tasks()
+    if reference in tasks:
+        return reference
+    task = load_benchmark_task(reference)
+    matches = []
+    for name in tasks:
+        shipped = load_benchmark_task(name)
+        if (shipped.tool.name, shipped.target.name) == (task.tool.name, task.target.name):
+            matches.append(name)
+    if len(matches) != 1:
+        raise ValueError(
+            f"task {task.name!r} ({task.tool.name} and {task.target.name}): no scenes to generate for it; "
+            f"scenes are generated for {', '.join(tasks)} (a task with the same tool and target as one of "
+            "them replaces its task), or give scene files"
+        )
+    return matches[0]
+
+
+def scene_files(folder: str | os.PathLike) -> list[Path]:
+    """The scene files (``*.yaml``) in a folder and its sub-folders, sorted by their path in it."""
+    root = Path(folder)
+    if not root.is_dir():
+        if not root.exists():
+            raise FileNotFoundError(f"scene folder not found: {root}")
+        raise ValueError(f"{root}: expected a folder of scene files, got a file")
+    files = sorted(
+        (p for p in root.rglob("*.yaml") if p.is_file()), key=lambda p: p.relative_to(root).as_posix()
+    )
+    if not files:
+        raise ValueError(f"{root}: expected scene files (*.yaml), found none")
+    return files
+
+
+def scene_file_level(relative: Path) -> str:
+    """The level of a scene file: the sub-folder it is in (its first, under the scene folder), or
+    :data:`CUSTOM_LEVEL` for a file directly in it."""
+    return relative.parts[0] if len(relative.parts) > 1 else CUSTOM_LEVEL
+
+
+def run_key(task: str, level: str, index: int, method: str, seed: int, family: str | None = None) -> str:
+    """The key of a run on a generated scene (the family named unless it is the default)."""
+    where = level if family in (None, DEFAULT_FAMILY) else f"{family}/{level}"
+    return f"{task}/{where}/{index:02d}/{method}/{seed}"
+
+
+def file_run_key(task: str, scene: str, method: str, seed: int) -> str:
+    """The key of a run on a scene file (``scene``: its path in the scene folder, without ``.yaml``)."""
+    return f"{task}/{FILES_FAMILY}/{scene}/{method}/{seed}"
 
 
 def benchmark_runs(config: BenchmarkConfig) -> list[Run]:
-    """Every run of the benchmark, scenes generated (deterministically) once for both methods."""
+    """Every run of the benchmark: scenes generated (deterministically) or read once for both methods."""
     config.check()
+    replacing = config.replacing_task()
+    replacement = None if replacing is None else load_benchmark_task(replacing)
+    common = dict(seed=config.seed, time_limit=config.time_limit, task_file=replacing)
     runs = []
+    if config.scenes is not None:
+        from .scene import load_scene
+
+        root = Path(config.scenes)
+        indices: dict[str, int] = {}
+        for path in scene_files(root):
+            relative = path.relative_to(root)
+            scene = load_scene(path)
+            task = (replacement or scene.task_definition()).name
+            level = scene_file_level(relative)
+            index = indices[level] = indices.get(level, -1) + 1
+            name = relative.with_suffix("").as_posix()
+            for method in config.methods:
+                runs.append(
+                    Run(
+                        key=file_run_key(task, name, method, config.seed),
+                        task=task,
+                        level=level,
+                        scene_index=index,
+                        scene_name=name,
+                        scene_yaml=path.read_text(encoding="utf-8"),
+                        method=method,
+                        family=FILES_FAMILY,
+                        scene_file=str(path),
+                        base_dir=str(path.parent),
+                        **common,
+                    )
+                )
+        return runs
+    base = generator_task(config.task_reference())
+    task = replacement.name if replacement is not None else base
     for level in config.levels:
-        for index, scene in enumerate(
-            generate_scenes(level, config.count, config.scene_seed, task=config.task)
-        ):
+        scenes = generate_scenes(level, config.count, config.scene_seed, task=base, family=config.family)
+        for index, scene in enumerate(scenes):
             text = scene.to_yaml()
             for method in config.methods:
                 runs.append(
                     Run(
-                        key=run_key(config.task, level, index, method, config.seed),
-                        task=config.task,
+                        key=run_key(task, level, index, method, config.seed, config.family),
+                        task=task,
                         level=level,
                         scene_index=index,
-                        scene_name=f"{level}_{index:03d}",  # as write_scenes names the file
+                        scene_name=scene_name(level, index, config.family),  # as write_scenes names the file
                         scene_yaml=text,
                         method=method,
-                        seed=config.seed,
-                        time_limit=config.time_limit,
+                        family=config.family,
+                        **common,
                     )
                 )
     return runs
@@ -146,7 +300,15 @@ def versions() -> dict[str, str]:
 
 
 def new_record(
-    key: str, task, level: str | None, scene_index: int, scene: str, method: str, seed: int
+    key: str,
+    task,
+    level: str | None,
+    scene_index: int,
+    scene: str,
+    method: str,
+    seed: int,
+    family: str | None = None,
+    scene_file: str | None = None,
 ) -> dict:
     """A run record (see :mod:`cmaplan.report`) of a task (a :class:`~cmaplan.task.TaskDefinition`)
     before anything ran: status error, nothing simulated."""
@@ -156,8 +318,10 @@ def new_record(
         "key": key,
         "task": task.name,
         "level": level,
+        "family": family,
         "scene_index": scene_index,
         "scene": scene,
+        "scene_file": scene_file,
         "method": method,
         "seed": seed,
         "status": ERROR_STATUS,
@@ -212,11 +376,22 @@ def execute_run(run: Run) -> dict:
     from .scene import parse_scene
     from .simulation import SimulationSettings, simulate
 
-    scene = parse_scene(run.scene_yaml, source=run.scene_name)
-    task = scene.task_definition()
-    record = new_record(run.key, task, run.level, run.scene_index, run.scene_name, run.method, run.seed)
+    scene = parse_scene(run.scene_yaml, source=run.scene_file or run.scene_name, base_dir=run.base_dir)
+    # The replacing task plans, is simulated (setup.task) and names the record's task and measure.
+    task = load_benchmark_task(run.task_file) if run.task_file is not None else scene.task_definition()
+    record = new_record(
+        run.key,
+        task,
+        run.level,
+        run.scene_index,
+        run.scene_name,
+        run.method,
+        run.seed,
+        family=run.family,
+        scene_file=run.scene_file,
+    )
     try:
-        setup = build_problem(scene)
+        setup = build_problem(scene, task=task)
     except ValueError as error:
         record.update(status="invalid_scene", message=str(error))
         return record
@@ -255,17 +430,14 @@ def check_settings(path: Path, config: BenchmarkConfig) -> None:
     different scenes or limits under the same keys. Writes ``<runs>.settings.json`` the first time;
     a mismatch is a ValueError."""
     settings_path = path.with_name(path.name + ".settings.json")
-    settings = {
-        "task": config.task,
-        "scene_seed": config.scene_seed,
-        "time_limit": config.time_limit,
-        "seed": config.seed,
-    }
+    settings = benchmark_settings(config)
     if settings_path.exists():
         try:
             recorded = json.loads(settings_path.read_text())
         except (json.JSONDecodeError, UnicodeDecodeError) as error:
             raise ValueError(f"{settings_path}: not a settings file ({error})") from None
+        if isinstance(recorded, dict):  # a file from before families and scene folders: generated, scattered
+            recorded = {"family": DEFAULT_FAMILY, "scenes": None} | recorded
         if recorded != settings:
             raise ValueError(
                 f"{path} holds runs made with other settings ({recorded}; now {settings}): "
@@ -273,6 +445,19 @@ def check_settings(path: Path, config: BenchmarkConfig) -> None:
             )
     else:  # a new run file (or one from before settings were recorded: taken as made with these)
         write_json_atomically(settings_path, settings)
+
+
+def benchmark_settings(config: BenchmarkConfig) -> dict:
+    """The settings that change a benchmark's runs, as its settings file keeps them."""
+    files = config.scenes is not None
+    return {
+        "task": config.task_reference(),
+        "scene_seed": config.scene_seed,
+        "time_limit": config.time_limit,
+        "seed": config.seed,
+        "family": FILES_FAMILY if files else config.family,
+        "scenes": str(Path(config.scenes).resolve()) if files else None,
+    }
 
 
 def _ends_a_line(path: Path) -> bool:

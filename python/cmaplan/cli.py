@@ -58,26 +58,41 @@ def _simulate(args: argparse.Namespace) -> int:
 def _bench(args: argparse.Namespace) -> int:
     from pathlib import Path
 
-    from .benchmark import BenchmarkConfig, run_benchmark
+    from .benchmark import BenchmarkConfig, run_benchmark, scene_files
     from .report import table_one, table_one_markdown, write_report
 
-    # --workers 0 is an error for check() to report, not the default.
-    workers = {} if args.workers is None else {"workers": args.workers}
+    generated = {
+        "levels": args.levels,
+        "count": args.count,
+        "scene_seed": args.scene_seed,
+        "family": args.family,
+    }
+    if args.scenes is not None:
+        given = [f"--{name.replace('_', '-')}" for name, value in generated.items() if value is not None]
+        if given:
+            raise ValueError(f"{', '.join(given)}: for generated scenes, not with --scenes")
+    # Unset options keep the configuration's defaults; --workers 0 is an error for check() to report.
+    options = {name: value for name, value in generated.items() if value is not None}
+    if "levels" in options:
+        options["levels"] = tuple(options["levels"])
+    if args.workers is not None:
+        options["workers"] = args.workers
+    if args.methods is not None:
+        options["methods"] = tuple(args.methods)
     config = BenchmarkConfig(
-        task=args.task,
-        levels=tuple(args.levels),
-        count=args.count,
-        scene_seed=args.scene_seed,
-        seed=args.seed,
-        time_limit=args.time_limit,
-        **workers,
+        task=args.task, scenes=args.scenes, seed=args.seed, time_limit=args.time_limit, **options
     )
     config.check()
     out = Path(args.out)
     runs = out / "runs.jsonl"
+    task = config.task or "the scenes' own task"
+    if config.scenes is not None:
+        scenes = f"{len(scene_files(config.scenes))} scene files in {config.scenes}"
+    else:
+        family = "" if config.family == "scattered" else f" ({config.family})"
+        scenes = f"{len(config.levels)} levels x {config.count} scenes{family}"
     print(
-        f"cmaplan bench: {config.task}: {len(config.levels)} levels x {config.count} scenes x "
-        f"{len(config.methods)} methods, "
+        f"cmaplan bench: {task}: {scenes} x {len(config.methods)} methods, "
         f"{config.workers} workers; records in {runs}"
     )
     try:
@@ -88,10 +103,8 @@ def _bench(args: argparse.Namespace) -> int:
             file=sys.stderr,
         )
         return 130
-    from .report import measure
-
     written = write_report(runs, out)
-    print(table_one_markdown(table_one(records), measure(records)))
+    print(table_one_markdown(table_one(records)))
     print(f"  report written to {out}/: {', '.join(Path(p).name for p in written.values())}")
     return 0
 
@@ -143,8 +156,9 @@ def _plan(args: argparse.Namespace) -> int:
 def _generate(args: argparse.Namespace) -> int:
     from .generate import write_scenes
 
-    paths = write_scenes(args.level, args.count, args.seed, args.out, task=args.task)
-    print(f"cmaplan generate: {len(paths)} {args.level} {args.task} scenes written to {args.out}")
+    paths = write_scenes(args.level, args.count, args.seed, args.out, task=args.task, family=args.family)
+    family = "" if args.family == "scattered" else f" {args.family}"
+    print(f"cmaplan generate: {len(paths)} {args.level}{family} {args.task} scenes written to {args.out}")
     return 0
 
 
@@ -172,6 +186,11 @@ def build_parser() -> argparse.ArgumentParser:
     gen.add_argument("--task", choices=TASKS, default="pour", help="the shipped task whose scene to vary")
     gen.add_argument("--count", type=int, default=25, help="scenes to write (the paper uses 25)")
     gen.add_argument("--seed", type=int, default=0, help="seed of every random choice")
+    gen.add_argument(
+        "--family",
+        default="scattered",
+        help="scene family: scattered (the level's clutter, the default), wall, ring, canopy, beside_tool",
+    )
     gen.add_argument("--out", required=True, help="output folder")
     gen.set_defaults(run=_generate)
     sim = sub.add_parser("simulate", help="execute a plan file in physics and count the beads delivered")
@@ -180,13 +199,29 @@ def build_parser() -> argparse.ArgumentParser:
     sim.add_argument("--gui", action="store_true", help="show the execution in a pybullet window")
     sim.add_argument("--out", help="write the simulation result as JSON here")
     sim.set_defaults(run=_simulate)
-    bench = sub.add_parser("bench", help="the paper's benchmark: both methods on generated scenes, simulated")
-    bench.add_argument("--task", choices=TASKS, default="pour", help="the shipped task to benchmark")
-    bench.add_argument(
-        "--levels", nargs="+", choices=("easy", "medium", "hard"), default=["easy", "medium", "hard"]
+    bench = sub.add_parser(
+        "bench", help="the paper's benchmark: both methods on generated scenes or scene files, simulated"
     )
-    bench.add_argument("--count", type=int, default=25, help="scenes per level (the paper uses 25)")
-    bench.add_argument("--scene-seed", type=int, default=0, help="seed of the generated scenes")
+    bench.add_argument(
+        "--task",
+        help="a shipped task (pour, scoop) or a task file, which replaces the scenes' task in every run (the "
+        "scenes generated for the shipped task of its tool and target); with --scenes any task replaces "
+        "each scene's own (default: pour on generated scenes, each scene's own task on --scenes)",
+    )
+    bench.add_argument(
+        "--scenes",
+        help="run on every scene file (*.yaml) in this folder and its sub-folders (level: the sub-folder)",
+    )
+    bench.add_argument(
+        "--levels",
+        nargs="+",
+        choices=("easy", "medium", "hard"),
+        help="clutter levels to generate (default: easy medium hard)",
+    )
+    bench.add_argument("--count", type=int, help="scenes per level (default 25, as in the paper)")
+    bench.add_argument("--scene-seed", type=int, help="seed of the generated scenes (default 0)")
+    bench.add_argument("--family", help="scene family of the generated scenes (default: scattered)")
+    bench.add_argument("--methods", nargs="+", choices=("dmp", "hybrid"), help="default: dmp hybrid")
     bench.add_argument("--seed", type=int, default=0, help="seed of the planners and the beads")
     bench.add_argument("--time-limit", type=float, default=10.0, help="planning time limit per run [s]")
     bench.add_argument("--workers", type=int, help="worker processes (default: the machine's cores)")

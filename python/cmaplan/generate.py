@@ -14,13 +14,20 @@ Every scene keeps the robot, the table and the task of a base scene (by default 
    base, a free ring around the target that leaves room for the action, or comes near the arm
    grasping the tool.
 
+A scene *family* (see :data:`FAMILIES`) adds structures to the clutter: ``scattered`` (the default)
+has none; ``wall`` stands a thin wall across the way from the tool to the target; ``ring`` surrounds
+the target with bottles, leaving one gap for the tool; ``canopy`` puts a shelf board over or beside the
+target; ``beside_tool`` stands objects close beside the tool and a tall block beside the target. The
+level still sets the number and size of the scattered items in every family.
+
 A draw is accepted only when the robot can grasp the tool: :func:`cmaplan.planning.build_problem`
 finds an IK solution for the grasp and that start configuration is collision-free. Otherwise the
 next random draw is tried. All draws come from ``numpy.random.default_rng(seed)``, so a seed always
 gives the same scenes, and the first ``k`` scenes of a longer run are the ``k`` scenes of
 a shorter one.
 
-``write_scenes("hard", 25, 0, "scenes/hard")`` writes ``scenes/hard/hard_000.yaml`` ... ``hard_024.yaml``.
+``write_scenes("hard", 25, 0, "scenes/hard")`` writes ``scenes/hard/hard_000.yaml`` ... ``hard_024.yaml``;
+``write_scenes("hard", 25, 0, "scenes/hard", family="wall")`` writes ``hard_wall_000.yaml`` ...
 """
 
 from __future__ import annotations
@@ -28,7 +35,7 @@ from __future__ import annotations
 import dataclasses
 import itertools
 import math
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -114,8 +121,122 @@ LAYOUT = {
 #: tool layouts) per scene, clutter layouts per target and tool layout, positions per obstacle.
 ATTEMPTS = {"positions": 1000, "grasps": 100, "clutters": 20, "places": 60}
 
+#: The family of a scene when none is named: the level's clutter alone.
+DEFAULT_FAMILY = "scattered"
+
+#: Scene families. Per family:
+#:
+#: - ``clutter``: the fraction of the level's scattered items (their number range is scaled and rounded,
+#:   at least 1 item); the level still sets their kinds and sizes;
+#: - ``corridor``: how many fewer of them than the level's ``between`` stand in the corridor (the
+#:   family's structures take their place there); ``None``: none of them;
+#: - ``layout``: entries of :data:`LAYOUT` that differ for the target and the tool (e.g. a tool farther
+#:   from the target, outside a ring);
+#: - ``features``: the structures placed before the scattered items, in order, each with its
+#:   parameters (lengths in metres, angles in radians; (min, max) ranges are drawn uniformly):
+#:
+#:   - ``wall``: a thin box across the tool-to-target line; ``thickness``, ``height``, ``length``;
+#:     ``position``: its centre's place in the free stretch of that line between the tool's and the
+#:     target's keep-outs (0: at the tool's end, 1: at the target's); ``offset``: its centre's lateral
+#:     offset from the line; ``yaw_jitter``: its turn from square across the line;
+#:   - ``ring``: ``count`` bottles (``radius``, ``height``) on a circle around the target, their nearest
+#:     point at least the level's ``target_gap`` from the target (plus up to ``spread``), with one gap in
+#:     a random direction at least the tool's width plus ``tool_gap`` on either side wide (plus
+#:     ``gap``); the other gaps are ``narrower`` than that, and at least ``obstacle_gap``. Scattered items
+#:     keep out of the ring and of a ``passage`` this long outside the gap;
+#:   - ``canopy``: a shelf board (``thickness``, ``depth``) resting on two panels (``post`` thick, as
+#:     deep as the board) at its ends, in one of the ``variants``: ``over`` the target, its underside
+#:     ``over_height`` above the table and its panels ``over_reach`` beyond the target's free ring (the
+#:     target's centre at most ``depth / 2 - cover`` from the board's middle line), or ``beside`` it,
+#:     ``beside_length`` long, its underside ``beside_height`` high and its near edge ``beside_gap``
+#:     outside the free ring. Scattered items keep out from under the board;
+#:   - ``beside_tool``: ``count`` household ``items`` (at scale 1) standing ``gap`` from the tool's side,
+#:     the first of them on the side the grasp of the tool's start yaw comes from (its direction from the
+#:     tool's axis within ``grasp_side`` of the hand's). The arm of that grasp is not kept clear of them:
+#:     the grasp check (:func:`cmaplan.planning.build_problem`) decides;
+#:   - ``block``: a tall box (``size`` ranges: depth, width, height) beside the target on the robot's
+#:     side (within ``bearing`` of the direction to the robot's base), ``gap`` outside the free ring.
+FAMILIES: dict[str, dict] = {
+    "scattered": {"clutter": 1.0, "corridor": 0, "layout": {}, "features": {}},
+    "wall": {
+        "clutter": 0.6,
+        "corridor": 1,
+        "layout": {"tool_from_target": (0.35, 0.50)},
+        "features": {
+            "wall": {
+                "thickness": (0.01, 0.02),
+                "height": (0.20, 0.35),
+                "length": (0.25, 0.45),
+                "position": (0.35, 0.65),
+                "offset": 0.03,
+                "yaw_jitter": 0.25,
+            }
+        },
+    },
+    "ring": {
+        "clutter": 0.5,
+        "corridor": None,
+        # The ring needs room around the target: farther from the base and the table's sides.
+        "layout": {
+            "target_reach": (0.50, 0.65),
+            "target_bearing": math.radians(35.0),
+            "tool_from_target": (0.40, 0.50),
+        },
+        "features": {
+            "ring": {
+                "count": (6, 10),
+                "radius": (0.030, 0.040),
+                "height": (0.20, 0.30),
+                "spread": 0.04,
+                "gap": (0.002, 0.04),
+                "narrower": 0.02,
+                "passage": 0.10,
+            }
+        },
+    },
+    "canopy": {
+        "clutter": 0.7,
+        "corridor": 0,
+        "layout": {},
+        "features": {
+            "canopy": {
+                "variants": ("over", "beside"),
+                "thickness": (0.018, 0.03),
+                "depth": (0.20, 0.30),
+                "post": (0.02, 0.03),
+                "over_height": (0.55, 0.65),
+                "over_reach": (0.01, 0.10),
+                "cover": 0.03,
+                "beside_height": (0.30, 0.45),
+                "beside_length": (0.35, 0.50),
+                "beside_gap": (0.0, 0.05),
+            }
+        },
+    },
+    "beside_tool": {
+        "clutter": 0.6,
+        "corridor": 0,
+        "layout": {"target_reach": (0.45, 0.65)},  # room for the block between the target and the base
+        "features": {
+            "beside_tool": {
+                "count": (2, 3),
+                "items": ("can", "jar", "bottle", "tissue_box", "cereal_box"),
+                "gap": (0.03, 0.08),
+                "grasp_side": math.radians(88.0),
+            },
+            "block": {
+                "size": ((0.04, 0.06), (0.15, 0.22), (0.25, 0.35)),
+                "bearing": 0.6,
+                "gap": (0.005, 0.04),
+            },
+        },
+    },
+}
+
 __all__ = [
     "ATTEMPTS",
+    "DEFAULT_FAMILY",
+    "FAMILIES",
     "ITEMS",
     "LAYOUT",
     "LEVELS",
@@ -123,13 +244,22 @@ __all__ = [
     "Footprint",
     "footprint_gap",
     "generate_scenes",
+    "grasp_direction",
     "obstacle_footprint",
+    "scene_name",
+    "tool_footprints",
+    "tool_width",
     "write_scenes",
 ]
 
 
 def generate_scenes(
-    level: str, count: int, seed: int, base: Scene | None = None, task: str = "pour"
+    level: str,
+    count: int,
+    seed: int,
+    base: Scene | None = None,
+    task: str = "pour",
+    family: str = DEFAULT_FAMILY,
 ) -> list[Scene]:
     """Draw ``count`` benchmark scenes of a clutter level.
 
@@ -146,6 +276,9 @@ def generate_scenes(
         be level.
     task : str
         The shipped task whose default scene is the base when ``base`` is None (``"pour"``, ``"scoop"``).
+    family : str
+        The scene family (see :data:`FAMILIES`): ``"scattered"`` (the level's clutter alone), ``"wall"``,
+        ``"ring"``, ``"canopy"`` or ``"beside_tool"``.
 
     Returns
     -------
@@ -156,10 +289,11 @@ def generate_scenes(
     Raises
     ------
     ValueError
-        For an unknown level, a count below 1, a negative seed, an unusable base scene, or when no
-        valid scene is found within :data:`ATTEMPTS` draws.
+        For an unknown level or family, a count below 1, a negative seed, an unusable base scene, or
+        when no valid scene is found within :data:`ATTEMPTS` draws.
     """
     params = _level_parameters(level)
+    _family_parameters(family)
     _check_count(count)
     if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
         raise ValueError(f"expected a seed that is an integer >= 0, got {seed!r}")
@@ -167,13 +301,20 @@ def generate_scenes(
     frame = _Frame(base)
     demonstration = base.task_definition().load_demonstration()
     rng = np.random.default_rng(int(seed))
-    return [_draw_scene(level, params, base, frame, rng, demonstration) for _ in range(count)]
+    return [_draw_scene(level, params, family, base, frame, rng, demonstration) for _ in range(count)]
 
 
 def write_scenes(
-    level: str, count: int, seed: int, out_dir: str | Path, base: Scene | None = None, task: str = "pour"
+    level: str,
+    count: int,
+    seed: int,
+    out_dir: str | Path,
+    base: Scene | None = None,
+    task: str = "pour",
+    family: str = DEFAULT_FAMILY,
 ) -> list[Path]:
-    """Generate scenes (see :func:`generate_scenes`) and write them as ``<level>_<index>.yaml``.
+    """Generate scenes (see :func:`generate_scenes`) and write them as :func:`scene_name` ``.yaml``
+    (``<level>_<index>.yaml``; ``<level>_<family>_<index>.yaml`` for a family other than scattered).
 
     Each file is written atomically; ``out_dir`` is created when missing.
 
@@ -182,21 +323,51 @@ def write_scenes(
     list of Path
         The files written, in order.
     """
-    scenes = generate_scenes(level, count, seed, base, task)
+    scenes = generate_scenes(level, count, seed, base, task, family)
     folder = Path(out_dir)
     folder.mkdir(parents=True, exist_ok=True)
     paths = []
     for index, scene in enumerate(scenes):
-        path = folder / f"{level}_{index:03d}.yaml"
+        path = folder / f"{scene_name(level, index, family)}.yaml"
         save_scene(scene, path)
         paths.append(path)
     return paths
+
+
+def scene_name(level: str, index: int, family: str = DEFAULT_FAMILY) -> str:
+    """The name of a generated scene (its file's, without ``.yaml``): ``hard_007``, ``hard_wall_007``."""
+    if family == DEFAULT_FAMILY:
+        return f"{level}_{index:03d}"
+    return f"{level}_{family}_{index:03d}"
 
 
 def _level_parameters(level: str) -> dict:
     if not isinstance(level, str) or level not in LEVELS:
         raise ValueError(f"unknown clutter level {level!r}; expected one of: {', '.join(LEVELS)}")
     return LEVELS[level]
+
+
+def _family_parameters(family: str) -> dict:
+    if not isinstance(family, str) or family not in FAMILIES:
+        raise ValueError(f"unknown scene family {family!r}; expected one of: {', '.join(FAMILIES)}")
+    spec = FAMILIES[family]
+    unknown = [name for name in spec.get("features", {}) if name not in _FEATURES]
+    if unknown:
+        raise ValueError(
+            f"scene family {family!r}: unknown feature {unknown[0]!r}; "
+            f"expected one of: {', '.join(_FEATURES)}"
+        )
+    return spec
+
+
+def _clutter_parameters(params: dict, spec: dict) -> dict:
+    """The level's parameters for a family's scattered items: fewer of them, fewer in the corridor."""
+    fraction, corridor = spec.get("clutter", 1.0), spec.get("corridor", 0)
+    if fraction == 1.0 and corridor == 0:
+        return params
+    low, high = (max(1, round(n * fraction)) for n in params["obstacles"])
+    between = 0 if corridor is None else max(0, params["between"] - corridor)
+    return params | {"obstacles": (low, high), "between": between, "min_tall": min(params["min_tall"], low)}
 
 
 def _check_count(count: int) -> None:
@@ -320,13 +491,20 @@ class _Frame:
 # Drawing a scene.
 
 
-def _draw_scene(level, params, base, frame, rng, demonstration) -> Scene:
+def _draw_scene(level, params, family, base, frame, rng, demonstration) -> Scene:
+    spec = FAMILIES[family]
+    layout = LAYOUT | spec.get("layout", {})
+    clutter = _clutter_parameters(params, spec)
     scene_seed = int(rng.integers(0, 2**32))
     layouts, clutters = ATTEMPTS["grasps"], ATTEMPTS["clutters"]
     rejection = "no layout drawn"
+    kind = level if family == DEFAULT_FAMILY else f"{level} {family}"
     for _ in range(layouts):
         task = next(
-            filter(None, (_draw_task_layout(base, frame, rng) for _ in range(ATTEMPTS["positions"]))), None
+            filter(
+                None, (_draw_task_layout(base, frame, rng, layout) for _ in range(ATTEMPTS["positions"]))
+            ),
+            None,
         )
         if task is None:
             raise ValueError(
@@ -344,17 +522,38 @@ def _draw_scene(level, params, base, frame, rng, demonstration) -> Scene:
             rejection = "the grasping configuration collides with the table or the target"
             continue
         arm = _ArmProbe(empty, setup)
+        site = _Site(
+            frame,
+            rng,
+            base.task_definition(),
+            params,
+            target_xy,
+            tool_xy,
+            tool_yaw,
+            arm,
+            lambda obstacles, empty=empty: _grasp_setup(
+                dataclasses.replace(empty, obstacles=tuple(obstacles)), demonstration
+            ),
+            lambda chosen, empty=empty: _ArmProbe(empty, chosen),
+        )
         for _ in range(clutters):
-            obstacles = _draw_clutter(params, base, frame, rng, target_xy, tool_xy, arm)
-            if obstacles is None:
-                rejection = f"the {level} clutter did not fit around the tool, the target and the arm"
+            obstacles, missing = _draw_obstacles(clutter, spec, site)
+            if missing == "clutter":
+                rejection = f"the {kind} clutter did not fit around the tool, the target and the arm"
                 continue
+            if obstacles is None:
+                rejection = (
+                    f"the {family} family's {missing} found no place on the table clear of the tool, the "
+                    "target, the base and the arm (with a collision-free grasp) in "
+                    f"{ATTEMPTS['places']} draws"
+                )
+                break  # a structure that found no place in its draws needs another layout
             scene = dataclasses.replace(empty, obstacles=obstacles)
             if _grasp_valid(scene, demonstration):
                 return scene
             rejection = "no collision-free grasp with the obstacles in place"
     raise ValueError(
-        f"could not generate a valid {level} scene in {layouts} layouts of {clutters} clutter draws each "
+        f"could not generate a valid {kind} scene in {layouts} layouts of {clutters} clutter draws each "
         f"(last rejection: {rejection}); check the base scene's robot and table and the task's tool"
     )
 
@@ -381,6 +580,16 @@ class _ArmProbe:
             self.world.remove_obstacle(name)
         self.names = []
 
+    def admits_all(self, obstacles: Sequence[Obstacle]) -> bool:
+        """Add all the obstacles when the arm clears every one of them; none of them otherwise."""
+        before = len(self.names)
+        if all(self.admits(obstacle) for obstacle in obstacles):
+            return True
+        for name in self.names[before:]:
+            self.world.remove_obstacle(name)
+        del self.names[before:]
+        return False
+
     def admits(self, obstacle: Obstacle) -> bool:
         """Add the obstacle when the arm clears it; leave the world as it was otherwise."""
         if obstacle.type == "box":
@@ -395,28 +604,33 @@ class _ArmProbe:
 
 
 def _grasp_valid(scene: Scene, demonstration: _core.Demonstration) -> bool:
+    return _grasp_setup(scene, demonstration) is not None
+
+
+def _grasp_setup(scene: Scene, demonstration: _core.Demonstration):
+    """The scene's planning setup when its start grasp is collision-free, else None."""
     try:
         setup = build_problem(scene, demonstration)
     except ValueError:
-        return False
-    return bool(setup.problem.world.is_valid(setup.problem.start))
+        return None
+    return setup if setup.problem.world.is_valid(setup.problem.start) else None
 
 
-def _draw_task_layout(base: Scene, frame: _Frame, rng: np.random.Generator):
+def _draw_task_layout(base: Scene, frame: _Frame, rng: np.random.Generator, layout: dict = LAYOUT):
     """The target's centre, the tool's centre and the tool's yaw, or None when the draw misses the table."""
     task = base.task_definition()
-    reach = LAYOUT["target_reach"]
-    target = _round(frame.world(rng.uniform(*reach), rng.uniform(-1, 1) * LAYOUT["target_bearing"]))
-    margin = LAYOUT["table_margin"]
+    reach = layout["target_reach"]
+    target = _round(frame.world(rng.uniform(*reach), rng.uniform(-1, 1) * layout["target_bearing"]))
+    margin = layout["table_margin"]
     if not frame.on_table(Footprint(target, radius=task.target.footprint_radius()), margin):
         return None
     angle = rng.uniform(-math.pi, math.pi)
     tool = _round(
-        target + rng.uniform(*LAYOUT["tool_from_target"]) * np.array([math.cos(angle), math.sin(angle)])
+        target + rng.uniform(*layout["tool_from_target"]) * np.array([math.cos(angle), math.sin(angle)])
     )
     distance, bearing = frame.polar(tool)
-    low, high = LAYOUT["tool_reach"]
-    if not (low <= distance <= high and abs(bearing) <= LAYOUT["tool_bearing"]):
+    low, high = layout["tool_reach"]
+    if not (low <= distance <= high and abs(bearing) <= layout["tool_bearing"]):
         return None
     if not frame.on_table(Footprint(tool, radius=task.tool.footprint_radius()), margin):
         return None
@@ -424,19 +638,60 @@ def _draw_task_layout(base: Scene, frame: _Frame, rng: np.random.Generator):
     return target, tool, round(frame.yaw + bearing, 4)
 
 
-def _draw_clutter(
-    params, base, frame, rng, target_xy, tool_xy, arm: _ArmProbe
-) -> tuple[Obstacle, ...] | None:
-    """Obstacles of one level around a target, a tool and the arm holding it, or None when one of them
-    finds no free place."""
-    arm.clear()
-    task = base.task_definition()
-    keep_out = [
-        *_tool_keep_out(task, tool_xy),
-        Footprint(target_xy, radius=task.target.footprint_radius() + params["target_gap"]),
+@dataclass
+class _Site:
+    """What a scene's obstacles are placed around: the table, the target, the tool and the arm holding it."""
+
+    frame: _Frame
+    rng: np.random.Generator
+    task: object  # the TaskDefinition
+    level: dict  # the level's parameters (LEVELS)
+    target_xy: np.ndarray
+    tool_xy: np.ndarray
+    tool_yaw: float
+    arm: _ArmProbe
+    #: The planning setup when the robot grasps the tool collision-free among these obstacles alone (the
+    #: acceptance check), else None.
+    grasp: Callable[[Sequence[Obstacle]], object]
+    #: The arm probe of a setup's grasp.
+    probe: Callable[[object], _ArmProbe]
+
+
+def _draw_obstacles(params: dict, spec: dict, site: _Site) -> tuple[tuple[Obstacle, ...] | None, str]:
+    """A family's structures, then its scattered items (``params``: the level's, scaled for the family);
+    (None, what did not fit) when something finds no free place."""
+    site.arm.clear()
+    site = dataclasses.replace(site)  # a structure may replace the arm probe for what follows it
+    task, frame = site.task, site.frame
+    tool = _tool_keep_out(task, site.tool_xy)
+    others = [
+        Footprint(site.target_xy, radius=task.target.footprint_radius() + site.level["target_gap"]),
         Footprint(frame.origin, radius=LAYOUT["base_clearance"]),
     ]
     placed: list[Footprint] = []
+    obstacles: list[Obstacle] = []
+    for name, feature in spec.get("features", {}).items():
+        drawn = _FEATURES[name](feature, site, tool, others, placed)
+        if drawn is None:
+            return None, name
+        parts, keep_out = drawn
+        obstacles += parts
+        placed += [obstacle_footprint(o) for o in parts]
+        others += keep_out
+    clutter = _draw_clutter(
+        params, frame, site.rng, site.target_xy, site.tool_xy, site.arm, tool + others, placed
+    )
+    if clutter is None:
+        return None, "clutter"
+    return tuple(obstacles) + clutter, ""
+
+
+def _draw_clutter(
+    params, frame, rng, target_xy, tool_xy, arm: _ArmProbe, keep_out: list[Footprint], placed: list[Footprint]
+) -> tuple[Obstacle, ...] | None:
+    """Scattered obstacles of one level around a target, a tool, the arm holding it and what is ``placed``
+    already, or None when one of them finds no free place."""
+    placed = list(placed)
     obstacles = []
     names: dict[str, int] = {}
     for index, item in enumerate(_draw_items(params, rng)):
@@ -537,6 +792,295 @@ def _obstacle(name: str, item: str, shape: Footprint, dims: tuple, top: float) -
     if ITEMS[item][0] == "cylinder":
         return Obstacle(name=name, type="cylinder", radius=dims[0], length=height, pose=pose)
     return Obstacle(name=name, type="box", size=dims, pose=pose)
+
+
+# --------------------------------------------------------------------------------------------------
+# The tool's outline, for structures placed relative to it.
+
+
+def tool_footprints(task, tool_xy: np.ndarray, tool_yaw: float) -> list[Footprint]:
+    """The tool's outline in the table plane at its start: a vessel's disc, or per shape the rectangle
+    covering it in the tool's frame (turned by the tool's yaw)."""
+    centre = np.asarray(tool_xy, dtype=float)
+    if task.tool.vessel is not None:
+        return [Footprint(centre, radius=task.tool.vessel.radius)]
+    rotation = _rotation2(tool_yaw)
+    outline = []
+    for shape in task.tool.shapes:
+        corners = shape.corners()[:, :2]
+        low, high = corners.min(axis=0), corners.max(axis=0)
+        middle = centre + rotation @ ((low + high) / 2)
+        outline.append(Footprint(middle, half=tuple((high - low) / 2), yaw=tool_yaw))
+    return outline
+
+
+def tool_width(task) -> float:
+    """The tool's narrower extent in the table plane (a vessel's diameter) [m]."""
+    if task.tool.vessel is not None:
+        return 2 * task.tool.vessel.radius
+    corners = np.concatenate([shape.corners()[:, :2] for shape in task.tool.shapes])
+    return float((corners.max(axis=0) - corners.min(axis=0)).min())
+
+
+def grasp_direction(task, tool_yaw: float) -> float | None:
+    """The direction in the table plane from the tool's axis to the hand holding it at the tool's start
+    yaw [rad], the side the grasp comes from; None for a hand straight above the axis."""
+    hand = np.linalg.inv(task.tool.grasp.matrix())[:3, 3]  # the hand's origin in the tool's body frame
+    if math.hypot(hand[0], hand[1]) < 1e-6:
+        return None
+    return tool_yaw + math.atan2(hand[1], hand[0])
+
+
+# --------------------------------------------------------------------------------------------------
+# The families' structures. Each takes its parameters (FAMILIES), the site, the tool's keep-out, the
+# other keep-outs and the footprints placed so far, and returns (its obstacles, keep-outs they add for
+# what follows), or None when it finds no free place in ATTEMPTS["places"] draws.
+
+
+def _unit(angle: float) -> np.ndarray:
+    return np.array([math.cos(angle), math.sin(angle)])
+
+
+def _box(name: str, centre: np.ndarray, size: Sequence[float], yaw: float, bottom: float) -> Obstacle:
+    """An upright box whose underside is at height ``bottom``."""
+    x, y = (float(v) for v in _round(centre))
+    size = tuple(round(float(v), 3) for v in size)
+    pose = Pose(xyz=(x, y, round(bottom + size[2] / 2, 6)), rpy=(0.0, 0.0, round(float(yaw) % math.pi, 3)))
+    return Obstacle(name=name, type="box", size=size, pose=pose)
+
+
+def _cylinder(name: str, centre: np.ndarray, radius: float, length: float, top: float) -> Obstacle:
+    x, y = (float(v) for v in _round(centre))
+    pose = Pose(xyz=(x, y, round(top + length / 2, 6)), rpy=(0.0, 0.0, 0.0))
+    return Obstacle(name=name, type="cylinder", radius=radius, length=length, pose=pose)
+
+
+def _stands_free(obstacles, site: _Site, keep_out, placed) -> bool:
+    """Whether obstacles standing on the table are on it, outside the keep-outs and apart from what is
+    placed and from each other."""
+    placed = list(placed)
+    for obstacle in obstacles:
+        shape = obstacle_footprint(obstacle)
+        if not _free(shape, site.frame, keep_out, placed):
+            return False
+        placed.append(shape)
+    return True
+
+
+def _draw_wall(spec: dict, site: _Site, tool, others, placed):
+    rng, task = site.rng, site.task
+    along = site.target_xy - site.tool_xy
+    length = float(np.linalg.norm(along))
+    direction, across = along / length, np.array([-along[1], along[0]]) / length
+    # The free stretch of the line: from the tool's keep-out (a held tool: its axis) to the target's.
+    start = tool[0].radius if tool else 0.0
+    end = length - task.target.footprint_radius() - site.level["target_gap"]
+    for _ in range(ATTEMPTS["places"]):
+        thickness, height, width = (float(rng.uniform(*spec[k])) for k in ("thickness", "height", "length"))
+        low, high = start + thickness / 2, end - thickness / 2
+        if high <= low:
+            return None
+        centre = (
+            site.tool_xy
+            + (low + rng.uniform(*spec["position"]) * (high - low)) * direction
+            + rng.uniform(-1, 1) * spec["offset"] * across
+        )
+        yaw = math.atan2(direction[1], direction[0]) + rng.uniform(-1, 1) * spec["yaw_jitter"]
+        wall = _box("wall", centre, (thickness, width, height), yaw, site.frame.top)
+        if _stands_free([wall], site, tool + others, placed) and site.arm.admits_all([wall]):
+            return [wall], []
+    return None
+
+
+def _ring_angle(chords: np.ndarray, radius: float) -> float:
+    """The angle the centre-to-centre chords of neighbouring bottles span on a circle."""
+    return float(np.sum(2 * np.arcsin(np.minimum(chords / (2 * radius), 1.0))))
+
+
+def _ring_chords(pairs: np.ndarray, narrow: float, wide: float) -> np.ndarray:
+    """Centre-to-centre chords of neighbouring bottles (``pairs``: the sums of their radii): the narrow
+    gap between bottle i and i + 1, the wide one between the last and the first."""
+    return pairs + np.append(np.full(len(pairs) - 1, narrow), wide)
+
+
+def _ring_radius(pairs: np.ndarray, narrow: float, wide: float) -> float:
+    """The circle on which the bottles close the ring with these gaps (the chords span 2 pi); it grows
+    with the narrow gap."""
+    chords = _ring_chords(pairs, narrow, wide)
+    low, high = float(chords.max()) / 2, 10.0
+    for _ in range(60):
+        middle = (low + high) / 2
+        low, high = (middle, high) if _ring_angle(chords, middle) > 2 * math.pi else (low, middle)
+    return high
+
+
+def _draw_ring(spec: dict, site: _Site, tool, others, placed):
+    rng, task, gap = site.rng, site.task, LAYOUT["obstacle_gap"]
+    free = task.target.footprint_radius() + site.level["target_gap"]
+    promised = tool_width(task) + 2 * LAYOUT["tool_gap"]
+    for _ in range(ATTEMPTS["places"]):
+        count = int(rng.integers(spec["count"][0], spec["count"][1] + 1))
+        radii = np.round(rng.uniform(*spec["radius"], count), 3)
+        heights = np.round(rng.uniform(*spec["height"], count), 3)
+        wide = promised + float(rng.uniform(*spec["gap"]))
+        pairs = radii + np.roll(radii, -1)
+        least = free + float(radii.max()) + gap
+        # 2 mm over obstacle_gap: the narrow gaps stay apart after the centres are rounded.
+        low = max(least, _ring_radius(pairs, gap + 0.002, wide))
+        high = min(least + spec["spread"], _ring_radius(pairs, promised - spec["narrower"], wide))
+        if high < low:
+            continue  # this many bottles do not close a ring of the wanted gaps around this target
+        radius = float(rng.uniform(low, high))
+        narrow_low, narrow_high = 0.0, promised  # the narrow gap that closes the ring on this circle
+        for _ in range(50):
+            middle = (narrow_low + narrow_high) / 2
+            if _ring_angle(_ring_chords(pairs, middle, wide), radius) < 2 * math.pi:
+                narrow_low = middle
+            else:
+                narrow_high = middle
+        chords = _ring_chords(pairs, narrow_low, wide)
+        direction = float(rng.uniform(-math.pi, math.pi))
+        angle = direction + math.asin(min(chords[-1] / (2 * radius), 1.0))  # the wide gap centred on it
+        bottles = []
+        for k in range(count):
+            centre = site.target_xy + radius * _unit(angle)
+            name = f"ring_bottle_{k + 1}"
+            bottles.append(_cylinder(name, centre, float(radii[k]), float(heights[k]), site.frame.top))
+            angle += 2 * math.asin(min(chords[k] / (2 * radius), 1.0))
+        if not (_stands_free(bottles, site, tool + others, placed) and site.arm.admits_all(bottles)):
+            continue
+        # Scattered items keep out of the ring and of the way through its gap.
+        outer = radius + float(radii.max()) + gap
+        far = outer + spec["passage"]
+        passage = Footprint(
+            site.target_xy + (radius + far) / 2 * _unit(direction),
+            half=((far - radius) / 2, wide / 2),
+            yaw=direction,
+        )
+        return bottles, [Footprint(site.target_xy, radius=outer), passage]
+    return None
+
+
+def _draw_canopy(spec: dict, site: _Site, tool, others, placed):
+    rng, task, top = site.rng, site.task, site.frame.top
+    free = task.target.footprint_radius() + site.level["target_gap"]
+    variant = spec["variants"][int(rng.integers(len(spec["variants"])))]
+    base = [Footprint(site.frame.origin, radius=LAYOUT["base_clearance"])]
+    for _ in range(ATTEMPTS["places"]):
+        # Sizes in millimetres before the panels are placed under the board's ends.
+        sizes = (rng.uniform(*spec[key]) for key in ("thickness", "depth", "post"))
+        thickness, depth, post = (round(float(size), 3) for size in sizes)
+        if variant == "over":
+            underside = float(rng.uniform(*spec["over_height"]))
+            half = free + post + float(rng.uniform(*spec["over_reach"]))
+            yaw = float(rng.uniform(0.0, math.pi))
+            shift = rng.uniform(-1, 1) * max(0.0, depth / 2 - spec["cover"])
+            centre = site.target_xy + shift * _unit(yaw + math.pi / 2)
+        else:
+            underside = float(rng.uniform(*spec["beside_height"]))
+            half = float(rng.uniform(*spec["beside_length"])) / 2
+            side = float(rng.uniform(-math.pi, math.pi))
+            yaw = side + math.pi / 2  # the board's length along the target's edge
+            centre = site.target_xy + (free + depth / 2 + rng.uniform(*spec["beside_gap"])) * _unit(side)
+        # Rounded as the file keeps them, so that the panels stand exactly under the board's ends.
+        underside, half, yaw = round(underside, 3), round(2 * half, 3) / 2, round(yaw % math.pi, 3)
+        board = _box("shelf", centre, (2 * half, depth, thickness), yaw, top + underside)
+        posts = [
+            _box(f"shelf_post_{k + 1}", centre + end * _unit(yaw), (post, depth, underside), yaw, top)
+            for k, end in enumerate((post / 2 - half, half - post / 2))
+        ]
+        if not _stands_free(posts, site, tool + others, placed):
+            continue
+        # The board is raised: on the table's extent, clear of the robot's base and of what is placed;
+        # over the target and its free ring (variant over) by design.
+        shape = obstacle_footprint(board)
+        if not _free(shape, site.frame, base, placed):
+            continue
+        if variant == "beside" and any(footprint_gap(shape, o) <= 0.0 for o in others):
+            continue
+        if site.arm.admits_all([*posts, board]):
+            return [board, *posts], [shape]
+    return None
+
+
+def _beside(shape_at, outline, direction: float, gap: float) -> Footprint:
+    """The footprint ``shape_at(centre)`` moved out from the tool along ``direction`` until it stands
+    ``gap`` from the tool's outline."""
+    origin = np.mean([part.centre for part in outline], axis=0) if len(outline) > 1 else outline[0].centre
+    ray = _unit(direction)
+    low, high = 0.0, 1.0
+    for _ in range(30):
+        middle = (low + high) / 2
+        shape = shape_at(origin + middle * ray)
+        low, high = (middle, high) if min(footprint_gap(shape, o) for o in outline) < gap else (low, middle)
+    return shape_at(origin + high * ray)
+
+
+def _draw_beside_tool(spec: dict, site: _Site, tool, others, placed):
+    rng, task = site.rng, site.task
+    outline = tool_footprints(task, site.tool_xy, site.tool_yaw)
+    grasp = grasp_direction(task, site.tool_yaw)
+    for _ in range(ATTEMPTS["places"]):
+        count = int(rng.integers(spec["count"][0], spec["count"][1] + 1))
+        objects: list[Obstacle] = []
+        for k in range(count):
+            item = spec["items"][int(rng.integers(len(spec["items"])))]
+            kind, ranges = ITEMS[item]
+            dims = tuple(round(float(rng.uniform(*r)), 3) for r in ranges)
+            if k == 0 and grasp is not None:  # on the side the grasp comes from
+                direction = grasp + rng.uniform(-1, 1) * spec["grasp_side"]
+            else:
+                direction = float(rng.uniform(-math.pi, math.pi))
+            gap = float(rng.uniform(*spec["gap"]))
+
+            def shape_at(centre, dims=dims, kind=kind, direction=direction):
+                centre = _round(centre)
+                if kind == "cylinder":
+                    return Footprint(centre, radius=dims[0])
+                return Footprint(centre, half=(dims[0] / 2, dims[1] / 2), yaw=round(direction % math.pi, 3))
+
+            shape = _beside(shape_at, outline, direction, gap)
+            low, high = spec["gap"]
+            if not low <= min(footprint_gap(shape, o) for o in outline) <= high:
+                break
+            objects.append(_obstacle(f"beside_{item}_{k + 1}", item, shape, dims, site.frame.top))
+            # Clear of the table's edge, the target's ring, the base and each other; near the tool by
+            # design, and not kept clear of the arm of the start's grasp: the grasp check decides, here
+            # already, so that the rest is drawn only around objects the robot can grasp the tool among.
+            chosen = site.grasp(objects) if _stands_free(objects, site, others, placed) else None
+            if chosen is None:
+                break
+        else:
+            # What follows keeps clear of the arm of the grasp the check found among these objects (a
+            # grasp at another rotation about the tool's axis, when the planning setup chooses one).
+            site.arm = site.probe(chosen)
+            return objects, []
+    return None
+
+
+def _draw_block(spec: dict, site: _Site, tool, others, placed):
+    rng, task = site.rng, site.task
+    free = task.target.footprint_radius() + site.level["target_gap"]
+    offset = site.frame.origin - site.target_xy
+    robot_side = math.atan2(offset[1], offset[0])
+    for _ in range(ATTEMPTS["places"]):
+        depth, width, height = (float(rng.uniform(*r)) for r in spec["size"])
+        side = robot_side + rng.uniform(-1, 1) * spec["bearing"]
+        centre = site.target_xy + (free + depth / 2 + rng.uniform(*spec["gap"])) * _unit(side)
+        block = _box("tall_block", centre, (depth, width, height), side, site.frame.top)
+        if _stands_free([block], site, tool + others, placed) and site.arm.admits_all([block]):
+            return [block], []
+    return None
+
+
+#: The structures a family may name in its ``features``.
+_FEATURES = {
+    "wall": _draw_wall,
+    "ring": _draw_ring,
+    "canopy": _draw_canopy,
+    "beside_tool": _draw_beside_tool,
+    "block": _draw_block,
+}
 
 
 def _compose(base, frame, target_xy, tool_xy, tool_yaw, obstacles, seed) -> Scene:

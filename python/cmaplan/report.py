@@ -1,9 +1,10 @@
 """Benchmark reports: run records turned into the paper's Fig. 5 and Table I (section V-A).
 
-The benchmark writes one JSON object per run to a JSON Lines file (format ``cmaplan-run``, version 2)::
+The benchmark writes one JSON object per run to a JSON Lines file (format ``cmaplan-run``, version 3)::
 
-    {"format": "cmaplan-run", "version": 2, "key": "pour/easy/07/hybrid/0", "task": "pour",
-     "level": "easy", "scene_index": 7, "scene": "easy_07", "method": "hybrid", "seed": 0,
+    {"format": "cmaplan-run", "version": 3, "key": "pour/easy/07/hybrid/0", "task": "pour",
+     "level": "easy", "family": "scattered", "scene_index": 7, "scene": "easy_007", "scene_file": null,
+     "method": "hybrid", "seed": 0,
      "status": "solved", "message": "...", "computation_seconds": 0.21, "execution_seconds": 8.4,
      "measure": "in_target", "success_beads": 45,
      "beads": {"total": 50, "target": 47, "tool": 1, "elsewhere": 2}, "delivered": 47,
@@ -15,9 +16,15 @@ The benchmark writes one JSON object per run to a JSON Lines file (format ``cmap
 the target, as poured; ``in_tool``: beads held by the tool, as scooped) and the fewest beads that count
 as success; ``delivered`` is the count the measure takes from ``beads``.
 
-``level`` is one of the clutter levels, or ``null`` for a run on a single scene of no level (the pouring
+``task`` is the name of the task the run performed (a task that replaced the scenes' own, when the
+benchmark was given one). ``level`` is a clutter level (easy, medium, hard), another group of scene files
+(the folder they are in, or ``custom``), or ``null`` for a run on a single scene of no level (the pouring
 scene of ``cmaplan demo``): such runs are grouped under :data:`NO_LEVEL` in the figure, the table and the
-summary, after the levels.
+summary, after the levels. ``family`` is the scene family of generated scenes (``scattered``, ``wall``,
+...), ``files`` for scene files, or ``null``; ``scene_file`` the scene file a run read, or ``null`` for a
+generated scene. Runs of more than one task or family are reported per task and family.
+
+Version 2 records (without ``family`` and ``scene_file``) are read as well: their family is ``null``.
 
 ``beads``, ``delivered``, ``tool_dropped``, ``max_tracking_error`` and ``execution_seconds`` are ``null``
 for a run that was not simulated because it was not solved (``simulation_seconds`` may be ``null`` then
@@ -58,9 +65,11 @@ from .files import write_atomically
 from .generate import LEVELS
 
 RECORD_FORMAT = "cmaplan-run"
-RECORD_VERSION = 2
+RECORD_VERSION = 3
+#: The record versions :func:`load_records` reads.
+RECORD_VERSIONS = (2, 3)
 SUMMARY_FORMAT = "cmaplan-report"
-SUMMARY_VERSION = 1
+SUMMARY_VERSION = 2
 
 #: The methods, in the paper's column order: the baseline first, then the hybrid planner.
 METHODS = ("dmp", "hybrid")
@@ -92,6 +101,8 @@ __all__ = [
     "delivered",
     "check_record",
     "cumulative_counts",
+    "group_label",
+    "groups_present",
     "level_label",
     "levels_present",
     "load_records",
@@ -198,8 +209,10 @@ _FIELDS = {
     "key": _STRING,
     "task": _STRING,
     "level": _STRING,
+    "family": _STRING,
     "scene_index": _INTEGER,
     "scene": _STRING,
+    "scene_file": _STRING,
     "method": _STRING,
     "seed": _INTEGER,
     "status": _STRING,
@@ -217,23 +230,38 @@ _FIELDS = {
     "simulation_seconds": _NUMBER,
     "versions": None,
 }
-_NULLABLE = {"level", "execution_seconds", "simulation_seconds", "delivered", "max_tracking_error"}
+_NULLABLE = {
+    "level",
+    "family",
+    "scene_file",
+    "execution_seconds",
+    "simulation_seconds",
+    "delivered",
+    "max_tracking_error",
+}
+#: The keys version 3 added.
+_ADDED_IN_3 = ("family", "scene_file")
 
 
 def check_record(record: Any) -> None:
-    """Raise :class:`RecordError` unless ``record`` is a valid run record (format version 2)."""
+    """Raise :class:`RecordError` unless ``record`` is a valid run record (format version 3, or 2)."""
     if not isinstance(record, dict):
         raise RecordError(f"expected a JSON object, found {_found(record)}")
-    _check_keys(record, tuple(_FIELDS))
-    for key, expected in _FIELDS.items():
+    version = record.get("version")
+    if "version" in record and version not in RECORD_VERSIONS:
+        _check_type("version", version, _INTEGER)
+        expected = " or ".join(map(str, reversed(RECORD_VERSIONS)))
+        raise RecordError(f"key 'version': expected {expected}, found {version}")
+    fields = {k: v for k, v in _FIELDS.items() if version != 2 or k not in _ADDED_IN_3}
+    _check_keys(record, tuple(fields))
+    for key, expected in fields.items():
         if expected is not None:
             _check_type(key, record[key], expected, nullable=key in _NULLABLE)
     if record["format"] != RECORD_FORMAT:
         raise RecordError(f"key 'format': expected {RECORD_FORMAT!r}, found {record['format']!r}")
-    if record["version"] != RECORD_VERSION:
-        raise RecordError(f"key 'version': expected {RECORD_VERSION}, found {record['version']}")
-    if record["level"] is not None:
-        _check_choice("level", record["level"], tuple(LEVELS))
+    for key in ("level", *(_ADDED_IN_3 if version != 2 else ())):
+        if record[key] == "":
+            raise RecordError(f"key '{key}': expected a non-empty string or null, found an empty string")
     _check_choice("method", record["method"], METHODS)
     _check_choice("measure", record["measure"], tuple(MEASURE_LABELS))
     for key in (
@@ -392,10 +420,43 @@ def bead_total(records: Iterable[dict]) -> int:
 
 
 def levels_present(records: Iterable[dict]) -> list[str | None]:
-    """The clutter levels that have runs, in the order easy, medium, hard, then ``None`` when some runs
-    have no level."""
+    """The levels that have runs: the clutter levels in the order easy, medium, hard, then the other
+    groups of scene files in alphabetical order, then ``None`` when some runs have no level."""
     present = {r["level"] for r in records}
-    return [level for level in (*LEVELS, None) if level in present]
+    others = sorted(level for level in present if level is not None and level not in LEVELS)
+    return [level for level in LEVELS if level in present] + others + ([None] if None in present else [])
+
+
+def family_of(record: dict) -> str | None:
+    """A record's scene family (None for a version 2 record)."""
+    return record.get("family")
+
+
+def groups_present(records: Iterable[dict]) -> list[tuple[str, str | None]]:
+    """The (task, family) pairs that have runs: tasks in alphabetical order, each task's families in the
+    generator's order, then scene files, then any others alphabetically, then None."""
+    from .generate import FAMILIES
+
+    known = [*FAMILIES, "files"]
+
+    def rank(family: str | None) -> tuple:
+        if family is None:
+            return (2, "")
+        return (0, known.index(family)) if family in known else (1, family)
+
+    pairs = {(r["task"], family_of(r)) for r in records}
+    return sorted(pairs, key=lambda pair: (pair[0], rank(pair[1])))
+
+
+def group_label(task: str, family: str | None) -> str:
+    """How the figure and the tables name a task and family: ``pour, wall``; the task alone for no family."""
+    return task if family is None else f"{task}, {family}"
+
+
+def _groups(records: Sequence[dict]) -> list[tuple[tuple[str, str | None], list[dict]]]:
+    return [
+        (pair, [r for r in records if (r["task"], family_of(r)) == pair]) for pair in groups_present(records)
+    ]
 
 
 def level_label(level: str | None) -> str:
@@ -427,7 +488,8 @@ def cumulative_counts(
 
 @dataclass(frozen=True)
 class TableRow:
-    """One clutter level and method of Table I (times over the runs that delivered at least one bead)."""
+    """One clutter level and method of Table I (times over the runs that delivered at least one bead), of
+    one task and scene family."""
 
     level: str | None  #: None for the runs of no level
     method: str
@@ -439,6 +501,9 @@ class TableRow:
     success_beads: int  #: the fewest delivered beads that count as success
     successes: int  #: runs that delivered at least ``success_beads`` beads
     mean_beads: float  #: beads delivered, averaged over all ``runs``
+    task: str = ""  #: the task the runs performed
+    family: str | None = None  #: the scene family of the runs (None: not recorded)
+    measure: str = "in_target"  #: the task's success measure
 
     @property
     def success_rate(self) -> float:
@@ -450,7 +515,7 @@ def _mean(values: list[float]) -> float | None:
     return float(np.mean(values)) if values else None
 
 
-def _row(level: str | None, method: str, runs: list[dict], threshold: int) -> TableRow:
+def _row(level: str | None, method: str, runs: list[dict], threshold: int, **group) -> TableRow:
     poured = [r for r in runs if delivered(r) >= 1]
     return TableRow(
         level=level,
@@ -463,20 +528,24 @@ def _row(level: str | None, method: str, runs: list[dict], threshold: int) -> Ta
         success_beads=threshold,
         successes=sum(delivered(r) >= threshold for r in runs),
         mean_beads=float(np.mean([delivered(r) for r in runs])),
+        **group,
     )
 
 
 def table_one(records: Sequence[dict]) -> list[TableRow]:
-    """Table I: one row per clutter level present (easy, medium, hard, then the runs of no level) and
-    method present at it (the obstacle-aware DMP, then the hybrid planner)."""
-    bead_total(records)  # runs of other bead counts do not compare
-    threshold = success_beads(records)
+    """Table I: per task and scene family present (see :func:`groups_present`), one row per level present
+    (easy, medium, hard, other groups of scene files, then the runs of no level) and method present at it
+    (the obstacle-aware DMP, then the hybrid planner)."""
     rows = []
-    for level in levels_present(records):
-        for method in METHODS:
-            runs = _select(records, method, level)
-            if runs:
-                rows.append(_row(level, method, runs, threshold))
+    for (task, family), group in _groups(records):
+        bead_total(group)  # runs of other bead counts do not compare
+        threshold, counted = success_beads(group), measure(group)
+        for level in levels_present(group):
+            for method in METHODS:
+                runs = _select(group, method, level)
+                if runs:
+                    group_fields = {"task": task, "family": family, "measure": counted}
+                    rows.append(_row(level, method, runs, threshold, **group_fields))
     return rows
 
 
@@ -484,13 +553,27 @@ def _cell(value: float | None, digits: int) -> str:
     return "–" if value is None else f"{value:.{digits}f}"
 
 
-def table_one_markdown(rows: Sequence[TableRow], counted: str = "in_target") -> str:
+def table_one_markdown(rows: Sequence[TableRow], counted: str | None = None) -> str:
     """Table I as a Markdown table: a row per clutter level; the columns of the paper (computation and
     execution times of the obstacle-aware DMP, then of the hybrid planner), then per method the runs
     that delivered at least one bead (of all runs), the runs that reached the success threshold and the
-    mean beads delivered (``counted``: the task's measure). A method without runs at a level, or without
-    a run that delivered, shows "–".
+    mean beads delivered (``counted``: the task's measure; the rows' own by default). A method without
+    runs at a level, or without a run that delivered, shows "–".
+
+    Rows of more than one task or scene family give a table each, under a bold line naming them.
     """
+    pairs = list(dict.fromkeys((row.task, row.family) for row in rows))
+    if len(pairs) > 1:
+        return "\n".join(
+            f"**{group_label(*pair)}**\n\n"
+            + _markdown_table([row for row in rows if (row.task, row.family) == pair], counted)
+            for pair in pairs
+        )
+    return _markdown_table(rows, counted)
+
+
+def _markdown_table(rows: Sequence[TableRow], counted: str | None) -> str:
+    counted = counted or (rows[0].measure if rows else "in_target")
     by_key = {(row.level, row.method): row for row in rows}
     thresholds = sorted({row.success_beads for row in rows})
     success = f">= {thresholds[0]} beads" if len(thresholds) == 1 else ">= the success beads"
@@ -546,79 +629,106 @@ def write_table_csv(rows: Sequence[TableRow], path: str | os.PathLike) -> Path:
 
 
 def summary(records: Sequence[dict]) -> dict:
-    """Per clutter level (the runs of no level under :data:`NO_LEVEL`) and method: runs, solved runs, mean
-    beads delivered and success rate."""
-    rows = table_one(records)
-    levels: dict[str, dict] = {}
-    for row in rows:
-        levels.setdefault(level_label(row.level), {})[row.method] = {
-            "runs": row.runs,
-            "solved": row.solved,
-            "mean_beads": row.mean_beads,
-            "successes": row.successes,
-            "success_rate": row.success_rate,
-        }
-    return {
-        "format": SUMMARY_FORMAT,
-        "version": SUMMARY_VERSION,
-        "beads": bead_total(records),
-        "measure": measure(records),
-        "success_beads": success_beads(records),
-        "levels": levels,
-    }
+    """Per task and scene family (``groups``), per level (the runs of no level under :data:`NO_LEVEL`) and
+    method: runs, solved runs, mean beads delivered and success rate. With a single task and family, its
+    ``task``, ``family``, ``beads``, ``measure``, ``success_beads`` and ``levels`` are also at the top."""
+    groups = []
+    for (task, family), group in _groups(records):
+        levels: dict[str, dict] = {}
+        for row in table_one(group):
+            levels.setdefault(level_label(row.level), {})[row.method] = {
+                "runs": row.runs,
+                "solved": row.solved,
+                "mean_beads": row.mean_beads,
+                "successes": row.successes,
+                "success_rate": row.success_rate,
+            }
+        groups.append(
+            {
+                "task": task,
+                "family": family,
+                "beads": bead_total(group),
+                "measure": measure(group),
+                "success_beads": success_beads(group),
+                "levels": levels,
+            }
+        )
+    document = {"format": SUMMARY_FORMAT, "version": SUMMARY_VERSION}
+    if len(groups) == 1:
+        document |= groups[0]
+    return document | {"groups": groups}
 
 
 def plot_fig5(records: Sequence[dict], path: str | os.PathLike, total: int | None = None) -> Path:
     """Draw Fig. 5 (bottom row) as a PNG: a panel per clutter level present, the runs with at least
     ``b`` beads delivered over ``b = 0..total``, the obstacle-aware DMP in orange and the hybrid
-    planner in blue.
+    planner in blue. Runs of more than one task or scene family give a row of panels each.
 
-    ``total`` defaults to the records' :func:`bead_total`. The figure is ``PANEL_SIZE`` inches per
+    ``total`` defaults to each task's :func:`bead_total`. The figure is ``PANEL_SIZE`` inches per
     panel at ``DPI``; it is written through a temporary file in the same folder.
     """
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
     from matplotlib.ticker import MaxNLocator
 
-    levels = levels_present(records)
-    label = MEASURE_LABELS[measure(records)]
-    if not levels:
+    groups = _groups(records)
+    if not groups:
         raise ValueError(f"expected runs to plot, found none (levels: {', '.join(LEVELS)})")
-    total = bead_total(records) if total is None else total
+    columns = max(len(levels_present(group)) for _, group in groups)
     width, height = PANEL_SIZE
-    figure = Figure(figsize=(width * len(levels), height), dpi=DPI, layout="constrained")
+    figure = Figure(figsize=(width * columns, height * len(groups)), dpi=DPI, layout="constrained")
     FigureCanvasAgg(figure)
-    axes = figure.subplots(1, len(levels), squeeze=False)[0]
-    # The runs with at least x beads are constant on (b - 1, b]: each count is held to the left of its b,
-    # from x = -1 on, so that the count at b = 0 (all runs) shows as well.
-    beads = np.arange(-1, total + 1)
-    for ax, level in zip(axes, levels):
-        runs = 0
-        for method in METHODS:
-            counts = cumulative_counts(records, method, level, total)
-            if counts[0] == 0:
-                continue
-            runs = max(runs, int(counts[0]))
-            ax.step(
-                beads,
-                np.concatenate([counts[:1], counts]),
-                where="pre",
-                color=METHOD_COLOURS[method],
-                label=METHOD_LABELS[method],
-            )
-        ax.set_title(level_label(level))
-        ax.set_xlim(-1, total)
-        ax.set_ylim(0, runs * 1.05 + 0.5)
-        ax.yaxis.set_major_locator(MaxNLocator(integer=True))
-        ax.set_xlabel(f"{label}, b")
-        ax.grid(alpha=0.3)
-        ax.legend(loc="lower left", fontsize="small")
-    axes[0].set_ylabel("runs with at least b beads")
-    task = ", ".join(sorted({r["task"] for r in records}))
-    figure.suptitle(f"{task}: runs with at least b of {total} {label}")
+    grid = figure.subplots(len(groups), columns, squeeze=False)
+    for row, ((task, family), group) in zip(grid, groups):
+        label = MEASURE_LABELS[measure(group)]
+        beads_total = bead_total(group) if total is None else total
+        levels = levels_present(group)
+        for ax in row[len(levels) :]:
+            ax.set_visible(False)
+        for ax, level in zip(row, levels):
+            title = level_label(level)
+            if len(groups) > 1:
+                title = f"{group_label(task, family)}: {title}"
+            _plot_panel(ax, group, level, beads_total, label, title, MaxNLocator)
+        row[0].set_ylabel("runs with at least b beads")
+    if len(groups) == 1:
+        (task, _), group = groups[0]
+        beads_total = bead_total(group) if total is None else total
+        figure.suptitle(f"{task}: runs with at least b of {beads_total} {MEASURE_LABELS[measure(group)]}")
+    else:
+        figure.suptitle("runs with at least b beads delivered, per task and scene family")
     path = Path(path)
     _write_atomically(path, lambda f: figure.savefig(f, format="png", dpi=DPI), binary=True)
     return path
+
+
+def _plot_panel(
+    ax, records: Sequence[dict], level: str | None, total: int, label: str, title: str, locator
+) -> None:
+    """One panel of Fig. 5: the runs of each method at a level with at least b beads delivered."""
+    # The runs with at least x beads are constant on (b - 1, b]: each count is held to the left of its b,
+    # from x = -1 on, so that the count at b = 0 (all runs) shows as well.
+    beads = np.arange(-1, total + 1)
+    runs = 0
+    for method in METHODS:
+        counts = cumulative_counts(records, method, level, total)
+        if counts[0] == 0:
+            continue
+        runs = max(runs, int(counts[0]))
+        ax.step(
+            beads,
+            np.concatenate([counts[:1], counts]),
+            where="pre",
+            color=METHOD_COLOURS[method],
+            label=METHOD_LABELS[method],
+        )
+    ax.set_title(title)
+    ax.set_xlim(-1, total)
+    ax.set_ylim(0, runs * 1.05 + 0.5)
+    ax.yaxis.set_major_locator(locator(integer=True))
+    ax.set_xlabel(f"{label}, b")
+    ax.grid(alpha=0.3)
+    ax.legend(loc="lower left", fontsize="small")
 
 
 def write_report(
@@ -626,7 +736,8 @@ def write_report(
 ) -> dict[str, Path]:
     """Read a run file and write its report to ``out_dir``: ``fig5.png`` (:func:`plot_fig5`),
     ``table1.md`` (:func:`table_one_markdown`), ``table1.csv`` (:func:`write_table_csv`) and
-    ``summary.json`` (:func:`summary`, plus the run file and the loader's warnings).
+    ``summary.json`` (:func:`summary`, plus the run file and the loader's warnings). Runs of several tasks
+    or scene families are reported per task and family.
 
     Every file is written through a temporary file in ``out_dir``, so none is left half-written.
 
@@ -638,9 +749,6 @@ def write_report(
     records = load_records(records_path, allow_partial_tail=allow_partial_tail)
     if not records:
         raise ValueError(f"{records_path}: expected at least one run record, found none")
-    tasks = sorted({r["task"] for r in records})
-    if len(tasks) > 1:
-        raise ValueError(f"{records_path}: expected runs of one task, found {', '.join(tasks)}")
     out = Path(out_dir)
     rows = table_one(records)
     paths = {
@@ -650,11 +758,10 @@ def write_report(
         "summary": out / "summary.json",
     }
     plot_fig5(records, paths["fig5"])
-    markdown = table_one_markdown(rows, measure(records))
+    markdown = table_one_markdown(rows)
     _write_atomically(paths["table1_markdown"], lambda f: f.write(markdown))
     write_table_csv(rows, paths["table1_csv"])
     document = summary(records) | {
-        "task": tasks[0],
         "records": str(records_path),
         "warnings": list(records.warnings),
     }

@@ -18,11 +18,13 @@ def make_record(
     scene_name: str | None = None,
     total: int = 50,
     success_beads: int = 45,
+    family: str | None = "scattered",
+    scene_file: str | None = None,
 ) -> dict:
     """A valid record; ``delivered=None`` is a run that did not plan and so was not simulated. The
     beads not delivered stay in the tool (pouring) or end elsewhere (scooping)."""
     simulated = delivered is not None
-    measure = "in_target" if task == "pour" else "in_tool"
+    measure = "in_tool" if task.startswith("scoop") else "in_target"
     beads = None
     if simulated:
         target, tool = (delivered, total - delivered) if measure == "in_target" else (0, delivered)
@@ -30,12 +32,14 @@ def make_record(
     unsolved = "dmp_failed" if method == "dmp" else "timeout"
     return {
         "format": "cmaplan-run",
-        "version": 2,
+        "version": 3,
         "key": key or f"{task}/{level}/{scene:02d}/{method}/{seed}",
         "task": task,
         "level": level,
+        "family": family,
         "scene_index": scene,
         "scene": scene_name or f"{level}_{scene:02d}",
+        "scene_file": scene_file,
         "method": method,
         "seed": seed,
         "status": status or ("solved" if simulated else unsolved),

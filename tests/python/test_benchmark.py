@@ -6,9 +6,12 @@ counts its calls; one test plans and simulates a real scene with both methods.
 
 from __future__ import annotations
 
+import dataclasses
 import io
 import json
+from pathlib import Path
 
+import cmaplan
 import pytest
 from cmaplan import benchmark
 from cmaplan.benchmark import (
@@ -19,7 +22,7 @@ from cmaplan.benchmark import (
     finished_records,
     run_benchmark,
 )
-from cmaplan.generate import generate_scenes
+from cmaplan.generate import generate_scenes, write_scenes
 from cmaplan.report import RecordError, load_records
 from cmaplan.scene import parse_scene
 from records import make_record
@@ -41,6 +44,8 @@ def fake_record(run: benchmark.Run, bowl: int = 40) -> dict:
         seed=run.seed,
         key=run.key,
         scene_name=run.scene_name,
+        family=run.family,
+        scene_file=run.scene_file,
     )
 
 
@@ -329,3 +334,132 @@ def test_resuming_with_other_settings_is_refused(tmp_path, fake_runs):
         with pytest.raises(ValueError, match="other settings"):
             run_benchmark(BenchmarkConfig(**{**SMALL, **change}), path, progress=False)
     assert path.read_bytes() == before
+
+
+# -- scene files, scene families, a task replacing the scenes' ---------------------------------------
+
+
+@pytest.fixture(scope="module")
+def scene_folder(tmp_path_factory) -> Path:
+    """Three scene files: one directly in the folder (level custom), two in hard/."""
+    root = tmp_path_factory.mktemp("scenes")
+    write_scenes("easy", 1, 0, root)
+    write_scenes("easy", 2, 1, root / "hard", family="wall")
+    return root
+
+
+def variant_task(folder: Path, name: str = "pour_variant", **changes: str) -> Path:
+    """A copy of the shipped pouring task under another name, with lines replaced."""
+    text = Path(cmaplan.task_path("pour")).read_text().replace("name: pour\n", f"name: {name}\n")
+    for old, new in changes.items():
+        assert old in text
+        text = text.replace(old, new)
+    path = folder / f"{name}.yaml"
+    path.write_text(text)
+    return path
+
+
+def test_runs_on_every_scene_file_of_a_folder(scene_folder):
+    runs = benchmark_runs(BenchmarkConfig(scenes=scene_folder, methods=("hybrid",), workers=1))
+    assert [(r.level, r.scene_name, r.scene_index) for r in runs] == [
+        ("custom", "easy_000", 0),
+        ("hard", "hard/easy_wall_000", 0),
+        ("hard", "hard/easy_wall_001", 1),
+    ]
+    assert [r.key for r in runs] == [
+        "pour/files/easy_000/hybrid/0",
+        "pour/files/hard/easy_wall_000/hybrid/0",
+        "pour/files/hard/easy_wall_001/hybrid/0",
+    ]
+    for run in runs:
+        path = scene_folder / f"{run.scene_name}.yaml"
+        assert run.family == "files" and run.scene_file == str(path) and run.base_dir == str(path.parent)
+        assert run.scene_yaml == path.read_text() and run.task == "pour" and run.task_file is None
+    # Both methods on each file, in file order.
+    both = benchmark_runs(BenchmarkConfig(scenes=scene_folder, workers=1))
+    assert [(r.scene_name, r.method) for r in both][:2] == [("easy_000", "dmp"), ("easy_000", "hybrid")]
+
+
+def test_generated_runs_of_a_family(fake_runs, tmp_path):
+    config = BenchmarkConfig(levels=("easy",), count=1, methods=("hybrid",), family="ring", workers=1)
+    (run,) = benchmark_runs(config)
+    assert run.key == "pour/ring/easy/00/hybrid/0" and run.family == "ring"
+    assert run.scene_name == "easy_ring_000" and run.scene_file is None
+    assert run.scene_yaml == generate_scenes("easy", 1, 0, family="ring")[0].to_yaml()
+    (record,) = run_benchmark(config, tmp_path / "runs.jsonl", progress=False)
+    assert (record["family"], record["scene"], record["scene_file"]) == ("ring", "easy_ring_000", None)
+
+
+def test_a_task_file_replaces_the_scenes_task(tmp_path, scene_folder):
+    path = variant_task(tmp_path)
+    generated = benchmark_runs(BenchmarkConfig(task=str(path), **SMALL))
+    assert [r.key for r in generated][:2] == ["pour_variant/easy/00/dmp/0", "pour_variant/easy/00/hybrid/0"]
+    assert {(r.task, r.task_file) for r in generated} == {("pour_variant", str(path.resolve()))}
+    # The scenes generated for the shipped task it varies (same cup and bowl): the pouring scenes.
+    assert generated[0].scene_yaml == generate_scenes("easy", 1, 0)[0].to_yaml()
+    files = benchmark_runs(BenchmarkConfig(task=str(path), scenes=scene_folder, methods=("dmp",), workers=1))
+    assert [r.key for r in files][0] == "pour_variant/files/easy_000/dmp/0"
+    assert {r.task_file for r in files} == {str(path.resolve())}
+    # A shipped task with a default scene is generated from it, replacing nothing.
+    assert {r.task_file for r in benchmark_runs(BenchmarkConfig(task="scoop", **SMALL))} == {None}
+
+
+@pytest.mark.parametrize(
+    "settings, error, message",
+    [
+        ({"family": "maze"}, ValueError, "unknown scene family 'maze'; expected one of: scattered, wall"),
+        ({"scenes": "missing"}, FileNotFoundError, "scene folder not found"),
+        ({"task": "stir"}, ValueError, "unknown task 'stir'; expected a shipped task"),
+        ({"task": "missing.yaml"}, FileNotFoundError, "task file not found"),
+    ],
+)
+def test_scene_and_task_errors_name_the_setting(tmp_path, settings, error, message):
+    with pytest.raises(error, match=message):
+        BenchmarkConfig(**SMALL | settings).check()
+
+
+def test_a_scene_folder_needs_scene_files_and_takes_no_family(tmp_path, scene_folder):
+    with pytest.raises(ValueError, match="expected scene files"):
+        BenchmarkConfig(scenes=tmp_path, workers=1).check()
+    with pytest.raises(ValueError, match="a scene family is for generated scenes"):
+        BenchmarkConfig(scenes=scene_folder, family="wall", workers=1).check()
+
+
+def test_a_task_without_scenes_to_generate_is_refused(tmp_path):
+    path = variant_task(tmp_path, "stir", **{"name: cup": "name: spoon"})
+    with pytest.raises(ValueError, match="no scenes to generate for it"):
+        BenchmarkConfig(task=str(path), **SMALL).check()
+
+
+def test_scene_file_runs_resume_and_refuse_other_settings(tmp_path, scene_folder, fake_runs):
+    path = tmp_path / "runs.jsonl"
+    config = BenchmarkConfig(scenes=scene_folder, methods=("hybrid",), workers=1)
+    records = run_benchmark(config, path, progress=False)
+    assert [(r["level"], r["family"], r["scene_file"]) for r in records] == [
+        ("custom", "files", str(scene_folder / "easy_000.yaml")),
+        ("hard", "files", str(scene_folder / "hard" / "easy_wall_000.yaml")),
+        ("hard", "files", str(scene_folder / "hard" / "easy_wall_001.yaml")),
+    ]
+    settings = json.loads(path.with_name("runs.jsonl.settings.json").read_text())
+    assert settings["scenes"] == str(scene_folder.resolve()) and settings["family"] == "files"
+    assert settings["task"] is None
+    fake_runs.keys.clear()
+    assert run_benchmark(config, path, progress=False) == records
+    assert fake_runs.keys == []
+    other = tmp_path / "other"
+    other.mkdir()
+    (other / "a.yaml").write_text((scene_folder / "easy_000.yaml").read_text())
+    for change in ({"scenes": other}, {"task": "pour"}):
+        with pytest.raises(ValueError, match="other settings"):
+            run_benchmark(dataclasses.replace(config, **change), path, progress=False)
+    generated = tmp_path / "generated.jsonl"
+    run_benchmark(BenchmarkConfig(**SMALL), generated, progress=False)
+    with pytest.raises(ValueError, match="other settings"):
+        run_benchmark(BenchmarkConfig(**SMALL | {"family": "wall"}), generated, progress=False)
+
+
+def test_a_settings_file_from_before_families_resumes(tmp_path, fake_runs):
+    path = tmp_path / "runs.jsonl"
+    old = {"task": "pour", "scene_seed": 0, "time_limit": 2.0, "seed": 0}
+    path.with_name("runs.jsonl.settings.json").write_text(json.dumps(old))
+    assert len(run_benchmark(BenchmarkConfig(**SMALL), path, progress=False)) == 4

@@ -28,6 +28,18 @@ def test_generate_writes_scenes_that_load(tmp_path, capsys):
     assert "2 easy pour scenes" in capsys.readouterr().out
 
 
+def test_generate_writes_scenes_of_a_family(tmp_path, capsys):
+    assert main(["generate", "easy", "--family", "ring", "--count", "1", "--out", str(tmp_path)]) == 0
+    (path,) = tmp_path.glob("*.yaml")
+    assert path.name == "easy_ring_000.yaml"
+    assert cmaplan.load_scene(path).obstacle("ring_bottle_1").length >= 0.2
+    assert "1 easy ring pour scenes" in capsys.readouterr().out
+    assert main(["generate", "easy", "--family", "maze", "--out", str(tmp_path / "none")]) == 1
+    err = capsys.readouterr().err
+    assert "unknown scene family 'maze'; expected one of: scattered, wall, ring, canopy, beside_tool" in err
+    assert not (tmp_path / "none").exists()
+
+
 def test_plan_writes_a_plan_file(tmp_path, capsys):
     out = tmp_path / "plan.json"
     code = main(["plan", cmaplan.scene_path("pour_default"), "--method", "dmp", "--out", str(out)])
@@ -349,6 +361,100 @@ def test_bench_rejects_bad_settings(option, message, tmp_path, monkeypatch, caps
     assert main([*BENCH, "--out", str(out), *option]) == 1
     assert message in capsys.readouterr().err
     assert not out.exists()
+
+
+def test_bench_of_a_family(tmp_path, monkeypatch, capsys):
+    def fake_family_run(run):
+        return fake_run(run) | {"key": run.key, "family": run.family, "scene": run.scene_name}
+
+    monkeypatch.setattr(benchmark, "execute_run", fake_family_run)
+    out = tmp_path / "bench"
+    assert main([*BENCH, "--family", "wall", "--methods", "hybrid", "--out", str(out)]) == 0
+    (only,) = load_records(out / "runs.jsonl")
+    assert only["key"] == "pour/wall/easy/00/hybrid/0"
+    assert (only["family"], only["scene"]) == ("wall", "easy_wall_000")
+    assert "1 levels x 1 scenes (wall) x 1 methods" in capsys.readouterr().out
+    assert main([*BENCH, "--family", "maze", "--out", str(tmp_path / "none")]) == 1
+    assert "unknown scene family 'maze'" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("option", [["--levels", "easy"], ["--count", "1"], ["--family", "wall"]])
+def test_bench_scene_files_take_no_generation_options(option, tmp_path, capsys):
+    (tmp_path / "scenes").mkdir()
+    code = main(["bench", "--scenes", str(tmp_path / "scenes"), *option, "--out", str(tmp_path / "out")])
+    assert code == 1
+    assert f"{option[0]}: for generated scenes, not with --scenes" in capsys.readouterr().err
+    assert not (tmp_path / "out").exists()
+
+
+def test_bench_on_scene_files_with_a_task_file(tmp_path, monkeypatch, capsys):
+    """The real thing on two scene files: the task file's beads, measure and name reach the records."""
+    scenes = tmp_path / "scenes"
+    assert main(["generate", "easy", "--count", "1", "--seed", "0", "--out", str(scenes)]) == 0
+    assert main(["generate", "easy", "--count", "1", "--seed", "2", "--out", str(scenes / "hard")]) == 0
+    # A variant of pouring: 30 beads, success counted as the beads the cup keeps.
+    text = Path(cmaplan.task_path("pour")).read_text()
+    for old, new in (
+        ("name: pour\n", "name: pour_kept\n"),
+        ("count: 50", "count: 30"),
+        ("success: {measure: in_target, min_beads: 45}", "success: {measure: in_tool, min_beads: 20}"),
+    ):
+        assert old in text
+        text = text.replace(old, new)
+    task = tmp_path / "pour_kept.yaml"
+    task.write_text(text)
+    out = tmp_path / "bench"
+    command = ["bench", "--scenes", str(scenes), "--task", str(task), "--methods", "hybrid", "--workers", "1"]
+    command += ["--time-limit", "3", "--quiet", "--out", str(out)]
+    capsys.readouterr()
+    assert main(command) == 0
+    assert f"cmaplan bench: {task}: 2 scene files in {scenes} x 1 methods" in capsys.readouterr().out
+    records = load_records(out / "runs.jsonl")
+    assert [(r["key"], r["level"], r["scene"]) for r in records] == [
+        ("pour_kept/files/easy_000/hybrid/0", "custom", "easy_000"),
+        ("pour_kept/files/hard/easy_000/hybrid/0", "hard", "hard/easy_000"),
+    ]
+    for r in records:
+        assert (r["task"], r["family"]) == ("pour_kept", "files")
+        assert (r["measure"], r["success_beads"]) == ("in_tool", 20)
+        assert r["scene_file"] == str(scenes / f"{r['scene']}.yaml")
+        assert r["status"] == "solved", r["message"]
+        assert r["beads"]["total"] == 30 and r["delivered"] == r["beads"]["tool"]  # the variant simulated
+    summary = json.loads((out / "summary.json").read_text())
+    assert (summary["task"], summary["family"], summary["measure"]) == ("pour_kept", "files", "in_tool")
+    assert sorted(summary["levels"]) == ["custom", "hard"]
+
+    def no_run(run):
+        raise AssertionError(f"ran {run.key} again")
+
+    monkeypatch.setattr(benchmark, "execute_run", no_run)
+    assert main(command) == 0  # resumed: every run finished
+    assert main([*command[:3], "--methods", "hybrid", "--out", str(out), "--quiet"]) == 1
+    assert "other settings" in capsys.readouterr().err
+
+
+def test_report_shows_each_task_and_family(tmp_path, capsys):
+    records = [
+        make_record("hard", "hybrid", 0, 48, family="scattered"),
+        make_record("hard", "hybrid", 0, 20, family="wall", key="pour/wall/hard/00/hybrid/0"),
+        make_record("custom", "dmp", 0, 8, task="scoop", family="files", key="scoop/files/x/dmp/0"),
+    ]
+    runs = write_records(tmp_path / "runs.jsonl", records)
+    assert main(["report", str(runs)]) == 0
+    table = (tmp_path / "table1.md").read_text()
+    assert [line for line in table.splitlines() if line.startswith("**")] == [
+        "**pour, scattered**",
+        "**pour, wall**",
+        "**scoop, files**",
+    ]
+    assert "| custom |" in table and "beads held by the tool" in table
+    summary = json.loads((tmp_path / "summary.json").read_text())
+    assert [(g["task"], g["family"]) for g in summary["groups"]] == [
+        ("pour", "scattered"),
+        ("pour", "wall"),
+        ("scoop", "files"),
+    ]
+    assert "levels" not in summary and summary["groups"][1]["levels"]["hard"]["hybrid"]["mean_beads"] == 20
 
 
 # -- errors --------------------------------------------------------------------------------------------

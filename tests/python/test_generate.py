@@ -1,4 +1,5 @@
-"""Benchmark scene generation: determinism, clutter growing with the level, free space, valid grasps.
+"""Benchmark scene generation: determinism, clutter growing with the level, free space, valid grasps,
+and the scene families' structures.
 
 Overlaps are checked against a plain reference: points along each footprint's outline and their
 distance to the other shapes, computed from the scene's poses, independently of the generator's own
@@ -14,9 +15,10 @@ import math
 import cmaplan
 import numpy as np
 import pytest
-from cmaplan.generate import LAYOUT, LEVELS, TALL_HEIGHT, generate_scenes, write_scenes
+from cmaplan import generate
+from cmaplan.generate import FAMILIES, LAYOUT, LEVELS, TALL_HEIGHT, generate_scenes, write_scenes
 from cmaplan.planning import build_problem
-from cmaplan.scene import Obstacle, Scene
+from cmaplan.scene import Obstacle, Pose, Scene
 from cmaplan.world import TOOL, tool_shapes
 
 SEED = 11
@@ -252,3 +254,297 @@ def test_an_unreachable_cup_is_reported():
             0,
             base=dataclasses.replace(default, table=dataclasses.replace(default.table, pose=far)),
         )
+
+
+# --------------------------------------------------------------------------------------------------
+# Scene families.
+
+#: The families with structures, the levels their pouring scenes are drawn at here.
+FAMILY_LEVELS = {"wall": ("easy", "hard"), "ring": ("easy", "hard"), "canopy": ("easy", "hard")}
+
+
+def choosing_grasp_rotation(real):
+    """``build_problem`` choosing the grasp's rotation about the cup's axis (what the planning setup does
+    for a tool symmetric about its axis once it no longer keeps the scene's literal tool yaw): the first
+    turn of the scene's tool yaw whose grasp is collision-free. Where the planning setup already chooses
+    it, the literal yaw's setup is collision-free and is returned as it is."""
+
+    def build(scene, demonstration=None, task=None):
+        for turn in (0, 90, -90, 45, -45, 135, -135, 180):
+            pose = scene.tool.pose
+            turned = dataclasses.replace(pose, rpy=(*pose.rpy[:2], pose.rpy[2] + math.radians(turn)))
+            candidate = dataclasses.replace(scene, tool=dataclasses.replace(scene.tool, pose=turned))
+            try:
+                setup = real(candidate, demonstration, task)
+            except ValueError:
+                continue
+            if setup.problem.world.is_valid(setup.problem.start):
+                return setup
+        return real(scene, demonstration, task)
+
+    return build
+
+
+@pytest.fixture(scope="module")
+def family_scenes() -> dict[tuple[str, str], list[Scene]]:
+    return {
+        (family, level): generate_scenes(level, PER_LEVEL, SEED, family=family)
+        for family, levels in FAMILY_LEVELS.items()
+        for level in levels
+    }
+
+
+#: beside_tool pouring scenes drawn here: (level, seed), one scene each (drawing them takes seconds: most
+#: draws of objects around the cup leave no collision-free grasp).
+BESIDE = (("hard", 1), ("medium", 0))
+
+
+@pytest.fixture(scope="module")
+def beside_scenes() -> list[tuple[str, Scene]]:
+    """beside_tool pouring scenes, drawn with the grasp's rotation about the cup's axis chosen."""
+    with pytest.MonkeyPatch.context() as patch:
+        patch.setattr(generate, "build_problem", choosing_grasp_rotation(build_problem))
+        return [(level, generate_scenes(level, 1, seed, family="beside_tool")[0]) for level, seed in BESIDE]
+
+
+def grasp_setup(scene: Scene, rotating: bool = False):
+    setup = (choosing_grasp_rotation(build_problem) if rotating else build_problem)(scene)
+    assert setup.problem.world.is_valid(setup.problem.start)
+    return setup
+
+
+def resting_height(scene: Scene, obstacle: Obstacle) -> float:
+    """Where an obstacle's underside is: on the table, or (a shelf board) on its posts."""
+    if obstacle.name == "shelf":
+        return table_top(scene) + scene.obstacle("shelf_post_1").size[2]
+    return table_top(scene)
+
+
+def check_scene(scene: Scene, level: str, family: str, rotating: bool = False) -> None:
+    """What every generated scene satisfies: on the table, apart, the target's free ring, a valid grasp."""
+    default = cmaplan.load_scene(cmaplan.scene_path(f"{scene.task}_default"))
+    assert scene.robot.urdf == default.robot.urdf and scene.robot.start == "grasp_tool"
+    task = scene.task_definition()
+    layout = LAYOUT | FAMILIES[family]["layout"]
+    bowl, cup = np.array(scene.target.pose.xyz[:2]), np.array(scene.tool.pose.xyz[:2])
+    low, high = layout["tool_from_target"]
+    assert low - 1e-9 <= np.linalg.norm(cup - bowl) <= high + 1e-9
+    free = task.target.footprint_radius() + LEVELS[level]["target_gap"]
+    table = scene.table
+    for i, obstacle in enumerate(scene.obstacles):
+        where = f"{family} {level}: {obstacle.name}"
+        m = obstacle.pose.matrix()
+        assert m[2, 2] == pytest.approx(1.0), where
+        assert m[2, 3] == pytest.approx(resting_height(scene, obstacle) + height(obstacle) / 2), where
+        points = outline(obstacle)
+        assert np.all(np.abs(points - np.array(table.pose.xyz[:2])) <= np.array(table.size[:2]) / 2), where
+        over_target = obstacle.name == "shelf" and distance_to(bowl[None, :], obstacle)[0] == 0.0
+        if not over_target:
+            assert np.linalg.norm(points - bowl, axis=1).min() >= free - 1e-9, where
+        if task.tool.start_height == 0 and not obstacle.name.startswith("beside_"):
+            gap_cup = np.linalg.norm(points - cup, axis=1).min() - task.tool.vessel.radius
+            assert gap_cup >= LAYOUT["tool_gap"] - 1e-9, where
+        for other in scene.obstacles[i + 1 :]:
+            if {obstacle.name, other.name} & {"shelf"} and "shelf_post" in obstacle.name + other.name:
+                continue  # the board rests on its posts
+            gap = min(distance_to(points, other).min(), distance_to(outline(other), obstacle).min())
+            assert gap >= LAYOUT["obstacle_gap"] - 1e-9, f"{where} and {other.name}: gap {gap}"
+    setup = grasp_setup(scene, rotating)
+    np.testing.assert_allclose(
+        (setup.robot.tool_pose(setup.problem.start) @ setup.tool_from_body)[:3, 3],
+        scene.tool.pose.matrix()[:3, 3],
+        atol=1e-4,
+    )
+
+
+def test_family_scenes_are_valid(family_scenes, beside_scenes):
+    for (family, level), found in family_scenes.items():
+        for scene in found:
+            check_scene(scene, level, family)
+    for level, scene in beside_scenes:
+        check_scene(scene, level, "beside_tool", rotating=True)
+
+
+def test_families_are_deterministic_and_differ(family_scenes):
+    again = generate_scenes("hard", PER_LEVEL, SEED, family="wall")
+    assert [s.to_yaml() for s in again] == [s.to_yaml() for s in family_scenes[("wall", "hard")]]
+    texts = {family: family_scenes[(family, "hard")][0].to_yaml() for family in FAMILY_LEVELS}
+    assert len(set(texts.values())) == len(texts)
+    assert generate_scenes("hard", 1, SEED + 1, family="ring")[0].to_yaml() != texts["ring"]
+
+
+def test_the_scattered_family_is_the_default(scenes):
+    explicit = generate_scenes("hard", PER_LEVEL, SEED, family="scattered")
+    assert [s.to_yaml() for s in explicit] == [s.to_yaml() for s in scenes["hard"]]
+
+
+def test_families_keep_fewer_scattered_items(family_scenes):
+    structures = ("wall", "ring_bottle_", "shelf", "beside_", "tall_block")
+    for (family, level), found in family_scenes.items():
+        fraction = FAMILIES[family]["clutter"]
+        low, high = (max(1, round(n * fraction)) for n in LEVELS[level]["obstacles"])
+        for scene in found:
+            scattered = [o for o in scene.obstacles if not o.name.startswith(structures)]
+            assert low <= len(scattered) <= high, (family, level, [o.name for o in scene.obstacles])
+
+
+def segment_points(scene: Scene, n: int = 400) -> np.ndarray:
+    cup, bowl = np.array(scene.tool.pose.xyz[:2]), np.array(scene.target.pose.xyz[:2])
+    return cup + np.linspace(0, 1, n)[:, None] * (bowl - cup)
+
+
+def test_the_wall_stands_across_the_way_roughly_midway(family_scenes):
+    spec = FAMILIES["wall"]["features"]["wall"]
+    for level in FAMILY_LEVELS["wall"]:
+        for scene in family_scenes[("wall", level)]:
+            wall = scene.obstacle("wall")
+            thickness, length, tall = wall.size
+            assert spec["thickness"][0] - 1e-3 <= thickness <= spec["thickness"][1] + 1e-3
+            assert spec["length"][0] - 1e-3 <= length <= spec["length"][1] + 1e-3
+            assert spec["height"][0] - 1e-3 <= tall <= spec["height"][1] + 1e-3
+            # The segment from the cup to the bowl passes through the wall's footprint.
+            assert distance_to(segment_points(scene), wall).min() == 0.0
+            cup, bowl = np.array(scene.tool.pose.xyz[:2]), np.array(scene.target.pose.xyz[:2])
+            along = (np.array(wall.pose.xyz[:2]) - cup) @ (bowl - cup) / np.linalg.norm(bowl - cup) ** 2
+            assert 0.2 <= along <= 0.8, along
+
+
+def ring_gaps(scene: Scene) -> tuple[list[Obstacle], np.ndarray, np.ndarray]:
+    """The ring's bottles by angle about the target, the surface gaps between neighbours (bottle i and
+    i + 1, the last and the first) and the directions of those gaps."""
+    bowl = np.array(scene.target.pose.xyz[:2])
+    bottles = [o for o in scene.obstacles if o.name.startswith("ring_bottle_")]
+    centres = np.array([o.pose.xyz[:2] for o in bottles]) - bowl
+    order = np.argsort(np.arctan2(centres[:, 1], centres[:, 0]))
+    bottles, centres = [bottles[i] for i in order], centres[order]
+    radii = np.array([o.radius for o in bottles])
+    following = np.roll(np.arange(len(bottles)), -1)
+    gaps = np.linalg.norm(centres - centres[following], axis=1) - radii - radii[following]
+    middle = centres + centres[following]
+    return bottles, gaps, np.arctan2(middle[:, 1], middle[:, 0])
+
+
+def test_the_ring_has_exactly_one_gap_wide_enough_for_the_cup(family_scenes):
+    spec = FAMILIES["ring"]["features"]["ring"]
+    promised = 2 * 0.035 + 2 * LAYOUT["tool_gap"]  # the cup's diameter and its clearance on either side
+    offsets = []
+    for level in FAMILY_LEVELS["ring"]:
+        free = 0.08 + LEVELS[level]["target_gap"]  # the bowl's radius and the level's free ring
+        for scene in family_scenes[("ring", level)]:
+            bottles, gaps, directions = ring_gaps(scene)
+            assert spec["count"][0] <= len(bottles) <= spec["count"][1]
+            for bottle in bottles:
+                assert spec["height"][0] - 1e-3 <= bottle.length <= spec["height"][1] + 1e-3
+                assert spec["radius"][0] - 1e-3 <= bottle.radius <= spec["radius"][1] + 1e-3
+            wide = np.flatnonzero(gaps >= promised)
+            assert len(wide) == 1, gaps
+            others = np.delete(gaps, wide)
+            assert others.max() <= promised - spec["narrower"] + 1e-3
+            assert others.min() >= LAYOUT["obstacle_gap"]
+            # Every bottle stands outside the bowl's free ring; no scattered item stands inside the ring.
+            bowl = np.array(scene.target.pose.xyz[:2])
+            reach = max(np.linalg.norm(np.array(b.pose.xyz[:2]) - bowl) + b.radius for b in bottles)
+            for obstacle in scene.obstacles:
+                nearest = np.linalg.norm(outline(obstacle) - bowl, axis=1).min()
+                assert nearest >= free - 1e-9
+                if not obstacle.name.startswith("ring_bottle_"):
+                    assert nearest >= reach
+            tool = np.array(scene.tool.pose.xyz[:2]) - bowl
+            turn = directions[wide[0]] - math.atan2(tool[1], tool[0])
+            offsets.append(abs(math.remainder(turn, 2 * math.pi)))
+    # The gap opens in any direction, not only toward the cup.
+    assert max(offsets) > math.radians(45), offsets
+
+
+def test_the_canopy_leaves_room_for_the_action_above_the_target(family_scenes):
+    spec = FAMILIES["canopy"]["features"]["canopy"]
+    variants = set()
+    for level in FAMILY_LEVELS["canopy"]:
+        free = 0.08 + LEVELS[level]["target_gap"]
+        for scene in family_scenes[("canopy", level)]:
+            board = scene.obstacle("shelf")
+            posts = [scene.obstacle("shelf_post_1"), scene.obstacle("shelf_post_2")]
+            underside = board.pose.xyz[2] - board.size[2] / 2 - table_top(scene)
+            assert all(p.size[2] == pytest.approx(underside) for p in posts)
+            for post in posts:  # each panel stands under the board
+                assert distance_to(outline(post), board).max() < 2e-4  # centres kept to 0.1 mm
+            bowl = np.array(scene.target.pose.xyz[:2])
+            if distance_to(bowl[None, :], board)[0] == 0.0:
+                variants.add("over")
+                assert spec["over_height"][0] - 1e-3 <= underside <= spec["over_height"][1] + 1e-3
+                assert underside >= 0.55 - 1e-3  # the cup pours ~0.33 m above the bowl, the hand above it
+            else:
+                variants.add("beside")
+                assert spec["beside_height"][0] - 1e-3 <= underside <= spec["beside_height"][1] + 1e-3
+                assert np.linalg.norm(outline(board) - bowl, axis=1).min() >= free - 1e-9
+    assert variants == {"over", "beside"}
+
+
+def test_objects_stand_close_beside_the_cup_one_where_the_literal_grasp_comes_from(beside_scenes):
+    spec = FAMILIES["beside_tool"]["features"]["beside_tool"]
+    low, high = spec["gap"]
+    bearing = FAMILIES["beside_tool"]["features"]["block"]["bearing"]
+    for _, scene in beside_scenes:
+        cup = np.array(scene.tool.pose.xyz[:2])
+        task = scene.task_definition()
+        hand = np.linalg.inv(task.tool.grasp.matrix())[:2, 3]  # the hand beside the cup, in its frame
+        towards = scene.tool.pose.matrix()[:2, :2] @ hand
+        beside = [o for o in scene.obstacles if o.name.startswith("beside_")]
+        assert spec["count"][0] <= len(beside) <= spec["count"][1]
+        gaps = [np.linalg.norm(outline(o) - cup, axis=1).min() - task.tool.vessel.radius for o in beside]
+        assert all(low - 1e-3 <= gap <= high + 1e-3 for gap in gaps), gaps
+        assert min(gaps) <= 0.08
+        assert any((np.array(o.pose.xyz[:2]) - cup) @ towards > 0 for o in beside)
+        # The literal grasp is not kept clear of them: it may collide, the grasp chosen about the axis not.
+        block = scene.obstacle("tall_block")
+        assert block.size[2] >= 0.25
+        bowl, base = np.array(scene.target.pose.xyz[:2]), np.array(scene.robot.base_pose.xyz[:2])
+        offset = np.array(block.pose.xyz[:2]) - bowl
+        robot_side = (base - bowl) / np.linalg.norm(base - bowl)
+        assert offset @ robot_side / np.linalg.norm(offset) >= math.cos(bearing) - 1e-3
+
+
+def keeps_the_literal_grasp() -> bool:
+    """Whether build_problem grasps the cup only as the scene's tool yaw says: with a can standing where
+    that grasp comes from, it then finds no collision-free grasp."""
+    (scene,) = generate_scenes("easy", 1, 3)
+    cup = np.array(scene.tool.pose.xyz[:2])
+    side = generate.grasp_direction(scene.task_definition(), scene.tool.pose.rpy[2])
+    centre = cup + (0.035 + 0.05 + 0.03) * np.array([math.cos(side), math.sin(side)])
+    pose = Pose(xyz=(*map(float, centre), 0.06), rpy=(0.0, 0.0, 0.0))
+    can = Obstacle(name="can", type="cylinder", radius=0.03, length=0.12, pose=pose)
+    return not generate._grasp_valid(dataclasses.replace(scene, obstacles=(can,)), None)
+
+
+def test_beside_tool_with_the_planning_setups_own_grasp():
+    if keeps_the_literal_grasp():
+        pytest.skip("build_problem keeps the scene's literal tool yaw (beside_tool pours take a minute)")
+    (scene,) = generate_scenes("hard", 1, 0, family="beside_tool")
+    check_scene(scene, "hard", "beside_tool")
+
+
+@pytest.mark.parametrize("family", ["wall", "ring", "canopy", "beside_tool"])
+def test_scooping_scenes_of_every_family(family):
+    (scene,) = generate_scenes("medium", 1, SEED, task="scoop", family=family)
+    assert scene.task == "scoop"
+    task = scene.task_definition()
+    assert scene.tool.pose.xyz[2] == pytest.approx(table_top(scene) + task.tool.start_height)  # held up
+    check_scene(scene, "medium", family)
+    names = [o.name for o in scene.obstacles]
+    expected = {"wall": "wall", "ring": "ring_bottle_1", "canopy": "shelf", "beside_tool": "tall_block"}
+    assert expected[family] in names
+
+
+def test_unknown_family_is_a_clear_error(tmp_path):
+    message = "unknown scene family 'maze'; expected one of: scattered, wall, ring, canopy, beside_tool"
+    with pytest.raises(ValueError, match=f"^{message}$"):
+        generate_scenes("easy", 1, 0, family="maze")
+    with pytest.raises(ValueError, match="unknown scene family"):
+        write_scenes("easy", 1, 0, tmp_path / "out", family="maze")
+    assert not (tmp_path / "out").exists()
+
+
+def test_write_scenes_names_the_family(family_scenes, tmp_path):
+    paths = write_scenes("easy", PER_LEVEL, SEED, tmp_path, family="ring")
+    assert [p.name for p in paths] == ["easy_ring_000.yaml", "easy_ring_001.yaml"]
+    assert [cmaplan.load_scene(p) for p in paths] == family_scenes[("ring", "easy")]
