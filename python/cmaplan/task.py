@@ -469,6 +469,11 @@ class Delivery(_Schema):
         "while tilted past spill.tilt, the content leaves over the target's opening: the tool's lip (the "
         "lowest point of its rim; inverted, the rim's centre) within the target's radius (vessels only)",
     )
+    margin: float = _field(
+        _NON_NEGATIVE,
+        0.0,
+        "over_opening: how far beyond the target's rim the lip may be [m] (content leaves it moving inward)",
+    )
     lift: bool = _field(
         _Flag(),
         False,
@@ -660,7 +665,7 @@ class TaskDefinition(_Schema):
             rule.rim_centre = (tool_from_body @ np.array([0.0, 0.0, vessel.height, 1.0]))[:3]
             rule.rim_radius = vessel.radius
             rule.opening_centre = (target_pose @ np.array([0.0, 0.0, target.height, 1.0]))[:3]
-            rule.opening_radius = target.radius
+            rule.opening_radius = target.radius + d.margin
         return rule
 
     def tool_from_body(self) -> np.ndarray:

@@ -123,7 +123,8 @@ def _trained(setup) -> _core.CartesianDmp:
 
 def test_delivery_rules_come_from_the_task(pour, scoop):
     rule = pour.problem.delivery
-    assert rule.over_opening and rule.opening_radius == pytest.approx(pour.task.target.vessel.radius)
+    margin = pour.task.delivery.margin
+    assert rule.over_opening and rule.opening_radius == pytest.approx(pour.task.target.vessel.radius + margin)
     spill = pour.task.spill.tilt
     assert spill < rule.min_tilt < math.radians(150)
     lift = scoop.problem.delivery

@@ -254,6 +254,19 @@ CandidateOutcome TransitionSampler::evaluate(const Eigen::VectorXd& q, const Pos
     ++stats_.spills;
     return CandidateOutcome::Spills;
   }
+  // A rollout that does not deliver even where IK would follow all of it is rejected before its
+  // trace (the executed motion is a part of it, checked again below).
+  if (!complete) {
+    const std::string failure = deliveryFailure(problem_.delivery, problem_.upright_axis, problem_.spill_tilt, poses);
+    if (!failure.empty()) {
+      out = TransitionCandidate{};
+      out.q = q;
+      out.goal = goal;
+      out.undelivered = failure;
+      ++stats_.undelivered;
+      return CandidateOutcome::Undelivered;
+    }
+  }
   const IkTrace trace = ik_.trace(poses, q, settings_.trace);
 
   out = TransitionCandidate{};
