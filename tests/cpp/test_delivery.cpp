@@ -1,0 +1,90 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <vector>
+
+#include "cmaplan/planning/transition_sampler.hpp"
+
+namespace cmaplan {
+namespace {
+
+// A cup whose tool frame is its rim centre (rim radius 3.5 cm), poured over a bowl of radius 8 cm
+// standing at the origin (its rim 7 cm high).
+DeliveryRule pourRule() {
+  DeliveryRule rule;
+  rule.min_tilt = 2.0;
+  rule.over_opening = true;
+  rule.rim_radius = 0.035;
+  rule.opening_centre = Eigen::Vector3d(0, 0, 0.07);
+  rule.opening_radius = 0.08;
+  return rule;
+}
+
+// The rim centre at (x, 0, 0.23), the cup's axis tilted by `tilt` about +y (toward the bowl at +x).
+Pose cupAt(double x, double tilt) {
+  Pose pose = Pose::Identity();
+  pose.linear() = Eigen::AngleAxisd(tilt, Eigen::Vector3d::UnitY()).toRotationMatrix();
+  pose.translation() = Eigen::Vector3d(x, 0, 0.23);
+  return pose;
+}
+
+std::vector<Pose> pour(double x, double last_tilt) {
+  std::vector<Pose> poses;
+  for (double tilt = 0; tilt <= last_tilt + 1e-9; tilt += 0.05) poses.push_back(cupAt(x, tilt));
+  return poses;
+}
+
+const double kSpill = M_PI / 4;
+
+TEST(Delivery, APourOverTheBowlDelivers) {
+  EXPECT_EQ(deliveryFailure(pourRule(), Eigen::Vector3d::UnitZ(), kSpill, pour(-0.06, 2.6)), "");
+}
+
+TEST(Delivery, APourThatStopsEarlyDoesNot) {
+  const std::string why = deliveryFailure(pourRule(), Eigen::Vector3d::UnitZ(), kSpill, pour(-0.06, 1.5));
+  EXPECT_NE(why.find("tilts the tool at most 86 degrees"), std::string::npos) << why;
+}
+
+TEST(Delivery, APourBesideTheBowlDoesNot) {
+  const std::string why = deliveryFailure(pourRule(), Eigen::Vector3d::UnitZ(), kSpill, pour(-0.16, 2.6));
+  EXPECT_NE(why.find("content leaving"), std::string::npos) << why;
+}
+
+TEST(Delivery, TheLipIsTheLowestRimPointUpToAQuarterTurnThenTheMouth) {
+  DeliveryRule rule = pourRule();
+  rule.min_tilt = 0;
+  // At 60 degrees the lip is 3.5 cm cos(60) = 1.75 cm ahead of the rim centre: a centre 9 cm out has
+  // its lip 7.25 cm out, inside the bowl.
+  EXPECT_EQ(deliveryFailure(rule, Eigen::Vector3d::UnitZ(), kSpill, {cupAt(-0.09, M_PI / 3)}), "");
+  // Inverted, the content falls from the mouth: a centre 9 cm out misses.
+  EXPECT_NE(deliveryFailure(rule, Eigen::Vector3d::UnitZ(), kSpill, {cupAt(-0.09, 2.2)}), "");
+  // Upright it never pours, wherever it is.
+  EXPECT_EQ(deliveryFailure(rule, Eigen::Vector3d::UnitZ(), kSpill, {cupAt(-0.50, 0.2)}), "");
+}
+
+TEST(Delivery, ALiftMustReachItsHeightLevel) {
+  DeliveryRule rule;
+  rule.lift_height = 0.2;
+  rule.lift_max_tilt = 0.35;
+  Pose low = Pose::Identity(), high_tilted = Pose::Identity(), high = Pose::Identity();
+  low.translation().z() = 0.1;
+  high_tilted.translation().z() = 0.25;
+  high_tilted.linear() = Eigen::AngleAxisd(0.6, Eigen::Vector3d::UnitY()).toRotationMatrix();
+  high.translation().z() = 0.25;
+  EXPECT_NE(deliveryFailure(rule, Eigen::Vector3d::UnitZ(), M_PI, {low, high_tilted}).find("never lifts"),
+            std::string::npos);
+  EXPECT_EQ(deliveryFailure(rule, Eigen::Vector3d::UnitZ(), M_PI, {low, high}), "");
+}
+
+TEST(Delivery, RulesOutOfRangeAreRefused) {
+  DeliveryRule rule = pourRule();
+  rule.opening_radius = 0;
+  EXPECT_THROW(checkDeliveryRule(rule), std::invalid_argument);
+  rule = pourRule();
+  rule.min_tilt = 4.0;
+  EXPECT_THROW(checkDeliveryRule(rule), std::invalid_argument);
+  EXPECT_NO_THROW(checkDeliveryRule(DeliveryRule{}));
+}
+
+}  // namespace
+}  // namespace cmaplan
