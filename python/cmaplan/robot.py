@@ -17,7 +17,6 @@ strict in the manner of scene files: unknown keys and wrong types are errors nam
 
 from __future__ import annotations
 
-import functools
 from dataclasses import dataclass
 from importlib import resources
 from pathlib import Path
@@ -29,10 +28,9 @@ from . import _core
 from .scene import (
     Scene,
     SceneError,
-    _check_file,
+    _cached_reader,
     _check_top_level,
     _field,
-    _read_text,
     _Schema,
     _Spec,
     _Text,
@@ -111,15 +109,12 @@ def parse_robot_description(text: str, source: str = "<string>") -> RobotDescrip
 
 def load_robot_description(path: str | Path) -> RobotDescription:
     """Read a robot description file (cached by path and modification time)."""
-    path = Path(path)
-    _check_file(path, "robot description", SceneError)
-    resolved = path.resolve()
-    return _load_cached(str(resolved), resolved.stat().st_mtime_ns, str(path))
+    return _read_description(path)
 
 
-@functools.lru_cache(maxsize=16)
-def _load_cached(resolved: str, mtime_ns: int, shown: str) -> RobotDescription:
-    return parse_robot_description(_read_text(Path(resolved), shown, SceneError), shown)
+_read_description = _cached_reader(
+    "robot description", SceneError, lambda text, shown, folder: parse_robot_description(text, shown)
+)
 
 
 def description_path(scene: Scene) -> Path:

@@ -17,6 +17,7 @@ the file and the place in the document, e.g.
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
 import os
 import re
@@ -721,6 +722,23 @@ def _check_file(path: Path, kind: str, error: type[SceneError]) -> None:
         raise FileNotFoundError(f"{kind} file not found: {path}")
     if not path.is_file():
         raise error(f"expected a {kind} file, got a directory", source=str(path))
+
+
+def _cached_reader(kind: str, error: type[SceneError], parse, size: int = 32):
+    """A reader of ``kind`` files: ``parse(text, shown_name, folder)`` once per path and modification
+    time; a missing file is a FileNotFoundError, a directory or non-UTF-8 text an ``error``."""
+
+    @functools.lru_cache(maxsize=size)
+    def cached(resolved: str, mtime_ns: int, shown: str):
+        return parse(_read_text(Path(resolved), shown, error), shown, Path(resolved).parent)
+
+    def read(path: str | os.PathLike):
+        path = Path(path)
+        _check_file(path, kind, error)
+        resolved = path.resolve()
+        return cached(str(resolved), resolved.stat().st_mtime_ns, str(path))
+
+    return read
 
 
 def _read_text(path: Path, source: str, error: type[SceneError]) -> str:

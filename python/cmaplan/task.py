@@ -21,7 +21,6 @@ required keys, wrong types and out-of-range values are errors that name the file
 
 from __future__ import annotations
 
-import functools
 import math
 import os
 from dataclasses import dataclass, field
@@ -35,7 +34,7 @@ from .scene import (
     _POSITIVE,
     Pose,
     SceneError,
-    _check_file,
+    _cached_reader,
     _check_top_level,
     _field,
     _Integer,
@@ -44,7 +43,6 @@ from .scene import (
     _Nested,
     _Number,
     _Overrides,
-    _read_text,
     _Schema,
     _shipped_names,
     _shipped_path,
@@ -731,16 +729,10 @@ def load_task(path: str | os.PathLike) -> TaskDefinition:
     TaskError
         (a ValueError) for anything else wrong, naming the file and the place in the document.
     """
-    path = Path(path)
-    _check_file(path, "task", TaskError)
-    resolved = path.resolve()
-    return _load_cached(str(resolved), resolved.stat().st_mtime_ns, str(path))
+    return _read_task(path)
 
 
-@functools.lru_cache(maxsize=32)
-def _load_cached(resolved: str, mtime_ns: int, shown: str) -> TaskDefinition:
-    text = _read_text(Path(resolved), shown, TaskError)
-    return parse_task(text, source=shown, base_dir=Path(resolved).parent)
+_read_task = _cached_reader("task", TaskError, lambda text, shown, folder: parse_task(text, shown, folder))
 
 
 def shipped_tasks() -> list:
