@@ -21,7 +21,7 @@ from . import _core
 from .grasp import Grasp, select_grasp
 from .robot import robot_description
 from .scene import Placement, Pose, Scene
-from .task import TaskDefinition
+from .task import TaskDefinition, TaskError
 from .world import TOOL, collision_world, translation
 
 METHODS = ("hybrid", "dmp")
@@ -161,7 +161,14 @@ def build_problem(
     target = scene.target.pose.matrix()
     final = demo.poses[-1]
     goal_region = task.goal_region(target, final)
-    transition_region = task.transition.tsr(target)
+    transition_region = task.transition.tsr(target, float(demo.poses[0][2, 3]))
+    lowest = task.transition.lowest(float(demo.poses[0][2, 3]))
+    if not task.target.tool_contact and lowest <= task.target.height():
+        raise TaskError(
+            f"the transition region's lowest z {lowest:.3f} m (about the demonstration's start) is not "
+            f"above the {task.target.name} ({task.target.height()!r} m high)",
+            ("transition", "bounds", "z"),
+        )
 
     grasp = None
     if isinstance(scene.robot.start, str):

@@ -378,6 +378,12 @@ class Region(_Schema):
     frame: Pose = _field(_Nested(Pose), _IDENTITY, "the region's frame w in the target's frame")
     offset: Pose = _field(_Nested(Pose), _IDENTITY, "the tool frame in w when the displacement is zero")
     bounds: tuple[tuple[str, float, float], ...] = _field(_Bounds(), doc="ranges by coordinate [m, rad]")
+    height_from_demonstration: bool = _field(
+        _Flag(),
+        False,
+        "the z range is about the demonstration's start height rather than the target (for a "
+        "generalisation that keeps demonstrated heights: a DMP carries a start's offset far into its motion)",
+    )
 
     def _check(self) -> None:
         rows = _ROWS[self.coordinates]
@@ -399,19 +405,24 @@ class Region(_Schema):
             b[rows.index(name)] = (low, high)
         return b
 
-    def tsr(self, target_pose: np.ndarray) -> _core.TaskSpaceRegion:
+    def tsr(self, target_pose: np.ndarray, demonstration_start: float = 0.0) -> _core.TaskSpaceRegion:
+        """The region at a target; ``demonstration_start`` is the demonstration's start height in the
+        target's frame (used by ``height_from_demonstration``)."""
+        frame = self.frame.matrix()
+        if self.height_from_demonstration:
+            frame[2, 3] += demonstration_start
         coordinates = (
             _core.TsrCoordinates.CYLINDRICAL
             if self.coordinates == "cylindrical"
             else _core.TsrCoordinates.CARTESIAN
         )
-        return _core.TaskSpaceRegion(
-            target_pose @ self.frame.matrix(), self.offset.matrix(), self.bounds_matrix(), coordinates
-        )
+        offset, bounds = self.offset.matrix(), self.bounds_matrix()
+        return _core.TaskSpaceRegion(target_pose @ frame, offset, bounds, coordinates)
 
-    def lowest(self) -> float:
+    def lowest(self, demonstration_start: float = 0.0) -> float:
         """The region's lowest z in the target frame (for a level region frame)."""
-        return float(self.frame.matrix()[2, 3] + self.bounds_matrix()[2, 0])
+        start = demonstration_start if self.height_from_demonstration else 0.0
+        return float(self.frame.matrix()[2, 3] + start + self.bounds_matrix()[2, 0])
 
 
 @dataclass(frozen=True)
@@ -584,7 +595,8 @@ class TaskDefinition(_Schema):
                     f"([-pi, pi]), got [{yaw[0]!r}, {yaw[1]!r}]",
                     ("transition", "bounds", "yaw"),
                 )
-        if not self.target.tool_contact and self.transition.lowest() <= self.target.height():
+        relative = self.transition.height_from_demonstration  # checked where the demonstration is read
+        if not self.target.tool_contact and not relative and self.transition.lowest() <= self.target.height():
             raise SceneError(
                 f"the transition region's lowest z {self.transition.lowest()!r} m is not above the "
                 f"{self.target.name} ({self.target.height()!r} m high), which the tool may not touch",

@@ -210,3 +210,17 @@ def test_a_sideways_pour_keeps_its_lean_and_offset_relative_to_the_approach(pour
     sideways = _core.Demonstration(demo.t, poses)
     setup = build_problem(pour.scene, demonstration=sideways, task=pour.task)
     assert setup.problem.goal_lean_angle == pytest.approx(math.pi / 2, abs=0.05)
+
+
+def test_scoop_transitions_start_at_the_demonstrations_height():
+    from pathlib import Path
+
+    variants = Path(__file__).resolve().parents[2] / "bench" / "variants"
+    shipped = cmaplan.load_task(cmaplan.task_path("scoop"))
+    low = cmaplan.load_task(variants / "scoop_low_start.yaml")
+    assert shipped.transition.height_from_demonstration
+    start = float(low.load_demonstration().poses[0][2, 3])
+    assert start == pytest.approx(0.10, abs=0.005)
+    assert low.transition.lowest(start) == pytest.approx(start - 0.005)
+    shipped_start = float(shipped.load_demonstration().poses[0][2, 3])
+    assert shipped.transition.lowest(shipped_start) == pytest.approx(0.155, abs=0.002)  # as before

@@ -50,10 +50,13 @@ heading_axis: [1.0, 0.0, 0.0]      # the scoop points toward the plate and drags
 # Transition poses: level beside the plate at the demonstration's starting height, pointing at it.
 transition:
   coordinates: cylindrical
+  # Heights about the demonstration's start (0.16 m for the shipped one): the scoop's dip is replayed at
+  # the demonstrated heights, and a start at another height would carry its offset into the dip.
+  height_from_demonstration: true
   bounds:
     radius: [0.18, 0.30]
     azimuth: [-3.141592653589793, 3.141592653589793]
-    z: [0.155, 0.165]
+    z: [-0.005, 0.005]
     roll: [-0.05, 0.05]
     pitch: [-0.05, 0.05]
     yaw: [-3.141592653589793, 3.141592653589793]
