@@ -180,6 +180,9 @@ void exposeWorld(py::module_& m) {
           }),
           py::arg("robot"), py::arg("settings") = py::none(),
           "Raises ValueError when a link has mesh collision geometry (primitives are needed).")
+      .def(
+          "copy", [](const CollisionWorld& w) { return CollisionWorld(w); },
+          "An independent copy (obstacles, attached objects, allowed-collision matrix), without rebuilding it.")
       .def_property_readonly("robot", &CollisionWorld::robot)
       .def_property_readonly("body_names", &CollisionWorld::bodyNames, "Links, attached objects, obstacles.")
       .def_property_readonly("obstacle_names",

@@ -498,6 +498,10 @@ class CollisionWorld:
         list of (str, str)
             (moving body, other body): a link or attached object, then an obstacle, link or attached object.
         """
+    def copy(self) -> CollisionWorld:
+        """
+        An independent copy (obstacles, attached objects, allowed-collision matrix), without rebuilding it.
+        """
     def detach(self, name: str) -> None:
         ...
     def detach_all(self) -> None:

@@ -21,7 +21,7 @@ from . import _core
 from .grasp import Grasp, select_grasp
 from .robot import robot_description
 from .scene import Placement, Pose, Scene
-from .task import TaskDefinition, TaskError
+from .task import TaskDefinition
 from .world import TOOL, collision_world, translation
 
 METHODS = ("hybrid", "dmp")
@@ -116,7 +116,7 @@ def start_grasp(
     """The start grasp of a ``robot.start: grasp_tool`` scene (see :mod:`cmaplan.grasp`)."""
     # Clearance from the clutter and the target: the tool rests on the table and the hand reaches
     # down to it (the table is still checked for collision, in `world`).
-    clearance_world = collision_world(scene, robot, tool_from_body, task)
+    clearance_world = world.copy()
     for body in (TOOL, *robot.link_names):
         clearance_world.allow_collision(body, "table")
     upright = np.linalg.inv(tool_from_body)[:3, :3] @ np.asarray(task.upright_axis)  # in the body frame
@@ -161,14 +161,9 @@ def build_problem(
     target = scene.target.pose.matrix()
     final = demo.poses[-1]
     goal_region = task.goal_region(target, final)
-    transition_region = task.transition.tsr(target, float(demo.poses[0][2, 3]))
-    lowest = task.transition.lowest(float(demo.poses[0][2, 3]))
-    if not task.target.tool_contact and lowest <= task.target.height():
-        raise TaskError(
-            f"the transition region's lowest z {lowest:.3f} m (about the demonstration's start) is not "
-            f"above the {task.target.name} ({task.target.height()!r} m high)",
-            ("transition", "bounds", "z"),
-        )
+    demonstration_start = float(demo.poses[0][2, 3])
+    task.check_transition_height(demonstration_start)
+    transition_region = task.transition.tsr(target, demonstration_start)
 
     grasp = None
     if isinstance(scene.robot.start, str):

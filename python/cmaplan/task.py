@@ -595,13 +595,8 @@ class TaskDefinition(_Schema):
                     f"([-pi, pi]), got [{yaw[0]!r}, {yaw[1]!r}]",
                     ("transition", "bounds", "yaw"),
                 )
-        relative = self.transition.height_from_demonstration  # checked where the demonstration is read
-        if not self.target.tool_contact and not relative and self.transition.lowest() <= self.target.height():
-            raise SceneError(
-                f"the transition region's lowest z {self.transition.lowest()!r} m is not above the "
-                f"{self.target.name} ({self.target.height()!r} m high), which the tool may not touch",
-                ("transition", "bounds", "z"),
-            )
+        if not self.transition.height_from_demonstration:  # else checked where the demonstration is read
+            self.check_transition_height()
         try:
             self.score_settings()
         except ValueError as error:
@@ -653,6 +648,19 @@ class TaskDefinition(_Schema):
                 raise ValueError(f"{name}: expected {expected}, got {value!r}")
             setattr(settings, name, value)
         return settings
+
+    def check_transition_height(self, demonstration_start: float = 0.0) -> None:
+        """A TaskError unless the transition region stays above a target the tool may not touch;
+        ``demonstration_start`` places a ``height_from_demonstration`` region."""
+        lowest = self.transition.lowest(demonstration_start)
+        if self.target.tool_contact or lowest > self.target.height():
+            return
+        about = " (about the demonstration's start)" if self.transition.height_from_demonstration else ""
+        raise TaskError(
+            f"the transition region's lowest z {lowest!r} m{about} is not above the "
+            f"{self.target.name} ({self.target.height()!r} m high), which the tool may not touch",
+            ("transition", "bounds", "z"),
+        )
 
     def delivery_rule(
         self, target_pose: np.ndarray, table_top: float, demonstration_tilt: float

@@ -76,43 +76,14 @@ def test_a_plan_whose_trace_stops_before_the_pour_is_rejected(pour):
     # Rollouts whose executed part does not pour are counted and never returned.
     assert result.stats["rollouts_undelivered"] >= 0
     # A rule that asks for more tilt than any rollout reaches: nothing is solved, and the message says why.
-    problem = pour.problem
-    rule = problem.delivery
-    rule.min_tilt = math.pi
-    strict = dataclasses.replace(pour, problem=_replace_delivery(pour, rule))
+    task = pour.task
+    strict_task = dataclasses.replace(task, delivery=dataclasses.replace(task.delivery, tilt=math.pi))
+    strict = build_problem(cmaplan.load_scene(cmaplan.scene_path("pour_default")), task=strict_task)
+    assert strict.problem.delivery.min_tilt == math.pi
     failed = plan(strict, "hybrid", seed=0, time_limit=0.0, settings=bounded(300))
     assert not failed.solved
     assert failed.stats["rollouts_undelivered"] > 0
     assert failed.stats["rollouts_accepted"] == 0
-
-
-def _replace_delivery(setup, rule) -> _core.MotorActionProblem:
-    p = setup.problem
-    return _core.MotorActionProblem(
-        robot=p.robot,
-        world=p.world,
-        potential=_core.ObstaclePotential(
-            [
-                ("box", np.asarray(o.size), o.pose.matrix())
-                if o.type == "box"
-                else ("cylinder", np.array([o.radius, o.length]), o.pose.matrix())
-                for o in setup.scene.obstacles
-            ]
-        ),
-        control_points=np.array([*setup.task.tool.control_points, np.linalg.inv(setup.robot.tool)[:3, 3]]),
-        dmp=_trained(setup),
-        transition_region=setup.task.transition.tsr(setup.scene.target.pose.matrix()),
-        goal_region=setup.task.goal_region(setup.scene.target.pose.matrix(), setup.demonstration.poses[-1]),
-        nominal_goal=p.nominal_goal,
-        start=p.start,
-        upright_axis=p.upright_axis,
-        spill_radius=p.spill_radius,
-        spill_tilt=p.spill_tilt,
-        goal_approach_offset=p.goal_approach_offset,
-        goal_lateral_offset=p.goal_lateral_offset,
-        goal_lean_angle=p.goal_lean_angle,
-        delivery=rule,
-    )
 
 
 def _trained(setup) -> _core.CartesianDmp:

@@ -246,11 +246,11 @@ CandidateOutcome TransitionSampler::evaluate(const Eigen::VectorXd& q, const Pos
     poses.push_back(rollout_.poses[n - 1]);
     times.push_back(rollout_.times[n - 1]);
   }
+  out = TransitionCandidate{};
+  out.q = q;
+  out.goal = goal;
   const bool spilling = spills(rollout_.poses, goal);
   if (spilling && !complete) {
-    out = TransitionCandidate{};
-    out.q = q;
-    out.goal = goal;
     ++stats_.spills;
     return CandidateOutcome::Spills;
   }
@@ -259,9 +259,6 @@ CandidateOutcome TransitionSampler::evaluate(const Eigen::VectorXd& q, const Pos
   if (!complete) {
     const std::string failure = deliveryFailure(problem_.delivery, problem_.upright_axis, problem_.spill_tilt, poses);
     if (!failure.empty()) {
-      out = TransitionCandidate{};
-      out.q = q;
-      out.goal = goal;
       out.undelivered = failure;
       ++stats_.undelivered;
       return CandidateOutcome::Undelivered;
@@ -269,9 +266,6 @@ CandidateOutcome TransitionSampler::evaluate(const Eigen::VectorXd& q, const Pos
   }
   const IkTrace trace = ik_.trace(poses, q, settings_.trace);
 
-  out = TransitionCandidate{};
-  out.q = q;
-  out.goal = goal;
   out.times.push_back(0.0);
   out.poses.push_back(start);
   out.trace.push_back(q);
