@@ -111,6 +111,29 @@ TEST(IkTrace, StopsAtTheFirstUnreachableWaypoint) {
   EXPECT_NEAR(t.completion, 10.0 / 12.0, 1e-12);
 }
 
+TEST(IkTrace, StopsWhereTheStepCheckRefusesEverySolution) {
+  const RobotModel robot = RobotModel::builtin("panda");
+  Eigen::VectorXd q0(7);
+  q0 << 0.0, -0.4, 0.0, -2.2, 0.0, 1.8, 0.8;
+  IkSolver solver(robot, countBounded(1));
+  const auto poses = straightLine(robot.toolPose(q0), Eigen::Vector3d(0.0, 0.2, 0.0), 20);
+  // A wall at y = y0 + 0.095 that the tool may not pass (as a collision check would refuse it).
+  const double wall = robot.toolPose(q0).translation().y() + 0.095;
+  int calls = 0;
+  const TraceStepCheck before_wall = [&](const Eigen::VectorXd& from, const Eigen::VectorXd& to) {
+    ++calls;
+    EXPECT_EQ(from.size(), 7);
+    return robot.toolPose(to).translation().y() < wall;
+  };
+  const IkTrace t = solver.trace(poses, q0, IkTraceSettings{.max_joint_jump = 0.2}, before_wall);
+  EXPECT_EQ(t.traced, 9);  // waypoint 10 lies beyond the wall, every retry of it refused
+  EXPECT_TRUE(t.blocked);
+  EXPECT_GE(calls, 10);
+  const IkTrace free = solver.trace(poses, q0, IkTraceSettings{.max_joint_jump = 0.2});
+  EXPECT_EQ(free.traced, 20);
+  EXPECT_FALSE(free.blocked);
+}
+
 TEST(IkTrace, ReportsTheJumpBoundAsADiscontinuity) {
   const RobotModel robot = RobotModel::builtin("panda");
   Eigen::VectorXd q0(7), q1(7);

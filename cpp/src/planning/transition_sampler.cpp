@@ -264,7 +264,12 @@ CandidateOutcome TransitionSampler::evaluate(const Eigen::VectorXd& q, const Pos
       return CandidateOutcome::Undelivered;
     }
   }
-  const IkTrace trace = ik_.trace(poses, q, settings_.trace);
+  // IsValid of Algorithm 2, checked as the trace goes: the motion the robot would execute, with the
+  // held object, collision-free. A collision ends the executed motion where it would begin.
+  const auto collision_free = [&](const Eigen::VectorXd& from, const Eigen::VectorXd& to) {
+    return problem_.world.isMotionValid(from, to, settings_.trace_resolution);
+  };
+  const IkTrace trace = ik_.trace(poses, q, settings_.trace, collision_free);
 
   out.times.push_back(0.0);
   out.poses.push_back(start);
@@ -275,11 +280,12 @@ CandidateOutcome TransitionSampler::evaluate(const Eigen::VectorXd& q, const Pos
     out.trace.push_back(trace.path[i]);
   }
   out.score = scoreRollout(out.poses, goal, template_.poses, dmp_.demonstrationGoal(), trace, settings_.score);
-  // IsValid of Algorithm 2: the motion the robot would execute, with the held object, collision-free.
-  for (size_t i = 1; i < out.trace.size(); ++i) {
-    if (!problem_.world.isMotionValid(out.trace[i - 1], out.trace[i], settings_.trace_resolution)) {
+  if (trace.blocked) {
+    ++stats_.rollout_invalid;
+    // The DMP alone has no other motion: its collision is its failure. A transition's executed motion
+    // is the part before the collision, judged below (completion, delivery) like any other trace.
+    if (complete) {
       out.score.accepted = false;
-      ++stats_.rollout_invalid;
       return CandidateOutcome::RolloutInvalid;
     }
   }

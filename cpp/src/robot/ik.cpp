@@ -166,7 +166,8 @@ IkResult IkSolver::solve(const Pose& target, const Eigen::VectorXd& seed) {
   return result;
 }
 
-IkTrace IkSolver::trace(const std::vector<Pose>& poses, const Eigen::VectorXd& seed, const IkTraceSettings& ts) {
+IkTrace IkSolver::trace(const std::vector<Pose>& poses, const Eigen::VectorXd& seed, const IkTraceSettings& ts,
+                        const TraceStepCheck& step_allowed) {
   robot_.checkConfiguration(seed, "IK trace seed");
   require(ts.max_joint_jump > 0, "IkTraceSettings.max_joint_jump: expected > 0");
   require(ts.local_restarts >= 0, "IkTraceSettings.local_restarts: expected >= 0");
@@ -176,7 +177,7 @@ IkTrace IkSolver::trace(const std::vector<Pose>& poses, const Eigen::VectorXd& s
   Eigen::VectorXd previous = seed;
   for (const Pose& pose : poses) {
     require(pose.matrix().allFinite(), "IK trace: expected finite poses, got NaN or infinity");
-    bool reached = false;
+    bool reached = false, refused = false;
     Eigen::VectorXd q = previous;
     for (int attempt = 0; attempt <= ts.local_restarts && !reached; ++attempt) {
       if (attempt > 0) {
@@ -187,8 +188,15 @@ IkTrace IkSolver::trace(const std::vector<Pose>& poses, const Eigen::VectorXd& s
       int iterations = 0;
       if (!descend(pose, q, settings_.max_iterations, pos_err, rot_err, iterations)) continue;
       reached = (q - previous).cwiseAbs().maxCoeff() <= ts.max_joint_jump;
+      if (reached && step_allowed && !step_allowed(previous, q)) {
+        reached = false;
+        refused = true;
+      }
     }
-    if (!reached) break;
+    if (!reached) {
+      out.blocked = refused;
+      break;
+    }
     out.max_jump = std::max(out.max_jump, (q - previous).cwiseAbs().maxCoeff());
     out.path.push_back(q);
     previous = q;

@@ -135,6 +135,8 @@ struct TransitionCandidate {
   long id = 0;
 };
 
+/// Counts of the sampler's outcomes; `rollout_invalid` counts the IK traces that a collision cut
+/// short (the candidate goes on with the part before it; the DMP baseline fails).
 struct TransitionSamplerStats {
   long draws = 0, no_ik = 0, start_invalid = 0, rollout_invalid = 0, spills = 0, goal_missed = 0, below_threshold = 0,
        undelivered = 0, accepted = 0;

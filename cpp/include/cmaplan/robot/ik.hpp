@@ -10,6 +10,7 @@
 
 #include <Eigen/Core>
 #include <cstdint>
+#include <functional>
 #include <random>
 #include <vector>
 
@@ -50,7 +51,12 @@ struct IkTrace {
   int traced = 0;                     ///< waypoints traced before the first failure
   double completion = 0;              ///< traced / waypoints, in [0, 1]
   double max_jump = 0;                ///< largest joint jump between consecutive traced entries (incl. seed)
+  bool blocked = false;               ///< the trace stopped where every solution's step was refused
 };
+
+/// Whether a trace may step from one configuration to the next (for instance: the motion is
+/// collision-free). The trace tries its other solutions for a waypoint when a step is refused.
+using TraceStepCheck = std::function<bool(const Eigen::VectorXd& from, const Eigen::VectorXd& to)>;
 
 class IkSolver {
  public:
@@ -66,8 +72,10 @@ class IkSolver {
   IkResult solve(const Pose& target, const Eigen::VectorXd& seed);
 
   /// Follows `poses` in order, each waypoint seeded with the previous solution, stopping at the
-  /// first waypoint that cannot be reached within the joint-jump bound.
-  IkTrace trace(const std::vector<Pose>& poses, const Eigen::VectorXd& seed, const IkTraceSettings& trace = {});
+  /// first waypoint that cannot be reached within the joint-jump bound (or, when `step_allowed` is
+  /// given, by a step it allows).
+  IkTrace trace(const std::vector<Pose>& poses, const Eigen::VectorXd& seed, const IkTraceSettings& trace = {},
+                const TraceStepCheck& step_allowed = {});
 
   /// A configuration drawn uniformly within the joint limits.
   Eigen::VectorXd randomConfiguration();
