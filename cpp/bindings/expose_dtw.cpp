@@ -206,7 +206,10 @@ void exposeSimilarity(py::module_& m) {
       .value("TRANSLATION_2D", FeatureSet::Translation2d,
              "radial horizontal distance from the goal, height relative to the goal (the paper's text)")
       .value("ORIENTATION_AWARE", FeatureSet::OrientationAware,
-             "squared planar distance and height relative to the final point, quaternion (the authors' code)");
+             "squared planar distance and height relative to the final point, quaternion (the authors' code)")
+      .value("SHAPE", FeatureSet::Shape,
+             "planar distance and height relative to the final point over the motion's extent, quaternion or "
+             "symmetry axis (the default)");
   py::enum_<DtwMethod>(m, "DtwMethod", "Exact (optionally banded) DTW or FastDTW.")
       .value("EXACT", DtwMethod::Exact)
       .value("FASTDTW", DtwMethod::FastDtw);
@@ -215,18 +218,26 @@ void exposeSimilarity(py::module_& m) {
         c.def_readwrite("features", &SimilaritySettings::features)
             .def_readwrite("downsample", &SimilaritySettings::downsample,
                            "keep every k-th pose; 0: 1 for TRANSLATION_2D, 8 for "
-                           "ORIENTATION_AWARE")
+                           "ORIENTATION_AWARE and SHAPE")
+            .def_readwrite("symmetry_axis", &SimilaritySettings::symmetry_axis,
+                           "SHAPE: a tool-frame axis the tool is symmetric about, or zero")
             .def_readwrite("method", &SimilaritySettings::method)
             .def_readwrite("window", &SimilaritySettings::window, "EXACT: Sakoe-Chiba half-width in samples; < 0: none")
             .def_readwrite("radius", &SimilaritySettings::radius, "FASTDTW radius");
       });
   m.def(
       "similarity_features",
-      [](const py::object& poses, const py::object& goal, FeatureSet features, int downsample) {
-        return similarityFeatures(posesArg(poses, "poses"), poseArg(goal, "goal"), features, downsample);
+      [](const py::object& poses, const py::object& goal, FeatureSet features, int downsample,
+         const py::object& symmetry_axis) {
+        SimilaritySettings s;
+        s.features = features;
+        s.downsample = downsample;
+        if (!symmetry_axis.is_none()) s.symmetry_axis = vectorArg(symmetry_axis, 3, "symmetry_axis");
+        return similarityFeatures(posesArg(poses, "poses"), poseArg(goal, "goal"), s);
       },
-      py::arg("poses"), py::arg("goal"), py::arg("features") = FeatureSet::OrientationAware, py::arg("downsample") = 0,
-      R"doc(Min-max normalised similarity features of a tool-pose trajectory.
+      py::arg("poses"), py::arg("goal"), py::arg("features") = FeatureSet::Shape, py::arg("downsample") = 0,
+      py::arg("symmetry_axis") = py::none(),
+      R"doc(Similarity features of a tool-pose trajectory.
 
 Parameters
 ----------
@@ -236,11 +247,14 @@ goal : array_like, shape (4, 4)
 features : FeatureSet
 downsample : int
     Keep every k-th pose and the last; 0: the feature set's default (1 or 8).
+symmetry_axis : array_like, shape (3,), optional
+    SHAPE: the tool-frame axis the tool is symmetric about (its direction replaces the quaternion).
 
 Returns
 -------
 ndarray, shape (n_kept, k)
-    k = 2 or 6, every column in [0, 1] (a constant column is 0).
+    TRANSLATION_2D: k = 2, ORIENTATION_AWARE: k = 6, min-max normalised (every column in [0, 1], a
+    constant column 0); SHAPE: k = 6, or 5 with a symmetry axis, positions over the motion's extent.
 )doc");
   m.def(
       "similarity_cost",

@@ -38,6 +38,7 @@ py::dict statsDict(const PlanStats& s) {
   d["rollouts_below_threshold"] = s.sampler.below_threshold;
   d["rollouts_undelivered"] = s.sampler.undelivered;
   d["region_relaxations"] = s.sampler.relaxations;
+  d["similarity_reference"] = s.sampler.reference_distance;
   d["sampling_seconds"] = s.sampling_seconds;
   d["tree_seconds"] = s.tree_seconds;
   d["total_seconds"] = s.total_seconds;
@@ -58,6 +59,8 @@ void exposeScoring(py::module_& m) {
                                     .def_readwrite("min_completion", &ScoreSettings::min_completion)
                                     .def_readwrite("min_distance", &ScoreSettings::min_distance)
                                     .def_readwrite("min_jump", &ScoreSettings::min_jump)
+                                    .def_readwrite("reference_distance", &ScoreSettings::reference_distance,
+                                                   "D's unit: W takes w1 * reference_distance / D")
                                     .def_readwrite("similarity", &ScoreSettings::similarity);
                               });
   py::class_<ScoreParts>(m, "ScoreParts")
@@ -193,7 +196,10 @@ void exposePlanner(py::module_& m) {
             .def_readwrite("max_relaxations", &TransitionSamplerSettings::max_relaxations)
             .def_readwrite("align_goal_yaw", &TransitionSamplerSettings::align_goal_yaw)
             .def_readwrite("goal_position_tolerance", &TransitionSamplerSettings::goal_position_tolerance, "[m]")
-            .def_readwrite("goal_angle_tolerance", &TransitionSamplerSettings::goal_angle_tolerance, "[rad]");
+            .def_readwrite("goal_angle_tolerance", &TransitionSamplerSettings::goal_angle_tolerance, "[rad]")
+            .def_readwrite("relative_similarity", &TransitionSamplerSettings::relative_similarity,
+                           "D in units of the demonstration's own obstacle-free reproductions")
+            .def_readwrite("reference_rollouts", &TransitionSamplerSettings::reference_rollouts);
       });
   bindSettings<HybridPlannerSettings>(
       m, "HybridPlannerSettings", "Limits, tree and heap parameters of the hybrid planner.", [](auto& c) {

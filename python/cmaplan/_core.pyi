@@ -620,8 +620,11 @@ class FeatureSet:
       TRANSLATION_2D : radial horizontal distance from the goal, height relative to the goal (the paper's text)
     
       ORIENTATION_AWARE : squared planar distance and height relative to the final point, quaternion (the authors' code)
+    
+      SHAPE : planar distance and height relative to the final point over the motion's extent, quaternion or symmetry axis (the default)
     """
     ORIENTATION_AWARE: typing.ClassVar[FeatureSet]
+    SHAPE: typing.ClassVar[FeatureSet]
     TRANSLATION_2D: typing.ClassVar[FeatureSet]
     __members__: typing.ClassVar[dict[str, FeatureSet]]
     @typing.overload
@@ -718,7 +721,7 @@ class SimilaritySettings:
     @property
     def downsample(self) -> int:
         """
-        keep every k-th pose; 0: 1 for TRANSLATION_2D, 8 for ORIENTATION_AWARE
+        keep every k-th pose; 0: 1 for TRANSLATION_2D, 8 for ORIENTATION_AWARE and SHAPE
         """
     @downsample.setter
     def downsample(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
@@ -730,6 +733,14 @@ class SimilaritySettings:
         """
     @radius.setter
     def radius(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def symmetry_axis(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
+        """
+        SHAPE: a tool-frame axis the tool is symmetric about, or zero
+        """
+    @symmetry_axis.setter
+    def symmetry_axis(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"]) -> None:
         ...
     @property
     def window(self) -> int:
@@ -1727,6 +1738,14 @@ class ScoreSettings:
     def min_jump(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
+    def reference_distance(self) -> float:
+        """
+        D's unit: W takes w1 * reference_distance / D
+        """
+    @reference_distance.setter
+    def reference_distance(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
     def w1(self) -> float:
         ...
     @w1.setter
@@ -1935,6 +1954,20 @@ class TransitionSamplerSettings:
         ...
     @reach_candidates.setter
     def reach_candidates(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def reference_rollouts(self) -> int:
+        ...
+    @reference_rollouts.setter
+    def reference_rollouts(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def relative_similarity(self) -> bool:
+        """
+        D in units of the demonstration's own obstacle-free reproductions
+        """
+    @relative_similarity.setter
+    def relative_similarity(self, arg0: bool) -> None:
         ...
     @property
     def relax_after(self) -> int:
@@ -2362,9 +2395,9 @@ def similarity_cost(rollout_poses: typing.Any, rollout_goal: typing.Any, templat
     float
         0 for identical trajectories; larger for less similar shapes.
     """
-def similarity_features(poses: typing.Any, goal: typing.Any, features: FeatureSet = ..., downsample: typing.SupportsInt | typing.SupportsIndex = 0) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
+def similarity_features(poses: typing.Any, goal: typing.Any, features: FeatureSet = ..., downsample: typing.SupportsInt | typing.SupportsIndex = 0, symmetry_axis: typing.Any = None) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
     """
-    Min-max normalised similarity features of a tool-pose trajectory.
+    Similarity features of a tool-pose trajectory.
     
     Parameters
     ----------
@@ -2374,11 +2407,14 @@ def similarity_features(poses: typing.Any, goal: typing.Any, features: FeatureSe
     features : FeatureSet
     downsample : int
         Keep every k-th pose and the last; 0: the feature set's default (1 or 8).
+    symmetry_axis : array_like, shape (3,), optional
+        SHAPE: the tool-frame axis the tool is symmetric about (its direction replaces the quaternion).
     
     Returns
     -------
     ndarray, shape (n_kept, k)
-        k = 2 or 6, every column in [0, 1] (a constant column is 0).
+        TRANSLATION_2D: k = 2, ORIENTATION_AWARE: k = 6, min-max normalised (every column in [0, 1], a
+        constant column 0); SHAPE: k = 6, or 5 with a symmetry axis, positions over the motion's extent.
     """
 def time_parameterize_path(robot: RobotModel, waypoints: typing.Any, settings: typing.Any = None) -> JointTrajectory:
     """

@@ -100,8 +100,15 @@ def default_planner_settings(task: TaskDefinition | None = None) -> _core.Hybrid
     if task is not None:
         settings.constrained = task.constraint.type == "upright"
         settings.constraint_tolerance = task.constraint.tolerance
+        score = task.score_settings()
+        if task.tool.spin[1] - task.tool.spin[0] >= 2 * np.pi - 1e-9:
+            # A tool grasped from any side is symmetric about its upright axis: its spin is no part of
+            # the motion's character.
+            similarity = score.similarity
+            similarity.symmetry_axis = np.asarray(task.upright_axis, dtype=float)
+            score.similarity = similarity
         sampler = settings.sampler
-        sampler.score = task.score_settings()
+        sampler.score = score
         settings.sampler = sampler
     return settings
 

@@ -565,7 +565,9 @@ class TaskDefinition(_Schema):
     )
     delivery: Delivery = _field(_Nested(Delivery), Delivery(), "what the executed motion must do")
     scoring: tuple[tuple[str, float], ...] = _field(
-        _Overrides(_core.ScoreSettings, excluded=("form", "similarity")), (), "overrides of ScoreSettings"
+        _Overrides(_core.ScoreSettings, excluded=("form", "similarity", "reference_distance")),
+        (),
+        "overrides of ScoreSettings",
     )
     content: Content = _field(_Nested(Content))
     success: Success = _field(_Nested(Success))

@@ -240,7 +240,7 @@ TEST(Similarity, SelfCostIsZeroAndTimeWarpCostsLessThanSpatialDistortion) {
   const auto reference = pourLike(200, 1.0, 0.0);
   const auto stretched = pourLike(260, 1.3, 0.0);  // slower start, longer
   const auto distorted = pourLike(200, 1.0, 0.08);
-  for (FeatureSet fs : {FeatureSet::Translation2d, FeatureSet::OrientationAware}) {
+  for (FeatureSet fs : {FeatureSet::Translation2d, FeatureSet::OrientationAware, FeatureSet::Shape}) {
     for (DtwMethod method : {DtwMethod::Exact, DtwMethod::FastDtw}) {
       SimilaritySettings s;
       s.features = fs;
@@ -253,6 +253,55 @@ TEST(Similarity, SelfCostIsZeroAndTimeWarpCostsLessThanSpatialDistortion) {
       EXPECT_LT(warp, bent) << "feature set " << static_cast<int>(fs) << " method " << static_cast<int>(method);
     }
   }
+}
+
+// The same motion with every pose turned about its own z axis (a cup grasped from another side).
+std::vector<Pose> spun(const std::vector<Pose>& poses, double angle) {
+  std::vector<Pose> out;
+  for (Pose p : poses) {
+    p.linear() = p.linear() * Eigen::AngleAxisd(angle, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+    out.push_back(p);
+  }
+  return out;
+}
+
+TEST(Similarity, ShapeKeepsOrientationsAndScalesPositionsByTheExtent) {
+  const auto poses = pourLike(161, 1.0, 0.0);
+  const Series f = similarityFeatures(poses, poses.back(), FeatureSet::Shape);
+  EXPECT_EQ(f.rows(), 21);
+  EXPECT_EQ(f.cols(), 6);
+  // Positions over the motion's largest distance from its final point: the start is at distance 1.
+  EXPECT_NEAR(std::hypot(f(0, 0), f(0, 1)), 1.0, 1e-12);
+  EXPECT_LT(f.row(20).head<2>().norm(), 1e-12);
+  // The quaternion as it is (a rotation about y: qx = qz = 0, qw from 1 down), not stretched to [0, 1].
+  EXPECT_DOUBLE_EQ(f(0, 5), 1.0);
+  EXPECT_LT(f.col(5).minCoeff(), 0.5);
+  EXPECT_LT(f.col(2).cwiseAbs().maxCoeff(), 1e-12);
+  SimilaritySettings axis;
+  axis.symmetry_axis = Eigen::Vector3d::UnitZ();
+  const Series g = similarityFeatures(poses, poses.back(), axis);
+  EXPECT_EQ(g.cols(), 5);
+  for (Eigen::Index r = 0; r < g.rows(); ++r) EXPECT_NEAR(g.row(r).tail<3>().norm(), 1.0, 1e-12);
+}
+
+TEST(Similarity, ShapeIgnoresSizeAndTheSpinAboutASymmetryAxis) {
+  const auto reference = pourLike(200, 1.0, 0.0);
+  std::vector<Pose> larger;
+  for (Pose p : reference) {
+    p.translation() *= 1.7;
+    larger.push_back(p);
+  }
+  SimilaritySettings shape;
+  const Pose g = reference.back();
+  EXPECT_LT(similarityCost(larger, larger.back(), reference, g, shape), 1e-12);
+  const auto turned = spun(reference, 1.3);
+  EXPECT_GT(similarityCost(turned, turned.back(), reference, g, shape), 0.05);  // the spin counts
+  shape.symmetry_axis = Eigen::Vector3d::UnitZ();
+  EXPECT_LT(similarityCost(turned, turned.back(), reference, g, shape), 1e-12);  // unless the tool is symmetric
+  const auto distorted = pourLike(200, 1.0, 0.08);
+  EXPECT_GT(similarityCost(distorted, distorted.back(), reference, g, shape), 0.01);
+  shape.symmetry_axis = Eigen::Vector3d(0.0, std::numeric_limits<double>::quiet_NaN(), 1.0);
+  EXPECT_THROW(similarityCost(turned, turned.back(), reference, g, shape), std::invalid_argument);
 }
 
 TEST(Similarity, RejectsBadInput) {

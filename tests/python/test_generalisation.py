@@ -152,6 +152,36 @@ def test_the_similarity_of_a_turned_motion_is_the_same(pour):
         assert cost == pytest.approx(0.0, abs=1e-6), angle
 
 
+def test_the_similarity_is_measured_in_units_of_the_demonstrations_own_reproductions(pour):
+    settings = bounded(200)
+    base = plan(pour, "hybrid", seed=0, time_limit=0.0, settings=settings).stats["similarity_reference"]
+    assert 0.01 < base < 1.0
+    # A property of the problem, not of the plan's seed; the same for the demonstration at another pace
+    # or in a turned frame.
+    again = plan(pour, "hybrid", seed=7, time_limit=0.0, settings=bounded(200)).stats["similarity_reference"]
+    assert again == base
+    turned = _core.Demonstration(pour.demonstration.t, _turn(pour.demonstration.poses, 2.2))
+    for demo in (_stretched(pour.demonstration, 1.8), turned):
+        setup = build_problem(pour.scene, demonstration=demo, task=pour.task)
+        other = plan(setup, "hybrid", seed=0, time_limit=0.0, settings=bounded(200))
+        assert other.stats["similarity_reference"] == pytest.approx(base, rel=0.15)
+    absolute = bounded(200)
+    sampler = absolute.sampler
+    sampler.relative_similarity = False
+    absolute.sampler = sampler
+    unit = plan(pour, "hybrid", seed=0, time_limit=0.0, settings=absolute).stats["similarity_reference"]
+    assert unit == 1.0
+
+
+def test_a_cups_spin_is_no_part_of_its_motion_and_a_scoops_is(pour, scoop):
+    from cmaplan.planning import default_planner_settings
+
+    cup = default_planner_settings(pour.task).sampler.score.similarity.symmetry_axis
+    np.testing.assert_allclose(cup, pour.task.upright_axis)  # grasped from any side: symmetric
+    scoop_axis = default_planner_settings(scoop.task).sampler.score.similarity.symmetry_axis
+    np.testing.assert_allclose(scoop_axis, 0.0)
+
+
 # -- a demonstration recorded in any frame -------------------------------------------------------------
 
 

@@ -58,6 +58,9 @@ def test_the_weighted_sum_of_the_paper_and_the_authors_form():
     # The authors' constant weighs a DTW sum over about 150 samples; D is per sample.
     assert _core.combine_score(0.5, 0.1, 0.8, code) == pytest.approx(10 / (0.002 * 150 * 0.5 + 5 / 0.8))
     assert _core.combine_score(1.0, 0.1, 0.0, paper) == 0.0
+    # D in units of a reference distance (the demonstration's own reproductions, set by the sampler).
+    relative = _core.ScoreSettings(w1=0.5, w2=0.05, w3=1.0, reference_distance=0.08)
+    assert _core.combine_score(0.04, 0.1, 1.0, relative) == pytest.approx(0.5 * 0.08 / 0.04 + 0.5 + 1.0)
 
 
 def test_bad_score_settings_are_rejected(template):
@@ -66,5 +69,7 @@ def test_bad_score_settings_are_rejected(template):
         _core.score_rollout(poses, goal, poses, goal, 1.0, 0.1, _core.ScoreSettings(min_completion=1.5))
     with pytest.raises(ValueError, match="weights"):
         _core.score_rollout(poses, goal, poses, goal, 1.0, 0.1, _core.ScoreSettings(w1=-1.0))
+    with pytest.raises(ValueError, match="reference_distance"):
+        _core.score_rollout(poses, goal, poses, goal, 1.0, 0.1, _core.ScoreSettings(reference_distance=0.0))
     with pytest.raises(ValueError, match="unknown field"):
         _core.ScoreSettings(w4=1.0)

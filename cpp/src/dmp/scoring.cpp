@@ -17,6 +17,8 @@ void checkScoreSettings(const ScoreSettings& s) {
   require(s.min_completion >= 0 && s.min_completion <= 1,
           "ScoreSettings.min_completion: expected a value in [0, 1], got " + std::to_string(s.min_completion));
   require(s.min_distance > 0 && s.min_jump > 0, "ScoreSettings: expected positive min_distance and min_jump");
+  require(std::isfinite(s.reference_distance) && s.reference_distance > 0,
+          "ScoreSettings.reference_distance: expected a finite value > 0, got " + std::to_string(s.reference_distance));
 }
 
 double combineScore(double dtw, double discontinuity, double completion, const ScoreSettings& s) {
@@ -24,7 +26,7 @@ double combineScore(double dtw, double discontinuity, double completion, const S
   const double d = std::max(dtw, s.min_distance);
   // The authors' constant weighs a raw DTW sum over two series of about 75 samples each (D is per sample).
   if (s.form == ScoreForm::AuthorsCode) return 10.0 / (0.002 * kAuthorsSeriesLength * d + 5.0 / completion);
-  return s.w1 / d + s.w2 / std::max(discontinuity, s.min_jump) + s.w3 * completion;
+  return s.w1 * s.reference_distance / d + s.w2 / std::max(discontinuity, s.min_jump) + s.w3 * completion;
 }
 
 ScoreParts scoreRollout(const std::vector<Pose>& rollout, const Pose& goal, const std::vector<Pose>& template_poses,

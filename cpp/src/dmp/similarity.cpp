@@ -2,6 +2,7 @@
 
 #include "cmaplan/dmp/similarity.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 
@@ -34,6 +35,44 @@ void normaliseColumns(Series& f) {
   }
 }
 
+/// The orientations of a trajectory turned about the vertical so that its horizontal start-to-end
+/// direction is x: features that do not depend on the way the scene, or the frame a demonstration was
+/// recorded in, faces.
+std::vector<Pose> inApproachFrame(const std::vector<Pose>& poses) {
+  const Eigen::Vector2d approach = (poses.back().translation() - poses.front().translation()).head<2>();
+  const double heading = approach.norm() > kMinApproach ? std::atan2(approach.y(), approach.x()) : 0.0;
+  const Eigen::Matrix3d unturn = Eigen::AngleAxisd(-heading, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  std::vector<Pose> turned(poses.size());
+  for (size_t i = 0; i < poses.size(); ++i) {
+    turned[i] = Pose::Identity();
+    turned[i].linear() = unturn * poses[i].linear();
+  }
+  return turned;
+}
+
+Series shapeFeatures(const std::vector<Pose>& poses, const std::vector<int>& kept, const Eigen::Vector3d& symmetry_axis) {
+  const bool symmetric = symmetry_axis.norm() > 1e-12;
+  const std::vector<Pose> turned = inApproachFrame(poses);
+  const Eigen::Vector3d last = poses.back().translation();
+  double extent = 0.0;
+  for (const int i : kept) extent = std::max(extent, (poses[i].translation() - last).norm());
+  const double scale = extent > kMinApproach ? 1.0 / extent : 0.0;  // a motion that stays put has no shape
+  Series f(static_cast<Eigen::Index>(kept.size()), symmetric ? 5 : 6);
+  const Eigen::MatrixXd q = symmetric ? Eigen::MatrixXd() : continuousQuaternions(turned);
+  const Eigen::Vector3d axis = symmetric ? symmetry_axis.normalized() : Eigen::Vector3d::Zero();
+  for (size_t r = 0; r < kept.size(); ++r) {
+    const Eigen::Vector3d d = poses[kept[r]].translation() - last;
+    f(r, 0) = scale * d.head<2>().norm();
+    f(r, 1) = scale * d.z();
+    if (symmetric) {
+      f.row(r).tail<3>() = (turned[kept[r]].linear() * axis).transpose();
+    } else {
+      f.row(r).tail<4>() = q.row(kept[r]);
+    }
+  }
+  return f;
+}
+
 }  // namespace
 
 int featureCount(FeatureSet features) { return features == FeatureSet::Translation2d ? 2 : 6; }
@@ -49,11 +88,22 @@ std::vector<int> downsampleIndices(int n, int stride) {
 }
 
 Series similarityFeatures(const std::vector<Pose>& poses, const Pose& goal, FeatureSet features, int downsample) {
+  SimilaritySettings settings;
+  settings.features = features;
+  settings.downsample = downsample;
+  return similarityFeatures(poses, goal, settings);
+}
+
+Series similarityFeatures(const std::vector<Pose>& poses, const Pose& goal, const SimilaritySettings& settings) {
+  const FeatureSet features = settings.features;
+  const int downsample = settings.downsample;
   checkPoses(poses, goal, "similarityFeatures");
+  require(settings.symmetry_axis.allFinite(), "similarityFeatures: expected a finite symmetry_axis, got NaN or infinity");
   require(downsample >= 0, "similarityFeatures: expected downsample >= 0 (0: the feature set's default), got " +
                                std::to_string(downsample));
   const int stride = downsample == 0 ? defaultDownsample(features) : downsample;
   const std::vector<int> kept = downsampleIndices(static_cast<int>(poses.size()), stride);
+  if (features == FeatureSet::Shape) return shapeFeatures(poses, kept, settings.symmetry_axis);
   Series f(static_cast<Eigen::Index>(kept.size()), featureCount(features));
   if (features == FeatureSet::Translation2d) {
     const Eigen::Vector3d g = goal.translation();
@@ -67,15 +117,7 @@ Series similarityFeatures(const std::vector<Pose>& poses, const Pose& goal, Feat
     // horizontal start-to-end direction is x): the features do not depend on the way the scene, or
     // the frame a demonstration was recorded in, faces.
     const Eigen::Vector3d last = poses.back().translation();
-    const Eigen::Vector2d approach = (last - poses.front().translation()).head<2>();
-    const double heading = approach.norm() > kMinApproach ? std::atan2(approach.y(), approach.x()) : 0.0;
-    const Eigen::Matrix3d unturn = Eigen::AngleAxisd(-heading, Eigen::Vector3d::UnitZ()).toRotationMatrix();
-    std::vector<Pose> turned(poses.size());
-    for (size_t i = 0; i < poses.size(); ++i) {
-      turned[i] = Pose::Identity();
-      turned[i].linear() = unturn * poses[i].linear();
-    }
-    const Eigen::MatrixXd q = continuousQuaternions(turned);
+    const Eigen::MatrixXd q = continuousQuaternions(inApproachFrame(poses));
     for (size_t r = 0; r < kept.size(); ++r) {
       const Eigen::Vector3d d = poses[kept[r]].translation() - last;
       f(r, 0) = d.head<2>().squaredNorm();
@@ -90,8 +132,8 @@ Series similarityFeatures(const std::vector<Pose>& poses, const Pose& goal, Feat
 double similarityCost(const std::vector<Pose>& rollout_poses, const Pose& rollout_goal,
                       const std::vector<Pose>& template_poses, const Pose& template_goal,
                       const SimilaritySettings& settings) {
-  const Series a = similarityFeatures(rollout_poses, rollout_goal, settings.features, settings.downsample);
-  const Series b = similarityFeatures(template_poses, template_goal, settings.features, settings.downsample);
+  const Series a = similarityFeatures(rollout_poses, rollout_goal, settings);
+  const Series b = similarityFeatures(template_poses, template_goal, settings);
   // Per sample of the two series: the DTW sum grows with their lengths (a demonstration's duration
   // and rate, a trace's completion), the mean cost along the warping path does not.
   const double length = static_cast<double>(a.rows() + b.rows());

@@ -160,25 +160,65 @@ TransitionSampler::TransitionSampler(const MotorActionProblem& problem, const Tr
   checkDeliveryRule(problem.delivery);
   require(problem.dmp.trained(), "TransitionSampler: the problem's DMP is not trained (call imitate first)");
   template_ = problem.dmp.templateRollout();
+  if (settings_.relative_similarity) settings_.score.reference_distance = reproductionDistance();
+  stats_.reference_distance = settings_.score.reference_distance;
+}
+
+Pose TransitionSampler::drawTransitionPose(std::mt19937_64& rng) const {
+  const Pose pose = region_.sample(rng);
+  if (problem_.heading_axis.isZero()) return pose;
+  // A headed tool faces the target from wherever it starts.
+  const Eigen::Vector3d target = problem_.goal_region.T0_w().translation();
+  const Eigen::Vector2d toward = (target - pose.translation()).head<2>();
+  return turnedAboutVertical(pose, turnToward(pose.linear() * problem_.heading_axis, toward));
+}
+
+Pose TransitionSampler::goalFor(const Pose& start, std::mt19937_64& rng) const {
+  const Pose goal = problem_.goal_region.sample(rng);
+  if (!settings_.align_goal_yaw) return goal;
+  return problem_.heading_axis.isZero() ? alignedGoal(start, goal, problem_) : headedGoal(start, goal, problem_);
+}
+
+std::vector<Pose> TransitionSampler::tracedSamples(std::vector<double>* times) const {
+  std::vector<Pose> poses;
+  const size_t n = rollout_.size();
+  const auto keep = [&](size_t i) {
+    poses.push_back(rollout_.poses[i]);
+    if (times) times->push_back(rollout_.times[i]);
+  };
+  for (size_t i = 1; i < n; i += settings_.trace_stride) keep(i);
+  // The loop took samples 1, 1 + stride, ...: the last one unless n - 2 is a multiple of the stride.
+  if (n > 1 && (n - 2) % settings_.trace_stride != 0) keep(n - 1);
+  return poses;
+}
+
+double TransitionSampler::reproductionDistance() {
+  // Its own seed: the unit is a property of the problem (demonstration, regions), not of a plan.
+  std::mt19937_64 rng(0x5eed5eedULL);
+  std::vector<double> distances;
+  for (int k = 0; k < settings_.reference_rollouts; ++k) {
+    const Pose start = drawTransitionPose(rng);
+    const Pose goal = goalFor(start, rng);
+    dmp_.configure(start, goal);
+    dmp_.rollout(nullptr, {}, rollout_);
+    std::vector<Pose> poses = tracedSamples(nullptr);
+    poses.insert(poses.begin(), start);  // as a fully traced candidate is scored
+    distances.push_back(
+        similarityCost(poses, goal, template_.poses, dmp_.demonstrationGoal(), settings_.score.similarity));
+  }
+  if (distances.empty()) return settings_.score.reference_distance;
+  std::nth_element(distances.begin(), distances.begin() + distances.size() / 2, distances.end());
+  return std::max(distances[distances.size() / 2], settings_.score.min_distance);
 }
 
 CandidateOutcome TransitionSampler::sample(TransitionCandidate& out) {
   ++stats_.draws;
   const Pose tip_from_tool = problem_.robot.options().tool.inverse();
   const Eigen::Vector3d base = problem_.robot.options().base_pose.translation();
-  const bool headed = !problem_.heading_axis.isZero();
-  const Eigen::Vector3d target = problem_.goal_region.T0_w().translation();
-  // A headed tool faces the target from wherever it starts.
-  const auto draw = [&] {
-    const Pose pose = region_.sample(rng_);
-    if (!headed) return pose;
-    const Eigen::Vector2d toward = (target - pose.translation()).head<2>();
-    return turnedAboutVertical(pose, turnToward(pose.linear() * problem_.heading_axis, toward));
-  };
-  Pose pose = draw();
+  Pose pose = drawTransitionPose(rng_);
   double nearest = ((pose * tip_from_tool).translation() - base).norm();
   for (int k = 1; k < settings_.reach_candidates; ++k) {
-    const Pose candidate = draw();
+    const Pose candidate = drawTransitionPose(rng_);
     const double d = ((candidate * tip_from_tool).translation() - base).norm();
     if (d < nearest) {
       nearest = d;
@@ -195,12 +235,7 @@ CandidateOutcome TransitionSampler::sample(TransitionCandidate& out) {
     ++stats_.start_invalid;
     outcome = CandidateOutcome::StartInCollision;
   } else {
-    Pose goal = problem_.goal_region.sample(rng_);
-    if (settings_.align_goal_yaw) {
-      const Pose start = problem_.robot.toolPose(ik.q);
-      goal = headed ? headedGoal(start, goal, problem_) : alignedGoal(start, goal, problem_);
-    }
-    outcome = evaluate(ik.q, goal, out);
+    outcome = evaluate(ik.q, goalFor(problem_.robot.toolPose(ik.q), rng_), out);
   }
   // The paper relaxes the region when valid sampling keeps failing, so that exploration goes on.
   if (outcome == CandidateOutcome::NoIk || outcome == CandidateOutcome::StartInCollision) {
@@ -234,18 +269,8 @@ CandidateOutcome TransitionSampler::evaluate(const Eigen::VectorXd& q, const Pos
   dmp_.configure(start, goal);
   dmp_.rollout(&problem_.potential, problem_.control_points, rollout_);
 
-  std::vector<Pose> poses;
   std::vector<double> times;
-  const size_t n = rollout_.size();
-  for (size_t i = 1; i < n; i += settings_.trace_stride) {
-    poses.push_back(rollout_.poses[i]);
-    times.push_back(rollout_.times[i]);
-  }
-  // The loop took samples 1, 1 + stride, ...: the last one unless n - 2 is a multiple of the stride.
-  if (n > 1 && (n - 2) % settings_.trace_stride != 0) {
-    poses.push_back(rollout_.poses[n - 1]);
-    times.push_back(rollout_.times[n - 1]);
-  }
+  const std::vector<Pose> poses = tracedSamples(&times);
   out = TransitionCandidate{};
   out.q = q;
   out.goal = goal;

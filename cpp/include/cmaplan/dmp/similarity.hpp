@@ -15,9 +15,17 @@
 //    frame faces. The goal is not used: the final point takes its place. The trajectory is
 //    downsampled 1/8 first.
 //
-// Min-max normalisation maps each feature column to [0, 1] over the (downsampled) trajectory; a
-// column that is constant (range <= 1e-12) maps to 0, so that a feature that does not vary adds no
-// cost and no division blows up.
+//  - Shape (the default): the planar distance to the final point and the height above it, both
+//    divided by the trajectory's largest distance from that point (one scale for both, so that a
+//    motion's proportions count and its size does not), and the orientation in the approach frame:
+//    the quaternion, or for a tool symmetric about an axis (a cup) that axis's direction, since the
+//    tool's spin about it is not part of the motion. Downsampled 1/8.
+//
+// Translation2d and OrientationAware min-max normalise each feature column to [0, 1] over the
+// (downsampled) trajectory; a column that is constant (range <= 1e-12) maps to 0, so that a feature
+// that does not vary adds no cost and no division blows up. That stretches a column that barely varies
+// (a quaternion component wobbling by 1e-3) to the full range: Shape leaves orientations as they are,
+// in [-1, 1], and scales positions by the motion's extent only.
 
 #include <Eigen/Core>
 #include <vector>
@@ -30,6 +38,7 @@ namespace cmaplan {
 enum class FeatureSet {
   Translation2d,     ///< (radial distance from goal, height above goal); k = 2
   OrientationAware,  ///< (squared planar distance to final, height above final, qx, qy, qz, qw); k = 6
+  Shape,             ///< (planar distance, height) / extent, then the quaternion (k = 6) or the symmetry axis (k = 5)
 };
 
 enum class DtwMethod {
@@ -38,16 +47,18 @@ enum class DtwMethod {
 };
 
 struct SimilaritySettings {
-  FeatureSet features = FeatureSet::OrientationAware;
+  FeatureSet features = FeatureSet::Shape;
   /// Keep every k-th pose (the last pose is always kept). 0: the feature set's default, 1 for
-  /// Translation2d and 8 for OrientationAware (the authors' code).
+  /// Translation2d and 8 for OrientationAware (the authors' code) and Shape.
   int downsample = 0;
+  /// Shape: a tool-frame axis the tool is symmetric about (a cup's), or zero for none.
+  Eigen::Vector3d symmetry_axis = Eigen::Vector3d::Zero();
   DtwMethod method = DtwMethod::Exact;
   long window = -1;  ///< Exact: Sakoe-Chiba half-width in downsampled samples; < 0: no band
   long radius = 1;   ///< FastDtw: search radius
 };
 
-/// Number of feature columns of a feature set.
+/// Number of feature columns of a feature set (Shape: with no symmetry axis).
 int featureCount(FeatureSet features);
 /// The stride a feature set uses when SimilaritySettings::downsample is 0.
 int defaultDownsample(FeatureSet features);
@@ -60,6 +71,9 @@ std::vector<int> downsampleIndices(int n, int stride);
 /// `downsample` as in SimilaritySettings. Throws std::invalid_argument for an empty trajectory,
 /// non-finite poses or a negative stride.
 Series similarityFeatures(const std::vector<Pose>& poses, const Pose& goal, FeatureSet features, int downsample = 0);
+/// The same under all of `settings` (features, downsample and the symmetry axis). Throws
+/// std::invalid_argument for a non-finite symmetry axis too.
+Series similarityFeatures(const std::vector<Pose>& poses, const Pose& goal, const SimilaritySettings& settings);
 
 /// DTW distance D between the features of a rollout and those of the template motion, divided by the
 /// two series' combined length (n + m samples, an upper bound of the warping path's length): a mean

@@ -113,6 +113,12 @@ struct TransitionSamplerSettings {
   /// and the similarity features (normalised per dimension) do not see that.
   double goal_position_tolerance = 0.03;  ///< [m]
   double goal_angle_tolerance = 0.25;     ///< [rad]
+  /// Measure a rollout's D in units of the demonstration's own reproductions (the median D of
+  /// `reference_rollouts` obstacle-free DMP rollouts from transition-region draws to their goals):
+  /// the score's similarity term then means the same for any demonstration, however it was
+  /// recorded. false: D as it is (ScoreSettings::reference_distance as given).
+  bool relative_similarity = true;
+  int reference_rollouts = 16;
 };
 
 enum class CandidateOutcome {
@@ -141,6 +147,7 @@ struct TransitionSamplerStats {
   long draws = 0, no_ik = 0, start_invalid = 0, rollout_invalid = 0, spills = 0, goal_missed = 0, below_threshold = 0,
        undelivered = 0, accepted = 0;
   int relaxations = 0;
+  double reference_distance = 1.0;  ///< D of the demonstration's own reproductions (the similarity's unit)
 };
 
 class TransitionSampler {
@@ -167,6 +174,11 @@ class TransitionSampler {
   const TaskSpaceRegion& transitionRegion() const { return region_; }
 
  private:
+  Pose drawTransitionPose(std::mt19937_64& rng) const;
+  Pose goalFor(const Pose& start, std::mt19937_64& rng) const;
+  std::vector<Pose> tracedSamples(std::vector<double>* times) const;
+  double reproductionDistance();
+
   const MotorActionProblem& problem_;
   TransitionSamplerSettings settings_;
   std::mt19937_64 rng_;
