@@ -2,10 +2,13 @@
 
 #include <cmath>
 #include <csignal>
+#include <tuple>
 
 #include "bindings.hpp"
 #include "cmaplan/errors.hpp"
+#include "cmaplan/planning/dmp_baseline.hpp"
 #include "cmaplan/planning/hybrid_planner.hpp"
+#include "cmaplan/planning/planner.hpp"
 
 namespace cmaplan::python {
 namespace {
@@ -43,6 +46,20 @@ py::dict statsDict(const PlanStats& s) {
   d["tree_seconds"] = s.tree_seconds;
   d["total_seconds"] = s.total_seconds;
   return d;
+}
+
+/// Runs a planner without the GIL, polling for Ctrl-C; a KeyboardInterrupt ends it and is raised.
+PlanResult interruptible(const std::function<PlanResult(const std::function<bool()>&)>& run) {
+  PlanResult result;
+  {
+    py::gil_scoped_release release;
+    result = run([] {
+      py::gil_scoped_acquire acquire;
+      return PyErr_CheckSignals() != 0;
+    });
+  }
+  if (result.status == PlanStatus::Interrupted && PyErr_Occurred()) throw py::error_already_set();
+  return result;
 }
 
 void exposeScoring(py::module_& m) {
@@ -120,7 +137,6 @@ void exposeProblem(py::module_& m) {
                        const py::object& upright_axis, double spill_radius, double spill_tilt,
                        double goal_approach_offset, const py::object& heading_axis, double goal_lateral_offset,
                        double goal_lean_angle, const DeliveryRule& delivery) {
-             require(dmp.trained(), "MotorActionProblem: the DMP is not trained (call imitate first)");
              MotorActionProblem p{robot,
                                   world,
                                   potential,
@@ -131,26 +147,17 @@ void exposeProblem(py::module_& m) {
                                   poseArg(nominal_goal, "nominal_goal"),
                                   vectorArg(start, robot.dof(), "start"),
                                   vectorArg(upright_axis, 3, "upright_axis")};
-             require(p.upright_axis.norm() > 1e-9, "upright_axis: expected a non-zero vector");
-             require(std::isfinite(spill_radius) && spill_radius >= 0,
-                     "spill_radius: expected >= 0 m, got " + std::to_string(spill_radius));
-             require(spill_tilt > 0 && spill_tilt <= M_PI,
-                     "spill_tilt: expected an angle in (0, pi] rad, got " + std::to_string(spill_tilt));
-             require(std::isfinite(goal_approach_offset),
-                     "goal_approach_offset: expected a finite distance, got " + std::to_string(goal_approach_offset));
+             p.spill_radius = spill_radius;
+             p.spill_tilt = spill_tilt;
              p.goal_approach_offset = goal_approach_offset;
-             require(std::isfinite(goal_lateral_offset) && std::isfinite(goal_lean_angle),
-                     "goal_lateral_offset, goal_lean_angle: expected finite values");
              p.goal_lateral_offset = goal_lateral_offset;
              p.goal_lean_angle = goal_lean_angle;
-             checkDeliveryRule(delivery);
              p.delivery = delivery;
              if (!heading_axis.is_none()) {
                p.heading_axis = vectorArg(heading_axis, 3, "heading_axis");
                require(p.heading_axis.norm() > 1e-9, "heading_axis: expected a non-zero vector or None");
              }
-             p.spill_radius = spill_radius;
-             p.spill_tilt = spill_tilt;
+             checkProblem(p);
              return p;
            }),
            py::arg("robot"), py::arg("world"), py::arg("potential"), py::arg("control_points"), py::arg("dmp"),
@@ -278,18 +285,26 @@ void exposePlanner(py::module_& m) {
       .def(
           "solve",
           [](HybridPlanner& planner) {
-            PlanResult result;
-            {
-              py::gil_scoped_release release;
-              result = planner.solve([] {
-                py::gil_scoped_acquire acquire;
-                return PyErr_CheckSignals() != 0;
-              });
-            }
-            if (result.status == PlanStatus::Interrupted && PyErr_Occurred()) throw py::error_already_set();
-            return result;
+            return interruptible([&](const std::function<bool()>& stop) { return planner.solve(stop); });
           },
           "Plan; Ctrl-C stops the search and raises KeyboardInterrupt.");
+
+  m.def(
+      "planners",
+      [] {
+        std::vector<std::tuple<std::string, std::string, std::string>> out;
+        for (const PlannerEntry& entry : planners()) out.emplace_back(entry.name, entry.label, entry.description);
+        return out;
+      },
+      "The planners as (name, label, description), in the order reports list them.");
+  m.def(
+      "plan",
+      [](const std::string& name, const MotorActionProblem& problem, const HybridPlannerSettings& settings) {
+        const PlannerEntry& entry = findPlanner(name);
+        return interruptible([&](const std::function<bool()>& stop) { return entry.plan(problem, settings, stop); });
+      },
+      py::arg("planner"), py::arg("problem"), py::arg("settings") = HybridPlannerSettings{},
+      "Plan with the planner of that name; Ctrl-C stops the search and raises KeyboardInterrupt.");
 
   m.def("promoted_weight", &promotedWeight, py::arg("w"), "w <- min(1, w / (1 - w))");
   m.def("penalised_weight", &penalisedWeight, py::arg("w"), "w <- w / (w + 1)");

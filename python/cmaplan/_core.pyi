@@ -6,7 +6,7 @@ import collections.abc
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['CartesianDmp', 'CheckStats', 'CollisionSettings', 'CollisionShape', 'CollisionWorld', 'DEFAULT_ACCELERATION_LIMIT', 'DEFAULT_VELOCITY_LIMIT', 'DeliveryRule', 'Demonstration', 'DmpRollout', 'DmpSettings', 'DtwMethod', 'FeatureSet', 'Generalisation', 'HybridPlanner', 'HybridPlannerSettings', 'IkMode', 'IkResult', 'IkSettings', 'IkSolver', 'IkTrace', 'IkTraceSettings', 'JointTrajectory', 'MIN_DEMONSTRATION_SAMPLES', 'MotorActionProblem', 'ObstaclePotential', 'ObstaclePotentialSettings', 'PlanResult', 'PlanStatus', 'PouringGoalSettings', 'PouringTransitionSettings', 'RobotModel', 'ScoreForm', 'ScoreParts', 'ScoreSettings', 'SimilaritySettings', 'Superquadric', 'TaskSpaceRegion', 'TimingSettings', 'TransitionCandidate', 'TransitionSamplerSettings', 'TsrCoordinates', 'ValidationReport', 'ValidationSettings', 'combine_score', 'concatenate_trajectories', 'delivery_failure', 'dtw', 'effective_limits', 'fastdtw', 'forcing_map', 'load_demonstration_csv', 'parse_demonstration_csv', 'penalised_weight', 'plan_dmp_baseline', 'pouring_goal_region', 'pouring_transition_region', 'promoted_weight', 'retime_timed_path', 'save_demonstration_csv', 'score_rollout', 'similarity_cost', 'similarity_features', 'time_parameterize_path', 'validate_trajectory', 'warping_path_cost']
+__all__: list[str] = ['CartesianDmp', 'CheckStats', 'CollisionSettings', 'CollisionShape', 'CollisionWorld', 'DEFAULT_ACCELERATION_LIMIT', 'DEFAULT_VELOCITY_LIMIT', 'DeliveryRule', 'Demonstration', 'DmpRollout', 'DmpSettings', 'DtwMethod', 'FeatureSet', 'Generalisation', 'HybridPlanner', 'HybridPlannerSettings', 'IkMode', 'IkResult', 'IkSettings', 'IkSolver', 'IkTrace', 'IkTraceSettings', 'JointTrajectory', 'MIN_DEMONSTRATION_SAMPLES', 'MotorActionProblem', 'ObstaclePotential', 'ObstaclePotentialSettings', 'PlanResult', 'PlanStatus', 'PouringGoalSettings', 'PouringTransitionSettings', 'RobotModel', 'ScoreForm', 'ScoreParts', 'ScoreSettings', 'SimilaritySettings', 'Superquadric', 'TaskSpaceRegion', 'TimingSettings', 'TransitionCandidate', 'TransitionSamplerSettings', 'TsrCoordinates', 'ValidationReport', 'ValidationSettings', 'combine_score', 'concatenate_trajectories', 'delivery_failure', 'dtw', 'effective_limits', 'fastdtw', 'forcing_map', 'load_demonstration_csv', 'parse_demonstration_csv', 'penalised_weight', 'plan', 'plan_dmp_baseline', 'planners', 'pouring_goal_region', 'pouring_transition_region', 'promoted_weight', 'retime_timed_path', 'save_demonstration_csv', 'score_rollout', 'similarity_cost', 'similarity_features', 'time_parameterize_path', 'validate_trajectory', 'warping_path_cost']
 class RobotModel:
     """
     A serial chain read from a URDF: forward kinematics, Jacobian, limits.
@@ -2350,9 +2350,17 @@ def penalised_weight(w: typing.SupportsFloat | typing.SupportsIndex) -> float:
     """
     w <- w / (w + 1)
     """
+def plan(planner: str, problem: MotorActionProblem, settings: HybridPlannerSettings = ...) -> PlanResult:
+    """
+    Plan with the planner of that name; Ctrl-C stops the search and raises KeyboardInterrupt.
+    """
 def plan_dmp_baseline(problem: MotorActionProblem, settings: TransitionSamplerSettings = ..., seed: typing.SupportsInt | typing.SupportsIndex = 0, timing: TimingSettings = ...) -> PlanResult:
     """
     The obstacle-aware DMP from the start to the nominal goal, traced by IK and scored.
+    """
+def planners() -> list[tuple[str, str, str]]:
+    """
+    The planners as (name, label, description), in the order reports list them.
     """
 def pouring_goal_region(bowl_pose: typing.Any, settings: typing.Any = None) -> TaskSpaceRegion:
     """

@@ -5,8 +5,13 @@ from __future__ import annotations
 import argparse
 import sys
 
-#: The shipped tasks with a default scene (demo, generate and bench take them by name).
-TASKS = ("pour", "scoop")
+
+def _tasks() -> tuple[str, ...]:
+    """The shipped tasks with a default scene (demo, generate and bench take them by name)."""
+    from .scene import shipped_scenes
+    from .task import shipped_tasks
+
+    return tuple(t for t in shipped_tasks() if f"{t}_default" in shipped_scenes())
 
 
 def _demo(args: argparse.Namespace) -> int:
@@ -163,10 +168,13 @@ def _generate(args: argparse.Namespace) -> int:
 
 
 def build_parser() -> argparse.ArgumentParser:
+    from .planning import METHODS
+
+    tasks = _tasks()
     parser = argparse.ArgumentParser(prog="cmaplan", description=__doc__)
     sub = parser.add_subparsers(dest="command", required=True)
     demo = sub.add_parser("demo", help="run the end-to-end demo on a task's default scene")
-    demo.add_argument("--task", choices=TASKS, default="pour", help="the shipped task to demonstrate")
+    demo.add_argument("--task", choices=tasks, default="pour", help="the shipped task to demonstrate")
     demo.add_argument("--seed", type=int, default=0, help="seed of every random choice")
     demo.add_argument(
         "--out", help="folder for the demo's outputs (default: reports/demo, reports/demo_scoop for scooping)"
@@ -176,14 +184,14 @@ def build_parser() -> argparse.ArgumentParser:
     demo.set_defaults(run=_demo)
     plan = sub.add_parser("plan", help="plan a scene with the hybrid planner or the DMP baseline")
     plan.add_argument("scene", help="scene file (YAML)")
-    plan.add_argument("--method", choices=("hybrid", "dmp"), default="hybrid")
+    plan.add_argument("--method", choices=METHODS, default="hybrid")
     plan.add_argument("--seed", type=int, default=0, help="seed of every random choice")
     plan.add_argument("--time-limit", type=float, default=10.0, help="planning time limit [s]")
     plan.add_argument("--out", help="write the plan as JSON here")
     plan.set_defaults(run=_plan)
     gen = sub.add_parser("generate", help="write seeded benchmark scenes of a clutter level")
     gen.add_argument("level", choices=("easy", "medium", "hard"))
-    gen.add_argument("--task", choices=TASKS, default="pour", help="the shipped task whose scene to vary")
+    gen.add_argument("--task", choices=tasks, default="pour", help="the shipped task whose scene to vary")
     gen.add_argument("--count", type=int, default=25, help="scenes to write (the paper uses 25)")
     gen.add_argument("--seed", type=int, default=0, help="seed of every random choice")
     gen.add_argument(
@@ -221,7 +229,7 @@ def build_parser() -> argparse.ArgumentParser:
     bench.add_argument("--count", type=int, help="scenes per level (default 25, as in the paper)")
     bench.add_argument("--scene-seed", type=int, help="seed of the generated scenes (default 0)")
     bench.add_argument("--family", help="scene family of the generated scenes (default: scattered)")
-    bench.add_argument("--methods", nargs="+", choices=("dmp", "hybrid"), help="default: dmp hybrid")
+    bench.add_argument("--methods", nargs="+", choices=METHODS, help=f"default: {' '.join(METHODS)}")
     bench.add_argument("--seed", type=int, default=0, help="seed of the planners and the beads")
     bench.add_argument("--time-limit", type=float, default=10.0, help="planning time limit per run [s]")
     bench.add_argument("--workers", type=int, help="worker processes (default: the machine's cores)")

@@ -20,7 +20,14 @@ import numpy as np
 from ._core import Demonstration, load_demonstration_csv, save_demonstration_csv
 
 NPZ_ARRAYS = ("t", "positions", "quaternions")
-SHIPPED = ("pour", "scoop")
+#: The shipped synthetic demonstrations: every ``cmaplan/data/<name>_demo.csv``.
+SHIPPED = tuple(
+    sorted(
+        f.name[: -len("_demo.csv")]
+        for f in resources.files("cmaplan").joinpath("data").iterdir()
+        if f.name.endswith("_demo.csv")
+    )
+)
 
 
 def demonstration_path(name: str) -> str:

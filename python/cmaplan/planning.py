@@ -24,7 +24,9 @@ from .scene import Placement, Pose, Scene
 from .task import TaskDefinition
 from .world import TOOL, collision_world, translation
 
-METHODS = ("hybrid", "dmp")
+#: The planners by name, in the paper's column order (the baseline first), and how reports name them.
+METHODS = tuple(name for name, _, _ in _core.planners())
+METHOD_LABELS = {name: label for name, label, _ in _core.planners()}
 
 #: The plan files ``cmaplan plan --out`` writes and ``load_plan`` reads.
 PLAN_FORMAT = "cmaplan-plan"
@@ -236,9 +238,7 @@ def plan(
     settings = settings or default_planner_settings(setup.task)
     settings.seed = seed
     settings.time_limit = time_limit
-    if method == "dmp":
-        return _core.plan_dmp_baseline(setup.problem, settings.sampler, seed, settings.timing)
-    return _core.HybridPlanner(setup.problem, settings).solve()
+    return _core.plan(method, setup.problem, settings)
 
 
 def validation_settings(setup: PlanningSetup, result: _core.PlanResult) -> _core.ValidationSettings:

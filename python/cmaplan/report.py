@@ -63,6 +63,7 @@ import numpy as np
 
 from .files import write_atomically
 from .generate import LEVELS
+from .planning import METHOD_LABELS, METHODS
 
 RECORD_FORMAT = "cmaplan-run"
 RECORD_VERSION = 3
@@ -71,10 +72,6 @@ RECORD_VERSIONS = (2, 3)
 SUMMARY_FORMAT = "cmaplan-report"
 SUMMARY_VERSION = 2
 
-#: The methods, in the paper's column order: the baseline first, then the hybrid planner.
-METHODS = ("dmp", "hybrid")
-#: How the figure and the table name the methods.
-METHOD_LABELS = {"dmp": "obstacle-aware DMP", "hybrid": "hybrid planner"}
 #: Line colours of Fig. 5: the baseline orange, the hybrid planner blue.
 METHOD_COLOURS = {"dmp": "tab:orange", "hybrid": "tab:blue"}
 #: The status of a run that planned.

@@ -115,6 +115,26 @@ def test_a_bowl_out_of_reach_ends_with_a_clear_status(setup):
 def test_unknown_method_is_rejected(setup):
     with pytest.raises(ValueError, match="unknown method 'rrt'"):
         plan(setup, "rrt")
+    with pytest.raises(ValueError, match="unknown planner 'rrt'; expected one of: dmp, hybrid"):
+        _core.plan("rrt", setup.problem)
+
+
+def test_the_methods_are_the_registered_planners(setup):
+    from cmaplan.planning import METHOD_LABELS, METHODS
+
+    assert METHODS == tuple(name for name, _, _ in _core.planners()) == ("dmp", "hybrid")
+    assert METHOD_LABELS == {"dmp": "obstacle-aware DMP", "hybrid": "hybrid planner"}
+    # The registry runs the same planner as the class: the same plan for the same seed.
+    settings = bounded_settings()
+    settings.seed = 3
+    by_name = _core.plan("hybrid", setup.problem, settings)
+    by_class = _core.HybridPlanner(setup.problem, settings).solve()
+    assert by_name.solved and by_class.solved
+    np.testing.assert_array_equal(by_name.path, by_class.path)
+    baseline = _core.plan("dmp", setup.problem, settings)
+    direct = _core.plan_dmp_baseline(setup.problem, settings.sampler, 3, settings.timing)
+    assert baseline.status == direct.status
+    np.testing.assert_array_equal(baseline.path, direct.path)
 
 
 def test_bad_planner_settings_are_rejected():

@@ -17,18 +17,6 @@
 namespace cmaplan {
 namespace ob = ompl::base;
 
-const char* toString(PlanStatus status) {
-  switch (status) {
-    case PlanStatus::Solved: return "solved";
-    case PlanStatus::Timeout: return "timeout";
-    case PlanStatus::InvalidStart: return "invalid_start";
-    case PlanStatus::NoTransitionFound: return "no_transition_found";
-    case PlanStatus::DmpFailed: return "dmp_failed";
-    case PlanStatus::Interrupted: return "interrupted";
-  }
-  return "unknown";
-}
-
 namespace {
 
 using Clock = std::chrono::steady_clock;
@@ -359,10 +347,6 @@ struct HybridPlanner::Impl {
     return out;
   }
 
-  bool timeUp() const {
-    return settings.time_limit > 0 && secondsSince(started) >= settings.time_limit;
-  }
-
   PlanResult finish(PlanResult result) {
     stats.tree_nodes = static_cast<long>(motions.size());
     stats.transition_tree_nodes = std::count_if(goal_motions.begin(), goal_motions.end(),
@@ -427,96 +411,109 @@ struct HybridPlanner::Impl {
     return true;
   }
 
-  PlanResult run(const std::atomic<bool>& interrupted, const std::function<bool()>& stop_requested) {
+  PlanResult run(Termination& stop) {
+    const std::string invalid = startProblem();
+    if (!invalid.empty()) return fail(PlanStatus::InvalidStart, invalid);
+    addMotion(problem.start, nullptr);
+    collectInitialTransitions(stop);
+    PlanResult result;
+    ob::State* target = si->allocState();
+    bool done = false;
+    while (!done && !stop(stats.iterations)) {
+      ++stats.iterations;
+      done = iterate(target, result);
+    }
+    si->freeState(target);
+    return done ? result : unsolved(stop.reason());
+  }
+
+  /// Why the start cannot be planned from (empty when it can).
+  std::string startProblem() const {
     const Eigen::VectorXd& start = problem.start;
-    problem.robot.checkConfiguration(start, "start configuration");
-    if (!problem.robot.withinLimits(start)) return fail(PlanStatus::InvalidStart, "the start configuration is outside the joint limits");
+    if (!problem.robot.withinLimits(start)) return "the start configuration is outside the joint limits";
     if (!problem.world.isValid(start)) {
       std::string pairs;
       for (const auto& c : problem.world.contacts(start)) pairs += (pairs.empty() ? "" : ", ") + c.first + " - " + c.second;
-      return fail(PlanStatus::InvalidStart, "the start configuration is in collision (" + pairs + ")");
+      return "the start configuration is in collision (" + pairs + ")";
     }
     if (constraint) {
       Eigen::VectorXd f(2);
       constraint->function(start, f);
       if (f.norm() > std::max(settings.constraint_tolerance, 1e-2)) {
-        return fail(PlanStatus::InvalidStart, "the held object is not upright at the start (axis off vertical by " +
-                                                  std::to_string(std::asin(std::min(1.0, f.norm()))) + " rad)");
+        return "the held object is not upright at the start (axis off vertical by " +
+               std::to_string(std::asin(std::min(1.0, f.norm()))) + " rad)";
       }
     }
-    addMotion(start, nullptr);
+    return {};
+  }
 
-    // Algorithm 2 first: a few transitions to aim at.
-    bool done = false, stopped = false;
+  /// Algorithm 2 first: a few transitions to aim at before the tree grows.
+  void collectInitialTransitions(Termination& stop) {
     for (int draws = 0; static_cast<int>(heap.size()) < settings.initial_transitions && draws < settings.max_initial_draws;
          ++draws) {
-      if (interrupted || timeUp()) break;
-      if (draws % 16 == 15 && stop_requested && stop_requested()) {
-        stopped = true;
-        break;
-      }
+      if (stop()) return;
       drawTransitions(1);
     }
-    ob::State* target = si->allocState();
-    Eigen::VectorXd q;
-    PlanResult result;
-    while (!done && !stopped) {
-      if (settings.max_iterations > 0 && stats.iterations >= settings.max_iterations) break;
-      if (stats.iterations % 16 == 0) {
-        // Ask once per poll: the Python callback raises KeyboardInterrupt the first time it says yes.
-        stopped = interrupted || (stop_requested && stop_requested());
-        if (stopped || timeUp()) break;
-      }
-      ++stats.iterations;
-      // Transitions keep coming while the tree grows; with none to aim at, sampling is all there is.
-      if (heap.empty()) {
-        drawTransitions(1);
-        continue;
-      }
-      if (stats.iterations % settings.sampler_period == 0) drawTransitions(settings.sampler_draws_per_iteration);
+  }
 
-      // Aim at the top transition. With weighted_goal_bias the bias scales with its weight: a fresh
-      // transition (kFreshWeight) or a promoted one gets all of it, one the tree keeps failing to
-      // reach less, which leaves those iterations to exploring.
-      TransitionCandidate* best = top();
-      const double scale = settings.weighted_goal_bias ? std::min(1.0, best->weight / kFreshWeight) : 1.0;
-      const double bias = settings.goal_bias * scale;
-      TransitionCandidate* goal = unit(rng) < bias ? best : nullptr;
-      if (goal) {
-        ++stats.goal_biased;
-        fromVector(goal->q, target);
-        // Extend repeatedly toward the goal while the tree advances (promote), penalise when trapped.
-        bool reached = false;
-        Motion* added = extend(target, reached);
-        if (!added) {
-          penalise(*goal);
-          continue;
-        }
-        promote(*goal);
-        while (added && !reached) added = extend(target, reached);
-        if (reached) {
-          result = solved(motions.back(), *goal);
-          done = true;
-        }
-      } else {
-        if (!randomConfiguration(q)) continue;
-        fromVector(q, target);
-        bool reached = false;
-        extend(target, reached);
-        if (settings.connect_transitions && goal_trees.size() > 0 && connect(target, result)) done = true;
-      }
+  /// One iteration of Algorithm 1; true when it reached a transition (then `result` holds the plan).
+  bool iterate(ob::State* target, PlanResult& result) {
+    // Transitions keep coming while the tree grows; with none to aim at, sampling is all there is.
+    if (heap.empty()) {
+      drawTransitions(1);
+      return false;
     }
-    si->freeState(target);
-    if (done) return result;
-    if (stopped) return fail(PlanStatus::Interrupted, "interrupted");
+    if (stats.iterations % settings.sampler_period == 0) drawTransitions(settings.sampler_draws_per_iteration);
+    TransitionCandidate* goal = biasedGoal();
+    return goal ? extendToward(*goal, target, result) : explore(target, result);
+  }
+
+  /// The top transition with probability goal_bias, else none (explore). With weighted_goal_bias the
+  /// bias scales with its weight: a fresh transition (kFreshWeight) or a promoted one gets all of it,
+  /// one the tree keeps failing to reach less, which leaves those iterations to exploring.
+  TransitionCandidate* biasedGoal() {
+    TransitionCandidate* best = top();
+    const double scale = settings.weighted_goal_bias ? std::min(1.0, best->weight / kFreshWeight) : 1.0;
+    return unit(rng) < settings.goal_bias * scale ? best : nullptr;
+  }
+
+  /// Extends repeatedly toward the goal while the tree advances (promote); penalises when trapped.
+  bool extendToward(TransitionCandidate& goal, ob::State* target, PlanResult& result) {
+    ++stats.goal_biased;
+    fromVector(goal.q, target);
+    bool reached = false;
+    Motion* added = extend(target, reached);
+    if (!added) {
+      penalise(goal);
+      return false;
+    }
+    promote(goal);
+    while (added && !reached) added = extend(target, reached);
+    if (reached) result = solved(motions.back(), goal);
+    return reached;
+  }
+
+  /// Toward a random configuration; the transitions' trees then try to join the start's.
+  bool explore(ob::State* target, PlanResult& result) {
+    Eigen::VectorXd q;
+    if (!randomConfiguration(q)) return false;
+    fromVector(q, target);
+    bool reached = false;
+    extend(target, reached);
+    return settings.connect_transitions && goal_trees.size() > 0 && connect(target, result);
+  }
+
+  PlanResult unsolved(StopReason reason) {
+    if (reason == StopReason::Requested) return fail(PlanStatus::Interrupted, "interrupted");
     if (heap.empty()) {
       const TransitionSamplerStats& s = sampler.stats();
       return fail(PlanStatus::NoTransitionFound,
                   "no DMP rollout from the transition region passed the score threshold (" + std::to_string(s.draws) +
                       " draws: " + std::to_string(s.no_ik) + " without IK, " + std::to_string(s.start_invalid) +
-                      " in collision, " + std::to_string(s.rollout_invalid) + " invalid rollouts, " +
-                      std::to_string(s.spills) + " spilling, " + std::to_string(s.goal_missed) + " short of the goal, " + std::to_string(s.undelivered) +
-                      " not delivering the action, " + std::to_string(s.below_threshold) + " below threshold)");
+                      " in collision, " + std::to_string(s.rollout_invalid) + " traces cut short by a collision, " +
+                      std::to_string(s.spills) + " spilling, " + std::to_string(s.goal_missed) +
+                      " short of the goal, " + std::to_string(s.undelivered) + " not delivering the action, " +
+                      std::to_string(s.below_threshold) + " below threshold)");
     }
     return fail(PlanStatus::Timeout, "no transition reached within the limits (" + std::to_string(stats.iterations) +
                                          " iterations, " + std::to_string(heap.size()) + " transitions in the heap)");
@@ -530,66 +527,16 @@ double penalisedWeight(double w) { return w / (w + 1.0); }
 HybridPlanner::HybridPlanner(const MotorActionProblem& problem, const HybridPlannerSettings& settings)
     : problem_(problem), settings_(settings) {
   checkSettings(settings);
+  checkProblem(problem);
   ompl::msg::setLogLevel(ompl::msg::LOG_WARN);
 }
 
 HybridPlanner::~HybridPlanner() = default;
 
 PlanResult HybridPlanner::solve(const std::function<bool()>& stop_requested) {
-  interrupted_ = false;
+  Termination stop(settings_.time_limit, settings_.max_iterations, stop_requested);
   Impl impl(problem_, settings_);
-  return impl.run(interrupted_, stop_requested);
-}
-
-PlanResult planDmpBaseline(const MotorActionProblem& problem, const TransitionSamplerSettings& settings,
-                           std::uint64_t seed, const TimingSettings& timing) {
-  const auto started = Clock::now();
-  PlanResult r;
-  r.seed = seed;
-  problem.robot.checkConfiguration(problem.start, "start configuration");
-  if (!problem.world.isValid(problem.start)) {
-    r.status = PlanStatus::InvalidStart;
-    r.message = "the start configuration is in collision or outside the joint limits";
-  } else {
-    TransitionSampler sampler(problem, settings, seed);
-    TransitionCandidate c;
-    const CandidateOutcome outcome = sampler.evaluate(problem.start, problem.nominal_goal, c, true);
-    r.transition = c;
-    r.path = c.trace;
-    r.dmp_times = c.times;
-    r.handover = 0;
-    if (c.trace.size() > 1) r.trajectory = retimeTimedPath(problem.robot, c.times, c.trace, timing);
-    r.stats.sampler = sampler.stats();
-    switch (outcome) {
-      case CandidateOutcome::Accepted:
-        if (!c.undelivered.empty()) {  // executed all the same (complete), but not a solution
-          r.status = PlanStatus::DmpFailed;
-          r.message = c.undelivered;
-          break;
-        }
-        r.status = PlanStatus::Solved;
-        r.message = "the DMP from the start passed (score " + std::to_string(c.score.score) + ")";
-        break;
-      case CandidateOutcome::RolloutInvalid:
-        r.status = PlanStatus::DmpFailed;
-        r.message = "the DMP's traced motion collides";
-        break;
-      case CandidateOutcome::Spills:
-        r.status = PlanStatus::DmpFailed;
-        r.message = "the DMP tilts the held container before it is over the target";
-        break;
-      case CandidateOutcome::GoalMissed:
-        r.status = PlanStatus::DmpFailed;
-        r.message = "the obstacles hold the DMP short of its goal";
-        break;
-      default:
-        r.status = PlanStatus::DmpFailed;
-        r.message = "the DMP scored " + std::to_string(c.score.score) + " (completion " +
-                    std::to_string(c.score.completion) + "), below the threshold";
-    }
-  }
-  r.stats.total_seconds = r.stats.sampling_seconds = secondsSince(started);
-  return r;
+  return impl.run(stop);
 }
 
 }  // namespace cmaplan

@@ -6,31 +6,17 @@
 // it is trapped against are penalised (the multi-goal weighting of Vega-Brown and Roy / the
 // authors' code: bias 0.5, w <- min(1, w / (1 - w)), w <- w / (w + 1), reset below 0.2). The plan
 // is the tree path to the reached transition followed by that transition's DMP motion.
-//
-// Also the paper's baseline: the obstacle-aware DMP rolled out from the start to the task's goal.
 
-#include <Eigen/Core>
-#include <atomic>
 #include <cstdint>
 #include <functional>
-#include <string>
-#include <vector>
 
+#include "cmaplan/planning/motor_action_problem.hpp"
+#include "cmaplan/planning/plan_result.hpp"
+#include "cmaplan/planning/termination.hpp"
 #include "cmaplan/planning/trajectory.hpp"
 #include "cmaplan/planning/transition_sampler.hpp"
 
 namespace cmaplan {
-
-enum class PlanStatus {
-  Solved,             ///< a plan was found
-  Timeout,            ///< the time or iteration limit ended the search
-  InvalidStart,       ///< the start configuration is in collision, out of limits or off the constraint
-  NoTransitionFound,  ///< no DMP candidate passed the threshold within the limits
-  DmpFailed,          ///< baseline: the DMP from the start is invalid (collision, IK) or below threshold
-  Interrupted,        ///< stopped from outside (Ctrl-C)
-};
-
-const char* toString(PlanStatus status);
 
 struct HybridPlannerSettings {
   double time_limit = 10.0;          ///< [s] wall clock; <= 0: none (then max_iterations bounds it)
@@ -61,43 +47,15 @@ struct HybridPlannerSettings {
   std::uint64_t seed = 0;
 };
 
-struct PlanStats {
-  long iterations = 0;
-  long tree_nodes = 0;
-  long goal_biased = 0;
-  long promotions = 0, penalties = 0, weight_resets = 0;
-  long transition_tree_nodes = 0;  ///< nodes grown in the transitions' trees (their roots not counted)
-  bool connected = false;          ///< the solution joined the start's tree to a transition's tree
-  TransitionSamplerStats sampler;
-  double sampling_seconds = 0;   ///< in the transition sampler
-  double tree_seconds = 0;       ///< growing the tree
-  double total_seconds = 0;
-};
-
-struct PlanResult {
-  PlanStatus status = PlanStatus::Timeout;
-  std::string message;                 ///< what happened, in words
-  std::vector<Eigen::VectorXd> path;   ///< joint waypoints: planned part, then the DMP's IK trace
-  std::vector<double> dmp_times;       ///< the DMP part's own timing (one per waypoint from handover on) [s]
-  int handover = 0;                    ///< index in `path` where the DMP part starts (the transition)
-  JointTrajectory trajectory;          ///< the timed plan under the robot's limits: what the robot executes
-  int trajectory_handover = 0;         ///< index in `trajectory` where the DMP part starts
-  TransitionCandidate transition;      ///< the chosen transition (score, goal, rollout)
-  PlanStats stats;
-  std::uint64_t seed = 0;
-  bool solved() const { return status == PlanStatus::Solved; }
-};
-
 class HybridPlanner {
  public:
   HybridPlanner(const MotorActionProblem& problem, const HybridPlannerSettings& settings = {});
   ~HybridPlanner();
 
-  /// Algorithm 1. Thread-compatible: one solve at a time per planner. `stop_requested`, when given,
-  /// is polled every few iterations (the Python binding checks for Ctrl-C there).
+  /// Algorithm 1, until a plan, the settings' time or iteration limit, or `stop_requested` (polled
+  /// every few iterations: the Python binding checks for Ctrl-C there). Thread-compatible: one solve
+  /// at a time per planner.
   PlanResult solve(const std::function<bool()>& stop_requested = {});
-  /// Asks a running solve() to stop (safe from another thread or a signal handler's poll).
-  void interrupt() { interrupted_ = true; }
 
   const HybridPlannerSettings& settings() const { return settings_; }
 
@@ -105,17 +63,11 @@ class HybridPlanner {
   struct Impl;
   const MotorActionProblem& problem_;
   HybridPlannerSettings settings_;
-  std::atomic<bool> interrupted_{false};
 };
 
 /// The multi-goal weight rules of the authors' code: a goal the tree advanced toward is promoted,
 /// w <- min(1, w / (1 - w)); one it was trapped against is penalised, w <- w / (w + 1).
 double promotedWeight(double w);
 double penalisedWeight(double w);
-
-/// The obstacle-aware DMP alone (the paper's baseline): roll out from FK(start) to the nominal goal
-/// with obstacle avoidance, trace with IK from the start, check and score it.
-PlanResult planDmpBaseline(const MotorActionProblem& problem, const TransitionSamplerSettings& settings,
-                           std::uint64_t seed, const TimingSettings& timing = {});
 
 }  // namespace cmaplan

@@ -13,84 +13,11 @@
 #include <string>
 #include <vector>
 
-#include "cmaplan/collision/collision_world.hpp"
-#include "cmaplan/dmp/cartesian_dmp.hpp"
-#include "cmaplan/dmp/obstacle_potential.hpp"
 #include "cmaplan/dmp/scoring.hpp"
-#include "cmaplan/planning/task_space_region.hpp"
+#include "cmaplan/planning/motor_action_problem.hpp"
 #include "cmaplan/robot/ik.hpp"
 
 namespace cmaplan {
-
-/// What the executed part of a DMP motion (the poses of its IK trace, not the rollout) must do for
-/// the action to be delivered: a motion that IK follows only part of the way, or that tilts the tool
-/// where its content misses the target, is not a solution. Task data; every part is off by default.
-struct DeliveryRule {
-  /// The executed motion tilts the upright axis at least this far from the world's vertical [rad]
-  /// (a pour that stops before it pours is rejected). 0: no requirement.
-  double min_tilt = 0.0;
-  /// The executed motion lifts `lift_point` (tool frame) to at least this world height [m] with the
-  /// upright axis within `lift_max_tilt` of the vertical (a scoop carries its content up).
-  /// -infinity: no requirement.
-  double lift_height = -std::numeric_limits<double>::infinity();
-  Eigen::Vector3d lift_point = Eigen::Vector3d::Zero();
-  double lift_max_tilt = 3.141592653589793;  ///< [rad]
-  /// While the upright axis is tilted past the problem's spill_tilt, the content leaves over the
-  /// target's opening: up to a quarter turn the lowest point of the rim (the lip), beyond it the rim's
-  /// centre, lies within `opening_radius` of the vertical axis through `opening_centre` and above it.
-  bool over_opening = false;
-  Eigen::Vector3d rim_centre = Eigen::Vector3d::Zero();  ///< the centre of the tool's rim, tool frame
-  double rim_radius = 0.0;                               ///< [m]
-  Eigen::Vector3d opening_centre = Eigen::Vector3d::Zero();  ///< world: the centre of the target's rim
-  double opening_radius = 0.0;                               ///< [m]
-};
-
-/// Why an executed motion does not deliver: empty when it does.
-std::string deliveryFailure(const DeliveryRule& rule, const Eigen::Vector3d& upright_axis, double spill_tilt,
-                            const std::vector<Pose>& executed);
-
-/// Throws std::invalid_argument naming the field when a rule's value is out of range.
-void checkDeliveryRule(const DeliveryRule& rule);
-
-/// Everything a complex motor action needs, in one place: the robot holding its tool, the scene,
-/// the trained DMP and the task's regions.
-struct MotorActionProblem {
-  RobotModel robot;                              ///< the arm; its tool frame is the held object's frame
-  CollisionWorld world;                          ///< obstacles and the held object attached
-  ObstaclePotential potential;                   ///< the same obstacles as DMP isopotentials
-  std::vector<Eigen::Vector3d> control_points;   ///< points of the held object, tool frame, repelled by obstacles
-  CartesianDmp dmp;                              ///< trained on the demonstration
-  TaskSpaceRegion transition_region;             ///< where DMPs start (the tool frame's pose)
-  TaskSpaceRegion goal_region;                   ///< where DMPs end
-  Pose nominal_goal = Pose::Identity();          ///< the task's goal for the DMP baseline
-  Eigen::VectorXd start;                         ///< the robot's start configuration
-  Eigen::Vector3d upright_axis = Eigen::Vector3d::UnitZ();  ///< tool axis kept vertical while motion planning
-  /// Content kept in a held container until it nears where it is poured: wherever a rollout's tool
-  /// origin is farther than `spill_radius` horizontally from the rollout's goal, the tool's
-  /// `upright_axis` may lean at most `spill_tilt` from the world's vertical. pi (the default) leaves
-  /// rollouts free.
-  double spill_radius = 0.0;      ///< [m]
-  double spill_tilt = 3.141592653589793;  ///< [rad]
-  /// Where the demonstration ends short of its target, horizontally along its approach [m]: each
-  /// sampled goal (drawn around the target's axis) moves this far back toward the transition, as a
-  /// pour ends with the cup's mouth over the near side of the bowl and the stream reaching its middle.
-  double goal_approach_offset = 0.0;
-  /// The tool axis that points along the action (a scoop's handle-to-tip axis), or zero. When set,
-  /// each sampled transition pose is turned about the vertical through its origin so that this axis
-  /// points horizontally toward the goal region's frame origin (the target), and each sampled goal so
-  /// that it points along the approach from the transition, its orientation otherwise the region's
-  /// sample. When zero, goals turn by the horizontal lean of `upright_axis` and keep the transition's
-  /// spin about that axis (a cup is symmetric about it).
-  Eigen::Vector3d heading_axis = Eigen::Vector3d::Zero();
-  /// Where the demonstration ends to the left of its approach, horizontally [m]: each sampled goal
-  /// moves this far across the approach too (a sideways pour ends beside the target).
-  double goal_lateral_offset = 0.0;
-  /// The demonstration's final lean relative to its approach (the angle about the vertical from the
-  /// approach direction to the horizontal part of upright_axis) [rad]: 0 for a tool that leans
-  /// along its approach (a forward pour), pi / 2 for one that leans to the left of it.
-  double goal_lean_angle = 0.0;
-  DeliveryRule delivery;  ///< what the executed motion must do (see DeliveryRule)
-};
 
 struct TransitionSamplerSettings {
   /// Region samples drawn per transition; the one whose arm tip (the tool frame's origin moved back
@@ -171,7 +98,6 @@ class TransitionSampler {
   const TransitionSamplerStats& stats() const { return stats_; }
   /// Whether a rollout to `goal` tilts its container beyond the problem's spill limit away from the goal.
   bool spills(const std::vector<Pose>& rollout, const Pose& goal) const;
-  const TaskSpaceRegion& transitionRegion() const { return region_; }
 
  private:
   Pose drawTransitionPose(std::mt19937_64& rng) const;

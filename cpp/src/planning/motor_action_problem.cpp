@@ -1,0 +1,98 @@
+// The problem's checks and its delivery rule.
+
+#include "cmaplan/planning/motor_action_problem.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "cmaplan/errors.hpp"
+
+namespace cmaplan {
+namespace {
+
+double tiltOf(const Pose& pose, const Eigen::Vector3d& axis) {
+  return std::acos(std::clamp((pose.linear() * axis).z(), -1.0, 1.0));
+}
+
+std::string degrees(double radians) { return std::to_string(static_cast<int>(std::lround(radians * 180.0 / M_PI))); }
+std::string centimetres(double metres) {
+  return std::to_string(static_cast<int>(std::lround(metres * 100.0)));
+}
+
+}  // namespace
+
+void checkDeliveryRule(const DeliveryRule& r) {
+  require(std::isfinite(r.min_tilt) && r.min_tilt >= 0 && r.min_tilt <= M_PI,
+          "DeliveryRule.min_tilt: expected an angle in [0, pi] rad, got " + std::to_string(r.min_tilt));
+  require(!std::isnan(r.lift_height) && r.lift_height < std::numeric_limits<double>::infinity(),
+          "DeliveryRule.lift_height: expected a finite height or -infinity, got " + std::to_string(r.lift_height));
+  require(r.lift_max_tilt > 0 && r.lift_max_tilt <= M_PI,
+          "DeliveryRule.lift_max_tilt: expected an angle in (0, pi] rad, got " + std::to_string(r.lift_max_tilt));
+  require(r.lift_point.allFinite() && r.rim_centre.allFinite() && r.opening_centre.allFinite(),
+          "DeliveryRule: expected finite points");
+  require(std::isfinite(r.rim_radius) && r.rim_radius >= 0,
+          "DeliveryRule.rim_radius: expected >= 0 m, got " + std::to_string(r.rim_radius));
+  require(!r.over_opening || (std::isfinite(r.opening_radius) && r.opening_radius > 0),
+          "DeliveryRule.opening_radius: expected > 0 m, got " + std::to_string(r.opening_radius));
+}
+
+std::string deliveryFailure(const DeliveryRule& rule, const Eigen::Vector3d& upright_axis, double spill_tilt,
+                            const std::vector<Pose>& executed) {
+  const Eigen::Vector3d axis = upright_axis.normalized();
+  double max_tilt = 0.0;
+  bool lifted = !std::isfinite(rule.lift_height);
+  for (size_t i = 0; i < executed.size(); ++i) {
+    const Pose& pose = executed[i];
+    const double tilt = tiltOf(pose, axis);
+    max_tilt = std::max(max_tilt, tilt);
+    if (!lifted && (pose * rule.lift_point).z() >= rule.lift_height && tilt <= rule.lift_max_tilt) lifted = true;
+    if (!rule.over_opening || tilt <= spill_tilt) continue;
+    // Up to a quarter turn the content leaves over the rim's lowest point; inverted, through the mouth.
+    Eigen::Vector3d exit = pose * rule.rim_centre;
+    if (tilt < M_PI / 2) {
+      const Eigen::Vector3d a = pose.linear() * axis;
+      const Eigen::Vector3d down = -(Eigen::Vector3d::UnitZ() - a.z() * a);
+      if (down.norm() > 1e-9) exit += rule.rim_radius * down.normalized();
+    }
+    const double off_axis = (exit - rule.opening_centre).head<2>().norm();
+    if (off_axis > rule.opening_radius || exit.z() < rule.opening_centre.z()) {
+      return "the executed motion tilts the tool " + degrees(tilt) + " degrees with its content leaving " +
+             centimetres(off_axis) + " cm from the target's axis (its opening: " + centimetres(rule.opening_radius) +
+             " cm), at traced sample " + std::to_string(i) + " of " + std::to_string(executed.size());
+    }
+  }
+  if (max_tilt < rule.min_tilt) {
+    return "the executed motion tilts the tool at most " + degrees(max_tilt) + " degrees; the action needs " +
+           degrees(rule.min_tilt) + " (IK followed the rollout only " + std::to_string(executed.size()) +
+           " samples)";
+  }
+  if (!lifted) {
+    return "the executed motion never lifts the tool to " + centimetres(rule.lift_height) +
+           " cm within " + degrees(rule.lift_max_tilt) + " degrees of level";
+  }
+  return {};
+}
+
+void checkProblem(const MotorActionProblem& p) {
+  require(p.dmp.trained(), "MotorActionProblem: the DMP is not trained (call imitate first)");
+  p.robot.checkConfiguration(p.start, "MotorActionProblem.start");
+  require(p.upright_axis.allFinite() && p.upright_axis.norm() > 1e-9,
+          "MotorActionProblem.upright_axis: expected a finite non-zero vector");
+  require(p.heading_axis.allFinite(), "MotorActionProblem.heading_axis: expected a finite vector (zero: none)");
+  require(p.nominal_goal.matrix().allFinite(), "MotorActionProblem.nominal_goal: expected a finite pose");
+  require(std::isfinite(p.spill_radius) && p.spill_radius >= 0,
+          "MotorActionProblem.spill_radius: expected >= 0 m, got " + std::to_string(p.spill_radius));
+  require(p.spill_tilt > 0 && p.spill_tilt <= M_PI,
+          "MotorActionProblem.spill_tilt: expected an angle in (0, pi] rad, got " + std::to_string(p.spill_tilt));
+  require(std::isfinite(p.goal_approach_offset),
+          "MotorActionProblem.goal_approach_offset: expected a finite distance, got " +
+              std::to_string(p.goal_approach_offset));
+  require(std::isfinite(p.goal_lateral_offset) && std::isfinite(p.goal_lean_angle),
+          "MotorActionProblem.goal_lateral_offset, goal_lean_angle: expected finite values");
+  for (const Eigen::Vector3d& c : p.control_points) {
+    require(c.allFinite(), "MotorActionProblem.control_points: expected finite points, got NaN or infinity");
+  }
+  checkDeliveryRule(p.delivery);
+}
+
+}  // namespace cmaplan
