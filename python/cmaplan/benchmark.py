@@ -16,7 +16,6 @@ from __future__ import annotations
 
 import concurrent.futures
 import json
-import math
 import multiprocessing
 import os
 import platform
@@ -31,6 +30,7 @@ from typing import Callable
 from . import report
 from .files import write_atomically, write_json_atomically
 from .generate import DEFAULT_FAMILY, FAMILIES, LEVELS, generate_scenes, scene_name
+from .limits import MAX_SEED, check_time_limit
 from .planning import METHODS
 from .report import RECORD_FORMAT, RECORD_VERSION
 
@@ -119,12 +119,11 @@ class BenchmarkConfig:
             raise ValueError(f"expected a scene count >= 1, got {self.count!r}")
         for name in ("scene_seed", "seed"):
             value = getattr(self, name)
-            if isinstance(value, bool) or not isinstance(value, int) or value < 0:
-                raise ValueError(f"expected {name} to be an integer >= 0, got {value!r}")
-        limit = self.time_limit
-        number = isinstance(limit, (int, float)) and not isinstance(limit, bool)
-        if not (number and math.isfinite(limit) and limit > 0):
-            raise ValueError(f"expected a finite time limit > 0 s, got {limit!r}")
+            if isinstance(value, bool) or not isinstance(value, int) or not 0 <= value <= MAX_SEED:
+                raise ValueError(f"expected {name} to be an integer in [0, 2**64 - 1], got {value!r}")
+        if self.time_limit is None:
+            raise ValueError("expected a finite time limit > 0 s, got None")
+        check_time_limit(self.time_limit)
         if isinstance(self.workers, bool) or not isinstance(self.workers, int) or self.workers < 1:
             raise ValueError(f"expected workers >= 1, got {self.workers!r}")
 

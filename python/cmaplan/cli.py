@@ -11,6 +11,10 @@ TASKS = ("pour", "scoop")
 
 def _demo(args: argparse.Namespace) -> int:
     from .demo import run_demo
+    from .limits import check_seed, check_time_limit
+
+    check_seed(args.seed, "--seed")
+    check_time_limit(args.time_limit, "--time-limit")
 
     out = args.out or f"reports/demo{'' if args.task == 'pour' else '_' + args.task}"
     return run_demo(seed=args.seed, out=out, time_limit=args.time_limit, gui=args.gui, task=args.task)
@@ -133,9 +137,12 @@ def _render(args: argparse.Namespace) -> int:
 
 def _plan(args: argparse.Namespace) -> int:
     from .files import write_json_atomically
+    from .limits import check_seed, check_time_limit
     from .planning import build_problem, plan, result_to_dict
     from .scene import load_scene
 
+    check_seed(args.seed, "--seed")
+    check_time_limit(args.time_limit, "--time-limit")
     setup = build_problem(load_scene(args.scene))
     result = plan(setup, args.method, seed=args.seed, time_limit=args.time_limit)
     stats = result.stats

@@ -19,6 +19,7 @@ import numpy as np
 
 from . import _core
 from .grasp import Grasp, select_grasp
+from .limits import check_seed, check_time_limit
 from .robot import robot_description
 from .scene import Placement, Pose, Scene
 from .task import TaskDefinition
@@ -220,15 +221,22 @@ def plan(
     setup: PlanningSetup,
     method: str = "hybrid",
     seed: int = 0,
-    time_limit: float = 10.0,
+    time_limit: float | None = 10.0,
     settings: _core.HybridPlannerSettings | None = None,
 ) -> _core.PlanResult:
-    """Plan with the hybrid planner (``"hybrid"``) or the obstacle-aware DMP alone (``"dmp"``)."""
+    """Plan with the hybrid planner (``"hybrid"``) or the obstacle-aware DMP alone (``"dmp"``).
+
+    ``time_limit`` [s] is a finite number > 0, or None for no wall-clock limit (the settings'
+    ``max_iterations`` bounds the planner: the same seed gives the same plan on any machine).
+    ``seed`` is an integer in [0, 2**64 - 1]. Other values raise ValueError.
+    """
     if method not in METHODS:
         raise ValueError(f"unknown method {method!r}; expected one of: {', '.join(METHODS)}")
+    seed = check_seed(seed)
+    time_limit = check_time_limit(time_limit)
     settings = settings or default_planner_settings(setup.task)
     settings.seed = seed
-    settings.time_limit = time_limit
+    settings.time_limit = 0.0 if time_limit is None else time_limit  # 0: the planner's "no limit"
     if method == "dmp":
         return _core.plan_dmp_baseline(setup.problem, settings.sampler, seed, settings.timing)
     return _core.HybridPlanner(setup.problem, settings).solve()

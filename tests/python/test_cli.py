@@ -63,6 +63,22 @@ def test_bad_scene_file_is_a_clear_error(tmp_path, capsys):
     assert not (tmp_path / "plan.json").exists()
 
 
+@pytest.mark.parametrize(
+    "option, message",
+    [
+        (["--seed", "-1"], "--seed: expected an integer in [0, 2**64 - 1], got -1"),
+        (["--seed", str(2**64)], f"--seed: expected an integer in [0, 2**64 - 1], got {2**64}"),
+        (["--time-limit", "-1"], "--time-limit: expected a finite time limit > 0 s, got -1.0"),
+        (["--time-limit", "0"], "--time-limit: expected a finite time limit > 0 s, got 0.0"),
+        (["--time-limit", "nan"], "--time-limit: expected a finite time limit > 0 s, got nan"),
+    ],
+)
+def test_plan_refuses_a_bad_seed_or_time_limit(option, message, capsys):
+    assert main(["plan", cmaplan.scene_path("pour_default"), *option]) == 1
+    err = capsys.readouterr().err
+    assert err == f"cmaplan plan: error: {message}\n"
+
+
 # -- simulate ------------------------------------------------------------------------------------------
 
 

@@ -68,7 +68,7 @@ def test_the_scooping_demonstration_lifts_and_its_early_stop_does_not(scoop):
 
 
 def test_a_plan_whose_trace_stops_before_the_pour_is_rejected(pour):
-    result = plan(pour, "hybrid", seed=0, time_limit=0.0, settings=bounded())
+    result = plan(pour, "hybrid", seed=0, time_limit=None, settings=bounded())
     assert result.solved, result.message
     assert result.transition.undelivered == ""
     executed = pour.robot.tool_poses(result.transition.trace)
@@ -80,7 +80,7 @@ def test_a_plan_whose_trace_stops_before_the_pour_is_rejected(pour):
     strict_task = dataclasses.replace(task, delivery=dataclasses.replace(task.delivery, tilt=math.pi))
     strict = build_problem(cmaplan.load_scene(cmaplan.scene_path("pour_default")), task=strict_task)
     assert strict.problem.delivery.min_tilt == math.pi
-    failed = plan(strict, "hybrid", seed=0, time_limit=0.0, settings=bounded(300))
+    failed = plan(strict, "hybrid", seed=0, time_limit=None, settings=bounded(300))
     assert not failed.solved
     assert failed.stats["rollouts_undelivered"] > 0
     assert failed.stats["rollouts_accepted"] == 0
@@ -166,7 +166,7 @@ def test_a_demonstration_in_a_turned_frame_plans_like_the_original(pour):
     assert q.goal_lateral_offset == pytest.approx(p.goal_lateral_offset, abs=1e-9)
     assert q.goal_lean_angle == pytest.approx(p.goal_lean_angle, abs=1e-9)
     np.testing.assert_allclose(q.nominal_goal, p.nominal_goal, atol=1e-6)
-    result = plan(setup, "hybrid", seed=0, time_limit=0.0, settings=bounded())
+    result = plan(setup, "hybrid", seed=0, time_limit=None, settings=bounded())
     assert result.solved, result.message
     assert result.transition.undelivered == ""
 

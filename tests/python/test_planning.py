@@ -36,7 +36,7 @@ def test_weight_rules_follow_the_authors_code():
 def test_hybrid_solves_where_the_dmp_baseline_fails(setup):
     baseline = plan(setup, "dmp", seed=0)
     assert baseline.status == _core.PlanStatus.DMP_FAILED, baseline.message
-    result = plan(setup, "hybrid", seed=0, time_limit=0.0, settings=bounded_settings())
+    result = plan(setup, "hybrid", seed=0, time_limit=None, settings=bounded_settings())
     assert result.status == _core.PlanStatus.SOLVED, result.message
     path = result.path
     np.testing.assert_allclose(path[0], setup.problem.start)
@@ -64,7 +64,7 @@ def test_hybrid_solves_where_the_dmp_baseline_fails(setup):
 
 
 def test_validator_rejects_a_corrupted_plan(setup):
-    result = plan(setup, "hybrid", seed=0, time_limit=0.0, settings=bounded_settings())
+    result = plan(setup, "hybrid", seed=0, time_limit=None, settings=bounded_settings())
     assert result.solved
     trajectory = result.trajectory
     positions = trajectory.positions.copy()
@@ -76,8 +76,8 @@ def test_validator_rejects_a_corrupted_plan(setup):
 
 
 def test_same_seed_same_plan(setup):
-    a = plan(setup, "hybrid", seed=3, time_limit=0.0, settings=bounded_settings())
-    b = plan(setup, "hybrid", seed=3, time_limit=0.0, settings=bounded_settings())
+    a = plan(setup, "hybrid", seed=3, time_limit=None, settings=bounded_settings())
+    b = plan(setup, "hybrid", seed=3, time_limit=None, settings=bounded_settings())
     assert a.status == b.status == _core.PlanStatus.SOLVED
     np.testing.assert_array_equal(a.path, b.path)
 
@@ -95,7 +95,7 @@ def test_start_in_collision_is_an_invalid_start(setup):
     start = tuple(float(v) for v in setup.problem.start)
     crowded = dataclasses.replace(crowded, robot=dataclasses.replace(scene.robot, start=start))
     problem = build_problem(crowded)
-    result = plan(problem, "hybrid", seed=0, time_limit=0.0, settings=bounded_settings(100))
+    result = plan(problem, "hybrid", seed=0, time_limit=None, settings=bounded_settings(100))
     assert result.status == _core.PlanStatus.INVALID_START
     assert "in collision" in result.message
     assert plan(problem, "dmp").status == _core.PlanStatus.INVALID_START
@@ -107,7 +107,7 @@ def test_a_bowl_out_of_reach_ends_with_a_clear_status(setup):
     problem = build_problem(dataclasses.replace(scene, target=far))
     settings = bounded_settings(200)
     settings.max_initial_draws = 100
-    result = plan(problem, "hybrid", seed=0, time_limit=0.0, settings=settings)
+    result = plan(problem, "hybrid", seed=0, time_limit=None, settings=settings)
     assert result.status == _core.PlanStatus.NO_TRANSITION_FOUND
     assert "without IK" in result.message
 
@@ -115,6 +115,18 @@ def test_a_bowl_out_of_reach_ends_with_a_clear_status(setup):
 def test_unknown_method_is_rejected(setup):
     with pytest.raises(ValueError, match="unknown method 'rrt'"):
         plan(setup, "rrt")
+
+
+@pytest.mark.parametrize("time_limit", [0.0, -1.0, float("nan"), float("inf"), "10", True])
+def test_a_time_limit_that_is_no_positive_duration_is_rejected(setup, time_limit):
+    with pytest.raises(ValueError, match="expected a finite time limit > 0 s, got"):
+        plan(setup, "hybrid", time_limit=time_limit)
+
+
+@pytest.mark.parametrize("seed", [-1, 2**64, 1.5, None])
+def test_a_seed_outside_64_bits_is_rejected(setup, seed):
+    with pytest.raises(ValueError, match=r"seed: expected an integer in \[0, 2\*\*64 - 1\]"):
+        plan(setup, "dmp", seed=seed)
 
 
 def test_bad_planner_settings_are_rejected():
@@ -129,7 +141,7 @@ def test_bad_planner_settings_are_rejected():
 
 def test_accepted_transitions_are_scored_continuous_and_collision_free(setup):
     settings = bounded_settings()
-    result = plan(setup, "hybrid", seed=1, time_limit=0.0, settings=settings)
+    result = plan(setup, "hybrid", seed=1, time_limit=None, settings=settings)
     assert result.solved, result.message
     transition = result.transition
     score = transition.score
@@ -146,7 +158,7 @@ def test_accepted_transitions_are_scored_continuous_and_collision_free(setup):
 
 
 def test_accepted_rollouts_end_at_their_goal_and_keep_the_cup_upright_away_from_it(setup):
-    result = plan(setup, "hybrid", seed=1, time_limit=0.0, settings=bounded_settings())
+    result = plan(setup, "hybrid", seed=1, time_limit=None, settings=bounded_settings())
     assert result.solved, result.message
     transition, problem = result.transition, setup.problem
     poses, goal = np.asarray(transition.poses), transition.goal
@@ -181,7 +193,7 @@ def test_the_baseline_reports_a_spilling_dmp_and_still_executes_it():
 def test_rollouts_short_of_their_goal_are_rejected(setup):
     settings = bounded_settings(200)
     settings.sampler.goal_position_tolerance = 1e-9  # no rollout ends exactly on its goal
-    result = plan(setup, "hybrid", seed=0, time_limit=0.0, settings=settings)
+    result = plan(setup, "hybrid", seed=0, time_limit=None, settings=settings)
     assert not result.solved
     assert result.stats["rollouts_accepted"] == 0 and result.stats["rollouts_goal_missed"] > 0
     with pytest.raises(ValueError, match="goal_position_tolerance"):
@@ -192,7 +204,7 @@ def test_rollouts_short_of_their_goal_are_rejected(setup):
 
 def test_seeded_success_rate_on_the_shipped_scene(setup):
     solved = sum(
-        plan(setup, "hybrid", seed=seed, time_limit=0.0, settings=bounded_settings()).solved
+        plan(setup, "hybrid", seed=seed, time_limit=None, settings=bounded_settings()).solved
         for seed in range(10)
     )
     assert solved >= 9
@@ -217,7 +229,7 @@ def test_ctrl_c_stops_a_running_plan(tmp_path):
         "settings = _core.HybridPlannerSettings(time_limit=0.0, max_iterations=10**9)\n"
         "try:\n"  # the signal may arrive as soon as 'planning' is out: inside the try
         "    print('planning', flush=True)\n"
-        "    plan(setup, 'hybrid', time_limit=0.0, settings=settings)\n"
+        "    plan(setup, 'hybrid', time_limit=None, settings=settings)\n"
         "except KeyboardInterrupt:\n"
         "    print('interrupted', flush=True)\n"
         "    sys.exit(7)\n"
@@ -235,7 +247,7 @@ def test_trees_grown_from_the_transitions_connect_to_the_start(setup):
     # from it: the plan must come through that bidirectional step, and hold up to the validator.
     settings = bounded_settings(4000)
     settings.goal_bias = 0.0
-    result = plan(setup, "hybrid", seed=2, time_limit=0.0, settings=settings)
+    result = plan(setup, "hybrid", seed=2, time_limit=None, settings=settings)
     assert result.solved, result.message
     assert result.stats["connected"] and result.stats["transition_tree_nodes"] > 0
     np.testing.assert_allclose(result.path[result.handover], result.transition.q, atol=1e-9)
@@ -247,8 +259,8 @@ def test_trees_grown_from_the_transitions_connect_to_the_start(setup):
         ),
     )
     assert report.valid, report.summary()
-    again = plan(setup, "hybrid", seed=2, time_limit=0.0, settings=settings)
+    again = plan(setup, "hybrid", seed=2, time_limit=None, settings=settings)
     np.testing.assert_array_equal(again.path, result.path)  # same seed, same plan
     settings.connect_transitions = False
-    alone = plan(setup, "hybrid", seed=2, time_limit=0.0, settings=settings)
+    alone = plan(setup, "hybrid", seed=2, time_limit=None, settings=settings)
     assert not alone.solved and alone.stats["transition_tree_nodes"] == 0

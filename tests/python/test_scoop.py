@@ -24,7 +24,7 @@ def easy():
     setup = build_problem(cmaplan.generate_scenes("easy", 1, 0, task="scoop")[0])
     settings = default_planner_settings(setup.task)
     settings.max_iterations = 2000
-    result = plan(setup, "hybrid", seed=0, time_limit=0.0, settings=settings)
+    result = plan(setup, "hybrid", seed=0, time_limit=None, settings=settings)
     assert result.status == _core.PlanStatus.SOLVED, result.message
     return setup, result
 

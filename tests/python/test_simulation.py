@@ -294,7 +294,7 @@ def easy_plan():
     setup = build_problem(cmaplan.generate_scenes("easy", 3, 0)[2])
     settings = default_planner_settings(setup.task)
     settings.max_iterations = 1000
-    result = plan(setup, "hybrid", seed=0, time_limit=0.0, settings=settings)
+    result = plan(setup, "hybrid", seed=0, time_limit=None, settings=settings)
     assert result.status == _core.PlanStatus.SOLVED, result.message
     return setup, result.trajectory
 

@@ -220,7 +220,7 @@ def test_a_task_defined_only_in_data_plans_and_simulates(tmp_path):
     settings = default_planner_settings(setup.task)
     assert settings.constraint_tolerance == 0.05 and settings.sampler.score.gamma == 1.2
     settings.max_iterations = 3000
-    result = plan(setup, "hybrid", seed=0, time_limit=0.0, settings=settings)
+    result = plan(setup, "hybrid", seed=0, time_limit=None, settings=settings)
     assert result.status == _core.PlanStatus.SOLVED, result.message
     # The rollout ends within the task's goal tolerances of the basin, at the demonstration's height.
     end = np.asarray(result.transition.poses)[-1]
