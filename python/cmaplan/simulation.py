@@ -19,6 +19,7 @@ from __future__ import annotations
 import contextlib
 import ctypes
 import os
+import threading
 import time
 from collections.abc import Iterator
 from dataclasses import asdict, dataclass, field
@@ -31,26 +32,53 @@ from . import _core
 from .scene import Scene
 from .task import MAX_PRIMITIVES
 
+_quiet_lock = threading.Lock()
+_quiet_saved: list[int] = []  # the process's stdout and stderr while they point at /dev/null
+_quiet_depth = 0  # the _quiet blocks open, in every thread
+
 
 @contextlib.contextmanager
 def _quiet() -> Iterator[None]:
-    """Silence what the pybullet C module prints on the process's stdout and stderr (banners, warnings)."""
-    try:
-        saved = [os.dup(1), os.dup(2)]
-    except OSError:  # nothing to silence
-        yield
+    """Silence what the pybullet C module prints on the process's stdout and stderr (banners, warnings).
+
+    The redirection is the whole process's: blocks open at once (nested, or in several threads) share
+    it, and the last to close restores the descriptors the first one saved."""
+    if not _silence():
+        yield  # nothing to silence
         return
     try:
-        with open(os.devnull, "w") as null:
-            os.dup2(null.fileno(), 1)
-            os.dup2(null.fileno(), 2)
-            yield
+        yield
     finally:
+        _restore()
+
+
+def _silence() -> bool:
+    global _quiet_depth
+    with _quiet_lock:
+        if _quiet_depth == 0:
+            try:
+                _quiet_saved[:] = [os.dup(1), os.dup(2)]
+            except OSError:
+                return False
+            with open(os.devnull, "w") as null:
+                os.dup2(null.fileno(), 1)
+                os.dup2(null.fileno(), 2)
+        _quiet_depth += 1
+        return True
+
+
+def _restore() -> None:
+    global _quiet_depth
+    with _quiet_lock:
+        _quiet_depth -= 1
+        if _quiet_depth > 0:
+            return
         with contextlib.suppress(Exception):  # flush C stdio's buffers into /dev/null, not the terminal
             ctypes.CDLL(None).fflush(None)
-        for fd, target in zip(saved, (1, 2)):
+        for fd, target in zip(_quiet_saved, (1, 2)):
             os.dup2(fd, target)
             os.close(fd)
+        _quiet_saved.clear()
 
 
 def _pybullet():

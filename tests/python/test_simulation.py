@@ -11,6 +11,8 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import os
+import threading
 from types import SimpleNamespace
 
 import cmaplan
@@ -23,6 +25,7 @@ from cmaplan.simulation import (
     ActionSimulation,
     BeadCount,
     SimulationSettings,
+    _quiet,
     container_shapes,
     inside_container,
     simulate,
@@ -430,3 +433,33 @@ def test_beads_that_do_not_fit_in_the_cup_are_refused(default_setup, radius, set
     setup = dataclasses.replace(default_setup, task=big_beads(default_setup, radius))
     with pytest.raises(ValueError, match=message):
         simulate(setup, trajectory, settings)
+
+
+def test_quieting_from_two_threads_restores_stdout_and_stderr():
+    # Thread a silences, b silences, a ends, b ends: the descriptors must be the process's own again
+    # (not the /dev/null that b saw when it began).
+    def identity(fd: int) -> tuple[int, int]:
+        stat = os.fstat(fd)
+        return stat.st_dev, stat.st_ino
+
+    before = identity(1), identity(2)
+    a_in, b_in, a_out = threading.Event(), threading.Event(), threading.Event()
+
+    def a() -> None:
+        with _quiet():
+            a_in.set()
+            b_in.wait(10)
+        a_out.set()
+
+    def b() -> None:
+        a_in.wait(10)
+        with _quiet():
+            b_in.set()
+            a_out.wait(10)
+
+    threads = [threading.Thread(target=a), threading.Thread(target=b)]
+    for thread in threads:
+        thread.start()
+    for thread in threads:
+        thread.join(20)
+    assert (identity(1), identity(2)) == before
