@@ -187,3 +187,86 @@ def test_demonstration_from_poses_and_quaternion_hemisphere():
     np.testing.assert_allclose(again.poses, demo.poses, atol=1e-15)
     with pytest.raises(ValueError, match="as many times as poses"):
         cmaplan.Demonstration(demo.t[:-1], demo.poses)
+
+
+# -- files that are no demonstration, and demonstrations beyond the limits -----------------------------
+
+
+def test_a_csv_with_a_byte_order_mark_says_so(tmp_path):
+    path = tmp_path / "demo.csv"
+    path.write_text("\n".join([HEADER, *valid_rows()]) + "\n", encoding="utf-8-sig")
+    with pytest.raises(ValueError, match="demo.csv, line 1: the file starts with a UTF-8 byte order mark"):
+        cmaplan.load_demonstration(path)
+
+
+def test_a_binary_csv_is_named_and_its_bytes_are_not_printed(tmp_path):
+    path = tmp_path / "demo.csv"
+    path.write_bytes(b"\r\x00\xff\xfe" * 64)
+    with pytest.raises(ValueError) as raised:
+        cmaplan.load_demonstration(path)
+    assert str(raised.value) == f"{path}: expected a CSV text file (UTF-8), found binary data at byte 1"
+    path.write_bytes(("\n".join([HEADER, *valid_rows()]) + "\n1\r2,\x1b[2J\n").encode())
+    with pytest.raises(ValueError, match="demo.csv, line 14") as raised:
+        cmaplan.load_demonstration(path)
+    assert str(raised.value).isprintable()
+
+
+def test_npz_errors_name_the_file_and_say_what_it_holds(tmp_path):
+    path = tmp_path / "demo.npz"
+    arrays = npz_arrays()
+    arrays["positions"] = arrays["positions"][:, :2]
+    np.savez(path, **arrays)
+    with pytest.raises(ValueError, match=r"demo.npz: positions: expected shape \(n, 3\)"):
+        cmaplan.load_demonstration(path)
+    np.savez(path, **npz_arrays() | {"t": np.array([{"t": 0.0}] * 12, dtype=object)})
+    with pytest.raises(ValueError, match="demo.npz: array 't' holds Python objects"):
+        cmaplan.load_demonstration(path)
+    np.savez(path, **npz_arrays() | {"t": npz_arrays()["t"] + 1j})
+    with pytest.raises(ValueError, match="demo.npz: array 't': expected real numbers, found dtype complex"):
+        cmaplan.load_demonstration(path)
+    for data in (b"", b"not a zip archive"):
+        path.write_bytes(data)
+        with pytest.raises(ValueError, match="demo.npz: expected an NPZ file .a zip archive of NumPy arrays"):
+            cmaplan.load_demonstration(path)
+
+
+def test_a_demonstration_file_that_is_a_folder(tmp_path):
+    (tmp_path / "demo.csv").mkdir()
+    with pytest.raises(ValueError, match="demo.csv: expected a demonstration file, got a directory"):
+        cmaplan.load_demonstration(tmp_path / "demo.csv")
+
+
+def _scaled_in_time(factor: float) -> cmaplan.Demonstration:
+    demo = cmaplan.load_demonstration(cmaplan.demonstration_path("pour"))
+    return cmaplan.Demonstration(demo.t * factor, demo.poses)
+
+
+@pytest.mark.parametrize(
+    "factor, message",
+    [
+        (3600.0, r"expected a duration of 0.1 s to 120 s \(first to last time stamp\), got 21600 s"),
+        (1e-3, "expected a duration of 0.1 s to 120 s .first to last time stamp., got 0.006 s"),
+    ],
+)
+def test_demonstrations_beyond_the_duration_and_rate_limits_are_refused(tmp_path, factor, message):
+    path = tmp_path / "demo.csv"
+    cmaplan.save_demonstration(_scaled_in_time(factor), path)
+    with pytest.raises(ValueError, match=f"demo.csv: {message}"):
+        cmaplan.load_demonstration(path)
+
+
+def test_a_demonstration_sampled_faster_than_the_rate_limit_is_refused(tmp_path):
+    path = tmp_path / "demo.npz"
+    np.savez(path, **npz_arrays(3000) | {"t": 5e-5 * np.arange(3000)})
+    message = "expected samples at least 0.0001 s apart .at most 10000 Hz., got 5e-05 s between samples"
+    with pytest.raises(ValueError, match=f"demo.npz: {message}"):
+        cmaplan.load_demonstration(path)
+
+
+def test_a_static_demonstration_is_refused(tmp_path):
+    demo = cmaplan.load_demonstration(cmaplan.demonstration_path("pour"))
+    still = cmaplan.Demonstration(demo.t, np.repeat(demo.poses[:1], len(demo), axis=0))
+    path = tmp_path / "demo.npz"
+    cmaplan.save_demonstration(still, path)
+    with pytest.raises(ValueError, match="demo.npz: expected a tool that moves .* a static demonstration"):
+        cmaplan.load_demonstration(path)
