@@ -18,6 +18,7 @@ from pathlib import Path
 import numpy as np
 
 from . import _core
+from .demonstrations import check_demonstration
 from .grasp import Grasp, select_grasp
 from .limits import check_seed, check_time_limit
 from .robot import robot_description
@@ -142,6 +143,8 @@ def build_problem(
     """The planning problem of a scene and its task (see the module docstring); ``task`` replaces the
     scene's task when given."""
     task = task or scene.task_definition()
+    if demonstration is not None:
+        check_demonstration(demonstration)
     demo = approach_frame(demonstration or task.load_demonstration())
     tool_from_body = task.tool_from_body()
     arm = scene.base_robot_model().with_base_pose(scene.robot.base_pose.matrix())
@@ -157,11 +160,17 @@ def build_problem(
     hand = np.linalg.inv(robot.tool)[:3, 3]  # the tip link's origin in the tool frame
     control_points = np.array([*task.tool.control_points, hand])
     dmp = _core.CartesianDmp(task.dmp_settings())
-    dmp.imitate(demo.t, demo.poses)
+    try:
+        dmp.imitate(demo.t, demo.poses)
+    except ValueError as error:  # a demonstration the DMP cannot imitate
+        raise task.error(f"the DMP cannot imitate the demonstration: {error}", ("demonstration",)) from None
 
     target = scene.target.pose.matrix()
     final = demo.poses[-1]
-    goal_region = task.goal_region(target, final)
+    try:
+        goal_region = task.goal_region(target, final)
+    except ValueError as error:  # tolerances that make no region about the demonstration's final pose
+        raise task.error(str(error), ("goal",)) from None
     demonstration_start = float(demo.poses[0][2, 3])
     task.check_transition_height(demonstration_start)
     transition_region = task.transition.tsr(target, demonstration_start)

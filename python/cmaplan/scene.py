@@ -32,6 +32,15 @@ import yaml
 
 from . import _core
 from .files import write_atomically
+from .limits import (
+    MAX_COORDINATE,
+    MAX_DOCUMENT_BYTES,
+    MAX_OBSTACLES,
+    MAX_SEED,
+    MAX_SIZE,
+    TABLE_HEIGHT_RANGE,
+    WORKSPACE_RADIUS,
+)
 
 SCENE_VERSION = 2
 QUATERNION_TOLERANCE = 1e-6
@@ -106,13 +115,17 @@ class _Spec:
 
 
 class _Number(_Spec):
-    def __init__(self, minimum: float | None = None, exclusive: bool = False):
-        self.minimum, self.exclusive = minimum, exclusive
+    def __init__(self, minimum: float | None = None, exclusive: bool = False, maximum: float | None = None):
+        self.minimum, self.exclusive, self.maximum = minimum, exclusive, maximum
 
     def expected(self) -> str:
-        if self.minimum is None:
+        if self.minimum is None and self.maximum is None:
             return "a finite number"
-        return f"a number {'>' if self.exclusive else '>='} {self.minimum:g}"
+        if self.maximum is None:
+            return f"a number {'>' if self.exclusive else '>='} {self.minimum:g}"
+        if self.minimum is None:
+            return f"a number <= {self.maximum:g}"
+        return f"a number in {'(' if self.exclusive else '['}{self.minimum:g}, {self.maximum:g}]"
 
     def parse(self, value: Any) -> float:
         if isinstance(value, bool) or not isinstance(value, (int, float)):
@@ -120,12 +133,17 @@ class _Number(_Spec):
         value = float(value)
         if not math.isfinite(value):
             raise SceneError(f"expected {self.expected()}, got {value}")
-        if self.minimum is not None and (value <= self.minimum if self.exclusive else value < self.minimum):
+        low = self.minimum is not None and (value <= self.minimum if self.exclusive else value < self.minimum)
+        if low or (self.maximum is not None and value > self.maximum):
             raise SceneError(f"expected {self.expected()}, got {value!r}")
         return value
 
 
 _POSITIVE = _Number(0.0, exclusive=True)
+#: [m] a shape's extent (see cmaplan.limits.MAX_SIZE).
+_LENGTH = _Number(0.0, exclusive=True, maximum=MAX_SIZE)
+#: [m] a position's coordinate (see cmaplan.limits.MAX_COORDINATE).
+_COORDINATE = _Number(-MAX_COORDINATE, maximum=MAX_COORDINATE)
 
 
 class _Integer(_Spec):
@@ -231,12 +249,14 @@ class _Nested(_Spec):
 
 
 class _ListOf(_Spec):
-    def __init__(self, cls: type):
-        self.item = _Nested(cls)
+    def __init__(self, cls: type, maximum: int | None = None):
+        self.item, self.maximum = _Nested(cls), maximum
 
     def parse(self, value: Any) -> tuple:
         if not isinstance(value, (list, tuple)):
             raise SceneError(f"expected a list, got {_kind(value)}")
+        if self.maximum is not None and len(value) > self.maximum:
+            raise SceneError(f"expected at most {self.maximum} items, got {len(value)}")
         out = []
         for i, item in enumerate(value):
             try:
@@ -390,7 +410,7 @@ def _quaternion_from_rotation(r: np.ndarray) -> tuple[float, float, float, float
 class Pose(_Schema):
     """A pose: position [m] and either RPY [rad] (R = Rz(yaw) Ry(pitch) Rx(roll)) or a unit quaternion."""
 
-    xyz: tuple[float, float, float] = _field(_Vector(3, unit=" [m]"), doc="position [m]")
+    xyz: tuple[float, float, float] = _field(_Vector(3, _COORDINATE, " [m]"), doc="position [m]")
     rpy: tuple[float, float, float] | None = _field(_Vector(3, unit=" [rad]"), None, "roll, pitch, yaw [rad]")
     quat_xyzw: tuple[float, float, float, float] | None = _field(
         _Vector(4), None, "unit quaternion x, y, z, w"
@@ -470,7 +490,7 @@ class Robot(_Schema):
 class Table(_Schema):
     """The table: a box; the pose is the box's centre (the top is at z = pose z + size z / 2)."""
 
-    size: tuple[float, float, float] = _field(_Vector(3, _POSITIVE, " [m]"), doc="full extents [m]")
+    size: tuple[float, float, float] = _field(_Vector(3, _LENGTH, " [m]"), doc="full extents [m]")
     pose: Pose = _field(_Nested(Pose), doc="pose of the box's centre")
 
 
@@ -489,10 +509,10 @@ class Obstacle(_Schema):
     name: str = _field(_Text(), doc="unique name")
     type: str = _field(_Text(("box", "cylinder")), doc="box or cylinder")
     size: tuple[float, float, float] | None = _field(
-        _Vector(3, _POSITIVE, " [m]"), None, "box: full extents [m]"
+        _Vector(3, _LENGTH, " [m]"), None, "box: full extents [m]"
     )
-    radius: float | None = _field(_POSITIVE, None, "cylinder: radius [m]")
-    length: float | None = _field(_POSITIVE, None, "cylinder: length along z [m]")
+    radius: float | None = _field(_LENGTH, None, "cylinder: radius [m]")
+    length: float | None = _field(_LENGTH, None, "cylinder: length along z [m]")
     pose: Pose = _field(_Nested(Pose), doc="pose of the shape's centre")
 
     def _check(self) -> None:
@@ -519,9 +539,12 @@ class Scene(_Schema):
     task: str = _field(_Text(), doc="a shipped task (pour, scoop) or a task file relative to the scene file")
     tool: Placement = _field(_Nested(Placement), doc="the tool's start pose")
     target: Placement = _field(_Nested(Placement), doc="the target's pose")
-    obstacles: tuple[Obstacle, ...] = _field(_ListOf(Obstacle), (), "boxes and cylinders on the table")
-    seed: int = _field(_Integer(0, 2**64 - 1), doc="seed of every random choice")
+    obstacles: tuple[Obstacle, ...] = _field(
+        _ListOf(Obstacle, MAX_OBSTACLES), (), "boxes and cylinders on the table"
+    )
+    seed: int = _field(_Integer(0, MAX_SEED), doc="seed of every random choice")
     base_dir: str | None = field(default=None, compare=False, repr=False)
+    source: str | None = field(default=None, compare=False, repr=False)  # the file, in error messages
 
     def _check(self) -> None:
         seen = {}
@@ -532,11 +555,33 @@ class Scene(_Schema):
                     ("obstacles", i, "name"),
                 )
             seen[obstacle.name] = i
+        self._check_workspace()
         self._check_start()
         try:
             self.task_definition()
         except (FileNotFoundError, ValueError) as error:  # a task file's own errors name it and the place
             raise SceneError(str(error), ("task",)) from None
+
+    def _check_workspace(self) -> None:
+        """The table's top near the base's height; the tool, the target and the obstacles within reach."""
+        base = np.asarray(self.robot.base_pose.xyz)
+        top = self.table.pose.xyz[2] + self.table.size[2] / 2
+        if abs(top - base[2]) > TABLE_HEIGHT_RANGE:
+            raise SceneError(
+                f"expected the table's top within {TABLE_HEIGHT_RANGE:g} m of the robot base's height "
+                f"{base[2]:g} m, got its top at {top:g} m",
+                ("table", "pose", "xyz"),
+            )
+        placed = [("tool",), ("target",)] + [("obstacles", i) for i in range(len(self.obstacles))]
+        for where in placed:
+            item = getattr(self, where[0]) if len(where) == 1 else self.obstacles[where[1]]
+            distance = float(np.linalg.norm(np.asarray(item.pose.xyz) - base))
+            if distance > WORKSPACE_RADIUS:
+                raise SceneError(
+                    f"expected a position within {WORKSPACE_RADIUS:g} m of the robot's base, got one "
+                    f"{distance:.4g} m from it",
+                    (*where, "pose", "xyz"),
+                )
 
     def task_definition(self):
         """The task the scene names (:class:`cmaplan.task.TaskDefinition`), read once per file version."""
@@ -578,9 +623,9 @@ class Scene(_Schema):
         try:
             return _core.RobotModel.from_urdf_file(str(path), self.robot.base_link, self.robot.tip_link)
         except FileNotFoundError:
-            raise SceneError(f"URDF file not found: {path}", ("robot", "urdf")) from None
+            raise SceneError(f"URDF file not found: {path}", ("robot", "urdf"), self.source) from None
         except ValueError as error:
-            raise SceneError(str(error), ("robot", "urdf")) from None
+            raise SceneError(f"{path}: {error}", ("robot", "urdf"), self.source) from None
 
     def robot_model(self) -> _core.RobotModel:
         """The arm placed at ``robot.base_pose`` holding the tool: its tool frame is the tool's body frame."""
@@ -676,7 +721,7 @@ def parse_scene(text: str, source: str = "<string>", base_dir: str | Path | None
     document = _yaml_document(text, source)
     try:
         _check_top_level(document, Scene, _Version())
-        return Scene(**document, base_dir=str(base_dir) if base_dir is not None else None)
+        return Scene(**document, base_dir=str(base_dir) if base_dir is not None else None, source=source)
     except SceneError as error:
         raise error.in_file(source) from None
 
@@ -717,11 +762,21 @@ def _check_top_level(document: Any, cls: type, version: _Spec) -> None:
 
 
 def _check_file(path: Path, kind: str, error: type[SceneError]) -> None:
-    """FileNotFoundError when ``path`` does not exist, ``error`` when it is a directory."""
+    """FileNotFoundError when ``path`` does not exist, ``error`` when it is no regular file (a directory,
+    a device such as /dev/zero, a pipe) or larger than MAX_DOCUMENT_BYTES."""
     if not path.exists():
         raise FileNotFoundError(f"{kind} file not found: {path}")
-    if not path.is_file():
+    if path.is_dir():
         raise error(f"expected a {kind} file, got a directory", source=str(path))
+    if not path.is_file():
+        raise error(
+            f"expected a {kind} file, got a special file (a device, a pipe or a socket)", source=str(path)
+        )
+    size = path.stat().st_size
+    if size > MAX_DOCUMENT_BYTES:
+        raise error(
+            f"expected a {kind} file of at most {MAX_DOCUMENT_BYTES} bytes, got {size}", source=str(path)
+        )
 
 
 def _cached_reader(kind: str, error: type[SceneError], parse, size: int = 32):

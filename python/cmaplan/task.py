@@ -30,7 +30,10 @@ from typing import Any
 import numpy as np
 
 from . import _core
+from .limits import MAX_DENSITY, MAX_GOAL_TOLERANCE, MAX_MASS, MAX_START_HEIGHT
 from .scene import (
+    _COORDINATE,
+    _LENGTH,
     _POSITIVE,
     Pose,
     SceneError,
@@ -55,6 +58,7 @@ from .scene import (
 TASK_VERSION = 1
 _IDENTITY = Pose.identity()
 _NON_NEGATIVE = _Number(0.0)
+_MASS = _Number(0.0, exclusive=True, maximum=MAX_MASS)
 
 #: [m] of a vessel tool's base left out of the planner's collision shape, so that a cup resting on
 #: the table can be lifted off it (a DMP rollout settles and tilts by a few degrees before it lifts).
@@ -146,7 +150,7 @@ class _Bounds(_Spec):
             if key not in names:
                 raise SceneError(f"unknown key {key!r} (expected one of: {', '.join(names)})")
             try:
-                low, high = _Vector(2).parse(item)
+                low, high = _Vector(2, _COORDINATE).parse(item)
             except SceneError as error:
                 raise error.within(key) from None
             if low > high:
@@ -165,10 +169,10 @@ class Shape(_Schema):
 
     type: str = _field(_Text(("box", "cylinder")), doc="box or cylinder")
     size: tuple[float, float, float] | None = _field(
-        _Vector(3, _POSITIVE, " [m]"), None, "box: full extents [m]"
+        _Vector(3, _LENGTH, " [m]"), None, "box: full extents [m]"
     )
-    radius: float | None = _field(_POSITIVE, None, "cylinder: radius [m]")
-    length: float | None = _field(_POSITIVE, None, "cylinder: length along z [m]")
+    radius: float | None = _field(_LENGTH, None, "cylinder: radius [m]")
+    length: float | None = _field(_LENGTH, None, "cylinder: length along z [m]")
     pose: Pose = _field(_Nested(Pose), _IDENTITY, "pose of the shape's centre in the object's frame")
 
     def _check(self) -> None:
@@ -221,10 +225,10 @@ class Shape(_Schema):
 class Vessel(_Schema):
     """An open cylinder (cup, bowl, plate): frame at the centre of its base, z out of the opening."""
 
-    radius: float = _field(_POSITIVE, doc="outer radius [m]")
-    height: float = _field(_POSITIVE, doc="outer height, base to rim [m]")
-    wall: float = _field(_POSITIVE, doc="wall thickness [m]")
-    base: float | None = _field(_POSITIVE, None, "base thickness [m] (default: the wall's)")
+    radius: float = _field(_LENGTH, doc="outer radius [m]")
+    height: float = _field(_LENGTH, doc="outer height, base to rim [m]")
+    wall: float = _field(_LENGTH, doc="wall thickness [m]")
+    base: float | None = _field(_LENGTH, None, "base thickness [m] (default: the wall's)")
 
     @property
     def floor(self) -> float:
@@ -276,15 +280,17 @@ class Tool(_Schema):
     )
     frame: Pose = _field(_Nested(Pose), _IDENTITY, "the demonstration's tool frame in the body frame")
     grasp: Pose = _field(_Nested(Pose), doc="the body frame in the robot's hand (tip link) frame")
-    mass: float = _field(_POSITIVE, doc="[kg]")
+    mass: float = _field(_MASS, doc="[kg]")
     start_height: float = _field(
-        _NON_NEGATIVE, 0.0, "height of the body frame above the table at the start [m]"
+        _Number(0.0, maximum=MAX_START_HEIGHT),
+        0.0,
+        "height of the body frame above the table at the start [m]",
     )
     control_points: tuple[tuple[float, float, float], ...] = _field(
         _Points(),
         doc="points repelled by obstacles, in the demonstration's tool frame [m] (the hand is added)",
     )
-    grip: float | None = _field(_POSITIVE, None, "width the fingers close on [m] (a vessel: its diameter)")
+    grip: float | None = _field(_LENGTH, None, "width the fingers close on [m] (a vessel: its diameter)")
     spin: tuple[float, float] = _field(
         _Vector(2, unit=" [rad]"),
         (0.0, 0.0),
@@ -330,7 +336,7 @@ class Target(_Schema):
     name: str = _field(_Text(), doc="name of the target")
     vessel: Vessel | None = _field(_Nested(Vessel), None, "an open cylinder (a bowl, a plate)")
     shapes: tuple[Shape, ...] = _field(_ListOf(Shape), (), "or a compound of boxes and cylinders")
-    mass: float = _field(_POSITIVE, doc="[kg]")
+    mass: float = _field(_MASS, doc="[kg]")
     tool_contact: bool = _field(_Flag(), False, "the tool may touch and enter the target")
     clearance: float = _field(
         _NON_NEGATIVE,
@@ -431,10 +437,10 @@ class Goal(_Schema):
     vertical in any direction, within these tolerances (half-widths)."""
 
     position_tolerance: tuple[float, float, float] = _field(
-        _Vector(3, _NON_NEGATIVE, " [m]"), (0.03, 0.03, 0.03), "x, y, z [m]"
+        _Vector(3, _Number(0.0, maximum=MAX_GOAL_TOLERANCE), " [m]"), (0.03, 0.03, 0.03), "x, y, z [m]"
     )
     angle_tolerance: tuple[float, float] = _field(
-        _Vector(2, _NON_NEGATIVE, " [rad]"), (0.15, 0.15), "roll, pitch [rad] (yaw is free)"
+        _Vector(2, _Number(0.0, maximum=math.pi), " [rad]"), (0.15, 0.15), "roll, pitch [rad] (yaw is free)"
     )
 
 
@@ -499,8 +505,8 @@ class Content(_Schema):
     (a vessel target, in a patch of ``patch_radius`` around ``patch_centre``)."""
 
     count: int = _field(_Integer(1, 500), doc="number of beads")
-    radius: float = _field(_POSITIVE, doc="[m]")
-    density: float = _field(_POSITIVE, doc="[kg/m^3]")
+    radius: float = _field(_LENGTH, doc="[m]")
+    density: float = _field(_Number(0.0, exclusive=True, maximum=MAX_DENSITY), doc="[kg/m^3]")
     friction: float = _field(_NON_NEGATIVE, 0.4, "lateral friction")
     rolling_friction: float = _field(_NON_NEGATIVE, 0.0005, "rolling and spinning friction")
     restitution: float = _field(_NON_NEGATIVE, 0.5, "restitution")
@@ -570,6 +576,7 @@ class TaskDefinition(_Schema):
     content: Content = _field(_Nested(Content))
     success: Success = _field(_Nested(Success))
     base_dir: str | None = field(default=None, compare=False, repr=False)
+    source: str | None = field(default=None, compare=False, repr=False)  # the file, in error messages
 
     def _check(self) -> None:
         if self.content.start == "in_tool" and self.tool.vessel is None:
@@ -635,7 +642,13 @@ class TaskDefinition(_Schema):
         try:
             return load_demonstration(path)
         except FileNotFoundError:
-            raise TaskError(f"demonstration file not found: {path}", ("demonstration",)) from None
+            raise self.error(f"demonstration file not found: {path}", ("demonstration",)) from None
+        except ValueError as error:
+            raise self.error(str(error), ("demonstration",)) from None
+
+    def error(self, message: str, where: tuple = ()) -> TaskError:
+        """A TaskError about this task, naming its file and the place ``where`` in it."""
+        return TaskError(message, where, self.source)
 
     def dmp_settings(self) -> _core.DmpSettings:
         return _core.DmpSettings(generalisation=_core.Generalisation.__members__[self.generalisation.upper()])
@@ -656,7 +669,7 @@ class TaskDefinition(_Schema):
         if self.target.tool_contact or lowest > self.target.height():
             return
         about = " (about the demonstration's start)" if self.transition.height_from_demonstration else ""
-        raise TaskError(
+        raise self.error(
             f"the transition region's lowest z {lowest!r} m{about} is not above the "
             f"{self.target.name} ({self.target.height()!r} m high), which the tool may not touch",
             ("transition", "bounds", "z"),
@@ -734,7 +747,8 @@ def parse_task(text: str, source: str = "<string>", base_dir: str | Path | None 
     try:
         document = _yaml_document(text, source)
         _check_top_level(document, TaskDefinition, _TaskVersion())
-        return TaskDefinition(**document, base_dir=str(base_dir) if base_dir is not None else None)
+        folder = str(base_dir) if base_dir is not None else None
+        return TaskDefinition(**document, base_dir=folder, source=source)
     except SceneError as error:
         raise TaskError(error.message, error.path, error.source or source) from None
 

@@ -187,23 +187,23 @@ BAD = {
     ),
     "negative size": (
         lambda d: d["obstacles"][0].update(size=[0.1, -0.1, 0.2]),
-        r"obstacles\[0\]\.size\[1\]: expected a number > 0, got -0\.1",
+        r"obstacles\[0\]\.size\[1\]: expected a number in \(0, 5\], got -0\.1",
     ),
     "zero radius": (
         lambda d: d["obstacles"][1].update(radius=0),
-        r"obstacles\[1\]\.radius: expected a number > 0, got 0\.0",
+        r"obstacles\[1\]\.radius: expected a number in \(0, 5\], got 0\.0",
     ),
     "NaN": (
         lambda d: d["obstacles"][1].update(radius=float("nan")),
-        r"obstacles\[1\]\.radius: expected a number > 0, got nan",
+        r"obstacles\[1\]\.radius: expected a number in \(0, 5\], got nan",
     ),
     "infinity in a position": (
         lambda d: d["table"]["pose"].update(xyz=[0, float("inf"), 0]),
-        r"table\.pose\.xyz\[1\]: expected a finite number, got inf",
+        r"table\.pose\.xyz\[1\]: expected a number in \[-10, 10\], got inf",
     ),
     "wrong type": (
         lambda d: d["obstacles"][1].update(length="tall"),
-        r"obstacles\[1\]\.length: expected a number > 0, got the string 'tall'",
+        r"obstacles\[1\]\.length: expected a number in \(0, 5\], got the string 'tall'",
     ),
     "boolean for a number": (
         lambda d: d.update(seed=True),
@@ -265,6 +265,32 @@ BAD = {
         lambda d: d["robot"].update(start="home"),
         r"robot\.start: expected a list of joint values or the string 'grasp_tool', got 'home'",
     ),
+    # Beyond the documented limits (cmaplan.limits).
+    "the table 5 m below the robot": (
+        lambda d: d["table"]["pose"].update(xyz=[0.4, 0.0, -5.025]),
+        r"table\.pose\.xyz: expected the table's top within 1 m of the robot base's height 0 m, got its "
+        r"top at -5 m",
+    ),
+    "an obstacle at x = 1e308": (
+        lambda d: d["obstacles"][0]["pose"].update(xyz=[1e308, 0.0, 0.1]),
+        r"obstacles\[0\]\.pose\.xyz\[0\]: expected a number in \[-10, 10\], got 1e\+308",
+    ),
+    "an obstacle out of reach": (
+        lambda d: d["obstacles"][1]["pose"].update(xyz=[4.0, 0.0, 0.06]),
+        r"obstacles\[1\]\.pose\.xyz: expected a position within 3 m of the robot's base, got one 4 m from it",
+    ),
+    "a target out of reach": (
+        lambda d: d["target"]["pose"].update(xyz=[0.0, -3.5, 0.0]),
+        r"target\.pose\.xyz: expected a position within 3 m of the robot's base, got one 3\.5 m from it",
+    ),
+    "a table 100 m long": (
+        lambda d: d["table"].update(size=[100.0, 1.0, 0.05]),
+        r"table\.size\[0\]: expected a number in \(0, 5\], got 100\.0",
+    ),
+    "too many obstacles": (
+        lambda d: d.update(obstacles=[dict(d["obstacles"][0], name=f"box_{i}") for i in range(1001)]),
+        r"obstacles: expected at most 1000 items, got 1001",
+    ),
 }
 
 
@@ -276,6 +302,36 @@ def test_bad_scene_gives_its_message(tmp_path, case):
         cmaplan.load_scene(path)
     assert str(caught.value).startswith(f"{path}: ")
     assert isinstance(caught.value, ValueError)
+
+
+def test_a_robot_urdf_error_names_the_scene_and_the_urdf(tmp_path):
+    # Under start: grasp_tool the URDF is read when the problem is built, after the scene file.
+    (tmp_path / "arm.urdf").write_text("<robot name='arm'><link name='base'/></robot>")
+    robot = {"urdf": "arm.urdf", "base_link": "base", "tip_link": "hand", "start": "grasp_tool"}
+    path = write(tmp_path, dict(MINIMAL, robot=robot))
+    scene = cmaplan.load_scene(path)
+    with pytest.raises(cmaplan.SceneError) as caught:
+        scene.base_robot_model()
+    assert str(caught.value).startswith(
+        f"{path}: robot.urdf: {tmp_path / 'arm.urdf'}: unknown tip link 'hand'"
+    )
+
+
+@pytest.mark.parametrize("task", ["/dev/zero", "folder.yaml"])
+def test_a_task_that_is_no_regular_file_is_named_for_what_it_is(tmp_path, task):
+    (tmp_path / "folder.yaml").mkdir()
+    path = write(tmp_path, dict(MINIMAL, task=task))
+    kind = "a directory" if task == "folder.yaml" else r"a special file \(a device, a pipe or a socket\)"
+    with pytest.raises(cmaplan.SceneError, match=f"task: .*: expected a task file, got {kind}"):
+        cmaplan.load_scene(path)
+
+
+def test_a_scene_file_larger_than_the_limit_is_refused_unread(tmp_path):
+    path = write(tmp_path, "#" * (4 * 1024 * 1024 + 1))
+    with pytest.raises(
+        cmaplan.SceneError, match="expected a scene file of at most 4194304 bytes, got 4194305"
+    ):
+        cmaplan.load_scene(path)
 
 
 def test_the_minimal_scene_is_valid(tmp_path):

@@ -60,6 +60,23 @@ BAD = {
     ),
     "unknown nested key": (lambda d: d["tool"].update(handle=1), r"tool: unknown key 'handle'"),
     "missing key": (lambda d: d["tool"].pop("grasp"), r"tool: missing required key 'grasp'"),
+    # Beyond the documented limits (cmaplan.limits).
+    "a 1e308 kg tool": (
+        lambda d: d["tool"].update(mass=1e308),
+        r"tool\.mass: expected a number in \(0, 20\], got 1e\+308",
+    ),
+    "a start height of 1e6 m": (
+        lambda d: d["tool"].update(start_height=1e6),
+        r"tool\.start_height: expected a number in \[0, 1\], got 1000000\.0",
+    ),
+    "a goal tolerance of 1e308": (
+        lambda d: d["goal"].update(angle_tolerance=[1e308, 0.15]),
+        r"goal\.angle_tolerance\[0\]: expected a number in \[0, 3\.14159\], got 1e\+308",
+    ),
+    "beads denser than osmium": (
+        lambda d: d["content"].update(density=1e6),
+        r"content\.density: expected a number in \(0, 25000\], got 1000000\.0",
+    ),
     "spin without the scene's pose": (
         lambda d: d["tool"].update(spin=[0.2, 1.0]),
         r"tool.spin: expected -pi <= low <= 0 <= high <= pi, got \[0.2, 1.0\]",
@@ -79,7 +96,7 @@ BAD = {
     ),
     "NaN": (
         lambda d: d["tool"]["vessel"].update(radius=math.nan),
-        r"tool\.vessel\.radius: expected a number > 0",
+        r"tool\.vessel\.radius: expected a number in \(0, 5\]",
     ),
     "box without a size": (
         lambda d: d["tool"].update(vessel=None, shapes=[{"type": "box", "radius": 0.1}]),
@@ -240,3 +257,16 @@ def test_the_planner_keeps_the_target_clearance():
     assert length == pytest.approx(bowl.vessel.height + bowl.clearance)
     assert shape.origin[2, 3] - length / 2 == pytest.approx(0.0)  # standing on the table
     assert load_task(task_path("scoop")).target.clearance == 0.0
+
+
+def test_a_static_demonstration_names_the_task_and_the_file(tmp_path):
+    demo = cmaplan.load_demonstration(cmaplan.demonstration_path("pour"))
+    still = cmaplan.Demonstration(demo.t, np.repeat(demo.poses[:1], len(demo), axis=0))
+    cmaplan.save_demonstration(still, tmp_path / "still.csv")
+    path = write(tmp_path, dict(POUR, demonstration="still.csv"))
+    with pytest.raises(TaskError) as caught:
+        load_task(path).load_demonstration()
+    assert str(caught.value).startswith(f"{path}: demonstration: {tmp_path / 'still.csv'}: expected a tool")
+    scene = cmaplan.load_scene(cmaplan.scene_path("pour_default"))
+    with pytest.raises(ValueError, match="the demonstration: expected a tool that moves"):
+        build_problem(scene, demonstration=still)
