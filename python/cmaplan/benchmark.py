@@ -28,7 +28,7 @@ from pathlib import Path
 from typing import Callable
 
 from . import report
-from .files import write_atomically, write_json_atomically
+from .files import exclusive_lock, write_atomically, write_json_atomically
 from .generate import DEFAULT_FAMILY, FAMILIES, LEVELS, generate_scenes, scene_name
 from .limits import MAX_SEED, check_time_limit
 from .planning import METHODS
@@ -431,7 +431,7 @@ def finished_records(path: Path) -> list[dict]:
 def check_settings(path: Path, config: BenchmarkConfig) -> None:
     """Tie a run file to the settings that made it: resuming with other settings would mix runs of
     different scenes or limits under the same keys. Writes ``<runs>.settings.json`` the first time;
-    a mismatch is a ValueError."""
+    a mismatch, or runs without a settings file, is a ValueError."""
     settings_path = path.with_name(path.name + ".settings.json")
     settings = benchmark_settings(config)
     if settings_path.exists():
@@ -446,7 +446,12 @@ def check_settings(path: Path, config: BenchmarkConfig) -> None:
                 f"{path} holds runs made with other settings ({recorded}; now {settings}): "
                 "resume with the same settings or write to another folder"
             )
-    else:  # a new run file (or one from before settings were recorded: taken as made with these)
+    elif path.exists() and path.stat().st_size > 0:
+        raise ValueError(
+            f"{path} holds runs but its settings file {settings_path} is missing, so the settings that "
+            "made them are unknown: restore the settings file, or move the run file away to start over"
+        )
+    else:  # a new run file
         write_json_atomically(settings_path, settings)
 
 
@@ -532,6 +537,17 @@ def run_benchmark(
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     runs = benchmark_runs(config)
+    with exclusive_lock(path, "another cmaplan bench is writing these run records"):
+        return _run_locked(config, path, runs, progress, on_record)
+
+
+def _run_locked(
+    config: BenchmarkConfig,
+    path: Path,
+    runs: list[Run],
+    progress: bool,
+    on_record: Callable[[dict], None] | None,
+) -> list[dict]:
     check_settings(path, config)
     done = {record["key"]: record for record in finished_records(path)}
     todo = [run for run in runs if run.key not in done]

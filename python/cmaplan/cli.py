@@ -119,7 +119,12 @@ def _report(args: argparse.Namespace) -> int:
     from .report import write_report
 
     out = args.out or str(Path(args.runs).parent)
-    written = write_report(args.runs, out, allow_partial_tail=args.allow_partial)
+    written = write_report(
+        args.runs,
+        out,
+        allow_partial_tail=args.allow_partial,
+        on_warning=lambda warning: print(f"cmaplan report: warning: {warning}", file=sys.stderr),
+    )
     print(f"cmaplan report: {', '.join(Path(p).name for p in written.values())} written to {out}/")
     return 0
 

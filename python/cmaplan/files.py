@@ -1,11 +1,15 @@
-"""Writing result files atomically: a reader (or an interrupted run) never sees half a file."""
+"""Writing result files atomically: a reader (or an interrupted run) never sees half a file; a lock
+that keeps a second writer out of a file another process is writing."""
 
 from __future__ import annotations
 
 import contextlib
+import fcntl
 import json
 import os
+import socket
 import tempfile
+from collections.abc import Iterator
 from pathlib import Path
 
 
@@ -32,3 +36,30 @@ def write_atomically(path: str | os.PathLike, data: str | bytes) -> Path:
 def write_json_atomically(path: str | os.PathLike, data) -> Path:
     """``data`` as indented JSON, written atomically."""
     return write_atomically(path, json.dumps(data, indent=2) + "\n")
+
+
+class LockedError(OSError):
+    """A file another process holds the lock of: the message names its pid and host."""
+
+
+@contextlib.contextmanager
+def exclusive_lock(path: str | os.PathLike, what: str) -> Iterator[None]:
+    """Hold ``<path>.lock`` while the block runs, or raise LockedError naming the process that holds it.
+
+    The lock is the operating system's (``flock``): it ends with the process that holds it, so a
+    killed writer leaves no stale lock. The file keeps the holder's pid and host, for the message.
+    """
+    lock = Path(f"{path}.lock")
+    lock.parent.mkdir(parents=True, exist_ok=True)
+    fd = os.open(lock, os.O_RDWR | os.O_CREAT, 0o644)
+    try:
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            holder = os.read(fd, 200).decode("utf-8", "replace").strip() or "another process"
+            raise LockedError(f"{path}: {what} ({holder} holds {lock}): wait for it to end") from None
+        os.ftruncate(fd, 0)
+        os.write(fd, f"pid {os.getpid()} on {socket.gethostname()}\n".encode())
+        yield
+    finally:
+        os.close(fd)  # releases the lock

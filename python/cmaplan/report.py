@@ -732,7 +732,10 @@ def _plot_panel(
 
 
 def write_report(
-    records_path: str | os.PathLike, out_dir: str | os.PathLike, allow_partial_tail: bool = False
+    records_path: str | os.PathLike,
+    out_dir: str | os.PathLike,
+    allow_partial_tail: bool = False,
+    on_warning: Callable[[str], Any] | None = None,
 ) -> dict[str, Path]:
     """Read a run file and write its report to ``out_dir``: ``fig5.png`` (:func:`plot_fig5`),
     ``table1.md`` (:func:`table_one_markdown`), ``table1.csv`` (:func:`write_table_csv`) and
@@ -740,6 +743,7 @@ def write_report(
     or scene families are reported per task and family.
 
     Every file is written through a temporary file in ``out_dir``, so none is left half-written.
+    ``on_warning`` is called with each of the loader's warnings (a skipped partial last line, by number).
 
     Returns
     -------
@@ -747,6 +751,8 @@ def write_report(
         ``{"fig5": path, "table1_markdown": path, "table1_csv": path, "summary": path}``.
     """
     records = load_records(records_path, allow_partial_tail=allow_partial_tail)
+    for warning in records.warnings if on_warning is not None else ():
+        on_warning(warning)
     if not records:
         raise ValueError(f"{records_path}: expected at least one run record, found none")
     out = Path(out_dir)

@@ -9,6 +9,7 @@ from __future__ import annotations
 import dataclasses
 import io
 import json
+import os
 from pathlib import Path
 
 import cmaplan
@@ -19,9 +20,11 @@ from cmaplan.benchmark import (
     Progress,
     append_record,
     benchmark_runs,
+    check_settings,
     finished_records,
     run_benchmark,
 )
+from cmaplan.files import LockedError, exclusive_lock
 from cmaplan.generate import generate_scenes, write_scenes
 from cmaplan.report import RecordError, load_records
 from cmaplan.scene import parse_scene
@@ -162,6 +165,7 @@ def test_resume_drops_a_partial_line_and_skips_finished_runs(tmp_path, fake_runs
     path = tmp_path / "runs.jsonl"
     finished = [fake_record(runs[0], bowl=11), fake_record(runs[2], bowl=22)]
     partial = json.dumps(fake_record(runs[1]))[:57]  # the interrupted write of a third record
+    check_settings(path, config)
     path.write_text("".join(json.dumps(r) + "\n" for r in finished) + partial)
 
     records = run_benchmark(config, path, progress=False)
@@ -189,6 +193,7 @@ def test_a_last_record_without_its_newline_is_kept_and_the_next_appended_on_a_ne
     config = BenchmarkConfig(**SMALL)
     runs = benchmark_runs(config)
     path = tmp_path / "runs.jsonl"
+    check_settings(path, config)
     path.write_text(json.dumps(fake_record(runs[0])))  # complete, but the newline was not written
     run_benchmark(config, path, progress=False)
     assert fake_runs.keys == [run.key for run in runs[1:]]
@@ -318,6 +323,7 @@ def test_a_run_that_raises_is_recorded_as_an_error_and_run_again_on_resume(tmp_p
     # A run file holding that error record: resuming runs that run again and replaces its record.
     fake = FakeRuns()
     monkeypatch.setattr(benchmark, "execute_run", fake)
+    check_settings(path, config)
     append_record(path, fake_record(runs[0]))
     append_record(path, record)
     run_benchmark(config, path, progress=False)
@@ -456,6 +462,28 @@ def test_scene_file_runs_resume_and_refuse_other_settings(tmp_path, scene_folder
     run_benchmark(BenchmarkConfig(**SMALL), generated, progress=False)
     with pytest.raises(ValueError, match="other settings"):
         run_benchmark(BenchmarkConfig(**SMALL | {"family": "wall"}), generated, progress=False)
+
+
+def test_runs_without_their_settings_file_are_not_resumed(tmp_path, fake_runs):
+    path = tmp_path / "runs.jsonl"
+    run_benchmark(BenchmarkConfig(**SMALL), path, progress=False)
+    before = path.read_bytes()
+    path.with_name("runs.jsonl.settings.json").unlink()
+    fake_runs.keys.clear()
+    with pytest.raises(
+        ValueError, match="holds runs but its settings file .*runs.jsonl.settings.json is missing"
+    ):
+        run_benchmark(BenchmarkConfig(**SMALL | {"seed": 5}), path, progress=False)
+    assert path.read_bytes() == before and fake_runs.keys == []
+
+
+def test_a_run_file_another_benchmark_writes_is_refused(tmp_path, fake_runs):
+    path = tmp_path / "runs.jsonl"
+    with exclusive_lock(path, "held by the test"):
+        with pytest.raises(LockedError, match=f"pid {os.getpid()} on "):
+            run_benchmark(BenchmarkConfig(**SMALL), path, progress=False)
+    assert fake_runs.keys == [] and not path.exists()
+    assert len(run_benchmark(BenchmarkConfig(**SMALL), path, progress=False)) == 4
 
 
 def test_a_settings_file_from_before_families_resumes(tmp_path, fake_runs):

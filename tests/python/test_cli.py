@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import copy
 import json
+import os
+import socket
 import struct
 from pathlib import Path
 
@@ -11,6 +13,7 @@ import cmaplan
 import pytest
 from cmaplan import benchmark
 from cmaplan.cli import main
+from cmaplan.files import exclusive_lock
 from cmaplan.planning import load_plan
 from cmaplan.report import RecordError, load_records
 from cmaplan.scene import SceneError
@@ -304,6 +307,9 @@ def test_report_skips_a_partial_last_line_only_when_asked(tmp_path, capsys):
     assert f"{runs}:5: expected one JSON object per line" in capsys.readouterr().err
     assert main(["report", str(runs), "--out", str(out), "--allow-partial"]) == 0
     assert json.loads((out / "summary.json").read_text())["warnings"][0].startswith(f"{runs}:5: skipped")
+    # and says so, naming the line
+    warning = f"cmaplan report: warning: {runs}:5: skipped a partial last line"
+    assert capsys.readouterr().err.startswith(warning)
 
 
 def test_report_on_a_missing_file(tmp_path, capsys):
@@ -332,6 +338,7 @@ def test_bench_writes_the_runs_and_the_report(tmp_path, monkeypatch, capsys):
     assert sorted(p.name for p in out.iterdir()) == [
         "fig5.png",
         "runs.jsonl",
+        "runs.jsonl.lock",
         "runs.jsonl.settings.json",
         "summary.json",
         "table1.csv",
@@ -340,6 +347,21 @@ def test_bench_writes_the_runs_and_the_report(tmp_path, monkeypatch, capsys):
     printed = capsys.readouterr().out
     assert "1 levels x 1 scenes x 2 methods, 1 workers" in printed
     assert "Table I" in printed and "| easy |" in printed
+
+
+def test_a_second_bench_into_the_same_folder_is_refused(tmp_path, monkeypatch, capsys):
+    calls = []
+    monkeypatch.setattr(benchmark, "execute_run", lambda run: calls.append(run) or fake_run(run))
+    out = tmp_path / "bench"
+    with exclusive_lock(out / "runs.jsonl", "held by the test"):  # as a first bench would hold it
+        assert main([*BENCH, "--out", str(out)]) == 1
+    err = capsys.readouterr().err
+    holder = f"pid {os.getpid()} on {socket.gethostname()} holds {out / 'runs.jsonl.lock'}"
+    assert err.startswith("cmaplan bench: error: ") and "another cmaplan bench is writing" in err
+    assert holder in err
+    assert calls == [] and not (out / "runs.jsonl").exists()
+    assert main([*BENCH, "--out", str(out)]) == 0  # once the first has ended
+    assert len(calls) == 2
 
 
 def test_bench_interrupted_says_how_to_resume(tmp_path, monkeypatch, capsys):
