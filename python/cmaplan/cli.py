@@ -5,17 +5,17 @@ from __future__ import annotations
 import argparse
 import sys
 
+from .limits import MAX_PLAN_SECONDS, check_seed, check_time_limit
+
 #: The shipped tasks with a default scene (demo, generate and bench take them by name).
 TASKS = ("pour", "scoop")
 
 
 def _demo(args: argparse.Namespace) -> int:
     from .demo import run_demo
-    from .limits import check_seed, check_time_limit
 
     check_seed(args.seed, "--seed")
     check_time_limit(args.time_limit, "--time-limit")
-
     out = args.out or f"reports/demo{'' if args.task == 'pour' else '_' + args.task}"
     return run_demo(seed=args.seed, out=out, time_limit=args.time_limit, gui=args.gui, task=args.task)
 
@@ -24,19 +24,15 @@ def _simulate(args: argparse.Namespace) -> int:
     from pathlib import Path
 
     from .files import write_json_atomically
-    from .planning import build_problem, load_plan
-    from .scene import load_scene
+    from .planning import load_plan
     from .simulation import SimulationSettings, simulate
 
+    if args.seed is not None:
+        check_seed(args.seed, "--seed")
     plan = load_plan(args.plan)
     if len(plan.trajectory) < 2:
         raise ValueError(f"{args.plan}: the plan ({plan.status}) has no trajectory to execute")
-    setup = build_problem(load_scene(plan.scene_file))
-    if plan.trajectory.dof != setup.robot.dof:
-        raise ValueError(
-            f"{args.plan}: expected positions of the scene's {setup.robot.dof} robot joints, "
-            f"found {plan.trajectory.dof} per sample"
-        )
+    setup = _checked_plan_setup(plan, args.ignore_scene_change)
     result = simulate(
         setup,
         plan.trajectory,
@@ -57,6 +53,42 @@ def _simulate(args: argparse.Namespace) -> int:
         write_json_atomically(Path(args.out), data)
         print(f"  result written to {args.out}")
     return 0
+
+
+def _checked_plan_setup(plan, ignore_scene_change: bool):
+    """The planning setup of a plan file's scene, after checking that the scene, its task and its
+    demonstration are those the plan was made for (unless ``ignore_scene_change``: then a warning)
+    and that the plan is valid in it (validate_trajectory)."""
+    from . import _core
+    from .planning import build_problem, fingerprint_changes, plan_validation_settings
+    from .scene import load_scene
+
+    scene = load_scene(plan.scene_file)
+    setup = build_problem(scene)
+    if plan.fingerprint is None:
+        changed = f"a version {plan.version} plan file carries no fingerprint of its scene"
+    else:
+        names = fingerprint_changes(plan.fingerprint, scene, setup.task)
+        changed = f"the {' and '.join(names)} changed since planning" if names else None
+    if changed and not ignore_scene_change:
+        raise ValueError(
+            f"{plan.path}: {changed} ({plan.scene_file}): plan it again, or pass --ignore-scene-change "
+            "to run it in the scene as it is now"
+        )
+    if changed:
+        print(f"cmaplan simulate: warning: {plan.path}: {changed}; running it anyway", file=sys.stderr)
+    if plan.trajectory.dof != setup.robot.dof:
+        raise ValueError(
+            f"{plan.path}: expected positions of the scene's {setup.robot.dof} robot joints, "
+            f"found {plan.trajectory.dof} per sample"
+        )
+    settings = plan_validation_settings(setup.task, plan.handover)
+    report = _core.validate_trajectory(setup.problem.world, plan.trajectory, settings)
+    if not report:
+        shown = "; ".join(report.problems[:3])
+        more = f"; and {report.problem_count - 3} more" if report.problem_count > 3 else ""
+        raise ValueError(f"{plan.path}: the plan is not valid in its scene {plan.scene_file}: {shown}{more}")
+    return setup
 
 
 def _bench(args: argparse.Namespace) -> int:
@@ -142,13 +174,13 @@ def _render(args: argparse.Namespace) -> int:
 
 def _plan(args: argparse.Namespace) -> int:
     from .files import write_json_atomically
-    from .limits import check_seed, check_time_limit
-    from .planning import build_problem, plan, result_to_dict
+    from .planning import build_problem, plan, plan_fingerprint, result_to_dict
     from .scene import load_scene
 
     check_seed(args.seed, "--seed")
     check_time_limit(args.time_limit, "--time-limit")
-    setup = build_problem(load_scene(args.scene))
+    scene = load_scene(args.scene)
+    setup = build_problem(scene)
     result = plan(setup, args.method, seed=args.seed, time_limit=args.time_limit)
     stats = result.stats
     print(
@@ -160,7 +192,8 @@ def _plan(args: argparse.Namespace) -> int:
 
         # The scene's absolute path: `cmaplan simulate` finds it from any folder.
         scene_file = str(Path(args.scene).resolve())
-        write_json_atomically(Path(args.out), result_to_dict(result, args.method, scene_file))
+        fingerprint = plan_fingerprint(scene, setup.task)
+        write_json_atomically(Path(args.out), result_to_dict(result, args.method, scene_file, fingerprint))
         print(f"  plan written to {args.out}")
     return 0 if result.solved else 3
 
@@ -205,11 +238,21 @@ def build_parser() -> argparse.ArgumentParser:
     )
     gen.add_argument("--out", required=True, help="output folder")
     gen.set_defaults(run=_generate)
-    sim = sub.add_parser("simulate", help="execute a plan file in physics and count the beads delivered")
+    sim = sub.add_parser(
+        "simulate",
+        help="execute a plan file in physics and count the beads delivered (the plan checked against its "
+        f"scene first; at most {MAX_PLAN_SECONDS:g} s of motion)",
+    )
     sim.add_argument("plan", help="plan file (JSON, from cmaplan plan --out)")
     sim.add_argument("--seed", type=int, help="seed of the bead placement (default: the plan's seed)")
     sim.add_argument("--gui", action="store_true", help="show the execution in a pybullet window")
     sim.add_argument("--out", help="write the simulation result as JSON here")
+    sim.add_argument(
+        "--ignore-scene-change",
+        action="store_true",
+        help="run a plan whose scene, task or demonstration changed since planning (or a version 1 plan "
+        "file, which records none of them); the plan must still be valid in the scene as it is now",
+    )
     sim.set_defaults(run=_simulate)
     bench = sub.add_parser(
         "bench", help="the paper's benchmark: both methods on generated scenes or scene files, simulated"

@@ -26,7 +26,14 @@ import numpy as np
 
 from . import _core, benchmark, render
 from .files import write_atomically, write_json_atomically
-from .planning import PlanningSetup, build_problem, plan, result_to_dict, validation_settings
+from .planning import (
+    PlanningSetup,
+    build_problem,
+    plan,
+    plan_fingerprint,
+    result_to_dict,
+    validation_settings,
+)
 from .report import METHOD_LABELS, METHODS, check_record
 from .scene import load_scene, scene_path
 from .simulation import ActionSimulation, SimulationResult, SimulationSettings
@@ -153,7 +160,9 @@ def run_demo(
     """
     scene_file = scene_path(f"{task}_default")
     scene_name = Path(scene_file).stem
-    setup = build_problem(load_scene(scene_file))
+    scene = load_scene(scene_file)
+    setup = build_problem(scene)
+    fingerprint = plan_fingerprint(scene, setup.task)
     world = setup.problem.world
     folder = Path(out)
     settings = SimulationSettings(seed=seed)
@@ -181,7 +190,8 @@ def run_demo(
             checks[method] = _core.validate_trajectory(
                 world, result.trajectory, validation_settings(setup, result)
             )
-        write_json_atomically(folder / f"plan_{method}.json", result_to_dict(result, method, str(scene_file)))
+        data = result_to_dict(result, method, str(scene_file), fingerprint)
+        write_json_atomically(folder / f"plan_{method}.json", data)
 
     # The pictures before the motion, in a world of their own: the markers never meet an execution.
     with render.start_simulation(setup, settings) as pictures:

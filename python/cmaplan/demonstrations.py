@@ -22,6 +22,7 @@ import numpy as np
 
 from ._core import Demonstration, parse_demonstration_csv, save_demonstration_csv
 from .limits import (
+    MAX_COORDINATE,
     MAX_DEMONSTRATION_BYTES,
     MAX_DEMONSTRATION_SAMPLES,
     MAX_DEMONSTRATION_SECONDS,
@@ -173,8 +174,8 @@ def _npz_array(path: Path, data, name: str) -> np.ndarray:
 
 def check_demonstration(demonstration: Demonstration, source: str = "the demonstration") -> None:
     """A ValueError naming ``source`` unless the demonstration is within the documented limits
-    (:mod:`cmaplan.limits`): its duration, its sampling rate, its number of samples, and a tool
-    that moves."""
+    (:mod:`cmaplan.limits`): its duration, its sampling rate, its number of samples, its positions,
+    and a tool that moves."""
     t = np.asarray(demonstration.t)
     if len(t) > MAX_DEMONSTRATION_SAMPLES:
         raise ValueError(f"{source}: expected at most {MAX_DEMONSTRATION_SAMPLES} samples, got {len(t)}")
@@ -191,6 +192,13 @@ def check_demonstration(demonstration: Demonstration, source: str = "the demonst
             f"{source}: expected samples at least {MIN_SAMPLE_INTERVAL:g} s apart (at most "
             f"{1 / MIN_SAMPLE_INTERVAL:g} Hz), got {steps[shortest]:.3g} s between samples {shortest} and "
             f"{shortest + 1}"
+        )
+    positions = np.asarray(demonstration.positions)
+    farthest = int(np.argmax(np.max(np.abs(positions), axis=1)))
+    if np.max(np.abs(positions[farthest])) > MAX_COORDINATE:
+        raise ValueError(
+            f"{source}: expected positions within {MAX_COORDINATE:g} m of the target (the frame's origin), "
+            f"got {positions[farthest].tolist()} at sample {farthest}"
         )
     _check_motion(np.asarray(demonstration.poses), source)
 

@@ -10,6 +10,7 @@ files.
 from __future__ import annotations
 
 import dataclasses
+import hashlib
 import json
 import os
 from dataclasses import dataclass
@@ -20,9 +21,9 @@ import numpy as np
 from . import _core
 from .demonstrations import check_demonstration
 from .grasp import Grasp, select_grasp
-from .limits import check_seed, check_time_limit
+from .limits import MAX_PLAN_BYTES, MAX_PLAN_SECONDS, MAX_SEED, check_seed, check_time_limit
 from .robot import robot_description
-from .scene import Placement, Pose, Scene
+from .scene import Placement, Pose, Scene, _to_document
 from .task import TaskDefinition
 from .world import TOOL, collision_world, translation
 
@@ -30,7 +31,12 @@ METHODS = ("hybrid", "dmp")
 
 #: The plan files ``cmaplan plan --out`` writes and ``load_plan`` reads.
 PLAN_FORMAT = "cmaplan-plan"
-PLAN_VERSION = 1
+PLAN_VERSION = 2
+#: Version 1 files carry no fingerprint of their scene: ``cmaplan simulate`` runs them only when asked
+#: to ignore scene changes.
+PLAN_VERSIONS_READ = (1, 2)
+#: What a plan file's fingerprint hashes.
+FINGERPRINT_KEYS = ("scene", "task", "demonstration")
 
 
 def _yaw_rotation(yaw: float) -> np.ndarray:
@@ -254,20 +260,60 @@ def plan(
 def validation_settings(setup: PlanningSetup, result: _core.PlanResult) -> _core.ValidationSettings:
     """How to re-check a plan independently of the planner: every state and edge, the limits, and
     (when the task keeps a constraint) the tool's upright axis vertical over the motion-planned part."""
-    settings = _core.ValidationSettings(upright_axis=np.asarray(setup.task.upright_axis))
-    if setup.task.constraint.type == "upright":
-        settings.upright_begin, settings.upright_end = 0, result.trajectory_handover + 1
+    return plan_validation_settings(setup.task, result.trajectory_handover)
+
+
+def plan_validation_settings(task: TaskDefinition, handover: int) -> _core.ValidationSettings:
+    """:func:`validation_settings` of a trajectory whose motion-planned part ends at sample ``handover``."""
+    settings = _core.ValidationSettings(upright_axis=np.asarray(task.upright_axis))
+    if task.constraint.type == "upright":
+        settings.upright_begin, settings.upright_end = 0, handover + 1
     return settings
 
 
-def result_to_dict(result: _core.PlanResult, method: str, scene_file: str | None = None) -> dict:
-    """A plan as JSON-ready data (what ``cmaplan plan --out`` writes)."""
+# -- plan files ----------------------------------------------------------------------------------------
+
+
+def plan_fingerprint(scene: Scene, task: TaskDefinition) -> dict[str, str]:
+    """Content hashes (SHA-256) of what a plan was made for: the scene and the task as parsed (comments
+    and layout do not count), and the demonstration's file. A plan file keeps them, so that
+    ``cmaplan simulate`` can tell a scene, task or demonstration that changed after planning."""
+
+    def digest(data: bytes) -> str:
+        return hashlib.sha256(data).hexdigest()
+
+    def document(obj) -> bytes:
+        return json.dumps(_to_document(obj), sort_keys=True).encode()
+
+    return {
+        "scene": digest(document(scene)),
+        "task": digest(document(task)),
+        "demonstration": digest(Path(task.demonstration_path()).read_bytes()),
+    }
+
+
+def fingerprint_changes(recorded: dict[str, str], scene: Scene, task: TaskDefinition) -> list[str]:
+    """What changed since a plan was made (``"scene"``, ``"task"``, ``"demonstration"``), by the plan's
+    recorded fingerprint."""
+    now = plan_fingerprint(scene, task)
+    return [name for name in FINGERPRINT_KEYS if recorded.get(name) != now[name]]
+
+
+def result_to_dict(
+    result: _core.PlanResult,
+    method: str,
+    scene_file: str | None = None,
+    fingerprint: dict[str, str] | None = None,
+) -> dict:
+    """A plan as JSON-ready data (what ``cmaplan plan --out`` writes); ``fingerprint`` is the
+    :func:`plan_fingerprint` of its scene and task."""
     transition = result.transition
     score = transition.score
     return {
         "format": PLAN_FORMAT,
         "version": PLAN_VERSION,
         "scene": scene_file,
+        "fingerprint": fingerprint,
         "method": method,
         "seed": result.seed,
         "status": result.status.label,
@@ -314,12 +360,17 @@ class PlanFile:
     status: str
     trajectory: _core.JointTrajectory
     handover: int
+    version: int = PLAN_VERSION
+    fingerprint: dict[str, str] | None = None  # None in a version 1 file, which carries none
 
 
 def load_plan(path: str | os.PathLike) -> PlanFile:
     """Read and check a plan file; errors say what was expected and what was found.
 
-    The scene is looked up as written in the plan, then relative to the plan file's folder.
+    The scene is looked up as written in the plan, then relative to the plan file's folder. Version
+    1 files (without a fingerprint of their scene) are read with ``fingerprint`` None. A plan longer
+    than :data:`~cmaplan.limits.MAX_PLAN_SECONDS` or a file larger than
+    :data:`~cmaplan.limits.MAX_PLAN_BYTES` is refused.
 
     Raises
     ------
@@ -329,8 +380,36 @@ def load_plan(path: str | os.PathLike) -> PlanFile:
         For anything else wrong, naming the plan file and the key.
     """
     path = Path(path)
+    data = _read_plan_json(path)
+
+    def fail(message: str) -> ValueError:
+        return ValueError(f"{path}: {message}")
+
+    _check_plan_header(data, fail)
+    times, positions, handover = _plan_trajectory(data["trajectory"], fail)
+    return PlanFile(
+        path=str(path),
+        scene_file=str(_plan_scene_file(path, data["scene"])),
+        method=data["method"],
+        seed=data["seed"],
+        status=data["status"],
+        trajectory=_core.JointTrajectory(times, positions),
+        handover=handover,
+        version=data["version"],
+        fingerprint=_plan_fingerprint_of(data, fail),
+    )
+
+
+def _is_integer(value) -> bool:
+    return isinstance(value, int) and not isinstance(value, bool)
+
+
+def _read_plan_json(path: Path):
     try:
-        data = json.loads(path.read_text(encoding="utf-8"))
+        size = path.stat().st_size
+        if path.is_file() and size > MAX_PLAN_BYTES:
+            raise ValueError(f"{path}: expected a plan file of at most {MAX_PLAN_BYTES} bytes, got {size}")
+        return json.loads(path.read_text(encoding="utf-8"))
     except FileNotFoundError:
         raise FileNotFoundError(f"plan file not found: {path}") from None
     except IsADirectoryError:
@@ -338,18 +417,15 @@ def load_plan(path: str | os.PathLike) -> PlanFile:
     except (json.JSONDecodeError, UnicodeDecodeError) as error:
         raise ValueError(f"{path}: not a JSON plan file ({error})") from None
 
-    def fail(message: str) -> ValueError:
-        return ValueError(f"{path}: {message}")
 
-    def integer(value) -> bool:
-        return isinstance(value, int) and not isinstance(value, bool)
-
+def _check_plan_header(data, fail) -> None:
     if not isinstance(data, dict):
         raise fail(f"expected a JSON object, found {type(data).__name__}")
     if data.get("format") != PLAN_FORMAT:
         raise fail(f"key 'format': expected {PLAN_FORMAT!r}, found {data.get('format')!r}")
-    if not integer(data.get("version")) or data["version"] != PLAN_VERSION:
-        raise fail(f"key 'version': expected {PLAN_VERSION}, found {data.get('version')!r}")
+    if not _is_integer(data.get("version")) or data["version"] not in PLAN_VERSIONS_READ:
+        versions = " or ".join(map(str, PLAN_VERSIONS_READ))
+        raise fail(f"key 'version': expected {versions}, found {data.get('version')!r}")
     for key in ("scene", "method", "seed", "status", "trajectory"):
         if key not in data:
             raise fail(f"missing key {key!r}")
@@ -357,25 +433,18 @@ def load_plan(path: str | os.PathLike) -> PlanFile:
         raise fail(f"key 'method': expected one of {', '.join(METHODS)}, found {data['method']!r}")
     if not isinstance(data["scene"], str) or not data["scene"]:
         raise fail(f"key 'scene': expected the scene file's path, found {data['scene']!r}")
-    if not integer(data["seed"]) or data["seed"] < 0:
-        raise fail(f"key 'seed': expected an integer >= 0, found {data['seed']!r}")
+    if not _is_integer(data["seed"]) or not 0 <= data["seed"] <= MAX_SEED:
+        raise fail(f"key 'seed': expected an integer >= 0 (at most 2**64 - 1), found {data['seed']!r}")
     if not isinstance(data["status"], str):
         raise fail(f"key 'status': expected a string, found {data['status']!r}")
-    trajectory = data["trajectory"]
+
+
+def _plan_trajectory(trajectory, fail) -> tuple[np.ndarray, np.ndarray, int]:
     if not isinstance(trajectory, dict) or not {"times", "positions", "handover"} <= trajectory.keys():
         raise fail("key 'trajectory': expected an object with 'times', 'positions' and 'handover'")
-    arrays = {}
-    for key in ("times", "positions"):
-        try:
-            values = np.asarray(trajectory[key])
-        except ValueError:  # rows of different lengths
-            values = None
-        if values is None or values.dtype.kind not in "iuf":
-            kinds = {"U": "strings", "b": "booleans", "O": "nulls, objects or mixed values"}
-            found = "rows of different lengths" if values is None else kinds.get(values.dtype.kind, "others")
-            raise fail(f"key 'trajectory.{key}': expected numbers, found {found}")
-        arrays[key] = values.astype(float)
-    times, positions = arrays["times"], arrays["positions"]
+    times, positions = (
+        _plan_numbers(trajectory[key], f"trajectory.{key}", fail) for key in ("times", "positions")
+    )
     if times.shape == (0,) and positions.shape == (0,):  # a plan that did not solve: no samples
         positions = positions.reshape(0, 0)
     elif times.ndim != 1 or positions.ndim != 2 or len(times) != len(positions) or positions.shape[1] < 1:
@@ -387,24 +456,52 @@ def load_plan(path: str | os.PathLike) -> PlanFile:
         raise fail("key 'trajectory': expected finite numbers, found NaN or infinity")
     if len(times) > 1 and not np.all(np.diff(times) > 0):
         raise fail("key 'trajectory': expected increasing times")
+    if len(times) > 1 and times[-1] - times[0] > MAX_PLAN_SECONDS:
+        raise fail(
+            f"key 'trajectory.times': expected a plan of at most {MAX_PLAN_SECONDS:g} s, "
+            f"found {times[-1] - times[0]:.6g} s"
+        )
     handover = trajectory["handover"]
-    if not integer(handover) or not 0 <= handover < max(len(times), 1):
+    if not _is_integer(handover) or not 0 <= handover < max(len(times), 1):
         raise fail(
             f"key 'trajectory.handover': expected an index into the {len(times)} samples, found {handover!r}"
         )
-    written = Path(data["scene"])
+    return times, positions, handover
+
+
+def _plan_numbers(value, key: str, fail) -> np.ndarray:
+    try:
+        values = np.asarray(value)
+    except ValueError:  # rows of different lengths
+        values = None
+    if values is None or values.dtype.kind not in "iuf":
+        kinds = {"U": "strings", "b": "booleans", "O": "nulls, objects or mixed values"}
+        found = "rows of different lengths" if values is None else kinds.get(values.dtype.kind, "others")
+        raise fail(f"key '{key}': expected numbers, found {found}")
+    return values.astype(float)
+
+
+def _plan_scene_file(path: Path, written: str) -> Path:
+    written = Path(written)
     scene_file = written
     if not written.is_absolute() and not written.exists():
         scene_file = path.parent / written
     if not scene_file.exists():
         looked = str(written) if scene_file == written else f"{written} and {scene_file}"
         raise FileNotFoundError(f"{path}: the plan's scene file was not found (looked for {looked})")
-    return PlanFile(
-        path=str(path),
-        scene_file=str(scene_file),
-        method=data["method"],
-        seed=data["seed"],
-        status=data["status"],
-        trajectory=_core.JointTrajectory(times, positions),
-        handover=handover,
+    return scene_file
+
+
+def _plan_fingerprint_of(data: dict, fail) -> dict[str, str] | None:
+    if data["version"] == 1:
+        return None
+    fingerprint = data.get("fingerprint")
+    valid = isinstance(fingerprint, dict) and all(
+        isinstance(fingerprint.get(key), str) for key in FINGERPRINT_KEYS
     )
+    if not valid:
+        raise fail(
+            f"key 'fingerprint': expected the content hashes of the plan's {', '.join(FINGERPRINT_KEYS)}, "
+            f"found {fingerprint!r:.80}"
+        )
+    return {key: fingerprint[key] for key in FINGERPRINT_KEYS}

@@ -29,6 +29,7 @@ from typing import Callable
 import numpy as np
 
 from . import _core
+from .limits import MAX_PLAN_SECONDS
 from .scene import Scene
 from .task import MAX_PRIMITIVES
 
@@ -671,22 +672,19 @@ class ActionSimulation:
         self.prepare(q0)
         steps_before = self._settle_steps()
         obstacles_before = {n: self.body_pose(n)[:3, 3] for n in self.obstacle_names}
-        t0, duration = float(trajectory.times[0]), float(trajectory.duration)
+        duration = float(trajectory.duration)
         steps = int(np.ceil(duration / s.time_step))
-        times = t0 + np.minimum(np.arange(1, steps + 1) * s.time_step, duration)
-        targets = np.asarray(trajectory.sample(times)).reshape(steps, -1) if steps else np.empty((0, len(q0)))
-        velocities = np.gradient(targets, times, axis=0) if steps > 1 else np.zeros_like(targets)
         contacts: set[str] = set()
-        worst = 0.0
-        for k in range(steps):
-            self._hold(targets[k], velocities[k])
+        worst, final = 0.0, q0
+        for k, (elapsed, target, velocity) in enumerate(motion_targets(trajectory, s.time_step)):
+            self._hold(target, velocity)
             self.step()
-            worst = max(worst, float(np.max(np.abs(self.joint_positions() - targets[k]))))
+            worst = max(worst, float(np.max(np.abs(self.joint_positions() - target))))
             if k % s.contact_period == 0:
                 contacts |= self._touching()
             if on_step is not None:
-                on_step(times[k] - t0)
-        final = targets[-1] if steps else q0
+                on_step(elapsed)
+            final = target
         self._hold(final)
         steps_after = int(round((s.hold_after + s.settle_after) / s.time_step))
         for k in range(steps_after):
@@ -725,6 +723,10 @@ class ActionSimulation:
             raise ValueError(f"expected a finite trajectory of {dof} joints, got shape {positions.shape}")
         if not np.all(np.isfinite(times)) or np.any(np.diff(times) <= 0):
             raise ValueError("expected finite, increasing trajectory times")
+        if times[-1] - times[0] > MAX_PLAN_SECONDS:
+            raise ValueError(
+                f"expected a trajectory of at most {MAX_PLAN_SECONDS:g} s, got {times[-1] - times[0]:.6g} s"
+            )
 
     def _tool_dropped(self) -> bool:
         held = self.hand_pose() @ self.task.tool.grasp.matrix()
@@ -755,6 +757,28 @@ class ActionSimulation:
         return BeadCount(
             total=len(positions), target=target, tool=tool, elsewhere=len(positions) - target - tool
         )
+
+
+#: Physics steps whose joint targets are sampled at once: what execute holds in memory at a time.
+TARGET_CHUNK = 240
+
+
+def motion_targets(
+    trajectory: _core.JointTrajectory, time_step: float, chunk: int = TARGET_CHUNK
+) -> Iterator[tuple[float, np.ndarray, np.ndarray]]:
+    """The motion's joint targets at each physics step after the start: (time since the start [s],
+    positions, velocities), sampled ``chunk`` steps at a time (with one step of overlap, the
+    velocities are those np.gradient gives over the whole motion)."""
+    t0, duration = float(trajectory.times[0]), float(trajectory.duration)
+    steps = int(np.ceil(duration / time_step))
+    for begin in range(0, steps, chunk):
+        end = min(begin + chunk, steps)
+        low, high = max(begin - 1, 0), min(end + 1, steps)
+        times = t0 + np.minimum(np.arange(low + 1, high + 1) * time_step, duration)
+        targets = np.asarray(trajectory.sample(times)).reshape(len(times), -1)
+        velocities = np.gradient(targets, times, axis=0) if len(times) > 1 else np.zeros_like(targets)
+        for k in range(begin - low, end - low):
+            yield float(times[k] - t0), targets[k], velocities[k]
 
 
 def _inside(points: np.ndarray, pose: np.ndarray, obj, segments: int) -> np.ndarray:

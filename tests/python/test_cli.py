@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import copy
+import dataclasses
 import json
 import os
 import socket
@@ -11,10 +12,11 @@ from pathlib import Path
 
 import cmaplan
 import pytest
+import yaml
 from cmaplan import benchmark
 from cmaplan.cli import main
 from cmaplan.files import exclusive_lock
-from cmaplan.planning import load_plan
+from cmaplan.planning import build_problem, fingerprint_changes, load_plan, plan_fingerprint
 from cmaplan.report import RecordError, load_records
 from cmaplan.scene import SceneError
 from records import make_record
@@ -142,6 +144,20 @@ def _no_samples(plan: dict) -> None:  # what a plan that did not solve holds
     plan["trajectory"] = {"times": [], "positions": [], "handover": 0}
 
 
+def _set_position(sample: int, joint: int, value: float):
+    def change(plan: dict) -> None:
+        plan["trajectory"]["positions"][sample][joint] = value
+
+    return change
+
+
+def _scaled_times(factor: float):
+    def change(plan: dict) -> None:
+        plan["trajectory"]["times"] = [t * factor for t in plan["trajectory"]["times"]]
+
+    return change
+
+
 BAD_PLANS = {
     "wrong format": (_set("format", "cmaplan-scene"), "key 'format': expected 'cmaplan-plan'"),
     "version true": (_set("version", True), "key 'version': expected 1"),
@@ -162,12 +178,40 @@ BAD_PLANS = {
     "missing scene file": (_set("scene", "no_such_scene.yaml"), "scene file was not found"),
     "six joints": (_six_joints, "expected positions of the scene's 7 robot joints, found 6"),
     "no samples": (_no_samples, "the plan (timeout) has no trajectory to execute"),
+    # Plans checked against their scene before they run (validate_trajectory), and bounded in duration.
+    "a joint at 9 rad": (
+        _set_position(5, 0, 9.0),
+        "the plan is not valid in its scene ",
+        "sample 5: joint panda_joint1 at 9 rad beyond its limits [-2.967, 2.967]",
+    ),
+    "a joint just past its limit": (
+        _set_position(5, 0, 2.98),
+        "sample 5: joint panda_joint1 at 2.98 rad beyond its limits",
+    ),
+    "a 10 us trajectory": (
+        _scaled_times(1e-5),
+        "the plan is not valid in its scene ",
+        "rad/s exceeds",
+    ),
+    "a trajectory of days": (
+        _scaled_times(1e6),
+        "key 'trajectory.times': expected a plan of at most 300 s, found 8",
+    ),
+    "no fingerprint": (
+        lambda plan: plan.pop("fingerprint"),
+        "key 'fingerprint': expected the content hashes of the plan's scene, task, demonstration",
+    ),
+    "a version 1 plan file": (
+        lambda plan: plan.update(version=1),
+        "a version 1 plan file carries no fingerprint of its scene",
+        "plan it again, or pass --ignore-scene-change",
+    ),
 }
 
 
 @pytest.mark.parametrize("case", BAD_PLANS)
 def test_simulate_rejects_a_bad_plan_file(case, planned, tmp_path, capsys):
-    change, message = BAD_PLANS[case]
+    change, *messages = BAD_PLANS[case]
     _, plan = planned
     data = _mutated(json.loads(plan.read_text()), change)
     bad = tmp_path / "bad.json"
@@ -177,8 +221,71 @@ def test_simulate_rejects_a_bad_plan_file(case, planned, tmp_path, capsys):
     assert main(["simulate", str(bad), "--out", str(out)]) == 1
     err = capsys.readouterr().err
     assert err.startswith("cmaplan simulate: error: ") and err.count("\n") == 1
-    assert message in err and str(bad) in err
+    assert all(message in err for message in messages) and str(bad) in err
     assert not out.exists()
+
+
+def _moved_scene(planned, folder: Path, edit) -> Path:
+    """A copy of the planned scene, edited, and of its plan file, which names the copy."""
+    scene_file, plan_file = planned
+    document = yaml.safe_load(scene_file.read_text())
+    edit(document)
+    (folder / "scene.yaml").write_text(yaml.safe_dump(document, sort_keys=False))
+    plan = json.loads(plan_file.read_text()) | {"scene": "scene.yaml"}
+    (folder / "plan.json").write_text(json.dumps(plan))
+    return folder / "plan.json"
+
+
+def _obstacle_on_the_path(planned):
+    """An edit that puts a box where the plan's tool passes halfway through the motion."""
+    scene_file, plan_file = planned
+    positions = json.loads(plan_file.read_text())["trajectory"]["positions"]
+    setup = build_problem(cmaplan.load_scene(scene_file))
+    x, y, z = setup.robot.tool_pose(positions[len(positions) // 2])[:3, 3]
+    box = {"name": "in_the_way", "type": "box", "size": [0.06, 0.06, 0.06]}
+    box["pose"] = {"xyz": [float(x), float(y), float(z)], "rpy": [0.0, 0.0, 0.0]}
+    return lambda document: document["obstacles"].append(box)
+
+
+def test_simulate_refuses_a_plan_whose_scene_changed(planned, tmp_path, capsys):
+    plan = _moved_scene(planned, tmp_path, _obstacle_on_the_path(planned))
+    capsys.readouterr()
+    assert main(["simulate", str(plan)]) == 1
+    err = capsys.readouterr().err
+    assert err == (
+        f"cmaplan simulate: error: {plan}: the scene changed since planning ({tmp_path / 'scene.yaml'}): "
+        "plan it again, or pass --ignore-scene-change to run it in the scene as it is now\n"
+    )
+    # Asked to run anyway, the plan is checked in the scene as it is: it goes through the new box.
+    assert main(["simulate", str(plan), "--ignore-scene-change"]) == 1
+    err = capsys.readouterr().err
+    assert "the scene changed since planning; running it anyway" in err
+    assert "the plan is not valid in its scene" in err and "in collision" in err and "in_the_way" in err
+
+
+def test_simulate_runs_a_changed_scene_when_asked(planned, tmp_path, capsys):
+    def nudge(document: dict) -> None:  # a millimetre, far from the motion
+        document["table"]["size"][0] += 0.001
+
+    plan = _moved_scene(planned, tmp_path, nudge)
+    assert main(["simulate", str(plan)]) == 1
+    assert "the scene changed since planning" in capsys.readouterr().err
+    assert main(["simulate", str(plan), "--ignore-scene-change"]) == 0
+    captured = capsys.readouterr()
+    assert captured.err.startswith("cmaplan simulate: warning: ") and "beads in the bowl" in captured.out
+
+
+def test_a_plan_fingerprint_ignores_comments_and_names_what_changed(planned, tmp_path):
+    scene_file, plan_file = planned
+    fingerprint = json.loads(plan_file.read_text())["fingerprint"]
+    commented = tmp_path / "scene.yaml"
+    commented.write_text("# a comment and a blank line\n\n" + scene_file.read_text())
+    scene = cmaplan.load_scene(commented)
+    assert fingerprint_changes(fingerprint, scene, scene.task_definition()) == []
+    assert plan_fingerprint(scene, scene.task_definition()) == fingerprint
+    pour = cmaplan.load_task(cmaplan.task_path("pour"))
+    heavier = dataclasses.replace(pour, tool=dataclasses.replace(pour.tool, mass=0.2))
+    assert fingerprint_changes(fingerprint, scene, heavier) == ["task"]
 
 
 @pytest.mark.parametrize(

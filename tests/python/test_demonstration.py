@@ -270,3 +270,16 @@ def test_a_static_demonstration_is_refused(tmp_path):
     cmaplan.save_demonstration(still, path)
     with pytest.raises(ValueError, match="demo.npz: expected a tool that moves .* a static demonstration"):
         cmaplan.load_demonstration(path)
+
+
+def test_a_demonstration_far_from_its_target_is_refused(tmp_path):
+    path = tmp_path / "demo.npz"
+    arrays = npz_arrays(200)
+    arrays["t"] = 0.01 * np.arange(200)
+    arrays["positions"][150] = [1e6, 0.0, 0.2]
+    np.savez(path, **arrays)
+    message = (
+        r"expected positions within 10 m of the target .the frame's origin., got \[1000000.0, 0.0, 0.2\]"
+    )
+    with pytest.raises(ValueError, match=f"demo.npz: {message} at sample 150"):
+        cmaplan.load_demonstration(path)

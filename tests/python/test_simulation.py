@@ -28,6 +28,7 @@ from cmaplan.simulation import (
     _quiet,
     container_shapes,
     inside_container,
+    motion_targets,
     simulate,
 )
 
@@ -413,6 +414,32 @@ def test_bad_trajectories_are_refused(default_setup):
     with ActionSimulation(default_setup.scene, default_setup.robot) as sim:
         with pytest.raises(ValueError, match="7 joints"):
             sim.execute(_core.JointTrajectory(times, np.stack([start[:6], start[:6]])))
+
+
+def test_a_trajectory_longer_than_the_limit_is_refused_before_anything_is_built(default_setup):
+    start = np.asarray(default_setup.problem.start)
+    long = _core.JointTrajectory(np.array([0.0, 1e6]), np.stack([start, start]))
+    with pytest.raises(ValueError, match="expected a trajectory of at most 300 s, got 1e\\+06 s"):
+        simulate(default_setup, long)
+
+
+@pytest.mark.parametrize("chunk", [1, 7, 240, 10_000])
+def test_joint_targets_streamed_in_chunks_are_those_of_the_whole_motion(chunk):
+    rng = np.random.default_rng(4)
+    times = np.cumsum(rng.uniform(0.05, 0.2, 12)) - 0.3
+    trajectory = _core.JointTrajectory(times, rng.uniform(-1, 1, (12, 7)))
+    step = 1.0 / 240.0
+    streamed = list(motion_targets(trajectory, step, chunk))
+    duration = float(trajectory.duration)
+    steps = int(np.ceil(duration / step))
+    at = times[0] + np.minimum(np.arange(1, steps + 1) * step, duration)
+    targets = np.asarray(trajectory.sample(at)).reshape(steps, -1)
+    assert len(streamed) == steps
+    np.testing.assert_allclose([t for t, _, _ in streamed], at - times[0], rtol=0, atol=1e-12)
+    np.testing.assert_array_equal(np.array([q for _, q, _ in streamed]), targets)
+    np.testing.assert_allclose(
+        np.array([v for _, _, v in streamed]), np.gradient(targets, at, axis=0), atol=1e-9
+    )
 
 
 def big_beads(setup, radius: float):
