@@ -29,6 +29,7 @@ from .limits import (
     MIN_DEMONSTRATION_MOTION,
     MIN_DEMONSTRATION_SECONDS,
     MIN_SAMPLE_INTERVAL,
+    real_array,
 )
 
 CSV_HEADER = "t,x,y,z,qx,qy,qz,qw"
@@ -167,9 +168,7 @@ def _npz_array(path: Path, data, name: str) -> np.ndarray:
         raise ValueError(
             f"{path}: array {name!r} holds Python objects (pickled data, never loaded): expected numbers"
         ) from None
-    if array.dtype.kind not in "iuf":
-        raise ValueError(f"{path}: array {name!r}: expected real numbers, found dtype {array.dtype}")
-    return np.asarray(array, dtype=float)
+    return real_array(array, f"{path}: array {name!r}")
 
 
 def check_demonstration(demonstration: Demonstration, source: str = "the demonstration") -> None:

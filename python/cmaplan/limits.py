@@ -9,6 +9,8 @@ from __future__ import annotations
 import math
 import numbers
 
+import numpy as np
+
 # -- scenes --------------------------------------------------------------------------------------------
 
 #: [m] every pose's coordinates (scenes, tasks, robot descriptions) lie within this of their frame.
@@ -78,3 +80,12 @@ def check_time_limit(time_limit, where: str = "time limit") -> float | None:
     if not real or not math.isfinite(time_limit) or time_limit <= 0:
         raise ValueError(f"{where}: expected a finite time limit > 0 s, got {time_limit!r}")
     return float(time_limit)
+
+
+def real_array(value, where: str) -> np.ndarray:
+    """``value`` as an array of floats; a ValueError naming ``where`` unless it holds real numbers
+    (complex numbers, strings, booleans and objects are refused, not cast)."""
+    array = np.asarray(value)
+    if array.dtype.kind not in "iuf":
+        raise ValueError(f"{where}: expected real numbers, found dtype {array.dtype}")
+    return array.astype(float)

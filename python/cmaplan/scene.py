@@ -40,6 +40,7 @@ from .limits import (
     MAX_SIZE,
     TABLE_HEIGHT_RANGE,
     WORKSPACE_RADIUS,
+    real_array,
 )
 
 SCENE_VERSION = 2
@@ -436,7 +437,7 @@ class Pose(_Schema):
     @staticmethod
     def from_matrix(matrix: np.ndarray) -> Pose:
         """A pose from a (4, 4) homogeneous matrix, stored with a quaternion."""
-        m = np.asarray(matrix, dtype=float)
+        m = real_array(matrix, "Pose.from_matrix")
         if m.shape != (4, 4) or not np.all(np.isfinite(m)):
             raise ValueError(f"expected a finite (4, 4) matrix, got shape {m.shape}")
         return Pose(xyz=tuple(float(v) for v in m[:3, 3]), quat_xyzw=_quaternion_from_rotation(m[:3, :3]))

@@ -29,7 +29,7 @@ from typing import Callable
 import numpy as np
 
 from . import _core
-from .limits import MAX_PLAN_SECONDS
+from .limits import MAX_PLAN_SECONDS, real_array
 from .scene import Scene
 from .task import MAX_PRIMITIVES
 
@@ -623,7 +623,7 @@ class ActionSimulation:
         """The state before the motion: the arm at ``q0`` holding the tool, the beads settled."""
         if self._prepared:
             raise RuntimeError("this simulation has already been prepared: an ActionSimulation executes once")
-        q0 = np.asarray(q0, dtype=float)
+        q0 = real_array(q0, "the trajectory's first configuration")
         if q0.shape != (self._model.dof,) or not np.all(np.isfinite(q0)):
             raise ValueError(f"expected {self._model.dof} finite joint values, got {q0!r}")
         if not self._model.within_limits(q0, 1e-6):

@@ -143,6 +143,8 @@ def test_poses_convert_to_matrices_both_ways():
     rx = np.array([[1, 0, 0], [0, c(0.3), -s(0.3)], [0, s(0.3), c(0.3)]])
     np.testing.assert_allclose(m[:3, :3], rz @ ry @ rx, atol=1e-12)
     np.testing.assert_allclose(Pose.from_matrix(m).matrix(), m, atol=1e-12)
+    with pytest.raises(ValueError, match="Pose.from_matrix: expected real numbers, found dtype complex128"):
+        Pose.from_matrix(m + 1e-3j)  # not cast to its real part
 
 
 def test_numbers_in_exponent_notation_are_numbers(tmp_path):

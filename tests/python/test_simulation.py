@@ -414,6 +414,11 @@ def test_bad_trajectories_are_refused(default_setup):
     with ActionSimulation(default_setup.scene, default_setup.robot) as sim:
         with pytest.raises(ValueError, match="7 joints"):
             sim.execute(_core.JointTrajectory(times, np.stack([start[:6], start[:6]])))
+    with ActionSimulation(default_setup.scene, default_setup.robot) as sim:
+        with pytest.raises(
+            ValueError, match="first configuration: expected real numbers, found dtype complex"
+        ):
+            sim.prepare(start + 0j)
 
 
 def test_a_trajectory_longer_than_the_limit_is_refused_before_anything_is_built(default_setup):
