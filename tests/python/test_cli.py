@@ -84,6 +84,23 @@ def test_plan_refuses_a_bad_seed_or_time_limit(option, message, capsys):
     assert err == f"cmaplan plan: error: {message}\n"
 
 
+def test_plan_names_a_demonstration_that_spans_hours(tmp_path, capsys):
+    demo = cmaplan.load_demonstration(cmaplan.demonstration_path("pour"))
+    cmaplan.save_demonstration(cmaplan.Demonstration(demo.t * 3600, demo.poses), tmp_path / "hours.csv")
+    task = (
+        Path(cmaplan.task_path("pour")).read_text().replace("demonstration: pour", "demonstration: hours.csv")
+    )
+    (tmp_path / "task.yaml").write_text(task)
+    scene = Path(cmaplan.scene_path("pour_default")).read_text().replace("task: pour ", "task: task.yaml ")
+    (tmp_path / "scene.yaml").write_text(scene)
+    assert main(["plan", str(tmp_path / "scene.yaml")]) == 1
+    err = capsys.readouterr().err
+    assert err.startswith(
+        f"cmaplan plan: error: {tmp_path / 'task.yaml'}: demonstration: {tmp_path / 'hours.csv'}: "
+    )
+    assert "expected a duration of 0.1 s to 120 s (first to last time stamp), got 21600 s" in err
+
+
 # -- simulate ------------------------------------------------------------------------------------------
 
 
@@ -144,6 +161,10 @@ def _no_samples(plan: dict) -> None:  # what a plan that did not solve holds
     plan["trajectory"] = {"times": [], "positions": [], "handover": 0}
 
 
+#: A Panda configuration within its joint limits whose links collide with each other.
+SELF_COLLIDING = [-0.29, 1.09, -1.6, -2.98, -0.57, 0.69, -2.43]
+
+
 def _set_position(sample: int, joint: int, value: float):
     def change(plan: dict) -> None:
         plan["trajectory"]["positions"][sample][joint] = value
@@ -187,6 +208,10 @@ BAD_PLANS = {
     "a joint just past its limit": (
         _set_position(5, 0, 2.98),
         "sample 5: joint panda_joint1 at 2.98 rad beyond its limits",
+    ),
+    "a start in self-collision": (
+        lambda plan: plan["trajectory"]["positions"].__setitem__(0, SELF_COLLIDING),
+        "sample 0: in collision (panda_link1 - panda_link5",
     ),
     "a 10 us trajectory": (
         _scaled_times(1e-5),
