@@ -58,6 +58,15 @@ MAX_PLAN_SECONDS = 300.0
 #: [bytes] of a plan file.
 MAX_PLAN_BYTES = 64 * 1024 * 1024
 
+# -- simulation ----------------------------------------------------------------------------------------
+
+#: [s] the physics time step (the default is 1/240 s).
+SIMULATION_TIME_STEP_RANGE = (1e-4, 0.1)
+#: the physics solver's iterations per step (the default is 20).
+MAX_SOLVER_ITERATIONS = 1000
+#: beads in one simulation (a task's content.count, or SimulationSettings.beads).
+MAX_BEADS = 500
+
 # -- planning ------------------------------------------------------------------------------------------
 
 #: seeds are unsigned 64-bit integers.

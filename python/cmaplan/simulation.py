@@ -29,7 +29,13 @@ from typing import Callable
 import numpy as np
 
 from . import _core
-from .limits import MAX_PLAN_SECONDS, real_array
+from .limits import (
+    MAX_BEADS,
+    MAX_PLAN_SECONDS,
+    MAX_SOLVER_ITERATIONS,
+    SIMULATION_TIME_STEP_RANGE,
+    real_array,
+)
 from .scene import Scene
 from .task import MAX_PRIMITIVES
 
@@ -143,12 +149,31 @@ class SimulationSettings:
             integer = isinstance(value, (int, np.integer)) and not isinstance(value, bool)
             if not integer or value < least:
                 raise ValueError(f"SimulationSettings.{name}: expected an integer >= {least}, got {value!r}")
+        self._check_bounds()
         if self.wall_segments > MAX_PRIMITIVES - 1:
             raise ValueError(
                 f"SimulationSettings.wall_segments: expected at most {MAX_PRIMITIVES - 1} "
                 "(pybullet's compound limit), "
                 f"got {self.wall_segments}"
             )
+
+    def _check_bounds(self) -> None:
+        """The limits that keep a simulation's length and cost bounded (cmaplan.limits)."""
+        low, high = SIMULATION_TIME_STEP_RANGE
+        if not low <= self.time_step <= high:
+            raise ValueError(
+                f"SimulationSettings.time_step: expected {low:g} s to {high:g} s, got {self.time_step!r}"
+            )
+        for name in ("settle_before", "hold_after", "settle_after"):
+            value = getattr(self, name)
+            if value > MAX_PLAN_SECONDS:
+                raise ValueError(
+                    f"SimulationSettings.{name}: expected at most {MAX_PLAN_SECONDS:g} s, got {value!r}"
+                )
+        for name, most in (("solver_iterations", MAX_SOLVER_ITERATIONS), ("beads", MAX_BEADS)):
+            value = getattr(self, name)
+            if value is not None and value > most:
+                raise ValueError(f"SimulationSettings.{name}: expected at most {most}, got {value!r}")
 
 
 @dataclass

@@ -30,7 +30,7 @@ from typing import Any
 import numpy as np
 
 from . import _core
-from .limits import MAX_DENSITY, MAX_GOAL_TOLERANCE, MAX_MASS, MAX_START_HEIGHT
+from .limits import MAX_BEADS, MAX_DENSITY, MAX_GOAL_TOLERANCE, MAX_MASS, MAX_START_HEIGHT
 from .scene import (
     _COORDINATE,
     _LENGTH,
@@ -504,7 +504,7 @@ class Content(_Schema):
     """The beads the action moves, and where they start: ``in_tool`` (a vessel tool) or ``on_target``
     (a vessel target, in a patch of ``patch_radius`` around ``patch_centre``)."""
 
-    count: int = _field(_Integer(1, 500), doc="number of beads")
+    count: int = _field(_Integer(1, MAX_BEADS), doc="number of beads")
     radius: float = _field(_LENGTH, doc="[m]")
     density: float = _field(_Number(0.0, exclusive=True, maximum=MAX_DENSITY), doc="[kg/m^3]")
     friction: float = _field(_NON_NEGATIVE, 0.4, "lateral friction")
@@ -533,7 +533,7 @@ class Success(_Schema):
     (scooped, and then only while the tool is at least ``min_height`` above the table)."""
 
     measure: str = _field(_Text(("in_target", "in_tool")), doc="in_target or in_tool")
-    min_beads: int = _field(_Integer(1, 500), doc="the fewest beads that count as success")
+    min_beads: int = _field(_Integer(1, MAX_BEADS), doc="the fewest beads that count as success")
     min_height: float | None = _field(
         _NON_NEGATIVE, None, "in_tool: the tool's body frame's least height above the table [m]"
     )

@@ -387,6 +387,13 @@ def test_obstacles_are_pushed_by_the_arm(default_setup):
         ("beads", -1),
         ("seed", -1),
         ("position_gain", 0.0),
+        # Bounded, so that a simulation's length and cost are (cmaplan.limits).
+        ("time_step", 1e-9),
+        ("time_step", 1.0),
+        ("hold_after", 1e9),
+        ("settle_before", 301.0),
+        ("solver_iterations", 2**31 - 1),
+        ("beads", 10**6),
     ],
 )
 def test_settings_out_of_range_are_refused(default_setup, field, value):
