@@ -416,6 +416,8 @@ def _read_plan_json(path: Path):
         raise ValueError(f"{path}: expected a plan file, found a directory") from None
     except (json.JSONDecodeError, UnicodeDecodeError) as error:
         raise ValueError(f"{path}: not a JSON plan file ({error})") from None
+    except RecursionError:
+        raise ValueError(f"{path}: not a JSON plan file (nested too deeply to read)") from None
 
 
 def _check_plan_header(data, fail) -> None:

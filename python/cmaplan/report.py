@@ -362,6 +362,10 @@ def load_records(path: str | os.PathLike, allow_partial_tail: bool = False) -> R
         try:
             try:
                 record = _parse_line(line)
+            except RecursionError:
+                raise RecordError(
+                    "expected one JSON object per line, found one nested too deeply to read"
+                ) from None
             except (json.JSONDecodeError, UnicodeDecodeError) as error:
                 if allow_partial_tail and number == len(lines) and not data.endswith(b"\n"):
                     warnings.append(

@@ -741,6 +741,10 @@ def _yaml_document(text: str, source: str) -> Any:
         ) from None
     except yaml.YAMLError as error:
         raise SceneError(f"YAML error: {error}", source=source) from None
+    except RecursionError:
+        raise SceneError(
+            "expected a YAML document, got one nested too deeply to read", source=source
+        ) from None
 
 
 def _check_top_level(document: Any, cls: type, version: _Spec) -> None:

@@ -630,6 +630,21 @@ def test_report_shows_each_task_and_family(tmp_path, capsys):
 # -- errors --------------------------------------------------------------------------------------------
 
 
+@pytest.mark.parametrize(
+    "command, name, message",
+    [
+        ("simulate", "plan.json", "plan.json: not a JSON plan file (nested too deeply to read)"),
+        ("plan", "scene.yaml", "scene.yaml: expected a YAML document, got one nested too deeply to read"),
+        ("report", "runs.jsonl", "runs.jsonl:1: expected one JSON object per line, found one nested too"),
+    ],
+)
+def test_a_file_nested_too_deeply_is_a_clear_error(command, name, message, tmp_path, capsys):
+    path = tmp_path / name
+    path.write_text("[" * 100_000 + "\n")
+    assert main([command, str(path)]) == 1
+    assert capsys.readouterr().err.startswith(f"cmaplan {command}: error: {tmp_path}/{message}")
+
+
 def test_input_errors_are_value_errors():
     # cli.main turns ValueError and OSError into exit code 1 with a one-line message.
     assert issubclass(RecordError, ValueError)
