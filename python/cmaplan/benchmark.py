@@ -30,7 +30,7 @@ from typing import Callable
 from . import report
 from .files import exclusive_lock, write_atomically, write_json_atomically
 from .generate import DEFAULT_FAMILY, FAMILIES, LEVELS, generate_scenes, scene_name
-from .limits import MAX_SEED, check_time_limit
+from .limits import MAX_SCENE_COUNT, MAX_SEED, check_time_limit
 from .planning import METHODS
 from .report import RECORD_FORMAT, RECORD_VERSION
 
@@ -117,6 +117,8 @@ class BenchmarkConfig:
             raise ValueError("expected at least one level and one method")
         if isinstance(self.count, bool) or not isinstance(self.count, int) or self.count < 1:
             raise ValueError(f"expected a scene count >= 1, got {self.count!r}")
+        if self.count > MAX_SCENE_COUNT:
+            raise ValueError(f"expected a scene count of at most {MAX_SCENE_COUNT}, got {self.count}")
         for name in ("scene_seed", "seed"):
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, int) or not 0 <= value <= MAX_SEED:

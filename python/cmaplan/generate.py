@@ -42,6 +42,7 @@ from pathlib import Path
 import numpy as np
 
 from . import _core
+from .limits import MAX_SCENE_COUNT, MAX_SEED
 from .planning import build_problem
 from .scene import GRASP_TOOL, Obstacle, Placement, Pose, Scene, load_scene, save_scene, scene_path
 from .world import TOOL, tool_shapes
@@ -295,8 +296,8 @@ def generate_scenes(
     params = _level_parameters(level)
     _family_parameters(family)
     _check_count(count)
-    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
-        raise ValueError(f"expected a seed that is an integer >= 0, got {seed!r}")
+    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or not 0 <= seed <= MAX_SEED:
+        raise ValueError(f"expected a seed that is an integer >= 0, at most 2**64 - 1, got {seed!r}")
     base = base if base is not None else load_scene(scene_path(f"{task}_default"))
     frame = _Frame(base)
     demonstration = base.task_definition().load_demonstration()
@@ -375,6 +376,8 @@ def _check_count(count: int) -> None:
         raise ValueError(f"expected a scene count that is an integer >= 1, got {count!r}")
     if count < 1:
         raise ValueError(f"expected a scene count >= 1, got {count}")
+    if count > MAX_SCENE_COUNT:
+        raise ValueError(f"expected a scene count of at most {MAX_SCENE_COUNT}, got {count}")
 
 
 # --------------------------------------------------------------------------------------------------

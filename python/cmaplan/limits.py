@@ -23,6 +23,8 @@ TABLE_HEIGHT_RANGE = 1.0
 MAX_SIZE = 5.0
 #: obstacles in one scene.
 MAX_OBSTACLES = 1000
+#: scenes that cmaplan generate writes, or cmaplan bench generates per level, at once.
+MAX_SCENE_COUNT = 10_000
 #: [bytes] of a scene, task or robot description file.
 MAX_DOCUMENT_BYTES = 4 * 1024 * 1024
 

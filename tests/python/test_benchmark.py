@@ -127,6 +127,7 @@ def test_scenes_are_generated_deterministically_from_the_scene_seed():
         ({"methods": ("hybrid", "hybrid")}, "'hybrid' twice"),
         ({"count": 0}, "scene count >= 1, got 0"),
         ({"count": 2.0}, "scene count >= 1, got 2.0"),
+        ({"count": 10**9}, "scene count of at most 10000, got 1000000000"),
         ({"seed": -1}, r"seed to be an integer in \[0, 2\*\*64 - 1\], got -1"),
         ({"scene_seed": -3}, r"scene_seed to be an integer in \[0, 2\*\*64 - 1\], got -3"),
         ({"workers": 0}, "workers >= 1, got 0"),

@@ -213,7 +213,9 @@ def test_write_scenes_writes_the_generated_scenes(scenes, tmp_path):
         ({"count": -2}, "expected a scene count >= 1, got -2"),
         ({"count": 2.5}, "expected a scene count that is an integer >= 1, got 2.5"),
         ({"count": True}, "expected a scene count that is an integer >= 1, got True"),
-        ({"seed": -1}, "expected a seed that is an integer >= 0, got -1"),
+        ({"seed": -1}, "expected a seed that is an integer >= 0, at most 2\\*\\*64 - 1, got -1"),
+        ({"seed": 2**64}, f"expected a seed that is an integer >= 0, at most 2\\*\\*64 - 1, got {2**64}"),
+        ({"count": 10_001}, "expected a scene count of at most 10000, got 10001"),
     ],
 )
 def test_bad_arguments_raise(kwargs, message):
