@@ -60,6 +60,9 @@ MAX_PLAN_SECONDS = 300.0
 #: [bytes] of a plan file.
 MAX_PLAN_BYTES = 64 * 1024 * 1024
 
+#: [bytes] of a benchmark's run file (runs.jsonl: about 1 kB a run).
+MAX_RUN_FILE_BYTES = 256 * 1024 * 1024
+
 # -- simulation ----------------------------------------------------------------------------------------
 
 #: [s] the physics time step (the default is 1/240 s).

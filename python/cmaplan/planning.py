@@ -405,15 +405,17 @@ def _is_integer(value) -> bool:
 
 
 def _read_plan_json(path: Path):
+    if not path.exists():
+        raise FileNotFoundError(f"plan file not found: {path}")
+    if path.is_dir():
+        raise ValueError(f"{path}: expected a plan file, found a directory")
+    if not path.is_file():
+        raise ValueError(f"{path}: expected a plan file, found a special file (a device, a pipe or a socket)")
+    size = path.stat().st_size
+    if size > MAX_PLAN_BYTES:
+        raise ValueError(f"{path}: expected a plan file of at most {MAX_PLAN_BYTES} bytes, found {size}")
     try:
-        size = path.stat().st_size
-        if path.is_file() and size > MAX_PLAN_BYTES:
-            raise ValueError(f"{path}: expected a plan file of at most {MAX_PLAN_BYTES} bytes, got {size}")
         return json.loads(path.read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        raise FileNotFoundError(f"plan file not found: {path}") from None
-    except IsADirectoryError:
-        raise ValueError(f"{path}: expected a plan file, found a directory") from None
     except (json.JSONDecodeError, UnicodeDecodeError) as error:
         raise ValueError(f"{path}: not a JSON plan file ({error})") from None
     except RecursionError:

@@ -63,6 +63,7 @@ import numpy as np
 
 from .files import write_atomically
 from .generate import LEVELS
+from .limits import MAX_RUN_FILE_BYTES
 
 RECORD_FORMAT = "cmaplan-run"
 RECORD_VERSION = 3
@@ -326,6 +327,18 @@ def _parse_line(line: bytes) -> Any:
     )
 
 
+def _read_run_file(path: Path) -> bytes:
+    """A run file's bytes; a RecordError for a special file (a device, a pipe) or one larger than
+    MAX_RUN_FILE_BYTES, which are never read."""
+    if path.exists() and not path.is_dir() and not path.is_file():
+        raise RecordError(f"{path}: expected a run file, got a special file (a device, a pipe or a socket)")
+    if path.is_file() and path.stat().st_size > MAX_RUN_FILE_BYTES:
+        raise RecordError(
+            f"{path}: expected a run file of at most {MAX_RUN_FILE_BYTES} bytes, got {path.stat().st_size}"
+        )
+    return path.read_bytes()
+
+
 def load_records(path: str | os.PathLike, allow_partial_tail: bool = False) -> RunRecords:
     """Read a run file (JSON Lines, one record per line), strictly.
 
@@ -351,7 +364,7 @@ def load_records(path: str | os.PathLike, allow_partial_tail: bool = False) -> R
         ``"FILE:LINE: message"`` for the first line that breaks the format.
     """
     source = str(path)
-    data = Path(path).read_bytes()
+    data = _read_run_file(Path(path))
     lines = data.split(b"\n")
     if lines[-1] == b"":  # the newline that ends the last line
         lines.pop()

@@ -645,6 +645,17 @@ def test_a_file_nested_too_deeply_is_a_clear_error(command, name, message, tmp_p
     assert capsys.readouterr().err.startswith(f"cmaplan {command}: error: {tmp_path}/{message}")
 
 
+@pytest.mark.parametrize(
+    "command, kind",
+    [("simulate", "a plan file, found a special file"), ("report", "a run file, got a special file")],
+)
+def test_a_device_is_refused_unread(command, kind, capsys):
+    assert main([command, "/dev/zero"]) == 1  # reading it would never end
+    assert capsys.readouterr().err == (
+        f"cmaplan {command}: error: /dev/zero: expected {kind} (a device, a pipe or a socket)\n"
+    )
+
+
 def test_input_errors_are_value_errors():
     # cli.main turns ValueError and OSError into exit code 1 with a one-line message.
     assert issubclass(RecordError, ValueError)
