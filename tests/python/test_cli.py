@@ -101,6 +101,20 @@ def test_plan_names_a_demonstration_that_spans_hours(tmp_path, capsys):
     assert "expected a duration of 0.1 s to 120 s (first to last time stamp), got 21600 s" in err
 
 
+@pytest.mark.parametrize(
+    "argv, message",
+    [
+        (["demo", "--time-limit", "0"], "--time-limit: expected a finite time limit > 0 s, got 0.0"),
+        (["demo", "--seed", "-1"], "--seed: expected an integer in [0, 2**64 - 1], got -1"),
+        (["simulate", "plan.json", "--seed", str(2**64)], "--seed: expected an integer in [0, 2**64 - 1]"),
+    ],
+)
+def test_demo_and_simulate_refuse_a_bad_seed_or_time_limit_first(argv, message, tmp_path, capsys):
+    assert main([*argv[:1], *(str(tmp_path / a) if a == "plan.json" else a for a in argv[1:])]) == 1
+    assert capsys.readouterr().err.startswith(f"cmaplan {argv[0]}: error: {message}")
+    assert list(tmp_path.iterdir()) == []
+
+
 # -- simulate ------------------------------------------------------------------------------------------
 
 

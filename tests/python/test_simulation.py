@@ -502,3 +502,22 @@ def test_quieting_from_two_threads_restores_stdout_and_stderr():
     for thread in threads:
         thread.join(20)
     assert (identity(1), identity(2)) == before
+
+
+def test_simulations_in_four_threads_leave_stdout_and_stderr_as_they_were(default_setup):
+    start = np.asarray(default_setup.problem.start)
+    still = _core.JointTrajectory(np.array([0.0, 0.2]), np.stack([start, start]))
+    settings = dict(beads=0, settle_before=0.0, hold_after=0.0, settle_after=0.05)
+    before = [os.fstat(fd).st_ino for fd in (1, 2)]
+    results = []
+
+    def run() -> None:
+        results.append(simulate(default_setup, still, SimulationSettings(**settings)))
+
+    threads = [threading.Thread(target=run) for _ in range(4)]
+    for thread in threads:
+        thread.start()
+    for thread in threads:
+        thread.join(60)
+    assert len(results) == 4
+    assert [os.fstat(fd).st_ino for fd in (1, 2)] == before
