@@ -9,8 +9,9 @@ with a unit quaternion (norm within 1e-6 of 1).
 Each dataclass below lists its fields once, with the parser of each field in the field's metadata;
 that list drives parsing, the error messages (unknown and missing keys) and serialisation, in the
 manner of Drake's YAML-loaded config structs. Unknown keys, missing required keys, wrong types or
-shapes, NaN and non-positive sizes raise :class:`SceneError`, a ``ValueError`` whose message names
-the file and the place in the document, e.g.
+shapes, NaN, non-positive sizes and values beyond the bounds of :mod:`cmaplan.limits` (coordinates,
+sizes, reach from the robot's base, obstacle count, file size) raise :class:`SceneError`, a
+``ValueError`` whose message names the file and the place in the document, e.g.
 ``scene.yaml: obstacles[2]: unknown key 'colour' (expected one of: name, type, size, radius, length, pose)``.
 """
 
