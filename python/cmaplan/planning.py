@@ -275,9 +275,10 @@ def plan_validation_settings(task: TaskDefinition, handover: int) -> _core.Valid
 
 
 def plan_fingerprint(scene: Scene, task: TaskDefinition) -> dict[str, str]:
-    """Content hashes (SHA-256) of what a plan was made for: the scene and the task as parsed (comments
-    and layout do not count), and the demonstration's file. A plan file keeps them, so that
-    ``cmaplan simulate`` can tell a scene, task or demonstration that changed after planning."""
+    """Content hashes (SHA-256) of what a plan was made for: the scene as parsed (comments and layout do
+    not count) with its robot's URDF file when it names one, the task as parsed, and the demonstration's
+    file. A plan file keeps them, so that ``cmaplan simulate`` can tell a scene, task or demonstration
+    that changed after planning."""
 
     def digest(data: bytes) -> str:
         return hashlib.sha256(data).hexdigest()
@@ -285,8 +286,9 @@ def plan_fingerprint(scene: Scene, task: TaskDefinition) -> dict[str, str]:
     def document(obj) -> bytes:
         return json.dumps(_to_document(obj), sort_keys=True).encode()
 
+    urdf = scene.urdf_path()
     return {
-        "scene": digest(document(scene)),
+        "scene": digest(document(scene) + (urdf.read_bytes() if urdf is not None else b"")),
         "task": digest(document(task)),
         "demonstration": digest(Path(task.demonstration_path()).read_bytes()),
     }

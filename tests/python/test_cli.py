@@ -327,6 +327,18 @@ def test_a_plan_fingerprint_ignores_comments_and_names_what_changed(planned, tmp
     assert fingerprint_changes(fingerprint, scene, heavier) == ["task"]
 
 
+def test_a_plan_fingerprint_covers_the_robot_urdf_a_scene_names(tmp_path):
+    urdf = tmp_path / "arm.urdf"
+    urdf.write_text(Path(cmaplan.urdf_path("panda")).read_text())
+    document = yaml.safe_load(Path(cmaplan.scene_path("pour_default")).read_text())
+    document["robot"].update(urdf="arm.urdf", base_link="panda_link0", tip_link="panda_hand")
+    (tmp_path / "scene.yaml").write_text(yaml.safe_dump(document))
+    scene = cmaplan.load_scene(tmp_path / "scene.yaml")
+    fingerprint = plan_fingerprint(scene, scene.task_definition())
+    urdf.write_text(urdf.read_text() + "<!-- edited -->\n")
+    assert fingerprint_changes(fingerprint, scene, scene.task_definition()) == ["scene"]
+
+
 @pytest.mark.parametrize(
     "text, message",
     [
