@@ -16,7 +16,6 @@ from __future__ import annotations
 
 import concurrent.futures
 import json
-import math
 import multiprocessing
 import os
 import platform
@@ -29,8 +28,9 @@ from pathlib import Path
 from typing import Callable
 
 from . import report
-from .files import write_atomically, write_json_atomically
+from .files import exclusive_lock, write_atomically, write_json_atomically
 from .generate import DEFAULT_FAMILY, FAMILIES, LEVELS, generate_scenes, scene_name
+from .limits import MAX_SCENE_COUNT, MAX_SEED, check_time_limit
 from .planning import METHODS
 from .report import RECORD_FORMAT, RECORD_VERSION
 
@@ -117,14 +117,15 @@ class BenchmarkConfig:
             raise ValueError("expected at least one level and one method")
         if isinstance(self.count, bool) or not isinstance(self.count, int) or self.count < 1:
             raise ValueError(f"expected a scene count >= 1, got {self.count!r}")
+        if self.count > MAX_SCENE_COUNT:
+            raise ValueError(f"expected a scene count of at most {MAX_SCENE_COUNT}, got {self.count}")
         for name in ("scene_seed", "seed"):
             value = getattr(self, name)
-            if isinstance(value, bool) or not isinstance(value, int) or value < 0:
-                raise ValueError(f"expected {name} to be an integer >= 0, got {value!r}")
-        limit = self.time_limit
-        number = isinstance(limit, (int, float)) and not isinstance(limit, bool)
-        if not (number and math.isfinite(limit) and limit > 0):
-            raise ValueError(f"expected a finite time limit > 0 s, got {limit!r}")
+            if isinstance(value, bool) or not isinstance(value, int) or not 0 <= value <= MAX_SEED:
+                raise ValueError(f"expected {name} to be an integer in [0, 2**64 - 1], got {value!r}")
+        if self.time_limit is None:
+            raise ValueError("expected a finite time limit > 0 s, got None")
+        check_time_limit(self.time_limit)
         if isinstance(self.workers, bool) or not isinstance(self.workers, int) or self.workers < 1:
             raise ValueError(f"expected workers >= 1, got {self.workers!r}")
 
@@ -432,7 +433,7 @@ def finished_records(path: Path) -> list[dict]:
 def check_settings(path: Path, config: BenchmarkConfig) -> None:
     """Tie a run file to the settings that made it: resuming with other settings would mix runs of
     different scenes or limits under the same keys. Writes ``<runs>.settings.json`` the first time;
-    a mismatch is a ValueError."""
+    a mismatch, or runs without a settings file, is a ValueError."""
     settings_path = path.with_name(path.name + ".settings.json")
     settings = benchmark_settings(config)
     if settings_path.exists():
@@ -447,7 +448,12 @@ def check_settings(path: Path, config: BenchmarkConfig) -> None:
                 f"{path} holds runs made with other settings ({recorded}; now {settings}): "
                 "resume with the same settings or write to another folder"
             )
-    else:  # a new run file (or one from before settings were recorded: taken as made with these)
+    elif path.exists() and path.stat().st_size > 0:
+        raise ValueError(
+            f"{path} holds runs but its settings file {settings_path} is missing, so the settings that "
+            "made them are unknown: restore the settings file, or move the run file away to start over"
+        )
+    else:  # a new run file
         write_json_atomically(settings_path, settings)
 
 
@@ -533,6 +539,17 @@ def run_benchmark(
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     runs = benchmark_runs(config)
+    with exclusive_lock(path, "another cmaplan bench is writing these run records"):
+        return _run_locked(config, path, runs, progress, on_record)
+
+
+def _run_locked(
+    config: BenchmarkConfig,
+    path: Path,
+    runs: list[Run],
+    progress: bool,
+    on_record: Callable[[dict], None] | None,
+) -> list[dict]:
     check_settings(path, config)
     done = {record["key"]: record for record in finished_records(path)}
     todo = [run for run in runs if run.key not in done]

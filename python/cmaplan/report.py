@@ -63,6 +63,7 @@ import numpy as np
 
 from .files import write_atomically
 from .generate import LEVELS
+from .limits import MAX_RUN_FILE_BYTES
 from .planning import METHOD_LABELS, METHODS
 
 RECORD_FORMAT = "cmaplan-run"
@@ -323,6 +324,18 @@ def _parse_line(line: bytes) -> Any:
     )
 
 
+def _read_run_file(path: Path) -> bytes:
+    """A run file's bytes; a RecordError for a special file (a device, a pipe) or one larger than
+    MAX_RUN_FILE_BYTES, which are never read."""
+    if path.exists() and not path.is_dir() and not path.is_file():
+        raise RecordError(f"{path}: expected a run file, got a special file (a device, a pipe or a socket)")
+    if path.is_file() and path.stat().st_size > MAX_RUN_FILE_BYTES:
+        raise RecordError(
+            f"{path}: expected a run file of at most {MAX_RUN_FILE_BYTES} bytes, got {path.stat().st_size}"
+        )
+    return path.read_bytes()
+
+
 def load_records(path: str | os.PathLike, allow_partial_tail: bool = False) -> RunRecords:
     """Read a run file (JSON Lines, one record per line), strictly.
 
@@ -348,7 +361,7 @@ def load_records(path: str | os.PathLike, allow_partial_tail: bool = False) -> R
         ``"FILE:LINE: message"`` for the first line that breaks the format.
     """
     source = str(path)
-    data = Path(path).read_bytes()
+    data = _read_run_file(Path(path))
     lines = data.split(b"\n")
     if lines[-1] == b"":  # the newline that ends the last line
         lines.pop()
@@ -359,6 +372,10 @@ def load_records(path: str | os.PathLike, allow_partial_tail: bool = False) -> R
         try:
             try:
                 record = _parse_line(line)
+            except RecursionError:
+                raise RecordError(
+                    "expected one JSON object per line, found one nested too deeply to read"
+                ) from None
             except (json.JSONDecodeError, UnicodeDecodeError) as error:
                 if allow_partial_tail and number == len(lines) and not data.endswith(b"\n"):
                     warnings.append(
@@ -729,7 +746,10 @@ def _plot_panel(
 
 
 def write_report(
-    records_path: str | os.PathLike, out_dir: str | os.PathLike, allow_partial_tail: bool = False
+    records_path: str | os.PathLike,
+    out_dir: str | os.PathLike,
+    allow_partial_tail: bool = False,
+    on_warning: Callable[[str], Any] | None = None,
 ) -> dict[str, Path]:
     """Read a run file and write its report to ``out_dir``: ``fig5.png`` (:func:`plot_fig5`),
     ``table1.md`` (:func:`table_one_markdown`), ``table1.csv`` (:func:`write_table_csv`) and
@@ -737,6 +757,7 @@ def write_report(
     or scene families are reported per task and family.
 
     Every file is written through a temporary file in ``out_dir``, so none is left half-written.
+    ``on_warning`` is called with each of the loader's warnings (a skipped partial last line, by number).
 
     Returns
     -------
@@ -744,6 +765,8 @@ def write_report(
         ``{"fig5": path, "table1_markdown": path, "table1_csv": path, "summary": path}``.
     """
     records = load_records(records_path, allow_partial_tail=allow_partial_tail)
+    for warning in records.warnings if on_warning is not None else ():
+        on_warning(warning)
     if not records:
         raise ValueError(f"{records_path}: expected at least one run record, found none")
     out = Path(out_dir)

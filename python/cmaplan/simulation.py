@@ -19,6 +19,7 @@ from __future__ import annotations
 import contextlib
 import ctypes
 import os
+import threading
 import time
 from collections.abc import Iterator
 from dataclasses import asdict, dataclass, field
@@ -28,29 +29,63 @@ from typing import Callable
 import numpy as np
 
 from . import _core
+from .limits import (
+    MAX_BEADS,
+    MAX_PLAN_SECONDS,
+    MAX_SOLVER_ITERATIONS,
+    SIMULATION_TIME_STEP_RANGE,
+    real_array,
+)
 from .scene import Scene
 from .task import MAX_PRIMITIVES
+
+_quiet_lock = threading.Lock()
+_quiet_saved: list[int] = []  # the process's stdout and stderr while they point at /dev/null
+_quiet_depth = 0  # the _quiet blocks open, in every thread
 
 
 @contextlib.contextmanager
 def _quiet() -> Iterator[None]:
-    """Silence what the pybullet C module prints on the process's stdout and stderr (banners, warnings)."""
-    try:
-        saved = [os.dup(1), os.dup(2)]
-    except OSError:  # nothing to silence
-        yield
+    """Silence what the pybullet C module prints on the process's stdout and stderr (banners, warnings).
+
+    The redirection is the whole process's: blocks open at once (nested, or in several threads) share
+    it, and the last to close restores the descriptors the first one saved."""
+    if not _silence():
+        yield  # nothing to silence
         return
     try:
-        with open(os.devnull, "w") as null:
-            os.dup2(null.fileno(), 1)
-            os.dup2(null.fileno(), 2)
-            yield
+        yield
     finally:
+        _restore()
+
+
+def _silence() -> bool:
+    global _quiet_depth
+    with _quiet_lock:
+        if _quiet_depth == 0:
+            try:
+                _quiet_saved[:] = [os.dup(1), os.dup(2)]
+            except OSError:
+                return False
+            with open(os.devnull, "w") as null:
+                os.dup2(null.fileno(), 1)
+                os.dup2(null.fileno(), 2)
+        _quiet_depth += 1
+        return True
+
+
+def _restore() -> None:
+    global _quiet_depth
+    with _quiet_lock:
+        _quiet_depth -= 1
+        if _quiet_depth > 0:
+            return
         with contextlib.suppress(Exception):  # flush C stdio's buffers into /dev/null, not the terminal
             ctypes.CDLL(None).fflush(None)
-        for fd, target in zip(saved, (1, 2)):
+        for fd, target in zip(_quiet_saved, (1, 2)):
             os.dup2(fd, target)
             os.close(fd)
+        _quiet_saved.clear()
 
 
 def _pybullet():
@@ -114,12 +149,31 @@ class SimulationSettings:
             integer = isinstance(value, (int, np.integer)) and not isinstance(value, bool)
             if not integer or value < least:
                 raise ValueError(f"SimulationSettings.{name}: expected an integer >= {least}, got {value!r}")
+        self._check_bounds()
         if self.wall_segments > MAX_PRIMITIVES - 1:
             raise ValueError(
                 f"SimulationSettings.wall_segments: expected at most {MAX_PRIMITIVES - 1} "
                 "(pybullet's compound limit), "
                 f"got {self.wall_segments}"
             )
+
+    def _check_bounds(self) -> None:
+        """The limits that keep a simulation's length and cost bounded (cmaplan.limits)."""
+        low, high = SIMULATION_TIME_STEP_RANGE
+        if not low <= self.time_step <= high:
+            raise ValueError(
+                f"SimulationSettings.time_step: expected {low:g} s to {high:g} s, got {self.time_step!r}"
+            )
+        for name in ("settle_before", "hold_after", "settle_after"):
+            value = getattr(self, name)
+            if value > MAX_PLAN_SECONDS:
+                raise ValueError(
+                    f"SimulationSettings.{name}: expected at most {MAX_PLAN_SECONDS:g} s, got {value!r}"
+                )
+        for name, most in (("solver_iterations", MAX_SOLVER_ITERATIONS), ("beads", MAX_BEADS)):
+            value = getattr(self, name)
+            if value is not None and value > most:
+                raise ValueError(f"SimulationSettings.{name}: expected at most {most}, got {value!r}")
 
 
 @dataclass
@@ -594,7 +648,7 @@ class ActionSimulation:
         """The state before the motion: the arm at ``q0`` holding the tool, the beads settled."""
         if self._prepared:
             raise RuntimeError("this simulation has already been prepared: an ActionSimulation executes once")
-        q0 = np.asarray(q0, dtype=float)
+        q0 = real_array(q0, "the trajectory's first configuration")
         if q0.shape != (self._model.dof,) or not np.all(np.isfinite(q0)):
             raise ValueError(f"expected {self._model.dof} finite joint values, got {q0!r}")
         if not self._model.within_limits(q0, 1e-6):
@@ -643,22 +697,19 @@ class ActionSimulation:
         self.prepare(q0)
         steps_before = self._settle_steps()
         obstacles_before = {n: self.body_pose(n)[:3, 3] for n in self.obstacle_names}
-        t0, duration = float(trajectory.times[0]), float(trajectory.duration)
+        duration = float(trajectory.duration)
         steps = int(np.ceil(duration / s.time_step))
-        times = t0 + np.minimum(np.arange(1, steps + 1) * s.time_step, duration)
-        targets = np.asarray(trajectory.sample(times)).reshape(steps, -1) if steps else np.empty((0, len(q0)))
-        velocities = np.gradient(targets, times, axis=0) if steps > 1 else np.zeros_like(targets)
         contacts: set[str] = set()
-        worst = 0.0
-        for k in range(steps):
-            self._hold(targets[k], velocities[k])
+        worst, final = 0.0, q0
+        for k, (elapsed, target, velocity) in enumerate(motion_targets(trajectory, s.time_step)):
+            self._hold(target, velocity)
             self.step()
-            worst = max(worst, float(np.max(np.abs(self.joint_positions() - targets[k]))))
+            worst = max(worst, float(np.max(np.abs(self.joint_positions() - target))))
             if k % s.contact_period == 0:
                 contacts |= self._touching()
             if on_step is not None:
-                on_step(times[k] - t0)
-        final = targets[-1] if steps else q0
+                on_step(elapsed)
+            final = target
         self._hold(final)
         steps_after = int(round((s.hold_after + s.settle_after) / s.time_step))
         for k in range(steps_after):
@@ -697,6 +748,10 @@ class ActionSimulation:
             raise ValueError(f"expected a finite trajectory of {dof} joints, got shape {positions.shape}")
         if not np.all(np.isfinite(times)) or np.any(np.diff(times) <= 0):
             raise ValueError("expected finite, increasing trajectory times")
+        if times[-1] - times[0] > MAX_PLAN_SECONDS:
+            raise ValueError(
+                f"expected a trajectory of at most {MAX_PLAN_SECONDS:g} s, got {times[-1] - times[0]:.6g} s"
+            )
 
     def _tool_dropped(self) -> bool:
         held = self.hand_pose() @ self.task.tool.grasp.matrix()
@@ -727,6 +782,28 @@ class ActionSimulation:
         return BeadCount(
             total=len(positions), target=target, tool=tool, elsewhere=len(positions) - target - tool
         )
+
+
+#: Physics steps whose joint targets are sampled at once: what execute holds in memory at a time.
+TARGET_CHUNK = 240
+
+
+def motion_targets(
+    trajectory: _core.JointTrajectory, time_step: float, chunk: int = TARGET_CHUNK
+) -> Iterator[tuple[float, np.ndarray, np.ndarray]]:
+    """The motion's joint targets at each physics step after the start: (time since the start [s],
+    positions, velocities), sampled ``chunk`` steps at a time (with one step of overlap, the
+    velocities are those np.gradient gives over the whole motion)."""
+    t0, duration = float(trajectory.times[0]), float(trajectory.duration)
+    steps = int(np.ceil(duration / time_step))
+    for begin in range(0, steps, chunk):
+        end = min(begin + chunk, steps)
+        low, high = max(begin - 1, 0), min(end + 1, steps)
+        times = t0 + np.minimum(np.arange(low + 1, high + 1) * time_step, duration)
+        targets = np.asarray(trajectory.sample(times)).reshape(len(times), -1)
+        velocities = np.gradient(targets, times, axis=0) if len(times) > 1 else np.zeros_like(targets)
+        for k in range(begin - low, end - low):
+            yield float(times[k] - t0), targets[k], velocities[k]
 
 
 def _inside(points: np.ndarray, pose: np.ndarray, obj, segments: int) -> np.ndarray:

@@ -3,15 +3,20 @@
 from __future__ import annotations
 
 import copy
+import dataclasses
 import json
+import os
+import socket
 import struct
 from pathlib import Path
 
 import cmaplan
 import pytest
+import yaml
 from cmaplan import benchmark
 from cmaplan.cli import main
-from cmaplan.planning import load_plan
+from cmaplan.files import exclusive_lock
+from cmaplan.planning import build_problem, fingerprint_changes, load_plan, plan_fingerprint
 from cmaplan.report import RecordError, load_records
 from cmaplan.scene import SceneError
 from records import make_record
@@ -61,6 +66,53 @@ def test_bad_scene_file_is_a_clear_error(tmp_path, capsys):
     assert main(["plan", str(tmp_path / "missing.yaml")]) == 1
     assert "missing.yaml" in capsys.readouterr().err
     assert not (tmp_path / "plan.json").exists()
+
+
+@pytest.mark.parametrize(
+    "option, message",
+    [
+        (["--seed", "-1"], "--seed: expected an integer in [0, 2**64 - 1], got -1"),
+        (["--seed", str(2**64)], f"--seed: expected an integer in [0, 2**64 - 1], got {2**64}"),
+        (["--time-limit", "-1"], "--time-limit: expected a finite time limit > 0 s, got -1.0"),
+        (["--time-limit", "0"], "--time-limit: expected a finite time limit > 0 s, got 0.0"),
+        (["--time-limit", "nan"], "--time-limit: expected a finite time limit > 0 s, got nan"),
+    ],
+)
+def test_plan_refuses_a_bad_seed_or_time_limit(option, message, capsys):
+    assert main(["plan", cmaplan.scene_path("pour_default"), *option]) == 1
+    err = capsys.readouterr().err
+    assert err == f"cmaplan plan: error: {message}\n"
+
+
+def test_plan_names_a_demonstration_that_spans_hours(tmp_path, capsys):
+    demo = cmaplan.load_demonstration(cmaplan.demonstration_path("pour"))
+    cmaplan.save_demonstration(cmaplan.Demonstration(demo.t * 3600, demo.poses), tmp_path / "hours.csv")
+    task = (
+        Path(cmaplan.task_path("pour")).read_text().replace("demonstration: pour", "demonstration: hours.csv")
+    )
+    (tmp_path / "task.yaml").write_text(task)
+    scene = Path(cmaplan.scene_path("pour_default")).read_text().replace("task: pour ", "task: task.yaml ")
+    (tmp_path / "scene.yaml").write_text(scene)
+    assert main(["plan", str(tmp_path / "scene.yaml")]) == 1
+    err = capsys.readouterr().err
+    assert err.startswith(
+        f"cmaplan plan: error: {tmp_path / 'task.yaml'}: demonstration: {tmp_path / 'hours.csv'}: "
+    )
+    assert "expected a duration of 0.1 s to 120 s (first to last time stamp), got 21600 s" in err
+
+
+@pytest.mark.parametrize(
+    "argv, message",
+    [
+        (["demo", "--time-limit", "0"], "--time-limit: expected a finite time limit > 0 s, got 0.0"),
+        (["demo", "--seed", "-1"], "--seed: expected an integer in [0, 2**64 - 1], got -1"),
+        (["simulate", "plan.json", "--seed", str(2**64)], "--seed: expected an integer in [0, 2**64 - 1]"),
+    ],
+)
+def test_demo_and_simulate_refuse_a_bad_seed_or_time_limit_first(argv, message, tmp_path, capsys):
+    assert main([*argv[:1], *(str(tmp_path / a) if a == "plan.json" else a for a in argv[1:])]) == 1
+    assert capsys.readouterr().err.startswith(f"cmaplan {argv[0]}: error: {message}")
+    assert list(tmp_path.iterdir()) == []
 
 
 # -- simulate ------------------------------------------------------------------------------------------
@@ -123,6 +175,24 @@ def _no_samples(plan: dict) -> None:  # what a plan that did not solve holds
     plan["trajectory"] = {"times": [], "positions": [], "handover": 0}
 
 
+#: A Panda configuration within its joint limits whose links collide with each other.
+SELF_COLLIDING = [-0.29, 1.09, -1.6, -2.98, -0.57, 0.69, -2.43]
+
+
+def _set_position(sample: int, joint: int, value: float):
+    def change(plan: dict) -> None:
+        plan["trajectory"]["positions"][sample][joint] = value
+
+    return change
+
+
+def _scaled_times(factor: float):
+    def change(plan: dict) -> None:
+        plan["trajectory"]["times"] = [t * factor for t in plan["trajectory"]["times"]]
+
+    return change
+
+
 BAD_PLANS = {
     "wrong format": (_set("format", "cmaplan-scene"), "key 'format': expected 'cmaplan-plan'"),
     "version true": (_set("version", True), "key 'version': expected 1"),
@@ -143,12 +213,44 @@ BAD_PLANS = {
     "missing scene file": (_set("scene", "no_such_scene.yaml"), "scene file was not found"),
     "six joints": (_six_joints, "expected positions of the scene's 7 robot joints, found 6"),
     "no samples": (_no_samples, "the plan (timeout) has no trajectory to execute"),
+    # Plans checked against their scene before they run (validate_trajectory), and bounded in duration.
+    "a joint at 9 rad": (
+        _set_position(5, 0, 9.0),
+        "the plan is not valid in its scene ",
+        "sample 5: joint panda_joint1 at 9 rad beyond its limits [-2.967, 2.967]",
+    ),
+    "a joint just past its limit": (
+        _set_position(5, 0, 2.98),
+        "sample 5: joint panda_joint1 at 2.98 rad beyond its limits",
+    ),
+    "a start in self-collision": (
+        lambda plan: plan["trajectory"]["positions"].__setitem__(0, SELF_COLLIDING),
+        "sample 0: in collision (panda_link1 - panda_link5",
+    ),
+    "a 10 us trajectory": (
+        _scaled_times(1e-5),
+        "the plan is not valid in its scene ",
+        "rad/s exceeds",
+    ),
+    "a trajectory of days": (
+        _scaled_times(1e6),
+        "key 'trajectory.times': expected a plan of at most 300 s, found 8",
+    ),
+    "no fingerprint": (
+        lambda plan: plan.pop("fingerprint"),
+        "key 'fingerprint': expected the content hashes of the plan's scene, task, demonstration",
+    ),
+    "a version 1 plan file": (
+        lambda plan: plan.update(version=1),
+        "a version 1 plan file carries no fingerprint of its scene",
+        "plan it again, or pass --ignore-scene-change",
+    ),
 }
 
 
 @pytest.mark.parametrize("case", BAD_PLANS)
 def test_simulate_rejects_a_bad_plan_file(case, planned, tmp_path, capsys):
-    change, message = BAD_PLANS[case]
+    change, *messages = BAD_PLANS[case]
     _, plan = planned
     data = _mutated(json.loads(plan.read_text()), change)
     bad = tmp_path / "bad.json"
@@ -158,8 +260,83 @@ def test_simulate_rejects_a_bad_plan_file(case, planned, tmp_path, capsys):
     assert main(["simulate", str(bad), "--out", str(out)]) == 1
     err = capsys.readouterr().err
     assert err.startswith("cmaplan simulate: error: ") and err.count("\n") == 1
-    assert message in err and str(bad) in err
+    assert all(message in err for message in messages) and str(bad) in err
     assert not out.exists()
+
+
+def _moved_scene(planned, folder: Path, edit) -> Path:
+    """A copy of the planned scene, edited, and of its plan file, which names the copy."""
+    scene_file, plan_file = planned
+    document = yaml.safe_load(scene_file.read_text())
+    edit(document)
+    (folder / "scene.yaml").write_text(yaml.safe_dump(document, sort_keys=False))
+    plan = json.loads(plan_file.read_text()) | {"scene": "scene.yaml"}
+    (folder / "plan.json").write_text(json.dumps(plan))
+    return folder / "plan.json"
+
+
+def _obstacle_on_the_path(planned):
+    """An edit that puts a box where the plan's tool passes halfway through the motion."""
+    scene_file, plan_file = planned
+    positions = json.loads(plan_file.read_text())["trajectory"]["positions"]
+    setup = build_problem(cmaplan.load_scene(scene_file))
+    x, y, z = setup.robot.tool_pose(positions[len(positions) // 2])[:3, 3]
+    box = {"name": "in_the_way", "type": "box", "size": [0.06, 0.06, 0.06]}
+    box["pose"] = {"xyz": [float(x), float(y), float(z)], "rpy": [0.0, 0.0, 0.0]}
+    return lambda document: document["obstacles"].append(box)
+
+
+def test_simulate_refuses_a_plan_whose_scene_changed(planned, tmp_path, capsys):
+    plan = _moved_scene(planned, tmp_path, _obstacle_on_the_path(planned))
+    capsys.readouterr()
+    assert main(["simulate", str(plan)]) == 1
+    err = capsys.readouterr().err
+    assert err == (
+        f"cmaplan simulate: error: {plan}: the scene changed since planning ({tmp_path / 'scene.yaml'}): "
+        "plan it again, or pass --ignore-scene-change to run it in the scene as it is now\n"
+    )
+    # Asked to run anyway, the plan is checked in the scene as it is: it goes through the new box.
+    assert main(["simulate", str(plan), "--ignore-scene-change"]) == 1
+    err = capsys.readouterr().err
+    assert "the scene changed since planning; running it anyway" in err
+    assert "the plan is not valid in its scene" in err and "in collision" in err and "in_the_way" in err
+
+
+def test_simulate_runs_a_changed_scene_when_asked(planned, tmp_path, capsys):
+    def nudge(document: dict) -> None:  # a millimetre, far from the motion
+        document["table"]["size"][0] += 0.001
+
+    plan = _moved_scene(planned, tmp_path, nudge)
+    assert main(["simulate", str(plan)]) == 1
+    assert "the scene changed since planning" in capsys.readouterr().err
+    assert main(["simulate", str(plan), "--ignore-scene-change"]) == 0
+    captured = capsys.readouterr()
+    assert captured.err.startswith("cmaplan simulate: warning: ") and "beads in the bowl" in captured.out
+
+
+def test_a_plan_fingerprint_ignores_comments_and_names_what_changed(planned, tmp_path):
+    scene_file, plan_file = planned
+    fingerprint = json.loads(plan_file.read_text())["fingerprint"]
+    commented = tmp_path / "scene.yaml"
+    commented.write_text("# a comment and a blank line\n\n" + scene_file.read_text())
+    scene = cmaplan.load_scene(commented)
+    assert fingerprint_changes(fingerprint, scene, scene.task_definition()) == []
+    assert plan_fingerprint(scene, scene.task_definition()) == fingerprint
+    pour = cmaplan.load_task(cmaplan.task_path("pour"))
+    heavier = dataclasses.replace(pour, tool=dataclasses.replace(pour.tool, mass=0.2))
+    assert fingerprint_changes(fingerprint, scene, heavier) == ["task"]
+
+
+def test_a_plan_fingerprint_covers_the_robot_urdf_a_scene_names(tmp_path):
+    urdf = tmp_path / "arm.urdf"
+    urdf.write_text(Path(cmaplan.urdf_path("panda")).read_text())
+    document = yaml.safe_load(Path(cmaplan.scene_path("pour_default")).read_text())
+    document["robot"].update(urdf="arm.urdf", base_link="panda_link0", tip_link="panda_hand")
+    (tmp_path / "scene.yaml").write_text(yaml.safe_dump(document))
+    scene = cmaplan.load_scene(tmp_path / "scene.yaml")
+    fingerprint = plan_fingerprint(scene, scene.task_definition())
+    urdf.write_text(urdf.read_text() + "<!-- edited -->\n")
+    assert fingerprint_changes(fingerprint, scene, scene.task_definition()) == ["scene"]
 
 
 @pytest.mark.parametrize(
@@ -288,6 +465,9 @@ def test_report_skips_a_partial_last_line_only_when_asked(tmp_path, capsys):
     assert f"{runs}:5: expected one JSON object per line" in capsys.readouterr().err
     assert main(["report", str(runs), "--out", str(out), "--allow-partial"]) == 0
     assert json.loads((out / "summary.json").read_text())["warnings"][0].startswith(f"{runs}:5: skipped")
+    # and says so, naming the line
+    warning = f"cmaplan report: warning: {runs}:5: skipped a partial last line"
+    assert capsys.readouterr().err.startswith(warning)
 
 
 def test_report_on_a_missing_file(tmp_path, capsys):
@@ -316,6 +496,7 @@ def test_bench_writes_the_runs_and_the_report(tmp_path, monkeypatch, capsys):
     assert sorted(p.name for p in out.iterdir()) == [
         "fig5.png",
         "runs.jsonl",
+        "runs.jsonl.lock",
         "runs.jsonl.settings.json",
         "summary.json",
         "table1.csv",
@@ -324,6 +505,21 @@ def test_bench_writes_the_runs_and_the_report(tmp_path, monkeypatch, capsys):
     printed = capsys.readouterr().out
     assert "1 levels x 1 scenes x 2 methods, 1 workers" in printed
     assert "Table I" in printed and "| easy |" in printed
+
+
+def test_a_second_bench_into_the_same_folder_is_refused(tmp_path, monkeypatch, capsys):
+    calls = []
+    monkeypatch.setattr(benchmark, "execute_run", lambda run: calls.append(run) or fake_run(run))
+    out = tmp_path / "bench"
+    with exclusive_lock(out / "runs.jsonl", "held by the test"):  # as a first bench would hold it
+        assert main([*BENCH, "--out", str(out)]) == 1
+    err = capsys.readouterr().err
+    holder = f"pid {os.getpid()} on {socket.gethostname()} holds {out / 'runs.jsonl.lock'}"
+    assert err.startswith("cmaplan bench: error: ") and "another cmaplan bench is writing" in err
+    assert holder in err
+    assert calls == [] and not (out / "runs.jsonl").exists()
+    assert main([*BENCH, "--out", str(out)]) == 0  # once the first has ended
+    assert len(calls) == 2
 
 
 def test_bench_interrupted_says_how_to_resume(tmp_path, monkeypatch, capsys):
@@ -458,6 +654,32 @@ def test_report_shows_each_task_and_family(tmp_path, capsys):
 
 
 # -- errors --------------------------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize(
+    "command, name, message",
+    [
+        ("simulate", "plan.json", "plan.json: not a JSON plan file (nested too deeply to read)"),
+        ("plan", "scene.yaml", "scene.yaml: expected a YAML document, got one nested too deeply to read"),
+        ("report", "runs.jsonl", "runs.jsonl:1: expected one JSON object per line, found one nested too"),
+    ],
+)
+def test_a_file_nested_too_deeply_is_a_clear_error(command, name, message, tmp_path, capsys):
+    path = tmp_path / name
+    path.write_text("[" * 100_000 + "\n")
+    assert main([command, str(path)]) == 1
+    assert capsys.readouterr().err.startswith(f"cmaplan {command}: error: {tmp_path}/{message}")
+
+
+@pytest.mark.parametrize(
+    "command, kind",
+    [("simulate", "a plan file, found a special file"), ("report", "a run file, got a special file")],
+)
+def test_a_device_is_refused_unread(command, kind, capsys):
+    assert main([command, "/dev/zero"]) == 1  # reading it would never end
+    assert capsys.readouterr().err == (
+        f"cmaplan {command}: error: /dev/zero: expected {kind} (a device, a pipe or a socket)\n"
+    )
 
 
 def test_input_errors_are_value_errors():

@@ -68,7 +68,7 @@ def test_the_scooping_demonstration_lifts_and_its_early_stop_does_not(scoop):
 
 
 def test_a_plan_whose_trace_stops_before_the_pour_is_rejected(pour):
-    result = plan(pour, "hybrid", seed=0, time_limit=0.0, settings=bounded())
+    result = plan(pour, "hybrid", seed=0, time_limit=None, settings=bounded())
     assert result.solved, result.message
     assert result.transition.undelivered == ""
     executed = pour.robot.tool_poses(result.transition.trace)
@@ -80,7 +80,7 @@ def test_a_plan_whose_trace_stops_before_the_pour_is_rejected(pour):
     strict_task = dataclasses.replace(task, delivery=dataclasses.replace(task.delivery, tilt=math.pi))
     strict = build_problem(cmaplan.load_scene(cmaplan.scene_path("pour_default")), task=strict_task)
     assert strict.problem.delivery.min_tilt == math.pi
-    failed = plan(strict, "hybrid", seed=0, time_limit=0.0, settings=bounded(300))
+    failed = plan(strict, "hybrid", seed=0, time_limit=None, settings=bounded(300))
     assert not failed.solved
     assert failed.stats["rollouts_undelivered"] > 0
     assert failed.stats["rollouts_accepted"] == 0
@@ -154,22 +154,22 @@ def test_the_similarity_of_a_turned_motion_is_the_same(pour):
 
 def test_the_similarity_is_measured_in_units_of_the_demonstrations_own_reproductions(pour):
     settings = bounded(200)
-    base = plan(pour, "hybrid", seed=0, time_limit=0.0, settings=settings).stats["similarity_reference"]
+    base = plan(pour, "hybrid", seed=0, time_limit=None, settings=settings).stats["similarity_reference"]
     assert 0.01 < base < 1.0
     # A property of the problem, not of the plan's seed; the same for the demonstration at another pace
     # or in a turned frame.
-    again = plan(pour, "hybrid", seed=7, time_limit=0.0, settings=bounded(200)).stats["similarity_reference"]
+    again = plan(pour, "hybrid", seed=7, time_limit=None, settings=bounded(200)).stats["similarity_reference"]
     assert again == base
     turned = _core.Demonstration(pour.demonstration.t, _turn(pour.demonstration.poses, 2.2))
     for demo in (_stretched(pour.demonstration, 1.8), turned):
         setup = build_problem(pour.scene, demonstration=demo, task=pour.task)
-        other = plan(setup, "hybrid", seed=0, time_limit=0.0, settings=bounded(200))
+        other = plan(setup, "hybrid", seed=0, time_limit=None, settings=bounded(200))
         assert other.stats["similarity_reference"] == pytest.approx(base, rel=0.15)
     absolute = bounded(200)
     sampler = absolute.sampler
     sampler.relative_similarity = False
     absolute.sampler = sampler
-    unit = plan(pour, "hybrid", seed=0, time_limit=0.0, settings=absolute).stats["similarity_reference"]
+    unit = plan(pour, "hybrid", seed=0, time_limit=None, settings=absolute).stats["similarity_reference"]
     assert unit == 1.0
 
 
@@ -196,7 +196,7 @@ def test_a_demonstration_in_a_turned_frame_plans_like_the_original(pour):
     assert q.goal_lateral_offset == pytest.approx(p.goal_lateral_offset, abs=1e-9)
     assert q.goal_lean_angle == pytest.approx(p.goal_lean_angle, abs=1e-9)
     np.testing.assert_allclose(q.nominal_goal, p.nominal_goal, atol=1e-6)
-    result = plan(setup, "hybrid", seed=0, time_limit=0.0, settings=bounded())
+    result = plan(setup, "hybrid", seed=0, time_limit=None, settings=bounded())
     assert result.solved, result.message
     assert result.transition.undelivered == ""
 

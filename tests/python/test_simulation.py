@@ -11,6 +11,8 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import os
+import threading
 from types import SimpleNamespace
 
 import cmaplan
@@ -23,8 +25,10 @@ from cmaplan.simulation import (
     ActionSimulation,
     BeadCount,
     SimulationSettings,
+    _quiet,
     container_shapes,
     inside_container,
+    motion_targets,
     simulate,
 )
 
@@ -294,7 +298,7 @@ def easy_plan():
     setup = build_problem(cmaplan.generate_scenes("easy", 3, 0)[2])
     settings = default_planner_settings(setup.task)
     settings.max_iterations = 1000
-    result = plan(setup, "hybrid", seed=0, time_limit=0.0, settings=settings)
+    result = plan(setup, "hybrid", seed=0, time_limit=None, settings=settings)
     assert result.status == _core.PlanStatus.SOLVED, result.message
     return setup, result.trajectory
 
@@ -383,6 +387,13 @@ def test_obstacles_are_pushed_by_the_arm(default_setup):
         ("beads", -1),
         ("seed", -1),
         ("position_gain", 0.0),
+        # Bounded, so that a simulation's length and cost are (cmaplan.limits).
+        ("time_step", 1e-9),
+        ("time_step", 1.0),
+        ("hold_after", 1e9),
+        ("settle_before", 301.0),
+        ("solver_iterations", 2**31 - 1),
+        ("beads", 10**6),
     ],
 )
 def test_settings_out_of_range_are_refused(default_setup, field, value):
@@ -410,6 +421,37 @@ def test_bad_trajectories_are_refused(default_setup):
     with ActionSimulation(default_setup.scene, default_setup.robot) as sim:
         with pytest.raises(ValueError, match="7 joints"):
             sim.execute(_core.JointTrajectory(times, np.stack([start[:6], start[:6]])))
+    with ActionSimulation(default_setup.scene, default_setup.robot) as sim:
+        with pytest.raises(
+            ValueError, match="first configuration: expected real numbers, found dtype complex"
+        ):
+            sim.prepare(start + 0j)
+
+
+def test_a_trajectory_longer_than_the_limit_is_refused_before_anything_is_built(default_setup):
+    start = np.asarray(default_setup.problem.start)
+    long = _core.JointTrajectory(np.array([0.0, 1e6]), np.stack([start, start]))
+    with pytest.raises(ValueError, match="expected a trajectory of at most 300 s, got 1e\\+06 s"):
+        simulate(default_setup, long)
+
+
+@pytest.mark.parametrize("chunk", [1, 7, 240, 10_000])
+def test_joint_targets_streamed_in_chunks_are_those_of_the_whole_motion(chunk):
+    rng = np.random.default_rng(4)
+    times = np.cumsum(rng.uniform(0.05, 0.2, 12)) - 0.3
+    trajectory = _core.JointTrajectory(times, rng.uniform(-1, 1, (12, 7)))
+    step = 1.0 / 240.0
+    streamed = list(motion_targets(trajectory, step, chunk))
+    duration = float(trajectory.duration)
+    steps = int(np.ceil(duration / step))
+    at = times[0] + np.minimum(np.arange(1, steps + 1) * step, duration)
+    targets = np.asarray(trajectory.sample(at)).reshape(steps, -1)
+    assert len(streamed) == steps
+    np.testing.assert_allclose([t for t, _, _ in streamed], at - times[0], rtol=0, atol=1e-12)
+    np.testing.assert_array_equal(np.array([q for _, q, _ in streamed]), targets)
+    np.testing.assert_allclose(
+        np.array([v for _, _, v in streamed]), np.gradient(targets, at, axis=0), atol=1e-9
+    )
 
 
 def big_beads(setup, radius: float):
@@ -430,3 +472,52 @@ def test_beads_that_do_not_fit_in_the_cup_are_refused(default_setup, radius, set
     setup = dataclasses.replace(default_setup, task=big_beads(default_setup, radius))
     with pytest.raises(ValueError, match=message):
         simulate(setup, trajectory, settings)
+
+
+def test_quieting_from_two_threads_restores_stdout_and_stderr():
+    # Thread a silences, b silences, a ends, b ends: the descriptors must be the process's own again
+    # (not the /dev/null that b saw when it began).
+    def identity(fd: int) -> tuple[int, int]:
+        stat = os.fstat(fd)
+        return stat.st_dev, stat.st_ino
+
+    before = identity(1), identity(2)
+    a_in, b_in, a_out = threading.Event(), threading.Event(), threading.Event()
+
+    def a() -> None:
+        with _quiet():
+            a_in.set()
+            b_in.wait(10)
+        a_out.set()
+
+    def b() -> None:
+        a_in.wait(10)
+        with _quiet():
+            b_in.set()
+            a_out.wait(10)
+
+    threads = [threading.Thread(target=a), threading.Thread(target=b)]
+    for thread in threads:
+        thread.start()
+    for thread in threads:
+        thread.join(20)
+    assert (identity(1), identity(2)) == before
+
+
+def test_simulations_in_four_threads_leave_stdout_and_stderr_as_they_were(default_setup):
+    start = np.asarray(default_setup.problem.start)
+    still = _core.JointTrajectory(np.array([0.0, 0.2]), np.stack([start, start]))
+    settings = dict(beads=0, settle_before=0.0, hold_after=0.0, settle_after=0.05)
+    before = [os.fstat(fd).st_ino for fd in (1, 2)]
+    results = []
+
+    def run() -> None:
+        results.append(simulate(default_setup, still, SimulationSettings(**settings)))
+
+    threads = [threading.Thread(target=run) for _ in range(4)]
+    for thread in threads:
+        thread.start()
+    for thread in threads:
+        thread.join(60)
+    assert len(results) == 4
+    assert [os.fstat(fd).st_ino for fd in (1, 2)] == before
