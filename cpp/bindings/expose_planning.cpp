@@ -133,7 +133,7 @@ void exposeProblem(py::module_& m) {
                                  "A complex motor action to plan: robot holding its tool, scene, DMP, regions.")
       .def(py::init([](const RobotModel& robot, const CollisionWorld& world, const ObstaclePotential& potential,
                        const py::object& control_points, const CartesianDmp& dmp, const TaskSpaceRegion& transition,
-                       const TaskSpaceRegion& goal, const py::object& nominal_goal, const py::object& start,
+                       const TaskSpaceRegion& goal, const py::object& start,
                        const py::object& upright_axis, double spill_radius, double spill_tilt,
                        double goal_approach_offset, const py::object& heading_axis, double goal_lateral_offset,
                        double goal_lean_angle, const DeliveryRule& delivery) {
@@ -144,7 +144,6 @@ void exposeProblem(py::module_& m) {
                                   dmp,
                                   transition,
                                   goal,
-                                  poseArg(nominal_goal, "nominal_goal"),
                                   vectorArg(start, robot.dof(), "start"),
                                   vectorArg(upright_axis, 3, "upright_axis")};
              p.spill_radius = spill_radius;
@@ -161,7 +160,7 @@ void exposeProblem(py::module_& m) {
              return p;
            }),
            py::arg("robot"), py::arg("world"), py::arg("potential"), py::arg("control_points"), py::arg("dmp"),
-           py::arg("transition_region"), py::arg("goal_region"), py::arg("nominal_goal"), py::arg("start"),
+           py::arg("transition_region"), py::arg("goal_region"), py::arg("start"),
            py::arg("upright_axis") = Eigen::Vector3d::UnitZ(), py::arg("spill_radius") = 0.0,
            py::arg("spill_tilt") = M_PI, py::arg("goal_approach_offset") = 0.0, py::arg("heading_axis") = py::none(),
            py::arg("goal_lateral_offset") = 0.0, py::arg("goal_lean_angle") = 0.0,
@@ -184,7 +183,16 @@ void exposeProblem(py::module_& m) {
       .def_readonly("goal_lean_angle", &MotorActionProblem::goal_lean_angle, "[rad]")
       .def_property_readonly(
           "delivery", [](const MotorActionProblem& p) { return p.delivery; }, "a copy of the problem's DeliveryRule")
-      .def_property_readonly("nominal_goal", [](const MotorActionProblem& p) { return poseToMatrix(p.nominal_goal); });
+      .def_property_readonly(
+          "nominal_goal", [](const MotorActionProblem& p) { return poseToMatrix(nominalGoal(p)); },
+          "the baseline's goal: the goal region's centre, aligned from the start");
+  m.def(
+      "aligned_goal",
+      [](const MotorActionProblem& p, const py::object& start, const py::object& goal) {
+        return poseToMatrix(alignedGoal(p, poseArg(start, "start"), poseArg(goal, "goal")));
+      },
+      py::arg("problem"), py::arg("start"), py::arg("goal"),
+      "A goal-region sample (4, 4) turned to the approach from a start tool pose (4, 4), as the sampler turns it.");
 }
 
 void exposePlanner(py::module_& m) {

@@ -1,4 +1,4 @@
-// Python bindings: TaskSpaceRegion, TsrCoordinates, the pouring region settings and factories.
+// Python bindings: TaskSpaceRegion and TsrCoordinates.
 
 #include <random>
 
@@ -33,6 +33,9 @@ void exposeRegion(py::module_& m) {
            }),
            py::arg("T0_w"), py::arg("Tw_e"), py::arg("Bw"), py::arg("coordinates") = TsrCoordinates::Cartesian)
       .def_property_readonly("T0_w", [](const TaskSpaceRegion& t) { return poseToMatrix(t.T0_w()); })
+      .def_property_readonly(
+          "centre", [](const TaskSpaceRegion& t) { return poseToMatrix(t.centre()); },
+          "the pose at the middle of every bound")
       .def_property_readonly("Tw_e", [](const TaskSpaceRegion& t) { return poseToMatrix(t.Tw_e()); })
       .def_property_readonly("Bw", [](const TaskSpaceRegion& t) { return Eigen::MatrixXd(t.Bw()); })
       .def_property_readonly("coordinates", &TaskSpaceRegion::coordinates)
@@ -92,50 +95,8 @@ void exposeRegion(py::module_& m) {
       });
 }
 
-void exposePouring(py::module_& m) {
-  bindSettings<PouringTransitionSettings>(
-      m, "PouringTransitionSettings", "Transition region for pouring: the cup upright near the bowl.", [](auto& c) {
-        c.def_readwrite("inner_radius", &PouringTransitionSettings::inner_radius,
-                        "[m] nearest horizontal distance of the cup frame to the bowl axis")
-            .def_readwrite("outer_radius", &PouringTransitionSettings::outer_radius, "[m] farthest horizontal distance")
-            .def_readwrite("min_height", &PouringTransitionSettings::min_height,
-                           "[m] of the cup frame above the bowl frame's origin (keep it above the rim)")
-            .def_readwrite("max_height", &PouringTransitionSettings::max_height, "[m]")
-            .def_readwrite("tilt_tolerance", &PouringTransitionSettings::tilt_tolerance,
-                           "[rad] bound on |roll| and |pitch|");
-      });
-  bindSettings<PouringGoalSettings>(
-      m, "PouringGoalSettings", "Goal region for pouring: the cup's mouth over the bowl, tilted.", [](auto& c) {
-        c.def_readwrite("height", &PouringGoalSettings::height, "[m] of the mouth centre above the bowl frame's origin")
-            .def_readwrite("height_tolerance", &PouringGoalSettings::height_tolerance, "[m] half-width of the band")
-            .def_readwrite("xy_tolerance", &PouringGoalSettings::xy_tolerance, "[m] half-width of the square")
-            .def_readwrite("tilt", &PouringGoalSettings::tilt, "[rad] about the cup's x axis (pi: inverted)")
-            .def_readwrite("tilt_tolerance", &PouringGoalSettings::tilt_tolerance, "[rad] half-width")
-            .def_readwrite("cup_height", &PouringGoalSettings::cup_height,
-                           "[m] from the cup frame's origin to its mouth along the cup's z axis");
-      });
-  m.def(
-      "pouring_transition_region",
-      [](const py::object& bowl_pose, const py::object& settings) {
-        return pouringTransitionRegion(poseArg(bowl_pose, "bowl_pose"),
-                                       settings.is_none() ? PouringTransitionSettings{}
-                                                          : settings.cast<PouringTransitionSettings>());
-      },
-      py::arg("bowl_pose"), py::arg("settings") = py::none(),
-      "Cylindrical TSR about the bowl's axis (bowl frame: base centre, z up): cup upright, yaw free.");
-  m.def(
-      "pouring_goal_region",
-      [](const py::object& bowl_pose, const py::object& settings) {
-        return pouringGoalRegion(poseArg(bowl_pose, "bowl_pose"),
-                                 settings.is_none() ? PouringGoalSettings{} : settings.cast<PouringGoalSettings>());
-      },
-      py::arg("bowl_pose"), py::arg("settings") = py::none(),
-      "TSR of the cup's mouth over the bowl at a height band, tilted by settings.tilt, yaw free.");
-}
-
 void exposeTsr(py::module_& m) {
   exposeRegion(m);
-  exposePouring(m);
 }
 
 }  // namespace

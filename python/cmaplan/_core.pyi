@@ -6,7 +6,7 @@ import collections.abc
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['CartesianDmp', 'CheckStats', 'CollisionSettings', 'CollisionShape', 'CollisionWorld', 'DEFAULT_ACCELERATION_LIMIT', 'DEFAULT_VELOCITY_LIMIT', 'DeliveryRule', 'Demonstration', 'DmpRollout', 'DmpSettings', 'DtwMethod', 'FeatureSet', 'Generalisation', 'HybridPlanner', 'HybridPlannerSettings', 'IkMode', 'IkResult', 'IkSettings', 'IkSolver', 'IkTrace', 'IkTraceSettings', 'JointTrajectory', 'MIN_DEMONSTRATION_SAMPLES', 'MotorActionProblem', 'ObstaclePotential', 'ObstaclePotentialSettings', 'PlanResult', 'PlanStatus', 'PouringGoalSettings', 'PouringTransitionSettings', 'RobotModel', 'ScoreForm', 'ScoreParts', 'ScoreSettings', 'SimilaritySettings', 'Superquadric', 'TaskSpaceRegion', 'TimingSettings', 'TransitionCandidate', 'TransitionSamplerSettings', 'TsrCoordinates', 'ValidationReport', 'ValidationSettings', 'combine_score', 'concatenate_trajectories', 'delivery_failure', 'dtw', 'effective_limits', 'fastdtw', 'forcing_map', 'load_demonstration_csv', 'parse_demonstration_csv', 'penalised_weight', 'plan', 'plan_dmp_baseline', 'planners', 'pouring_goal_region', 'pouring_transition_region', 'promoted_weight', 'retime_timed_path', 'save_demonstration_csv', 'score_rollout', 'similarity_cost', 'similarity_features', 'time_parameterize_path', 'validate_trajectory', 'warping_path_cost']
+__all__: list[str] = ['CartesianDmp', 'CheckStats', 'CollisionSettings', 'CollisionShape', 'CollisionWorld', 'DEFAULT_ACCELERATION_LIMIT', 'DEFAULT_VELOCITY_LIMIT', 'DeliveryRule', 'Demonstration', 'DmpRollout', 'DmpSettings', 'DtwMethod', 'FeatureSet', 'Generalisation', 'HybridPlanner', 'HybridPlannerSettings', 'IkMode', 'IkResult', 'IkSettings', 'IkSolver', 'IkTrace', 'IkTraceSettings', 'JointTrajectory', 'MIN_DEMONSTRATION_SAMPLES', 'MotorActionProblem', 'ObstaclePotential', 'ObstaclePotentialSettings', 'PlanResult', 'PlanStatus', 'RobotModel', 'ScoreForm', 'ScoreParts', 'ScoreSettings', 'SimilaritySettings', 'Superquadric', 'TaskSpaceRegion', 'TimingSettings', 'TransitionCandidate', 'TransitionSamplerSettings', 'TsrCoordinates', 'ValidationReport', 'ValidationSettings', 'aligned_goal', 'combine_score', 'concatenate_trajectories', 'delivery_failure', 'dtw', 'effective_limits', 'fastdtw', 'forcing_map', 'load_demonstration_csv', 'parse_demonstration_csv', 'penalised_weight', 'plan', 'plan_dmp_baseline', 'planners', 'promoted_weight', 'retime_timed_path', 'save_demonstration_csv', 'score_rollout', 'similarity_cost', 'similarity_features', 'time_parameterize_path', 'validate_trajectory', 'warping_path_cost']
 class RobotModel:
     """
     A serial chain read from a URDF: forward kinematics, Jacobian, limits.
@@ -1349,111 +1349,12 @@ class TaskSpaceRegion:
     def Tw_e(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[4, 4]"]:
         ...
     @property
+    def centre(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[4, 4]"]:
+        """
+        the pose at the middle of every bound
+        """
+    @property
     def coordinates(self) -> TsrCoordinates:
-        ...
-class PouringTransitionSettings:
-    """
-    Transition region for pouring: the cup upright near the bowl.
-    """
-    def __init__(self, **kwargs) -> None:
-        ...
-    def __repr__(self) -> str:
-        ...
-    @property
-    def inner_radius(self) -> float:
-        """
-        [m] nearest horizontal distance of the cup frame to the bowl axis
-        """
-    @inner_radius.setter
-    def inner_radius(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
-        ...
-    @property
-    def max_height(self) -> float:
-        """
-        [m]
-        """
-    @max_height.setter
-    def max_height(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
-        ...
-    @property
-    def min_height(self) -> float:
-        """
-        [m] of the cup frame above the bowl frame's origin (keep it above the rim)
-        """
-    @min_height.setter
-    def min_height(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
-        ...
-    @property
-    def outer_radius(self) -> float:
-        """
-        [m] farthest horizontal distance
-        """
-    @outer_radius.setter
-    def outer_radius(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
-        ...
-    @property
-    def tilt_tolerance(self) -> float:
-        """
-        [rad] bound on |roll| and |pitch|
-        """
-    @tilt_tolerance.setter
-    def tilt_tolerance(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
-        ...
-class PouringGoalSettings:
-    """
-    Goal region for pouring: the cup's mouth over the bowl, tilted.
-    """
-    def __init__(self, **kwargs) -> None:
-        ...
-    def __repr__(self) -> str:
-        ...
-    @property
-    def cup_height(self) -> float:
-        """
-        [m] from the cup frame's origin to its mouth along the cup's z axis
-        """
-    @cup_height.setter
-    def cup_height(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
-        ...
-    @property
-    def height(self) -> float:
-        """
-        [m] of the mouth centre above the bowl frame's origin
-        """
-    @height.setter
-    def height(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
-        ...
-    @property
-    def height_tolerance(self) -> float:
-        """
-        [m] half-width of the band
-        """
-    @height_tolerance.setter
-    def height_tolerance(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
-        ...
-    @property
-    def tilt(self) -> float:
-        """
-        [rad] about the cup's x axis (pi: inverted)
-        """
-    @tilt.setter
-    def tilt(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
-        ...
-    @property
-    def tilt_tolerance(self) -> float:
-        """
-        [rad] half-width
-        """
-    @tilt_tolerance.setter
-    def tilt_tolerance(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
-        ...
-    @property
-    def xy_tolerance(self) -> float:
-        """
-        [m] half-width of the square
-        """
-    @xy_tolerance.setter
-    def xy_tolerance(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
 class JointTrajectory:
     """
@@ -1858,7 +1759,7 @@ class MotorActionProblem:
     """
     A complex motor action to plan: robot holding its tool, scene, DMP, regions.
     """
-    def __init__(self, robot: RobotModel, world: CollisionWorld, potential: ObstaclePotential, control_points: typing.Any, dmp: CartesianDmp, transition_region: TaskSpaceRegion, goal_region: TaskSpaceRegion, nominal_goal: typing.Any, start: typing.Any, upright_axis: typing.Any = ..., spill_radius: typing.SupportsFloat | typing.SupportsIndex = 0.0, spill_tilt: typing.SupportsFloat | typing.SupportsIndex = 3.141592653589793, goal_approach_offset: typing.SupportsFloat | typing.SupportsIndex = 0.0, heading_axis: typing.Any = None, goal_lateral_offset: typing.SupportsFloat | typing.SupportsIndex = 0.0, goal_lean_angle: typing.SupportsFloat | typing.SupportsIndex = 0.0, delivery: DeliveryRule = ...) -> None:
+    def __init__(self, robot: RobotModel, world: CollisionWorld, potential: ObstaclePotential, control_points: typing.Any, dmp: CartesianDmp, transition_region: TaskSpaceRegion, goal_region: TaskSpaceRegion, start: typing.Any, upright_axis: typing.Any = ..., spill_radius: typing.SupportsFloat | typing.SupportsIndex = 0.0, spill_tilt: typing.SupportsFloat | typing.SupportsIndex = 3.141592653589793, goal_approach_offset: typing.SupportsFloat | typing.SupportsIndex = 0.0, heading_axis: typing.Any = None, goal_lateral_offset: typing.SupportsFloat | typing.SupportsIndex = 0.0, goal_lean_angle: typing.SupportsFloat | typing.SupportsIndex = 0.0, delivery: DeliveryRule = ...) -> None:
         ...
     @property
     def delivery(self) -> DeliveryRule:
@@ -1887,7 +1788,9 @@ class MotorActionProblem:
         """
     @property
     def nominal_goal(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[4, 4]"]:
-        ...
+        """
+        the baseline's goal: the goal region's centre, aligned from the start
+        """
     @property
     def robot(self) -> RobotModel:
         ...
@@ -2275,6 +2178,10 @@ class HybridPlanner:
     @property
     def settings(self) -> HybridPlannerSettings:
         ...
+def aligned_goal(problem: MotorActionProblem, start: typing.Any, goal: typing.Any) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[4, 4]"]:
+    """
+    A goal-region sample (4, 4) turned to the approach from a start tool pose (4, 4), as the sampler turns it.
+    """
 def combine_score(dtw: typing.SupportsFloat | typing.SupportsIndex, discontinuity: typing.SupportsFloat | typing.SupportsIndex, completion: typing.SupportsFloat | typing.SupportsIndex, settings: ScoreSettings = ...) -> float:
     """
     W from D, c_dis and c_comp.
@@ -2361,14 +2268,6 @@ def plan_dmp_baseline(problem: MotorActionProblem, settings: TransitionSamplerSe
 def planners() -> list[tuple[str, str, str]]:
     """
     The planners as (name, label, description), in the order reports list them.
-    """
-def pouring_goal_region(bowl_pose: typing.Any, settings: typing.Any = None) -> TaskSpaceRegion:
-    """
-    TSR of the cup's mouth over the bowl at a height band, tilted by settings.tilt, yaw free.
-    """
-def pouring_transition_region(bowl_pose: typing.Any, settings: typing.Any = None) -> TaskSpaceRegion:
-    """
-    Cylindrical TSR about the bowl's axis (bowl frame: base centre, z up): cup upright, yaw free.
     """
 def promoted_weight(w: typing.SupportsFloat | typing.SupportsIndex) -> float:
     """

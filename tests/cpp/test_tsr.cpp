@@ -324,50 +324,38 @@ TEST(CylindricalTsr, DistanceOutsideTheSectorMatchesABruteForceSearch) {
   }
 }
 
-TEST(Pouring, TransitionSamplesHoldTheCupUprightAroundTheBowl) {
+TEST(Cylindrical, SamplesHoldTheToolUprightAroundTheAxis) {
   const Pose bowl = somePose(0.6, 0.3, 0.0, 0, 0, 0.5);
-  const PouringTransitionSettings s;
-  const TaskSpaceRegion tsr = pouringTransitionRegion(bowl, s);
+  const double inner = 0.15, outer = 0.40, low = 0.15, high = 0.40, tilt = 0.10;
+  TsrBounds b;
+  b << inner, outer, -M_PI, M_PI, low, high, -tilt, tilt, -tilt, tilt, -M_PI, M_PI;
+  const TaskSpaceRegion tsr(bowl, Pose::Identity(), b, TsrCoordinates::Cylindrical);
   std::mt19937_64 rng(4);
   for (const Pose& cup : tsr.sample(1000, rng)) {
     const Eigen::Vector3d p = cup.translation() - bowl.translation();
-    EXPECT_GE(p.head<2>().norm(), s.inner_radius - 1e-9);
-    EXPECT_LE(p.head<2>().norm(), s.outer_radius + 1e-9);
-    EXPECT_GE(p.z(), s.min_height - 1e-9);
-    EXPECT_LE(p.z(), s.max_height + 1e-9);
+    EXPECT_GE(p.head<2>().norm(), inner - 1e-9);
+    EXPECT_LE(p.head<2>().norm(), outer + 1e-9);
+    EXPECT_GE(p.z(), low - 1e-9);
+    EXPECT_LE(p.z(), high + 1e-9);
     // |roll|, |pitch| <= tol bounds the axis tilt by about sqrt(2) tol.
-    EXPECT_GT(cup.linear().col(2).z(), std::cos(std::sqrt(2.0) * s.tilt_tolerance + 1e-6));
+    EXPECT_GT(cup.linear().col(2).z(), std::cos(std::sqrt(2.0) * tilt + 1e-6));
   }
   // Yaw is free: a yawed upright cup over the band is inside, a tilted one is not.
   EXPECT_TRUE(tsr.contains(bowl * somePose(0.3, 0, 0.2, 0, 0, 2.5)));
-  EXPECT_NEAR(tsr.distance(bowl * somePose(0.3, 0, 0.2, 0.3, 0, 2.5)), 0.3 - s.tilt_tolerance, 1e-9);
-  EXPECT_NEAR(tsr.distance(bowl * somePose(0.05, 0, 0.2, 0, 0, 0)), s.inner_radius - 0.05, 1e-9);
+  EXPECT_NEAR(tsr.distance(bowl * somePose(0.3, 0, 0.2, 0.3, 0, 2.5)), 0.3 - tilt, 1e-9);
+  EXPECT_NEAR(tsr.distance(bowl * somePose(0.05, 0, 0.2, 0, 0, 0)), inner - 0.05, 1e-9);
+  // The centre: the middle radius at the middle azimuth, the middle height, level.
+  EXPECT_TRUE(tsr.centre().isApprox(bowl * somePose(0.275, 0, 0.275, 0, 0, 0), 1e-12));
 }
 
-TEST(Pouring, GoalSamplesHoldTheMouthOverTheBowlTilted) {
-  const Pose bowl = somePose(0.6, 0.3, 0.0, 0, 0, 0);
-  PouringGoalSettings s;
-  s.tilt = 2.2;
-  const TaskSpaceRegion tsr = pouringGoalRegion(bowl, s);
-  std::mt19937_64 rng(6);
-  for (const Pose& cup : tsr.sample(1000, rng)) {
-    const Eigen::Vector3d mouth = cup * Eigen::Vector3d(0, 0, s.cup_height) - bowl.translation();
-    EXPECT_LE(mouth.head<2>().cwiseAbs().maxCoeff(), s.xy_tolerance + 1e-9);
-    EXPECT_NEAR(mouth.z(), s.height, s.height_tolerance + 1e-9);
-    const double tilt = std::acos(std::clamp(cup.linear().col(2).z(), -1.0, 1.0));
-    EXPECT_NEAR(tilt, s.tilt, std::sqrt(2.0) * s.tilt_tolerance);
-  }
-}
-
-TEST(Pouring, BadSettingsAreRejected) {
-  PouringTransitionSettings t;
-  t.inner_radius = 0.5;
-  EXPECT_EQ(thrownMessage([&] { pouringTransitionRegion(Pose::Identity(), t); }),
-            "PouringTransitionSettings: expected inner_radius <= outer_radius, got 0.5 m > 0.4 m");
-  PouringGoalSettings g;
-  g.xy_tolerance = -0.01;
-  EXPECT_EQ(thrownMessage([&] { pouringGoalRegion(Pose::Identity(), g); }),
-            "PouringGoalSettings: expected xy_tolerance >= 0 m, got -0.01");
+TEST(Cartesian, TheCentreIsTheMiddleOfEveryBound) {
+  const Pose frame = somePose(0.6, 0.3, 0.1, 0, 0, 0.5);
+  const Pose offset = somePose(0, 0, 0.1, 0, 0, 0);
+  TsrBounds b;
+  b << -0.1, 0.3, 0.0, 0.2, 0.3, 0.3, 0.2, 0.4, -0.1, 0.1, -M_PI, M_PI;
+  const TaskSpaceRegion tsr(frame, offset, b);
+  EXPECT_TRUE(tsr.centre().isApprox(frame * somePose(0.1, 0.1, 0.3, 0.3, 0, 0) * offset, 1e-12));
+  EXPECT_TRUE(tsr.contains(tsr.centre()));
 }
 
 }  // namespace

@@ -201,6 +201,30 @@ def test_a_demonstration_in_a_turned_frame_plans_like_the_original(pour):
     assert result.transition.undelivered == ""
 
 
+def test_the_baselines_goal_is_the_samplers_rule_at_the_goal_regions_centre(pour):
+    problem, demo = pour.problem, pour.demonstration
+    start = pour.robot.tool_pose(problem.start)
+    target = pour.scene.target.pose.matrix()
+    final = np.asarray(demo.poses[-1])
+    goal = problem.nominal_goal
+    approach = target[:2, 3] - start[:2, 3]
+    approach /= np.linalg.norm(approach)
+    left = np.array([-approach[1], approach[0]])
+    # Where the demonstration ends relative to its approach, at its final height above the target.
+    np.testing.assert_allclose(
+        goal[:2, 3], target[:2, 3] + final[0, 3] * approach + final[1, 3] * left, atol=1e-9
+    )
+    assert goal[2, 3] == pytest.approx(target[2, 3] + final[2, 3], abs=1e-9)
+    upright = np.asarray(pour.task.upright_axis)
+    assert np.arccos((goal[:3, :3] @ upright)[2]) == pytest.approx(
+        np.arccos((final[:3, :3] @ upright)[2]), abs=1e-6
+    )
+    centre = _core.TaskSpaceRegion(target, np.eye(4), np.zeros((6, 2))).centre
+    np.testing.assert_allclose(centre, target, atol=1e-12)
+    region = pour.task.goal_region(target, final)
+    np.testing.assert_allclose(_core.aligned_goal(problem, start, region.centre), goal, atol=1e-12)
+
+
 def test_a_sideways_pour_keeps_its_lean_and_offset_relative_to_the_approach(pour):
     # Tilt about the approach axis (the cup's mouth to its left) and end to the left of the approach.
     demo = pour.demonstration

@@ -103,7 +103,9 @@ def test_obstacle_count_and_size_grow_with_the_level(scenes):
     assert max(counts["easy"]) < min(counts["medium"])
     assert max(counts["medium"]) < min(counts["hard"])
     # Easy clutter stays below the lowest carrying height; hard clutter includes tall objects.
-    lowest_carry = cmaplan.PouringTransitionSettings().min_height
+    lowest_carry = dict(
+        (k, lo) for k, lo, _ in cmaplan.load_task(cmaplan.task_path("pour")).transition.bounds
+    )["z"]
     for scene in scenes["easy"]:
         assert max(height(o) for o in scene.obstacles) < lowest_carry
     for scene in scenes["hard"]:

@@ -144,22 +144,6 @@ def test_cylindrical_region_holds_an_annulus():
     assert tsr.contains(pose(-0.3, 0, 0.05, yaw=2.0))
 
 
-def test_pouring_regions_follow_their_settings():
-    bowl = pose(0.45, 0.3, 0.0)
-    settings = cmaplan.PouringTransitionSettings(inner_radius=0.2, outer_radius=0.3)
-    samples = cmaplan.pouring_transition_region(bowl, settings).sample(300, seed=0)
-    radial = np.linalg.norm(samples[:, :2, 3] - bowl[:2, 3], axis=1)
-    assert radial.min() >= 0.2 - 1e-9 and radial.max() <= 0.3 + 1e-9
-    assert np.all(samples[:, 2, 2] > math.cos(math.sqrt(2) * settings.tilt_tolerance) - 1e-9)  # upright
-    goal = cmaplan.pouring_goal_region(bowl)
-    defaults = cmaplan.PouringGoalSettings()
-    for cup in goal.sample(100, seed=1):
-        mouth = cup @ [0, 0, defaults.cup_height, 1]
-        assert np.all(np.abs(mouth[:2] - bowl[:2, 3]) <= defaults.xy_tolerance + 1e-9)
-        assert abs(mouth[2] - defaults.height) <= defaults.height_tolerance + 1e-9
-        assert cup[2, 2] < -math.cos(math.sqrt(2) * defaults.tilt_tolerance) + 1e-9  # inverted
-
-
 @pytest.mark.parametrize(
     ("bounds", "message"),
     [
@@ -191,7 +175,3 @@ def test_other_bad_input_is_rejected():
         region().sample(-1, seed=0)
     with pytest.raises(ValueError, match=r"step: expected shape \(6,\)"):
         region().relaxed(np.zeros(5))
-    with pytest.raises(ValueError, match="unknown field 'radius'"):
-        cmaplan.PouringTransitionSettings(radius=0.2)
-    with pytest.raises(ValueError, match="expected inner_radius <= outer_radius"):
-        cmaplan.pouring_transition_region(np.eye(4), cmaplan.PouringTransitionSettings(inner_radius=0.5))

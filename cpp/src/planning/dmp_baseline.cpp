@@ -16,7 +16,7 @@ PlanResult planDmpBaseline(const MotorActionProblem& problem, const TransitionSa
   } else {
     TransitionSampler sampler(problem, settings, seed);
     TransitionCandidate c;
-    const CandidateOutcome outcome = sampler.evaluate(problem.start, problem.nominal_goal, c, true);
+    const CandidateOutcome outcome = sampler.evaluate(problem.start, nominalGoal(problem), c, true);
     r.transition = c;
     r.path = c.trace;
     r.dmp_times = c.times;

@@ -79,7 +79,6 @@ void checkProblem(const MotorActionProblem& p) {
   require(p.upright_axis.allFinite() && p.upright_axis.norm() > 1e-9,
           "MotorActionProblem.upright_axis: expected a finite non-zero vector");
   require(p.heading_axis.allFinite(), "MotorActionProblem.heading_axis: expected a finite vector (zero: none)");
-  require(p.nominal_goal.matrix().allFinite(), "MotorActionProblem.nominal_goal: expected a finite pose");
   require(std::isfinite(p.spill_radius) && p.spill_radius >= 0,
           "MotorActionProblem.spill_radius: expected >= 0 m, got " + std::to_string(p.spill_radius));
   require(p.spill_tilt > 0 && p.spill_tilt <= M_PI,

@@ -176,6 +176,16 @@ Pose TaskSpaceRegion::sample(std::mt19937_64& rng) const {
   return T0_w_ * poseFromXyzRpy(d) * Tw_e_;
 }
 
+Pose TaskSpaceRegion::centre() const {
+  Vector6d d = Bw_.rowwise().mean();
+  if (coordinates_ == TsrCoordinates::Cylindrical) {
+    const double radius = d[0], azimuth = d[1];
+    d[0] = radius * std::cos(azimuth);
+    d[1] = radius * std::sin(azimuth);
+  }
+  return T0_w_ * poseFromXyzRpy(d) * Tw_e_;
+}
+
 std::vector<Pose> TaskSpaceRegion::sample(int count, std::mt19937_64& rng) const {
   require(count >= 0, "TaskSpaceRegion::sample: expected count >= 0, got " + std::to_string(count));
   std::vector<Pose> poses;
@@ -262,48 +272,6 @@ TaskSpaceRegion TaskSpaceRegion::relaxed(const Vector6d& step) const {
   }
   if (coordinates_ == TsrCoordinates::Cylindrical) b(0, 0) = std::max(0.0, b(0, 0));
   return TaskSpaceRegion(T0_w_, Tw_e_, b, coordinates_);
-}
-
-TaskSpaceRegion pouringTransitionRegion(const Pose& bowl_pose, const PouringTransitionSettings& s) {
-  const std::string where = "PouringTransitionSettings: ";
-  for (double v : {s.inner_radius, s.outer_radius, s.min_height, s.max_height, s.tilt_tolerance}) {
-    require(std::isfinite(v), where + "expected finite values, got " + num(v));
-  }
-  require(s.inner_radius >= 0, where + "expected inner_radius >= 0 m, got " + num(s.inner_radius));
-  require(s.inner_radius <= s.outer_radius, where + "expected inner_radius <= outer_radius, got " +
-                                                num(s.inner_radius) + " m > " + num(s.outer_radius) + " m");
-  require(s.min_height <= s.max_height, where + "expected min_height <= max_height, got " + num(s.min_height) +
-                                            " m > " + num(s.max_height) + " m");
-  require(s.tilt_tolerance >= 0 && s.tilt_tolerance <= kPi,
-          where + "expected tilt_tolerance in [0, pi] rad, got " + num(s.tilt_tolerance));
-  TsrBounds b;
-  b << s.inner_radius, s.outer_radius,  //
-      -kPi, kPi,                        //
-      s.min_height, s.max_height,       //
-      -s.tilt_tolerance, s.tilt_tolerance, -s.tilt_tolerance, s.tilt_tolerance, -kPi, kPi;
-  return TaskSpaceRegion(bowl_pose, Pose::Identity(), b, TsrCoordinates::Cylindrical);
-}
-
-TaskSpaceRegion pouringGoalRegion(const Pose& bowl_pose, const PouringGoalSettings& s) {
-  const std::string where = "PouringGoalSettings: ";
-  for (double v : {s.height, s.height_tolerance, s.xy_tolerance, s.tilt, s.tilt_tolerance, s.cup_height}) {
-    require(std::isfinite(v), where + "expected finite values, got " + num(v));
-  }
-  require(s.height_tolerance >= 0, where + "expected height_tolerance >= 0 m, got " + num(s.height_tolerance));
-  require(s.xy_tolerance >= 0, where + "expected xy_tolerance >= 0 m, got " + num(s.xy_tolerance));
-  require(s.tilt_tolerance >= 0 && s.tilt_tolerance <= kPi,
-          where + "expected tilt_tolerance in [0, pi] rad, got " + num(s.tilt_tolerance));
-  require(s.cup_height >= 0, where + "expected cup_height >= 0 m, got " + num(s.cup_height));
-  TsrBounds b;
-  b << -s.xy_tolerance, s.xy_tolerance,                              //
-      -s.xy_tolerance, s.xy_tolerance,                               //
-      s.height - s.height_tolerance, s.height + s.height_tolerance,  //
-      s.tilt - s.tilt_tolerance, s.tilt + s.tilt_tolerance,          //
-      -s.tilt_tolerance, s.tilt_tolerance, -kPi, kPi;
-  // The region holds the mouth centre; the cup frame is cup_height back along the cup's axis.
-  Pose mouth_to_cup = Pose::Identity();
-  mouth_to_cup.translation() = Eigen::Vector3d(0, 0, -s.cup_height);
-  return TaskSpaceRegion(bowl_pose, mouth_to_cup, b, TsrCoordinates::Cartesian);
 }
 
 }  // namespace cmaplan

@@ -61,7 +61,7 @@ Eigen::Vector2d turned(const Eigen::Vector2d& direction, double angle) {
 /// rotation tilting the start's axis onto the goal's), because a spin the demonstration never made
 /// would make the DMP tilt the object early. Then moved back and across that direction as the
 /// demonstration ends.
-Pose alignedGoal(const Pose& start, const Pose& goal, const MotorActionProblem& problem) {
+Pose uprightGoal(const Pose& start, const Pose& goal, const MotorActionProblem& problem) {
   const Eigen::Vector3d& axis = problem.upright_axis;
   const Eigen::Vector2d approach = (goal.translation() - start.translation()).head<2>();
   Eigen::Vector3d a = goal.linear() * axis;
@@ -86,6 +86,14 @@ Pose headedGoal(const Pose& start, const Pose& goal, const MotorActionProblem& p
 }
 
 }  // namespace
+
+Pose alignedGoal(const MotorActionProblem& problem, const Pose& start, const Pose& goal) {
+  return problem.heading_axis.isZero() ? uprightGoal(start, goal, problem) : headedGoal(start, goal, problem);
+}
+
+Pose nominalGoal(const MotorActionProblem& problem) {
+  return alignedGoal(problem, problem.robot.toolPose(problem.start), problem.goal_region.centre());
+}
 
 TransitionSampler::TransitionSampler(const MotorActionProblem& problem, const TransitionSamplerSettings& settings,
                                      std::uint64_t seed)
@@ -113,8 +121,7 @@ Pose TransitionSampler::drawTransitionPose(std::mt19937_64& rng) const {
 
 Pose TransitionSampler::goalFor(const Pose& start, std::mt19937_64& rng) const {
   const Pose goal = problem_.goal_region.sample(rng);
-  if (!settings_.align_goal_yaw) return goal;
-  return problem_.heading_axis.isZero() ? alignedGoal(start, goal, problem_) : headedGoal(start, goal, problem_);
+  return settings_.align_goal_yaw ? alignedGoal(problem_, start, goal) : goal;
 }
 
 std::vector<Pose> TransitionSampler::tracedSamples(std::vector<double>* times) const {

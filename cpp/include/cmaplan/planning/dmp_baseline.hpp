@@ -11,7 +11,7 @@
 
 namespace cmaplan {
 
-/// The obstacle-aware DMP alone (the paper's baseline): roll out from FK(start) to the nominal goal
+/// The obstacle-aware DMP alone (the paper's baseline): roll out from FK(start) to nominalGoal(problem)
 /// with obstacle avoidance, trace with IK from the start, check and score it.
 PlanResult planDmpBaseline(const MotorActionProblem& problem, const TransitionSamplerSettings& settings,
                            std::uint64_t seed, const TimingSettings& timing = {});

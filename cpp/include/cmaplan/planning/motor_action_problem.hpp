@@ -57,7 +57,6 @@ struct MotorActionProblem {
   CartesianDmp dmp;                              ///< trained on the demonstration
   TaskSpaceRegion transition_region;             ///< where DMPs start (the tool frame's pose)
   TaskSpaceRegion goal_region;                   ///< where DMPs end
-  Pose nominal_goal = Pose::Identity();          ///< the task's goal for the DMP baseline
   Eigen::VectorXd start;                         ///< the robot's start configuration
   Eigen::Vector3d upright_axis = Eigen::Vector3d::UnitZ();  ///< tool axis kept vertical while motion planning
   /// Content kept in a held container until it nears where it is poured: wherever a rollout's tool

@@ -65,6 +65,8 @@ class TaskSpaceRegion {
   /// An end-effector pose T0_w * D * Tw_e with D's coordinates drawn uniformly within Bw.
   Pose sample(std::mt19937_64& rng) const;
   std::vector<Pose> sample(int count, std::mt19937_64& rng) const;
+  /// The pose at the middle of every bound (cylindrical: the middle radius and azimuth).
+  Pose centre() const;
 
   /// Euclidean norm of the excess of the pose's displacement in w beyond the bounds (metres and
   /// radians mixed, as in the paper); 0 inside. `excess`, when given, receives the 6-vector
@@ -90,33 +92,5 @@ class TaskSpaceRegion {
   TsrCoordinates coordinates_;
 };
 
-/// The region of transition states for pouring: the cup upright near the bowl. A cylindrical TSR
-/// about the bowl's vertical axis: radius band, full azimuth, z band, roll and pitch within a small
-/// tolerance, yaw free. The constrained frame is the cup frame (origin at the centre of the cup's
-/// base, z along the cup's axis out of the mouth); Tw_e is the identity.
-struct PouringTransitionSettings {
-  double inner_radius = 0.15;    ///< [m] nearest horizontal distance of the cup frame to the bowl axis
-  double outer_radius = 0.40;    ///< [m] farthest horizontal distance
-  double min_height = 0.15;      ///< [m] of the cup frame above the bowl frame's origin (keep it above the rim)
-  double max_height = 0.40;      ///< [m]
-  double tilt_tolerance = 0.10;  ///< [rad] bound on |roll| and |pitch| (the cup stays close to upright)
-};
-
-/// The region of DMP goals for pouring: the cup's mouth over the bowl at a height band, the cup
-/// tilted by the demonstration's final tilt about its own x axis, yaw free (any pouring direction).
-/// The paper's goal is "the cup inverted over the bowl at a height of 30cm": tilt = pi, height 0.30.
-/// The TSR constrains the mouth centre; Tw_e carries it back to the cup frame.
-struct PouringGoalSettings {
-  double height = 0.30;            ///< [m] of the cup's mouth centre above the bowl frame's origin
-  double height_tolerance = 0.03;  ///< [m] half-width of the height band
-  double xy_tolerance = 0.03;      ///< [m] half-width of the square around the bowl axis
-  double tilt = 3.141592653589793; ///< [rad] rotation of the cup about its x axis (pi: inverted)
-  double tilt_tolerance = 0.15;    ///< [rad] half-width of the tilt band; pitch gets the same band
-  double cup_height = 0.10;        ///< [m] from the cup frame's origin to its mouth along the cup's z axis
-};
-
-/// The bowl frame: origin at the centre of the bowl's base, z up (the world's z).
-TaskSpaceRegion pouringTransitionRegion(const Pose& bowl_pose, const PouringTransitionSettings& settings = {});
-TaskSpaceRegion pouringGoalRegion(const Pose& bowl_pose, const PouringGoalSettings& settings = {});
 
 }  // namespace cmaplan

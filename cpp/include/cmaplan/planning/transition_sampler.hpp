@@ -68,6 +68,15 @@ struct TransitionCandidate {
   long id = 0;
 };
 
+/// The rule that turns a goal-region sample to the approach from `start` (MotorActionProblem's
+/// heading_axis, goal_lean_angle and offsets say how): a goal the DMP reaches as the demonstration
+/// did, from wherever it starts.
+Pose alignedGoal(const MotorActionProblem& problem, const Pose& start, const Pose& goal);
+
+/// The task's goal for a DMP from the problem's start (the baseline's): the goal region's centre,
+/// aligned from the start's tool pose.
+Pose nominalGoal(const MotorActionProblem& problem);
+
 /// Counts of the sampler's outcomes; `rollout_invalid` counts the IK traces that a collision cut
 /// short (the candidate goes on with the part before it; the DMP baseline fails).
 struct TransitionSamplerStats {
