@@ -11,6 +11,7 @@
 #include "bench.hpp"
 #include "cmaplan/dmp/cartesian_dmp.hpp"
 #include "cmaplan/errors.hpp"
+#include "cmaplan/instruction_set.hpp"
 
 namespace cmaplan::bench {
 namespace {
@@ -176,6 +177,14 @@ int benchDmp(const Args& args) {
   const auto [timing, rollout] = time(&potential);
   const auto [free_timing, unused] = time(nullptr);
   (void)unused;
+  // The same rollout on every kernel path this CPU has, in this one run.
+  const InstructionSet asked = activeInstructionSet();
+  std::vector<std::pair<InstructionSet, Timings>> paths;
+  for (InstructionSet set : {InstructionSet::Scalar, InstructionSet::Avx2, InstructionSet::Avx512}) {
+    if (setInstructionSet(set) != set) continue;
+    paths.emplace_back(set, time(&potential).first);
+  }
+  setInstructionSet(asked);
 
   // How much work the cutoff left: (step, control point, obstacle) triples inside C < cutoff.
   long active = 0, total = 0;
@@ -209,7 +218,12 @@ int benchDmp(const Args& args) {
   report.add("free_median_ms", free_timing.wall.median_ms);
   report.add("free_cpu_median_ms", free_timing.cpu.median_ms);
   report.add("free_cpu_min_ms", free_timing.cpu.min_ms);
+  report.add("simd", std::string(toString(activeInstructionSet())));
   report.add("vectorised_forces", std::string(ObstaclePotential::vectorised() ? "avx2" : "scalar"));
+  for (const auto& [set, t] : paths) {
+    report.add(std::string("median_ms_") + toString(set), t.wall.median_ms);
+    report.add(std::string("cpu_min_ms_") + toString(set), t.cpu.min_ms);
+  }
   report.add("imitate_ms", summarize(imitate_ms).median_ms);
   report.add("active_pair_fraction", total ? static_cast<double>(active) / static_cast<double>(total) : 0.0);
   report.add("min_isopotential", min_c);

@@ -10,6 +10,7 @@
 
 #include "bench.hpp"
 #include "cmaplan/errors.hpp"
+#include "cmaplan/instruction_set.hpp"
 
 namespace cmaplan::bench {
 namespace {
@@ -43,7 +44,7 @@ std::string number(double v) {
 
 void usage() {
   std::cout << "usage: cmaplan-bench COMMAND [--robot panda|kuka_iiwa|FILE.urdf] [--base LINK --tip LINK]\n"
-               "                     [--samples N] [--seed S] [--json]\n\ncommands:\n";
+               "                     [--samples N] [--seed S] [--simd scalar|avx2|avx512] [--json]\n\ncommands:\n";
   for (const auto& [name, entry] : registry()) std::printf("  %-10s %s\n", name.c_str(), entry.summary.c_str());
 }
 
@@ -172,6 +173,13 @@ int main(int argc, char** argv) {
   }
   try {
     const Args args(argc, argv, 2);
+    // Every command runs on the instruction set asked for (default: CMAPLAN_SIMD, else the best).
+    const std::string simd = args.get("simd", "");
+    if (!simd.empty() && cmaplan::setInstructionSet(cmaplan::parseInstructionSet(simd)) !=
+                             cmaplan::parseInstructionSet(simd)) {
+      throw std::invalid_argument("--simd " + simd + ": this CPU has at most " +
+                                  cmaplan::toString(cmaplan::supportedInstructionSet()));
+    }
     return it->second.command(args);
   } catch (const cmaplan::FileNotFound& e) {
     std::cerr << "cmaplan-bench " << argv[1] << ": " << e.what() << "\n";

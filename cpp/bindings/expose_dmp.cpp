@@ -10,6 +10,7 @@
 #include "cmaplan/collision/collision_world.hpp"
 #include "cmaplan/dmp/cartesian_dmp.hpp"
 #include "cmaplan/dmp/obstacle_potential.hpp"
+#include "cmaplan/instruction_set.hpp"
 
 namespace cmaplan::python {
 namespace {
@@ -453,7 +454,22 @@ void exposeDmp(py::module_& m) {
       py::arg("min_extent") = 1e-3, "The DMP++ map S (3, 3) and its rotation R taking learned (3,) onto target (3,).");
 }
 
+void exposeInstructionSet(py::module_& m) {
+  m.def(
+      "instruction_set", [] { return std::string(toString(activeInstructionSet())); },
+      "The instruction set the vectorised kernels run on now: 'scalar', 'avx2' or 'avx512' (see CMAPLAN_SIMD).");
+  m.def(
+      "supported_instruction_set", [] { return std::string(toString(supportedInstructionSet())); },
+      "The widest instruction set this CPU and build support.");
+  m.def(
+      "set_instruction_set",
+      [](const std::string& name) { return std::string(toString(setInstructionSet(parseInstructionSet(name)))); },
+      py::arg("name"),
+      "Run the kernels on 'scalar', 'avx2' or 'avx512' (at most what the CPU has); returns the set in use.");
+}
+
 void exposeMovementPrimitives(py::module_& m) {
+  exposeInstructionSet(m);
   exposeSettings(m);
   exposePotential(m);
   exposeDmp(m);

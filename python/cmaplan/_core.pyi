@@ -6,7 +6,7 @@ import collections.abc
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['CartesianDmp', 'CheckStats', 'CollisionSettings', 'CollisionShape', 'CollisionWorld', 'DEFAULT_ACCELERATION_LIMIT', 'DEFAULT_VELOCITY_LIMIT', 'DeliveryRule', 'Demonstration', 'DmpRollout', 'DmpSettings', 'DtwMethod', 'FeatureSet', 'Generalisation', 'HybridPlanner', 'HybridPlannerSettings', 'IkMode', 'IkResult', 'IkSettings', 'IkSolver', 'IkTrace', 'IkTraceSettings', 'JointTrajectory', 'MIN_DEMONSTRATION_SAMPLES', 'MotorActionProblem', 'ObstaclePotential', 'ObstaclePotentialSettings', 'PlanResult', 'PlanStatus', 'RobotModel', 'ScoreForm', 'ScoreParts', 'ScoreSettings', 'SimilaritySettings', 'Superquadric', 'TaskSpaceRegion', 'TimingSettings', 'TransitionCandidate', 'TransitionSamplerSettings', 'TsrCoordinates', 'ValidationReport', 'ValidationSettings', 'aligned_goal', 'combine_score', 'concatenate_trajectories', 'delivery_failure', 'dtw', 'effective_limits', 'fastdtw', 'forcing_map', 'load_demonstration_csv', 'parse_demonstration_csv', 'penalised_weight', 'plan', 'plan_dmp_baseline', 'planners', 'promoted_weight', 'retime_timed_path', 'save_demonstration_csv', 'score_rollout', 'similarity_cost', 'similarity_features', 'time_parameterize_path', 'validate_trajectory', 'warping_path_cost']
+__all__: list[str] = ['CartesianDmp', 'CheckStats', 'CollisionSettings', 'CollisionShape', 'CollisionWorld', 'DEFAULT_ACCELERATION_LIMIT', 'DEFAULT_VELOCITY_LIMIT', 'DeliveryRule', 'Demonstration', 'DmpRollout', 'DmpSettings', 'DtwMethod', 'FeatureSet', 'Generalisation', 'HybridPlanner', 'HybridPlannerSettings', 'IkMode', 'IkResult', 'IkSettings', 'IkSolver', 'IkTrace', 'IkTraceSettings', 'JointTrajectory', 'MIN_DEMONSTRATION_SAMPLES', 'MotorActionProblem', 'ObstaclePotential', 'ObstaclePotentialSettings', 'PlanResult', 'PlanStatus', 'RobotModel', 'ScoreForm', 'ScoreParts', 'ScoreSettings', 'SimilaritySettings', 'Superquadric', 'TaskSpaceRegion', 'TimingSettings', 'TransitionCandidate', 'TransitionSamplerSettings', 'TsrCoordinates', 'ValidationReport', 'ValidationSettings', 'aligned_goal', 'combine_score', 'concatenate_trajectories', 'delivery_failure', 'dtw', 'effective_limits', 'fastdtw', 'forcing_map', 'instruction_set', 'load_demonstration_csv', 'parse_demonstration_csv', 'penalised_weight', 'plan', 'plan_dmp_baseline', 'planners', 'promoted_weight', 'retime_timed_path', 'save_demonstration_csv', 'score_rollout', 'set_instruction_set', 'similarity_cost', 'similarity_features', 'supported_instruction_set', 'time_parameterize_path', 'validate_trajectory', 'warping_path_cost']
 class RobotModel:
     """
     A serial chain read from a URDF: forward kinematics, Jacobian, limits.
@@ -2247,6 +2247,10 @@ def forcing_map(learned: typing.Any, target: typing.Any, generalisation: General
     """
     The DMP++ map S (3, 3) and its rotation R taking learned (3,) onto target (3,).
     """
+def instruction_set() -> str:
+    """
+    The instruction set the vectorised kernels run on now: 'scalar', 'avx2' or 'avx512' (see CMAPLAN_SIMD).
+    """
 def load_demonstration_csv(path: str) -> Demonstration:
     """
     Read a CSV demonstration. Raises FileNotFoundError or ValueError naming the line.
@@ -2287,6 +2291,10 @@ def score_rollout(rollout: typing.Any, goal: typing.Any, template: typing.Any, t
     """
     Score the executed poses (m, 4, 4) of a rollout against the template motion.
     """
+def set_instruction_set(name: str) -> str:
+    """
+    Run the kernels on 'scalar', 'avx2' or 'avx512' (at most what the CPU has); returns the set in use.
+    """
 def similarity_cost(rollout_poses: typing.Any, rollout_goal: typing.Any, template_poses: typing.Any, template_goal: typing.Any, settings: typing.Any = None) -> float:
     """
     DTW distance D between a rollout's and the template motion's similarity features.
@@ -2322,6 +2330,10 @@ def similarity_features(poses: typing.Any, goal: typing.Any, features: FeatureSe
     ndarray, shape (n_kept, k)
         TRANSLATION_2D: k = 2, ORIENTATION_AWARE: k = 6, min-max normalised (every column in [0, 1], a
         constant column 0); SHAPE: k = 6, or 5 with a symmetry axis, positions over the motion's extent.
+    """
+def supported_instruction_set() -> str:
+    """
+    The widest instruction set this CPU and build support.
     """
 def time_parameterize_path(robot: RobotModel, waypoints: typing.Any, settings: typing.Any = None) -> JointTrajectory:
     """

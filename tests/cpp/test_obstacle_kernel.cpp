@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "cmaplan/dmp/obstacle_potential.hpp"
+#include "cmaplan/instruction_set.hpp"
 
 namespace cmaplan {
 namespace {
@@ -120,13 +121,15 @@ void expectMatchesReference(const ObstaclePotential& potential, const Body& body
   *worst = std::max({*worst, error, torque_error});
 }
 
-class BodyForce : public ::testing::TestWithParam<bool> {
+// Each kernel path the CPU has, against the double reference (scalar: the reference path itself).
+class BodyForce : public ::testing::TestWithParam<InstructionSet> {
  protected:
   void SetUp() override {
-    ObstaclePotential::allowAvx512(GetParam());
-    if (GetParam() && ObstaclePotential::bodyLanes() != 16) GTEST_SKIP() << "no AVX-512F on this CPU";
+    if (setInstructionSet(GetParam()) != GetParam()) {
+      GTEST_SKIP() << "no " << toString(GetParam()) << " on this CPU";
+    }
   }
-  void TearDown() override { ObstaclePotential::allowAvx512(true); }
+  void TearDown() override { setInstructionSet(InstructionSet::Avx512); }
 };
 
 // Near (down to the clamp, and inside), far (past the float32 range of exp(-C)) and at rest; 1 to 11
@@ -285,10 +288,24 @@ TEST(BodyForceEdges, SubnormalFlushScopeKeepsForcesAndRestoresTheMode) {
   EXPECT_GT(tiny * 0.5, 0.0);
 }
 
-INSTANTIATE_TEST_SUITE_P(Avx512, BodyForce, ::testing::Values(true, false),
-                         [](const ::testing::TestParamInfo<bool>& info) {
-                           return info.param ? std::string("Sixteen") : std::string("Eight");
+INSTANTIATE_TEST_SUITE_P(Paths, BodyForce,
+                         ::testing::Values(InstructionSet::Avx512, InstructionSet::Avx2, InstructionSet::Scalar),
+                         [](const ::testing::TestParamInfo<InstructionSet>& info) {
+                           return std::string(toString(info.param));
                          });
+
+TEST(InstructionSet, NamesRoundTripAndAskingForMoreThanTheCpuHasGivesWhatItHas) {
+  for (InstructionSet set : {InstructionSet::Scalar, InstructionSet::Avx2, InstructionSet::Avx512}) {
+    EXPECT_EQ(parseInstructionSet(toString(set)), set);
+  }
+  EXPECT_THROW(parseInstructionSet("sse"), std::invalid_argument);
+  const InstructionSet supported = supportedInstructionSet();
+  EXPECT_EQ(setInstructionSet(InstructionSet::Scalar), InstructionSet::Scalar);
+  EXPECT_FALSE(ObstaclePotential::vectorised());
+  EXPECT_EQ(ObstaclePotential::bodyLanes(), 0);
+  EXPECT_EQ(setInstructionSet(InstructionSet::Avx512), supported);
+  EXPECT_EQ(activeInstructionSet(), supported);
+}
 
 }  // namespace
 }  // namespace cmaplan

@@ -18,6 +18,7 @@
 #endif
 
 #include "cmaplan/errors.hpp"
+#include "cmaplan/instruction_set.hpp"
 
 namespace cmaplan {
 namespace {
@@ -120,10 +121,7 @@ __attribute__((target("avx2,fma"))) void pointCostsAvx2(const double* xi, const 
   }
 }
 
-bool haveAvx2() {
-  static const bool have = __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
-  return have;
-}
+bool haveAvx2() { return activeInstructionSet() >= InstructionSet::Avx2; }
 #endif
 
 void pointCosts(const double* xi, const Eigen::MatrixXd& ycol, int lo, int hi, double* out) {

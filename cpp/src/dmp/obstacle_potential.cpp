@@ -13,6 +13,7 @@
 #include <string>
 
 #include "cmaplan/errors.hpp"
+#include "cmaplan/instruction_set.hpp"
 
 namespace cmaplan {
 namespace {
@@ -530,7 +531,7 @@ struct Lanes {
     return _mm_cvtsd_f64(_mm_add_sd(h, _mm_unpackhi_pd(h, h)));
   }
 };
-#include "cmaplan/dmp/obstacle_pair_kernel.hpp"
+#include "dmp/obstacle_pair_kernel.hpp"
 }  // namespace avx2
 
 }  // namespace
@@ -568,7 +569,7 @@ struct Lanes {
   }
   static CMAPLAN_INLINE double sum(D s) { return _mm512_reduce_add_pd(s); }
 };
-#include "cmaplan/dmp/obstacle_pair_kernel.hpp"
+#include "dmp/obstacle_pair_kernel.hpp"
 }  // namespace avx512
 
 }  // namespace
@@ -576,21 +577,8 @@ struct Lanes {
 #pragma GCC pop_options
 
 namespace {
-bool cpuHasAvx2() {
-  static const bool has = [] {
-    __builtin_cpu_init();
-    return __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma");
-  }();
-  return has;
-}
-std::atomic<bool> avx512_allowed{true};
-bool cpuHasAvx512() {
-  static const bool has = [] {
-    __builtin_cpu_init();
-    return cpuHasAvx2() && __builtin_cpu_supports("avx512f");
-  }();
-  return has && avx512_allowed.load(std::memory_order_relaxed);
-}
+bool cpuHasAvx2() { return activeInstructionSet() >= InstructionSet::Avx2; }
+bool cpuHasAvx512() { return activeInstructionSet() == InstructionSet::Avx512; }
 }  // namespace
 #endif
 
@@ -607,14 +595,6 @@ int ObstaclePotential::bodyLanes() {
   return cpuHasAvx512() ? 16 : cpuHasAvx2() ? 8 : 0;
 #else
   return 0;
-#endif
-}
-
-void ObstaclePotential::allowAvx512(bool allowed) {
-#ifdef CMAPLAN_HAVE_AVX2_KERNEL
-  avx512_allowed.store(allowed, std::memory_order_relaxed);
-#else
-  (void)allowed;
 #endif
 }
 

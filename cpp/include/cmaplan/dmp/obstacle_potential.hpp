@@ -182,14 +182,12 @@ class ObstaclePotential {
   void rigidBodyForce(const Eigen::Vector3d& origin, const Eigen::Matrix3d& rotation, const Eigen::Vector3d& velocity,
                       const Eigen::Vector3d& omega, const RigidBodyPoints& points, Eigen::Vector3d& force,
                       Eigen::Vector3d* torque = nullptr) const;
-  /// Whether force() runs the four-lane AVX2 kernel (and bodyForce() a float32 one) on this CPU.
+  /// Whether force() runs the four-lane AVX2 kernel (and bodyForce() a float32 one): the active
+  /// instruction set (instruction_set.hpp) is AVX2 or wider.
   static bool vectorised();
-  /// Float32 lanes of bodyForce()'s pair kernel on this CPU: 16 with AVX-512F (unless disallowed by
-  /// allowAvx512()), 8 with AVX2, 0 without (force() point by point).
+  /// Float32 lanes of bodyForce()'s pair kernel under the active instruction set: 16 with AVX-512F,
+  /// 8 with AVX2, 0 scalar (force() point by point).
   static int bodyLanes();
-  /// Allows (the default) or forbids bodyForce()'s sixteen-lane AVX-512 kernel, process-wide: a way to
-  /// test and time the eight-lane AVX2 one on a CPU that has both.
-  static void allowAvx512(bool allowed);
 
   /// Four obstacles' hot-path data, one lane each (padding lanes can never be active).
   struct Lanes {

@@ -1,4 +1,4 @@
-// Internal to obstacle_potential.cpp, which includes it once per instruction set (no include guard),
+// Internal to obstacle_potential.cpp (the dispatch between the sets: instruction_set.hpp), which includes it once per instruction set (no include guard),
 // inside a namespace that defines `Lanes` (the vector types and the few intrinsics the kernel needs):
 // the float32 (point, obstacle) pair kernel of ObstaclePotential::bodyForce() and rigidBodyForce(). Also
 // needs PairField, BodyLanes, BodyConstants and RigidBodyInput, and the GCC vector extensions.
