@@ -6,7 +6,8 @@
 #   scripts/run.sh setup   install only
 #
 # Installs missing Debian packages (with sudo when not root), creates .venv in the repository and
-# installs cmaplan into it, building the C++ tests in build/release next to the module.
+# installs cmaplan into it, building the C++ tests in build/release next to the module. A second run
+# with the same sources and settings skips the installation (a fingerprint in .venv).
 set -euo pipefail
 
 repo="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -34,16 +35,38 @@ install_debian_packages() {
   DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq --no-install-recommends "${missing[@]}"
 }
 
+pip_args=(-Cbuild-dir=build/release -Ccmake.define.CMAPLAN_BUILD_TESTS=ON ".[test]")
+stamp_file=.venv/cmaplan-install.stamp
+
+# A fingerprint of everything the installation is built from: the sources the package and the C++
+# tests compile, the build settings and the Python that runs them. Equal fingerprints: nothing to do.
+source_stamp() {
+  {
+    .venv/bin/python -c 'import sys; print(sys.version)'
+    echo "${pip_args[*]}"
+    find CMakeLists.txt pyproject.toml cmake cpp python urdf tests/cpp bench/cpp scripts/run.sh -type f \
+      ! -path '*/__pycache__/*' ! -name '*.pyc' ! -name '_core*.so' -print0 2>/dev/null | sort -z | xargs -0 sha256sum
+  } | sha256sum | cut -d' ' -f1
+}
+
 install_python_package() {
   local python="${PYTHON:-python3}"
   if [ ! -x .venv/bin/python ]; then
     echo "==> creating .venv"
     "$python" -m venv .venv
   fi
+  local stamp
+  stamp="$(source_stamp)"
+  if [ -f "$stamp_file" ] && [ "$(cat "$stamp_file")" = "$stamp" ] && [ -x .venv/bin/cmaplan ] \
+    && [ -f build/release/CTestTestfile.cmake ]; then
+    echo "==> cmaplan in .venv is up to date (sources and settings unchanged since it was installed)"
+    return 0
+  fi
   echo "==> installing cmaplan into .venv"
+  rm -f "$stamp_file"
   .venv/bin/python -m pip install -q --upgrade pip
-  .venv/bin/python -m pip install -q \
-    -Cbuild-dir=build/release -Ccmake.define.CMAPLAN_BUILD_TESTS=ON ".[test]"
+  .venv/bin/python -m pip install -q "${pip_args[@]}"
+  echo "$stamp" > "$stamp_file"
 }
 
 install_debian_packages
