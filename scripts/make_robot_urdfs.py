@@ -70,6 +70,10 @@ ROBOTS = [
         "licence_file": "LICENSE.kuka_iiwa.txt",
         # The iiwa folder has no licence file: its URDF carries the licence in its header comment.
         "licence_source": None,
+        # pybullet_data's iiwa ends at its flange: a parallel gripper from primitives goes on it.
+        # Mounted at 45 degrees about its closing axis: a side grasp low on the table keeps the wrist
+        # (16 cm across) above the grasp instead of on the table.
+        "gripper": {"parent": "lbr_iiwa_link_7", "flange": 0.05, "prefix": "iiwa", "mount_pitch": -0.7853981633974483},
     },
 ]
 
@@ -882,6 +886,74 @@ def write_licence(robot_cfg, source, out_dir):
     return text
 
 
+# A parallel gripper for an arm that ends at a flange [m]: a round adapter and a palm, and two fingers
+# on prismatic joints that open along the palm's y axis (each by its joint value from the centre, as the
+# Panda's do). The tool centre point between the fingertips lies GRIPPER_TCP above the flange face.
+GRIPPER_ADAPTER = (0.04, 0.02)  # radius, length
+GRIPPER_PALM = (0.05, 0.16, 0.04)  # x, y (the closing axis), z
+GRIPPER_FINGER = (0.02, 0.012, 0.06)  # x, y (thickness), z (length)
+GRIPPER_OPENING = 0.06  # [m] each finger's stroke from the centre
+GRIPPER_TCP = 0.105  # [m] from the flange face: 4.5 cm up the fingers, as on the Panda's hand
+
+
+def _box_or_cylinder(parent, tag, name, xyz, geometry, material=None):
+    elem = ET.SubElement(parent, tag, name=name)
+    ET.SubElement(elem, "origin", xyz=" ".join(f"{v:g}" for v in xyz), rpy="0 0 0")
+    shape = ET.SubElement(elem, "geometry")
+    kind, attributes = geometry
+    ET.SubElement(shape, kind, **attributes)
+    if material:
+        ET.SubElement(elem, "material", name=material)
+
+
+def _gripper_link(robot, name, mass, shapes):
+    link = ET.SubElement(robot, "link", name=name)
+    inertial = ET.SubElement(link, "inertial")
+    ET.SubElement(inertial, "origin", xyz="0 0 0.02", rpy="0 0 0")
+    ET.SubElement(inertial, "mass", value=f"{mass:g}")
+    i = f"{mass * 1e-3:g}"
+    ET.SubElement(inertial, "inertia", ixx=i, ixy="0", ixz="0", iyy=i, iyz="0", izz=i)
+    for tag in ("visual", "collision"):
+        for shape_name, xyz, geometry in shapes:
+            _box_or_cylinder(link, tag, shape_name, xyz, geometry, "Grey" if tag == "visual" else None)
+
+
+def add_parallel_gripper(robot, parent, flange, prefix, mount_pitch=0.0):
+    """Append the gripper (links `<prefix>_gripper`, `<prefix>_leftfinger`, `<prefix>_rightfinger`, joints
+    `<prefix>_gripper_joint` fixed and `<prefix>_finger_joint1/2` prismatic) on `parent`'s flange, `flange`
+    along its z axis, turned by `mount_pitch` about the flange's y axis (the closing axis) [rad]."""
+    r, length = GRIPPER_ADAPTER
+    px, py, pz = GRIPPER_PALM
+    fx, fy, fz = GRIPPER_FINGER
+    palm_top = length + pz
+    joint = ET.SubElement(robot, "joint", name=f"{prefix}_gripper_joint", type="fixed")
+    ET.SubElement(joint, "parent", link=parent)
+    ET.SubElement(joint, "child", link=f"{prefix}_gripper")
+    ET.SubElement(joint, "origin", xyz=f"0 0 {flange:g}", rpy=f"0 {mount_pitch:.10g} 0")
+    _gripper_link(
+        robot,
+        f"{prefix}_gripper",
+        0.5,
+        [
+            ("adapter", (0, 0, length / 2), ("cylinder", {"radius": f"{r:g}", "length": f"{length:g}"})),
+            ("palm", (0, 0, length + pz / 2), ("box", {"size": f"{px:g} {py:g} {pz:g}"})),
+        ],
+    )
+    for index, (side, sign) in enumerate((("left", 1), ("right", -1)), start=1):
+        joint = ET.SubElement(robot, "joint", name=f"{prefix}_finger_joint{index}", type="prismatic")
+        ET.SubElement(joint, "parent", link=f"{prefix}_gripper")
+        ET.SubElement(joint, "child", link=f"{prefix}_{side}finger")
+        ET.SubElement(joint, "origin", xyz=f"0 0 {palm_top:g}", rpy="0 0 0")
+        ET.SubElement(joint, "axis", xyz=f"0 {sign} 0")
+        ET.SubElement(joint, "limit", effort="40", lower="0.0", upper=f"{GRIPPER_OPENING:g}", velocity="0.2")
+        _gripper_link(
+            robot,
+            f"{prefix}_{side}finger",
+            0.05,
+            [("finger", (0, sign * fy / 2, fz / 2), ("box", {"size": f"{fx:g} {fy:g} {fz:g}"}))],
+        )
+
+
 def make_robot(robot_cfg, out_dir):
     """Write one robot's URDF and licence file into out_dir; return [(link name, pieces, primitives, triangles)]."""
     source = Path(pybullet_data.getDataPath()) / robot_cfg["source"]
@@ -905,6 +977,8 @@ def make_robot(robot_cfg, out_dir):
         replace_geometry(link, prims)
         summary.append((link.get("name"), pieces, prims, tris))
     set_top_level_materials(robot, colours)
+    if "gripper" in robot_cfg:
+        add_parallel_gripper(robot, **robot_cfg["gripper"])
 
     out_dir.mkdir(parents=True, exist_ok=True)
     licence_text = write_licence(robot_cfg, source, out_dir)

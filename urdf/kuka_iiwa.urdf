@@ -599,4 +599,96 @@
       </geometry>
     </collision>
   </link>
+  <joint name="iiwa_gripper_joint" type="fixed">
+    <parent link="lbr_iiwa_link_7" />
+    <child link="iiwa_gripper" />
+    <origin xyz="0 0 0.05" rpy="0 -0.7853981634 0" />
+  </joint>
+  <link name="iiwa_gripper">
+    <inertial>
+      <origin xyz="0 0 0.02" rpy="0 0 0" />
+      <mass value="0.5" />
+      <inertia ixx="0.0005" ixy="0" ixz="0" iyy="0.0005" iyz="0" izz="0.0005" />
+    </inertial>
+    <visual name="adapter">
+      <origin xyz="0 0 0.01" rpy="0 0 0" />
+      <geometry>
+        <cylinder radius="0.04" length="0.02" />
+      </geometry>
+      <material name="Grey" />
+    </visual>
+    <visual name="palm">
+      <origin xyz="0 0 0.04" rpy="0 0 0" />
+      <geometry>
+        <box size="0.05 0.16 0.04" />
+      </geometry>
+      <material name="Grey" />
+    </visual>
+    <collision name="adapter">
+      <origin xyz="0 0 0.01" rpy="0 0 0" />
+      <geometry>
+        <cylinder radius="0.04" length="0.02" />
+      </geometry>
+    </collision>
+    <collision name="palm">
+      <origin xyz="0 0 0.04" rpy="0 0 0" />
+      <geometry>
+        <box size="0.05 0.16 0.04" />
+      </geometry>
+    </collision>
+  </link>
+  <joint name="iiwa_finger_joint1" type="prismatic">
+    <parent link="iiwa_gripper" />
+    <child link="iiwa_leftfinger" />
+    <origin xyz="0 0 0.06" rpy="0 0 0" />
+    <axis xyz="0 1 0" />
+    <limit effort="40" lower="0.0" upper="0.06" velocity="0.2" />
+  </joint>
+  <link name="iiwa_leftfinger">
+    <inertial>
+      <origin xyz="0 0 0.02" rpy="0 0 0" />
+      <mass value="0.05" />
+      <inertia ixx="5e-05" ixy="0" ixz="0" iyy="5e-05" iyz="0" izz="5e-05" />
+    </inertial>
+    <visual name="finger">
+      <origin xyz="0 0.006 0.03" rpy="0 0 0" />
+      <geometry>
+        <box size="0.02 0.012 0.06" />
+      </geometry>
+      <material name="Grey" />
+    </visual>
+    <collision name="finger">
+      <origin xyz="0 0.006 0.03" rpy="0 0 0" />
+      <geometry>
+        <box size="0.02 0.012 0.06" />
+      </geometry>
+    </collision>
+  </link>
+  <joint name="iiwa_finger_joint2" type="prismatic">
+    <parent link="iiwa_gripper" />
+    <child link="iiwa_rightfinger" />
+    <origin xyz="0 0 0.06" rpy="0 0 0" />
+    <axis xyz="0 -1 0" />
+    <limit effort="40" lower="0.0" upper="0.06" velocity="0.2" />
+  </joint>
+  <link name="iiwa_rightfinger">
+    <inertial>
+      <origin xyz="0 0 0.02" rpy="0 0 0" />
+      <mass value="0.05" />
+      <inertia ixx="5e-05" ixy="0" ixz="0" iyy="5e-05" iyz="0" izz="5e-05" />
+    </inertial>
+    <visual name="finger">
+      <origin xyz="0 -0.006 0.03" rpy="0 0 0" />
+      <geometry>
+        <box size="0.02 0.012 0.06" />
+      </geometry>
+      <material name="Grey" />
+    </visual>
+    <collision name="finger">
+      <origin xyz="0 -0.006 0.03" rpy="0 0 0" />
+      <geometry>
+        <box size="0.02 0.012 0.06" />
+      </geometry>
+    </collision>
+  </link>
 </robot>

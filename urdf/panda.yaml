@@ -9,3 +9,6 @@ home: [0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785]
 hand_links: [panda_hand, panda_leftfinger, panda_rightfinger]
 # Prismatic joints closed on a held tool, each by half the tool's grip width.
 finger_joints: [panda_finger_joint1, panda_finger_joint2]
+# The tool centre point between the fingertips, in the panda_hand frame: z the approach axis, the
+# fingers closing along y.
+grasp_frame: {xyz: [0.0, 0.0, 0.1034], rpy: [0.0, 0.0, 0.0]}

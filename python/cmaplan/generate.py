@@ -826,7 +826,9 @@ def tool_width(task) -> float:
 def grasp_direction(task, tool_yaw: float) -> float | None:
     """The direction in the table plane from the tool's axis to the hand holding it at the tool's start
     yaw [rad], the side the grasp comes from; None for a hand straight above the axis."""
-    hand = np.linalg.inv(task.tool.grasp.matrix())[:3, 3]  # the hand's origin in the tool's body frame
+    # The grasp frame in the tool's body frame, and a hand's depth behind it along the approach axis.
+    grasp_frame = np.linalg.inv(task.tool.grasp.matrix())
+    hand = grasp_frame[:3, 3] - 0.1 * grasp_frame[:3, 2]
     if math.hypot(hand[0], hand[1]) < 1e-6:
         return None
     return tool_yaw + math.atan2(hand[1], hand[0])

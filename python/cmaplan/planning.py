@@ -22,7 +22,7 @@ from . import _core
 from .demonstrations import check_demonstration
 from .grasp import Grasp, select_grasp
 from .limits import MAX_PLAN_BYTES, MAX_PLAN_SECONDS, MAX_SEED, check_seed, check_time_limit
-from .robot import robot_description
+from .robot import robot_description, tool_in_tip_frame
 from .scene import Placement, Pose, Scene, _to_document
 from .task import TaskDefinition
 from .world import TOOL, collision_world
@@ -146,7 +146,7 @@ def build_problem(
     demo = approach_frame(demonstration or task.load_demonstration())
     tool_from_body = task.tool_from_body()
     arm = scene.base_robot_model().with_base_pose(scene.robot.base_pose.matrix())
-    robot = arm.with_tool(task.tool.grasp.matrix() @ np.linalg.inv(tool_from_body))
+    robot = arm.with_tool(tool_in_tip_frame(scene, task) @ np.linalg.inv(tool_from_body))
     world = collision_world(scene, robot, tool_from_body, task)
     obstacles = [
         ("box", np.asarray(o.size), o.pose.matrix())

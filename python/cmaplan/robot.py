@@ -9,9 +9,13 @@ beside ``urdf/panda.urdf``)::
     home: [0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785]   # a natural posture; grasp IK starts here
     hand_links: [panda_hand, panda_leftfinger, panda_rightfinger]  # links that touch a held tool
     finger_joints: [panda_finger_joint1, panda_finger_joint2]      # prismatic joints closed on it
+    grasp_frame: {xyz: [0.0, 0.0, 0.1034], rpy: [0.0, 0.0, 0.0]}   # the tool centre point on the tip link
 
+Task files (version 2) give their grasps in the grasp frame, so that one task suits every robot whose
+description places that frame; a version 1 task file's grasp is in the tip link's frame.
 Every key but ``version`` is optional. A robot without a description file gets the chain the scene
-names, the middle of its joint limits as home, its tip link as its hand and no fingers. The format is
+names, the middle of its joint limits as home, its tip link as its hand, no fingers and the tip link's
+frame as its grasp frame. The format is
 strict in the manner of scene files: unknown keys and wrong types are errors naming the file.
 """
 
@@ -26,11 +30,13 @@ import numpy as np
 
 from . import _core
 from .scene import (
+    Pose,
     Scene,
     SceneError,
     _cached_reader,
     _check_top_level,
     _field,
+    _Nested,
     _Schema,
     _Spec,
     _Text,
@@ -40,7 +46,7 @@ from .scene import (
 
 ROBOT_VERSION = 1
 
-__all__ = ["RobotDescription", "load_robot_description", "robot_description"]
+__all__ = ["RobotDescription", "load_robot_description", "robot_description", "tool_in_tip_frame"]
 
 
 class _RobotVersion(_Spec):
@@ -76,6 +82,12 @@ class RobotDescription(_Schema):
     home: tuple[float, ...] | None = _field(_Vector(None, unit=" [rad]"), None, "a natural posture")
     hand_links: tuple[str, ...] = _field(_Names(), (), "links that touch a held tool")
     finger_joints: tuple[str, ...] = _field(_Names(), (), "prismatic joints closed on a held tool")
+    grasp_frame: Pose = _field(
+        _Nested(Pose),
+        Pose(xyz=(0.0, 0.0, 0.0), rpy=(0.0, 0.0, 0.0)),
+        "the tool centre point between the fingers in the tip link's frame: z the approach axis (out of"
+        " the hand), y the closing axis (the fingers move along it)",
+    )
 
     def home_configuration(self, robot: _core.RobotModel) -> np.ndarray:
         """``home`` for ``robot`` (checked against its joints), or the middle of its joint limits."""
@@ -131,3 +143,9 @@ def robot_description(scene: Scene) -> RobotDescription:
     if not path.is_file():
         return RobotDescription(version=ROBOT_VERSION)
     return load_robot_description(path)  # its errors name the description file
+
+
+def tool_in_tip_frame(scene: Scene, task: Any) -> np.ndarray:
+    """The tool's body frame in the scene's robot's tip link frame (4, 4): the task's grasp placed in the
+    robot's grasp frame (a version 1 task's grasp is in the tip link frame already)."""
+    return task.grasp_in_tip_frame(robot_description(scene).grasp_frame.matrix())

@@ -631,10 +631,12 @@ class Scene(_Schema):
 
     def robot_model(self) -> _core.RobotModel:
         """The arm placed at ``robot.base_pose`` holding the tool: its tool frame is the tool's body frame."""
+        from .robot import tool_in_tip_frame
+
         return (
             self.base_robot_model()
             .with_base_pose(self.robot.base_pose.matrix())
-            .with_tool(self.task_definition().tool.grasp.matrix())
+            .with_tool(tool_in_tip_frame(self, self.task_definition()))
         )
 
     def obstacle(self, name: str) -> Obstacle:

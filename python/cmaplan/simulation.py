@@ -36,6 +36,7 @@ from .limits import (
     SIMULATION_TIME_STEP_RANGE,
     real_array,
 )
+from .robot import robot_description, tool_in_tip_frame
 from .scene import Scene
 from .task import MAX_PRIMITIVES
 
@@ -275,6 +276,7 @@ class ActionSimulation:
         """``task`` (a :class:`~cmaplan.task.TaskDefinition`) replaces the scene's task when given."""
         self.scene = scene
         self.task = task or scene.task_definition()
+        self.tool_in_tip = tool_in_tip_frame(scene, self.task)  # the tool's body frame on the tip link
         self.settings = settings or SimulationSettings()
         self.settings.check()
         self.p = _pybullet()
@@ -424,13 +426,18 @@ class ActionSimulation:
         self.bodies["robot"] = robot
         joints = {}
         links = {p.getBodyInfo(robot, physicsClientId=c)[0].decode(): -1}
-        self._fingers: list[tuple[int, float]] = []
+        upper_limits = {}
         for j in range(p.getNumJoints(robot, physicsClientId=c)):
             info = p.getJointInfo(robot, j, physicsClientId=c)
             joints[info[1].decode()] = (j, info[10])  # index, effort limit
+            upper_limits[info[1].decode()] = info[11]
             links[info[12].decode()] = j
-            if info[2] == p.JOINT_PRISMATIC and "finger" in info[1].decode():
-                self._fingers.append((j, info[11]))
+        # The fingers the robot's description names, closed on the tool.
+        fingers = robot_description(self.scene).finger_joints
+        absent = [name for name in fingers if name not in joints]
+        if absent:
+            raise ValueError(f"the simulated robot {urdf} has no finger joints named {', '.join(absent)}")
+        self._fingers: list[tuple[int, float]] = [(joints[n][0], upper_limits[n]) for n in fingers]
         names = self._model.joint_names
         missing = [n for n in names if n not in joints]
         if missing:
@@ -481,8 +488,7 @@ class ActionSimulation:
         """Put the arm at q and fix the tool in the hand at the task's grasp transform."""
         p, c = self.p, self.client
         self.set_configuration(q)
-        grasp = self.task.tool.grasp.matrix()
-        position, quaternion = _pose(self.hand_pose() @ grasp)
+        position, quaternion = _pose(self.hand_pose() @ self.tool_in_tip)
         tool = self.bodies["tool"]
         p.resetBasePositionAndOrientation(tool, position, quaternion, physicsClientId=c)
         robot = self.bodies["robot"]
@@ -491,7 +497,7 @@ class ActionSimulation:
         # Constraint frames are relative to the links' centres of mass.
         info = p.getDynamicsInfo(robot, self.tip_index, physicsClientId=c)
         inertial = _matrix(info[3], info[4], p)
-        parent_position, parent_quaternion = _pose(np.linalg.inv(inertial) @ grasp)
+        parent_position, parent_quaternion = _pose(np.linalg.inv(inertial) @ self.tool_in_tip)
         self.constraint = p.createConstraint(
             robot,
             self.tip_index,
@@ -754,7 +760,7 @@ class ActionSimulation:
             )
 
     def _tool_dropped(self) -> bool:
-        held = self.hand_pose() @ self.task.tool.grasp.matrix()
+        held = self.hand_pose() @ self.tool_in_tip
         return bool(np.linalg.norm(held[:3, 3] - self.body_pose("tool")[:3, 3]) > 0.02)
 
     def tool_height(self) -> float:

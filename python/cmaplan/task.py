@@ -55,7 +55,10 @@ from .scene import (
     _yaml_document,
 )
 
-TASK_VERSION = 1
+TASK_VERSION = 2
+#: The versions this reader reads: version 1 gives the grasp in the robot's tip link frame, version 2 in
+#: its grasp frame (the tool centre point between the fingers, from the robot's description).
+TASK_VERSIONS = (1, 2)
 _IDENTITY = Pose.identity()
 _NON_NEGATIVE = _Number(0.0)
 _MASS = _Number(0.0, exclusive=True, maximum=MAX_MASS)
@@ -86,8 +89,9 @@ class _TaskVersion(_Spec):
     def parse(self, value: Any) -> int:
         if isinstance(value, bool) or not isinstance(value, int):
             raise SceneError(f"expected the integer {TASK_VERSION}, got {_kind(value)}")
-        if value != TASK_VERSION:
-            raise SceneError(f"unsupported task version {value} (this reader reads version {TASK_VERSION})")
+        if value not in TASK_VERSIONS:
+            readable = " and ".join(str(v) for v in TASK_VERSIONS)
+            raise SceneError(f"unsupported task version {value} (this reader reads versions {readable})")
         return value
 
 
@@ -279,7 +283,11 @@ class Tool(_Schema):
         _Nested(Shape), None, "shapes only: the box in which content counts as held (a vessel: its interior)"
     )
     frame: Pose = _field(_Nested(Pose), _IDENTITY, "the demonstration's tool frame in the body frame")
-    grasp: Pose = _field(_Nested(Pose), doc="the body frame in the robot's hand (tip link) frame")
+    grasp: Pose = _field(
+        _Nested(Pose),
+        doc="the body frame in the robot's grasp frame: the tool centre point between the fingers, z the"
+        " approach axis, y the closing axis (version 1 task files: in the tip link's frame)",
+    )
     mass: float = _field(_MASS, doc="[kg]")
     start_height: float = _field(
         _Number(0.0, maximum=MAX_START_HEIGHT),
@@ -629,6 +637,12 @@ class TaskDefinition(_Schema):
             return in_target
         low = self.success.min_height is not None and tool_height < self.success.min_height
         return 0 if low else in_tool
+
+    def grasp_in_tip_frame(self, grasp_frame: np.ndarray) -> np.ndarray:
+        """The tool's body frame in the robot's tip link frame (4, 4), for a robot whose description
+        places its grasp frame at ``grasp_frame`` on the tip link."""
+        grasp = self.tool.grasp.matrix()
+        return grasp if self.version == 1 else np.asarray(grasp_frame) @ grasp
 
     def demonstration_path(self) -> str:
         from .demonstrations import SHIPPED, demonstration_path

@@ -34,6 +34,21 @@ ROBOTS = {
     "kuka_iiwa": (URDF_DIR / "kuka_iiwa.urdf", DATA_DIR / "kuka_iiwa" / "model.urdf"),
 }
 
+# Links and joints the generator adds to a source that ends at a flange (its parallel gripper), by the
+# prefix of their names.
+ADDED = {"panda": None, "kuka_iiwa": "iiwa_"}
+
+
+def source_part(robot_name, root):
+    """The shipped robot's XML without what the generator added to the source."""
+    prefix = ADDED[robot_name]
+    if prefix is not None:
+        for child in list(root):
+            if child.tag in ("link", "joint") and child.get("name", "").startswith(prefix):
+                root.remove(child)
+    return root
+
+
 # The generator leaves 5 mm between the mesh and the primitives. The check below measures a point's
 # depth in its deepest single primitive, a lower bound of its depth in the union that reads a few
 # tenths of a millimetre low where a cylinder meets its end sphere; written numbers are rounded to
@@ -276,7 +291,8 @@ def test_loads_with_the_sources_joints_and_links(client, robot):
         old, physicsClientId=client
     )
     count = pybullet.getNumJoints(old, physicsClientId=client)
-    assert pybullet.getNumJoints(new, physicsClientId=client) == count
+    added = 3 if ADDED[robot] else 0  # a gripper: its mount and two fingers, after the source's joints
+    assert pybullet.getNumJoints(new, physicsClientId=client) == count + added
     for j in range(count):
         a = pybullet.getJointInfo(new, j, physicsClientId=client)
         b = pybullet.getJointInfo(old, j, physicsClientId=client)
@@ -286,7 +302,7 @@ def test_loads_with_the_sources_joints_and_links(client, robot):
         # axis, and frame in the parent link
         for k in (13, 14, 15):
             np.testing.assert_allclose(a[k], b[k], atol=1e-12, err_msg=f"{robot} joint {b[1]} field {k}")
-    for j in range(-1, count):
+    for j in range(-1, count):  # the source's links; the gripper's follow
         mass_new = pybullet.getDynamicsInfo(new, j, physicsClientId=client)[0]
         assert mass_new == pybullet.getDynamicsInfo(old, j, physicsClientId=client)[0]
 
@@ -339,7 +355,34 @@ def without_geometry(robot):
 def test_everything_but_geometry_is_the_source_verbatim(robot):
     """Apart from materials, visuals and collisions, the XML is the source's element for element."""
     shipped, source = ROBOTS[robot]
-    assert without_geometry(ET.parse(shipped).getroot()) == without_geometry(ET.parse(source).getroot())
+    shipped_root = source_part(robot, ET.parse(shipped).getroot())
+    assert without_geometry(shipped_root) == without_geometry(ET.parse(source).getroot())
+
+
+def test_the_iiwa_gripper_closes_about_its_grasp_frame(client):
+    """The fingers open along the grasp frame's y axis, symmetrically about it, with the fingertips
+    just beyond the grasp frame's origin along its z axis (as the robot description says)."""
+    from cmaplan.robot import load_robot_description
+
+    shipped, _ = ROBOTS["kuka_iiwa"]
+    body = load(client, shipped)
+    joints = {pybullet.getJointInfo(body, j, physicsClientId=client)[1].decode(): j for j in range(10)}
+    description = load_robot_description(URDF_DIR / "kuka_iiwa.yaml")
+    assert description.finger_joints == ("iiwa_finger_joint1", "iiwa_finger_joint2")
+    flange = pybullet.getLinkState(body, joints["lbr_iiwa_joint_7"], computeForwardKinematics=True)
+    world_from_flange = np.eye(4)
+    world_from_flange[:3, :3] = np.reshape(pybullet.getMatrixFromQuaternion(flange[5]), (3, 3))
+    world_from_flange[:3, 3] = flange[4]
+    grasp = world_from_flange @ description.grasp_frame.matrix()
+    opening = 0.035
+    for name in description.finger_joints:
+        pybullet.resetJointState(body, joints[name], opening, physicsClientId=client)
+    for name, side in zip(description.finger_joints, (1, -1)):
+        finger = pybullet.getLinkState(body, joints[name], computeForwardKinematics=True)
+        local = np.linalg.inv(grasp) @ np.array([*finger[4], 1.0])  # the finger joint's frame origin
+        assert local[1] == pytest.approx(side * opening, abs=1e-6)  # across the closing axis
+        assert local[0] == pytest.approx(0.0, abs=1e-6)
+        assert -0.05 < local[2] < 0.0  # the fingers start behind the grasp point and reach past it
 
 
 # ----------------------------------------------------------------------------------------------

@@ -81,7 +81,10 @@ BAD = {
         lambda d: d["tool"].update(spin=[0.2, 1.0]),
         r"tool.spin: expected -pi <= low <= 0 <= high <= pi, got \[0.2, 1.0\]",
     ),
-    "bad version": (lambda d: d.update(version=2), r"version: unsupported task version 2"),
+    "bad version": (
+        lambda d: d.update(version=3),
+        r"version: unsupported task version 3 \(this reader reads versions 1 and 2\)",
+    ),
     "vessel and shapes": (
         lambda d: d["tool"].update(shapes=[{"type": "box", "size": [0.1, 0.1, 0.1]}]),
         r"tool: expected exactly one of 'vessel', 'shapes', got both",
@@ -270,3 +273,21 @@ def test_a_static_demonstration_names_the_task_and_the_file(tmp_path):
     scene = cmaplan.load_scene(cmaplan.scene_path("pour_default"))
     with pytest.raises(ValueError, match="the demonstration: expected a tool that moves"):
         build_problem(scene, demonstration=still)
+
+
+def test_version_1_grasps_are_in_the_tip_link_frame_and_version_2_in_the_grasp_frame(tmp_path):
+    from cmaplan.robot import tool_in_tip_frame
+
+    scene = cmaplan.load_scene(cmaplan.scene_path("pour_default"))
+    task = scene.task_definition()
+    assert task.version == 2
+    on_tip = tool_in_tip_frame(scene, task)
+    # The Panda's grasp frame is 10.34 cm along panda_hand's z: the same cup in a version 1 file.
+    text = Path(cmaplan.task_path("pour")).read_text()
+    old = text.replace("\nversion: 2\n", "\nversion: 1\n").replace(
+        "[0.07, 0.0, 0.0016]", "[0.07, 0.0, 0.105]"
+    )
+    (tmp_path / "pour_v1.yaml").write_text(old)
+    v1 = cmaplan.load_task(tmp_path / "pour_v1.yaml")
+    assert v1.version == 1
+    np.testing.assert_allclose(tool_in_tip_frame(scene, v1), on_tip, atol=1e-12)

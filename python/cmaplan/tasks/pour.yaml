@@ -1,9 +1,9 @@
-# cmaplan task, format version 1: SI units (metres, kilograms), radians.
+# cmaplan task, format version 2: SI units (metres, kilograms), radians.
 #
 # Pouring 50 steel beads from a cup into a bowl (Sobti et al., IROS 2021, section V-A). The
 # demonstration is recorded in the bowl's frame (origin at the centre of its base, z up) with the
 # tool frame at the centre of the cup's opening (see cmaplan/data/README.md).
-version: 1
+version: 2
 name: pour
 demonstration: pour
 
@@ -11,9 +11,10 @@ tool:
   name: cup
   vessel: {radius: 0.035, height: 0.10, wall: 0.004}   # body frame: centre of the base, z out of the mouth
   frame: {xyz: [0.0, 0.0, 0.10], rpy: [0.0, 0.0, 0.0]}  # the demonstration's tool frame: the rim centre
-  # The cup in the panda_hand frame: a side grasp with the hand horizontal, fingers closing across the
-  # cup 0.07 m above its base (the hand's x axis points down the cup's axis).
-  grasp: {xyz: [0.07, 0.0, 0.105], rpy: [0.0, -1.5707963267948966, 0.0]}
+  # The cup in the robot's grasp frame (the tool centre point between the fingertips, z the approach
+  # axis, y the closing axis): a side grasp with the hand horizontal, the fingers closing across the
+  # cup 0.07 m above its base (the frame's x axis points down the cup's axis).
+  grasp: {xyz: [0.07, 0.0, 0.0016], rpy: [0.0, -1.5707963267948966, 0.0]}
   mass: 0.15
   spin: [-3.141592653589793, 3.141592653589793]          # symmetric about its axis: grasped from any side
   start_height: 0.0                                      # standing on the table

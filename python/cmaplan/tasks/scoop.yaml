@@ -1,9 +1,9 @@
-# cmaplan task, format version 1: SI units (metres, kilograms), radians.
+# cmaplan task, format version 2: SI units (metres, kilograms), radians.
 #
 # Scooping dried beans from a plate (Sobti et al., IROS 2021, section V-B). The demonstration is
 # recorded in the plate's frame (origin at the centre of its base on the table top, z up, x the drag
 # direction) with the tool frame at the centre of the scoop's floor (see cmaplan/data/README.md).
-version: 1
+version: 2
 name: scoop
 demonstration: scoop
 # Heights matter above the plate, not relative to where the scoop starts: the forcing term turns about
@@ -24,9 +24,10 @@ tool:
     - {type: box, size: [0.119324, 0.016, 0.006], pose: {xyz: [-0.089415, 0.0, 0.0525], rpy: [0.0, 0.6108652381980153, 0.0]}}
     - {type: box, size: [0.070, 0.020, 0.010], pose: {xyz: [-0.17083, 0.0, 0.085], rpy: [0.0, 0.0, 0.0]}}
   holds: {type: box, size: [0.0816, 0.056, 0.031], pose: {xyz: [0.0008, 0.0, 0.0155], rpy: [0.0, 0.0, 0.0]}}
-  # The scoop in the panda_hand frame: the hand above the grip, its approach axis down, the fingers
-  # closing across the grip 0.10 m along it.
-  grasp: {xyz: [-0.17083, 0.0, 0.185], rpy: [0.0, 3.141592653589793, 0.0]}
+  # The scoop in the robot's grasp frame (the tool centre point between the fingertips, z the
+  # approach axis, y the closing axis): the hand above the grip, its approach axis down, the fingers
+  # closing across the grip.
+  grasp: {xyz: [-0.17083, 0.0, 0.0816], rpy: [0.0, 3.141592653589793, 0.0]}
   grip: 0.020
   spin: [-0.35, 0.35]                                    # the scene's heading, give or take 20 degrees
   mass: 0.12
