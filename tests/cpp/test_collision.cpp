@@ -447,6 +447,78 @@ TEST(CollisionPanda, CopiesAreIndependent) {
   EXPECT_TRUE(world.obstacles().empty());
 }
 
+// --- large scenes ---------------------------------------------------------------------------
+
+TEST(CollisionScale, ObstacleCountIsBoundedAndAFullWorldStillAnswers) {
+  // Building a full world must take one pass over its obstacles: compiling the checks on every
+  // addition made this loop take hours.
+  CollisionWorld world(RobotModel::builtin("panda"), CollisionSettings{.self_collision_samples = 0});
+  for (int i = 0; i < kMaxObstacles; ++i) {
+    // A row of small spheres far behind the robot, and a ball on its hand.
+    const Pose where = i == 0 ? world.robot().linkPose(kHome, "panda_hand") : at(-5.0 - 0.01 * i, 0, 0);
+    world.addObstacle({"o" + std::to_string(i), sphere(i == 0 ? 0.05 : 0.004), where});
+  }
+  EXPECT_EQ(world.obstacles().size(), static_cast<size_t>(kMaxObstacles));
+  expectInvalidArgument([&] { world.addObstacle({"one_more", sphere(0.004), at(-2, 0, 0)}); },
+                        "expected at most 100000 obstacles");
+  EXPECT_FALSE(world.isValid(kHome));
+  const auto contacts = world.contacts(kHome);
+  ASSERT_FALSE(contacts.empty());
+  for (const Contact& c : contacts) EXPECT_EQ(c.second, "o0");
+  world.removeObstacle("o0");
+  EXPECT_TRUE(world.isValid(kHome));
+  world.addObstacle({"one_more", sphere(0.004), at(-2, 0, 0)});  // room again
+}
+
+TEST(CollisionScale, ChangesAfterAQueryAreSeenByTheNextQuery) {
+  CollisionWorld world = twoLinkWorld();
+  const Eigen::VectorXd q = vec({0, 0});
+  EXPECT_TRUE(world.isValid(q));
+  world.addObstacle({"ball", sphere(0.02), at(0.7, 0, 0.1)});  // on the forearm
+  EXPECT_FALSE(world.isValid(q));
+  world.allowCollision("fore", "ball");
+  EXPECT_TRUE(world.isValid(q));
+  world.disallowCollision("fore", "ball");
+  EXPECT_FALSE(world.isValid(q));
+  const CollisionWorld copy = world;  // copied before its first query after the change
+  world.removeObstacle("ball");
+  EXPECT_TRUE(world.isValid(q));
+  EXPECT_FALSE(copy.isValid(q));
+  world.addObstacle({"far", sphere(0.02), at(3, 0, 0)});
+  world.addObstacle({"farther", sphere(0.02), at(4, 0, 0)});
+  world.allowCollision("far", "farther");  // two obstacles: recorded, never tested
+  EXPECT_TRUE(world.isCollisionAllowed("far", "farther"));
+  EXPECT_FALSE(world.isCollisionAllowed("fore", "far"));
+  EXPECT_TRUE(world.isValid(q));
+}
+
+TEST(CollisionScale, ConcurrentFirstQueriesAfterAChangeAgree) {
+  CollisionWorld world(RobotModel::builtin("panda"));
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  const Eigen::VectorXd lo = world.robot().lowerLimits(), hi = world.robot().upperLimits();
+  std::vector<Eigen::VectorXd> qs(300, Eigen::VectorXd(7));
+  for (auto& q : qs) {
+    for (int j = 0; j < 7; ++j) q[j] = lo[j] + (hi[j] - lo[j]) * unit(rng);
+  }
+  for (int i = 0; i < 200; ++i) {
+    world.addObstacle({"b" + std::to_string(i), box(0.1, 0.1, 0.1), at(-1 + 0.01 * i, 0.4, 0.1 + 0.004 * i)});
+  }
+  CollisionWorld reference_world = world;
+  std::vector<char> expected;
+  for (const auto& q : qs) expected.push_back(reference_world.isValid(q));
+  std::vector<std::vector<char>> got(4);
+  std::vector<std::thread> threads;
+  for (int t = 0; t < 4; ++t) {
+    threads.emplace_back([&, t] {
+      for (const auto& q : qs) got[t].push_back(world.isValid(q));
+    });
+  }
+  for (auto& t : threads) t.join();
+  for (int t = 0; t < 4; ++t) EXPECT_EQ(got[t], expected);
+  EXPECT_GT(std::count(expected.begin(), expected.end(), 0), 10);  // the boxes are in the way somewhere
+}
+
 // --- the fast checks against a slow reference ------------------------------------------------
 
 std::pair<std::string, std::string> canonical(const std::string& a, const std::string& b) {

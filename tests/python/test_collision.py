@@ -334,3 +334,15 @@ def test_contacts_agree_with_pybullet(bullet, panda):
             assert clearly_theirs <= ours, (q, centre, distance, ours)
             assert all(distance.get(link, np.inf) < 0.005 for link in ours), (q, centre, distance, ours)
     assert contact_cases >= 15 and separated_cases >= 15
+
+
+def test_many_obstacles_build_in_one_pass(panda):
+    # 20,000 add_box calls once took minutes (every call recompiled every check).
+    world = cmaplan.CollisionWorld(panda, cmaplan.CollisionSettings(self_collision_samples=0))
+    for i in range(20_000):
+        world.add_box(f"box{i}", (0.01, 0.01, 0.01), translation(-3.0 - 0.02 * i, 0.0, 0.0))
+    assert world.is_valid(HOME)
+    world.add_sphere("on_the_hand", 0.05, panda.link_pose(HOME, "panda_hand"))
+    assert not world.is_valid(HOME)
+    assert {b for _, b in world.contacts(HOME)} == {"on_the_hand"}
+    assert len(world.obstacle_names) == 20_001

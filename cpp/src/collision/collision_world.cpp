@@ -43,9 +43,10 @@ CollisionWorld::Impl::Impl(const Impl& o)
       obstacle_geometry(o.obstacle_geometry),
       attached(o.attached),
       attached_geometry(o.attached_geometry),
-      allowed(o.allowed) {
-  rebuild();  // the counters start from zero
-}
+      allowed(o.allowed),
+      body_names(o.body_names),
+      body_kind(o.body_kind),
+      body_index(o.body_index) {}  // compiled on its first query; the counters start from zero
 
 int CollisionWorld::Impl::bodyOf(const std::string& name, const char* what) const {
   const auto it = body_index.find(name);
@@ -78,19 +79,13 @@ void CollisionWorld::Impl::addBody(const std::string& name, Kind kind) {
   body_kind.push_back(kind);
 }
 
-void CollisionWorld::Impl::compileBodies() {
+void CollisionWorld::Impl::registerBodies() {
   body_names.clear();
   body_kind.clear();
   body_index.clear();
   for (const auto& link : robot.links()) addBody(link.name, Kind::Link);
   for (const auto& object : attached) addBody(object.name, Kind::Attached);
   for (const auto& obstacle : obstacles) addBody(obstacle.name, Kind::Obstacle);
-  const size_t n = body_names.size();
-  allowed_bodies.assign(n * n, 0);
-  for (const auto& [a, b] : allowed) {
-    const int ia = body_index.at(a), ib = body_index.at(b);
-    allowed_bodies[ia * n + ib] = allowed_bodies[ib * n + ia] = 1;
-  }
 }
 
 void CollisionWorld::Impl::compileShapes() {
@@ -137,6 +132,19 @@ void CollisionWorld::Impl::compileShapes() {
 }
 
 void CollisionWorld::Impl::compileChecks() {
+  // Allowed pairs with a moving body (a link or an attached object; those bodies come first), as a
+  // table of every body against the moving ones: linear in the obstacles, where a full body-pair
+  // table would be quadratic. Pairs of two obstacles are never tested.
+  const size_t movers = static_cast<size_t>(linkCount()) + attached.size();
+  std::vector<char> allowed_with(body_names.size() * movers, 0);
+  for (const auto& [a, b] : allowed) {
+    const size_t ia = static_cast<size_t>(body_index.at(a)), ib = static_cast<size_t>(body_index.at(b));
+    if (ia < movers) allowed_with[ib * movers + ia] = 1;
+    if (ib < movers) allowed_with[ia * movers + ib] = 1;
+  }
+  const auto disallowed = [&](int mover, int body) {
+    return allowed_with[static_cast<size_t>(body) * movers + static_cast<size_t>(mover)] == 0;
+  };
   fixed_checks.clear();
   fixed_groups.clear();
   moving_checks.clear();
@@ -144,22 +152,34 @@ void CollisionWorld::Impl::compileChecks() {
   for (int f = 0; f < static_cast<int>(fixed.size()); ++f) {
     detail::FixedGroup group{f, static_cast<int>(fixed_checks.size()), 0};
     for (int a = 0; a < n; ++a) {
-      if (!bodiesAllowed(moving_bodies[a].body, fixed[f].body)) fixed_checks.push_back({a, f});
+      if (disallowed(moving_bodies[a].body, fixed[f].body)) fixed_checks.push_back({a, f});
     }
     group.end = static_cast<int>(fixed_checks.size());
     if (group.end > group.begin) fixed_groups.push_back(group);
   }
   for (int a = 0; a < n; ++a) {
     for (int b = a + 1; b < n; ++b) {
-      if (!bodiesAllowed(moving_bodies[a].body, moving_bodies[b].body)) moving_checks.push_back({a, b});
+      if (disallowed(moving_bodies[a].body, moving_bodies[b].body)) moving_checks.push_back({a, b});
     }
   }
 }
 
-void CollisionWorld::Impl::rebuild() {
-  compileBodies();
+void CollisionWorld::Impl::compile() {
   compileShapes();
   compileChecks();
+}
+
+const CollisionWorld::Impl& CollisionWorld::Impl::ready() const {
+  if (!compiled.load(std::memory_order_acquire)) {
+    std::lock_guard<std::mutex> lock(compile_mutex);
+    if (!compiled.load(std::memory_order_relaxed)) {
+      // The compiled arrays are a cache of the scene: filling them changes no observable state,
+      // and every Impl is created non-const (owned through CollisionWorld::impl_).
+      const_cast<Impl*>(this)->compile();
+      compiled.store(true, std::memory_order_release);
+    }
+  }
+  return *this;
 }
 
 // --- construction ------------------------------------------------------------------------------
@@ -179,6 +199,7 @@ CollisionWorld::CollisionWorld(const RobotModel& robot, const CollisionSettings&
     }
     impl_->link_geometry.push_back(std::move(shapes));
   }
+  impl_->registerBodies();
   // Adjacent links touch at their joint, and links on one chain frame never move relative to each other.
   for (size_t i = 0; i < links.size(); ++i) {
     for (size_t j = i + 1; j < links.size(); ++j) {
@@ -188,7 +209,6 @@ CollisionWorld::CollisionWorld(const RobotModel& robot, const CollisionSettings&
       }
     }
   }
-  impl_->rebuild();
   allowDefaultCollisions(defaultConfiguration(robot, settings));
   if (settings.self_collision_samples > 0) computeNeverCollidingPairs(settings.self_collision_samples, settings.seed);
   resetStats();  // the counters describe the caller's queries
@@ -211,11 +231,17 @@ const CollisionSettings& CollisionWorld::settings() const { return impl_->settin
 void CollisionWorld::addObstacle(const Obstacle& obstacle) {
   impl_->requireNewName(obstacle.name, "addObstacle");
   const std::string owner = "obstacle '" + obstacle.name + "'";
+  require(impl_->obstacles.size() < static_cast<size_t>(kMaxObstacles),
+          "addObstacle: " + owner + " would be obstacle " + std::to_string(impl_->obstacles.size() + 1) +
+              "; expected at most " + std::to_string(kMaxObstacles) +
+              " obstacles in a collision world (every query tests each one; merge small obstacles into larger "
+              "boxes)");
   ShapeGeometry geometry = detail::makeShapeGeometry(obstacle.shape, owner, "");
   detail::checkRigidPose(obstacle.pose, owner + " pose");
   impl_->obstacles.push_back(obstacle);
   impl_->obstacle_geometry.push_back(std::move(geometry));
-  impl_->rebuild();
+  impl_->addBody(obstacle.name, Impl::Kind::Obstacle);  // obstacles come last: no other body moves
+  impl_->invalidate();
 }
 
 void CollisionWorld::removeObstacle(const std::string& name) {
@@ -230,14 +256,16 @@ void CollisionWorld::removeObstacle(const std::string& name) {
   impl_->obstacle_geometry.erase(impl_->obstacle_geometry.begin() + (it - obstacles.begin()));
   obstacles.erase(it);
   impl_->forgetAllowed(name);
-  impl_->rebuild();
+  impl_->registerBodies();
+  impl_->invalidate();
 }
 
 void CollisionWorld::clearObstacles() {
   for (const auto& o : impl_->obstacles) impl_->forgetAllowed(o.name);
   impl_->obstacles.clear();
   impl_->obstacle_geometry.clear();
-  impl_->rebuild();
+  impl_->registerBodies();
+  impl_->invalidate();
 }
 
 std::vector<Obstacle> CollisionWorld::obstacles() const { return impl_->obstacles; }
@@ -262,7 +290,8 @@ void CollisionWorld::attach(const AttachedObject& object) {
   impl_->attached.push_back(object);
   impl_->attached_geometry.push_back(std::move(geometry));
   for (const auto& link : object.touch_links) impl_->allowed.insert(canonical(object.name, link));
-  impl_->rebuild();
+  impl_->registerBodies();
+  impl_->invalidate();
 }
 
 void CollisionWorld::detach(const std::string& name) {
@@ -278,14 +307,16 @@ void CollisionWorld::detach(const std::string& name) {
   impl_->attached_geometry.erase(impl_->attached_geometry.begin() + (it - attached.begin()));
   attached.erase(it);
   impl_->forgetAllowed(name);
-  impl_->rebuild();
+  impl_->registerBodies();
+  impl_->invalidate();
 }
 
 void CollisionWorld::detachAll() {
   for (const auto& a : impl_->attached) impl_->forgetAllowed(a.name);
   impl_->attached.clear();
   impl_->attached_geometry.clear();
-  impl_->rebuild();
+  impl_->registerBodies();
+  impl_->invalidate();
 }
 
 std::vector<AttachedObject> CollisionWorld::attachedObjects() const { return impl_->attached; }
@@ -299,7 +330,7 @@ void CollisionWorld::allowCollision(const std::string& a, const std::string& b) 
   impl_->bodyOf(b, "allowCollision");
   require(a != b, "allowCollision: expected two different names, got '" + a + "' twice");
   impl_->allowed.insert(canonical(a, b));
-  impl_->rebuild();
+  impl_->invalidate();
 }
 
 void CollisionWorld::disallowCollision(const std::string& a, const std::string& b) {
@@ -307,14 +338,14 @@ void CollisionWorld::disallowCollision(const std::string& a, const std::string& 
   impl_->bodyOf(b, "disallowCollision");
   require(a != b, "disallowCollision: expected two different names, got '" + a + "' twice");
   impl_->allowed.erase(canonical(a, b));
-  impl_->rebuild();
+  impl_->invalidate();
 }
 
 bool CollisionWorld::isCollisionAllowed(const std::string& a, const std::string& b) const {
-  const int ia = impl_->bodyOf(a, "isCollisionAllowed");
-  const int ib = impl_->bodyOf(b, "isCollisionAllowed");
+  impl_->bodyOf(a, "isCollisionAllowed");
+  impl_->bodyOf(b, "isCollisionAllowed");
   require(a != b, "isCollisionAllowed: expected two different names, got '" + a + "' twice");
-  return impl_->bodiesAllowed(ia, ib);
+  return impl_->allowed.count(canonical(a, b)) != 0;
 }
 
 std::vector<std::pair<std::string, std::string>> CollisionWorld::allowDefaultCollisions(const Eigen::VectorXd& q) {
@@ -326,13 +357,14 @@ std::vector<std::pair<std::string, std::string>> CollisionWorld::allowDefaultCol
     pairs.emplace_back(c.first, c.second);
     impl_->allowed.insert(canonical(c.first, c.second));
   }
-  impl_->rebuild();
+  impl_->invalidate();
   return pairs;
 }
 
 SelfCollisionReport CollisionWorld::computeNeverCollidingPairs(int samples, std::uint64_t seed) {
   require(samples >= 0, "computeNeverCollidingPairs: expected samples >= 0, got " + std::to_string(samples));
   Impl& w = *impl_;
+  w.ready();
   SelfCollisionReport report;
   report.samples = samples;
   if (samples == 0) return report;
@@ -362,7 +394,7 @@ SelfCollisionReport CollisionWorld::computeNeverCollidingPairs(int samples, std:
     (hits[i] == 0 ? report.never_colliding : report.always_colliding).push_back(names);
     w.allowed.insert(canonical(names.first, names.second));
   }
-  w.rebuild();
+  w.invalidate();
   return report;
 }
 

@@ -2,12 +2,17 @@
 // Private: the compiled state of a CollisionWorld, shared by its scene code (collision_world.cpp)
 // and its queries (world_queries.cpp).
 //
-// Everything a query reads is flattened by rebuild() into arrays: moving bodies (links with
+// Everything a query reads is flattened by compile() into arrays: moving bodies (links with
 // geometry, attached objects) with their shapes, fixed obstacle shapes, and the disallowed body
 // pairs to test. A query places the moving shapes, bounds each moving body by the union of its
 // shapes' AABBs, and descends to shape pairs only where two body boxes overlap.
+//
+// The mutators only record the scene and keep the body names current; the arrays are compiled
+// once, by the first query after a change (ready()). Building a scene of n obstacles is therefore
+// O(n), not n rebuilds of O(n) each.
 
 #include <atomic>
+#include <mutex>
 #include <set>
 #include <string>
 #include <unordered_map>
@@ -112,17 +117,21 @@ struct CollisionWorld::Impl {
   std::vector<std::vector<detail::ShapeGeometry>> attached_geometry;
   std::set<detail::NamePair> allowed;  ///< canonical name pairs
 
-  // Compiled by rebuild(). Bodies are the links, then the attached objects, then the obstacles.
+  // The bodies' names, kept current by every mutator. Bodies are the links, then the attached
+  // objects, then the obstacles.
   std::vector<std::string> body_names;
   std::vector<Kind> body_kind;
   std::unordered_map<std::string, int> body_index;
-  std::vector<char> allowed_bodies;  ///< body count squared
+
+  // Compiled by compile(), on the first query after a change.
   std::vector<detail::MovingShape> moving;
   std::vector<detail::MovingBody> moving_bodies;  ///< links with shapes, then attached objects
   std::vector<detail::FixedShape> fixed;
   std::vector<detail::BodyCheck> fixed_checks;   ///< (moving body, fixed shape), disallowed, by fixed shape
   std::vector<detail::FixedGroup> fixed_groups;  ///< fixed_checks split by fixed shape
   std::vector<detail::BodyCheck> moving_checks;  ///< (moving body, moving body), disallowed
+  mutable std::atomic<bool> compiled{false};
+  mutable std::mutex compile_mutex;
 
   struct Stats {
     std::atomic<std::uint64_t> states{0}, narrow{0}, culled{0};
@@ -130,13 +139,19 @@ struct CollisionWorld::Impl {
   mutable Stats stats;
 
   int linkCount() const { return static_cast<int>(robot.links().size()); }
-  bool bodiesAllowed(int a, int b) const { return allowed_bodies[a * body_names.size() + b] != 0; }
   bool isLink(int body) const { return body_kind[body] == Kind::Link; }
   int bodyOf(const std::string& name, const char* what) const;
   void requireNewName(const std::string& name, const char* what) const;
   void forgetAllowed(const std::string& name);
-  /// Recompiles the flat check lists after any change, so that queries only walk arrays.
-  void rebuild();
+  /// Appends a body (an obstacle: they come last) to the names.
+  void addBody(const std::string& name, Kind kind);
+  /// Renames the bodies after attached objects or obstacles were removed or inserted before others.
+  void registerBodies();
+  /// Marks the compiled arrays stale; every mutator calls it (mutators never run alongside queries).
+  void invalidate() { compiled.store(false, std::memory_order_relaxed); }
+  /// This world with its arrays compiled; the first query after a change compiles them, under a
+  /// lock so that concurrent first queries compile once.
+  const Impl& ready() const;
 
   // Queries; q is already checked.
   /// Chain frames and body bounds at q; shapes are placed later, only for bodies that need them.
@@ -152,8 +167,7 @@ struct CollisionWorld::Impl {
   void record(const detail::Counters& c) const;
 
  private:
-  void addBody(const std::string& name, Kind kind);
-  void compileBodies();
+  void compile();
   void compileShapes();
   void compileChecks();
 };

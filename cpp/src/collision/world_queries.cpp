@@ -174,23 +174,25 @@ void CollisionWorld::Impl::record(const Counters& c) const {
 
 bool CollisionWorld::isValid(const Eigen::VectorXd& q) const {
   impl_->robot.checkConfiguration(q, "isValid: q");
+  const Impl& w = impl_->ready();
   Counters c;
-  const bool ok = impl_->valid(q, c);
-  impl_->record(c);
+  const bool ok = w.valid(q, c);
+  w.record(c);
   return ok;
 }
 
 bool CollisionWorld::inCollision(const Eigen::VectorXd& q) const {
   impl_->robot.checkConfiguration(q, "inCollision: q");
+  const Impl& w = impl_->ready();
   Counters c;
-  const bool hit = impl_->collides(q, c);
-  impl_->record(c);
+  const bool hit = w.collides(q, c);
+  w.record(c);
   return hit;
 }
 
 std::vector<Contact> CollisionWorld::contacts(const Eigen::VectorXd& q) const {
   impl_->robot.checkConfiguration(q, "contacts: q");
-  const Impl& w = *impl_;
+  const Impl& w = impl_->ready();
   Scratch& s = detail::threadScratch();
   Counters c;
   ++c.states;
@@ -216,7 +218,7 @@ std::vector<Contact> CollisionWorld::contacts(const Eigen::VectorXd& q) const {
 
 double CollisionWorld::clearance(const Eigen::VectorXd& q) const {
   impl_->robot.checkConfiguration(q, "clearance: q");
-  const Impl& w = *impl_;
+  const Impl& w = impl_->ready();
   Scratch& s = detail::threadScratch();
   Counters c;
   ++c.states;
@@ -272,7 +274,7 @@ double CollisionWorld::clearance(const Eigen::VectorXd& q) const {
 }
 
 bool CollisionWorld::isMotionValid(const Eigen::VectorXd& q0, const Eigen::VectorXd& q1, double resolution) const {
-  const Impl& w = *impl_;
+  const Impl& w = impl_->ready();
   w.robot.checkConfiguration(q0, "isMotionValid: q0");
   w.robot.checkConfiguration(q1, "isMotionValid: q1");
   require(std::isfinite(resolution) && resolution > 0,

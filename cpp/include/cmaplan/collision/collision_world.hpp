@@ -7,7 +7,8 @@
 // stats) may run on several threads at once; each thread keeps its own scratch (thread_local
 // buffers for the link poses and the shapes' world bounds), and the FCL geometries are shared,
 // immutable, and only ever paired with per-call transforms. The mutators (obstacles, attached
-// objects, allowed collisions) must not run concurrently with anything else.
+// objects, allowed collisions) must not run concurrently with anything else; they only record the
+// change, and the first query after it compiles the check lists (once, under a lock).
 
 #include <cstdint>
 #include <memory>
@@ -18,6 +19,11 @@
 #include "cmaplan/robot/robot_model.hpp"
 
 namespace cmaplan {
+
+/// Most obstacles a CollisionWorld takes; addObstacle refuses more. Every query tests each obstacle's
+/// bounds against the robot's (there is no broad phase over obstacles), some 10-25 ns per obstacle:
+/// at this bound one state check takes about 2.5 ms, and planning slows by as much.
+constexpr int kMaxObstacles = 100000;
 
 /// A static body of the scene: one primitive (Box, Cylinder or Sphere; meshes are rejected) placed
 /// in the world by `pose` (the shape's own `origin` is applied after `pose`).
@@ -93,6 +99,8 @@ class CollisionWorld {
 
   // --- scene -------------------------------------------------------------------------------
   /// Adds a static obstacle; its name must differ from every link, attached object and obstacle.
+  /// Throws std::invalid_argument beyond kMaxObstacles. O(1): the check lists are compiled by
+  /// the first query after a change, so a scene of n obstacles builds in O(n).
   void addObstacle(const Obstacle& obstacle);
   /// Removes an obstacle and its allowed-collision entries; throws when the name is unknown.
   void removeObstacle(const std::string& name);
