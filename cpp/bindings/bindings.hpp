@@ -30,6 +30,11 @@ Eigen::VectorXd vectorArg(const py::handle& obj, long n, const char* what);
 /// A finite 2-D array; `rows` or `cols` < 0 accepts any extent.
 Eigen::MatrixXd matrixArg(const py::handle& obj, long rows, long cols, const char* what);
 
+/// A stop test for a long native loop that runs without the GIL: true once Python has a pending
+/// signal (Ctrl-C), whose exception is then set. It takes the GIL at most every 20 ms, so a busy
+/// loop may poll it freely; the caller raises with `if (PyErr_Occurred()) throw py::error_already_set()`.
+std::function<bool()> pythonSignalPoll();
+
 inline Eigen::Matrix4d poseToMatrix(const Pose& pose) { return pose.matrix(); }
 py::array_t<double> posesToArray(const std::vector<Pose>& poses);
 py::array_t<double> rowsToArray(const std::vector<Eigen::VectorXd>& rows, long cols);

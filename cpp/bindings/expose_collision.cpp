@@ -152,7 +152,7 @@ void exposeWorld(py::module_& m) {
   bindSettings<CollisionSettings>(
       m, "CollisionSettings", "How CollisionWorld builds its default allowed-collision matrix.", [](auto& c) {
         c.def_readwrite("self_collision_samples", &CollisionSettings::self_collision_samples,
-                        "random configurations that find never/always colliding link pairs")
+                        "random configurations that find never/always colliding link pairs, 0 to 100000")
             .def_readwrite("seed", &CollisionSettings::seed)
             .def_readwrite("default_configuration", &CollisionSettings::default_configuration,
                            "link pairs in contact here are allowed; empty: mid-range");

@@ -127,9 +127,11 @@ void exposeIk(py::module_& m) {
       .value("DISTANCE", IkMode::Distance);
 
   bindSettings<IkSettings>(m, "IkSettings", "Budget, tolerances and mode of an IkSolver.", [](auto& c) {
-    c.def_readwrite("timeout", &IkSettings::timeout, "wall-clock budget per solve [s]; <= 0: none")
-        .def_readwrite("max_restarts", &IkSettings::max_restarts, "random restarts per solve; < 0: until timeout")
-        .def_readwrite("max_iterations", &IkSettings::max_iterations, "Newton iterations per attempt")
+    c.def_readwrite("timeout", &IkSettings::timeout,
+                    "wall-clock budget per solve [s], 0 to 60; 0: none (max_restarts ends the solve)")
+        .def_readwrite("max_restarts", &IkSettings::max_restarts,
+                       "random restarts per solve, at most 100000; < 0: until timeout")
+        .def_readwrite("max_iterations", &IkSettings::max_iterations, "Newton iterations per attempt, 1 to 10000")
         .def_readwrite("position_tolerance", &IkSettings::position_tolerance, "[m]")
         .def_readwrite("orientation_tolerance", &IkSettings::orientation_tolerance, "[rad]")
         .def_readwrite("mode", &IkSettings::mode)
@@ -139,7 +141,7 @@ void exposeIk(py::module_& m) {
   });
   bindSettings<IkTraceSettings>(m, "IkTraceSettings", "Continuity bound and retries of IkSolver.trace.", [](auto& c) {
     c.def_readwrite("max_joint_jump", &IkTraceSettings::max_joint_jump, "largest |dq_i| between waypoints")
-        .def_readwrite("local_restarts", &IkTraceSettings::local_restarts, "perturbed retries per waypoint")
+        .def_readwrite("local_restarts", &IkTraceSettings::local_restarts, "perturbed retries per waypoint, 0 to 10000")
         .def_readwrite("restart_spread", &IkTraceSettings::restart_spread, "std-dev of the perturbations");
   });
 
@@ -184,21 +186,33 @@ void exposeIk(py::module_& m) {
           [](IkSolver& s, const py::object& target, const py::object& seed) {
             const Pose t = poseArg(target, "target");
             const Eigen::VectorXd q0 = configurationArg(s.robot(), seed, "seed");
-            py::gil_scoped_release release;
-            return s.solve(t, q0);
+            IkResult result;
+            {
+              py::gil_scoped_release release;
+              result = s.solve(t, q0, pythonSignalPoll());
+            }
+            if (PyErr_Occurred()) throw py::error_already_set();
+            return result;
           },
-          py::arg("target"), py::arg("seed"), "Solve for a 4x4 tool pose from a seed configuration.")
+          py::arg("target"), py::arg("seed"),
+          "Solve for a 4x4 tool pose from a seed configuration; Ctrl-C raises KeyboardInterrupt.")
       .def(
           "trace",
           [](IkSolver& s, const py::object& poses, const py::object& seed, const py::object& settings) {
             const std::vector<Pose> p = posesArg(poses, "poses");
             const Eigen::VectorXd q0 = configurationArg(s.robot(), seed, "seed");
             const IkTraceSettings ts = settings.is_none() ? IkTraceSettings{} : settings.cast<IkTraceSettings>();
-            py::gil_scoped_release release;
-            return s.trace(p, q0, ts);
+            IkTrace trace;
+            {
+              py::gil_scoped_release release;
+              trace = s.trace(p, q0, ts, pythonSignalPoll());
+            }
+            if (PyErr_Occurred()) throw py::error_already_set();
+            return trace;
           },
           py::arg("poses"), py::arg("seed"), py::arg("settings") = py::none(),
-          "Follow poses (m, 4, 4) from a seed, bounded joint jumps; returns path, completion, max_jump.");
+          "Follow poses (m, 4, 4) from a seed, bounded joint jumps; returns path, completion, max_jump.\n"
+          "Ctrl-C raises KeyboardInterrupt.");
 }
 
 void exposeRobot(py::module_& m) {

@@ -1,6 +1,8 @@
 // The cmaplan._core extension module: gathers the areas registered by expose_*.cpp.
 
 #include <algorithm>
+#include <chrono>
+#include <memory>
 #include <tuple>
 #include <vector>
 
@@ -124,6 +126,18 @@ py::array_t<double> rowsToArray(const std::vector<Eigen::VectorXd>& rows, long c
     for (long c = 0; c < cols; ++c) view(i, c) = rows[i][c];
   }
   return out;
+}
+
+std::function<bool()> pythonSignalPoll() {
+  using Clock = std::chrono::steady_clock;
+  auto next = std::make_shared<Clock::time_point>(Clock::now());
+  return [next] {
+    const Clock::time_point now = Clock::now();
+    if (now < *next) return false;
+    *next = now + std::chrono::milliseconds(20);
+    py::gil_scoped_acquire acquire;
+    return PyErr_CheckSignals() != 0;
+  };
 }
 
 }  // namespace cmaplan::python

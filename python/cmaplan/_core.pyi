@@ -172,7 +172,7 @@ class IkSettings:
     @property
     def max_iterations(self) -> int:
         """
-        Newton iterations per attempt
+        Newton iterations per attempt, 1 to 10000
         """
     @max_iterations.setter
     def max_iterations(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
@@ -180,7 +180,7 @@ class IkSettings:
     @property
     def max_restarts(self) -> int:
         """
-        random restarts per solve; < 0: until timeout
+        random restarts per solve, at most 100000; < 0: until timeout
         """
     @max_restarts.setter
     def max_restarts(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
@@ -210,7 +210,7 @@ class IkSettings:
     @property
     def timeout(self) -> float:
         """
-        wall-clock budget per solve [s]; <= 0: none
+        wall-clock budget per solve [s], 0 to 60; 0: none (max_restarts ends the solve)
         """
     @timeout.setter
     def timeout(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
@@ -226,7 +226,7 @@ class IkTraceSettings:
     @property
     def local_restarts(self) -> int:
         """
-        perturbed retries per waypoint
+        perturbed retries per waypoint, 0 to 10000
         """
     @local_restarts.setter
     def local_restarts(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
@@ -298,11 +298,12 @@ class IkSolver:
         ...
     def solve(self, target: typing.Any, seed: typing.Any) -> IkResult:
         """
-        Solve for a 4x4 tool pose from a seed configuration.
+        Solve for a 4x4 tool pose from a seed configuration; Ctrl-C raises KeyboardInterrupt.
         """
     def trace(self, poses: typing.Any, seed: typing.Any, settings: typing.Any = None) -> IkTrace:
         """
         Follow poses (m, 4, 4) from a seed, bounded joint jumps; returns path, completion, max_jump.
+        Ctrl-C raises KeyboardInterrupt.
         """
     @property
     def robot(self) -> RobotModel:
@@ -372,7 +373,7 @@ class CollisionSettings:
     @property
     def self_collision_samples(self) -> int:
         """
-        random configurations that find never/always colliding link pairs
+        random configurations that find never/always colliding link pairs, 0 to 100000
         """
     @self_collision_samples.setter
     def self_collision_samples(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:

@@ -325,8 +325,13 @@ TEST(CollisionTwoLink, BadInputIsRejectedWithAClearMessage) {
   expectInvalidArgument([&] { world.isMotionValid(vec({0, 0}), vec({1, 0}), 0.0); }, "resolution > 0");
   expectInvalidArgument([&] { world.isMotionValid(vec({0, 0}), vec({1, 0}), -0.1); }, "resolution > 0");
   expectInvalidArgument([&] { world.isMotionValid(vec({0, 0}), vec({1, 0}), NAN); }, "resolution > 0");
-  expectInvalidArgument([&] { world.computeNeverCollidingPairs(-1, 0); }, "samples >= 0");
-  expectInvalidArgument([&] { CollisionWorld(twoLink(), CollisionSettings{.self_collision_samples = -5}); }, ">= 0");
+  expectInvalidArgument([&] { world.computeNeverCollidingPairs(-1, 0); }, "expected samples 0 to 100000, got -1");
+  expectInvalidArgument([&] { CollisionWorld(twoLink(), CollisionSettings{.self_collision_samples = -5}); },
+                        "expected 0 to 100000, got -5");
+  expectInvalidArgument(  // would sample for hours
+      [&] { CollisionWorld(twoLink(), CollisionSettings{.self_collision_samples = 2147483647}); },
+      "expected 0 to 100000, got 2147483647");
+  expectInvalidArgument([&] { world.computeNeverCollidingPairs(100001, 0); }, "expected samples 0 to 100000");
   // Nothing half-added after the failures.
   EXPECT_EQ(world.obstacles().size(), 1u);
   EXPECT_TRUE(world.attachedObjects().empty());

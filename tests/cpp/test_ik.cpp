@@ -1,5 +1,9 @@
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <string>
+#include <vector>
+
 #include "cmaplan/robot/ik.hpp"
 
 namespace cmaplan {
@@ -134,6 +138,57 @@ TEST(Ik, RejectsBadInput) {
   never_ends.timeout = 0;
   never_ends.max_restarts = -1;
   EXPECT_THROW(IkSolver(robot, never_ends), std::invalid_argument);
+}
+
+template <typename Fn>
+void expectInvalidArgument(Fn&& fn, const std::string& fragment) {
+  try {
+    fn();
+    ADD_FAILURE() << "expected std::invalid_argument mentioning '" << fragment << "'";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find(fragment), std::string::npos) << e.what();
+  }
+}
+
+TEST(Ik, BudgetsThatWouldRunForHoursAreRejected) {
+  const RobotModel robot = RobotModel::builtin("panda");
+  // Two billion restarts of an unreachable pose never ended.
+  expectInvalidArgument([&] { IkSolver(robot, IkSettings{.timeout = 0, .max_restarts = 2147483647}); },
+                        "IkSettings.max_restarts: expected at most 100000 (< 0: until the timeout), got 2147483647");
+  expectInvalidArgument([&] { IkSolver(robot, IkSettings{.timeout = -1, .max_restarts = 10}); },
+                        "IkSettings.timeout: expected 0 to 60 s");
+  expectInvalidArgument([&] { IkSolver(robot, IkSettings{.timeout = 1e9}); }, "got 1e+09");
+  expectInvalidArgument([&] { IkSolver(robot, IkSettings{.max_iterations = 2147483647}); },
+                        "IkSettings.max_iterations: expected 1 to 10000, got 2147483647");
+  IkSolver solver(robot, countBounded(1));
+  const Eigen::VectorXd q0 = Eigen::VectorXd::Zero(7);
+  const std::vector<Pose> poses(3, robot.toolPose(q0));
+  expectInvalidArgument([&] { solver.trace(poses, q0, IkTraceSettings{.local_restarts = 2147483647}); },
+                        "IkTraceSettings.local_restarts: expected 0 to 10000, got 2147483647");
+  expectInvalidArgument([&] { solver.trace(poses, q0, IkTraceSettings{.restart_spread = -0.1}); },
+                        "IkTraceSettings.restart_spread: expected a finite value > 0, got -0.1");
+  expectInvalidArgument([&] { solver.trace(poses, q0, IkTraceSettings{.max_joint_jump = std::nan("")}); },
+                        "IkTraceSettings.max_joint_jump");
+  // The largest budgets are accepted.
+  IkSolver(robot,
+           IkSettings{.timeout = kMaxIkTimeout, .max_restarts = kMaxIkRestarts, .max_iterations = kMaxIkIterations});
+}
+
+TEST(Ik, StopRequestEndsASolveAndATrace) {
+  const RobotModel robot = RobotModel::builtin("panda");
+  IkSolver solver(robot, IkSettings{.timeout = 0, .max_restarts = kMaxIkRestarts});
+  Pose unreachable = Pose::Identity();
+  unreachable.translation() << 5, 0, 0;
+  int polls = 0;
+  const IkResult r = solver.solve(unreachable, Eigen::VectorXd::Zero(7), [&] { return ++polls >= 3; });
+  EXPECT_FALSE(r.success);
+  EXPECT_EQ(polls, 3);
+  EXPECT_EQ(r.attempts, 3);  // the seed, then one restart per poll that said go on
+  const Eigen::VectorXd q0 = Eigen::VectorXd::Zero(7);
+  const std::vector<Pose> poses(10, robot.toolPose(q0));
+  polls = 0;
+  const IkTrace t = solver.trace(poses, q0, {}, [&] { return ++polls > 4; });
+  EXPECT_EQ(t.traced, 4);
 }
 
 }  // namespace

@@ -336,6 +336,14 @@ def test_contacts_agree_with_pybullet(bullet, panda):
     assert contact_cases >= 15 and separated_cases >= 15
 
 
+def test_self_collision_sampling_is_bounded(panda):
+    with pytest.raises(ValueError, match="self_collision_samples: expected 0 to 100000, got 2147483647"):
+        cmaplan.CollisionWorld(panda, cmaplan.CollisionSettings(self_collision_samples=2**31 - 1))
+    world = cmaplan.CollisionWorld(panda, cmaplan.CollisionSettings(self_collision_samples=0))
+    with pytest.raises(ValueError, match="expected samples 0 to 100000"):
+        world.compute_never_colliding_pairs(2**31 - 1)
+
+
 def test_many_obstacles_build_in_one_pass(panda):
     # 20,000 add_box calls once took minutes (every call recompiled every check).
     world = cmaplan.CollisionWorld(panda, cmaplan.CollisionSettings(self_collision_samples=0))

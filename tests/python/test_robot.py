@@ -171,3 +171,45 @@ def test_ik_bad_input():
         cmaplan.IkSettings(timout=1.0)
     with pytest.raises(ValueError, match="never end"):
         cmaplan.IkSolver(robot, cmaplan.IkSettings(timeout=0.0, max_restarts=-1))
+
+
+def test_ik_budgets_that_would_never_end_are_rejected():
+    robot = cmaplan.RobotModel.builtin("panda")
+    with pytest.raises(ValueError, match=r"max_restarts: expected at most 100000 .* got 2147483647"):
+        cmaplan.IkSolver(robot, cmaplan.IkSettings(timeout=0, max_restarts=2**31 - 1))
+    with pytest.raises(ValueError, match=r"timeout: expected 0 to 60 s .* got -1"):
+        cmaplan.IkSolver(robot, cmaplan.IkSettings(timeout=-1.0, max_restarts=10))
+    with pytest.raises(ValueError, match="max_iterations: expected 1 to 10000"):
+        cmaplan.IkSolver(robot, cmaplan.IkSettings(max_iterations=2**31 - 1))
+    solver = cmaplan.IkSolver(robot)
+    q0 = np.zeros(7)
+    with pytest.raises(ValueError, match="local_restarts: expected 0 to 10000"):
+        solver.trace(robot.tool_pose(q0)[None], q0, cmaplan.IkTraceSettings(local_restarts=2**31 - 1))
+
+
+def test_ctrl_c_stops_a_long_ik_solve(tmp_path):
+    """SIGINT during a minute-long solve of an unreachable pose raises KeyboardInterrupt at once."""
+    import signal
+    import subprocess
+    import sys
+
+    script = tmp_path / "long_ik.py"
+    script.write_text(
+        "import sys, numpy as np, cmaplan\n"
+        "robot = cmaplan.RobotModel.builtin('panda')\n"
+        "solver = cmaplan.IkSolver(robot, cmaplan.IkSettings(timeout=60.0, max_restarts=-1))\n"
+        "far = np.eye(4)\n"
+        "far[0, 3] = 5.0\n"
+        "try:\n"
+        "    print('solving', flush=True)\n"
+        "    solver.solve(far, np.zeros(7))\n"
+        "except KeyboardInterrupt:\n"
+        "    print('interrupted', flush=True)\n"
+        "    sys.exit(7)\n"
+    )
+    process = subprocess.Popen([sys.executable, str(script)], stdout=subprocess.PIPE, text=True)
+    assert process.stdout.readline().strip() == "solving"
+    process.send_signal(signal.SIGINT)
+    out, _ = process.communicate(timeout=30)  # the solve alone would take 60 s
+    assert process.returncode == 7
+    assert "interrupted" in out

@@ -186,8 +186,9 @@ const CollisionWorld::Impl& CollisionWorld::Impl::ready() const {
 
 CollisionWorld::CollisionWorld(const RobotModel& robot, const CollisionSettings& settings)
     : impl_(std::make_unique<Impl>(robot)) {
-  require(settings.self_collision_samples >= 0, "CollisionSettings.self_collision_samples: expected >= 0, got " +
-                                                    std::to_string(settings.self_collision_samples));
+  require(settings.self_collision_samples >= 0 && settings.self_collision_samples <= kMaxSelfCollisionSamples,
+          "CollisionSettings.self_collision_samples: expected 0 to " + std::to_string(kMaxSelfCollisionSamples) +
+              ", got " + std::to_string(settings.self_collision_samples));
   impl_->settings = settings;
   const auto& links = robot.links();
   for (const auto& link : links) {
@@ -362,7 +363,9 @@ std::vector<std::pair<std::string, std::string>> CollisionWorld::allowDefaultCol
 }
 
 SelfCollisionReport CollisionWorld::computeNeverCollidingPairs(int samples, std::uint64_t seed) {
-  require(samples >= 0, "computeNeverCollidingPairs: expected samples >= 0, got " + std::to_string(samples));
+  require(samples >= 0 && samples <= kMaxSelfCollisionSamples, "computeNeverCollidingPairs: expected samples 0 to " +
+                                                                   std::to_string(kMaxSelfCollisionSamples) +
+                                                                   ", got " + std::to_string(samples));
   Impl& w = *impl_;
   w.ready();
   SelfCollisionReport report;

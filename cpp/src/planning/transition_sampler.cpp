@@ -17,7 +17,9 @@ IkSettings transitionIkSettings(const TransitionSamplerSettings& s, std::uint64_
 }
 
 void checkSettings(const TransitionSamplerSettings& s) {
-  require(s.ik_restarts >= 0, "TransitionSamplerSettings.ik_restarts: expected >= 0");
+  require(s.ik_restarts >= 0 && s.ik_restarts <= kMaxIkRestarts,
+          "TransitionSamplerSettings.ik_restarts: expected 0 to " + std::to_string(kMaxIkRestarts) + ", got " +
+              std::to_string(s.ik_restarts));
   require(s.reach_candidates >= 1, "TransitionSamplerSettings.reach_candidates: expected >= 1");
   require(s.trace_resolution > 0, "TransitionSamplerSettings.trace_resolution: expected > 0");
   require(s.trace_stride >= 1, "TransitionSamplerSettings.trace_stride: expected >= 1");

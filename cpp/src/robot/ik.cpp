@@ -4,6 +4,8 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <sstream>
+#include <string>
 
 #include "cmaplan/errors.hpp"
 
@@ -13,14 +15,39 @@ namespace {
 using Clock = std::chrono::steady_clock;
 using Vector6 = Eigen::Matrix<double, 6, 1>;
 
+std::string number(double x) {
+  std::ostringstream os;
+  os << x;
+  return os.str();
+}
+
 void checkSettings(const IkSettings& s) {
-  require(std::isfinite(s.timeout), "IkSettings.timeout: expected a finite number of seconds");
+  require(std::isfinite(s.timeout) && s.timeout >= 0 && s.timeout <= kMaxIkTimeout,
+          "IkSettings.timeout: expected 0 to " + number(kMaxIkTimeout) +
+              " s (0: no time limit, max_restarts ends the solve), got " + number(s.timeout));
   require(s.timeout > 0 || s.max_restarts >= 0,
           "IkSettings: expected a timeout > 0 or max_restarts >= 0, got neither (the solve would never end)");
-  require(s.max_iterations > 0, "IkSettings.max_iterations: expected > 0, got " + std::to_string(s.max_iterations));
+  require(s.max_restarts <= kMaxIkRestarts, "IkSettings.max_restarts: expected at most " +
+                                                std::to_string(kMaxIkRestarts) + " (< 0: until the timeout), got " +
+                                                std::to_string(s.max_restarts));
+  require(s.max_iterations > 0 && s.max_iterations <= kMaxIkIterations,
+          "IkSettings.max_iterations: expected 1 to " + std::to_string(kMaxIkIterations) + ", got " +
+              std::to_string(s.max_iterations));
   require(s.position_tolerance > 0 && s.orientation_tolerance > 0,
-          "IkSettings: expected positive position and orientation tolerances");
-  require(s.distance_solutions >= 0, "IkSettings.distance_solutions: expected >= 0");
+          "IkSettings: expected positive position and orientation tolerances, got " + number(s.position_tolerance) +
+              " m and " + number(s.orientation_tolerance) + " rad");
+  require(s.distance_solutions >= 0,
+          "IkSettings.distance_solutions: expected >= 0, got " + std::to_string(s.distance_solutions));
+}
+
+void checkTraceSettings(const IkTraceSettings& ts) {
+  require(std::isfinite(ts.max_joint_jump) && ts.max_joint_jump > 0,
+          "IkTraceSettings.max_joint_jump: expected a finite value > 0, got " + number(ts.max_joint_jump));
+  require(ts.local_restarts >= 0 && ts.local_restarts <= kMaxIkTraceRestarts,
+          "IkTraceSettings.local_restarts: expected 0 to " + std::to_string(kMaxIkTraceRestarts) + ", got " +
+              std::to_string(ts.local_restarts));
+  require(std::isfinite(ts.restart_spread) && ts.restart_spread > 0,
+          "IkTraceSettings.restart_spread: expected a finite value > 0, got " + number(ts.restart_spread));
 }
 
 }  // namespace
@@ -121,7 +148,7 @@ bool IkSolver::descend(const Pose& target, Eigen::VectorXd& q, int max_iteration
   return converged(e);
 }
 
-IkResult IkSolver::solve(const Pose& target, const Eigen::VectorXd& seed) {
+IkResult IkSolver::solve(const Pose& target, const Eigen::VectorXd& seed, const std::function<bool()>& stop_requested) {
   robot_.checkConfiguration(seed, "IK seed");
   require(target.matrix().allFinite(), "IK target: expected a finite pose, got NaN or infinity");
 
@@ -139,6 +166,7 @@ IkResult IkSolver::solve(const Pose& target, const Eigen::VectorXd& seed) {
     if (attempt > 0) {
       if (settings_.max_restarts >= 0 && attempt > settings_.max_restarts) break;
       if (timed && Clock::now() >= deadline) break;
+      if (stop_requested && stop_requested()) break;
       q = randomConfiguration();
     }
     ++result.attempts;
@@ -166,16 +194,17 @@ IkResult IkSolver::solve(const Pose& target, const Eigen::VectorXd& seed) {
   return result;
 }
 
-IkTrace IkSolver::trace(const std::vector<Pose>& poses, const Eigen::VectorXd& seed, const IkTraceSettings& ts) {
+IkTrace IkSolver::trace(const std::vector<Pose>& poses, const Eigen::VectorXd& seed, const IkTraceSettings& ts,
+                       const std::function<bool()>& stop_requested) {
   robot_.checkConfiguration(seed, "IK trace seed");
-  require(ts.max_joint_jump > 0, "IkTraceSettings.max_joint_jump: expected > 0");
-  require(ts.local_restarts >= 0, "IkTraceSettings.local_restarts: expected >= 0");
+  checkTraceSettings(ts);
   IkTrace out;
   if (poses.empty()) return out;
   std::normal_distribution<double> noise(0.0, ts.restart_spread);
   Eigen::VectorXd previous = seed;
   for (const Pose& pose : poses) {
     require(pose.matrix().allFinite(), "IK trace: expected finite poses, got NaN or infinity");
+    if (stop_requested && stop_requested()) break;
     bool reached = false;
     Eigen::VectorXd q = previous;
     for (int attempt = 0; attempt <= ts.local_restarts && !reached; ++attempt) {

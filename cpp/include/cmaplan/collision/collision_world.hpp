@@ -25,6 +25,10 @@ namespace cmaplan {
 /// at this bound one state check takes about 2.5 ms, and planning slows by as much.
 constexpr int kMaxObstacles = 100000;
 
+/// Most random configurations the default allowed-collision matrix samples (the MoveIt Setup
+/// Assistant's highest sampling density); about 1.5 s of checks for the Panda.
+constexpr int kMaxSelfCollisionSamples = 100000;
+
 /// A static body of the scene: one primitive (Box, Cylinder or Sphere; meshes are rejected) placed
 /// in the world by `pose` (the shape's own `origin` is applied after `pose`).
 struct Obstacle {
@@ -42,7 +46,8 @@ struct AttachedObject {
 
 struct CollisionSettings {
   /// Random configurations sampled by the constructor to find link pairs that never (or always)
-  /// collide; 0 skips that step (adjacent, same-frame and default-configuration pairs stay allowed).
+  /// collide, 0 to kMaxSelfCollisionSamples; 0 skips that step (adjacent, same-frame and
+  /// default-configuration pairs stay allowed).
   int self_collision_samples = 2000;
   std::uint64_t seed = 0;  ///< seed of those samples, so the default matrix is deterministic
   /// Link pairs in contact at this configuration are allowed (the Setup Assistant's "Default"
@@ -122,9 +127,9 @@ class CollisionWorld {
   bool isCollisionAllowed(const std::string& a, const std::string& b) const;
   /// Allows every link pair in contact at q (links only) and returns those pairs.
   std::vector<std::pair<std::string, std::string>> allowDefaultCollisions(const Eigen::VectorXd& q);
-  /// Samples `samples` configurations uniformly within the joint limits and allows the link
-  /// pairs (among those still disallowed) that collided in none or in all of them, as the MoveIt
-  /// Setup Assistant does. Obstacles and attached objects play no part.
+  /// Samples `samples` (0 to kMaxSelfCollisionSamples) configurations uniformly within the joint
+  /// limits and allows the link pairs (among those still disallowed) that collided in none or in all
+  /// of them, as the MoveIt Setup Assistant does. Obstacles and attached objects play no part.
   SelfCollisionReport computeNeverCollidingPairs(int samples, std::uint64_t seed);
 
   // --- queries (const, thread-safe) --------------------------------------------------------

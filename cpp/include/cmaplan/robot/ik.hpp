@@ -10,6 +10,7 @@
 
 #include <Eigen/Core>
 #include <cstdint>
+#include <functional>
 #include <random>
 #include <vector>
 
@@ -19,10 +20,20 @@ namespace cmaplan {
 
 enum class IkMode { Speed, Distance };
 
+/// Bounds of the IK budgets, so that every solve ends: a timed solve within kMaxIkTimeout, a
+/// count-bounded one after at most (kMaxIkRestarts + 1) * kMaxIkIterations Newton iterations.
+constexpr double kMaxIkTimeout = 60.0;  ///< [s]
+constexpr int kMaxIkRestarts = 100000;
+constexpr int kMaxIkIterations = 10000;
+constexpr int kMaxIkTraceRestarts = 10000;  ///< IkTraceSettings.local_restarts
+
 struct IkSettings {
-  double timeout = 0.005;                ///< wall-clock budget per solve [s]; <= 0: no time limit
-  int max_restarts = -1;                 ///< random restarts per solve; < 0: unlimited (until timeout)
-  int max_iterations = 60;               ///< Newton iterations per attempt before restarting
+  /// Wall-clock budget per solve [s], in [0, kMaxIkTimeout]; 0: no time limit, max_restarts
+  /// alone ends the solve (then the same seed gives the same answer on any machine).
+  double timeout = 0.005;
+  /// Random restarts per solve, at most kMaxIkRestarts; < 0: until the timeout (which must be > 0).
+  int max_restarts = -1;
+  int max_iterations = 60;               ///< Newton iterations per attempt before restarting (1 to kMaxIkIterations)
   double position_tolerance = 1e-5;      ///< [m]
   double orientation_tolerance = 1e-5;   ///< [rad]
   IkMode mode = IkMode::Speed;
@@ -41,8 +52,8 @@ struct IkResult {
 
 struct IkTraceSettings {
   double max_joint_jump = 0.3;   ///< largest allowed |dq_i| between consecutive waypoints [rad or m]
-  int local_restarts = 8;        ///< perturbed retries around the previous solution per waypoint
-  double restart_spread = 0.1;   ///< std-dev of those perturbations [rad or m]
+  int local_restarts = 8;        ///< perturbed retries per waypoint (0 to kMaxIkTraceRestarts)
+  double restart_spread = 0.1;   ///< std-dev of those perturbations (> 0) [rad or m]
 };
 
 struct IkTrace {
@@ -63,11 +74,15 @@ class IkSolver {
   void reseed(std::uint64_t seed);
 
   /// Solves for the tool pose `target`, starting from `seed` (random restarts after that).
-  IkResult solve(const Pose& target, const Eigen::VectorXd& seed);
+  /// `stop_requested`, when given, is polled before every restart; true ends the solve with the
+  /// best attempt so far (as when the budget runs out).
+  IkResult solve(const Pose& target, const Eigen::VectorXd& seed, const std::function<bool()>& stop_requested = {});
 
   /// Follows `poses` in order, each waypoint seeded with the previous solution, stopping at the
-  /// first waypoint that cannot be reached within the joint-jump bound.
-  IkTrace trace(const std::vector<Pose>& poses, const Eigen::VectorXd& seed, const IkTraceSettings& trace = {});
+  /// first waypoint that cannot be reached within the joint-jump bound, or when `stop_requested`
+  /// (polled before every waypoint) returns true.
+  IkTrace trace(const std::vector<Pose>& poses, const Eigen::VectorXd& seed, const IkTraceSettings& trace = {},
+                const std::function<bool()>& stop_requested = {});
 
   /// A configuration drawn uniformly within the joint limits.
   Eigen::VectorXd randomConfiguration();
