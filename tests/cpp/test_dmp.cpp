@@ -634,6 +634,32 @@ TEST(CartesianDmp, RejectsBadInput) {
   replay.configure(demo.poses.front(), demo.poses.front());  // fine without a direction
 }
 
+TEST(CartesianDmp, RolloutLengthIsBoundedBeforeAnythingIsAllocated) {
+  // A demonstration spanning a day at dt = 10 ms once ran out of memory (std::bad_alloc) in imitate().
+  Demo day = pouringDemo(21);
+  for (double& t : day.t) t *= 86400.0 / 2.0;
+  CartesianDmp dmp;
+  const std::string message = invalidArgument([&] { dmp.imitate(day.t, day.poses); });
+  EXPECT_NE(message.find("expected a rollout of at most 1e+06 integration sub-steps"), std::string::npos) << message;
+  EXPECT_NE(message.find("got 8.64e+06"), std::string::npos) << message;
+  EXPECT_FALSE(dmp.trained());
+  // Times up to 1e300 s: the step count is far beyond what a size_t holds.
+  Demo huge = pouringDemo(21);
+  for (double& t : huge.t) t *= 1e300;
+  EXPECT_NE(invalidArgument([&] { dmp.imitate(huge.t, huge.poses); }).find("at most 1e+06"), std::string::npos);
+  DmpSettings many_substeps;
+  many_substeps.substeps = 2147483647;
+  CartesianDmp stiff(many_substeps);
+  EXPECT_NE(invalidArgument([&] { stiff.imitate(pouringDemo(21).t, pouringDemo(21).poses); }).find("at most 1e+06"),
+            std::string::npos);
+  // The bound itself is reachable: 10,000 s at dt = 10 ms.
+  Demo long_demo = pouringDemo(21);
+  for (double& t : long_demo.t) t *= 9999.0 / 2.0;
+  CartesianDmp slow;
+  slow.imitate(long_demo.t, long_demo.poses);
+  EXPECT_TRUE(slow.trained());
+}
+
 TEST(CartesianDmp, RejectsBadSettings) {
   auto bad = [](auto edit) {
     DmpSettings s;

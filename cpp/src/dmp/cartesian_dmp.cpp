@@ -7,6 +7,7 @@
 #include <array>
 #include <cmath>
 #include <optional>
+#include <sstream>
 #include <stdexcept>
 #include <string>
 
@@ -18,6 +19,12 @@ namespace {
 constexpr double kPi = 3.14159265358979323846;
 
 std::string str(double v) { return std::to_string(v); }
+/// Six significant digits in the shortest notation (1e+08, 0.01, 2.5e-09).
+std::string shortNumber(double v) {
+  std::ostringstream os;
+  os << v;
+  return os.str();
+}
 
 void checkSettings(const DmpSettings& s) {
   auto finite = [](double v) { return std::isfinite(v); };
@@ -260,6 +267,18 @@ void CartesianDmp::imitate(const std::vector<double>& times, const std::vector<P
     const std::string error = rigidityError(poses[j]);
     if (!error.empty()) throw std::invalid_argument("CartesianDmp::imitate: poses" + index + ": " + error);
   }
+
+  // The rollout's length follows from the demonstration (its duration, or its sampling step when dt
+  // <= 0): bound it before anything is allocated by it.
+  const double demo_duration = times[n - 1] - times[0];
+  const double tau = settings_.tau > 0 ? settings_.tau : demo_duration;
+  const double dt = settings_.dt > 0 ? settings_.dt : demo_duration / static_cast<double>(n - 1);
+  const double substeps = std::ceil((tau + settings_.settle_time) / dt - 1e-9) * settings_.substeps;
+  require(substeps <= kMaxDmpSubsteps,
+          "CartesianDmp::imitate: expected a rollout of at most " + shortNumber(kMaxDmpSubsteps) +
+              " integration sub-steps ((tau + settle_time) / dt * substeps), got " + shortNumber(substeps) +
+              " (tau " + shortNumber(tau) + " s, dt " + shortNumber(dt) + " s, the demonstration spanning " +
+              shortNumber(demo_duration) + " s); shorten the demonstration or raise DmpSettings.dt");
 
   // Time from the first sample; quaternions sign-continuous so finite differences are short turns.
   std::vector<double> t(n);

@@ -50,6 +50,11 @@ enum class Generalisation {
   None,
 };
 
+/// Most integration sub-steps of one rollout, (tau + settle_time) / dt * substeps: the rollout and
+/// the forcing table imitate() builds hold a few hundred bytes per sub-step. At the default dt of
+/// 10 ms this is a motion of 10,000 s (2.8 hours); imitate() refuses demonstrations beyond it.
+constexpr double kMaxDmpSubsteps = 1e6;
+
 /// Parameters of a CartesianDmp. Times in seconds, lengths in metres.
 struct DmpSettings {
   double stiffness = 1050.0;     ///< K
@@ -101,7 +106,8 @@ class CartesianDmp {
   explicit CartesianDmp(const DmpSettings& settings = {});
 
   /// Learns the forcing terms from a demonstration: `times` (n,) strictly increasing, `poses` (n,)
-  /// tool poses, n >= 3. Sets the boundary poses to the demonstration's own start and end.
+  /// tool poses, n >= 3. Sets the boundary poses to the demonstration's own start and end. Throws
+  /// std::invalid_argument when the rollout would need more than kMaxDmpSubsteps sub-steps.
   void imitate(const std::vector<double>& times, const std::vector<Pose>& poses);
 
   /// New boundary poses for later rollouts. Throws std::invalid_argument when the generalisation
