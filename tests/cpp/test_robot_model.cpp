@@ -117,6 +117,47 @@ TEST(RobotModel, RejectsUnknownLinksWithTheirNames) {
                std::invalid_argument);
 }
 
+// A one-joint arm with a finger off the chain, held at the point of its range nearest zero.
+std::string armWithFinger(const std::string& finger_axis, const std::string& finger_limits) {
+  return R"(<robot name="r">
+  <link name="base"/>
+  <joint name="j1" type="revolute">
+    <parent link="base"/><child link="arm"/><axis xyz="0 0 1"/>
+    <limit lower="-1" upper="1" velocity="1" effort="1"/>
+  </joint>
+  <link name="arm"/>
+  <joint name="finger_joint" type="revolute">
+    <parent link="arm"/><child link="finger"/><axis xyz=")" +
+         finger_axis + R"("/>
+    <limit )" + finger_limits +
+         R"( velocity="1" effort="1"/>
+  </joint>
+  <link name="finger"/>
+</robot>)";
+}
+
+TEST(RobotModel, JointsOffTheChainNeedOrderedLimitsAndAnAxis) {
+  const RobotModelOptions options{.base_link = "base", .tip_link = "arm"};
+  const RobotModel fine = RobotModel::fromUrdfString(armWithFinger("1 0 0", R"(lower="0.5" upper="1")"), options);
+  const Pose finger = fine.linkPose(Eigen::VectorXd::Zero(1), "finger");
+  EXPECT_NEAR(Eigen::AngleAxisd(finger.linear()).angle(), 0.5, 1e-12);  // held at its lower limit
+  // An inverted range was handed to std::clamp (undefined); a zero axis scaled the finger's frame.
+  try {
+    RobotModel::fromUrdfString(armWithFinger("1 0 0", R"(lower="1" upper="-1")"), options);
+    FAIL() << "expected std::invalid_argument";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("joint 'finger_joint' has lower limit 1.000000 above upper limit -1.000000"),
+              std::string::npos)
+        << e.what();
+  }
+  try {
+    RobotModel::fromUrdfString(armWithFinger("0 0 0", R"(lower="0.5" upper="1")"), options);
+    FAIL() << "expected std::invalid_argument";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("joint 'finger_joint' has a zero axis"), std::string::npos) << e.what();
+  }
+}
+
 TEST(RobotModel, MissingFileIsFileNotFound) {
   EXPECT_THROW(RobotModel::fromUrdfFile("/nonexistent/robot.urdf", {.base_link = "a", .tip_link = "b"}),
                FileNotFound);

@@ -106,6 +106,21 @@ Eigen::Matrix3d axisRotation(const Eigen::Vector3d& axis, double angle) {
   return Eigen::AngleAxisd(angle, axis).toRotationMatrix();
 }
 
+/// Throws unless lower <= upper (neither NaN): std::clamp and random sampling need an ordered range.
+void requireOrderedLimits(const std::string& joint, double lower, double upper) {
+  if (!(lower <= upper)) {
+    throw std::invalid_argument("joint '" + joint + "' has lower limit " + std::to_string(lower) +
+                                " above upper limit " + std::to_string(upper));
+  }
+}
+
+/// The joint's unit axis; throws for a zero axis (it would scale instead of rotate).
+Eigen::Vector3d unitAxis(const urdf::Joint& joint) {
+  const Eigen::Vector3d axis(joint.axis.x, joint.axis.y, joint.axis.z);
+  if (!(axis.norm() >= 1e-9)) throw std::invalid_argument("joint '" + joint.name + "' has a zero axis");
+  return axis.normalized();
+}
+
 /// The transform a chain joint applies at position q.
 Pose jointMotion(const ChainJoint& joint, double q) {
   Pose m = Pose::Identity();
@@ -168,9 +183,7 @@ RobotModel RobotModel::fromUrdfString(const std::string& urdf_text, const RobotM
     }
     cj.origin = pending;
     pending = Pose::Identity();
-    cj.axis = Eigen::Vector3d(joint->axis.x, joint->axis.y, joint->axis.z);
-    if (cj.axis.norm() < 1e-9) throw std::invalid_argument("joint '" + joint->name + "' has a zero axis");
-    cj.axis.normalize();
+    cj.axis = unitAxis(*joint);
     if (cj.type == JointType::Continuous) {
       cj.lower = -M_PI;
       cj.upper = M_PI;
@@ -181,10 +194,7 @@ RobotModel RobotModel::fromUrdfString(const std::string& urdf_text, const RobotM
       throw std::invalid_argument("joint '" + joint->name + "' has no <limit> element (required for " +
                                   "revolute and prismatic joints)");
     }
-    if (!(cj.lower <= cj.upper)) {
-      throw std::invalid_argument("joint '" + joint->name + "' has lower limit " + std::to_string(cj.lower) +
-                                  " above upper limit " + std::to_string(cj.upper));
-    }
+    requireOrderedLimits(joint->name, cj.lower, cj.upper);
     if (joint->limits) {
       cj.velocity = joint->limits->velocity;
       cj.effort = joint->limits->effort;
@@ -241,9 +251,10 @@ RobotModel RobotModel::fromUrdfString(const std::string& urdf_text, const RobotM
           joint->type != urdf::Joint::PLANAR) {
         ChainJoint held;
         held.type = joint->type == urdf::Joint::PRISMATIC ? JointType::Prismatic : JointType::Revolute;
-        held.axis = Eigen::Vector3d(joint->axis.x, joint->axis.y, joint->axis.z).normalized();
+        held.axis = unitAxis(*joint);
         double q = 0.0;
         if (joint->limits && joint->type != urdf::Joint::CONTINUOUS) {
+          requireOrderedLimits(joint->name, joint->limits->lower, joint->limits->upper);
           q = std::clamp(0.0, joint->limits->lower, joint->limits->upper);
         }
         motion = jointMotion(held, q);
