@@ -16,11 +16,18 @@ endif()
 option(CMAPLAN_BUILD_PYTHON "Build the pybind11 module" ${_cmaplan_default_python})
 option(CMAPLAN_BUILD_TESTS "Build the C++ test suite (gtest, CTest)" OFF)
 option(CMAPLAN_BUILD_BENCH "Build the cmaplan-bench binary" ON)
-option(CMAPLAN_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
+option(CMAPLAN_SANITIZE "Build with AddressSanitizer and UBSan (scripts/sanitize.sh)" OFF)
 
+# Undefined behaviour aborts (a test fails) instead of printing and going on. Meant for the core
+# and the C++ tests: the Python module would need the sanitizer runtimes preloaded into the
+# interpreter.
 if(CMAPLAN_SANITIZE)
-  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
   add_link_options(-fsanitize=address,undefined)
+  set(CMAPLAN_SANITIZER_ENV
+      "ASAN_OPTIONS=detect_leaks=1:strict_string_checks=1:detect_stack_use_after_return=1:check_initialization_order=1"
+      "UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1:suppressions=${CMAKE_CURRENT_SOURCE_DIR}/tests/sanitizers/ubsan.supp"
+      "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/tests/sanitizers/lsan.supp")
 endif()
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
@@ -88,5 +95,9 @@ if(CMAPLAN_BUILD_TESTS)
                              ${orocos_kdl_INCLUDE_DIRS})
   target_link_libraries(cmaplan_tests PRIVATE cmaplan_core GTest::gtest_main ${orocos_kdl_LIBRARIES})
   target_compile_definitions(cmaplan_tests PRIVATE CMAPLAN_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/tests/data")
-  gtest_discover_tests(cmaplan_tests DISCOVERY_TIMEOUT 60)
+  if(CMAPLAN_SANITIZER_ENV)
+    gtest_discover_tests(cmaplan_tests DISCOVERY_TIMEOUT 120 PROPERTIES ENVIRONMENT "${CMAPLAN_SANITIZER_ENV}")
+  else()
+    gtest_discover_tests(cmaplan_tests DISCOVERY_TIMEOUT 60)
+  endif()
 endif()
