@@ -158,6 +158,38 @@ TEST(RobotModel, JointsOffTheChainNeedOrderedLimitsAndAnAxis) {
   }
 }
 
+std::string cyclicUrdf(const std::string& j2_parent, const std::string& j2_child) {
+  return R"(<robot name="r">
+  <link name="base"/>
+  <joint name="j1" type="revolute"><parent link="base"/><child link="arm"/><axis xyz="0 0 1"/>
+    <limit lower="-1" upper="1" velocity="1" effort="1"/></joint>
+  <link name="arm"/>
+  <joint name="j2" type="revolute"><parent link=")" +
+         j2_parent + R"("/><child link=")" + j2_child + R"("/><axis xyz="0 0 1"/>
+    <limit lower="-1" upper="1" velocity="1" effort="1"/></joint>
+  <link name="loose"/>
+</robot>)";
+}
+
+TEST(RobotModel, RejectsJointsThatFormACycle) {
+  // urdfdom takes "loose" (no parent) as the root and accepts base -> arm -> base; walking the
+  // links below the base never ended.
+  try {
+    RobotModel::fromUrdfString(cyclicUrdf("arm", "base"), {.base_link = "base", .tip_link = "arm"});
+    FAIL() << "expected std::invalid_argument";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("the joints form a cycle through link 'base'"), std::string::npos)
+        << e.what();
+  }
+  // The cycle between the tip and the base: the walk up from the tip never reached the base.
+  try {
+    RobotModel::fromUrdfString(cyclicUrdf("arm", "base"), {.base_link = "loose", .tip_link = "arm"});
+    FAIL() << "expected std::invalid_argument";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("the joints form a cycle through link"), std::string::npos) << e.what();
+  }
+}
+
 TEST(RobotModel, MissingFileIsFileNotFound) {
   EXPECT_THROW(RobotModel::fromUrdfFile("/nonexistent/robot.urdf", {.base_link = "a", .tip_link = "b"}),
                FileNotFound);

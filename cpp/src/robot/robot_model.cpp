@@ -6,6 +6,7 @@
 #include <fstream>
 #include <map>
 #include <mutex>
+#include <set>
 #include <sstream>
 #include <urdf_parser/urdf_parser.h>
 
@@ -106,6 +107,12 @@ Eigen::Matrix3d axisRotation(const Eigen::Vector3d& axis, double angle) {
   return Eigen::AngleAxisd(angle, axis).toRotationMatrix();
 }
 
+/// urdfdom accepts joints that form a cycle when some other link is left as the root.
+[[noreturn]] void throwCycle(const std::string& link) {
+  throw std::invalid_argument("malformed URDF: the joints form a cycle through link '" + link +
+                              "'; expected a tree (every link the child of at most one joint, none its own ancestor)");
+}
+
 /// Throws unless lower <= upper (neither NaN): std::clamp and random sampling need an ordered range.
 void requireOrderedLimits(const std::string& joint, double lower, double upper) {
   if (!(lower <= upper)) {
@@ -149,11 +156,13 @@ RobotModel RobotModel::fromUrdfString(const std::string& urdf_text, const RobotM
 
   // Walk from the tip up to the base, collecting the joints of the chain.
   std::vector<urdf::JointSharedPtr> path;
+  std::set<std::string> above_tip;
   for (auto link = tip; link != base; link = link->getParent()) {
     if (!link->parent_joint) {
       throw std::invalid_argument("tip link '" + options.tip_link + "' is not below base link '" + options.base_link +
                                   "' in the URDF tree");
     }
+    if (!above_tip.insert(link->name).second) throwCycle(link->name);
     path.push_back(link->parent_joint);
   }
   std::reverse(path.begin(), path.end());
@@ -228,9 +237,11 @@ RobotModel RobotModel::fromUrdfString(const std::string& urdf_text, const RobotM
     Pose offset;
   };
   std::vector<Item> stack{{base, 0, Pose::Identity()}};
+  std::set<std::string> visited;
   while (!stack.empty()) {
     Item item = stack.back();
     stack.pop_back();
+    if (!visited.insert(item.link->name).second) throwCycle(item.link->name);
     RobotLink rl;
     rl.name = item.link->name;
     rl.chain_index = item.chain_index;
