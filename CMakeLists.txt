@@ -17,17 +17,24 @@ option(CMAPLAN_BUILD_PYTHON "Build the pybind11 module" ${_cmaplan_default_pytho
 option(CMAPLAN_BUILD_TESTS "Build the C++ test suite (gtest, CTest)" OFF)
 option(CMAPLAN_BUILD_BENCH "Build the cmaplan-bench binary" ON)
 option(CMAPLAN_SANITIZE "Build with AddressSanitizer and UBSan (scripts/sanitize.sh)" OFF)
+option(CMAPLAN_BUILD_FUZZ "Build the libFuzzer targets in bench/fuzz (clang; scripts/fuzz.sh)" OFF)
 
-# Undefined behaviour aborts (a test fails) instead of printing and going on. Meant for the core
-# and the C++ tests: the Python module would need the sanitizer runtimes preloaded into the
-# interpreter.
-if(CMAPLAN_SANITIZE)
+# Undefined behaviour aborts (a test fails) instead of printing and going on. Meant for the core,
+# the C++ tests and the fuzz targets: the Python module would need the sanitizer runtimes preloaded
+# into the interpreter.
+if(CMAPLAN_SANITIZE OR CMAPLAN_BUILD_FUZZ)
   add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
   add_link_options(-fsanitize=address,undefined)
   set(CMAPLAN_SANITIZER_ENV
       "ASAN_OPTIONS=detect_leaks=1:strict_string_checks=1:detect_stack_use_after_return=1:check_initialization_order=1"
       "UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1:suppressions=${CMAKE_CURRENT_SOURCE_DIR}/tests/sanitizers/ubsan.supp"
       "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/tests/sanitizers/lsan.supp")
+endif()
+if(CMAPLAN_BUILD_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "CMAPLAN_BUILD_FUZZ needs clang (libFuzzer), got ${CMAKE_CXX_COMPILER_ID}")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link)  # coverage feedback from the core as well
 endif()
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
@@ -100,4 +107,14 @@ if(CMAPLAN_BUILD_TESTS)
   else()
     gtest_discover_tests(cmaplan_tests DISCOVERY_TIMEOUT 60)
   endif()
+endif()
+
+if(CMAPLAN_BUILD_FUZZ)
+  file(GLOB CMAPLAN_FUZZ_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench/fuzz/fuzz_*.cpp)
+  foreach(source ${CMAPLAN_FUZZ_SOURCES})
+    get_filename_component(target ${source} NAME_WE)
+    add_executable(${target} ${source})
+    target_link_libraries(${target} PRIVATE cmaplan_core)
+    target_link_options(${target} PRIVATE -fsanitize=fuzzer)
+  endforeach()
 endif()
