@@ -6,6 +6,7 @@
 #include <fstream>
 #include <map>
 #include <mutex>
+#include <set>
 #include <sstream>
 #include <urdf_parser/urdf_parser.h>
 
@@ -106,6 +107,27 @@ Eigen::Matrix3d axisRotation(const Eigen::Vector3d& axis, double angle) {
   return Eigen::AngleAxisd(angle, axis).toRotationMatrix();
 }
 
+/// urdfdom accepts joints that form a cycle when some other link is left as the root.
+[[noreturn]] void throwCycle(const std::string& link) {
+  throw std::invalid_argument("malformed URDF: the joints form a cycle through link '" + link +
+                              "'; expected a tree (every link the child of at most one joint, none its own ancestor)");
+}
+
+/// Throws unless lower <= upper (neither NaN): std::clamp and random sampling need an ordered range.
+void requireOrderedLimits(const std::string& joint, double lower, double upper) {
+  if (!(lower <= upper)) {
+    throw std::invalid_argument("joint '" + joint + "' has lower limit " + std::to_string(lower) +
+                                " above upper limit " + std::to_string(upper));
+  }
+}
+
+/// The joint's unit axis; throws for a zero axis (it would scale instead of rotate).
+Eigen::Vector3d unitAxis(const urdf::Joint& joint) {
+  const Eigen::Vector3d axis(joint.axis.x, joint.axis.y, joint.axis.z);
+  if (!(axis.norm() >= 1e-9)) throw std::invalid_argument("joint '" + joint.name + "' has a zero axis");
+  return axis.normalized();
+}
+
 /// The transform a chain joint applies at position q.
 Pose jointMotion(const ChainJoint& joint, double q) {
   Pose m = Pose::Identity();
@@ -134,11 +156,13 @@ RobotModel RobotModel::fromUrdfString(const std::string& urdf_text, const RobotM
 
   // Walk from the tip up to the base, collecting the joints of the chain.
   std::vector<urdf::JointSharedPtr> path;
+  std::set<std::string> above_tip;
   for (auto link = tip; link != base; link = link->getParent()) {
     if (!link->parent_joint) {
       throw std::invalid_argument("tip link '" + options.tip_link + "' is not below base link '" + options.base_link +
                                   "' in the URDF tree");
     }
+    if (!above_tip.insert(link->name).second) throwCycle(link->name);
     path.push_back(link->parent_joint);
   }
   std::reverse(path.begin(), path.end());
@@ -168,9 +192,7 @@ RobotModel RobotModel::fromUrdfString(const std::string& urdf_text, const RobotM
     }
     cj.origin = pending;
     pending = Pose::Identity();
-    cj.axis = Eigen::Vector3d(joint->axis.x, joint->axis.y, joint->axis.z);
-    if (cj.axis.norm() < 1e-9) throw std::invalid_argument("joint '" + joint->name + "' has a zero axis");
-    cj.axis.normalize();
+    cj.axis = unitAxis(*joint);
     if (cj.type == JointType::Continuous) {
       cj.lower = -M_PI;
       cj.upper = M_PI;
@@ -181,10 +203,7 @@ RobotModel RobotModel::fromUrdfString(const std::string& urdf_text, const RobotM
       throw std::invalid_argument("joint '" + joint->name + "' has no <limit> element (required for " +
                                   "revolute and prismatic joints)");
     }
-    if (!(cj.lower <= cj.upper)) {
-      throw std::invalid_argument("joint '" + joint->name + "' has lower limit " + std::to_string(cj.lower) +
-                                  " above upper limit " + std::to_string(cj.upper));
-    }
+    requireOrderedLimits(joint->name, cj.lower, cj.upper);
     if (joint->limits) {
       cj.velocity = joint->limits->velocity;
       cj.effort = joint->limits->effort;
@@ -218,9 +237,11 @@ RobotModel RobotModel::fromUrdfString(const std::string& urdf_text, const RobotM
     Pose offset;
   };
   std::vector<Item> stack{{base, 0, Pose::Identity()}};
+  std::set<std::string> visited;
   while (!stack.empty()) {
     Item item = stack.back();
     stack.pop_back();
+    if (!visited.insert(item.link->name).second) throwCycle(item.link->name);
     RobotLink rl;
     rl.name = item.link->name;
     rl.chain_index = item.chain_index;
@@ -241,9 +262,10 @@ RobotModel RobotModel::fromUrdfString(const std::string& urdf_text, const RobotM
           joint->type != urdf::Joint::PLANAR) {
         ChainJoint held;
         held.type = joint->type == urdf::Joint::PRISMATIC ? JointType::Prismatic : JointType::Revolute;
-        held.axis = Eigen::Vector3d(joint->axis.x, joint->axis.y, joint->axis.z).normalized();
+        held.axis = unitAxis(*joint);
         double q = 0.0;
         if (joint->limits && joint->type != urdf::Joint::CONTINUOUS) {
+          requireOrderedLimits(joint->name, joint->limits->lower, joint->limits->upper);
           q = std::clamp(0.0, joint->limits->lower, joint->limits->upper);
         }
         motion = jointMotion(held, q);

@@ -7,7 +7,8 @@
 // stats) may run on several threads at once; each thread keeps its own scratch (thread_local
 // buffers for the link poses and the shapes' world bounds), and the FCL geometries are shared,
 // immutable, and only ever paired with per-call transforms. The mutators (obstacles, attached
-// objects, allowed collisions) must not run concurrently with anything else.
+// objects, allowed collisions) must not run concurrently with anything else; they only record the
+// change, and the first query after it compiles the check lists (once, under a lock).
 
 #include <cstdint>
 #include <memory>
@@ -18,6 +19,15 @@
 #include "cmaplan/robot/robot_model.hpp"
 
 namespace cmaplan {
+
+/// Most obstacles a CollisionWorld takes; addObstacle refuses more. Every query tests each obstacle's
+/// bounds against the robot's (there is no broad phase over obstacles), some 10-25 ns per obstacle:
+/// at this bound one state check takes about 2.5 ms, and planning slows by as much.
+constexpr int kMaxObstacles = 100000;
+
+/// Most random configurations the default allowed-collision matrix samples (the MoveIt Setup
+/// Assistant's highest sampling density); about 1.5 s of checks for the Panda.
+constexpr int kMaxSelfCollisionSamples = 100000;
 
 /// A static body of the scene: one primitive (Box, Cylinder or Sphere; meshes are rejected) placed
 /// in the world by `pose` (the shape's own `origin` is applied after `pose`).
@@ -36,7 +46,8 @@ struct AttachedObject {
 
 struct CollisionSettings {
   /// Random configurations sampled by the constructor to find link pairs that never (or always)
-  /// collide; 0 skips that step (adjacent, same-frame and default-configuration pairs stay allowed).
+  /// collide, 0 to kMaxSelfCollisionSamples; 0 skips that step (adjacent, same-frame and
+  /// default-configuration pairs stay allowed).
   int self_collision_samples = 2000;
   std::uint64_t seed = 0;  ///< seed of those samples, so the default matrix is deterministic
   /// Link pairs in contact at this configuration are allowed (the Setup Assistant's "Default"
@@ -93,6 +104,8 @@ class CollisionWorld {
 
   // --- scene -------------------------------------------------------------------------------
   /// Adds a static obstacle; its name must differ from every link, attached object and obstacle.
+  /// Throws std::invalid_argument beyond kMaxObstacles. O(1): the check lists are compiled by
+  /// the first query after a change, so a scene of n obstacles builds in O(n).
   void addObstacle(const Obstacle& obstacle);
   /// Removes an obstacle and its allowed-collision entries; throws when the name is unknown.
   void removeObstacle(const std::string& name);
@@ -114,9 +127,9 @@ class CollisionWorld {
   bool isCollisionAllowed(const std::string& a, const std::string& b) const;
   /// Allows every link pair in contact at q (links only) and returns those pairs.
   std::vector<std::pair<std::string, std::string>> allowDefaultCollisions(const Eigen::VectorXd& q);
-  /// Samples `samples` configurations uniformly within the joint limits and allows the link
-  /// pairs (among those still disallowed) that collided in none or in all of them, as the MoveIt
-  /// Setup Assistant does. Obstacles and attached objects play no part.
+  /// Samples `samples` (0 to kMaxSelfCollisionSamples) configurations uniformly within the joint
+  /// limits and allows the link pairs (among those still disallowed) that collided in none or in all
+  /// of them, as the MoveIt Setup Assistant does. Obstacles and attached objects play no part.
   SelfCollisionReport computeNeverCollidingPairs(int samples, std::uint64_t seed);
 
   // --- queries (const, thread-safe) --------------------------------------------------------
