@@ -42,6 +42,7 @@ from pathlib import Path
 import numpy as np
 
 from . import _core
+from .geometry import yaw_rotation
 from .limits import MAX_SCENE_COUNT, MAX_SEED
 from .planning import build_problem
 from .scene import GRASP_TOOL, Obstacle, Placement, Pose, Scene, load_scene, save_scene, scene_path
@@ -398,14 +399,14 @@ class Footprint:
         """(4, 2) corners of a rectangle."""
         hx, hy = self.half
         local = np.array([[hx, hy], [-hx, hy], [-hx, -hy], [hx, -hy]])
-        return local @ _rotation2(self.yaw).T + self.centre
+        return local @ yaw_rotation(self.yaw)[:2, :2].T + self.centre
 
     def point_distance(self, points: np.ndarray) -> np.ndarray:
         """Distance of (n, 2) points to the shape (0 inside a rectangle, negative inside a disc)."""
         offset = np.atleast_2d(points) - self.centre
         if self.radius is not None:
             return np.linalg.norm(offset, axis=1) - self.radius
-        local = offset @ _rotation2(self.yaw)
+        local = offset @ yaw_rotation(self.yaw)[:2, :2]
         return np.linalg.norm(np.maximum(np.abs(local) - np.asarray(self.half), 0.0), axis=1)
 
 
@@ -427,16 +428,11 @@ def _rectangles_overlap(a: Footprint, b: Footprint) -> bool:
     """Separating axis test over the four edge normals."""
     ca, cb = a.corners(), b.corners()
     for yaw in (a.yaw, b.yaw):
-        for axis in _rotation2(yaw).T:
+        for axis in yaw_rotation(yaw)[:2, :2].T:
             pa, pb = ca @ axis, cb @ axis
             if pa.max() < pb.min() or pb.max() < pa.min():
                 return False
     return True
-
-
-def _rotation2(yaw: float) -> np.ndarray:
-    c, s = math.cos(yaw), math.sin(yaw)
-    return np.array([[c, -s], [s, c]])
 
 
 def obstacle_footprint(obstacle: Obstacle) -> Footprint:
@@ -486,7 +482,7 @@ class _Frame:
         """Whether the footprint lies on the table top, at least ``margin`` inside its edge."""
         points = shape.corners() if shape.radius is None else shape.centre[None, :]
         extra = 0.0 if shape.radius is None else shape.radius
-        local = np.abs((points - self.table.centre) @ _rotation2(self.table.yaw))
+        local = np.abs((points - self.table.centre) @ yaw_rotation(self.table.yaw)[:2, :2])
         return bool(np.all(local <= np.asarray(self.table.half) - margin - extra))
 
 
@@ -805,7 +801,7 @@ def tool_footprints(task, tool_xy: np.ndarray, tool_yaw: float) -> list[Footprin
     centre = np.asarray(tool_xy, dtype=float)
     if task.tool.vessel is not None:
         return [Footprint(centre, radius=task.tool.vessel.radius)]
-    rotation = _rotation2(tool_yaw)
+    rotation = yaw_rotation(tool_yaw)[:2, :2]
     outline = []
     for shape in task.tool.shapes:
         corners = shape.corners()[:, :2]

@@ -28,6 +28,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import _core
+from .geometry import axis_rotation
 from .world import TOOL
 
 #: Turns tried per revolution of a symmetric tool (15 degrees apart).
@@ -78,14 +79,6 @@ def spins(low: float, high: float, steps: int = GRASP_SPINS) -> list[float]:
     return out
 
 
-def _axis_rotation(axis: np.ndarray, angle: float) -> np.ndarray:
-    k = axis / np.linalg.norm(axis)
-    skew = np.array([[0, -k[2], k[1]], [k[2], 0, -k[0]], [-k[1], k[0], 0]])
-    out = np.eye(4)
-    out[:3, :3] = np.eye(3) + math.sin(angle) * skew + (1 - math.cos(angle)) * skew @ skew
-    return out
-
-
 def limit_margin(robot: _core.RobotModel, q: np.ndarray) -> float:
     lower, upper = np.asarray(robot.lower_limits), np.asarray(robot.upper_limits)
     return float(np.min(np.minimum(q - lower, upper - q) / (upper - lower)))
@@ -123,11 +116,11 @@ def select_grasp(
     robot_bodies = {*robot.link_names, TOOL}
 
     def candidate(spin: float, q: np.ndarray) -> Grasp:
-        pose = tool_pose @ _axis_rotation(upright_axis, spin)
+        pose = tool_pose @ axis_rotation(upright_axis, spin)
         return Grasp(q, spin, pose, float(clearance_world.clearance(q)), limit_margin(robot, q))
 
     def hand_pose(spin: float) -> np.ndarray:
-        return tool_pose @ _axis_rotation(upright_axis, spin) @ body_to_tool
+        return tool_pose @ axis_rotation(upright_axis, spin) @ body_to_tool
 
     preferred = nearest.solve(hand_pose(0.0), home)
     if preferred.success and world.is_valid(preferred.q):

@@ -20,12 +20,13 @@ import numpy as np
 
 from . import _core
 from .demonstrations import check_demonstration
+from .geometry import minimal_rotation, translation, yaw_rotation
 from .grasp import Grasp, select_grasp
 from .limits import MAX_PLAN_BYTES, MAX_PLAN_SECONDS, MAX_SEED, check_seed, check_time_limit
 from .robot import robot_description
 from .scene import Placement, Pose, Scene, _to_document
 from .task import TaskDefinition
-from .world import TOOL, collision_world, translation
+from .world import TOOL, collision_world
 
 #: The planners by name, in the paper's column order (the baseline first), and how reports name them.
 METHODS = tuple(name for name, _, _ in _core.planners())
@@ -41,30 +42,6 @@ PLAN_VERSIONS_READ = (1, 2)
 FINGERPRINT_KEYS = ("scene", "task", "demonstration")
 
 
-def _yaw_rotation(yaw: float) -> np.ndarray:
-    c, s = np.cos(yaw), np.sin(yaw)
-    r = np.eye(4)
-    r[:2, :2] = [[c, -s], [s, c]]
-    return r
-
-
-def _minimal_rotation(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """The rotation about a @ b's perpendicular that takes unit vector a onto unit vector b."""
-    a, b = a / np.linalg.norm(a), b / np.linalg.norm(b)
-    axis = np.cross(a, b)
-    s, c = np.linalg.norm(axis), float(np.dot(a, b))
-    if s < 1e-12:
-        if c > 0:
-            return np.eye(3)
-        axis = np.cross(a, [1.0, 0.0, 0.0] if abs(a[0]) < 0.9 else [0.0, 1.0, 0.0])
-        s, c = 0.0, -1.0
-        axis /= np.linalg.norm(axis)
-        return 2 * np.outer(axis, axis) - np.eye(3)
-    k = axis / s
-    skew = np.array([[0, -k[2], k[1]], [k[2], 0, -k[0]], [-k[1], k[0], 0]])
-    return np.eye(3) + s * skew + (1 - c) * skew @ skew
-
-
 def approach_frame(demonstration: _core.Demonstration) -> _core.Demonstration:
     """The demonstration turned about its frame's vertical (through the target) so that its approach,
     the horizontal direction from its start toward the target, is the frame's x axis: whatever way
@@ -73,7 +50,7 @@ def approach_frame(demonstration: _core.Demonstration) -> _core.Demonstration:
     start = demonstration.poses[0][:3, 3]
     if np.hypot(start[0], start[1]) < 1e-3:
         return demonstration
-    turn = _yaw_rotation(-float(np.arctan2(-start[1], -start[0])))
+    turn = yaw_rotation(-float(np.arctan2(-start[1], -start[0])))
     return _core.Demonstration(demonstration.t, turn @ np.asarray(demonstration.poses))
 
 
@@ -206,16 +183,16 @@ def build_problem(
     approach = target[:3, 3] - start_pose[:3, 3]
     yaw = float(np.arctan2(approach[1], approach[0]))
     nominal_goal = (
-        translation(*target[:3, 3]) @ _yaw_rotation(yaw) @ translation(final[0, 3], 0.0, final[2, 3])
+        translation(*target[:3, 3]) @ yaw_rotation(yaw) @ translation(final[0, 3], 0.0, final[2, 3])
     )
     if heading is None:
         # The demonstration's final lean, reached from the start orientation by tilting only (the
         # tool's spin about its upright axis is the start's, as in the transition sampler).
         start_rotation = start_pose[:3, :3]
-        goal_axis = _yaw_rotation(yaw)[:3, :3] @ final[:3, :3] @ upright
-        nominal_goal[:3, :3] = _minimal_rotation(start_rotation @ upright, goal_axis) @ start_rotation
+        goal_axis = yaw_rotation(yaw)[:3, :3] @ final[:3, :3] @ upright
+        nominal_goal[:3, :3] = minimal_rotation(start_rotation @ upright, goal_axis) @ start_rotation
     else:
-        nominal_goal[:3, :3] = _yaw_rotation(yaw)[:3, :3] @ final[:3, :3]
+        nominal_goal[:3, :3] = yaw_rotation(yaw)[:3, :3] @ final[:3, :3]
     spill = task.spill
     lean = final[:3, :3] @ upright
     table_top = scene.table.pose.xyz[2] + scene.table.size[2] / 2

@@ -33,6 +33,7 @@ import yaml
 
 from . import _core
 from .files import write_atomically
+from .geometry import quaternion_from_rotation, rotation_from_quaternion, rotation_from_rpy
 from .limits import (
     MAX_COORDINATE,
     MAX_DOCUMENT_BYTES,
@@ -363,51 +364,6 @@ def _to_document(obj: Any) -> dict:
 # The scene.
 
 
-def _rotation_from_rpy(roll: float, pitch: float, yaw: float) -> np.ndarray:
-    cr, sr, cp, sp, cy, sy = (
-        math.cos(roll),
-        math.sin(roll),
-        math.cos(pitch),
-        math.sin(pitch),
-        math.cos(yaw),
-        math.sin(yaw),
-    )
-    rz = np.array([[cy, -sy, 0], [sy, cy, 0], [0, 0, 1]])
-    ry = np.array([[cp, 0, sp], [0, 1, 0], [-sp, 0, cp]])
-    rx = np.array([[1, 0, 0], [0, cr, -sr], [0, sr, cr]])
-    return rz @ ry @ rx
-
-
-def _rotation_from_quaternion(q: Sequence[float]) -> np.ndarray:
-    x, y, z, w = np.asarray(q, dtype=float) / np.linalg.norm(q)
-    return np.array(
-        [
-            [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
-            [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
-            [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)],
-        ]
-    )
-
-
-def _quaternion_from_rotation(r: np.ndarray) -> tuple[float, float, float, float]:
-    # Shepperd's method: branch on the largest of w, x, y, z for numerical stability.
-    trace = np.trace(r)
-    if trace > 0:
-        s = 2 * math.sqrt(1 + trace)
-        q = ((r[2, 1] - r[1, 2]) / s, (r[0, 2] - r[2, 0]) / s, (r[1, 0] - r[0, 1]) / s, s / 4)
-    elif r[0, 0] >= r[1, 1] and r[0, 0] >= r[2, 2]:
-        s = 2 * math.sqrt(1 + r[0, 0] - r[1, 1] - r[2, 2])
-        q = (s / 4, (r[0, 1] + r[1, 0]) / s, (r[0, 2] + r[2, 0]) / s, (r[2, 1] - r[1, 2]) / s)
-    elif r[1, 1] >= r[2, 2]:
-        s = 2 * math.sqrt(1 + r[1, 1] - r[0, 0] - r[2, 2])
-        q = ((r[0, 1] + r[1, 0]) / s, s / 4, (r[1, 2] + r[2, 1]) / s, (r[0, 2] - r[2, 0]) / s)
-    else:
-        s = 2 * math.sqrt(1 + r[2, 2] - r[0, 0] - r[1, 1])
-        q = ((r[0, 2] + r[2, 0]) / s, (r[1, 2] + r[2, 1]) / s, s / 4, (r[1, 0] - r[0, 1]) / s)
-    norm = math.sqrt(sum(c * c for c in q))
-    return tuple(float(c / norm) for c in q)  # type: ignore[return-value]
-
-
 @dataclass(frozen=True)
 class Pose(_Schema):
     """A pose: position [m] and either RPY [rad] (R = Rz(yaw) Ry(pitch) Rx(roll)) or a unit quaternion."""
@@ -441,15 +397,13 @@ class Pose(_Schema):
         m = real_array(matrix, "Pose.from_matrix")
         if m.shape != (4, 4) or not np.all(np.isfinite(m)):
             raise ValueError(f"expected a finite (4, 4) matrix, got shape {m.shape}")
-        return Pose(xyz=tuple(float(v) for v in m[:3, 3]), quat_xyzw=_quaternion_from_rotation(m[:3, :3]))
+        return Pose(xyz=tuple(float(v) for v in m[:3, 3]), quat_xyzw=quaternion_from_rotation(m[:3, :3]))
 
     def matrix(self) -> np.ndarray:
         """The (4, 4) homogeneous matrix."""
         out = np.eye(4)
         out[:3, :3] = (
-            _rotation_from_rpy(*self.rpy)
-            if self.rpy is not None
-            else _rotation_from_quaternion(self.quat_xyzw)
+            rotation_from_rpy(*self.rpy) if self.rpy is not None else rotation_from_quaternion(self.quat_xyzw)
         )
         out[:3, 3] = self.xyz
         return out

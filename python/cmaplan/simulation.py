@@ -29,6 +29,7 @@ from typing import Callable
 import numpy as np
 
 from . import _core
+from .geometry import quaternion_from_rotation
 from .limits import (
     MAX_BEADS,
     MAX_PLAN_SECONDS,
@@ -214,17 +215,13 @@ class SimulationResult:
 
 def _pose(matrix: np.ndarray) -> tuple[list[float], list[float]]:
     """Position and xyzw quaternion of a 4x4 pose, as pybullet takes them."""
-    from .scene import _quaternion_from_rotation
-
-    return list(map(float, matrix[:3, 3])), list(map(float, _quaternion_from_rotation(matrix[:3, :3])))
+    return list(map(float, matrix[:3, 3])), list(map(float, quaternion_from_rotation(matrix[:3, :3])))
 
 
 def _orientation(shape: dict, p) -> list[float]:
     """A primitive's xyzw quaternion: from its ``rotation`` matrix, or its ``yaw`` about z."""
     if "rotation" in shape:
-        from .scene import _quaternion_from_rotation
-
-        return list(map(float, _quaternion_from_rotation(np.asarray(shape["rotation"]))))
+        return list(map(float, quaternion_from_rotation(np.asarray(shape["rotation"]))))
     return list(p.getQuaternionFromEuler((0, 0, shape.get("yaw", 0.0))))
 
 

@@ -30,6 +30,7 @@ from typing import Any
 import numpy as np
 
 from . import _core
+from .geometry import rpy_from_rotation
 from .limits import MAX_BEADS, MAX_DENSITY, MAX_GOAL_TOLERANCE, MAX_MASS, MAX_START_HEIGHT
 from .scene import (
     _COORDINATE,
@@ -709,7 +710,7 @@ class TaskDefinition(_Schema):
         """DMP goals around the target's axis at the demonstration's final height and tilt (``final``:
         the demonstration's last tool pose in the target frame); the sampler turns each about the vertical
         and moves it back by the demonstration's final offset (MotorActionProblem.goal_approach_offset)."""
-        rpy = _rpy(final[:3, :3])
+        rpy = rpy_from_rotation(final[:3, :3])
         px, py, pz = self.goal.position_tolerance
         ar, ap = self.goal.angle_tolerance
         bounds = np.array(
@@ -723,14 +724,6 @@ class TaskDefinition(_Schema):
             ]
         )
         return _core.TaskSpaceRegion(target_pose, np.eye(4), bounds, _core.TsrCoordinates.CARTESIAN)
-
-
-def _rpy(r: np.ndarray) -> tuple[float, float, float]:
-    """RPY (R = Rz(yaw) Ry(pitch) Rx(roll)) of a rotation, pitch in [-pi/2, pi/2]."""
-    pitch = math.asin(max(-1.0, min(1.0, -r[2, 0])))
-    if abs(math.cos(pitch)) < 1e-9:
-        return 0.0, pitch, math.atan2(-r[0, 1], r[1, 1])
-    return math.atan2(r[2, 1], r[2, 2]), pitch, math.atan2(r[1, 0], r[0, 0])
 
 
 # --------------------------------------------------------------------------------------------------

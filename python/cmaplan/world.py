@@ -70,10 +70,3 @@ def _links_touching(
     probe = _core.CollisionWorld(robot, _core.CollisionSettings(self_collision_samples=0))
     probe.attach(TOOL, shapes)
     return sorted({a if b == TOOL else b for a, b in probe.contacts(home) if TOOL in (a, b)})
-
-
-def translation(x: float, y: float, z: float) -> np.ndarray:
-    """A 4x4 pure translation."""
-    t = np.eye(4)
-    t[:3, 3] = (x, y, z)
-    return t
