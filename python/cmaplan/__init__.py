@@ -77,6 +77,7 @@ from ._core import (
 # The Python driver.
 from .demonstrations import demonstration_path, load_demonstration, save_demonstration
 from .generate import LEVELS, generate_scenes, write_scenes
+from .problem import Problem, load_problem
 from .scene import Scene, SceneError, load_scene, parse_scene, save_scene, scene_path, shipped_scenes
 from .task import TaskDefinition, TaskError, load_task, parse_task, shipped_tasks, task_path
 
@@ -113,6 +114,7 @@ __all__ = [
     "DEFAULT_VELOCITY_LIMIT", "validate_trajectory",
     # driver
     "demonstration_path", "load_demonstration", "save_demonstration",
+    "Problem", "load_problem",
     "Scene", "SceneError", "load_scene", "parse_scene", "save_scene", "scene_path", "shipped_scenes",
     "TaskDefinition", "TaskError", "load_task", "parse_task", "shipped_tasks", "task_path",
     "LEVELS", "generate_scenes", "write_scenes",

@@ -237,6 +237,7 @@ def benchmark_runs(config: BenchmarkConfig) -> list[Run]:
     common = dict(seed=config.seed, time_limit=config.time_limit, task_file=replacing)
     runs = []
     if config.scenes is not None:
+        from .problem import scene_task
         from .scene import load_scene
 
         root = Path(config.scenes)
@@ -244,7 +245,7 @@ def benchmark_runs(config: BenchmarkConfig) -> list[Run]:
         for path in scene_files(root):
             relative = path.relative_to(root)
             scene = load_scene(path)
-            task = (replacement or scene.task_definition()).name
+            task = (replacement or scene_task(scene)).name
             level = scene_file_level(relative)
             index = indices[level] = indices.get(level, -1) + 1
             name = relative.with_suffix("").as_posix()
@@ -375,12 +376,13 @@ def execute_run(run: Run) -> dict:
     """Plan and simulate one run; the record (never raises for a plan or simulation failure)."""
     from .grasp import GraspError
     from .planning import build_problem, plan
+    from .problem import scene_task
     from .scene import parse_scene
     from .simulation import SimulationSettings, simulate
 
     scene = parse_scene(run.scene_yaml, source=run.scene_file or run.scene_name, base_dir=run.base_dir)
     # The replacing task plans, is simulated (setup.task) and names the record's task and measure.
-    task = load_benchmark_task(run.task_file) if run.task_file is not None else scene.task_definition()
+    task = load_benchmark_task(run.task_file) if run.task_file is not None else scene_task(scene)
     record = new_record(
         run.key,
         task,

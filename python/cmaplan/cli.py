@@ -37,14 +37,14 @@ def _simulate(args: argparse.Namespace) -> int:
     plan = load_plan(args.plan)
     if len(plan.trajectory) < 2:
         raise ValueError(f"{args.plan}: the plan ({plan.status}) has no trajectory to execute")
-    setup = _checked_plan_setup(plan, args.ignore_scene_change)
+    problem = _checked_plan_problem(plan, args.ignore_scene_change)
     result = simulate(
-        setup,
+        problem,
         plan.trajectory,
         SimulationSettings(seed=plan.seed if args.seed is None else args.seed),
         gui=args.gui,
     )
-    beads, task = result.beads, setup.task
+    beads, task = result.beads, problem.task
     print(
         f"cmaplan simulate: {plan.method} plan ({plan.status}), executed {result.execution_seconds:.2f} s: "
         f"{beads.target} of {beads.total} beads in the {task.target.name}, {beads.tool} in the "
@@ -60,20 +60,20 @@ def _simulate(args: argparse.Namespace) -> int:
     return 0
 
 
-def _checked_plan_setup(plan, ignore_scene_change: bool):
-    """The planning setup of a plan file's scene, after checking that the scene, its task and its
+def _checked_plan_problem(plan, ignore_scene_change: bool):
+    """The resolved scene of a plan file, after checking that the scene, its task and its
     demonstration are those the plan was made for (unless ``ignore_scene_change``: then a warning)
-    and that the plan is valid in it (validate_trajectory)."""
+    and that the plan is valid in its collision world (validate_trajectory)."""
     from . import _core
-    from .planning import build_problem, fingerprint_changes, plan_validation_settings
-    from .scene import load_scene
+    from .planning import fingerprint_changes, plan_validation_settings
+    from .problem import load_problem
+    from .world import collision_world
 
-    scene = load_scene(plan.scene_file)
-    setup = build_problem(scene)
+    problem = load_problem(plan.scene_file)
     if plan.fingerprint is None:
         changed = f"a version {plan.version} plan file carries no fingerprint of its scene"
     else:
-        names = fingerprint_changes(plan.fingerprint, scene, setup.task)
+        names = fingerprint_changes(plan.fingerprint, problem.scene, problem.task)
         changed = f"the {' and '.join(names)} changed since planning" if names else None
     if changed and not ignore_scene_change:
         raise ValueError(
@@ -82,18 +82,18 @@ def _checked_plan_setup(plan, ignore_scene_change: bool):
         )
     if changed:
         print(f"cmaplan simulate: warning: {plan.path}: {changed}; running it anyway", file=sys.stderr)
-    if plan.trajectory.dof != setup.robot.dof:
+    if plan.trajectory.dof != problem.robot.dof:
         raise ValueError(
-            f"{plan.path}: expected positions of the scene's {setup.robot.dof} robot joints, "
+            f"{plan.path}: expected positions of the scene's {problem.robot.dof} robot joints, "
             f"found {plan.trajectory.dof} per sample"
         )
-    settings = plan_validation_settings(setup.task, plan.handover)
-    report = _core.validate_trajectory(setup.problem.world, plan.trajectory, settings)
+    settings = plan_validation_settings(problem.task, plan.handover)
+    report = _core.validate_trajectory(collision_world(problem), plan.trajectory, settings)
     if not report:
         shown = "; ".join(report.problems[:3])
         more = f"; and {report.problem_count - 3} more" if report.problem_count > 3 else ""
         raise ValueError(f"{plan.path}: the plan is not valid in its scene {plan.scene_file}: {shown}{more}")
-    return setup
+    return problem
 
 
 def _bench(args: argparse.Namespace) -> int:
@@ -180,12 +180,12 @@ def _render(args: argparse.Namespace) -> int:
 def _plan(args: argparse.Namespace) -> int:
     from .files import write_json_atomically
     from .planning import build_problem, plan, plan_fingerprint, result_to_dict
-    from .scene import load_scene
+    from .problem import load_problem
 
     check_seed(args.seed, "--seed")
     check_time_limit(args.time_limit, "--time-limit")
-    scene = load_scene(args.scene)
-    setup = build_problem(scene)
+    problem = load_problem(args.scene)
+    setup = build_problem(problem)
     result = plan(setup, args.method, seed=args.seed, time_limit=args.time_limit)
     stats = result.stats
     print(
@@ -197,7 +197,7 @@ def _plan(args: argparse.Namespace) -> int:
 
         # The scene's absolute path: `cmaplan simulate` finds it from any folder.
         scene_file = str(Path(args.scene).resolve())
-        fingerprint = plan_fingerprint(scene, setup.task)
+        fingerprint = plan_fingerprint(problem.scene, problem.task)
         write_json_atomically(Path(args.out), result_to_dict(result, args.method, scene_file, fingerprint))
         print(f"  plan written to {args.out}")
     return 0 if result.solved else 3

@@ -83,7 +83,7 @@ def simulate_method(
     """Execute a trajectory in physics and picture it: its end state (``end_METHOD.png``) and, for the
     hybrid planner, the execution at :data:`ACTION_FRAMES` (``action_hybrid_K.png``, seen from the side
     of the target by ``render.action_camera``); the pictures' paths are appended to ``written``."""
-    with ActionSimulation(setup.scene, setup.robot, settings, gui=gui) as simulation:
+    with ActionSimulation(setup, settings, gui=gui) as simulation:
         duration = float(trajectory.duration)
         frames = list(ACTION_FRAMES) if method == "hybrid" else []
         close = render.action_camera(setup.scene, camera.width, camera.height)

@@ -45,6 +45,7 @@ from . import _core
 from .geometry import yaw_rotation
 from .limits import MAX_SCENE_COUNT, MAX_SEED
 from .planning import build_problem
+from .problem import Problem, resolve_problem
 from .scene import GRASP_TOOL, Obstacle, Placement, Pose, Scene, load_scene, save_scene, scene_path
 from .world import TOOL, tool_shapes
 
@@ -299,9 +300,9 @@ def generate_scenes(
     _check_count(count)
     if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or not 0 <= seed <= MAX_SEED:
         raise ValueError(f"expected a seed that is an integer >= 0, at most 2**64 - 1, got {seed!r}")
-    base = base if base is not None else load_scene(scene_path(f"{task}_default"))
-    frame = _Frame(base)
-    demonstration = base.task_definition().load_demonstration()
+    base = resolve_problem(base if base is not None else load_scene(scene_path(f"{task}_default")))
+    frame = _Frame(base.scene)
+    demonstration = base.task.load_demonstration()
     rng = np.random.default_rng(int(seed))
     return [_draw_scene(level, params, family, base, frame, rng, demonstration) for _ in range(count)]
 
@@ -490,7 +491,7 @@ class _Frame:
 # Drawing a scene.
 
 
-def _draw_scene(level, params, family, base, frame, rng, demonstration) -> Scene:
+def _draw_scene(level, params, family, base: Problem, frame, rng, demonstration) -> Scene:
     spec = FAMILIES[family]
     layout = LAYOUT | spec.get("layout", {})
     clutter = _clutter_parameters(params, spec)
@@ -511,7 +512,7 @@ def _draw_scene(level, params, family, base, frame, rng, demonstration) -> Scene
         target_xy, tool_xy, tool_yaw = task
         empty = _compose(base, frame, target_xy, tool_xy, tool_yaw, (), scene_seed)
         try:
-            setup = build_problem(empty, demonstration)
+            setup = build_problem(base.with_scene(empty), demonstration)
         except ValueError as error:
             rejection = str(error)
             continue
@@ -522,14 +523,14 @@ def _draw_scene(level, params, family, base, frame, rng, demonstration) -> Scene
         site = _Site(
             frame,
             rng,
-            base.task_definition(),
+            base.task,
             params,
             target_xy,
             tool_xy,
             tool_yaw,
             arm,
             lambda obstacles, empty=empty: _grasp_setup(
-                dataclasses.replace(empty, obstacles=tuple(obstacles)), demonstration
+                base.with_scene(dataclasses.replace(empty, obstacles=tuple(obstacles))), demonstration
             ),
             lambda chosen, empty=empty: _ArmProbe(empty, chosen),
         )
@@ -546,7 +547,7 @@ def _draw_scene(level, params, family, base, frame, rng, demonstration) -> Scene
                 )
                 break  # a structure that found no place in its draws needs another layout
             scene = dataclasses.replace(empty, obstacles=obstacles)
-            if _grasp_valid(scene, demonstration):
+            if _grasp_valid(base.with_scene(scene), demonstration):
                 return scene
             rejection = "no collision-free grasp with the obstacles in place"
     raise ValueError(
@@ -566,7 +567,7 @@ class _ArmProbe:
 
     def __init__(self, empty: Scene, setup):
         self.world = _core.CollisionWorld(setup.robot)
-        self.world.attach(TOOL, tool_shapes(empty, setup.tool_from_body))
+        self.world.attach(TOOL, tool_shapes(setup.task, setup.tool_from_body))
         for a, b in itertools.combinations(self.world.body_names, 2):
             self.world.allow_collision(a, b)
         self.q = setup.problem.start
@@ -600,22 +601,22 @@ class _ArmProbe:
         return False
 
 
-def _grasp_valid(scene: Scene, demonstration: _core.Demonstration) -> bool:
-    return _grasp_setup(scene, demonstration) is not None
+def _grasp_valid(problem: Problem, demonstration: _core.Demonstration) -> bool:
+    return _grasp_setup(problem, demonstration) is not None
 
 
-def _grasp_setup(scene: Scene, demonstration: _core.Demonstration):
+def _grasp_setup(problem: Problem, demonstration: _core.Demonstration):
     """The scene's planning setup when its start grasp is collision-free, else None."""
     try:
-        setup = build_problem(scene, demonstration)
+        setup = build_problem(problem, demonstration)
     except ValueError:
         return None
     return setup if setup.problem.world.is_valid(setup.problem.start) else None
 
 
-def _draw_task_layout(base: Scene, frame: _Frame, rng: np.random.Generator, layout: dict = LAYOUT):
+def _draw_task_layout(base: Problem, frame: _Frame, rng: np.random.Generator, layout: dict = LAYOUT):
     """The target's centre, the tool's centre and the tool's yaw, or None when the draw misses the table."""
-    task = base.task_definition()
+    task = base.task
     reach = layout["target_reach"]
     target = _round(frame.world(rng.uniform(*reach), rng.uniform(-1, 1) * layout["target_bearing"]))
     margin = layout["table_margin"]
@@ -1080,16 +1081,16 @@ _FEATURES = {
 }
 
 
-def _compose(base, frame, target_xy, tool_xy, tool_yaw, obstacles, seed) -> Scene:
+def _compose(base: Problem, frame, target_xy, tool_xy, tool_yaw, obstacles, seed) -> Scene:
     top = frame.top
-    height = top + base.task_definition().tool.start_height
+    height = top + base.task.tool.start_height
     tool = Placement(
         pose=Pose(xyz=(float(tool_xy[0]), float(tool_xy[1]), height), rpy=(0.0, 0.0, float(tool_yaw)))
     )
     target = Placement(pose=Pose(xyz=(float(target_xy[0]), float(target_xy[1]), top), rpy=(0.0, 0.0, 0.0)))
-    robot = dataclasses.replace(base.robot, start=GRASP_TOOL)
+    robot = dataclasses.replace(base.scene.robot, start=GRASP_TOOL)
     return dataclasses.replace(
-        base, robot=robot, tool=tool, target=target, obstacles=tuple(obstacles), seed=seed
+        base.scene, robot=robot, tool=tool, target=target, obstacles=tuple(obstacles), seed=seed
     )
 
 

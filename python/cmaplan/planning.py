@@ -23,8 +23,9 @@ from .demonstrations import check_demonstration
 from .geometry import minimal_rotation, translation, yaw_rotation
 from .grasp import Grasp, select_grasp
 from .limits import MAX_PLAN_BYTES, MAX_PLAN_SECONDS, MAX_SEED, check_seed, check_time_limit
-from .robot import robot_description
-from .scene import Placement, Pose, Scene, _to_document
+from .problem import Problem, resolve_problem
+from .scene import Placement, Pose, Scene
+from .schema import to_document
 from .task import TaskDefinition
 from .world import TOOL, collision_world
 
@@ -100,21 +101,16 @@ def default_planner_settings(task: TaskDefinition | None = None) -> _core.Hybrid
     return settings
 
 
-def start_grasp(
-    scene: Scene,
-    task: TaskDefinition,
-    robot: _core.RobotModel,
-    tool_from_body: np.ndarray,
-    world: _core.CollisionWorld,
-) -> Grasp:
+def start_grasp(problem: Problem, world: _core.CollisionWorld) -> Grasp:
     """The start grasp of a ``robot.start: grasp_tool`` scene (see :mod:`cmaplan.grasp`)."""
+    scene, task, robot = problem.scene, problem.task, problem.robot
+    tool_from_body = problem.tool_from_body
     # Clearance from the clutter and the target: the tool rests on the table and the hand reaches
     # down to it (the table is still checked for collision, in `world`).
     clearance_world = world.copy()
     for body in (TOOL, *robot.link_names):
         clearance_world.allow_collision(body, "table")
     upright = np.linalg.inv(tool_from_body)[:3, :3] @ np.asarray(task.upright_axis)  # in the body frame
-    home = robot_description(scene).home_configuration(robot)
     return select_grasp(
         scene.tool.pose.matrix(),
         task.tool.spin,
@@ -123,25 +119,29 @@ def start_grasp(
         tool_from_body,
         world,
         clearance_world,
-        home,
+        problem.home(),
         scene.seed,
         task.tool.name,
     )
 
 
 def build_problem(
-    scene: Scene, demonstration: _core.Demonstration | None = None, task: TaskDefinition | None = None
+    problem: Problem | Scene,
+    demonstration: _core.Demonstration | None = None,
+    task: TaskDefinition | None = None,
 ) -> PlanningSetup:
-    """The planning problem of a scene and its task (see the module docstring); ``task`` replaces the
-    scene's task when given."""
-    task = task or scene.task_definition()
+    """The planning problem of a resolved scene (:func:`cmaplan.problem.load_problem`; a Scene is
+    resolved here) and its task (see the module docstring); ``task`` replaces the task when given."""
+    if isinstance(problem, Scene):
+        problem = resolve_problem(problem, task)
+    elif task is not None:
+        problem = problem.with_task(task)
+    scene, task, robot = problem.scene, problem.task, problem.robot
     if demonstration is not None:
         check_demonstration(demonstration)
     demo = approach_frame(demonstration or task.load_demonstration())
-    tool_from_body = task.tool_from_body()
-    arm = scene.base_robot_model().with_base_pose(scene.robot.base_pose.matrix())
-    robot = arm.with_tool(task.tool.grasp.matrix() @ np.linalg.inv(tool_from_body))
-    world = collision_world(scene, robot, tool_from_body, task)
+    tool_from_body = problem.tool_from_body
+    world = collision_world(problem)
     obstacles = [
         ("box", np.asarray(o.size), o.pose.matrix())
         if o.type == "box"
@@ -169,7 +169,7 @@ def build_problem(
 
     grasp = None
     if isinstance(scene.robot.start, str):
-        grasp = start_grasp(scene, task, robot, tool_from_body, world)
+        grasp = start_grasp(problem, world)
         start = grasp.q
         # The scene as planned: the tool where the grasp holds it (turned about its upright axis).
         scene = dataclasses.replace(scene, tool=Placement(pose=Pose.from_matrix(grasp.tool_pose)))
@@ -195,8 +195,8 @@ def build_problem(
         nominal_goal[:3, :3] = yaw_rotation(yaw)[:3, :3] @ final[:3, :3]
     spill = task.spill
     lean = final[:3, :3] @ upright
-    table_top = scene.table.pose.xyz[2] + scene.table.size[2] / 2
-    problem = _core.MotorActionProblem(
+    table_top = scene.table_top()
+    action = _core.MotorActionProblem(
         robot=robot,
         world=world,
         potential=potential,
@@ -215,7 +215,7 @@ def build_problem(
         goal_lean_angle=float(np.arctan2(lean[1], lean[0])) if np.hypot(lean[0], lean[1]) > 1e-3 else 0.0,
         delivery=task.delivery_rule(target, table_top, largest_tilt(demo.poses, upright)),
     )
-    return PlanningSetup(scene, task, problem, robot, tool_from_body, demo, grasp)
+    return PlanningSetup(scene, task, action, robot, tool_from_body, demo, grasp)
 
 
 def plan(
@@ -268,7 +268,7 @@ def plan_fingerprint(scene: Scene, task: TaskDefinition) -> dict[str, str]:
         return hashlib.sha256(data).hexdigest()
 
     def document(obj) -> bytes:
-        return json.dumps(_to_document(obj), sort_keys=True).encode()
+        return json.dumps(to_document(obj), sort_keys=True).encode()
 
     urdf = scene.urdf_path()
     return {

@@ -183,7 +183,7 @@ def start_simulation(setup, settings=None, gui: bool = False):
     """
     from .simulation import ActionSimulation
 
-    simulation = ActionSimulation(setup.scene, setup.robot, settings, gui=gui)
+    simulation = ActionSimulation(setup, settings, gui=gui)
     try:
         simulation.prepare(np.asarray(setup.problem.start, dtype=float))
     except BaseException:

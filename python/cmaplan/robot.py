@@ -20,62 +20,30 @@ from __future__ import annotations
 from dataclasses import dataclass
 from importlib import resources
 from pathlib import Path
-from typing import Any
 
 import numpy as np
 
 from . import _core
-from .scene import (
-    Scene,
-    SceneError,
-    _cached_reader,
-    _check_top_level,
-    _field,
-    _Schema,
-    _Spec,
-    _Text,
-    _Vector,
-    _yaml_document,
-)
+from .scene import Scene, SceneError
+from .schema import Names, Schema, Text, Vector, Version, cached_reader, parse_document, schema_field
 
 ROBOT_VERSION = 1
 
 __all__ = ["RobotDescription", "load_robot_description", "robot_description"]
 
 
-class _RobotVersion(_Spec):
-    def parse(self, value: Any) -> int:
-        if isinstance(value, bool) or not isinstance(value, int) or value != ROBOT_VERSION:
-            raise SceneError(f"expected the integer {ROBOT_VERSION}, got {value!r}")
-        return value
-
-
-class _Names(_Spec):
-    def parse(self, value: Any) -> tuple[str, ...]:
-        if not isinstance(value, (list, tuple)):
-            raise SceneError(f"expected a list of names, got {type(value).__name__}")
-        out = []
-        for i, item in enumerate(value):
-            try:
-                out.append(_Text().parse(item))
-            except SceneError as error:
-                raise error.within(i) from None
-        return tuple(out)
-
-    def dump(self, value: tuple) -> list:
-        return list(value)
-
-
 @dataclass(frozen=True)
-class RobotDescription(_Schema):
+class RobotDescription(Schema, error=SceneError):
     """An arm's description (see the module docstring)."""
 
-    version: int = _field(_RobotVersion(), doc=f"format version, {ROBOT_VERSION}")
-    base_link: str | None = _field(_Text(), None, "first link of the planning chain")
-    tip_link: str | None = _field(_Text(), None, "last link of the planning chain (the hand or flange)")
-    home: tuple[float, ...] | None = _field(_Vector(None, unit=" [rad]"), None, "a natural posture")
-    hand_links: tuple[str, ...] = _field(_Names(), (), "links that touch a held tool")
-    finger_joints: tuple[str, ...] = _field(_Names(), (), "prismatic joints closed on a held tool")
+    version: int = schema_field(
+        Version(ROBOT_VERSION, "robot description"), doc=f"format version, {ROBOT_VERSION}"
+    )
+    base_link: str | None = schema_field(Text(), None, "first link of the planning chain")
+    tip_link: str | None = schema_field(Text(), None, "last link of the planning chain (the hand or flange)")
+    home: tuple[float, ...] | None = schema_field(Vector(None, unit=" [rad]"), None, "a natural posture")
+    hand_links: tuple[str, ...] = schema_field(Names(), (), "links that touch a held tool")
+    finger_joints: tuple[str, ...] = schema_field(Names(), (), "prismatic joints closed on a held tool")
 
     def home_configuration(self, robot: _core.RobotModel) -> np.ndarray:
         """``home`` for ``robot`` (checked against its joints), or the middle of its joint limits."""
@@ -99,12 +67,7 @@ class RobotDescription(_Schema):
 
 def parse_robot_description(text: str, source: str = "<string>") -> RobotDescription:
     """Parse robot description YAML; errors name ``source`` and the place."""
-    try:
-        document = _yaml_document(text, source)
-        _check_top_level(document, RobotDescription, _RobotVersion())
-        return RobotDescription(**document)
-    except SceneError as error:
-        raise error.in_file(source) from None
+    return parse_document(text, source, RobotDescription)
 
 
 def load_robot_description(path: str | Path) -> RobotDescription:
@@ -112,7 +75,7 @@ def load_robot_description(path: str | Path) -> RobotDescription:
     return _read_description(path)
 
 
-_read_description = _cached_reader(
+_read_description = cached_reader(
     "robot description", SceneError, lambda text, shown, folder: parse_robot_description(text, shown)
 )
 

@@ -37,7 +37,6 @@ from .limits import (
     SIMULATION_TIME_STEP_RANGE,
     real_array,
 )
-from .scene import Scene
 from .task import MAX_PRIMITIVES
 
 _quiet_lock = threading.Lock()
@@ -261,17 +260,11 @@ def container_shapes(
 class ActionSimulation:
     """A scene built in a pybullet world of its own (several can exist side by side)."""
 
-    def __init__(
-        self,
-        scene: Scene,
-        robot: _core.RobotModel,
-        settings: SimulationSettings | None = None,
-        gui: bool = False,
-        task=None,
-    ) -> None:
-        """``task`` (a :class:`~cmaplan.task.TaskDefinition`) replaces the scene's task when given."""
-        self.scene = scene
-        self.task = task or scene.task_definition()
+    def __init__(self, setup, settings: SimulationSettings | None = None, gui: bool = False) -> None:
+        """``setup`` gives the scene, its task and the robot: a resolved scene
+        (:class:`cmaplan.problem.Problem`) or a planning setup (:func:`cmaplan.planning.build_problem`,
+        whose scene has the tool where the start grasp holds it)."""
+        self.scene, self.task, robot = setup.scene, setup.task, setup.robot
         self.settings = settings or SimulationSettings()
         self.settings.check()
         self.p = _pybullet()
@@ -847,6 +840,7 @@ def simulate(
     settings: SimulationSettings | None = None,
     gui: bool = False,
 ) -> SimulationResult:
-    """Execute a timed joint trajectory of a planning setup (planning.build_problem) in physics."""
-    with ActionSimulation(setup.scene, setup.robot, settings, gui=gui, task=setup.task) as simulation:
+    """Execute a timed joint trajectory in physics; ``setup`` is a planning setup
+    (:func:`cmaplan.planning.build_problem`) or a resolved scene (:class:`cmaplan.problem.Problem`)."""
+    with ActionSimulation(setup, settings, gui=gui) as simulation:
         return simulation.execute(trajectory)

@@ -32,34 +32,38 @@ import numpy as np
 from . import _core
 from .geometry import rpy_from_rotation
 from .limits import MAX_BEADS, MAX_DENSITY, MAX_GOAL_TOLERANCE, MAX_MASS, MAX_START_HEIGHT
-from .scene import (
-    _COORDINATE,
-    _LENGTH,
-    _POSITIVE,
-    Pose,
-    SceneError,
-    _cached_reader,
-    _check_top_level,
-    _field,
-    _Integer,
-    _kind,
-    _ListOf,
-    _Nested,
-    _Number,
-    _Overrides,
-    _Schema,
-    _shipped_names,
-    _shipped_path,
-    _Spec,
-    _Text,
-    _Vector,
-    _yaml_document,
+from .scene import Pose, SceneError
+from .schema import (
+    COORDINATE,
+    LENGTH,
+    NON_NEGATIVE,
+    POSITIVE,
+    Axis,
+    Flag,
+    Integer,
+    ListOf,
+    Nested,
+    Number,
+    Overrides,
+    Points,
+    Schema,
+    SchemaError,
+    Spec,
+    Text,
+    Vector,
+    Version,
+    cached_reader,
+    describe,
+    parse_document,
+    schema_field,
+    shipped_names,
+    shipped_path,
 )
 
 TASK_VERSION = 1
 _IDENTITY = Pose.identity()
-_NON_NEGATIVE = _Number(0.0)
-_MASS = _Number(0.0, exclusive=True, maximum=MAX_MASS)
+_VERSION = Version(TASK_VERSION, "task")
+_MASS = Number(0.0, exclusive=True, maximum=MAX_MASS)
 
 #: [m] of a vessel tool's base left out of the planner's collision shape, so that a cup resting on
 #: the table can be lifted off it (a DMP rollout settles and tilts by a few degrees before it lifts).
@@ -83,61 +87,13 @@ class TaskError(SceneError):
     """A task document that breaks the format: the message names the file and the place in it."""
 
 
-class _TaskVersion(_Spec):
-    def parse(self, value: Any) -> int:
-        if isinstance(value, bool) or not isinstance(value, int):
-            raise SceneError(f"expected the integer {TASK_VERSION}, got {_kind(value)}")
-        if value != TASK_VERSION:
-            raise SceneError(f"unsupported task version {value} (this reader reads version {TASK_VERSION})")
-        return value
-
-
-class _Flag(_Spec):
-    def parse(self, value: Any) -> bool:
-        if not isinstance(value, bool):
-            raise SceneError(f"expected true or false, got {_kind(value)}")
-        return value
-
-
-class _Points(_Spec):
-    """A list of 3D points [m]."""
-
-    def parse(self, value: Any) -> tuple[tuple[float, float, float], ...]:
-        if not isinstance(value, (list, tuple)) or not value:
-            raise SceneError(f"expected a non-empty list of [x, y, z] points [m], got {_kind(value)}")
-        out = []
-        for i, item in enumerate(value):
-            try:
-                out.append(_Vector(3, unit=" [m]").parse(item))
-            except SceneError as error:
-                raise error.within(i) from None
-        return tuple(out)
-
-    def dump(self, value: tuple) -> list:
-        return [list(p) for p in value]
-
-
-class _Axis(_Vector):
-    """A non-zero 3-vector, stored normalised."""
-
-    def __init__(self) -> None:
-        super().__init__(3)
-
-    def parse(self, value: Any) -> tuple[float, float, float]:
-        v = np.asarray(super().parse(value))
-        norm = float(np.linalg.norm(v))
-        if norm < 1e-9:
-            raise SceneError("expected a non-zero axis, got [0, 0, 0]")
-        return tuple(float(c) for c in v / norm)
-
-
 _ROWS = {
     "cartesian": ("x", "y", "z", "roll", "pitch", "yaw"),
     "cylindrical": ("radius", "azimuth", "z", "roll", "pitch", "yaw"),
 }
 
 
-class _Bounds(_Spec):
+class _Bounds(Spec):
     """The six ranges of a task space region, by name: ``{x: [lo, hi], ...}``; ranges left out are 0."""
 
     def parse(self, value: Any) -> tuple[tuple[str, float, float], ...]:
@@ -145,17 +101,19 @@ class _Bounds(_Spec):
             return value
         names = sorted(set(_ROWS["cartesian"] + _ROWS["cylindrical"]))
         if not isinstance(value, dict):
-            raise SceneError(f"expected a mapping of ranges [lower, upper] by coordinate, got {_kind(value)}")
+            raise SchemaError(
+                f"expected a mapping of ranges [lower, upper] by coordinate, got {describe(value)}"
+            )
         out = []
         for key, item in value.items():
             if key not in names:
-                raise SceneError(f"unknown key {key!r} (expected one of: {', '.join(names)})")
+                raise SchemaError(f"unknown key {key!r} (expected one of: {', '.join(names)})")
             try:
-                low, high = _Vector(2, _COORDINATE).parse(item)
-            except SceneError as error:
+                low, high = Vector(2, COORDINATE).parse(item)
+            except SchemaError as error:
                 raise error.within(key) from None
             if low > high:
-                raise SceneError(f"expected lower <= upper, got [{low!r}, {high!r}]", (key,))
+                raise SchemaError(f"expected lower <= upper, got [{low!r}, {high!r}]", (key,))
             out.append((key, low, high))
         return tuple(out)
 
@@ -164,17 +122,17 @@ class _Bounds(_Spec):
 
 
 @dataclass(frozen=True)
-class Shape(_Schema):
+class Shape(Schema, error=TaskError):
     """A box (``size``: full extents) or a cylinder (``radius``, ``length`` along its z axis) posed in an
     object's frame."""
 
-    type: str = _field(_Text(("box", "cylinder")), doc="box or cylinder")
-    size: tuple[float, float, float] | None = _field(
-        _Vector(3, _LENGTH, " [m]"), None, "box: full extents [m]"
+    type: str = schema_field(Text(("box", "cylinder")), doc="box or cylinder")
+    size: tuple[float, float, float] | None = schema_field(
+        Vector(3, LENGTH, " [m]"), None, "box: full extents [m]"
     )
-    radius: float | None = _field(_LENGTH, None, "cylinder: radius [m]")
-    length: float | None = _field(_LENGTH, None, "cylinder: length along z [m]")
-    pose: Pose = _field(_Nested(Pose), _IDENTITY, "pose of the shape's centre in the object's frame")
+    radius: float | None = schema_field(LENGTH, None, "cylinder: radius [m]")
+    length: float | None = schema_field(LENGTH, None, "cylinder: length along z [m]")
+    pose: Pose = schema_field(Nested(Pose), _IDENTITY, "pose of the shape's centre in the object's frame")
 
     def _check(self) -> None:
         needs, refuses = (
@@ -182,10 +140,10 @@ class Shape(_Schema):
         )
         for key in needs:
             if getattr(self, key) is None:
-                raise SceneError(f"a {self.type} needs {key!r}")
+                raise TaskError(f"a {self.type} needs {key!r}")
         for key in refuses:
             if getattr(self, key) is not None:
-                raise SceneError(f"a {self.type} takes {' and '.join(map(repr, needs))}, not {key!r}")
+                raise TaskError(f"a {self.type} takes {' and '.join(map(repr, needs))}, not {key!r}")
 
     def collision_shape(self, frame: np.ndarray) -> _core.CollisionShape:
         """The shape for the planner's collision world, in the frame ``frame`` (the object's pose there)."""
@@ -223,13 +181,13 @@ class Shape(_Schema):
 
 
 @dataclass(frozen=True)
-class Vessel(_Schema):
+class Vessel(Schema, error=TaskError):
     """An open cylinder (cup, bowl, plate): frame at the centre of its base, z out of the opening."""
 
-    radius: float = _field(_LENGTH, doc="outer radius [m]")
-    height: float = _field(_LENGTH, doc="outer height, base to rim [m]")
-    wall: float = _field(_LENGTH, doc="wall thickness [m]")
-    base: float | None = _field(_LENGTH, None, "base thickness [m] (default: the wall's)")
+    radius: float = schema_field(LENGTH, doc="outer radius [m]")
+    height: float = schema_field(LENGTH, doc="outer height, base to rim [m]")
+    wall: float = schema_field(LENGTH, doc="wall thickness [m]")
+    base: float | None = schema_field(LENGTH, None, "base thickness [m] (default: the wall's)")
 
     @property
     def floor(self) -> float:
@@ -238,15 +196,15 @@ class Vessel(_Schema):
 
     def _check(self) -> None:
         if self.floor >= self.height:
-            raise SceneError(
+            raise TaskError(
                 f"expected base < height, got base {self.floor!r} m >= height {self.height!r} m", ("base",)
             )
         if self.wall >= self.radius:
-            raise SceneError(
+            raise TaskError(
                 f"expected wall < radius, got wall {self.wall!r} m >= radius {self.radius!r} m", ("wall",)
             )
         if self.wall >= self.height:
-            raise SceneError(
+            raise TaskError(
                 f"expected wall < height, got wall {self.wall!r} m >= height {self.height!r} m", ("wall",)
             )
 
@@ -261,39 +219,41 @@ def _footprint_radius(obj: Any) -> float:
 def _check_body(obj: Any) -> None:
     if (obj.vessel is None) == (not obj.shapes):
         got = "both" if obj.vessel is not None else "neither"
-        raise SceneError(f"expected exactly one of 'vessel', 'shapes', got {got}")
+        raise TaskError(f"expected exactly one of 'vessel', 'shapes', got {got}")
     if len(obj.shapes) > MAX_PRIMITIVES:
-        raise SceneError(
+        raise TaskError(
             f"expected at most {MAX_PRIMITIVES} shapes (pybullet's compound limit), got {len(obj.shapes)}",
             ("shapes",),
         )
 
 
 @dataclass(frozen=True)
-class Tool(_Schema):
+class Tool(Schema, error=TaskError):
     """The held object. Its body frame is what the scene's ``tool.pose`` places and ``grasp`` holds."""
 
-    name: str = _field(_Text(), doc="name of the tool (in contacts and pictures)")
-    vessel: Vessel | None = _field(_Nested(Vessel), None, "an open cylinder (a cup)")
-    shapes: tuple[Shape, ...] = _field(_ListOf(Shape), (), "or a compound of boxes and cylinders (a scoop)")
-    holds: Shape | None = _field(
-        _Nested(Shape), None, "shapes only: the box in which content counts as held (a vessel: its interior)"
+    name: str = schema_field(Text(), doc="name of the tool (in contacts and pictures)")
+    vessel: Vessel | None = schema_field(Nested(Vessel), None, "an open cylinder (a cup)")
+    shapes: tuple[Shape, ...] = schema_field(
+        ListOf(Shape), (), "or a compound of boxes and cylinders (a scoop)"
     )
-    frame: Pose = _field(_Nested(Pose), _IDENTITY, "the demonstration's tool frame in the body frame")
-    grasp: Pose = _field(_Nested(Pose), doc="the body frame in the robot's hand (tip link) frame")
-    mass: float = _field(_MASS, doc="[kg]")
-    start_height: float = _field(
-        _Number(0.0, maximum=MAX_START_HEIGHT),
+    holds: Shape | None = schema_field(
+        Nested(Shape), None, "shapes only: the box in which content counts as held (a vessel: its interior)"
+    )
+    frame: Pose = schema_field(Nested(Pose), _IDENTITY, "the demonstration's tool frame in the body frame")
+    grasp: Pose = schema_field(Nested(Pose), doc="the body frame in the robot's hand (tip link) frame")
+    mass: float = schema_field(_MASS, doc="[kg]")
+    start_height: float = schema_field(
+        Number(0.0, maximum=MAX_START_HEIGHT),
         0.0,
         "height of the body frame above the table at the start [m]",
     )
-    control_points: tuple[tuple[float, float, float], ...] = _field(
-        _Points(),
+    control_points: tuple[tuple[float, float, float], ...] = schema_field(
+        Points(),
         doc="points repelled by obstacles, in the demonstration's tool frame [m] (the hand is added)",
     )
-    grip: float | None = _field(_LENGTH, None, "width the fingers close on [m] (a vessel: its diameter)")
-    spin: tuple[float, float] = _field(
-        _Vector(2, unit=" [rad]"),
+    grip: float | None = schema_field(LENGTH, None, "width the fingers close on [m] (a vessel: its diameter)")
+    spin: tuple[float, float] = schema_field(
+        Vector(2, unit=" [rad]"),
         (0.0, 0.0),
         "the turns about the upright axis (through the body frame's origin) that the grasp may give the "
         "tool at its start: [-pi, pi] for a tool symmetric about that axis (a cup), [0, 0] for none",
@@ -303,11 +263,11 @@ class Tool(_Schema):
         _check_body(self)
         lo, hi = self.spin
         if not -math.pi - 1e-9 <= lo <= 0.0 <= hi <= math.pi + 1e-9:
-            raise SceneError(f"expected -pi <= low <= 0 <= high <= pi, got [{lo!r}, {hi!r}]", ("spin",))
+            raise TaskError(f"expected -pi <= low <= 0 <= high <= pi, got [{lo!r}, {hi!r}]", ("spin",))
         if self.holds is not None and self.holds.type != "box":
-            raise SceneError("expected a box", ("holds", "type"))
+            raise TaskError("expected a box", ("holds", "type"))
         if self.vessel is not None and self.holds is not None:
-            raise SceneError("a vessel holds content in its interior: 'holds' is for a tool made of shapes")
+            raise TaskError("a vessel holds content in its interior: 'holds' is for a tool made of shapes")
 
     def grip_width(self) -> float:
         if self.grip is not None:
@@ -330,17 +290,17 @@ class Tool(_Schema):
 
 
 @dataclass(frozen=True)
-class Target(_Schema):
+class Target(Schema, error=TaskError):
     """The object acted on; the regions are given in its frame. The planner treats it as a solid (a
     vessel: a solid cylinder) that the tool may touch only when ``tool_contact`` is set (scooping)."""
 
-    name: str = _field(_Text(), doc="name of the target")
-    vessel: Vessel | None = _field(_Nested(Vessel), None, "an open cylinder (a bowl, a plate)")
-    shapes: tuple[Shape, ...] = _field(_ListOf(Shape), (), "or a compound of boxes and cylinders")
-    mass: float = _field(_MASS, doc="[kg]")
-    tool_contact: bool = _field(_Flag(), False, "the tool may touch and enter the target")
-    clearance: float = _field(
-        _NON_NEGATIVE,
+    name: str = schema_field(Text(), doc="name of the target")
+    vessel: Vessel | None = schema_field(Nested(Vessel), None, "an open cylinder (a bowl, a plate)")
+    shapes: tuple[Shape, ...] = schema_field(ListOf(Shape), (), "or a compound of boxes and cylinders")
+    mass: float = schema_field(_MASS, doc="[kg]")
+    tool_contact: bool = schema_field(Flag(), False, "the tool may touch and enter the target")
+    clearance: float = schema_field(
+        NON_NEGATIVE,
         0.01,
         "the planner keeps the robot (and a tool that may not touch it) this far away [m]",
     )
@@ -377,16 +337,18 @@ class Target(_Schema):
 
 
 @dataclass(frozen=True)
-class Region(_Schema):
+class Region(Schema, error=TaskError):
     """A task space region of the demonstration's tool frame: ``frame`` (w) in the target's frame, the
     tool frame's offset in w (Tw_e, identity by default) and the six ranges."""
 
-    coordinates: str = _field(_Text(tuple(_ROWS)), "cartesian", "cartesian or cylindrical")
-    frame: Pose = _field(_Nested(Pose), _IDENTITY, "the region's frame w in the target's frame")
-    offset: Pose = _field(_Nested(Pose), _IDENTITY, "the tool frame in w when the displacement is zero")
-    bounds: tuple[tuple[str, float, float], ...] = _field(_Bounds(), doc="ranges by coordinate [m, rad]")
-    height_from_demonstration: bool = _field(
-        _Flag(),
+    coordinates: str = schema_field(Text(tuple(_ROWS)), "cartesian", "cartesian or cylindrical")
+    frame: Pose = schema_field(Nested(Pose), _IDENTITY, "the region's frame w in the target's frame")
+    offset: Pose = schema_field(Nested(Pose), _IDENTITY, "the tool frame in w when the displacement is zero")
+    bounds: tuple[tuple[str, float, float], ...] = schema_field(
+        _Bounds(), doc="ranges by coordinate [m, rad]"
+    )
+    height_from_demonstration: bool = schema_field(
+        Flag(),
         False,
         "the z range is about the demonstration's start height rather than the target (for a "
         "generalisation that keeps demonstrated heights: a DMP carries a start's offset far into its motion)",
@@ -396,14 +358,14 @@ class Region(_Schema):
         rows = _ROWS[self.coordinates]
         for name, _, _ in self.bounds:
             if name not in rows:
-                raise SceneError(
+                raise TaskError(
                     f"a {self.coordinates} region has no coordinate {name!r} (expected: {', '.join(rows)})",
                     ("bounds",),
                 )
         try:
             self.tsr(np.eye(4))
         except ValueError as error:
-            raise SceneError(str(error), ("bounds",)) from None
+            raise TaskError(str(error), ("bounds",)) from None
 
     def bounds_matrix(self) -> np.ndarray:
         rows = _ROWS[self.coordinates]
@@ -433,95 +395,95 @@ class Region(_Schema):
 
 
 @dataclass(frozen=True)
-class Goal(_Schema):
+class Goal(Schema, error=TaskError):
     """DMP goals: the demonstration's final tool pose relative to the target, turned about the target's
     vertical in any direction, within these tolerances (half-widths)."""
 
-    position_tolerance: tuple[float, float, float] = _field(
-        _Vector(3, _Number(0.0, maximum=MAX_GOAL_TOLERANCE), " [m]"), (0.03, 0.03, 0.03), "x, y, z [m]"
+    position_tolerance: tuple[float, float, float] = schema_field(
+        Vector(3, Number(0.0, maximum=MAX_GOAL_TOLERANCE), " [m]"), (0.03, 0.03, 0.03), "x, y, z [m]"
     )
-    angle_tolerance: tuple[float, float] = _field(
-        _Vector(2, _Number(0.0, maximum=math.pi), " [rad]"), (0.15, 0.15), "roll, pitch [rad] (yaw is free)"
+    angle_tolerance: tuple[float, float] = schema_field(
+        Vector(2, Number(0.0, maximum=math.pi), " [rad]"), (0.15, 0.15), "roll, pitch [rad] (yaw is free)"
     )
 
 
 @dataclass(frozen=True)
-class Constraint(_Schema):
+class Constraint(Schema, error=TaskError):
     """What motion planning keeps: ``upright`` (the tool's upright axis vertical) or ``none``."""
 
-    type: str = _field(_Text(("upright", "none")), doc="upright or none")
-    tolerance: float = _field(
-        _POSITIVE, 0.04, "upright: the constraint's tolerance (the axis's distance from vertical)"
+    type: str = schema_field(Text(("upright", "none")), doc="upright or none")
+    tolerance: float = schema_field(
+        POSITIVE, 0.04, "upright: the constraint's tolerance (the axis's distance from vertical)"
     )
 
 
 @dataclass(frozen=True)
-class Spill(_Schema):
+class Spill(Schema, error=TaskError):
     """A rollout may lean the tool's upright axis at most ``tilt`` from vertical while the tool is more
     than ``radius`` from its goal, horizontally."""
 
-    tilt: float = _field(_Number(0.0, exclusive=True), doc="[rad]")
-    radius: float = _field(_NON_NEGATIVE, doc="[m]")
+    tilt: float = schema_field(Number(0.0, exclusive=True), doc="[rad]")
+    radius: float = schema_field(NON_NEGATIVE, doc="[m]")
 
     def _check(self) -> None:
         if self.tilt > math.pi:
-            raise SceneError(f"expected at most pi, got {self.tilt!r}", ("tilt",))
+            raise TaskError(f"expected at most pi, got {self.tilt!r}", ("tilt",))
 
 
 @dataclass(frozen=True)
-class Delivery(_Schema):
+class Delivery(Schema, error=TaskError):
     """What the executed motion (the part of a DMP rollout that IK follows, not the rollout) must do for
     a plan to count as solved; the planner rejects transitions whose motion does not."""
 
-    tilt: float | None = _field(
-        _NON_NEGATIVE,
+    tilt: float | None = schema_field(
+        NON_NEGATIVE,
         None,
         "the least tilt of the upright axis from vertical the executed motion reaches [rad]; default: two "
         "thirds of the way from spill.tilt to the demonstration's largest tilt (0 without a spill limit)",
     )
-    over_opening: bool = _field(
-        _Flag(),
+    over_opening: bool = schema_field(
+        Flag(),
         False,
         "while tilted past spill.tilt, the content leaves over the target's opening: the tool's lip (the "
         "lowest point of its rim; inverted, the rim's centre) within the target's radius (vessels only)",
     )
-    margin: float = _field(
-        _NON_NEGATIVE,
+    margin: float = schema_field(
+        NON_NEGATIVE,
         0.0,
         "over_opening: how far beyond the target's rim the lip may be [m] (content leaves it moving inward)",
     )
-    lift: bool = _field(
-        _Flag(),
+    lift: bool = schema_field(
+        Flag(),
         False,
         "the executed motion lifts the tool's body frame to success.min_height above the table",
     )
-    lift_tilt: float = _field(
-        _Number(0.0, exclusive=True), 0.35, "lift: the tool within this tilt of level as it does [rad]"
+    lift_tilt: float = schema_field(
+        Number(0.0, exclusive=True), 0.35, "lift: the tool within this tilt of level as it does [rad]"
     )
 
 
 @dataclass(frozen=True)
-class Content(_Schema):
+class Content(Schema, error=TaskError):
     """The beads the action moves, and where they start: ``in_tool`` (a vessel tool) or ``on_target``
     (a vessel target, in a patch of ``patch_radius`` around ``patch_centre``)."""
 
-    count: int = _field(_Integer(1, MAX_BEADS), doc="number of beads")
-    radius: float = _field(_LENGTH, doc="[m]")
-    density: float = _field(_Number(0.0, exclusive=True, maximum=MAX_DENSITY), doc="[kg/m^3]")
-    friction: float = _field(_NON_NEGATIVE, 0.4, "lateral friction")
-    rolling_friction: float = _field(_NON_NEGATIVE, 0.0005, "rolling and spinning friction")
-    restitution: float = _field(_NON_NEGATIVE, 0.5, "restitution")
-    start: str = _field(_Text(("in_tool", "on_target")), doc="in_tool or on_target")
-    patch_centre: tuple[float, float] = _field(
-        _Vector(2, unit=" [m]"), (0.0, 0.0), "on_target: [m] in the target frame"
+    count: int = schema_field(Integer(1, MAX_BEADS), doc="number of beads")
+    radius: float = schema_field(LENGTH, doc="[m]")
+    density: float = schema_field(Number(0.0, exclusive=True, maximum=MAX_DENSITY), doc="[kg/m^3]")
+    friction: float = schema_field(NON_NEGATIVE, 0.4, "lateral friction")
+    rolling_friction: float = schema_field(NON_NEGATIVE, 0.0005, "rolling and spinning friction")
+    restitution: float = schema_field(NON_NEGATIVE, 0.5, "restitution")
+    start: str = schema_field(Text(("in_tool", "on_target")), doc="in_tool or on_target")
+    patch_centre: tuple[float, float] = schema_field(
+        Vector(2, unit=" [m]"), (0.0, 0.0), "on_target: [m] in the target frame"
     )
-    patch_radius: float | None = _field(
-        _POSITIVE, None, "on_target: radius of the patch [m] (default: the vessel's floor)"
+    patch_radius: float | None = schema_field(
+        POSITIVE, None, "on_target: radius of the patch [m] (default: the vessel's floor)"
     )
 
     def _check(self) -> None:
         if self.restitution > 1:
-            raise SceneError(f"expected at most 1, got {self.restitution!r}", ("restitution",))
+            raise TaskError(f"expected at most 1, got {self.restitution!r}", ("restitution",))
 
     @property
     def mass(self) -> float:
@@ -529,78 +491,78 @@ class Content(_Schema):
 
 
 @dataclass(frozen=True)
-class Success(_Schema):
+class Success(Schema, error=TaskError):
     """A run succeeds when at least ``min_beads`` beads end ``in_target`` (poured) or ``in_tool``
     (scooped, and then only while the tool is at least ``min_height`` above the table)."""
 
-    measure: str = _field(_Text(("in_target", "in_tool")), doc="in_target or in_tool")
-    min_beads: int = _field(_Integer(1, MAX_BEADS), doc="the fewest beads that count as success")
-    min_height: float | None = _field(
-        _NON_NEGATIVE, None, "in_tool: the tool's body frame's least height above the table [m]"
+    measure: str = schema_field(Text(("in_target", "in_tool")), doc="in_target or in_tool")
+    min_beads: int = schema_field(Integer(1, MAX_BEADS), doc="the fewest beads that count as success")
+    min_height: float | None = schema_field(
+        NON_NEGATIVE, None, "in_tool: the tool's body frame's least height above the table [m]"
     )
 
 
 @dataclass(frozen=True)
-class TaskDefinition(_Schema):
+class TaskDefinition(Schema, error=TaskError):
     """A complex motor action (see the module docstring). ``base_dir`` resolves the demonstration path."""
 
-    version: int = _field(_TaskVersion(), doc=f"format version, {TASK_VERSION}")
-    name: str = _field(_Text(), doc="the task's name (in records and reports)")
-    demonstration: str = _field(_Text(), doc="a shipped demonstration (pour, scoop) or a .csv/.npz path")
-    generalisation: str = _field(
-        _Text(tuple(n.lower() for n in _core.Generalisation.__members__)),
+    version: int = schema_field(_VERSION, doc=f"format version, {TASK_VERSION}")
+    name: str = schema_field(Text(), doc="the task's name (in records and reports)")
+    demonstration: str = schema_field(Text(), doc="a shipped demonstration (pour, scoop) or a .csv/.npz path")
+    generalisation: str = schema_field(
+        Text(tuple(n.lower() for n in _core.Generalisation.__members__)),
         "z_rotation_dilatation",
         "how the DMP adapts the demonstration to new start and goal poses",
     )
-    tool: Tool = _field(_Nested(Tool))
-    target: Target = _field(_Nested(Target))
-    upright_axis: tuple[float, float, float] = _field(
-        _Axis(), (0.0, 0.0, 1.0), "the tool axis that is vertical when the tool is upright or level"
+    tool: Tool = schema_field(Nested(Tool))
+    target: Target = schema_field(Nested(Target))
+    upright_axis: tuple[float, float, float] = schema_field(
+        Axis(), (0.0, 0.0, 1.0), "the tool axis that is vertical when the tool is upright or level"
     )
-    heading_axis: tuple[float, float, float] | None = _field(
-        _Axis(),
+    heading_axis: tuple[float, float, float] | None = schema_field(
+        Axis(),
         None,
         "the tool axis that points along the action (turned toward the target); none for a symmetric tool",
     )
-    transition: Region = _field(
-        _Nested(Region), doc="transition poses of the tool frame, in the target frame"
+    transition: Region = schema_field(
+        Nested(Region), doc="transition poses of the tool frame, in the target frame"
     )
-    goal: Goal = _field(_Nested(Goal), Goal())
-    constraint: Constraint = _field(_Nested(Constraint), Constraint(type="upright"))
-    spill: Spill | None = _field(
-        _Nested(Spill), None, "the content's spill limit (none: the tool may lean anywhere)"
+    goal: Goal = schema_field(Nested(Goal), Goal())
+    constraint: Constraint = schema_field(Nested(Constraint), Constraint(type="upright"))
+    spill: Spill | None = schema_field(
+        Nested(Spill), None, "the content's spill limit (none: the tool may lean anywhere)"
     )
-    delivery: Delivery = _field(_Nested(Delivery), Delivery(), "what the executed motion must do")
-    scoring: tuple[tuple[str, float], ...] = _field(
-        _Overrides(_core.ScoreSettings, excluded=("form", "similarity", "reference_distance")),
+    delivery: Delivery = schema_field(Nested(Delivery), Delivery(), "what the executed motion must do")
+    scoring: tuple[tuple[str, float], ...] = schema_field(
+        Overrides(_core.ScoreSettings, excluded=("form", "similarity", "reference_distance")),
         (),
         "overrides of ScoreSettings",
     )
-    content: Content = _field(_Nested(Content))
-    success: Success = _field(_Nested(Success))
+    content: Content = schema_field(Nested(Content))
+    success: Success = schema_field(Nested(Success))
     base_dir: str | None = field(default=None, compare=False, repr=False)
     source: str | None = field(default=None, compare=False, repr=False)  # the file, in error messages
 
     def _check(self) -> None:
         if self.content.start == "in_tool" and self.tool.vessel is None:
-            raise SceneError("content that starts in_tool needs a vessel tool", ("content", "start"))
+            raise TaskError("content that starts in_tool needs a vessel tool", ("content", "start"))
         if self.content.start == "on_target" and self.target.vessel is None:
-            raise SceneError("content that starts on_target needs a vessel target", ("content", "start"))
+            raise TaskError("content that starts on_target needs a vessel target", ("content", "start"))
         if self.success.measure == "in_tool" and self.tool.vessel is None and self.tool.holds is None:
-            raise SceneError("the in_tool measure needs a vessel tool or tool.holds", ("success", "measure"))
+            raise TaskError("the in_tool measure needs a vessel tool or tool.holds", ("success", "measure"))
         if self.success.measure == "in_target" and self.target.vessel is None:
-            raise SceneError("the in_target measure needs a vessel target", ("success", "measure"))
+            raise TaskError("the in_target measure needs a vessel target", ("success", "measure"))
         if self.success.min_beads > self.content.count:
-            raise SceneError(
+            raise TaskError(
                 f"expected at most the content's {self.content.count} beads, got {self.success.min_beads}",
                 ("success", "min_beads"),
             )
         if self.heading_axis is not None and abs(float(np.dot(self.heading_axis, self.upright_axis))) > 0.99:
-            raise SceneError("expected a heading axis that is not the upright axis", ("heading_axis",))
+            raise TaskError("expected a heading axis that is not the upright axis", ("heading_axis",))
         if self.heading_axis is not None:
             yaw = dict((n, (lo, hi)) for n, lo, hi in self.transition.bounds).get("yaw", (0.0, 0.0))
             if yaw[1] - yaw[0] < 2 * math.pi - 1e-6:
-                raise SceneError(
+                raise TaskError(
                     "a headed tool is turned to face the target: expected the transition's yaw free "
                     f"([-pi, pi]), got [{yaw[0]!r}, {yaw[1]!r}]",
                     ("transition", "bounds", "yaw"),
@@ -610,16 +572,16 @@ class TaskDefinition(_Schema):
         try:
             self.score_settings()
         except ValueError as error:
-            raise SceneError(str(error), ("scoring",)) from None
+            raise TaskError(str(error), ("scoring",)) from None
         if self.delivery.over_opening and (self.tool.vessel is None or self.target.vessel is None):
-            raise SceneError("expected a vessel tool and a vessel target", ("delivery", "over_opening"))
+            raise TaskError("expected a vessel tool and a vessel target", ("delivery", "over_opening"))
         if self.delivery.over_opening and self.spill is None:
-            raise SceneError(
+            raise TaskError(
                 "the tilt past which content leaves is spill.tilt: expected a spill section",
                 ("delivery", "over_opening"),
             )
         if self.delivery.lift and self.success.min_height is None:
-            raise SceneError("expected success.min_height, the height to lift to", ("delivery", "lift"))
+            raise TaskError("expected success.min_height, the height to lift to", ("delivery", "lift"))
 
     # -- what the planner and the simulator take ----------------------------------------------------
 
@@ -739,13 +701,8 @@ def parse_task(text: str, source: str = "<string>", base_dir: str | Path | None 
     TaskError
         (a ValueError) naming ``source`` and the place in the document.
     """
-    try:
-        document = _yaml_document(text, source)
-        _check_top_level(document, TaskDefinition, _TaskVersion())
-        folder = str(base_dir) if base_dir is not None else None
-        return TaskDefinition(**document, base_dir=folder, source=source)
-    except SceneError as error:
-        raise TaskError(error.message, error.path, error.source or source) from None
+    folder = str(base_dir) if base_dir is not None else None
+    return parse_document(text, source, TaskDefinition, base_dir=folder, source=source)
 
 
 def load_task(path: str | os.PathLike) -> TaskDefinition:
@@ -761,26 +718,19 @@ def load_task(path: str | os.PathLike) -> TaskDefinition:
     return _read_task(path)
 
 
-_read_task = _cached_reader("task", TaskError, lambda text, shown, folder: parse_task(text, shown, folder))
+_read_task = cached_reader("task", TaskError, lambda text, shown, folder: parse_task(text, shown, folder))
 
 
 def shipped_tasks() -> list:
     """Names of the task files shipped in cmaplan/tasks."""
-    return _shipped_names("tasks")
+    return shipped_names("tasks")
 
 
 def task_path(name: str) -> str:
     """Path of a shipped task file (``"pour"``, ``"scoop"``)."""
-    return _shipped_path("tasks", name, "task")
+    return shipped_path("tasks", name, "task")
 
 
 def is_shipped_name(reference: str) -> bool:
     """Whether a scene's task reference names a shipped task (no folder, no .yaml)."""
     return "/" not in reference and "\\" not in reference and not reference.endswith((".yaml", ".yml"))
-
-
-def resolve_task(reference: str, base_dir: str | None) -> TaskDefinition:
-    """The task a scene names: a shipped task, or a task file relative to the scene's folder."""
-    if is_shipped_name(reference):
-        return load_task(task_path(reference))
-    return load_task(Path(base_dir or ".") / reference)

@@ -1,43 +1,37 @@
-"""Build the planner's collision world from a scene and its task."""
+"""Build the planner's collision world from a resolved scene (:class:`cmaplan.problem.Problem`)."""
 
 from __future__ import annotations
 
 import numpy as np
 
 from . import _core
-from .robot import robot_description
-from .scene import Scene
+from .problem import Problem
+from .task import TaskDefinition
 
 #: The names of the held tool and of the target in the collision world.
 TOOL = "tool"
 TARGET = "target"
 
 
-def tool_shapes(
-    scene: Scene, tool_from_body: np.ndarray | None = None, task=None
-) -> list[_core.CollisionShape]:
+def tool_shapes(task: TaskDefinition, tool_from_body: np.ndarray | None = None) -> list[_core.CollisionShape]:
     """The task's tool as collision primitives in the robot's tool frame.
 
     ``tool_from_body`` is the tool's body frame in the robot's tool frame; the task's (the body frame
-    in the demonstration's tool frame) when None. ``task`` replaces the scene's task when given.
+    in the demonstration's tool frame) when None.
     """
-    task = task or scene.task_definition()
     origin = task.tool_from_body() if tool_from_body is None else np.asarray(tool_from_body, dtype=float)
     return task.tool.planner_shapes(origin)
 
 
-def collision_world(
-    scene: Scene, robot: _core.RobotModel | None = None, tool_from_body: np.ndarray | None = None, task=None
-) -> _core.CollisionWorld:
+def collision_world(problem: Problem) -> _core.CollisionWorld:
     """Table, target and obstacles as obstacles; the tool attached to the robot's tool frame.
 
     The robot's base link may touch the table it stands on. The links allowed to touch the tool are
     those in contact with it when the hand holds it: the fingers and the hand. The target is a solid
     (a vessel: a solid cylinder, so a cup never dips into a bowl); the tool may touch it only when the
-    task says so (a scoop drags through a plate). ``task`` replaces the scene's task when given.
+    task says so (a scoop drags through a plate).
     """
-    task = task or scene.task_definition()
-    robot = robot or scene.robot_model()
+    scene, task, robot = problem.scene, problem.task, problem.robot
     world = _core.CollisionWorld(robot)
     world.add_box("table", np.asarray(scene.table.size), scene.table.pose.matrix())
     world.allow_collision(robot.base_link, "table")  # the base stands on the table
@@ -52,9 +46,8 @@ def collision_world(
             world.add_box(obstacle.name, np.asarray(obstacle.size), obstacle.pose.matrix())
         else:
             world.add_cylinder(obstacle.name, obstacle.radius, obstacle.length, obstacle.pose.matrix())
-    shapes = tool_shapes(scene, tool_from_body, task)
-    home = robot_description(scene).home_configuration(robot)
-    world.attach(TOOL, shapes, touch_links=_links_touching(robot, shapes, home))
+    shapes = tool_shapes(task, problem.tool_from_body)
+    world.attach(TOOL, shapes, touch_links=_links_touching(robot, shapes, problem.home()))
     if task.target.tool_contact:
         for name in target_names:
             world.allow_collision(TOOL, name)

@@ -17,6 +17,7 @@ from cmaplan import benchmark
 from cmaplan.cli import main
 from cmaplan.files import exclusive_lock
 from cmaplan.planning import build_problem, fingerprint_changes, load_plan, plan_fingerprint
+from cmaplan.problem import scene_task
 from cmaplan.report import RecordError, load_records
 from cmaplan.scene import SceneError
 from records import make_record
@@ -320,8 +321,8 @@ def test_a_plan_fingerprint_ignores_comments_and_names_what_changed(planned, tmp
     commented = tmp_path / "scene.yaml"
     commented.write_text("# a comment and a blank line\n\n" + scene_file.read_text())
     scene = cmaplan.load_scene(commented)
-    assert fingerprint_changes(fingerprint, scene, scene.task_definition()) == []
-    assert plan_fingerprint(scene, scene.task_definition()) == fingerprint
+    assert fingerprint_changes(fingerprint, scene, scene_task(scene)) == []
+    assert plan_fingerprint(scene, scene_task(scene)) == fingerprint
     pour = cmaplan.load_task(cmaplan.task_path("pour"))
     heavier = dataclasses.replace(pour, tool=dataclasses.replace(pour.tool, mass=0.2))
     assert fingerprint_changes(fingerprint, scene, heavier) == ["task"]
@@ -334,9 +335,9 @@ def test_a_plan_fingerprint_covers_the_robot_urdf_a_scene_names(tmp_path):
     document["robot"].update(urdf="arm.urdf", base_link="panda_link0", tip_link="panda_hand")
     (tmp_path / "scene.yaml").write_text(yaml.safe_dump(document))
     scene = cmaplan.load_scene(tmp_path / "scene.yaml")
-    fingerprint = plan_fingerprint(scene, scene.task_definition())
+    fingerprint = plan_fingerprint(scene, scene_task(scene))
     urdf.write_text(urdf.read_text() + "<!-- edited -->\n")
-    assert fingerprint_changes(fingerprint, scene, scene.task_definition()) == ["scene"]
+    assert fingerprint_changes(fingerprint, scene, scene_task(scene)) == ["scene"]
 
 
 @pytest.mark.parametrize(

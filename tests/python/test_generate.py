@@ -17,6 +17,7 @@ import numpy as np
 import pytest
 from cmaplan.generate import FAMILIES, LAYOUT, LEVELS, TALL_HEIGHT, generate_scenes, write_scenes
 from cmaplan.planning import build_problem
+from cmaplan.problem import scene_task
 from cmaplan.scene import Obstacle, Scene
 from cmaplan.world import TOOL, tool_shapes
 
@@ -138,11 +139,9 @@ def test_obstacles_rest_on_the_table_apart_from_everything(scenes):
             points = outline(obstacle)
             table_local = np.abs(points - np.array(table.pose.xyz[:2]))
             assert np.all(table_local <= np.array(table.size[:2]) / 2), where
-            gap_bowl = (
-                np.linalg.norm(points - bowl, axis=1).min() - scene.task_definition().target.vessel.radius
-            )
+            gap_bowl = np.linalg.norm(points - bowl, axis=1).min() - scene_task(scene).target.vessel.radius
             assert gap_bowl >= LEVELS[level]["target_gap"] - 1e-9, where
-            gap_cup = np.linalg.norm(points - cup, axis=1).min() - scene.task_definition().tool.vessel.radius
+            gap_cup = np.linalg.norm(points - cup, axis=1).min() - scene_task(scene).tool.vessel.radius
             assert gap_cup >= LAYOUT["tool_gap"] - 1e-9, where
             for other in scene.obstacles[i + 1 :]:
                 gap = min(distance_to(points, other).min(), distance_to(outline(other), obstacle).min())
@@ -178,7 +177,7 @@ def test_clutter_keeps_away_from_the_arm_holding_the_cup(scenes):
         setup = build_problem(scene)
         # Only the arm and the cup against the obstacles: no table, bowl or self-contact pairs.
         world = cmaplan.CollisionWorld(setup.robot)
-        world.attach(TOOL, tool_shapes(scene, setup.tool_from_body))
+        world.attach(TOOL, tool_shapes(setup.task, setup.tool_from_body))
         for a, b in itertools.combinations(world.body_names, 2):
             world.allow_collision(a, b)
         for obstacle in scene.obstacles:
@@ -299,7 +298,7 @@ def check_scene(scene: Scene, level: str, family: str) -> None:
     """What every generated scene satisfies: on the table, apart, the target's free ring, a valid grasp."""
     default = cmaplan.load_scene(cmaplan.scene_path(f"{scene.task}_default"))
     assert scene.robot.urdf == default.robot.urdf and scene.robot.start == "grasp_tool"
-    task = scene.task_definition()
+    task = scene_task(scene)
     layout = LAYOUT | FAMILIES[family]["layout"]
     bowl, cup = np.array(scene.target.pose.xyz[:2]), np.array(scene.tool.pose.xyz[:2])
     low, high = layout["tool_from_target"]
@@ -461,7 +460,7 @@ def test_objects_stand_close_beside_the_cup_one_where_the_literal_grasp_comes_fr
     bearing = FAMILIES["beside_tool"]["features"]["block"]["bearing"]
     for _, scene in beside_scenes:
         cup = np.array(scene.tool.pose.xyz[:2])
-        task = scene.task_definition()
+        task = scene_task(scene)
         hand = np.linalg.inv(task.tool.grasp.matrix())[:2, 3]  # the hand beside the cup, in its frame
         towards = scene.tool.pose.matrix()[:2, :2] @ hand
         beside = [o for o in scene.obstacles if o.name.startswith("beside_")]
@@ -483,7 +482,7 @@ def test_objects_stand_close_beside_the_cup_one_where_the_literal_grasp_comes_fr
 def test_scooping_scenes_of_every_family(family):
     (scene,) = generate_scenes("medium", 1, SEED, task="scoop", family=family)
     assert scene.task == "scoop"
-    task = scene.task_definition()
+    task = scene_task(scene)
     assert scene.tool.pose.xyz[2] == pytest.approx(table_top(scene) + task.tool.start_height)  # held up
     check_scene(scene, "medium", family)
     names = [o.name for o in scene.obstacles]

@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 from cmaplan.grasp import GraspError, spins
 from cmaplan.planning import build_problem
+from cmaplan.problem import arm_model
 from cmaplan.robot import load_robot_description, robot_description
 from cmaplan.scene import Obstacle, Placement, Pose, SceneError
 
@@ -107,11 +108,11 @@ def test_shipped_robots_have_descriptions(scene):
     panda = robot_description(scene)
     assert panda.tip_link == "panda_hand"
     assert "panda_leftfinger" in panda.hand_links
-    home = panda.home_configuration(scene.base_robot_model())
+    home = panda.home_configuration(arm_model(scene))
     assert home.shape == (7,)
     iiwa_scene = dataclasses.replace(scene, robot=dataclasses.replace(scene.robot, urdf="kuka_iiwa"))
     iiwa = robot_description(iiwa_scene)
-    assert iiwa.home_configuration(iiwa_scene.base_robot_model()).shape == (7,)
+    assert iiwa.home_configuration(arm_model(iiwa_scene)).shape == (7,)
 
 
 def test_robot_description_errors_name_the_file(tmp_path, scene):
@@ -122,8 +123,10 @@ def test_robot_description_errors_name_the_file(tmp_path, scene):
     short = tmp_path / "short.yaml"
     short.write_text("version: 1\nhome: [0.0, 0.1]\n")
     with pytest.raises(SceneError, match="expected 7 joint values"):
-        load_robot_description(short).home_configuration(scene.base_robot_model())
+        load_robot_description(short).home_configuration(arm_model(scene))
     wrong = tmp_path / "wrong.yaml"
     wrong.write_text("version: 2\n")
-    with pytest.raises(SceneError, match="expected the integer 1"):
+    with pytest.raises(
+        SceneError, match=r"version: unsupported robot description version 2 \(this reader reads version 1\)"
+    ):
         load_robot_description(wrong)

@@ -11,6 +11,7 @@ import cmaplan
 import numpy as np
 import pytest
 import yaml
+from cmaplan.problem import resolve_problem, scene_task
 from cmaplan.scene import Obstacle, Pose, Scene
 
 DATA = Path(__file__).resolve().parents[1] / "data" / "scenes"
@@ -58,10 +59,10 @@ def test_the_shipped_scene_loads():
     assert "pour_default" in cmaplan.shipped_scenes()
     scene = cmaplan.load_scene(cmaplan.scene_path("pour_default"))
     assert scene.version == 2 and scene.task == "pour" and scene.robot.start == "grasp_tool"
-    assert scene.task_definition().name == "pour"
+    assert scene_task(scene).name == "pour"
     assert 4 <= len(scene.obstacles) <= 6
     assert {o.type for o in scene.obstacles} == {"box", "cylinder"}
-    assert scene.robot_model().dof == 7
+    assert resolve_problem(scene).robot.dof == 7
 
 
 def test_the_shipped_scene_is_a_sensible_tabletop():
@@ -69,7 +70,7 @@ def test_the_shipped_scene_is_a_sensible_tabletop():
     table_top = scene.table.pose.xyz[2] + scene.table.size[2] / 2
     assert table_top == pytest.approx(0.0)
     cup, bowl = np.array(scene.tool.pose.xyz), np.array(scene.target.pose.xyz)
-    task = scene.task_definition()
+    task = scene_task(scene)
     assert cup[2] == bowl[2] == table_top
     assert np.linalg.norm(cup[:2] - bowl[:2]) >= 0.40
     assert 0.4 <= np.linalg.norm(cup[:2]) <= 0.65  # about 0.5 m in front of the base
@@ -96,7 +97,7 @@ def test_the_shipped_scene_is_a_sensible_tabletop():
 
 def test_the_grasp_holds_an_upright_cup_with_a_horizontal_hand():
     scene = cmaplan.load_scene(cmaplan.scene_path("pour_default"))
-    hand = scene.tool.pose.matrix() @ np.linalg.inv(scene.task_definition().tool.grasp.matrix())
+    hand = scene.tool.pose.matrix() @ np.linalg.inv(scene_task(scene).tool.grasp.matrix())
     assert abs(hand[2, 2]) < 1e-9  # approach axis horizontal
     assert hand[2, 3] > 0.05  # the hand is above the table top
 
@@ -126,12 +127,12 @@ def test_a_relative_urdf_path_follows_the_file_when_saved_elsewhere(tmp_path):
         lambda d: d["robot"].update(urdf="robots/arm.urdf", base_link="panda_link0", tip_link="panda_hand")
     )
     scene = cmaplan.load_scene(write(tmp_path, document))
-    assert scene.robot_model().dof == 7
+    assert resolve_problem(scene).robot.dof == 7
     (tmp_path / "elsewhere").mkdir()
     cmaplan.save_scene(scene, tmp_path / "elsewhere" / "scene.yaml")
     moved = cmaplan.load_scene(tmp_path / "elsewhere" / "scene.yaml")
     assert moved.robot.urdf == "../robots/arm.urdf"
-    assert moved.robot_model().dof == 7
+    assert resolve_problem(moved).robot.dof == 7
 
 
 def test_poses_convert_to_matrices_both_ways():
@@ -296,24 +297,39 @@ BAD = {
 }
 
 
+#: Cases that only the files a scene names tell: the scene file alone reads (it is plain data), the
+#: problem (the scene with its task and robot) does not.
+NAMED = {
+    "unknown task",
+    "missing task file",
+    "missing URDF file",
+    "start of the wrong length",
+    "start outside the limits",
+}
+
+
 @pytest.mark.parametrize("case", sorted(BAD))
 def test_bad_scene_gives_its_message(tmp_path, case):
     edit, message = BAD[case]
     path = write(tmp_path, broken(edit))
-    with pytest.raises(cmaplan.SceneError, match=message) as caught:
-        cmaplan.load_scene(path)
-    assert str(caught.value).startswith(f"{path}: ")
-    assert isinstance(caught.value, ValueError)
+    loaders = [cmaplan.load_problem] if case in NAMED else [cmaplan.load_scene, cmaplan.load_problem]
+    for load in loaders:
+        with pytest.raises(cmaplan.SceneError, match=message) as caught:
+            load(path)
+        assert str(caught.value).startswith(f"{path}: ")
+        assert isinstance(caught.value, ValueError)
+    if case in NAMED:
+        assert cmaplan.load_scene(path).task == broken(edit)["task"]
 
 
 def test_a_robot_urdf_error_names_the_scene_and_the_urdf(tmp_path):
-    # Under start: grasp_tool the URDF is read when the problem is built, after the scene file.
+    # The URDF is read with the problem, after the scene file.
     (tmp_path / "arm.urdf").write_text("<robot name='arm'><link name='base'/></robot>")
     robot = {"urdf": "arm.urdf", "base_link": "base", "tip_link": "hand", "start": "grasp_tool"}
     path = write(tmp_path, dict(MINIMAL, robot=robot))
-    scene = cmaplan.load_scene(path)
+    cmaplan.load_scene(path)
     with pytest.raises(cmaplan.SceneError) as caught:
-        scene.base_robot_model()
+        cmaplan.load_problem(path)
     assert str(caught.value).startswith(
         f"{path}: robot.urdf: {tmp_path / 'arm.urdf'}: unknown tip link 'hand'"
     )
@@ -325,7 +341,7 @@ def test_a_task_that_is_no_regular_file_is_named_for_what_it_is(tmp_path, task):
     path = write(tmp_path, dict(MINIMAL, task=task))
     kind = "a directory" if task == "folder.yaml" else r"a special file \(a device, a pipe or a socket\)"
     with pytest.raises(cmaplan.SceneError, match=f"task: .*: expected a task file, got {kind}"):
-        cmaplan.load_scene(path)
+        cmaplan.load_problem(path)
 
 
 def test_a_scene_file_larger_than_the_limit_is_refused_unread(tmp_path):

@@ -71,7 +71,7 @@ def test_an_easy_scene_scoops_beans(easy):
 
 def test_beans_start_spread_on_the_plate_and_a_scoop_that_misses_them_holds_none(easy):
     setup, result = easy
-    with ActionSimulation(setup.scene, setup.robot, SimulationSettings()) as sim:
+    with ActionSimulation(setup, SimulationSettings()) as sim:
         sim.prepare(np.asarray(result.trajectory.positions[0]))
         beads = sim.count_beads()
         assert beads.target == 40 and beads.tool == 0  # settled on the plate

@@ -20,6 +20,7 @@ import numpy as np
 import pytest
 from cmaplan import _core
 from cmaplan.planning import PlanningSetup, build_problem, default_planner_settings, plan
+from cmaplan.problem import scene_task
 from cmaplan.simulation import (
     MAX_PRIMITIVES,
     ActionSimulation,
@@ -79,7 +80,7 @@ def smooth_trajectory(robot: _core.RobotModel, configurations, speed: float = 0.
 
 def placed(scene, which: str) -> SimpleNamespace:
     """The scene's tool or target vessel with its pose: radius, height, wall and pose."""
-    vessel = getattr(scene.task_definition(), which).vessel
+    vessel = getattr(scene_task(scene), which).vessel
     return SimpleNamespace(
         radius=vessel.radius, height=vessel.height, wall=vessel.wall, pose=getattr(scene, which).pose
     )
@@ -165,8 +166,8 @@ def test_count_beads_on_hand_placed_beads(default_setup):
     scene = default_setup.scene
     bowl, cup = placed(scene, "target"), placed(scene, "tool")
     settings = SimulationSettings(beads=10)
-    r = scene.task_definition().content.radius
-    with ActionSimulation(scene, default_setup.robot, settings) as sim:
+    r = default_setup.task.content.radius
+    with ActionSimulation(default_setup, settings) as sim:
         sim.place_beads()
         assert len(sim.beads) == 10
         p, c = sim.p, sim.client
@@ -208,8 +209,8 @@ def test_beads_in_a_cup_dropped_into_the_bowl_are_not_poured(default_setup):
     scene = default_setup.scene
     bowl, cup = placed(scene, "target"), placed(scene, "tool")
     settings = SimulationSettings(beads=2)
-    r = scene.task_definition().content.radius
-    with ActionSimulation(scene, default_setup.robot, settings) as sim:
+    r = default_setup.task.content.radius
+    with ActionSimulation(default_setup, settings) as sim:
         sim.place_beads()
         p, c = sim.p, sim.client
         # The cup stands in the middle of the bowl, one bead in it, one in the bowl beside it.
@@ -267,7 +268,7 @@ def assert_beads_stay_in_the_cup(sim: ActionSimulation, seconds: float = 2.0) ->
 
 def test_fill_cup_on_the_table(default_setup):
     scene = default_setup.scene
-    with ActionSimulation(scene, default_setup.robot) as sim:
+    with ActionSimulation(default_setup) as sim:
         np.testing.assert_allclose(sim.body_pose("tool"), scene.tool.pose.matrix(), atol=1e-9)
         sim.place_beads()
         assert_beads_stay_in_the_cup(sim)
@@ -275,8 +276,8 @@ def test_fill_cup_on_the_table(default_setup):
 
 
 def test_fill_cup_held_in_the_hand(default_setup, waypoints):
-    scene, robot = default_setup.scene, default_setup.robot
-    with ActionSimulation(scene, robot) as sim:
+    robot = default_setup.robot
+    with ActionSimulation(default_setup) as sim:
         sim.grasp(waypoints["lifted"])
         # The cup hangs in the air 0.2 m above the table, where the grasp puts it.
         held = robot.tool_pose(waypoints["lifted"]) @ default_setup.tool_from_body
@@ -401,7 +402,7 @@ def test_settings_out_of_range_are_refused(default_setup, field, value):
     with pytest.raises(ValueError, match=rf"SimulationSettings\.{field}\b"):
         settings.check()
     with pytest.raises(ValueError, match=rf"SimulationSettings\.{field}\b"):
-        ActionSimulation(default_setup.scene, default_setup.robot, settings)
+        ActionSimulation(default_setup, settings)
 
 
 def test_bad_trajectories_are_refused(default_setup):
@@ -418,10 +419,10 @@ def test_bad_trajectories_are_refused(default_setup):
     with pytest.raises(ValueError, match="outside the robot's joint limits"):
         simulate(default_setup, _core.JointTrajectory(times, np.stack([outside, start])))
     # The same checks guard a simulation driven directly.
-    with ActionSimulation(default_setup.scene, default_setup.robot) as sim:
+    with ActionSimulation(default_setup) as sim:
         with pytest.raises(ValueError, match="7 joints"):
             sim.execute(_core.JointTrajectory(times, np.stack([start[:6], start[:6]])))
-    with ActionSimulation(default_setup.scene, default_setup.robot) as sim:
+    with ActionSimulation(default_setup) as sim:
         with pytest.raises(
             ValueError, match="first configuration: expected real numbers, found dtype complex"
         ):

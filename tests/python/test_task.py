@@ -175,7 +175,7 @@ def test_a_scene_names_the_task_file_that_breaks(tmp_path):
     with pytest.raises(
         cmaplan.SceneError, match=r"scene\.yaml: task: .*mine\.yaml: success\.min_beads: expected"
     ):
-        cmaplan.load_scene(path)
+        cmaplan.load_problem(path)
 
 
 def test_a_missing_demonstration_is_reported(tmp_path):
