@@ -18,7 +18,6 @@ import concurrent.futures
 import json
 import multiprocessing
 import os
-import platform
 import signal
 import sys
 import time
@@ -32,10 +31,8 @@ from .files import exclusive_lock, write_atomically, write_json_atomically
 from .generate import DEFAULT_FAMILY, FAMILIES, LEVELS, generate_scenes, scene_name
 from .limits import MAX_SCENE_COUNT, MAX_SEED, check_time_limit
 from .planning import METHODS
-from .report import RECORD_FORMAT, RECORD_VERSION
+from .records import ERROR_STATUS, check_record, load_records, new_record, plan_fields, simulation_fields
 
-#: The status of a run whose planning or simulation raised: recorded, and run again on resume.
-ERROR_STATUS = "error"
 #: The ``family`` of runs on scene files, and the ``level`` of scene files directly in the folder.
 FILES_FAMILY = "files"
 CUSTOM_LEVEL = "custom"
@@ -289,83 +286,6 @@ def benchmark_runs(config: BenchmarkConfig) -> list[Run]:
     return runs
 
 
-def versions() -> dict[str, str]:
-    from . import __version__
-
-    try:
-        from importlib.metadata import version
-
-        pybullet_version = version("pybullet")
-    except Exception:  # pragma: no cover - pybullet installed without metadata
-        pybullet_version = "unknown"
-    return {"cmaplan": __version__, "pybullet": pybullet_version, "python": platform.python_version()}
-
-
-def new_record(
-    key: str,
-    task,
-    level: str | None,
-    scene_index: int,
-    scene: str,
-    method: str,
-    seed: int,
-    family: str | None = None,
-    scene_file: str | None = None,
-) -> dict:
-    """A run record (see :mod:`cmaplan.report`) of a task (a :class:`~cmaplan.task.TaskDefinition`)
-    before anything ran: status error, nothing simulated."""
-    return {
-        "format": RECORD_FORMAT,
-        "version": RECORD_VERSION,
-        "key": key,
-        "task": task.name,
-        "level": level,
-        "family": family,
-        "scene_index": scene_index,
-        "scene": scene,
-        "scene_file": scene_file,
-        "method": method,
-        "seed": seed,
-        "status": ERROR_STATUS,
-        "message": "",
-        "computation_seconds": 0.0,
-        "execution_seconds": None,
-        "measure": task.success.measure,
-        "success_beads": task.success.min_beads,
-        "beads": None,
-        "delivered": None,
-        "contacts": [],
-        "moved_obstacles": [],
-        "tool_dropped": None,
-        "max_tracking_error": None,
-        "simulation_seconds": None,
-        "versions": versions(),
-    }
-
-
-def plan_fields(result) -> dict:
-    """A record's fields from a PlanResult."""
-    return {
-        "status": result.status.label,
-        "message": result.message,
-        "computation_seconds": float(result.stats["total_seconds"]),
-    }
-
-
-def simulation_fields(simulated) -> dict:
-    """A record's fields from a SimulationResult."""
-    return {
-        "execution_seconds": simulated.execution_seconds,
-        "beads": simulated.beads.to_dict(),
-        "delivered": simulated.delivered,
-        "contacts": simulated.contacts,
-        "moved_obstacles": simulated.moved_obstacles,
-        "tool_dropped": simulated.tool_dropped,
-        "max_tracking_error": simulated.max_tracking_error,
-        "simulation_seconds": simulated.wall_seconds,
-    }
-
-
 def executes(result, method: str) -> bool:
     """Whether a plan is executed: the baseline as far as its IK trace reached (a DMP has no notion of
     failure), the hybrid planner only a solved plan."""
@@ -423,7 +343,7 @@ def finished_records(path: Path) -> list[dict]:
     records of runs that raised an error (to be run again) are dropped from the file."""
     if not path.exists():
         return []
-    records = report.load_records(path, allow_partial_tail=True)
+    records = load_records(path, allow_partial_tail=True)
     kept = [r for r in records if r["status"] != ERROR_STATUS]
     if records.warnings or len(kept) != len(records) or not _ends_a_line(path):
         # Rewrite the file without them (and with the newline its last record may lack), so that new
@@ -483,7 +403,7 @@ def _ends_a_line(path: Path) -> bool:
 
 def append_record(path: Path, record: dict) -> None:
     """Append one record as one line, in one write, flushed to disk."""
-    report.check_record(record)
+    check_record(record)
     line = (json.dumps(record) + "\n").encode()
     fd = os.open(path, os.O_WRONLY | os.O_APPEND | os.O_CREAT, 0o644)
     try:

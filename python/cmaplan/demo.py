@@ -8,7 +8,7 @@ counts (poured into the bowl, held in the scoop). It prints a summary per method
 report folder:
 
 - ``plan_dmp.json``, ``plan_hybrid.json``: the plans (``cmaplan plan --out``'s format);
-- ``runs.jsonl``: a run record per method (:mod:`cmaplan.report`'s format, ``level`` null);
+- ``runs.jsonl``: a run record per method (:mod:`cmaplan.records`' format, ``level`` null);
 - ``summary.json``: the plans' and the executions' figures per method;
 - ``scene.png``: the scene before the motion; ``path_hybrid.png``, ``path_dmp.png``: the planned tool
   path (the demonstration's tool frame), the motion-planned part in :data:`PLANNED_COLOUR`, the
@@ -19,13 +19,12 @@ report folder:
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 
 import numpy as np
 
 from . import _core, benchmark, render
-from .files import write_atomically, write_json_atomically
+from .files import write_json_atomically
 from .planning import (
     PlanningSetup,
     build_problem,
@@ -34,7 +33,8 @@ from .planning import (
     result_to_dict,
     validation_settings,
 )
-from .report import METHOD_LABELS, METHODS, check_record
+from .records import new_record, plan_fields, simulation_fields, write_records
+from .report import METHOD_LABELS, METHODS
 from .scene import load_scene, scene_path
 from .simulation import ActionSimulation, SimulationResult, SimulationSettings
 
@@ -43,13 +43,6 @@ PLANNED_COLOUR = (0.12, 0.47, 0.71, 1.0)  # blue
 DMP_COLOUR = (1.0, 0.50, 0.05, 1.0)  # orange
 #: When the pictures of the hybrid execution are taken: fractions of its trajectory's duration.
 ACTION_FRAMES = (0.25, 0.6, 0.75, 1.0)
-
-
-def write_records(path: Path, records: list[dict]) -> None:
-    """Write run records as JSON Lines, each checked first, the whole file replaced in one step."""
-    for record in records:
-        check_record(record)
-    write_atomically(path, "".join(json.dumps(record) + "\n" for record in records))
 
 
 def draw_path(
@@ -112,14 +105,14 @@ def run_record(
     result: _core.PlanResult,
     simulated: SimulationResult | None,
 ) -> dict:
-    """The run record of one method (see :mod:`cmaplan.report`): a single scene, so no clutter level."""
+    """The run record of one method (see :mod:`cmaplan.records`): a single scene, so no clutter level."""
     task = setup.task
-    record = benchmark.new_record(
+    record = new_record(
         benchmark.run_key(task.name, "demo", 0, method, seed), task, None, 0, scene_name, method, seed
     )
-    record.update(benchmark.plan_fields(result))
+    record.update(plan_fields(result))
     if simulated is not None:
-        record.update(benchmark.simulation_fields(simulated))
+        record.update(simulation_fields(simulated))
     return record
 
 

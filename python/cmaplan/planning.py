@@ -25,7 +25,7 @@ from .grasp import Grasp, select_grasp
 from .limits import MAX_PLAN_BYTES, MAX_PLAN_SECONDS, MAX_SEED, check_seed, check_time_limit
 from .problem import Problem, resolve_problem
 from .scene import Placement, Pose, Scene
-from .schema import to_document
+from .schema import Key, check_json, check_version, to_document
 from .task import TaskDefinition
 from .world import TOOL, collision_world
 
@@ -350,6 +350,23 @@ class PlanFile:
     fingerprint: dict[str, str] | None = None  # None in a version 1 file, which carries none
 
 
+#: The keys of a plan file that :func:`load_plan` reads (a file holds more: see :func:`result_to_dict`).
+PLAN_KEYS = (
+    Key("format", "string", constant=PLAN_FORMAT),
+    Key("scene", "string", non_empty=True, expected="the scene file's path"),
+    Key("method", "string", choices=METHODS),
+    Key("seed", "integer", minimum=0, maximum=MAX_SEED, expected="an integer >= 0 (at most 2**64 - 1)"),
+    Key("status", "string"),
+    Key("trajectory", "object"),
+)
+#: The keys of a plan file's ``trajectory``.
+TRAJECTORY_KEYS = (
+    Key("times", "list"),
+    Key("positions", "list"),
+    Key("handover", "integer", expected="an index into the trajectory's samples"),
+)
+
+
 def load_plan(path: str | os.PathLike) -> PlanFile:
     """Read and check a plan file; errors say what was expected and what was found.
 
@@ -371,7 +388,11 @@ def load_plan(path: str | os.PathLike) -> PlanFile:
     def fail(message: str) -> ValueError:
         return ValueError(f"{path}: {message}")
 
-    _check_plan_header(data, fail)
+    if not isinstance(data, dict):
+        raise fail(f"expected a JSON object, found {type(data).__name__}")
+    check_version(data.get("version"), PLAN_VERSIONS_READ, fail, typed=False)
+    check_json(data, PLAN_KEYS, fail, strict=False)
+    check_json(data["trajectory"], TRAJECTORY_KEYS, fail, prefix="trajectory.", strict=False)
     times, positions, handover = _plan_trajectory(data["trajectory"], fail)
     return PlanFile(
         path=str(path),
@@ -384,10 +405,6 @@ def load_plan(path: str | os.PathLike) -> PlanFile:
         version=data["version"],
         fingerprint=_plan_fingerprint_of(data, fail),
     )
-
-
-def _is_integer(value) -> bool:
-    return isinstance(value, int) and not isinstance(value, bool)
 
 
 def _read_plan_json(path: Path):
@@ -408,30 +425,7 @@ def _read_plan_json(path: Path):
         raise ValueError(f"{path}: not a JSON plan file (nested too deeply to read)") from None
 
 
-def _check_plan_header(data, fail) -> None:
-    if not isinstance(data, dict):
-        raise fail(f"expected a JSON object, found {type(data).__name__}")
-    if data.get("format") != PLAN_FORMAT:
-        raise fail(f"key 'format': expected {PLAN_FORMAT!r}, found {data.get('format')!r}")
-    if not _is_integer(data.get("version")) or data["version"] not in PLAN_VERSIONS_READ:
-        versions = " or ".join(map(str, PLAN_VERSIONS_READ))
-        raise fail(f"key 'version': expected {versions}, found {data.get('version')!r}")
-    for key in ("scene", "method", "seed", "status", "trajectory"):
-        if key not in data:
-            raise fail(f"missing key {key!r}")
-    if data["method"] not in METHODS:
-        raise fail(f"key 'method': expected one of {', '.join(METHODS)}, found {data['method']!r}")
-    if not isinstance(data["scene"], str) or not data["scene"]:
-        raise fail(f"key 'scene': expected the scene file's path, found {data['scene']!r}")
-    if not _is_integer(data["seed"]) or not 0 <= data["seed"] <= MAX_SEED:
-        raise fail(f"key 'seed': expected an integer >= 0 (at most 2**64 - 1), found {data['seed']!r}")
-    if not isinstance(data["status"], str):
-        raise fail(f"key 'status': expected a string, found {data['status']!r}")
-
-
 def _plan_trajectory(trajectory, fail) -> tuple[np.ndarray, np.ndarray, int]:
-    if not isinstance(trajectory, dict) or not {"times", "positions", "handover"} <= trajectory.keys():
-        raise fail("key 'trajectory': expected an object with 'times', 'positions' and 'handover'")
     times, positions = (
         _plan_numbers(trajectory[key], f"trajectory.{key}", fail) for key in ("times", "positions")
     )
@@ -452,7 +446,7 @@ def _plan_trajectory(trajectory, fail) -> tuple[np.ndarray, np.ndarray, int]:
             f"found {times[-1] - times[0]:.6g} s"
         )
     handover = trajectory["handover"]
-    if not _is_integer(handover) or not 0 <= handover < max(len(times), 1):
+    if not 0 <= handover < max(len(times), 1):
         raise fail(
             f"key 'trajectory.handover': expected an index into the {len(times)} samples, found {handover!r}"
         )

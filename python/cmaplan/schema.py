@@ -56,11 +56,17 @@ __all__ = [
     "Text",
     "Vector",
     "Version",
+    "Key",
     "cached_reader",
     "check_file",
+    "check_json",
+    "check_keys",
+    "check_version",
     "describe",
     "dump_yaml",
     "field_names",
+    "found",
+    "json_defaults",
     "parse_document",
     "read_text",
     "schema_field",
@@ -607,3 +613,130 @@ def shipped_path(folder: str, name: str, kind: str) -> str:
         known = ", ".join(shipped_names(folder))
         raise ValueError(f"unknown shipped {kind} {name!r}; expected one of: {known}")
     return str(path)
+
+
+# --------------------------------------------------------------------------------------------------
+# JSON records (plan files, run records): keys listed once drive checking and defaults. Their
+# messages name the key and show what was found as JSON, e.g.
+# ``key 'seed': expected an integer, found str "0"``.
+
+_KINDS = {
+    "number": ("a number", lambda v: _is_integer(v) or (isinstance(v, float) and math.isfinite(v))),
+    "integer": ("an integer", lambda v: _is_integer(v)),
+    "string": ("a string", lambda v: isinstance(v, str)),
+    "boolean": ("a boolean", lambda v: isinstance(v, bool)),
+    "object": ("an object", lambda v: isinstance(v, dict)),
+    "list": ("a list", lambda v: isinstance(v, list)),
+    "strings": ("a list of strings", lambda v: isinstance(v, list) and all(isinstance(s, str) for s in v)),
+    "string map": (
+        "an object of strings",
+        lambda v: isinstance(v, dict) and all(isinstance(s, str) for s in v.values()),
+    ),
+}
+
+
+def _is_integer(value: Any) -> bool:
+    return isinstance(value, int) and not isinstance(value, bool)
+
+
+def found(value: Any) -> str:
+    """A JSON value as error messages show it: its Python type and its JSON text (shortened)."""
+    import json
+
+    text = json.dumps(value)
+    kind = "null" if value is None else type(value).__name__
+    return f"{kind} {text if len(text) <= 40 else text[:37] + '...'}"
+
+
+@dataclasses.dataclass(frozen=True)
+class Key:
+    """One key of a JSON record: its ``kind`` (``number``, ``integer``, ``string``, ``boolean``,
+    ``object``, ``list``, ``strings``: a list of strings, ``string map``: an object of strings),
+    whether it may be null, the value it must have (``constant``) or be one of (``choices``), its
+    bounds (``minimum``, ``maximum``), and its ``default`` in a new record. ``expected`` replaces the
+    message's description of the kind."""
+
+    name: str
+    kind: str
+    nullable: bool = False
+    non_empty: bool = False
+    minimum: float | None = None
+    maximum: float | None = None
+    choices: tuple[str, ...] | None = None
+    constant: Any = None
+    default: Any = REQUIRED
+    expected: str | None = None
+
+    def check(self, value: Any, error: Callable[[str], Exception], prefix: str = "") -> None:
+        """Raise ``error`` unless ``value`` is a valid value of this key."""
+        key = f"key '{prefix}{self.name}'"
+        if value is None and self.nullable:
+            return
+        described, valid = _KINDS[self.kind]
+        if self.expected is not None:
+            described = self.expected
+        if not valid(value):
+            raise error(
+                f"{key}: expected {described}{' or null' if self.nullable else ''}, found {found(value)}"
+            )
+        if self.constant is not None and value != self.constant:
+            raise error(f"{key}: expected {self.constant!r}, found {value!r}")
+        if self.non_empty and value == "":
+            null = " or null" if self.nullable else ""
+            raise error(f"{key}: expected a non-empty string{null}, found an empty string")
+        if self.choices is not None and value not in self.choices:
+            raise error(f"{key}: expected one of {', '.join(self.choices)}, found {value!r}")
+        too_low = self.minimum is not None and value < self.minimum
+        if too_low or (self.maximum is not None and value > self.maximum):
+            if self.expected is not None:
+                raise error(f"{key}: expected {described}, found {value!r}")
+            raise error(f"{key}: expected a value >= {self.minimum:g}, found {value!r}")
+
+
+def check_keys(
+    record: dict, keys: Sequence[Key], error: Callable[[str], Exception], prefix: str = ""
+) -> None:
+    """Every key of ``keys`` present in ``record`` and no other."""
+    names = [k.name for k in keys]
+    for name in names:
+        if name not in record:
+            raise error(f"missing key '{prefix}{name}'")
+    for name in record:
+        if name not in names:
+            raise error(f"unknown key '{prefix}{name}' (expected one of: {', '.join(names)})")
+
+
+def check_json(
+    record: Any, keys: Sequence[Key], error: Callable[[str], Exception], prefix: str = "", strict: bool = True
+) -> None:
+    """A JSON object holding ``keys`` (exactly them when ``strict``; otherwise more are ignored), each
+    valid (see :meth:`Key.check`)."""
+    if not isinstance(record, dict):
+        where = f"key '{prefix[:-1]}': " if prefix else ""
+        raise error(f"{where}expected a JSON object, found {found(record)}")
+    if strict:
+        check_keys(record, keys, error, prefix)
+    else:
+        for key in keys:
+            if key.name not in record:
+                raise error(f"missing key '{prefix}{key.name}'")
+    for key in keys:
+        key.check(record[key.name], error, prefix)
+
+
+def check_version(
+    value: Any, read: Sequence[int], error: Callable[[str], Exception], typed: bool = True
+) -> None:
+    """A record's ``version``: one of ``read`` (listed in messages in that order); ``typed``: a value
+    that is no integer is named as such first."""
+    if typed and not _is_integer(value):
+        raise error(f"key 'version': expected an integer, found {found(value)}")
+    if not _is_integer(value) or value not in read:
+        raise error(f"key 'version': expected {' or '.join(map(str, read))}, found {value!r}")
+
+
+def json_defaults(keys: Sequence[Key]) -> dict:
+    """A new record: each key at its default (a copy of mutable ones)."""
+    import copy
+
+    return {k.name: copy.copy(k.default) for k in keys if k.default is not REQUIRED}
