@@ -11,7 +11,10 @@ beads are counted: in the target's interior, in the tool, or elsewhere. The task
 says which count a run delivers.
 
 ``simulate(setup, trajectory)`` runs one execution headless (``gui=True`` opens a window) and returns
-a ``SimulationResult``.
+a ``SimulationResult``. Its parts: :func:`rigid_body` and :func:`object_shapes` build the world's
+bodies, :class:`SimulatedArm` loads the robot and drives its motors, :func:`bead_slots` says where the
+content starts, and :class:`ActionSimulation` puts them together: the world, the grasp, the content
+and the execution.
 """
 
 from __future__ import annotations
@@ -257,6 +260,166 @@ def container_shapes(
     return shapes
 
 
+def object_shapes(obj, wall_segments: int) -> list[dict]:
+    """A task object's (tool's or target's) primitives in its body frame: a vessel as its base and
+    ``wall_segments`` wall boxes (see :func:`container_shapes`), or the object's shapes."""
+    if obj.vessel is not None:
+        v = obj.vessel
+        return container_shapes(v.radius, v.height, v.wall, wall_segments, v.floor)
+    return [shape.primitive() for shape in obj.shapes]
+
+
+def rigid_body(p, c: int, shapes: list[dict], pose: np.ndarray, mass: float, rgba) -> int:
+    """A rigid body of at most MAX_PRIMITIVES primitives (positions and yaw in the body frame) in
+    pybullet's client ``c``, at ``pose``."""
+
+    def arrays(items: list[dict]) -> dict:
+        return (
+            dict(
+                shapeTypes=[p.GEOM_BOX if shape["type"] == "box" else p.GEOM_CYLINDER for shape in items],
+                halfExtents=[list(map(float, shape.get("half_extents", (0, 0, 0)))) for shape in items],
+                radii=[float(shape.get("radius", 0.0)) for shape in items],
+                lengths=[float(shape.get("length", 0.0)) for shape in items],
+            ),
+            [list(map(float, shape["xyz"])) for shape in items],
+            [_orientation(shape, p) for shape in items],
+        )
+
+    if len(shapes) > MAX_PRIMITIVES:
+        raise ValueError(f"a body is made of at most {MAX_PRIMITIVES} primitives, got {len(shapes)}")
+    kinds, positions, orientations = arrays(shapes)
+    collision = p.createCollisionShapeArray(
+        **kinds,
+        collisionFramePositions=positions,
+        collisionFrameOrientations=orientations,
+        physicsClientId=c,
+    )
+    visual = p.createVisualShapeArray(
+        **kinds,
+        rgbaColors=[list(rgba)] * len(shapes),
+        meshScales=[[1.0, 1.0, 1.0]] * len(shapes),
+        visualFramePositions=positions,
+        visualFrameOrientations=orientations,
+        physicsClientId=c,
+    )
+    position, quaternion = _pose(pose)
+    return p.createMultiBody(
+        baseMass=mass,
+        baseCollisionShapeIndex=collision,
+        baseVisualShapeIndex=visual,
+        basePosition=position,
+        baseOrientation=quaternion,
+        physicsClientId=c,
+    )
+
+
+class SimulatedArm:
+    """The robot in a simulation: its URDF loaded at the scene's base pose, the planner's joints found
+    among pybullet's, its fingers, and the links that hold the tool; its joints driven by motors."""
+
+    def __init__(self, p, client: int, scene, model: _core.RobotModel, grip_width: float) -> None:
+        self.p, self.client, self.model, self.grip_width = p, client, model, grip_width
+        c = client
+        urdf = scene.urdf_path()
+        if urdf is None:
+            from . import urdf_path
+
+            urdf = Path(urdf_path(scene.robot.urdf))
+        position, quaternion = _pose(scene.robot.base_pose.matrix())
+        with _quiet():
+            robot = p.loadURDF(
+                str(urdf),
+                position,
+                quaternion,
+                useFixedBase=True,
+                flags=p.URDF_USE_INERTIA_FROM_FILE,
+                physicsClientId=c,
+            )
+        if robot < 0:
+            raise ValueError(f"pybullet could not load the robot URDF {urdf}")
+        self.body = robot
+        joints = {}
+        links = {p.getBodyInfo(robot, physicsClientId=c)[0].decode(): -1}
+        self.fingers: list[tuple[int, float]] = []
+        for j in range(p.getNumJoints(robot, physicsClientId=c)):
+            info = p.getJointInfo(robot, j, physicsClientId=c)
+            joints[info[1].decode()] = (j, info[10])  # index, effort limit
+            links[info[12].decode()] = j
+            if info[2] == p.JOINT_PRISMATIC and "finger" in info[1].decode():
+                self.fingers.append((j, info[11]))
+        names = self.model.joint_names
+        missing = [n for n in names if n not in joints]
+        if missing:
+            raise ValueError(f"the simulated robot {urdf} has no joints named {', '.join(missing)}")
+        self.joint_indices = [joints[n][0] for n in names]
+        self.effort_limits = [float(joints[n][1]) for n in names]
+        weak = [n for n, effort in zip(names, self.effort_limits) if not effort > 0]
+        if weak:
+            raise ValueError(
+                f"the simulated robot {urdf} gives no effort limit for {', '.join(weak)} "
+                "(expected <limit effort=...> > 0: the joint motors would have no force)"
+            )
+        tip = self.model.tip_link
+        if tip not in links:
+            raise ValueError(f"the simulated robot {urdf} has no link named {tip!r}")
+        self.tip_index = links[tip]
+        # The links that hold the tool: the tip link and every link below it (hand, fingers).
+        below = {self.tip_index}
+        for j in range(p.getNumJoints(robot, physicsClientId=c)):
+            parent = p.getJointInfo(robot, j, physicsClientId=c)[16]
+            if parent in below:
+                below.add(j)
+        self.hand_links = sorted(below)
+
+    def set_configuration(self, q: np.ndarray) -> None:
+        """Place the arm at q (and the fingers at the tool's grip width)."""
+        p, c = self.p, self.client
+        robot = self.body
+        for index, value in zip(self.joint_indices, q):
+            p.resetJointState(robot, index, float(value), physicsClientId=c)
+        for index, upper in self.fingers:
+            p.resetJointState(robot, index, self.finger_target(upper), physicsClientId=c)
+
+    def hand_pose(self) -> np.ndarray:
+        """World pose of the tip link's URDF frame."""
+        state = self.p.getLinkState(self.body, self.tip_index, physicsClientId=self.client)
+        return _matrix(state[4], state[5], self.p)
+
+    def hold(self, q: np.ndarray, settings: SimulationSettings, velocity: np.ndarray | None = None) -> None:
+        """Drive the joints to ``q`` (at ``velocity``) with the motors' effort limits, the fingers closed
+        on the tool."""
+        p, s = self.p, settings
+        n = len(self.joint_indices)
+        p.setJointMotorControlArray(
+            self.body,
+            self.joint_indices,
+            p.POSITION_CONTROL,
+            targetPositions=list(map(float, q)),
+            targetVelocities=[0.0] * n if velocity is None else list(map(float, velocity)),
+            forces=self.effort_limits,
+            positionGains=[s.position_gain] * n,
+            velocityGains=[s.velocity_gain] * n,
+            physicsClientId=self.client,
+        )
+        for index, upper in self.fingers:
+            p.setJointMotorControl2(
+                self.body,
+                index,
+                p.POSITION_CONTROL,
+                targetPosition=self.finger_target(upper),
+                force=20.0,
+                physicsClientId=self.client,
+            )
+
+    def finger_target(self, upper: float) -> float:
+        """Each finger open by half the tool's grip width (the fingers close across it), within its limit."""
+        return min(upper, self.grip_width / 2)
+
+    def joint_positions(self) -> np.ndarray:
+        states = self.p.getJointStates(self.body, self.joint_indices, physicsClientId=self.client)
+        return np.array([state[0] for state in states])
+
+
 class ActionSimulation:
     """A scene built in a pybullet world of its own (several can exist side by side)."""
 
@@ -312,7 +475,9 @@ class ActionSimulation:
         )
         self.bodies: dict[str, int] = {}
         table = scene.table
-        self.bodies["table"] = self._body(
+        self.bodies["table"] = rigid_body(
+            p,
+            c,
             [dict(type="box", half_extents=tuple(np.asarray(table.size) / 2), xyz=(0, 0, 0))],
             table.pose.matrix(),
             mass=0.0,
@@ -328,138 +493,46 @@ class ActionSimulation:
                 shape = dict(type="cylinder", radius=obstacle.radius, length=obstacle.length, xyz=(0, 0, 0))
                 volume = float(np.pi * obstacle.radius**2 * obstacle.length)
             mass = max(s.obstacle_min_mass, s.obstacle_density * volume)
-            self.bodies[obstacle.name] = self._body(
-                [shape], obstacle.pose.matrix(), mass, (0.55, 0.62, 0.75, 1.0)
+            self.bodies[obstacle.name] = rigid_body(
+                p, c, [shape], obstacle.pose.matrix(), mass, (0.55, 0.62, 0.75, 1.0)
             )
         task = self.task
-        self.bodies["target"] = self._body(
-            self._shapes(task.target), scene.target.pose.matrix(), task.target.mass, (0.85, 0.85, 0.80, 1.0)
+        self.bodies["target"] = rigid_body(
+            p,
+            c,
+            object_shapes(task.target, s.wall_segments),
+            scene.target.pose.matrix(),
+            task.target.mass,
+            (0.85, 0.85, 0.80, 1.0),
         )
-        self._build_robot()
-        self.bodies["tool"] = self._body(
-            self._shapes(task.tool), scene.tool.pose.matrix(), task.tool.mass, (0.80, 0.25, 0.20, 1.0)
+        self.arm = SimulatedArm(p, c, scene, self._model, task.tool.grip_width())
+        self.bodies["robot"] = self.arm.body
+        self.bodies["tool"] = rigid_body(
+            p,
+            c,
+            object_shapes(task.tool, s.wall_segments),
+            scene.tool.pose.matrix(),
+            task.tool.mass,
+            (0.80, 0.25, 0.20, 1.0),
         )
         self.obstacle_names = [o.name for o in scene.obstacles]
         self.beads: list[int] = []
-
-    def _shapes(self, obj) -> list[dict]:
-        """A task object's primitives in its body frame."""
-        if obj.vessel is not None:
-            v = obj.vessel
-            return container_shapes(v.radius, v.height, v.wall, self.settings.wall_segments, v.floor)
-        return [shape.primitive() for shape in obj.shapes]
-
-    def _body(self, shapes: list[dict], pose: np.ndarray, mass: float, rgba) -> int:
-        """A rigid body of at most MAX_PRIMITIVES primitives (positions and yaw in the body frame)."""
-        p, c = self.p, self.client
-
-        def arrays(items: list[dict]) -> dict:
-            return (
-                dict(
-                    shapeTypes=[p.GEOM_BOX if shape["type"] == "box" else p.GEOM_CYLINDER for shape in items],
-                    halfExtents=[list(map(float, shape.get("half_extents", (0, 0, 0)))) for shape in items],
-                    radii=[float(shape.get("radius", 0.0)) for shape in items],
-                    lengths=[float(shape.get("length", 0.0)) for shape in items],
-                ),
-                [list(map(float, shape["xyz"])) for shape in items],
-                [_orientation(shape, p) for shape in items],
-            )
-
-        if len(shapes) > MAX_PRIMITIVES:
-            raise ValueError(f"a body is made of at most {MAX_PRIMITIVES} primitives, got {len(shapes)}")
-        kinds, positions, orientations = arrays(shapes)
-        collision = p.createCollisionShapeArray(
-            **kinds,
-            collisionFramePositions=positions,
-            collisionFrameOrientations=orientations,
-            physicsClientId=c,
-        )
-        visual = p.createVisualShapeArray(
-            **kinds,
-            rgbaColors=[list(rgba)] * len(shapes),
-            meshScales=[[1.0, 1.0, 1.0]] * len(shapes),
-            visualFramePositions=positions,
-            visualFrameOrientations=orientations,
-            physicsClientId=c,
-        )
-        position, quaternion = _pose(pose)
-        return p.createMultiBody(
-            baseMass=mass,
-            baseCollisionShapeIndex=collision,
-            baseVisualShapeIndex=visual,
-            basePosition=position,
-            baseOrientation=quaternion,
-            physicsClientId=c,
-        )
-
-    def _build_robot(self) -> None:
-        p, c, scene = self.p, self.client, self.scene
-        urdf = scene.urdf_path()
-        if urdf is None:
-            from . import urdf_path
-
-            urdf = Path(urdf_path(scene.robot.urdf))
-        position, quaternion = _pose(scene.robot.base_pose.matrix())
-        with _quiet():
-            robot = p.loadURDF(
-                str(urdf),
-                position,
-                quaternion,
-                useFixedBase=True,
-                flags=p.URDF_USE_INERTIA_FROM_FILE,
-                physicsClientId=c,
-            )
-        if robot < 0:
-            raise ValueError(f"pybullet could not load the robot URDF {urdf}")
-        self.bodies["robot"] = robot
-        joints = {}
-        links = {p.getBodyInfo(robot, physicsClientId=c)[0].decode(): -1}
-        self._fingers: list[tuple[int, float]] = []
-        for j in range(p.getNumJoints(robot, physicsClientId=c)):
-            info = p.getJointInfo(robot, j, physicsClientId=c)
-            joints[info[1].decode()] = (j, info[10])  # index, effort limit
-            links[info[12].decode()] = j
-            if info[2] == p.JOINT_PRISMATIC and "finger" in info[1].decode():
-                self._fingers.append((j, info[11]))
-        names = self._model.joint_names
-        missing = [n for n in names if n not in joints]
-        if missing:
-            raise ValueError(f"the simulated robot {urdf} has no joints named {', '.join(missing)}")
-        self.joint_indices = [joints[n][0] for n in names]
-        self.effort_limits = [float(joints[n][1]) for n in names]
-        weak = [n for n, effort in zip(names, self.effort_limits) if not effort > 0]
-        if weak:
-            raise ValueError(
-                f"the simulated robot {urdf} gives no effort limit for {', '.join(weak)} "
-                "(expected <limit effort=...> > 0: the joint motors would have no force)"
-            )
-        tip = self._model.tip_link
-        if tip not in links:
-            raise ValueError(f"the simulated robot {urdf} has no link named {tip!r}")
-        self.tip_index = links[tip]
-        # The links that hold the tool: the tip link and every link below it (hand, fingers).
-        below = {self.tip_index}
-        for j in range(p.getNumJoints(robot, physicsClientId=c)):
-            parent = p.getJointInfo(robot, j, physicsClientId=c)[16]
-            if parent in below:
-                below.add(j)
-        self.hand_links = sorted(below)
 
     # -- state ------------------------------------------------------------------------------------
 
     def set_configuration(self, q: np.ndarray) -> None:
         """Place the arm at q (and the fingers at the tool's grip width)."""
-        p, c = self.p, self.client
-        robot = self.bodies["robot"]
-        for index, value in zip(self.joint_indices, q):
-            p.resetJointState(robot, index, float(value), physicsClientId=c)
-        for index, upper in self._fingers:
-            p.resetJointState(robot, index, self._finger_target(upper), physicsClientId=c)
+        self.arm.set_configuration(q)
 
     def hand_pose(self) -> np.ndarray:
         """World pose of the tip link's URDF frame."""
-        state = self.p.getLinkState(self.bodies["robot"], self.tip_index, physicsClientId=self.client)
-        return _matrix(state[4], state[5], self.p)
+        return self.arm.hand_pose()
+
+    def joint_positions(self) -> np.ndarray:
+        return self.arm.joint_positions()
+
+    def _drive(self, q: np.ndarray, velocity: np.ndarray | None = None) -> None:
+        self.arm.hold(q, self.settings, velocity)
 
     def body_pose(self, name: str) -> np.ndarray:
         position, quaternion = self.p.getBasePositionAndOrientation(
@@ -476,15 +549,15 @@ class ActionSimulation:
         tool = self.bodies["tool"]
         p.resetBasePositionAndOrientation(tool, position, quaternion, physicsClientId=c)
         robot = self.bodies["robot"]
-        for link in self.hand_links:
+        for link in self.arm.hand_links:
             p.setCollisionFilterPair(robot, tool, link, -1, 0, physicsClientId=c)
         # Constraint frames are relative to the links' centres of mass.
-        info = p.getDynamicsInfo(robot, self.tip_index, physicsClientId=c)
+        info = p.getDynamicsInfo(robot, self.arm.tip_index, physicsClientId=c)
         inertial = _matrix(info[3], info[4], p)
         parent_position, parent_quaternion = _pose(np.linalg.inv(inertial) @ grasp)
         self.constraint = p.createConstraint(
             robot,
-            self.tip_index,
+            self.arm.tip_index,
             tool,
             -1,
             p.JOINT_FIXED,
@@ -496,7 +569,7 @@ class ActionSimulation:
             physicsClientId=c,
         )
         p.changeConstraint(self.constraint, maxForce=2000, physicsClientId=c)
-        self._hold(q)
+        self._drive(q)
 
     def bead_count(self) -> int:
         """The beads of this simulation: the settings' override, or the task's."""
@@ -509,64 +582,14 @@ class ActionSimulation:
             return
         if content.start == "in_tool":
             vessel, body, name = self.task.tool.vessel, self.bodies["tool"], self.task.tool.name
-            slots = self._ring_slots(vessel, vessel.radius - vessel.wall, (0.0, 0.0), name)
+            patch, centre = vessel.radius - vessel.wall, (0.0, 0.0)
         else:
             vessel, body, name = self.task.target.vessel, self.bodies["target"], self.task.target.name
             patch = content.patch_radius or vessel.radius - vessel.wall
-            slots = self._ring_slots(vessel, patch, content.patch_centre, name)
-        pose = self._base_pose(body)
-        self._spawn(pose, slots)
-
-    def _ring_slots(self, vessel, patch: float, centre, name: str) -> list[tuple[float, float, float]]:
-        """Bead centres in a vessel's frame: rings inside ``patch`` (and its walls), layer on layer."""
-        s, content = self.settings, self.task.content
-        count, r = self.bead_count(), content.radius
-        rng = np.random.default_rng(s.seed)
-        inner = min(
-            interior_radius(vessel.radius, vessel.wall, s.wall_segments) - float(np.hypot(*centre)), patch
-        )
-        inner -= r * 1.05
-        if inner < 0:
-            raise ValueError(
-                f"beads of radius {r} m do not fit in the {name} (radius {vessel.radius} m, "
-                f"walls {vessel.wall} m)"
-            )
-        # Rings of beads from the edge inward, each bead at least `spacing` from its neighbours (the
-        # chord between neighbours, not the arc), a bead in the middle when there is room for it.
-        spacing = 2.05 * r
-        ring = []
-        radius = inner
-        while radius >= spacing / 2:
-            n = int(np.pi / np.arcsin(min(1.0, spacing / (2 * radius))))
-            ring += [
-                (radius * np.cos(2 * np.pi * k / n), radius * np.sin(2 * np.pi * k / n)) for k in range(n)
-            ]
-            radius -= spacing
-        innermost = radius + spacing
-        if not ring or innermost >= spacing:
-            ring.append((0.0, 0.0))
-        per_layer = len(ring)
-        layers = -(-count // per_layer)
-        top = vessel.floor + r + spacing * layers
-        if content.start == "in_tool" and top > vessel.height:
-            raise ValueError(
-                f"{count} beads of radius {r} m do not fit in the {name}: {per_layer} a layer, they stack "
-                f"{top:.3g} m high, above the rim at {vessel.height} m"
-            )
-        slots = []
-        for k in range(count):
-            layer, slot = divmod(k, per_layer)
-            x, y = ring[slot]
-            # Small enough that no two beads start inside each other (each moves less than half the gap).
-            jitter = rng.uniform(-1.0, 1.0, 2) * 0.9 * (spacing - 2 * r) / (2 * np.sqrt(2))
-            slots.append(
-                (
-                    centre[0] + x + jitter[0],
-                    centre[1] + y + jitter[1],
-                    vessel.floor + r * 1.02 + spacing * layer,
-                )
-            )
-        return slots
+            centre = content.patch_centre
+        count, segments, seed = self.bead_count(), self.settings.wall_segments, self.settings.seed
+        slots = bead_slots(vessel, patch, centre, content, count, segments, seed, name)
+        self._spawn(self._base_pose(body), slots)
 
     def _base_pose(self, body: int) -> np.ndarray:
         position, quaternion = self.p.getBasePositionAndOrientation(body, physicsClientId=self.client)
@@ -602,35 +625,6 @@ class ActionSimulation:
 
     # -- running ----------------------------------------------------------------------------------
 
-    def _hold(self, q: np.ndarray, velocity: np.ndarray | None = None) -> None:
-        p = self.p
-        s = self.settings
-        n = len(self.joint_indices)
-        p.setJointMotorControlArray(
-            self.bodies["robot"],
-            self.joint_indices,
-            p.POSITION_CONTROL,
-            targetPositions=list(map(float, q)),
-            targetVelocities=[0.0] * n if velocity is None else list(map(float, velocity)),
-            forces=self.effort_limits,
-            positionGains=[s.position_gain] * n,
-            velocityGains=[s.velocity_gain] * n,
-            physicsClientId=self.client,
-        )
-        for index, upper in self._fingers:
-            p.setJointMotorControl2(
-                self.bodies["robot"],
-                index,
-                p.POSITION_CONTROL,
-                targetPosition=self._finger_target(upper),
-                force=20.0,
-                physicsClientId=self.client,
-            )
-
-    def _finger_target(self, upper: float) -> float:
-        """Each finger open by half the tool's grip width (the fingers close across it), within its limit."""
-        return min(upper, self.task.tool.grip_width() / 2)
-
     def _settle_steps(self) -> int:
         return int(round(self.settings.settle_before / self.settings.time_step))
 
@@ -647,10 +641,6 @@ class ActionSimulation:
         self.grasp(q0)
         self.place_beads()
         self.step(self._settle_steps())
-
-    def joint_positions(self) -> np.ndarray:
-        states = self.p.getJointStates(self.bodies["robot"], self.joint_indices, physicsClientId=self.client)
-        return np.array([state[0] for state in states])
 
     def step(self, count: int = 1) -> None:
         for _ in range(count):
@@ -685,35 +675,18 @@ class ActionSimulation:
         self._check_trajectory(trajectory)
         q0 = np.asarray(trajectory.positions[0])
         self.prepare(q0)
-        steps_before = self._settle_steps()
         obstacles_before = {n: self.body_pose(n)[:3, 3] for n in self.obstacle_names}
         duration = float(trajectory.duration)
-        steps = int(np.ceil(duration / s.time_step))
         contacts: set[str] = set()
-        worst, final = 0.0, q0
-        for k, (elapsed, target, velocity) in enumerate(motion_targets(trajectory, s.time_step)):
-            self._hold(target, velocity)
-            self.step()
-            worst = max(worst, float(np.max(np.abs(self.joint_positions() - target))))
-            if k % s.contact_period == 0:
-                contacts |= self._touching()
-            if on_step is not None:
-                on_step(elapsed)
-            final = target
-        self._hold(final)
-        steps_after = int(round((s.hold_after + s.settle_after) / s.time_step))
-        for k in range(steps_after):
-            self.step()
-            if k % s.contact_period == 0:
-                contacts |= self._touching()
-            if on_step is not None:
-                on_step(duration + (k + 1) * s.time_step)
+        worst, final = self._follow(trajectory, contacts, on_step)
+        steps_after = self._hold_and_settle(final, contacts, duration, on_step)
         moved = [
             n
             for n in self.obstacle_names
             if np.linalg.norm(self.body_pose(n)[:3, 3] - obstacles_before[n]) > 0.01
         ]
-        simulated = (steps_before + steps + steps_after) * s.time_step
+        steps = int(np.ceil(duration / s.time_step))
+        simulated = (self._settle_steps() + steps + steps_after) * s.time_step
         beads = self.count_beads()
         height = self.tool_height()
         return SimulationResult(
@@ -729,8 +702,42 @@ class ActionSimulation:
             moved_obstacles=moved,
         )
 
+    def _follow(
+        self, trajectory: _core.JointTrajectory, contacts: set[str], on_step: Callable[[float], None] | None
+    ) -> tuple[float, np.ndarray]:
+        """Drive the joints along the trajectory, a physics step at a time, adding what is touched to
+        ``contacts``: the largest tracking error [rad] and the last target."""
+        s = self.settings
+        worst, final = 0.0, np.asarray(trajectory.positions[0])
+        for k, (elapsed, target, velocity) in enumerate(motion_targets(trajectory, s.time_step)):
+            self._drive(target, velocity)
+            self.step()
+            worst = max(worst, float(np.max(np.abs(self.joint_positions() - target))))
+            if k % s.contact_period == 0:
+                contacts |= self._touching()
+            if on_step is not None:
+                on_step(elapsed)
+            final = target
+        return worst, final
+
+    def _hold_and_settle(
+        self, final: np.ndarray, contacts: set[str], duration: float, on_step: Callable[[float], None] | None
+    ) -> int:
+        """Hold the last configuration while the beads run out and everything comes to rest; the
+        steps taken."""
+        s = self.settings
+        self._drive(final)
+        steps_after = int(round((s.hold_after + s.settle_after) / s.time_step))
+        for k in range(steps_after):
+            self.step()
+            if k % s.contact_period == 0:
+                contacts |= self._touching()
+            if on_step is not None:
+                on_step(duration + (k + 1) * s.time_step)
+        return steps_after
+
     def _check_trajectory(self, trajectory: _core.JointTrajectory) -> None:
-        dof = len(self.joint_indices)
+        dof = len(self.arm.joint_indices)
         if len(trajectory) < 1:
             raise ValueError("the trajectory is empty: nothing to simulate")
         positions, times = np.asarray(trajectory.positions), np.asarray(trajectory.times)
@@ -772,6 +779,57 @@ class ActionSimulation:
         return BeadCount(
             total=len(positions), target=target, tool=tool, elsewhere=len(positions) - target - tool
         )
+
+
+def bead_slots(
+    vessel, patch: float, centre, content, count: int, segments: int, seed: int, name: str
+) -> list[tuple[float, float, float]]:
+    """Where ``count`` beads of the task's ``content`` start, in a vessel's frame (the vessel named
+    ``name`` in messages, its walls ``segments`` boxes): rings inside ``patch`` [m] about ``centre``
+    and inside its walls, layer on layer, jittered by ``seed``."""
+    r = content.radius
+    rng = np.random.default_rng(seed)
+    inner = min(interior_radius(vessel.radius, vessel.wall, segments) - float(np.hypot(*centre)), patch)
+    inner -= r * 1.05
+    if inner < 0:
+        raise ValueError(
+            f"beads of radius {r} m do not fit in the {name} (radius {vessel.radius} m, "
+            f"walls {vessel.wall} m)"
+        )
+    # Rings of beads from the edge inward, each bead at least `spacing` from its neighbours (the
+    # chord between neighbours, not the arc), a bead in the middle when there is room for it.
+    spacing = 2.05 * r
+    ring = []
+    radius = inner
+    while radius >= spacing / 2:
+        n = int(np.pi / np.arcsin(min(1.0, spacing / (2 * radius))))
+        ring += [(radius * np.cos(2 * np.pi * k / n), radius * np.sin(2 * np.pi * k / n)) for k in range(n)]
+        radius -= spacing
+    innermost = radius + spacing
+    if not ring or innermost >= spacing:
+        ring.append((0.0, 0.0))
+    per_layer = len(ring)
+    layers = -(-count // per_layer)
+    top = vessel.floor + r + spacing * layers
+    if content.start == "in_tool" and top > vessel.height:
+        raise ValueError(
+            f"{count} beads of radius {r} m do not fit in the {name}: {per_layer} a layer, they stack "
+            f"{top:.3g} m high, above the rim at {vessel.height} m"
+        )
+    slots = []
+    for k in range(count):
+        layer, slot = divmod(k, per_layer)
+        x, y = ring[slot]
+        # Small enough that no two beads start inside each other (each moves less than half the gap).
+        jitter = rng.uniform(-1.0, 1.0, 2) * 0.9 * (spacing - 2 * r) / (2 * np.sqrt(2))
+        slots.append(
+            (
+                centre[0] + x + jitter[0],
+                centre[1] + y + jitter[1],
+                vessel.floor + r * 1.02 + spacing * layer,
+            )
+        )
+    return slots
 
 
 #: Physics steps whose joint targets are sampled at once: what execute holds in memory at a time.

@@ -522,3 +522,16 @@ def test_simulations_in_four_threads_leave_stdout_and_stderr_as_they_were(defaul
         thread.join(60)
     assert len(results) == 4
     assert [os.fstat(fd).st_ino for fd in (1, 2)] == before
+
+
+def test_bead_slots_fit_the_vessel_without_overlap(default_setup):
+    from cmaplan.simulation import bead_slots, inside_container
+
+    cup, content = default_setup.task.tool.vessel, default_setup.task.content
+    slots = np.array(bead_slots(cup, cup.radius - cup.wall, (0.0, 0.0), content, content.count, 15, 3, "cup"))
+    assert slots.shape == (content.count, 3)
+    assert inside_container(slots, np.eye(4), cup.radius, cup.height, cup.wall, 15, cup.floor).all()
+    gaps = np.linalg.norm(slots[:, None] - slots[None, :], axis=-1) + np.eye(len(slots))
+    assert gaps.min() >= 2 * content.radius
+    with pytest.raises(ValueError, match="do not fit in the cup"):
+        bead_slots(cup, cup.radius - cup.wall, (0.0, 0.0), content, 10**4, 15, 3, "cup")
