@@ -6,9 +6,11 @@ on the table top, z up. Every pose is ``{xyz: [x, y, z], rpy: [roll, pitch, yaw]
 ``R = Rz(yaw) Ry(pitch) Rx(roll)`` (the URDF convention) or ``{xyz: [...], quat_xyzw: [x, y, z, w]}``
 with a unit quaternion (norm within 1e-6 of 1).
 
-Each dataclass below lists its fields once, with the parser of each field in the field's metadata;
-that list drives parsing, the error messages (unknown and missing keys) and serialisation, in the
-manner of Drake's YAML-loaded config structs. Unknown keys, missing required keys, wrong types or
+Each dataclass below lists its fields once (see :mod:`cmaplan.schema`); that list drives parsing,
+the error messages (unknown and missing keys) and serialisation, in the manner of Drake's
+YAML-loaded config structs. A scene is plain data: the task and the robot it names are read, and
+the start configuration checked against the robot, by :func:`cmaplan.problem.load_problem`.
+Unknown keys, missing required keys, wrong types or
 shapes, NaN, non-positive sizes and values beyond the bounds of :mod:`cmaplan.limits` (coordinates,
 sizes, reach from the robot's base, obstacle count, file size) raise :class:`SceneError`, a
 ``ValueError`` whose message names the file and the place in the document, e.g.
