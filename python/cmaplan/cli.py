@@ -54,8 +54,7 @@ def _simulate(args: argparse.Namespace) -> int:
     if result.contacts:
         print(f"  contacts: {', '.join(result.contacts)}")
     if args.out:
-        data = {"format": "cmaplan-simulation", "version": 1, "plan": str(args.plan), **result.to_dict()}
-        write_json_atomically(Path(args.out), data)
+        write_json_atomically(Path(args.out), result.to_document(str(args.plan)))
         print(f"  result written to {args.out}")
     return 0
 

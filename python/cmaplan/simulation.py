@@ -42,6 +42,10 @@ from .limits import (
 )
 from .task import MAX_PRIMITIVES
 
+#: The files ``cmaplan simulate --out`` writes (see :meth:`SimulationResult.to_document`).
+SIMULATION_FORMAT = "cmaplan-simulation"
+SIMULATION_VERSION = 1
+
 _quiet_lock = threading.Lock()
 _quiet_saved: list[int] = []  # the process's stdout and stderr while they point at /dev/null
 _quiet_depth = 0  # the _quiet blocks open, in every thread
@@ -213,6 +217,11 @@ class SimulationResult:
         data = asdict(self)
         data["beads"] = self.beads.to_dict()
         return data
+
+    def to_document(self, plan: str) -> dict:
+        """The result as a file of its own (``cmaplan simulate --out``): the format, its version, the
+        plan file ``plan`` that was executed, and the fields above."""
+        return {"format": SIMULATION_FORMAT, "version": SIMULATION_VERSION, "plan": plan, **self.to_dict()}
 
 
 def _pose(matrix: np.ndarray) -> tuple[list[float], list[float]]:
