@@ -20,10 +20,12 @@ import numpy as np
 
 from . import _core
 from .demonstrations import check_demonstration
+from .geometry import yaw_rotation
 from .grasp import Grasp, select_grasp
 from .limits import MAX_PLAN_BYTES, MAX_PLAN_SECONDS, MAX_SEED, check_seed, check_time_limit
-from .robot import robot_description, tool_in_tip_frame
-from .scene import Placement, Pose, Scene, _to_document
+from .problem import Problem, resolve_problem
+from .scene import Placement, Pose, Scene
+from .schema import Key, check_json, check_version, to_document
 from .task import TaskDefinition
 from .world import TOOL, collision_world
 
@@ -41,13 +43,6 @@ PLAN_VERSIONS_READ = (1, 2)
 FINGERPRINT_KEYS = ("scene", "task", "demonstration")
 
 
-def _yaw_rotation(yaw: float) -> np.ndarray:
-    c, s = np.cos(yaw), np.sin(yaw)
-    r = np.eye(4)
-    r[:2, :2] = [[c, -s], [s, c]]
-    return r
-
-
 def approach_frame(demonstration: _core.Demonstration) -> _core.Demonstration:
     """The demonstration turned about its frame's vertical (through the target) so that its approach,
     the horizontal direction from its start toward the target, is the frame's x axis: whatever way
@@ -56,7 +51,7 @@ def approach_frame(demonstration: _core.Demonstration) -> _core.Demonstration:
     start = demonstration.poses[0][:3, 3]
     if np.hypot(start[0], start[1]) < 1e-3:
         return demonstration
-    turn = _yaw_rotation(-float(np.arctan2(-start[1], -start[0])))
+    turn = yaw_rotation(-float(np.arctan2(-start[1], -start[0])))
     return _core.Demonstration(demonstration.t, turn @ np.asarray(demonstration.poses))
 
 
@@ -106,21 +101,16 @@ def default_planner_settings(task: TaskDefinition | None = None) -> _core.Hybrid
     return settings
 
 
-def start_grasp(
-    scene: Scene,
-    task: TaskDefinition,
-    robot: _core.RobotModel,
-    tool_from_body: np.ndarray,
-    world: _core.CollisionWorld,
-) -> Grasp:
+def start_grasp(problem: Problem, world: _core.CollisionWorld) -> Grasp:
     """The start grasp of a ``robot.start: grasp_tool`` scene (see :mod:`cmaplan.grasp`)."""
+    scene, task, robot = problem.scene, problem.task, problem.robot
+    tool_from_body = problem.tool_from_body
     # Clearance from the clutter and the target: the tool rests on the table and the hand reaches
     # down to it (the table is still checked for collision, in `world`).
     clearance_world = world.copy()
     for body in (TOOL, *robot.link_names):
         clearance_world.allow_collision(body, "table")
     upright = np.linalg.inv(tool_from_body)[:3, :3] @ np.asarray(task.upright_axis)  # in the body frame
-    home = robot_description(scene).home_configuration(robot)
     return select_grasp(
         scene.tool.pose.matrix(),
         task.tool.spin,
@@ -129,25 +119,29 @@ def start_grasp(
         tool_from_body,
         world,
         clearance_world,
-        home,
+        problem.home(),
         scene.seed,
         task.tool.name,
     )
 
 
 def build_problem(
-    scene: Scene, demonstration: _core.Demonstration | None = None, task: TaskDefinition | None = None
+    problem: Problem | Scene,
+    demonstration: _core.Demonstration | None = None,
+    task: TaskDefinition | None = None,
 ) -> PlanningSetup:
-    """The planning problem of a scene and its task (see the module docstring); ``task`` replaces the
-    scene's task when given."""
-    task = task or scene.task_definition()
+    """The planning problem of a resolved scene (:func:`cmaplan.problem.load_problem`; a Scene is
+    resolved here) and its task (see the module docstring); ``task`` replaces the task when given."""
+    if isinstance(problem, Scene):
+        problem = resolve_problem(problem, task)
+    elif task is not None:
+        problem = problem.with_task(task)
+    scene, task, robot = problem.scene, problem.task, problem.robot
     if demonstration is not None:
         check_demonstration(demonstration)
     demo = approach_frame(demonstration or task.load_demonstration())
-    tool_from_body = task.tool_from_body()
-    arm = scene.base_robot_model().with_base_pose(scene.robot.base_pose.matrix())
-    robot = arm.with_tool(tool_in_tip_frame(scene, task) @ np.linalg.inv(tool_from_body))
-    world = collision_world(scene, robot, tool_from_body, task)
+    tool_from_body = problem.tool_from_body
+    world = collision_world(problem)
     obstacles = [
         ("box", np.asarray(o.size), o.pose.matrix())
         if o.type == "box"
@@ -175,7 +169,7 @@ def build_problem(
 
     grasp = None
     if isinstance(scene.robot.start, str):
-        grasp = start_grasp(scene, task, robot, tool_from_body, world)
+        grasp = start_grasp(problem, world)
         start = grasp.q
         # The scene as planned: the tool where the grasp holds it (turned about its upright axis).
         scene = dataclasses.replace(scene, tool=Placement(pose=Pose.from_matrix(grasp.tool_pose)))
@@ -185,8 +179,8 @@ def build_problem(
     heading = None if task.heading_axis is None else np.asarray(task.heading_axis)
     spill = task.spill
     lean = final[:3, :3] @ upright
-    table_top = scene.table.pose.xyz[2] + scene.table.size[2] / 2
-    problem = _core.MotorActionProblem(
+    table_top = scene.table_top()
+    action = _core.MotorActionProblem(
         robot=robot,
         world=world,
         potential=potential,
@@ -204,7 +198,7 @@ def build_problem(
         goal_lean_angle=float(np.arctan2(lean[1], lean[0])) if np.hypot(lean[0], lean[1]) > 1e-3 else 0.0,
         delivery=task.delivery_rule(target, table_top, largest_tilt(demo.poses, upright)),
     )
-    return PlanningSetup(scene, task, problem, robot, tool_from_body, demo, grasp)
+    return PlanningSetup(scene, task, action, robot, tool_from_body, demo, grasp)
 
 
 def plan(
@@ -257,7 +251,7 @@ def plan_fingerprint(scene: Scene, task: TaskDefinition) -> dict[str, str]:
         return hashlib.sha256(data).hexdigest()
 
     def document(obj) -> bytes:
-        return json.dumps(_to_document(obj), sort_keys=True).encode()
+        return json.dumps(to_document(obj), sort_keys=True).encode()
 
     urdf = scene.urdf_path()
     return {
@@ -339,6 +333,23 @@ class PlanFile:
     fingerprint: dict[str, str] | None = None  # None in a version 1 file, which carries none
 
 
+#: The keys of a plan file that :func:`load_plan` reads (a file holds more: see :func:`result_to_dict`).
+PLAN_KEYS = (
+    Key("format", "string", constant=PLAN_FORMAT),
+    Key("scene", "string", non_empty=True, expected="the scene file's path"),
+    Key("method", "string", choices=METHODS),
+    Key("seed", "integer", minimum=0, maximum=MAX_SEED, expected="an integer >= 0 (at most 2**64 - 1)"),
+    Key("status", "string"),
+    Key("trajectory", "object"),
+)
+#: The keys of a plan file's ``trajectory``.
+TRAJECTORY_KEYS = (
+    Key("times", "list"),
+    Key("positions", "list"),
+    Key("handover", "integer", expected="an index into the trajectory's samples"),
+)
+
+
 def load_plan(path: str | os.PathLike) -> PlanFile:
     """Read and check a plan file; errors say what was expected and what was found.
 
@@ -360,7 +371,11 @@ def load_plan(path: str | os.PathLike) -> PlanFile:
     def fail(message: str) -> ValueError:
         return ValueError(f"{path}: {message}")
 
-    _check_plan_header(data, fail)
+    if not isinstance(data, dict):
+        raise fail(f"expected a JSON object, found {type(data).__name__}")
+    check_version(data.get("version"), PLAN_VERSIONS_READ, fail, typed=False)
+    check_json(data, PLAN_KEYS, fail, strict=False)
+    check_json(data["trajectory"], TRAJECTORY_KEYS, fail, prefix="trajectory.", strict=False)
     times, positions, handover = _plan_trajectory(data["trajectory"], fail)
     return PlanFile(
         path=str(path),
@@ -373,10 +388,6 @@ def load_plan(path: str | os.PathLike) -> PlanFile:
         version=data["version"],
         fingerprint=_plan_fingerprint_of(data, fail),
     )
-
-
-def _is_integer(value) -> bool:
-    return isinstance(value, int) and not isinstance(value, bool)
 
 
 def _read_plan_json(path: Path):
@@ -397,30 +408,7 @@ def _read_plan_json(path: Path):
         raise ValueError(f"{path}: not a JSON plan file (nested too deeply to read)") from None
 
 
-def _check_plan_header(data, fail) -> None:
-    if not isinstance(data, dict):
-        raise fail(f"expected a JSON object, found {type(data).__name__}")
-    if data.get("format") != PLAN_FORMAT:
-        raise fail(f"key 'format': expected {PLAN_FORMAT!r}, found {data.get('format')!r}")
-    if not _is_integer(data.get("version")) or data["version"] not in PLAN_VERSIONS_READ:
-        versions = " or ".join(map(str, PLAN_VERSIONS_READ))
-        raise fail(f"key 'version': expected {versions}, found {data.get('version')!r}")
-    for key in ("scene", "method", "seed", "status", "trajectory"):
-        if key not in data:
-            raise fail(f"missing key {key!r}")
-    if data["method"] not in METHODS:
-        raise fail(f"key 'method': expected one of {', '.join(METHODS)}, found {data['method']!r}")
-    if not isinstance(data["scene"], str) or not data["scene"]:
-        raise fail(f"key 'scene': expected the scene file's path, found {data['scene']!r}")
-    if not _is_integer(data["seed"]) or not 0 <= data["seed"] <= MAX_SEED:
-        raise fail(f"key 'seed': expected an integer >= 0 (at most 2**64 - 1), found {data['seed']!r}")
-    if not isinstance(data["status"], str):
-        raise fail(f"key 'status': expected a string, found {data['status']!r}")
-
-
 def _plan_trajectory(trajectory, fail) -> tuple[np.ndarray, np.ndarray, int]:
-    if not isinstance(trajectory, dict) or not {"times", "positions", "handover"} <= trajectory.keys():
-        raise fail("key 'trajectory': expected an object with 'times', 'positions' and 'handover'")
     times, positions = (
         _plan_numbers(trajectory[key], f"trajectory.{key}", fail) for key in ("times", "positions")
     )
@@ -441,7 +429,7 @@ def _plan_trajectory(trajectory, fail) -> tuple[np.ndarray, np.ndarray, int]:
             f"found {times[-1] - times[0]:.6g} s"
         )
     handover = trajectory["handover"]
-    if not _is_integer(handover) or not 0 <= handover < max(len(times), 1):
+    if not 0 <= handover < max(len(times), 1):
         raise fail(
             f"key 'trajectory.handover': expected an index into the {len(times)} samples, found {handover!r}"
         )

@@ -178,7 +178,7 @@ def test_a_scene_names_the_task_file_that_breaks(tmp_path):
     with pytest.raises(
         cmaplan.SceneError, match=r"scene\.yaml: task: .*mine\.yaml: success\.min_beads: expected"
     ):
-        cmaplan.load_scene(path)
+        cmaplan.load_problem(path)
 
 
 def test_a_missing_demonstration_is_reported(tmp_path):
@@ -276,10 +276,11 @@ def test_a_static_demonstration_names_the_task_and_the_file(tmp_path):
 
 
 def test_version_1_grasps_are_in_the_tip_link_frame_and_version_2_in_the_grasp_frame(tmp_path):
+    from cmaplan.problem import scene_task
     from cmaplan.robot import tool_in_tip_frame
 
     scene = cmaplan.load_scene(cmaplan.scene_path("pour_default"))
-    task = scene.task_definition()
+    task = scene_task(scene)
     assert task.version == 2
     on_tip = tool_in_tip_frame(scene, task)
     # The Panda's grasp frame is 10.34 cm along panda_hand's z: the same cup in a version 1 file.
