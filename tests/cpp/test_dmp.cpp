@@ -660,6 +660,20 @@ TEST(CartesianDmp, RolloutLengthIsBoundedBeforeAnythingIsAllocated) {
   EXPECT_TRUE(slow.trained());
 }
 
+TEST(CartesianDmp, SamplesCloserThanAMicrosecondAreRejected) {
+  // A sample 1.8e-301 s after the first gave finite weights and a rollout of NaN.
+  Demo demo = pouringDemo(21);
+  demo.t[1] = 1.78e-301;
+  CartesianDmp dmp;
+  const std::string message = invalidArgument([&] { dmp.imitate(demo.t, demo.poses); });
+  EXPECT_NE(message.find("expected samples at least 1e-06 s apart, got times[1] - times[0] = 1.78e-301 s"),
+            std::string::npos)
+      << message;
+  demo.t[1] = 1e-6;  // the closest allowed
+  dmp.imitate(demo.t, demo.poses);
+  EXPECT_TRUE(dmp.trained());
+}
+
 TEST(CartesianDmp, RejectsBadSettings) {
   auto bad = [](auto edit) {
     DmpSettings s;

@@ -264,6 +264,11 @@ void CartesianDmp::imitate(const std::vector<double>& times, const std::vector<P
       throw std::invalid_argument("CartesianDmp::imitate: expected strictly increasing times, got times" + index +
                                   " = " + str(times[j]) + " after " + str(times[j - 1]));
     }
+    if (j > 0 && !(times[j] - times[j - 1] >= kMinDmpSampleStep)) {
+      throw std::invalid_argument("CartesianDmp::imitate: expected samples at least " +
+                                  shortNumber(kMinDmpSampleStep) + " s apart, got times" + index + " - times[" +
+                                  std::to_string(j - 1) + "] = " + shortNumber(times[j] - times[j - 1]) + " s");
+    }
     const std::string error = rigidityError(poses[j]);
     if (!error.empty()) throw std::invalid_argument("CartesianDmp::imitate: poses" + index + ": " + error);
   }

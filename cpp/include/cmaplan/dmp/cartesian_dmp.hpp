@@ -55,6 +55,10 @@ enum class Generalisation {
 /// 10 ms this is a motion of 10,000 s (2.8 hours); imitate() refuses demonstrations beyond it.
 constexpr double kMaxDmpSubsteps = 1e6;
 
+/// Closest two demonstration samples may be [s] (rates up to 1 MHz): finite differences over shorter
+/// steps overflow into a forcing term whose rollout is not finite.
+constexpr double kMinDmpSampleStep = 1e-6;
+
 /// Parameters of a CartesianDmp. Times in seconds, lengths in metres.
 struct DmpSettings {
   double stiffness = 1050.0;     ///< K
@@ -107,7 +111,8 @@ class CartesianDmp {
 
   /// Learns the forcing terms from a demonstration: `times` (n,) strictly increasing, `poses` (n,)
   /// tool poses, n >= 3. Sets the boundary poses to the demonstration's own start and end. Throws
-  /// std::invalid_argument when the rollout would need more than kMaxDmpSubsteps sub-steps.
+  /// std::invalid_argument when the rollout would need more than kMaxDmpSubsteps sub-steps or two
+  /// samples are closer than kMinDmpSampleStep.
   void imitate(const std::vector<double>& times, const std::vector<Pose>& poses);
 
   /// New boundary poses for later rollouts. Throws std::invalid_argument when the generalisation
