@@ -39,7 +39,14 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     const cmaplan::Demonstration demo = cmaplan::parseDemonstrationCsv(text, "fuzz.csv");
     checkDemonstration(demo);
     const std::vector<double> times(demo.t.data(), demo.t.data() + demo.t.size());
-    cmaplan::CartesianDmp dmp;
+    // Under ASan and UBSan a rollout step costs some 60 times what it does in a release build (a
+    // 533,000-step rollout: 41 s against 0.7 s). Rollouts beyond 10,000 steps get a coarser step to
+    // keep each input within a second, except beyond the rollout bound, whose refusal (before
+    // anything is allocated) is what such inputs check.
+    cmaplan::DmpSettings settings;
+    const double steps = demo.duration() / settings.dt;
+    if (steps > 1e4 && steps <= cmaplan::kMaxDmpSubsteps) settings.dt = demo.duration() / 1e4;
+    cmaplan::CartesianDmp dmp(settings);
     dmp.imitate(times, demo.poses);
     const cmaplan::DmpRollout rollout = dmp.rollout();
     for (const auto& pose : rollout.poses) {
