@@ -1,6 +1,6 @@
 #pragma once
-// Shared pieces of the Python bindings. Each area has one expose_<area>.cpp that registers itself
-// with CMAPLAN_EXPOSE; module.cpp runs them in order.
+// Shared pieces of the Python bindings. Each area has one expose_<area>.cpp with one entry point,
+// declared here; module.cpp calls them in order (types used by later areas first).
 
 #include <pybind11/eigen.h>
 #include <pybind11/numpy.h>
@@ -16,9 +16,14 @@ namespace cmaplan::python {
 
 namespace py = pybind11;
 
-using ExposeFn = std::function<void(py::module_&)>;
-/// Adds an area's bindings; `order` sets the registration order (types used by later areas first).
-bool registerArea(int order, const std::string& name, ExposeFn fn);
+// The areas, in the order module.cpp adds them.
+void exposeRobot(py::module_& m);
+void exposeCollision(py::module_& m);
+void exposeDtw(py::module_& m);
+void exposeMovementPrimitives(py::module_& m);
+void exposeTsr(py::module_& m);
+void exposeTrajectory(py::module_& m);
+void exposePlanning(py::module_& m);
 
 /// A 4x4 homogeneous matrix from Python (numpy array, nested lists) to a Pose; raises ValueError
 /// naming `what` for a wrong shape, non-finite values or a rotation block that is not a rotation.
@@ -74,6 +79,3 @@ py::class_<T> bindSettings(py::module_& m, const char* name, const char* doc, Fi
 }
 
 }  // namespace cmaplan::python
-
-#define CMAPLAN_EXPOSE(order, name, fn) \
-  static const bool cmaplan_expose_##fn = ::cmaplan::python::registerArea(order, name, fn)

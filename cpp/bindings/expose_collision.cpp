@@ -317,13 +317,11 @@ void exposeWorld(py::module_& m) {
       });
 }
 
+}  // namespace
+
 void exposeCollision(py::module_& m) {
   exposeShape(m);
   exposeWorld(m);
 }
-
-}  // namespace
-
-CMAPLAN_EXPOSE(10, "collision", exposeCollision);
 
 }  // namespace cmaplan::python

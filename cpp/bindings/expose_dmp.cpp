@@ -468,15 +468,13 @@ void exposeInstructionSet(py::module_& m) {
       "Run the kernels on 'scalar', 'avx2' or 'avx512' (at most what the CPU has); returns the set in use.");
 }
 
+}  // namespace
+
 void exposeMovementPrimitives(py::module_& m) {
   exposeInstructionSet(m);
   exposeSettings(m);
   exposePotential(m);
   exposeDmp(m);
 }
-
-}  // namespace
-
-CMAPLAN_EXPOSE(30, "dmp", exposeMovementPrimitives);
 
 }  // namespace cmaplan::python

@@ -283,14 +283,12 @@ float
 )doc");
 }
 
+}  // namespace
+
 void exposeDtw(py::module_& m) {
   exposeDtwFunctions(m);
   exposeDemonstration(m);
   exposeSimilarity(m);
 }
-
-}  // namespace
-
-CMAPLAN_EXPOSE(20, "dtw", exposeDtw);
 
 }  // namespace cmaplan::python

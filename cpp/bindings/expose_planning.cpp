@@ -328,14 +328,12 @@ void exposePlanner(py::module_& m) {
       "The obstacle-aware DMP from the start to the nominal goal, traced by IK and scored.");
 }
 
+}  // namespace
+
 void exposePlanning(py::module_& m) {
   exposeScoring(m);
   exposeProblem(m);
   exposePlanner(m);
 }
-
-}  // namespace
-
-CMAPLAN_EXPOSE(60, "planning", exposePlanning);
 
 }  // namespace cmaplan::python

@@ -215,13 +215,11 @@ void exposeIk(py::module_& m) {
           "Ctrl-C raises KeyboardInterrupt.");
 }
 
+}  // namespace
+
 void exposeRobot(py::module_& m) {
   exposeRobotModel(m);
   exposeIk(m);
 }
-
-}  // namespace
-
-CMAPLAN_EXPOSE(0, "robot", exposeRobot);
 
 }  // namespace cmaplan::python

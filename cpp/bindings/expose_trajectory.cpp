@@ -195,14 +195,12 @@ void exposeValidator(py::module_& m) {
       "Returns\n-------\nValidationReport\n    .valid, .problems (list of str), .problem_count; bool(report) is .valid.");
 }
 
+}  // namespace
+
 void exposeTrajectory(py::module_& m) {
   exposeJointTrajectory(m);
   exposeTiming(m);
   exposeValidator(m);
 }
-
-}  // namespace
-
-CMAPLAN_EXPOSE(50, "trajectory", exposeTrajectory);
 
 }  // namespace cmaplan::python

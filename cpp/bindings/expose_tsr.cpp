@@ -95,12 +95,10 @@ void exposeRegion(py::module_& m) {
       });
 }
 
+}  // namespace
+
 void exposeTsr(py::module_& m) {
   exposeRegion(m);
 }
-
-}  // namespace
-
-CMAPLAN_EXPOSE(40, "tsr", exposeTsr);
 
 }  // namespace cmaplan::python

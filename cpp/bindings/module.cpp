@@ -1,29 +1,14 @@
-// The cmaplan._core extension module: gathers the areas registered by expose_*.cpp.
+// The cmaplan._core extension module: the areas of expose_*.cpp, in order.
 
 #include <algorithm>
 #include <chrono>
 #include <memory>
-#include <tuple>
 #include <vector>
 
 #include "bindings.hpp"
 #include "cmaplan/errors.hpp"
 
 namespace cmaplan::python {
-namespace {
-
-std::vector<std::tuple<int, std::string, ExposeFn>>& areas() {
-  static std::vector<std::tuple<int, std::string, ExposeFn>> list;
-  return list;
-}
-
-}  // namespace
-
-bool registerArea(int order, const std::string& name, ExposeFn fn) {
-  areas().emplace_back(order, name, std::move(fn));
-  return true;
-}
-
 namespace {
 
 using Array = py::array_t<double, py::array::c_style | py::array::forcecast>;
@@ -152,8 +137,13 @@ PYBIND11_MODULE(_core, m) {
       PyErr_SetString(PyExc_FileNotFoundError, e.what());
     }
   });
-  auto& list = cmaplan::python::areas();
-  std::stable_sort(list.begin(), list.end(),
-                   [](const auto& a, const auto& b) { return std::get<0>(a) < std::get<0>(b); });
-  for (auto& [order, name, fn] : list) fn(m);
+  using namespace cmaplan::python;
+  // Types used by later areas first: the robot model by collision, IK results by planning, ...
+  exposeRobot(m);
+  exposeCollision(m);
+  exposeDtw(m);
+  exposeMovementPrimitives(m);
+  exposeTsr(m);
+  exposeTrajectory(m);
+  exposePlanning(m);
 }
