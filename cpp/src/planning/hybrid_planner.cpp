@@ -508,12 +508,12 @@ struct HybridPlanner::Impl {
     if (heap.empty()) {
       const TransitionSamplerStats& s = sampler.stats();
       return fail(PlanStatus::NoTransitionFound,
-                  "no DMP rollout from the transition region passed the score threshold (" + std::to_string(s.draws) +
-                      " draws: " + std::to_string(s.no_ik) + " without IK, " + std::to_string(s.start_invalid) +
-                      " in collision, " + std::to_string(s.rollout_invalid) + " traces cut short by a collision, " +
-                      std::to_string(s.spills) + " spilling, " + std::to_string(s.goal_missed) +
-                      " short of the goal, " + std::to_string(s.undelivered) + " not delivering the action, " +
-                      std::to_string(s.below_threshold) + " below threshold)");
+                  "no DMP rollout from the transition region passed the score threshold (" + std::to_string(s.transition_draws) +
+                      " draws: " + std::to_string(s.transition_no_ik) + " without IK, " + std::to_string(s.transition_in_collision) +
+                      " in collision, " + std::to_string(s.rollouts_invalid) + " traces cut short by a collision, " +
+                      std::to_string(s.rollouts_spilling) + " spilling, " + std::to_string(s.rollouts_goal_missed) +
+                      " short of the goal, " + std::to_string(s.rollouts_undelivered) + " not delivering the action, " +
+                      std::to_string(s.rollouts_below_threshold) + " below threshold)");
     }
     return fail(PlanStatus::Timeout, "no transition reached within the limits (" + std::to_string(stats.iterations) +
                                          " iterations, " + std::to_string(heap.size()) + " transitions in the heap)");

@@ -109,7 +109,7 @@ TransitionSampler::TransitionSampler(const MotorActionProblem& problem, const Tr
   checkProblem(problem);
   template_ = problem.dmp.templateRollout();
   if (settings_.relative_similarity) settings_.score.reference_distance = reproductionDistance();
-  stats_.reference_distance = settings_.score.reference_distance;
+  stats_.similarity_reference = settings_.score.reference_distance;
 }
 
 Pose TransitionSampler::drawTransitionPose(std::mt19937_64& rng) const {
@@ -159,7 +159,7 @@ double TransitionSampler::reproductionDistance() {
 }
 
 CandidateOutcome TransitionSampler::sample(TransitionCandidate& out) {
-  ++stats_.draws;
+  ++stats_.transition_draws;
   const Pose tip_from_tool = problem_.robot.options().tool.inverse();
   const Eigen::Vector3d base = problem_.robot.options().base_pose.translation();
   Pose pose = drawTransitionPose(rng_);
@@ -176,21 +176,21 @@ CandidateOutcome TransitionSampler::sample(TransitionCandidate& out) {
   if (ik.success && project_ && !project_(ik.q)) ik.success = false;
   CandidateOutcome outcome;
   if (!ik.success) {
-    ++stats_.no_ik;
+    ++stats_.transition_no_ik;
     outcome = CandidateOutcome::NoIk;
   } else if (!problem_.world.isValid(ik.q)) {
-    ++stats_.start_invalid;
+    ++stats_.transition_in_collision;
     outcome = CandidateOutcome::StartInCollision;
   } else {
     outcome = evaluate(ik.q, goalFor(problem_.robot.toolPose(ik.q), rng_), out);
   }
   // The paper relaxes the region when valid sampling keeps failing, so that exploration goes on.
   if (outcome == CandidateOutcome::NoIk || outcome == CandidateOutcome::StartInCollision) {
-    if (++failures_since_success_ >= settings_.relax_after && stats_.relaxations < settings_.max_relaxations) {
+    if (++failures_since_success_ >= settings_.relax_after && stats_.region_relaxations < settings_.max_relaxations) {
       Vector6d step;
       step << Eigen::Vector3d::Constant(settings_.relax_position), Eigen::Vector3d::Constant(settings_.relax_angle);
       region_ = region_.relaxed(step);
-      ++stats_.relaxations;
+      ++stats_.region_relaxations;
       failures_since_success_ = 0;
     }
   } else {
@@ -223,7 +223,7 @@ CandidateOutcome TransitionSampler::evaluate(const Eigen::VectorXd& q, const Pos
   out.goal = goal;
   const bool spilling = spills(rollout_.poses, goal);
   if (spilling && !complete) {
-    ++stats_.spills;
+    ++stats_.rollouts_spilling;
     return CandidateOutcome::Spills;
   }
   // A rollout that does not deliver even where IK would follow all of it is rejected before its
@@ -232,7 +232,7 @@ CandidateOutcome TransitionSampler::evaluate(const Eigen::VectorXd& q, const Pos
     const std::string failure = deliveryFailure(problem_.delivery, problem_.upright_axis, problem_.spill_tilt, poses);
     if (!failure.empty()) {
       out.undelivered = failure;
-      ++stats_.undelivered;
+      ++stats_.rollouts_undelivered;
       return CandidateOutcome::Undelivered;
     }
   }
@@ -253,7 +253,7 @@ CandidateOutcome TransitionSampler::evaluate(const Eigen::VectorXd& q, const Pos
   }
   out.score = scoreRollout(out.poses, goal, template_.poses, dmp_.demonstrationGoal(), trace, settings_.score);
   if (trace.blocked) {
-    ++stats_.rollout_invalid;
+    ++stats_.rollouts_invalid;
     // The DMP alone has no other motion: its collision is its failure. A transition's executed motion
     // is the part before the collision, judged below (completion, delivery) like any other trace.
     if (complete) {
@@ -263,7 +263,7 @@ CandidateOutcome TransitionSampler::evaluate(const Eigen::VectorXd& q, const Pos
   }
   if (spilling) {
     out.score.accepted = false;
-    ++stats_.spills;
+    ++stats_.rollouts_spilling;
     return CandidateOutcome::Spills;
   }
   const Pose& end = rollout_.poses.back();
@@ -271,7 +271,7 @@ CandidateOutcome TransitionSampler::evaluate(const Eigen::VectorXd& q, const Pos
   const double angle_error = Eigen::AngleAxisd(end.linear().transpose() * goal.linear()).angle();
   if (position_error > settings_.goal_position_tolerance || angle_error > settings_.goal_angle_tolerance) {
     out.score.accepted = false;
-    ++stats_.goal_missed;
+    ++stats_.rollouts_goal_missed;
     return CandidateOutcome::GoalMissed;
   }
   // Solved means delivered: judge the motion that will be executed, the IK trace, not the rollout.
@@ -281,15 +281,15 @@ CandidateOutcome TransitionSampler::evaluate(const Eigen::VectorXd& q, const Pos
   out.undelivered = deliveryFailure(problem_.delivery, problem_.upright_axis, problem_.spill_tilt, executed);
   if (!out.undelivered.empty() && !complete) {
     out.score.accepted = false;
-    ++stats_.undelivered;
+    ++stats_.rollouts_undelivered;
     return CandidateOutcome::Undelivered;
   }
   if (!out.score.accepted) {
-    ++stats_.below_threshold;
+    ++stats_.rollouts_below_threshold;
     return CandidateOutcome::BelowThreshold;
   }
   out.id = next_id_++;
-  ++stats_.accepted;
+  ++stats_.rollouts_accepted;
   return CandidateOutcome::Accepted;
 }
 

@@ -77,13 +77,18 @@ Pose alignedGoal(const MotorActionProblem& problem, const Pose& start, const Pos
 /// aligned from the start's tool pose.
 Pose nominalGoal(const MotorActionProblem& problem);
 
-/// Counts of the sampler's outcomes; `rollout_invalid` counts the IK traces that a collision cut
-/// short (the candidate goes on with the part before it; the DMP baseline fails).
+/// Counts of the sampler's outcomes, named as the Python statistics name them: region draws, those
+/// without IK or in collision, and what became of the rollouts tried from the rest.
+/// `rollouts_invalid` counts the IK traces that a collision cut short (the candidate goes on with the
+/// part before it; the DMP baseline fails).
 struct TransitionSamplerStats {
-  long draws = 0, no_ik = 0, start_invalid = 0, rollout_invalid = 0, spills = 0, goal_missed = 0, below_threshold = 0,
-       undelivered = 0, accepted = 0;
-  int relaxations = 0;
-  double reference_distance = 1.0;  ///< D of the demonstration's own reproductions (the similarity's unit)
+  long transition_draws = 0, transition_no_ik = 0, transition_in_collision = 0;
+  long rollouts_invalid = 0, rollouts_spilling = 0, rollouts_goal_missed = 0, rollouts_below_threshold = 0,
+       rollouts_undelivered = 0, rollouts_accepted = 0;
+  int region_relaxations = 0;
+  double similarity_reference = 1.0;  ///< D of the demonstration's own reproductions (the similarity's unit)
+  /// Draws that reached a rollout (with IK, collision-free).
+  long rolloutsTried() const { return transition_draws - transition_no_ik - transition_in_collision; }
 };
 
 class TransitionSampler {
