@@ -25,6 +25,8 @@ void exposeTsr(py::module_& m);
 void exposeTrajectory(py::module_& m);
 void exposePlanning(py::module_& m);
 
+/// Points (m, 3), finite.
+std::vector<Eigen::Vector3d> pointsArg(const py::handle& obj, const char* what);
 /// A 4x4 homogeneous matrix from Python (numpy array, nested lists) to a Pose; raises ValueError
 /// naming `what` for a wrong shape, non-finite values or a rotation block that is not a rotation.
 Pose poseArg(const py::handle& obj, const char* what);

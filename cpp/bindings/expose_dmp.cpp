@@ -32,13 +32,6 @@ py::array_t<double> timesToArray(const std::vector<double>& t) {
 
 Eigen::Vector3d pointArg(const py::handle& obj, const char* what) { return vectorArg(obj, 3, what); }
 
-std::vector<Eigen::Vector3d> pointsArg(const py::handle& obj, const char* what) {
-  const Eigen::MatrixXd m = matrixArg(obj, -1, 3, what);
-  std::vector<Eigen::Vector3d> out(m.rows());
-  for (Eigen::Index i = 0; i < m.rows(); ++i) out[i] = m.row(i).transpose();
-  return out;
-}
-
 // One obstacle from Python: (type, size, pose) with type "box" (size: full extents, 3), "cylinder"
 // (radius, length) or "sphere" (radius).
 CollisionShape shapeArg(const py::handle& type_obj, const py::handle& size_obj, const std::string& what) {

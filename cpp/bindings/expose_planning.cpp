@@ -13,13 +13,6 @@
 namespace cmaplan::python {
 namespace {
 
-std::vector<Eigen::Vector3d> pointsArg(const py::handle& obj, const char* what) {
-  const Eigen::MatrixXd m = matrixArg(obj, -1, 3, what);
-  std::vector<Eigen::Vector3d> points;
-  for (Eigen::Index i = 0; i < m.rows(); ++i) points.push_back(m.row(i).transpose());
-  return points;
-}
-
 py::dict statsDict(const PlanStats& s) {
   py::dict d;
   d["iterations"] = s.iterations;

@@ -70,6 +70,13 @@ std::vector<Pose> posesArg(const py::handle& obj, const char* what) {
   return poses;
 }
 
+std::vector<Eigen::Vector3d> pointsArg(const py::handle& obj, const char* what) {
+  const Eigen::MatrixXd m = matrixArg(obj, -1, 3, what);
+  std::vector<Eigen::Vector3d> points(m.rows());
+  for (Eigen::Index i = 0; i < m.rows(); ++i) points[i] = m.row(i).transpose();
+  return points;
+}
+
 Eigen::VectorXd vectorArg(const py::handle& obj, long n, const char* what) {
   const Array a = asArray(obj, what);
   if (a.ndim() != 1 || (n >= 0 && a.shape(0) != n)) {
