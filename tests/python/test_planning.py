@@ -238,6 +238,9 @@ def test_ctrl_c_stops_a_running_plan(tmp_path):
 
     script = tmp_path / "long_plan.py"
     script.write_text(
+        # A shell may start the tests with SIGINT ignored, which a child inherits: Python's handler back.
+        "import signal\n"
+        "signal.signal(signal.SIGINT, signal.default_int_handler)\n"
         "import dataclasses, sys, cmaplan\n"
         "from cmaplan import _core\n"
         "from cmaplan.planning import build_problem, plan\n"
@@ -257,7 +260,10 @@ def test_ctrl_c_stops_a_running_plan(tmp_path):
     process = subprocess.Popen([sys.executable, str(script)], stdout=subprocess.PIPE, text=True)
     assert process.stdout.readline().strip() == "planning"
     process.send_signal(signal.SIGINT)
-    out, _ = process.communicate(timeout=120)  # an unbounded search: only the interrupt can end it
+    try:
+        out, _ = process.communicate(timeout=120)  # an unbounded search: only the interrupt can end it
+    finally:
+        process.kill()  # no process left behind when the interrupt failed
     assert process.returncode == 7
     assert "interrupted" in out
 

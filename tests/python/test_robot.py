@@ -195,6 +195,9 @@ def test_ctrl_c_stops_a_long_ik_solve(tmp_path):
 
     script = tmp_path / "long_ik.py"
     script.write_text(
+        # A shell may start the tests with SIGINT ignored, which a child inherits: Python's handler back.
+        "import signal\n"
+        "signal.signal(signal.SIGINT, signal.default_int_handler)\n"
         "import sys, numpy as np, cmaplan\n"
         "robot = cmaplan.RobotModel.builtin('panda')\n"
         "solver = cmaplan.IkSolver(robot, cmaplan.IkSettings(timeout=60.0, max_restarts=-1))\n"
@@ -210,6 +213,9 @@ def test_ctrl_c_stops_a_long_ik_solve(tmp_path):
     process = subprocess.Popen([sys.executable, str(script)], stdout=subprocess.PIPE, text=True)
     assert process.stdout.readline().strip() == "solving"
     process.send_signal(signal.SIGINT)
-    out, _ = process.communicate(timeout=30)  # the solve alone would take 60 s
+    try:
+        out, _ = process.communicate(timeout=30)  # the solve alone would take 60 s
+    finally:
+        process.kill()  # no process left behind when the interrupt failed
     assert process.returncode == 7
     assert "interrupted" in out
