@@ -141,20 +141,11 @@ Pose jointMotion(const ChainJoint& joint, double q) {
 
 }  // namespace
 
-RobotModel RobotModel::fromUrdfString(const std::string& urdf_text, const RobotModelOptions& options) {
-  const auto model = parseUrdfOrThrow(urdf_text);
-  const auto base = model->getLink(options.base_link);
-  if (!base) {
-    throw std::invalid_argument("unknown base link '" + options.base_link + "' in robot '" + model->getName() +
-                                "'; links are: " + availableLinks(*model));
-  }
-  const auto tip = model->getLink(options.tip_link);
-  if (!tip) {
-    throw std::invalid_argument("unknown tip link '" + options.tip_link + "' in robot '" + model->getName() +
-                                "'; links are: " + availableLinks(*model));
-  }
+namespace {
 
-  // Walk from the tip up to the base, collecting the joints of the chain.
+/// The URDF joints from `base` down to `tip`, in order.
+std::vector<urdf::JointSharedPtr> chainJoints(const urdf::LinkConstSharedPtr& base, const urdf::LinkConstSharedPtr& tip,
+                                              const RobotModelOptions& options) {
   std::vector<urdf::JointSharedPtr> path;
   std::set<std::string> above_tip;
   for (auto link = tip; link != base; link = link->getParent()) {
@@ -166,76 +157,103 @@ RobotModel RobotModel::fromUrdfString(const std::string& urdf_text, const RobotM
     path.push_back(link->parent_joint);
   }
   std::reverse(path.begin(), path.end());
+  return path;
+}
 
-  RobotModel robot;
-  robot.name_ = model->getName();
-  robot.urdf_ = urdf_text;
-  robot.options_ = options;
+/// One movable joint of the chain, its origin from the previous chain frame (`origin`).
+ChainJoint chainJoint(const urdf::Joint& joint, const Pose& origin) {
+  ChainJoint cj;
+  cj.name = joint.name;
+  switch (joint.type) {
+    case urdf::Joint::REVOLUTE: cj.type = JointType::Revolute; break;
+    case urdf::Joint::CONTINUOUS: cj.type = JointType::Continuous; break;
+    case urdf::Joint::PRISMATIC: cj.type = JointType::Prismatic; break;
+    default:
+      throw std::invalid_argument("joint '" + joint.name +
+                                  "' on the chain has a type cmaplan does not model (expected revolute, "
+                                  "continuous, prismatic or fixed)");
+  }
+  cj.origin = origin;
+  cj.axis = unitAxis(joint);
+  if (cj.type == JointType::Continuous) {
+    cj.lower = -M_PI;
+    cj.upper = M_PI;
+  } else if (joint.limits) {
+    cj.lower = joint.limits->lower;
+    cj.upper = joint.limits->upper;
+  } else {
+    throw std::invalid_argument("joint '" + joint.name + "' has no <limit> element (required for " +
+                                "revolute and prismatic joints)");
+  }
+  requireOrderedLimits(joint.name, cj.lower, cj.upper);
+  if (joint.limits) {
+    cj.velocity = joint.limits->velocity;
+    cj.effort = joint.limits->effort;
+  }
+  return cj;
+}
 
-  // Fold fixed joints into the origin of the next movable joint; what remains after the last
-  // movable joint is the tip offset.
-  std::map<std::string, int> chain_joint_index;  // URDF joint name -> index in joints_
+struct FoldedChain {
+  std::vector<ChainJoint> joints;
+  std::map<std::string, int> index;  ///< URDF joint name -> index in joints
+  Pose tip_offset = Pose::Identity();
+};
+
+/// The chain's movable joints with every fixed joint folded into the origin of the next movable one;
+/// what remains after the last movable joint is the tip offset.
+FoldedChain foldChain(const std::vector<urdf::JointSharedPtr>& path) {
+  FoldedChain chain;
   Pose pending = Pose::Identity();
   for (const auto& joint : path) {
     pending = pending * toPose(joint->parent_to_joint_origin_transform);
     if (joint->type == urdf::Joint::FIXED) continue;
-    ChainJoint cj;
-    cj.name = joint->name;
-    switch (joint->type) {
-      case urdf::Joint::REVOLUTE: cj.type = JointType::Revolute; break;
-      case urdf::Joint::CONTINUOUS: cj.type = JointType::Continuous; break;
-      case urdf::Joint::PRISMATIC: cj.type = JointType::Prismatic; break;
-      default:
-        throw std::invalid_argument("joint '" + joint->name +
-                                    "' on the chain has a type cmaplan does not model (expected revolute, "
-                                    "continuous, prismatic or fixed)");
-    }
-    cj.origin = pending;
+    chain.index[joint->name] = static_cast<int>(chain.joints.size());
+    chain.joints.push_back(chainJoint(*joint, pending));
     pending = Pose::Identity();
-    cj.axis = unitAxis(*joint);
-    if (cj.type == JointType::Continuous) {
-      cj.lower = -M_PI;
-      cj.upper = M_PI;
-    } else if (joint->limits) {
-      cj.lower = joint->limits->lower;
-      cj.upper = joint->limits->upper;
-    } else {
-      throw std::invalid_argument("joint '" + joint->name + "' has no <limit> element (required for " +
-                                  "revolute and prismatic joints)");
-    }
-    requireOrderedLimits(joint->name, cj.lower, cj.upper);
-    if (joint->limits) {
-      cj.velocity = joint->limits->velocity;
-      cj.effort = joint->limits->effort;
-    }
-    chain_joint_index[joint->name] = static_cast<int>(robot.joints_.size());
-    robot.joints_.push_back(cj);
   }
-  robot.tip_offset_ = pending;
-  if (robot.joints_.empty()) {
-    throw std::invalid_argument("the chain from '" + options.base_link + "' to '" + options.tip_link +
-                                "' has no movable joint");
-  }
-  if (!options.acceleration_limits.empty()) {
-    if (static_cast<int>(options.acceleration_limits.size()) != robot.dof()) {
-      throw std::invalid_argument("acceleration_limits: expected " + std::to_string(robot.dof()) +
-                                  " values, got " + std::to_string(options.acceleration_limits.size()));
-    }
-    for (int i = 0; i < robot.dof(); ++i) {
-      const double a = options.acceleration_limits[i];
-      require(std::isfinite(a) && a > 0, "acceleration_limits: expected finite positive values, got " +
-                                             std::to_string(a) + " for joint '" + robot.joints_[i].name + "'");
-      robot.joints_[i].acceleration = a;
-    }
-  }
+  chain.tip_offset = pending;
+  return chain;
+}
 
-  // Every link below the base moves rigidly with the nearest chain frame above it. Joints off the
-  // chain (e.g. gripper fingers) are held at zero, clamped into their limits.
+void applyAccelerationLimits(std::vector<ChainJoint>& joints, const std::vector<double>& limits) {
+  if (limits.empty()) return;
+  if (limits.size() != joints.size()) {
+    throw std::invalid_argument("acceleration_limits: expected " + std::to_string(joints.size()) + " values, got " +
+                                std::to_string(limits.size()));
+  }
+  for (size_t i = 0; i < joints.size(); ++i) {
+    require(std::isfinite(limits[i]) && limits[i] > 0, "acceleration_limits: expected finite positive values, got " +
+                                                           std::to_string(limits[i]) + " for joint '" +
+                                                           joints[i].name + "'");
+    joints[i].acceleration = limits[i];
+  }
+}
+
+/// The motion of a joint off the chain (e.g. a gripper finger), held at zero clamped into its limits.
+Pose heldJointMotion(const urdf::Joint& joint) {
+  if (joint.type == urdf::Joint::FIXED || joint.type == urdf::Joint::FLOATING || joint.type == urdf::Joint::PLANAR) {
+    return Pose::Identity();
+  }
+  ChainJoint held;
+  held.type = joint.type == urdf::Joint::PRISMATIC ? JointType::Prismatic : JointType::Revolute;
+  held.axis = unitAxis(joint);
+  double q = 0.0;
+  if (joint.limits && joint.type != urdf::Joint::CONTINUOUS) {
+    requireOrderedLimits(joint.name, joint.limits->lower, joint.limits->upper);
+    q = std::clamp(0.0, joint.limits->lower, joint.limits->upper);
+  }
+  return jointMotion(held, q);
+}
+
+/// Every link below the base, moving rigidly with the nearest chain frame above it; ordered by chain
+/// index, then by name, so that the order does not depend on the URDF's layout.
+std::vector<RobotLink> linksBelow(const urdf::LinkConstSharedPtr& base, const std::map<std::string, int>& chain_index) {
   struct Item {
     urdf::LinkConstSharedPtr link;
     int chain_index;
     Pose offset;
   };
+  std::vector<RobotLink> links;
   std::vector<Item> stack{{base, 0, Pose::Identity()}};
   std::set<std::string> visited;
   while (!stack.empty()) {
@@ -248,35 +266,53 @@ RobotModel RobotModel::fromUrdfString(const std::string& urdf_text, const RobotM
     rl.offset = item.offset;
     rl.parent = item.link == base ? "" : item.link->getParent()->name;
     rl.shapes = collisionShapes(*item.link);
-    robot.links_.push_back(rl);
+    links.push_back(rl);
     for (const auto& child : item.link->child_links) {
       const auto& joint = child->parent_joint;
-      const Pose origin = toPose(joint->parent_to_joint_origin_transform);
-      const auto it = chain_joint_index.find(joint->name);
-      if (it != chain_joint_index.end()) {
+      const auto it = chain_index.find(joint->name);
+      if (it != chain_index.end()) {
         stack.push_back({child, it->second + 1, Pose::Identity()});
-        continue;
+      } else {
+        const Pose origin = toPose(joint->parent_to_joint_origin_transform);
+        stack.push_back({child, item.chain_index, item.offset * origin * heldJointMotion(*joint)});
       }
-      Pose motion = Pose::Identity();
-      if (joint->type != urdf::Joint::FIXED && joint->type != urdf::Joint::FLOATING &&
-          joint->type != urdf::Joint::PLANAR) {
-        ChainJoint held;
-        held.type = joint->type == urdf::Joint::PRISMATIC ? JointType::Prismatic : JointType::Revolute;
-        held.axis = unitAxis(*joint);
-        double q = 0.0;
-        if (joint->limits && joint->type != urdf::Joint::CONTINUOUS) {
-          requireOrderedLimits(joint->name, joint->limits->lower, joint->limits->upper);
-          q = std::clamp(0.0, joint->limits->lower, joint->limits->upper);
-        }
-        motion = jointMotion(held, q);
-      }
-      stack.push_back({child, item.chain_index, item.offset * origin * motion});
     }
   }
-  // Order links by chain index, then by name, so the order does not depend on the URDF's layout.
-  std::stable_sort(robot.links_.begin(), robot.links_.end(), [](const RobotLink& a, const RobotLink& b) {
+  std::stable_sort(links.begin(), links.end(), [](const RobotLink& a, const RobotLink& b) {
     return a.chain_index != b.chain_index ? a.chain_index < b.chain_index : a.name < b.name;
   });
+  return links;
+}
+
+urdf::LinkConstSharedPtr namedLink(const urdf::ModelInterface& model, const std::string& name, const char* role) {
+  const auto link = model.getLink(name);
+  if (!link) {
+    throw std::invalid_argument(std::string("unknown ") + role + " link '" + name + "' in robot '" + model.getName() +
+                                "'; links are: " + availableLinks(model));
+  }
+  return link;
+}
+
+}  // namespace
+
+RobotModel RobotModel::fromUrdfString(const std::string& urdf_text, const RobotModelOptions& options) {
+  const auto model = parseUrdfOrThrow(urdf_text);
+  const auto base = namedLink(*model, options.base_link, "base");
+  const auto tip = namedLink(*model, options.tip_link, "tip");
+  FoldedChain chain = foldChain(chainJoints(base, tip, options));
+  if (chain.joints.empty()) {
+    throw std::invalid_argument("the chain from '" + options.base_link + "' to '" + options.tip_link +
+                                "' has no movable joint");
+  }
+  applyAccelerationLimits(chain.joints, options.acceleration_limits);
+
+  RobotModel robot;
+  robot.name_ = model->getName();
+  robot.urdf_ = urdf_text;
+  robot.options_ = options;
+  robot.joints_ = std::move(chain.joints);
+  robot.tip_offset_ = chain.tip_offset;
+  robot.links_ = linksBelow(base, chain.index);
   return robot;
 }
 
