@@ -61,6 +61,9 @@ from .schema import (
 )
 
 TASK_VERSION = 2
+#: How far from the spill tilt to the demonstration's largest tilt an executed pour must tilt: a trace
+#: that stops two thirds of the way poured 17 to 25 of 50 beads in slow pours; at 0.9 all of them.
+POUR_FRACTION = 0.9
 #: The versions this reader reads: version 1 gives the grasp in the robot's tip link frame, version 2 in
 #: its grasp frame (the tool centre point between the fingers, from the robot's description).
 TASK_VERSIONS = (1, 2)
@@ -445,8 +448,8 @@ class Delivery(Schema, error=TaskError):
     tilt: float | None = schema_field(
         NON_NEGATIVE,
         None,
-        "the least tilt of the upright axis from vertical the executed motion reaches [rad]; default: two "
-        "thirds of the way from spill.tilt to the demonstration's largest tilt (0 without a spill limit)",
+        "the least tilt of the upright axis from vertical the executed motion reaches [rad]; default: nine "
+        "tenths of the way from spill.tilt to the demonstration's largest tilt (0 without a spill limit)",
     )
     over_opening: bool = schema_field(
         Flag(),
@@ -662,7 +665,7 @@ class TaskDefinition(Schema, error=TaskError):
         if d.tilt is not None:
             rule.min_tilt = d.tilt
         elif self.spill is not None and demonstration_tilt > self.spill.tilt:
-            rule.min_tilt = self.spill.tilt + 2.0 / 3.0 * (demonstration_tilt - self.spill.tilt)
+            rule.min_tilt = self.spill.tilt + POUR_FRACTION * (demonstration_tilt - self.spill.tilt)
         tool_from_body = self.tool_from_body()
         if d.lift:
             rule.lift_height = table_top + self.success.min_height
