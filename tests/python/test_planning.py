@@ -232,15 +232,9 @@ def test_seeded_success_rate_on_the_shipped_scene(setup):
 
 def test_ctrl_c_stops_a_running_plan(tmp_path):
     """SIGINT during solve() ends the search and raises KeyboardInterrupt in the caller."""
-    import signal
-    import subprocess
-    import sys
+    from interrupt import interrupted
 
-    script = tmp_path / "long_plan.py"
-    script.write_text(
-        # A shell may start the tests with SIGINT ignored, which a child inherits: Python's handler back.
-        "import signal\n"
-        "signal.signal(signal.SIGINT, signal.default_int_handler)\n"
+    body = (
         "import dataclasses, sys, cmaplan\n"
         "from cmaplan import _core\n"
         "from cmaplan.planning import build_problem, plan\n"
@@ -257,14 +251,9 @@ def test_ctrl_c_stops_a_running_plan(tmp_path):
         "    print('interrupted', flush=True)\n"
         "    sys.exit(7)\n"
     )
-    process = subprocess.Popen([sys.executable, str(script)], stdout=subprocess.PIPE, text=True)
-    assert process.stdout.readline().strip() == "planning"
-    process.send_signal(signal.SIGINT)
-    try:
-        out, _ = process.communicate(timeout=120)  # an unbounded search: only the interrupt can end it
-    finally:
-        process.kill()  # no process left behind when the interrupt failed
-    assert process.returncode == 7
+    # An unbounded search: only the interrupt can end it.
+    returncode, out = interrupted(tmp_path / "long_plan.py", body, "planning", timeout=120)
+    assert returncode == 7
     assert "interrupted" in out
 
 

@@ -189,15 +189,9 @@ def test_ik_budgets_that_would_never_end_are_rejected():
 
 def test_ctrl_c_stops_a_long_ik_solve(tmp_path):
     """SIGINT during a minute-long solve of an unreachable pose raises KeyboardInterrupt at once."""
-    import signal
-    import subprocess
-    import sys
+    from interrupt import interrupted
 
-    script = tmp_path / "long_ik.py"
-    script.write_text(
-        # A shell may start the tests with SIGINT ignored, which a child inherits: Python's handler back.
-        "import signal\n"
-        "signal.signal(signal.SIGINT, signal.default_int_handler)\n"
+    body = (
         "import sys, numpy as np, cmaplan\n"
         "robot = cmaplan.RobotModel.builtin('panda')\n"
         "solver = cmaplan.IkSolver(robot, cmaplan.IkSettings(timeout=60.0, max_restarts=-1))\n"
@@ -210,12 +204,7 @@ def test_ctrl_c_stops_a_long_ik_solve(tmp_path):
         "    print('interrupted', flush=True)\n"
         "    sys.exit(7)\n"
     )
-    process = subprocess.Popen([sys.executable, str(script)], stdout=subprocess.PIPE, text=True)
-    assert process.stdout.readline().strip() == "solving"
-    process.send_signal(signal.SIGINT)
-    try:
-        out, _ = process.communicate(timeout=30)  # the solve alone would take 60 s
-    finally:
-        process.kill()  # no process left behind when the interrupt failed
-    assert process.returncode == 7
+    # The solve alone would take 60 s.
+    returncode, out = interrupted(tmp_path / "long_ik.py", body, "solving", timeout=30)
+    assert returncode == 7
     assert "interrupted" in out
