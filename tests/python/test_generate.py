@@ -15,7 +15,15 @@ import math
 import cmaplan
 import numpy as np
 import pytest
-from cmaplan.generate import FAMILIES, LAYOUT, LEVELS, TALL_HEIGHT, generate_scenes, write_scenes
+from cmaplan.generate import (
+    FAMILIES,
+    LAYOUT,
+    LEVELS,
+    TALL_HEIGHT,
+    generate_scenes,
+    grasp_direction,
+    write_scenes,
+)
 from cmaplan.planning import build_problem
 from cmaplan.problem import scene_task
 from cmaplan.scene import Obstacle, Scene
@@ -463,11 +471,9 @@ def test_objects_stand_close_beside_the_cup_one_where_the_literal_grasp_comes_fr
     for _, scene in beside_scenes:
         cup = np.array(scene.tool.pose.xyz[:2])
         task = scene_task(scene)
-        grasp_frame = np.linalg.inv(task.tool.grasp.matrix())  # in the cup's frame
-        hand = (grasp_frame[:3, 3] - 0.1 * grasp_frame[:3, 2])[
-            :2
-        ]  # the hand beside the cup, behind its grasp
-        towards = scene.tool.pose.matrix()[:2, :2] @ hand
+        rotation = scene.tool.pose.matrix()[:3, :3]  # the cup stands upright: its yaw turns it
+        side = grasp_direction(task, math.atan2(rotation[1, 0], rotation[0, 0]))  # where the hand comes from
+        towards = np.array([math.cos(side), math.sin(side)])
         beside = [o for o in scene.obstacles if o.name.startswith("beside_")]
         assert spec["count"][0] <= len(beside) <= spec["count"][1]
         gaps = [np.linalg.norm(outline(o) - cup, axis=1).min() - task.tool.vessel.radius for o in beside]
