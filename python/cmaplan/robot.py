@@ -24,7 +24,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 from importlib import resources
 from pathlib import Path
-from typing import Any
 
 import numpy as np
 
@@ -34,7 +33,7 @@ from .schema import Names, Nested, Schema, Text, Vector, Version, cached_reader,
 
 ROBOT_VERSION = 1
 
-__all__ = ["RobotDescription", "load_robot_description", "robot_description", "tool_in_tip_frame"]
+__all__ = ["RobotDescription", "load_robot_description", "robot_description"]
 
 
 @dataclass(frozen=True)
@@ -105,9 +104,3 @@ def robot_description(scene: Scene) -> RobotDescription:
     if not path.is_file():
         return RobotDescription(version=ROBOT_VERSION)
     return load_robot_description(path)  # its errors name the description file
-
-
-def tool_in_tip_frame(scene: Scene, task: Any) -> np.ndarray:
-    """The tool's body frame in the scene's robot's tip link frame (4, 4): the task's grasp placed in the
-    robot's grasp frame (a version 1 task's grasp is in the tip link frame already)."""
-    return task.grasp_in_tip_frame(robot_description(scene).grasp_frame.matrix())

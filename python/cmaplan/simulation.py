@@ -40,7 +40,7 @@ from .limits import (
     SIMULATION_TIME_STEP_RANGE,
     real_array,
 )
-from .robot import robot_description, tool_in_tip_frame
+from .robot import robot_description
 from .task import MAX_PRIMITIVES
 
 #: The files ``cmaplan simulate --out`` writes (see :meth:`SimulationResult.to_document`).
@@ -443,7 +443,8 @@ class ActionSimulation:
         (:class:`cmaplan.problem.Problem`) or a planning setup (:func:`cmaplan.planning.build_problem`,
         whose scene has the tool where the start grasp holds it)."""
         self.scene, self.task, robot = setup.scene, setup.task, setup.robot
-        self.tool_in_tip = tool_in_tip_frame(self.scene, self.task)  # the tool's body frame on the tip link
+        # The tool's body frame on the tip link, as the robot holds it (the task's grasp in its grasp frame).
+        self.tool_in_tip = np.asarray(robot.tool) @ setup.tool_from_body
         self.settings = settings or SimulationSettings()
         self.settings.check()
         self.p = _pybullet()

@@ -276,13 +276,13 @@ def test_a_static_demonstration_names_the_task_and_the_file(tmp_path):
 
 
 def test_version_1_grasps_are_in_the_tip_link_frame_and_version_2_in_the_grasp_frame(tmp_path):
-    from cmaplan.problem import scene_task
-    from cmaplan.robot import tool_in_tip_frame
+    from cmaplan.problem import resolve_problem
 
-    scene = cmaplan.load_scene(cmaplan.scene_path("pour_default"))
-    task = scene_task(scene)
-    assert task.version == 2
-    on_tip = tool_in_tip_frame(scene, task)
+    def on_tip(problem):  # the tool's body frame in the tip link's frame, as the robot holds it
+        return problem.robot.tool @ problem.tool_from_body
+
+    problem = cmaplan.load_problem(cmaplan.scene_path("pour_default"))
+    assert problem.task.version == 2
     # The Panda's grasp frame is 10.34 cm along panda_hand's z: the same cup in a version 1 file.
     text = Path(cmaplan.task_path("pour")).read_text()
     old = text.replace("\nversion: 2\n", "\nversion: 1\n").replace(
@@ -291,4 +291,6 @@ def test_version_1_grasps_are_in_the_tip_link_frame_and_version_2_in_the_grasp_f
     (tmp_path / "pour_v1.yaml").write_text(old)
     v1 = cmaplan.load_task(tmp_path / "pour_v1.yaml")
     assert v1.version == 1
-    np.testing.assert_allclose(tool_in_tip_frame(scene, v1), on_tip, atol=1e-12)
+    np.testing.assert_allclose(on_tip(resolve_problem(problem.scene, v1)), on_tip(problem), atol=1e-12)
+    grasp_frame = problem.description.grasp_frame.matrix()
+    np.testing.assert_allclose(on_tip(problem), grasp_frame @ problem.task.tool.grasp.matrix(), atol=1e-12)
