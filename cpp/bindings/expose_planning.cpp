@@ -114,8 +114,17 @@ void exposeProblem(py::module_& m) {
             .def_readwrite("rim_centre", &DeliveryRule::rim_centre, "tool frame [m]")
             .def_readwrite("rim_radius", &DeliveryRule::rim_radius, "[m]")
             .def_readwrite("opening_centre", &DeliveryRule::opening_centre, "world [m]")
-            .def_readwrite("opening_radius", &DeliveryRule::opening_radius, "[m]");
+            .def_readwrite("opening_radius", &DeliveryRule::opening_radius, "[m]")
+            .def_readwrite("roll_length", &DeliveryRule::roll_length, "[m]; 0: the content is not thrown")
+            .def_readwrite("landing_radius", &DeliveryRule::landing_radius, "[m]");
       });
+  m.def(
+      "content_landing",
+      [](const DeliveryRule& rule, const py::object& upright_axis, const py::object& pose) {
+        return Eigen::Vector3d(contentLanding(rule, vectorArg(upright_axis, 3, "upright_axis"), poseArg(pose, "pose")));
+      },
+      py::arg("rule"), py::arg("upright_axis"), py::arg("pose"),
+      "Where content leaving the tool at a pose (4, 4) meets the plane of the rule's opening.");
   m.def(
       "delivery_failure",
       [](const DeliveryRule& rule, const py::object& upright_axis, double spill_tilt, const py::object& poses) {

@@ -6,7 +6,7 @@ import collections.abc
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['CartesianDmp', 'CheckStats', 'CollisionSettings', 'CollisionShape', 'CollisionWorld', 'DEFAULT_ACCELERATION_LIMIT', 'DEFAULT_VELOCITY_LIMIT', 'DeliveryRule', 'Demonstration', 'DmpRollout', 'DmpSettings', 'DtwMethod', 'FeatureSet', 'Generalisation', 'HybridPlanner', 'HybridPlannerSettings', 'IkMode', 'IkResult', 'IkSettings', 'IkSolver', 'IkTrace', 'IkTraceSettings', 'JointTrajectory', 'MIN_DEMONSTRATION_SAMPLES', 'MotorActionProblem', 'ObstaclePotential', 'ObstaclePotentialSettings', 'PlanResult', 'PlanStatus', 'RobotModel', 'ScoreForm', 'ScoreParts', 'ScoreSettings', 'SimilaritySettings', 'Superquadric', 'TaskSpaceRegion', 'TimingSettings', 'TransitionCandidate', 'TransitionSamplerSettings', 'TsrCoordinates', 'ValidationReport', 'ValidationSettings', 'aligned_goal', 'combine_score', 'concatenate_trajectories', 'delivery_failure', 'dtw', 'effective_limits', 'fastdtw', 'forcing_map', 'instruction_set', 'load_demonstration_csv', 'parse_demonstration_csv', 'penalised_weight', 'plan', 'plan_dmp_baseline', 'planners', 'promoted_weight', 'retime_timed_path', 'save_demonstration_csv', 'score_rollout', 'set_instruction_set', 'similarity_cost', 'similarity_features', 'supported_instruction_set', 'time_parameterize_path', 'validate_trajectory', 'warping_path_cost']
+__all__: list[str] = ['CartesianDmp', 'CheckStats', 'CollisionSettings', 'CollisionShape', 'CollisionWorld', 'DEFAULT_ACCELERATION_LIMIT', 'DEFAULT_VELOCITY_LIMIT', 'DeliveryRule', 'Demonstration', 'DmpRollout', 'DmpSettings', 'DtwMethod', 'FeatureSet', 'Generalisation', 'HybridPlanner', 'HybridPlannerSettings', 'IkMode', 'IkResult', 'IkSettings', 'IkSolver', 'IkTrace', 'IkTraceSettings', 'JointTrajectory', 'MIN_DEMONSTRATION_SAMPLES', 'MotorActionProblem', 'ObstaclePotential', 'ObstaclePotentialSettings', 'PlanResult', 'PlanStatus', 'RobotModel', 'ScoreForm', 'ScoreParts', 'ScoreSettings', 'SimilaritySettings', 'Superquadric', 'TaskSpaceRegion', 'TimingSettings', 'TransitionCandidate', 'TransitionSamplerSettings', 'TsrCoordinates', 'ValidationReport', 'ValidationSettings', 'aligned_goal', 'combine_score', 'concatenate_trajectories', 'content_landing', 'delivery_failure', 'dtw', 'effective_limits', 'fastdtw', 'forcing_map', 'instruction_set', 'load_demonstration_csv', 'parse_demonstration_csv', 'penalised_weight', 'plan', 'plan_dmp_baseline', 'planners', 'promoted_weight', 'retime_timed_path', 'save_demonstration_csv', 'score_rollout', 'set_instruction_set', 'similarity_cost', 'similarity_features', 'supported_instruction_set', 'time_parameterize_path', 'validate_trajectory', 'warping_path_cost']
 class RobotModel:
     """
     A serial chain read from a URDF: forward kinematics, Jacobian, limits.
@@ -1693,6 +1693,14 @@ class DeliveryRule:
     def __repr__(self) -> str:
         ...
     @property
+    def landing_radius(self) -> float:
+        """
+        [m]
+        """
+    @landing_radius.setter
+    def landing_radius(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
     def lift_height(self) -> float:
         """
         [m] world z; -inf: none
@@ -1755,6 +1763,14 @@ class DeliveryRule:
         """
     @rim_radius.setter
     def rim_radius(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def roll_length(self) -> float:
+        """
+        [m]; 0: the content is not thrown
+        """
+    @roll_length.setter
+    def roll_length(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
 class MotorActionProblem:
     """
@@ -2191,6 +2207,10 @@ def concatenate_trajectories(a: JointTrajectory, b: JointTrajectory) -> JointTra
     """
     a followed by b; b must start where a ends (within 1e-9), its first sample is dropped and
     its times shifted.
+    """
+def content_landing(rule: DeliveryRule, upright_axis: typing.Any, pose: typing.Any) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
+    """
+    Where content leaving the tool at a pose (4, 4) meets the plane of the rule's opening.
     """
 def delivery_failure(rule: DeliveryRule, upright_axis: typing.Any, spill_tilt: typing.SupportsFloat | typing.SupportsIndex, poses: typing.Any) -> str:
     """

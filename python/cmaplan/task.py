@@ -455,7 +455,9 @@ class Delivery(Schema, error=TaskError):
         Flag(),
         False,
         "while tilted past spill.tilt, the content leaves over the target's opening: the tool's lip (the "
-        "lowest point of its rim; inverted, the rim's centre) within the target's radius (vessels only)",
+        "lowest point of its rim; inverted, the rim's centre) within the target's radius, and, thrown "
+        "ahead as it rolls out of a tool tilted past a quarter turn, lands inside the target's rim "
+        "(vessels only)",
     )
     margin: float = schema_field(
         NON_NEGATIVE,
@@ -678,6 +680,10 @@ class TaskDefinition(Schema, error=TaskError):
             rule.rim_radius = vessel.radius
             rule.opening_centre = (target_pose @ np.array([0.0, 0.0, target.height, 1.0]))[:3]
             rule.opening_radius = target.radius + d.margin
+            # Poured past a quarter turn, the content rolls the tool's depth and is thrown ahead: it
+            # must land inside the target's rim.
+            rule.roll_length = vessel.height
+            rule.landing_radius = target.radius
         return rule
 
     def tool_from_body(self) -> np.ndarray:

@@ -62,6 +62,29 @@ TEST(Delivery, TheLipIsTheLowestRimPointUpToAQuarterTurnThenTheMouth) {
   EXPECT_EQ(deliveryFailure(rule, Eigen::Vector3d::UnitZ(), kSpill, {cupAt(-0.50, 0.2)}), "");
 }
 
+TEST(Delivery, ContentPouredPastAQuarterTurnIsThrownAhead) {
+  DeliveryRule rule = pourRule();
+  rule.roll_length = 0.1;
+  rule.landing_radius = 0.08;
+  // At 120 degrees the axis points 30 degrees below the horizontal: rolled 10 cm the content leaves at
+  // sqrt(10/7 g 0.1 sin 30) = 0.837 m/s and falls the 16 cm from the rim centre to the bowl's rim in
+  // 0.143 s, landing 10.4 cm ahead along the lean (+x).
+  const Eigen::Vector3d landing = contentLanding(rule, Eigen::Vector3d::UnitZ(), cupAt(-0.06, 2 * M_PI / 3));
+  EXPECT_NEAR(landing.x(), -0.06 + 0.1036, 5e-4);
+  EXPECT_NEAR(landing.y(), 0.0, 1e-12);
+  EXPECT_NEAR(landing.z(), 0.07, 1e-12);
+  // Up to a quarter turn nothing is thrown: the landing is the lip.
+  const Pose upright_pour = cupAt(-0.06, M_PI / 3);
+  EXPECT_NEAR(contentLanding(rule, Eigen::Vector3d::UnitZ(), upright_pour).x(), -0.06 + 0.035 * 0.5, 1e-9);
+  // Over the bowl's centre the stream lands beyond its rim; without a roll length the same pour passes.
+  rule.min_tilt = 0;
+  const std::string why = deliveryFailure(rule, Eigen::Vector3d::UnitZ(), kSpill, {cupAt(0.0, 2 * M_PI / 3)});
+  EXPECT_NE(why.find("content landing 10 cm"), std::string::npos) << why;
+  EXPECT_EQ(deliveryFailure(rule, Eigen::Vector3d::UnitZ(), kSpill, {cupAt(-0.06, 2 * M_PI / 3)}), "");
+  rule.roll_length = 0;
+  EXPECT_EQ(deliveryFailure(rule, Eigen::Vector3d::UnitZ(), kSpill, {cupAt(0.0, 2 * M_PI / 3)}), "");
+}
+
 TEST(Delivery, ALiftMustReachItsHeightLevel) {
   DeliveryRule rule;
   rule.lift_height = 0.2;
@@ -82,6 +105,11 @@ TEST(Delivery, RulesOutOfRangeAreRefused) {
   EXPECT_THROW(checkDeliveryRule(rule), std::invalid_argument);
   rule = pourRule();
   rule.min_tilt = 4.0;
+  EXPECT_THROW(checkDeliveryRule(rule), std::invalid_argument);
+  rule = pourRule();
+  rule.roll_length = 0.1;  // and no landing radius
+  EXPECT_THROW(checkDeliveryRule(rule), std::invalid_argument);
+  rule.roll_length = -0.1;
   EXPECT_THROW(checkDeliveryRule(rule), std::invalid_argument);
   EXPECT_NO_THROW(checkDeliveryRule(DeliveryRule{}));
 }

@@ -96,6 +96,10 @@ def test_delivery_rules_come_from_the_task(pour, scoop):
     rule = pour.problem.delivery
     margin = pour.task.delivery.margin
     assert rule.over_opening and rule.opening_radius == pytest.approx(pour.task.target.vessel.radius + margin)
+    # The stream thrown out of a cup tilted past a quarter turn must land inside the bowl's rim.
+    assert rule.roll_length == pytest.approx(pour.task.tool.vessel.height)
+    assert rule.landing_radius == pytest.approx(pour.task.target.vessel.radius)
+    assert not scoop.problem.delivery.roll_length
     spill = pour.task.spill.tilt
     assert spill < rule.min_tilt < math.radians(150)
     lift = scoop.problem.delivery

@@ -34,6 +34,44 @@ void checkDeliveryRule(const DeliveryRule& r) {
           "DeliveryRule.rim_radius: expected >= 0 m, got " + std::to_string(r.rim_radius));
   require(!r.over_opening || (std::isfinite(r.opening_radius) && r.opening_radius > 0),
           "DeliveryRule.opening_radius: expected > 0 m, got " + std::to_string(r.opening_radius));
+  require(std::isfinite(r.roll_length) && r.roll_length >= 0,
+          "DeliveryRule.roll_length: expected >= 0 m, got " + std::to_string(r.roll_length));
+  require(r.roll_length == 0 || (std::isfinite(r.landing_radius) && r.landing_radius > 0),
+          "DeliveryRule.landing_radius: expected > 0 m with a roll_length, got " + std::to_string(r.landing_radius));
+}
+
+namespace {
+
+// Where the content leaves the tool: up to a quarter turn the rim's lowest point; inverted, the mouth.
+Eigen::Vector3d exitPoint(const DeliveryRule& rule, const Eigen::Vector3d& a, double tilt, const Pose& pose) {
+  Eigen::Vector3d exit = pose * rule.rim_centre;
+  if (tilt < M_PI / 2) {
+    const Eigen::Vector3d down = -(Eigen::Vector3d::UnitZ() - a.z() * a);
+    if (down.norm() > 1e-9) exit += rule.rim_radius * down.normalized();
+  }
+  return exit;
+}
+
+constexpr double kGravity = 9.81;  // [m/s^2]
+
+}  // namespace
+
+Eigen::Vector3d contentLanding(const DeliveryRule& rule, const Eigen::Vector3d& upright_axis, const Pose& pose) {
+  const Eigen::Vector3d a = pose.linear() * upright_axis.normalized();
+  const double tilt = std::acos(std::clamp(a.z(), -1.0, 1.0));
+  Eigen::Vector3d landing = exitPoint(rule, a, tilt, pose);
+  const double drop = landing.z() - rule.opening_centre.z();
+  const double incline = tilt - M_PI / 2;  // how far the axis points below the horizontal
+  if (rule.roll_length <= 0 || incline <= 0 || drop <= 0) return landing;
+  // Rolling without slipping down the axis: v^2 = 2 g L sin(incline) / (1 + 2/5).
+  const double speed = std::sqrt(10.0 / 7.0 * kGravity * rule.roll_length * std::sin(incline));
+  const double ahead = speed * std::cos(incline);  // horizontal, along the axis's lean
+  const double down = speed * std::sin(incline);   // vertical, downward
+  const double fall = (-down + std::sqrt(down * down + 2 * kGravity * drop)) / kGravity;
+  const Eigen::Vector2d lean = a.head<2>().norm() > 1e-9 ? Eigen::Vector2d(a.head<2>().normalized()) : Eigen::Vector2d::Zero();
+  landing.head<2>() += ahead * fall * lean;
+  landing.z() = rule.opening_centre.z();
+  return landing;
 }
 
 std::string deliveryFailure(const DeliveryRule& rule, const Eigen::Vector3d& upright_axis, double spill_tilt,
@@ -47,18 +85,21 @@ std::string deliveryFailure(const DeliveryRule& rule, const Eigen::Vector3d& upr
     max_tilt = std::max(max_tilt, tilt);
     if (!lifted && (pose * rule.lift_point).z() >= rule.lift_height && tilt <= rule.lift_max_tilt) lifted = true;
     if (!rule.over_opening || tilt <= spill_tilt) continue;
-    // Up to a quarter turn the content leaves over the rim's lowest point; inverted, through the mouth.
-    Eigen::Vector3d exit = pose * rule.rim_centre;
-    if (tilt < M_PI / 2) {
-      const Eigen::Vector3d a = pose.linear() * axis;
-      const Eigen::Vector3d down = -(Eigen::Vector3d::UnitZ() - a.z() * a);
-      if (down.norm() > 1e-9) exit += rule.rim_radius * down.normalized();
-    }
+    const Eigen::Vector3d exit = exitPoint(rule, pose.linear() * axis, tilt, pose);
     const double off_axis = (exit - rule.opening_centre).head<2>().norm();
+    const std::string where = " at traced sample " + std::to_string(i) + " of " + std::to_string(executed.size());
     if (off_axis > rule.opening_radius || exit.z() < rule.opening_centre.z()) {
       return "the executed motion tilts the tool " + degrees(tilt) + " degrees with its content leaving " +
              centimetres(off_axis) + " cm from the target's axis (its opening: " + centimetres(rule.opening_radius) +
-             " cm), at traced sample " + std::to_string(i) + " of " + std::to_string(executed.size());
+             " cm)," + where;
+    }
+    if (rule.roll_length > 0) {
+      const double landing = (contentLanding(rule, axis, pose) - rule.opening_centre).head<2>().norm();
+      if (landing > rule.landing_radius) {
+        return "the executed motion tilts the tool " + degrees(tilt) + " degrees with its content landing " +
+               centimetres(landing) + " cm from the target's axis (thrown beyond its rim at " +
+               centimetres(rule.landing_radius) + " cm)," + where;
+      }
     }
   }
   if (max_tilt < rule.min_tilt) {

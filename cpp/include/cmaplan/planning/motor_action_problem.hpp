@@ -38,7 +38,18 @@ struct DeliveryRule {
   double rim_radius = 0.0;                               ///< [m]
   Eigen::Vector3d opening_centre = Eigen::Vector3d::Zero();  ///< world: the centre of the target's rim
   double opening_radius = 0.0;                               ///< [m]
+  /// Beyond a quarter turn the content rolls out along the upright axis and is thrown ahead of where
+  /// it leaves: it leaves at the speed a rolling ball gains over `roll_length` down the tilted axis
+  /// (v^2 = 10/7 g roll_length sin(tilt - pi/2)) and falls to the opening's height, landing within
+  /// `landing_radius` of the target's axis (see contentLanding). 0: not checked.
+  double roll_length = 0.0;     ///< [m]
+  double landing_radius = 0.0;  ///< [m]
 };
+
+/// Where content leaving a tool at `pose` meets the horizontal plane of the rule's opening: the exit
+/// point (the lip up to a quarter turn, then the rim's centre), thrown along the upright axis's
+/// horizontal direction beyond a quarter turn when the rule has a roll_length, then falling freely.
+Eigen::Vector3d contentLanding(const DeliveryRule& rule, const Eigen::Vector3d& upright_axis, const Pose& pose);
 
 /// Why an executed motion does not deliver: empty when it does.
 std::string deliveryFailure(const DeliveryRule& rule, const Eigen::Vector3d& upright_axis, double spill_tilt,
