@@ -1693,6 +1693,38 @@ class DeliveryRule:
     def __repr__(self) -> str:
         ...
     @property
+    def dip_centre(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
+        """
+        world [m]
+        """
+    @dip_centre.setter
+    def dip_centre(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"]) -> None:
+        ...
+    @property
+    def dip_height(self) -> float:
+        """
+        [m] world z; -inf: none
+        """
+    @dip_height.setter
+    def dip_height(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def dip_point(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
+        """
+        tool frame [m]
+        """
+    @dip_point.setter
+    def dip_point(self, arg0: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[3, 1]"]) -> None:
+        ...
+    @property
+    def dip_radius(self) -> float:
+        """
+        [m]
+        """
+    @dip_radius.setter
+    def dip_radius(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
     def landing_radius(self) -> float:
         """
         [m]

@@ -472,6 +472,13 @@ class Delivery(Schema, error=TaskError):
     lift_tilt: float = schema_field(
         Number(0.0, exclusive=True), 0.35, "lift: the tool within this tilt of level as it does [rad]"
     )
+    dip: bool = schema_field(
+        Flag(),
+        False,
+        "before it lifts, the executed motion brings the tool's body frame (a scoop's floor) down to the "
+        "top of a layer of content (the target's floor + its diameter) over the content's patch "
+        "(content on_target only)",
+    )
 
 
 @dataclass(frozen=True)
@@ -592,6 +599,8 @@ class TaskDefinition(Schema, error=TaskError):
                 "the tilt past which content leaves is spill.tilt: expected a spill section",
                 ("delivery", "over_opening"),
             )
+        if self.delivery.dip and self.content.start != "on_target":
+            raise TaskError("expected content that starts on_target, to dip under", ("delivery", "dip"))
         if self.delivery.lift and self.success.min_height is None:
             raise TaskError("expected success.min_height, the height to lift to", ("delivery", "lift"))
 
@@ -673,6 +682,12 @@ class TaskDefinition(Schema, error=TaskError):
             rule.lift_height = table_top + self.success.min_height
             rule.lift_point = tool_from_body[:3, 3]
             rule.lift_max_tilt = d.lift_tilt
+        if d.dip:
+            content, target = self.content, self.target.vessel
+            rule.dip_point = tool_from_body[:3, 3]
+            rule.dip_centre = (target_pose @ np.array([*content.patch_centre, target.floor, 1.0]))[:3]
+            rule.dip_height = rule.dip_centre[2] + 2 * content.radius
+            rule.dip_radius = content.patch_radius or target.radius - target.wall
         if d.over_opening:
             vessel, target = self.tool.vessel, self.target.vessel
             rule.over_opening = True

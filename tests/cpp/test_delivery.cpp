@@ -99,6 +99,32 @@ TEST(Delivery, ALiftMustReachItsHeightLevel) {
   EXPECT_EQ(deliveryFailure(rule, Eigen::Vector3d::UnitZ(), M_PI, {low, high}), "");
 }
 
+TEST(Delivery, AScoopMustGoUnderItsContentBeforeItLifts) {
+  DeliveryRule rule;
+  rule.lift_height = 0.2;
+  rule.lift_max_tilt = 0.35;
+  rule.dip_height = 0.026;  // the beans' top over a plate floor at 1.5 cm
+  rule.dip_centre = Eigen::Vector3d(0.5, 0, 0.015);
+  rule.dip_radius = 0.045;
+  auto at = [](double x, double z) {
+    Pose pose = Pose::Identity();
+    pose.translation() = Eigen::Vector3d(x, 0, z);
+    return pose;
+  };
+  const Pose over_beans = at(0.52, 0.022), above_beans = at(0.52, 0.045), beside = at(0.60, 0.01), up = at(0.5, 0.25);
+  EXPECT_EQ(deliveryFailure(rule, Eigen::Vector3d::UnitZ(), M_PI, {above_beans, over_beans, up}), "");
+  // Skimming above the beans, or dipping beside them, carries none up.
+  const std::string skim = deliveryFailure(rule, Eigen::Vector3d::UnitZ(), M_PI, {above_beans, up});
+  EXPECT_NE(skim.find("never brings the tool down to 26 mm within 45 mm of its content (lowest there: 45 mm)"),
+            std::string::npos)
+      << skim;
+  const std::string aside = deliveryFailure(rule, Eigen::Vector3d::UnitZ(), M_PI, {beside, at(0.7, 0.25)});
+  EXPECT_NE(aside.find("it never passes over it"), std::string::npos) << aside;
+  // A lift before the dip does not count: the motion must lift again after it.
+  const std::string early = deliveryFailure(rule, Eigen::Vector3d::UnitZ(), M_PI, {up, over_beans});
+  EXPECT_NE(early.find("never lifts"), std::string::npos) << early;
+}
+
 TEST(Delivery, RulesOutOfRangeAreRefused) {
   DeliveryRule rule = pourRule();
   rule.opening_radius = 0;
@@ -110,6 +136,9 @@ TEST(Delivery, RulesOutOfRangeAreRefused) {
   rule.roll_length = 0.1;  // and no landing radius
   EXPECT_THROW(checkDeliveryRule(rule), std::invalid_argument);
   rule.roll_length = -0.1;
+  EXPECT_THROW(checkDeliveryRule(rule), std::invalid_argument);
+  rule = pourRule();
+  rule.dip_height = 0.02;  // and no dip radius
   EXPECT_THROW(checkDeliveryRule(rule), std::invalid_argument);
   EXPECT_NO_THROW(checkDeliveryRule(DeliveryRule{}));
 }

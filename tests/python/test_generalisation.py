@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+from pathlib import Path
 
 import cmaplan
 import numpy as np
@@ -65,6 +66,25 @@ def test_the_scooping_demonstration_lifts_and_its_early_stop_does_not(scoop):
     poses = _at_target(scoop, scoop.demonstration.poses)
     assert _failure(scoop, poses) == ""
     assert "never lifts" in _failure(scoop, poses[: int(0.75 * len(poses))])
+
+
+def test_a_scoop_that_skims_above_its_beans_is_rejected(scoop):
+    poses = _at_target(scoop, scoop.demonstration.poses)
+    skimming = poses.copy()
+    skimming[:, 2, 3] += 0.03  # the same drag 3 cm higher, the floor above the beans' top
+    assert "never brings the tool down" in _failure(scoop, skimming)
+    rule, task = scoop.problem.delivery, scoop.task
+    floor = scoop.scene.target.pose.matrix()[2, 3] + task.target.vessel.floor
+    assert rule.dip_height == pytest.approx(floor + 2 * task.content.radius)
+    assert rule.dip_radius == pytest.approx(task.content.patch_radius)
+
+
+def test_a_dip_needs_content_on_the_target():
+    path = Path(cmaplan.task_path("pour"))
+    text = path.read_text().replace("delivery: {", "delivery: {dip: true, ")
+    assert "dip: true" in text
+    with pytest.raises(cmaplan.TaskError, match="on_target"):
+        cmaplan.parse_task(text, str(path), base_dir=path.parent)
 
 
 def test_a_plan_whose_trace_stops_before_the_pour_is_rejected(pour):

@@ -15,6 +15,9 @@ double tiltOf(const Pose& pose, const Eigen::Vector3d& axis) {
 }
 
 std::string degrees(double radians) { return std::to_string(static_cast<int>(std::lround(radians * 180.0 / M_PI))); }
+std::string millimetres(double metres) {
+  return std::to_string(static_cast<int>(std::lround(metres * 1000.0)));
+}
 std::string centimetres(double metres) {
   return std::to_string(static_cast<int>(std::lround(metres * 100.0)));
 }
@@ -34,6 +37,11 @@ void checkDeliveryRule(const DeliveryRule& r) {
           "DeliveryRule.rim_radius: expected >= 0 m, got " + std::to_string(r.rim_radius));
   require(!r.over_opening || (std::isfinite(r.opening_radius) && r.opening_radius > 0),
           "DeliveryRule.opening_radius: expected > 0 m, got " + std::to_string(r.opening_radius));
+  require(!std::isnan(r.dip_height) && r.dip_height < std::numeric_limits<double>::infinity(),
+          "DeliveryRule.dip_height: expected a finite height or -infinity, got " + std::to_string(r.dip_height));
+  require(r.dip_point.allFinite() && r.dip_centre.allFinite(), "DeliveryRule: expected finite dip points");
+  require(!std::isfinite(r.dip_height) || (std::isfinite(r.dip_radius) && r.dip_radius > 0),
+          "DeliveryRule.dip_radius: expected > 0 m with a dip_height, got " + std::to_string(r.dip_radius));
   require(std::isfinite(r.roll_length) && r.roll_length >= 0,
           "DeliveryRule.roll_length: expected >= 0 m, got " + std::to_string(r.roll_length));
   require(r.roll_length == 0 || (std::isfinite(r.landing_radius) && r.landing_radius > 0),
@@ -79,11 +87,23 @@ std::string deliveryFailure(const DeliveryRule& rule, const Eigen::Vector3d& upr
   const Eigen::Vector3d axis = upright_axis.normalized();
   double max_tilt = 0.0;
   bool lifted = !std::isfinite(rule.lift_height);
+  bool dipped = !std::isfinite(rule.dip_height);
+  double lowest_dip = std::numeric_limits<double>::infinity();  // of dip_point, over the dip's disc
   for (size_t i = 0; i < executed.size(); ++i) {
     const Pose& pose = executed[i];
     const double tilt = tiltOf(pose, axis);
     max_tilt = std::max(max_tilt, tilt);
-    if (!lifted && (pose * rule.lift_point).z() >= rule.lift_height && tilt <= rule.lift_max_tilt) lifted = true;
+    if (!dipped) {
+      const Eigen::Vector3d p = pose * rule.dip_point;
+      if ((p - rule.dip_centre).head<2>().norm() <= rule.dip_radius) {
+        lowest_dip = std::min(lowest_dip, p.z());
+        dipped = p.z() <= rule.dip_height;
+      }
+    }
+    // A lift counts once the dip is done (a scoop raised before it went under its content carries none).
+    if (!lifted && dipped && (pose * rule.lift_point).z() >= rule.lift_height && tilt <= rule.lift_max_tilt) {
+      lifted = true;
+    }
     if (!rule.over_opening || tilt <= spill_tilt) continue;
     const Eigen::Vector3d exit = exitPoint(rule, pose.linear() * axis, tilt, pose);
     const double off_axis = (exit - rule.opening_centre).head<2>().norm();
@@ -106,6 +126,12 @@ std::string deliveryFailure(const DeliveryRule& rule, const Eigen::Vector3d& upr
     return "the executed motion tilts the tool at most " + degrees(max_tilt) + " degrees; the action needs " +
            degrees(rule.min_tilt) + " (IK followed the rollout only " + std::to_string(executed.size()) +
            " samples)";
+  }
+  if (!dipped) {
+    return "the executed motion never brings the tool down to " + millimetres(rule.dip_height) + " mm within " +
+           millimetres(rule.dip_radius) + " mm of its content (" +
+           (std::isfinite(lowest_dip) ? "lowest there: " + millimetres(lowest_dip) + " mm" : "it never passes over it") +
+           ")";
   }
   if (!lifted) {
     return "the executed motion never lifts the tool to " + centimetres(rule.lift_height) +

@@ -30,6 +30,13 @@ struct DeliveryRule {
   double lift_height = -std::numeric_limits<double>::infinity();
   Eigen::Vector3d lift_point = Eigen::Vector3d::Zero();
   double lift_max_tilt = 3.141592653589793;  ///< [rad]
+  /// Before it lifts, the executed motion brings `dip_point` (tool frame) down to `dip_height` (world z)
+  /// or below within `dip_radius` horizontally of `dip_centre` (world): a scoop goes under the content
+  /// it carries up. -infinity: no requirement.
+  double dip_height = -std::numeric_limits<double>::infinity();
+  Eigen::Vector3d dip_point = Eigen::Vector3d::Zero();
+  Eigen::Vector3d dip_centre = Eigen::Vector3d::Zero();
+  double dip_radius = 0.0;  ///< [m]
   /// While the upright axis is tilted past the problem's spill_tilt, the content leaves over the
   /// target's opening: up to a quarter turn the lowest point of the rim (the lip), beyond it the rim's
   /// centre, lies within `opening_radius` of the vertical axis through `opening_centre` and above it.
