@@ -82,6 +82,7 @@ struct HybridPlanner::Impl {
   /// search's tolerance zig-zag, and the time parameterisation slows at every corner.
   std::shared_ptr<UprightConstraint> tight;
   ob::SpaceInformationPtr si;
+  Termination* stop_ = nullptr;  // the run's, for the loops within an iteration
   ompl::NearestNeighborsLinear<Motion*> tree;
   ompl::NearestNeighborsLinear<Motion*> goal_trees;  ///< the transitions' trees, one forest
   std::vector<Motion*> motions;
@@ -235,6 +236,25 @@ struct HybridPlanner::Impl {
   /// Extends the tree from its nearest node toward `target` by at most `range`. Returns the new
   /// node, or nullptr when the edge is invalid (the tree is trapped in that direction).
   Motion* extend(const ob::State* target, bool& reached) { return extendTree(tree, target, reached); }
+
+  /// After `added`, extends `nodes` on toward `target` until it is reached, trapped, or no longer
+  /// closing in: each step must bring the tree at least a quarter of a step nearer (a step that the
+  /// constraint's projection turns aside would otherwise circle the target without end). Stops too
+  /// when the planner must. The last node added; `reached` as extendTree sets it.
+  Motion* advance(ompl::NearestNeighborsLinear<Motion*>& nodes, const ob::State* target, Motion* added,
+                  bool& reached) {
+    const Eigen::VectorXd to = toVector(target);
+    double left = (toVector(added->state) - to).norm();
+    while (!reached && !(*stop_)()) {
+      Motion* next = extendTree(nodes, target, reached);
+      if (!next) break;
+      added = next;
+      const double d = (toVector(next->state) - to).norm();
+      if (d > left - 0.25 * settings.range) break;
+      left = d;
+    }
+    return added;
+  }
 
   /// extend() on the start's tree or on the transitions' trees (`goal_trees`: from the nearest node
   /// of any of them, the new node in that node's transition's tree).
@@ -396,15 +416,14 @@ struct HybridPlanner::Impl {
     bool reached = false;
     Motion* grown = extendTree(goal_trees, sample, reached);
     if (!grown) return false;
-    Motion* added = nullptr;
     reached = false;
-    do {
-      added = extend(grown->state, reached);
-    } while (added && !reached);
+    Motion* added = extend(grown->state, reached);
+    if (!added) return false;
+    added = advance(tree, grown->state, added, reached);
     if (!reached) return false;
     TransitionCandidate* goal = transitionById(grown->transition);
     if (!goal) return false;  // dropped from the heap since its tree was grown
-    std::vector<Eigen::VectorXd> path = treePath(motions.back());
+    std::vector<Eigen::VectorXd> path = treePath(added);
     for (const Motion* m = grown->parent; m; m = m->parent) path.push_back(toVector(m->state));
     stats.connected = true;
     result = solved(std::move(path), *goal);
@@ -412,6 +431,7 @@ struct HybridPlanner::Impl {
   }
 
   PlanResult run(Termination& stop) {
+    stop_ = &stop;
     const std::string invalid = startProblem();
     if (!invalid.empty()) return fail(PlanStatus::InvalidStart, invalid);
     addMotion(problem.start, nullptr);
@@ -488,8 +508,8 @@ struct HybridPlanner::Impl {
       return false;
     }
     promote(goal);
-    while (added && !reached) added = extend(target, reached);
-    if (reached) result = solved(motions.back(), goal);
+    added = advance(tree, target, added, reached);
+    if (reached) result = solved(added, goal);
     return reached;
   }
 
