@@ -34,6 +34,11 @@ Pose poseArg(const py::handle& obj, const char* what);
 std::vector<Pose> posesArg(const py::handle& obj, const char* what);
 /// A finite vector; `n` < 0 accepts any length.
 Eigen::VectorXd vectorArg(const py::handle& obj, long n, const char* what);
+/// A collision primitive from Python, the one shape parser of the bindings: `type` "box" (`size` its
+/// full extents, 3), "cylinder" (radius, length) or "sphere" (radius), placed by `origin` (4x4, or
+/// None: identity); errors name `what`.
+CollisionShape shapeArg(const py::handle& type, const py::handle& size, const py::handle& origin,
+                        const std::string& what);
 /// A finite 2-D array; `rows` or `cols` < 0 accepts any extent.
 Eigen::MatrixXd matrixArg(const py::handle& obj, long rows, long cols, const char* what);
 

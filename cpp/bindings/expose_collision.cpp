@@ -46,7 +46,8 @@ CollisionShape sphere(double radius, const py::object& origin) {
   return makeShape(CollisionShape::Type::Sphere, Eigen::Vector3d(radius, 0, 0), origin);
 }
 
-/// A dict such as {"type": "cylinder", "radius": 0.04, "length": 0.1, "origin": T}; unknown keys are errors.
+/// A dict such as {"type": "cylinder", "radius": 0.04, "length": 0.1, "origin": T}, read by shapeArg;
+/// unknown keys are errors.
 CollisionShape shapeFromDict(const py::dict& d, const std::string& what) {
   std::map<std::string, py::object> fields;
   for (auto item : d) fields[py::str(item.first)] = py::reinterpret_borrow<py::object>(item.second);
@@ -57,24 +58,24 @@ CollisionShape shapeFromDict(const py::dict& d, const std::string& what) {
     fields.erase(it);
     return v;
   };
-  const std::string type = py::str(take("type"));
+  const py::object type = take("type");
+  const std::string name = py::str(type);
   const py::object origin = fields.count("origin") ? take("origin") : py::none();
-  CollisionShape shape;
-  if (type == "box") {
-    shape = box(take("size"), origin);
-  } else if (type == "cylinder") {
-    const double radius = take("radius").cast<double>();
-    shape = cylinder(radius, take("length").cast<double>(), origin);
-  } else if (type == "sphere") {
-    shape = sphere(take("radius").cast<double>(), origin);
-  } else {
-    throw std::invalid_argument(what + ": expected type 'box', 'cylinder' or 'sphere', got '" + type + "'");
+  py::object size = py::none();
+  if (name == "box") {
+    size = take("size");
+  } else if (name == "cylinder") {
+    const py::object radius = take("radius");
+    size = py::make_tuple(radius, take("length"));
+  } else if (name == "sphere") {
+    size = py::make_tuple(take("radius"));
   }
+  const CollisionShape shape = shapeArg(type, size, origin, what);
   if (!fields.empty()) {
-    throw std::invalid_argument(what + ": unknown key '" + fields.begin()->first + "' for a " + type +
+    throw std::invalid_argument(what + ": unknown key '" + fields.begin()->first + "' for a " + name +
                                 " (expected type, " +
-                                (type == "box"      ? "size"
-                                 : type == "sphere" ? "radius"
+                                (name == "box"      ? "size"
+                                 : name == "sphere" ? "radius"
                                                     : "radius, length") +
                                 ", origin)");
   }

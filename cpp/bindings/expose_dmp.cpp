@@ -32,43 +32,6 @@ py::array_t<double> timesToArray(const std::vector<double>& t) {
 
 Eigen::Vector3d pointArg(const py::handle& obj, const char* what) { return vectorArg(obj, 3, what); }
 
-// One obstacle from Python: (type, size, pose) with type "box" (size: full extents, 3), "cylinder"
-// (radius, length) or "sphere" (radius).
-CollisionShape shapeArg(const py::handle& type_obj, const py::handle& size_obj, const std::string& what) {
-  if (!py::isinstance<py::str>(type_obj)) {
-    throw std::invalid_argument(what + ": expected the type as a string ('box', 'cylinder' or 'sphere'), got " +
-                                std::string(py::str(py::type::of(type_obj).attr("__name__"))));
-  }
-  std::string type = type_obj.cast<std::string>();
-  std::transform(type.begin(), type.end(), type.begin(), [](unsigned char ch) { return std::tolower(ch); });
-  CollisionShape shape;
-  py::object size = py::reinterpret_borrow<py::object>(size_obj);
-  if (py::isinstance<py::float_>(size) || py::isinstance<py::int_>(size)) size = py::make_tuple(size);
-  const Eigen::VectorXd s = vectorArg(size, -1, (what + " size").c_str());
-  auto requireSize = [&](long n, const char* meaning) {
-    if (s.size() != n) {
-      throw std::invalid_argument(what + ": a " + type + " expects size " + meaning + ", got " +
-                                  std::to_string(s.size()) + " values");
-    }
-  };
-  if (type == "box") {
-    requireSize(3, "(x, y, z) full extents");
-    shape.type = CollisionShape::Type::Box;
-    shape.size = s;
-  } else if (type == "cylinder") {
-    requireSize(2, "(radius, length)");
-    shape.type = CollisionShape::Type::Cylinder;
-    shape.size = Eigen::Vector3d(s[0], s[1], 0);
-  } else if (type == "sphere") {
-    requireSize(1, "(radius,)");
-    shape.type = CollisionShape::Type::Sphere;
-    shape.size = Eigen::Vector3d(s[0], 0, 0);
-  } else {
-    throw std::invalid_argument(what + ": expected type 'box', 'cylinder' or 'sphere', got '" + type + "'");
-  }
-  return shape;
-}
-
 // A CollisionWorld's obstacles, or a list whose items are (type, size, pose) or (CollisionShape, pose):
 // the same scene feeds collision checking and the potential field.
 void addObstacles(ObstaclePotential& potential, const py::handle& obstacles) {
@@ -97,7 +60,7 @@ void addObstacles(ObstaclePotential& potential, const py::handle& obstacles) {
       throw std::invalid_argument(what + ": expected a (type, size, pose) or (CollisionShape, pose) tuple");
     }
     const py::sequence t = py::reinterpret_borrow<py::sequence>(item);
-    const CollisionShape shape = shapeArg(t[0], t[1], what);
+    const CollisionShape shape = shapeArg(t[0], t[1], py::none(), what);
     potential.add(shape, poseArg(t[2], (what + " pose").c_str()));
   }
 }
@@ -243,7 +206,7 @@ void exposePotential(py::module_& m) {
       .def(
           "add",
           [](ObstaclePotential& p, const py::object& type, const py::object& size, const py::object& pose) {
-            p.add(shapeArg(type, size, "obstacle"), poseArg(pose, "pose"));
+            p.add(shapeArg(type, size, py::none(), "obstacle"), poseArg(pose, "pose"));
           },
           py::arg("type"), py::arg("size"), py::arg("pose"), "Fit and add one obstacle.")
       .def_property_readonly("settings", &ObstaclePotential::settings)

@@ -100,6 +100,47 @@ Eigen::MatrixXd matrixArg(const py::handle& obj, long rows, long cols, const cha
   return m;
 }
 
+CollisionShape shapeArg(const py::handle& type_obj, const py::handle& size_obj, const py::handle& origin,
+                        const std::string& what) {
+  if (!py::isinstance<py::str>(type_obj)) {
+    throw std::invalid_argument(what + ": expected the type as a string ('box', 'cylinder' or 'sphere'), got " +
+                                std::string(py::str(py::type::of(type_obj).attr("__name__"))));
+  }
+  std::string type = type_obj.cast<std::string>();
+  std::transform(type.begin(), type.end(), type.begin(), [](unsigned char ch) { return std::tolower(ch); });
+  if (type != "box" && type != "cylinder" && type != "sphere") {
+    throw std::invalid_argument(what + ": expected type 'box', 'cylinder' or 'sphere', got '" + type + "'");
+  }
+  CollisionShape shape;
+  py::object size = py::reinterpret_borrow<py::object>(size_obj);
+  if (py::isinstance<py::float_>(size) || py::isinstance<py::int_>(size)) size = py::make_tuple(size);
+  const Eigen::VectorXd s = vectorArg(size, -1, (what + " size").c_str());
+  auto requireSize = [&](long n, const char* meaning) {
+    if (s.size() != n) {
+      throw std::invalid_argument(what + ": a " + type + " expects size " + meaning + ", got " +
+                                  std::to_string(s.size()) + " values");
+    }
+  };
+  if (type == "box") {
+    requireSize(3, "(x, y, z) full extents");
+    shape.type = CollisionShape::Type::Box;
+    shape.size = s;
+  } else if (type == "cylinder") {
+    requireSize(2, "(radius, length)");
+    shape.type = CollisionShape::Type::Cylinder;
+    shape.size = Eigen::Vector3d(s[0], s[1], 0);
+  } else if (type == "sphere") {
+    requireSize(1, "(radius,)");
+    shape.type = CollisionShape::Type::Sphere;
+    shape.size = Eigen::Vector3d(s[0], 0, 0);
+  } else {
+    throw std::invalid_argument(what + ": expected type 'box', 'cylinder' or 'sphere', got '" + type + "'");
+  }
+  shape.origin = origin.is_none() ? Pose::Identity() : poseArg(origin, (what + " origin").c_str());
+  return shape;
+}
+
+
 py::array_t<double> posesToArray(const std::vector<Pose>& poses) {
   py::array_t<double> out({static_cast<py::ssize_t>(poses.size()), py::ssize_t{4}, py::ssize_t{4}});
   auto view = out.mutable_unchecked<3>();
