@@ -12,3 +12,6 @@ finger_joints: [iiwa_finger_joint1, iiwa_finger_joint2]
 # The tool centre point between the fingertips: 10.5 cm from the flange face along the gripper, which
 # is mounted at 45 degrees about its closing axis (y); z the gripper's approach axis.
 grasp_frame: {xyz: [-0.0742462, 0.0, 0.1242462], rpy: [0.0, -0.7853981633974483, 0.0]}
+# The meshes pictures show on the arm's links (the gripper keeps its primitives): those of the model
+# the collision primitives were fitted to.
+visual_urdf: pybullet_data/kuka_iiwa/model.urdf

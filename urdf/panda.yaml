@@ -12,3 +12,5 @@ finger_joints: [panda_finger_joint1, panda_finger_joint2]
 # The tool centre point between the fingertips, in the panda_hand frame: z the approach axis, the
 # fingers closing along y.
 grasp_frame: {xyz: [0.0, 0.0, 0.1034], rpy: [0.0, 0.0, 0.0]}
+# The meshes pictures show on these links: those of the model the collision primitives were fitted to.
+visual_urdf: pybullet_data/franka_panda/panda.urdf

@@ -179,11 +179,12 @@ def start_simulation(setup, settings=None, gui: bool = False):
     """A planning setup's scene in a simulation world of its own, before any motion: the robot at the
     problem's start configuration holding the tool, the beads settled (as an execution begins).
 
-    The world is for pictures: drawing in it (markers) changes no execution. Close it when done.
+    The world is for pictures (the robot drawn with its visual meshes): drawing in it (markers) changes
+    no execution. Close it when done.
     """
     from .simulation import ActionSimulation
 
-    simulation = ActionSimulation(setup, settings, gui=gui)
+    simulation = ActionSimulation(setup, settings, gui=gui, meshes=True)
     try:
         simulation.prepare(np.asarray(setup.problem.start, dtype=float))
     except BaseException:

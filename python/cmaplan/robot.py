@@ -10,6 +10,7 @@ beside ``urdf/panda.urdf``)::
     hand_links: [panda_hand, panda_leftfinger, panda_rightfinger]  # links that touch a held tool
     finger_joints: [panda_finger_joint1, panda_finger_joint2]      # prismatic joints closed on it
     grasp_frame: {xyz: [0.0, 0.0, 0.1034], rpy: [0.0, 0.0, 0.0]}   # the tool centre point on the tip link
+    visual_urdf: pybullet_data/franka_panda/panda.urdf  # the meshes pictures show (cmaplan.visuals)
 
 Task files (version 2) give their grasps in the grasp frame, so that one task suits every robot whose
 description places that frame; a version 1 task file's grasp is in the tip link's frame.
@@ -53,6 +54,12 @@ class RobotDescription(Schema, error=SceneError):
         Pose(xyz=(0.0, 0.0, 0.0), rpy=(0.0, 0.0, 0.0)),
         "the tool centre point between the fingers in the tip link's frame: z the approach axis (out of"
         " the hand), y the closing axis (the fingers move along it)",
+    )
+    visual_urdf: str | None = schema_field(
+        Text(),
+        None,
+        "a URDF with the same links whose visual elements (meshes) pictures show in place of this URDF's:"
+        " a path relative to this file, or pybullet_data/... in pybullet's data folder (cmaplan.visuals)",
     )
 
     def home_configuration(self, robot: _core.RobotModel) -> np.ndarray:

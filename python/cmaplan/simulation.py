@@ -26,7 +26,6 @@ import threading
 import time
 from collections.abc import Iterator
 from dataclasses import asdict, dataclass, field
-from pathlib import Path
 from typing import Callable
 
 import numpy as np
@@ -42,6 +41,7 @@ from .limits import (
 )
 from .robot import robot_description
 from .task import MAX_PRIMITIVES
+from .visuals import robot_urdf, visual_urdf
 
 #: The files ``cmaplan simulate --out`` writes (see :meth:`SimulationResult.to_document`).
 SIMULATION_FORMAT = "cmaplan-simulation"
@@ -327,14 +327,14 @@ class SimulatedArm:
     """The robot in a simulation: its URDF loaded at the scene's base pose, the planner's joints found
     among pybullet's, its fingers, and the links that hold the tool; its joints driven by motors."""
 
-    def __init__(self, p, client: int, scene, model: _core.RobotModel, grip_width: float) -> None:
+    def __init__(
+        self, p, client: int, scene, model: _core.RobotModel, grip_width: float, meshes: bool = False
+    ) -> None:
+        """``meshes``: draw the links with their visual meshes (:func:`cmaplan.visuals.visual_urdf`: the
+        same links, joints and collision primitives), not with the primitives."""
         self.p, self.client, self.model, self.grip_width = p, client, model, grip_width
         c = client
-        urdf = scene.urdf_path()
-        if urdf is None:
-            from . import urdf_path
-
-            urdf = Path(urdf_path(scene.robot.urdf))
+        urdf = visual_urdf(scene) if meshes else robot_urdf(scene)
         position, quaternion = _pose(scene.robot.base_pose.matrix())
         with _quiet():
             robot = p.loadURDF(
@@ -438,10 +438,18 @@ class SimulatedArm:
 class ActionSimulation:
     """A scene built in a pybullet world of its own (several can exist side by side)."""
 
-    def __init__(self, setup, settings: SimulationSettings | None = None, gui: bool = False) -> None:
+    def __init__(
+        self,
+        setup,
+        settings: SimulationSettings | None = None,
+        gui: bool = False,
+        meshes: bool | None = None,
+    ) -> None:
         """``setup`` gives the scene, its task and the robot: a resolved scene
         (:class:`cmaplan.problem.Problem`) or a planning setup (:func:`cmaplan.planning.build_problem`,
-        whose scene has the tool where the start grasp holds it)."""
+        whose scene has the tool where the start grasp holds it). ``meshes`` draws the robot with its
+        visual meshes (default: in the ``gui`` window), for pictures; the physics is the same either way."""
+        self.meshes = gui if meshes is None else meshes
         self.scene, self.task, robot = setup.scene, setup.task, setup.robot
         # The tool's body frame on the tip link, as the robot holds it (the task's grasp in its grasp frame).
         self.tool_in_tip = np.asarray(robot.tool) @ setup.tool_from_body
@@ -522,7 +530,7 @@ class ActionSimulation:
             task.target.mass,
             (0.85, 0.85, 0.80, 1.0),
         )
-        self.arm = SimulatedArm(p, c, scene, self._model, task.tool.grip_width())
+        self.arm = SimulatedArm(p, c, scene, self._model, task.tool.grip_width(), self.meshes)
         self.bodies["robot"] = self.arm.body
         self.bodies["tool"] = rigid_body(
             p,
