@@ -19,8 +19,6 @@ import json
 import multiprocessing
 import os
 import signal
-import sys
-import time
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -31,6 +29,7 @@ from .files import exclusive_lock, write_atomically, write_json_atomically
 from .generate import DEFAULT_FAMILY, FAMILIES, LEVELS, generate_scenes, scene_name
 from .limits import MAX_SCENE_COUNT, MAX_SEED, check_time_limit
 from .planning import METHODS
+from .progress import Progress
 from .records import ERROR_STATUS, check_record, load_records, new_record, plan_fields, simulation_fields
 
 #: The ``family`` of runs on scene files, and the ``level`` of scene files directly in the folder.
@@ -414,41 +413,6 @@ def append_record(path: Path, record: dict) -> None:
 
 
 # -- running -----------------------------------------------------------------------------------------
-
-
-class Progress:
-    """A one-line progress bar on a terminal; a line every 10 % elsewhere."""
-
-    def __init__(self, total: int, done: int = 0, stream=None) -> None:
-        self.total, self.done = total, done
-        self.stream = stream or sys.stderr
-        self.started = time.monotonic()
-        self.tty = hasattr(self.stream, "isatty") and self.stream.isatty()
-        self._last_tenth = -1
-        self.show()
-
-    def advance(self, note: str = "") -> None:
-        self.done += 1
-        self.show(note)
-
-    def _tenth(self) -> int:
-        """The tenths of the runs done, counted exactly."""
-        return self.done * 10 // self.total if self.total else 10
-
-    def show(self, note: str = "") -> None:
-        elapsed = time.monotonic() - self.started
-        fraction = self.done / self.total if self.total else 1.0
-        if self.tty:
-            width = 30
-            bar = "#" * int(width * fraction) + "-" * (width - int(width * fraction))
-            text = f"\r[{bar}] {self.done}/{self.total} runs, {elapsed:.0f} s {note[:40]:<40}"
-            self.stream.write(text)
-            if self.done >= self.total:
-                self.stream.write("\n")
-            self.stream.flush()
-        elif self._tenth() != self._last_tenth:
-            self._last_tenth = self._tenth()
-            print(f"  {self.done}/{self.total} runs, {elapsed:.0f} s", file=self.stream, flush=True)
 
 
 def run_benchmark(

@@ -30,20 +30,20 @@ def _simulate(args: argparse.Namespace) -> int:
 
     from .files import write_json_atomically
     from .planning import load_plan
-    from .simulation import SimulationSettings, simulate
+    from .simulation import SimulationSettings
 
     if args.seed is not None:
         check_seed(args.seed, "--seed")
+    if args.video is not None:
+        from .animation import check_animation_path
+
+        check_animation_path(args.video)  # before the simulation, not after it
     plan = load_plan(args.plan)
     if len(plan.trajectory) < 2:
         raise ValueError(f"{args.plan}: the plan ({plan.status}) has no trajectory to execute")
     problem = _checked_plan_problem(plan, args.ignore_scene_change)
-    result = simulate(
-        problem,
-        plan.trajectory,
-        SimulationSettings(seed=plan.seed if args.seed is None else args.seed),
-        gui=args.gui,
-    )
+    settings = SimulationSettings(seed=plan.seed if args.seed is None else args.seed)
+    result = _execute(plan, problem, settings, args)
     beads, task = result.beads, problem.task
     print(
         f"cmaplan simulate: {plan.method} plan ({plan.status}), executed {result.execution_seconds:.2f} s: "
@@ -56,7 +56,51 @@ def _simulate(args: argparse.Namespace) -> int:
     if args.out:
         write_json_atomically(Path(args.out), result.to_document(str(args.plan)))
         print(f"  result written to {args.out}")
+    for kind, path in (("recording", args.record), ("animation", args.video)):
+        if path:
+            print(f"  {kind} written to {path}")
     return 0
+
+
+def _execute(plan, problem, settings, args: argparse.Namespace):
+    """Run a plan in physics (``--gui``: in a window), with progress; record it when ``--record`` or
+    ``--video`` asks, and write them."""
+    import numpy as np
+
+    from . import animation, render
+    from .planning import METHOD_LABELS
+    from .progress import Progress
+    from .recording import Recorder, write_recording
+    from .simulation import ActionSimulation
+
+    recorded = args.record is not None or args.video is not None
+    trajectory = plan.trajectory
+    with ActionSimulation(problem, settings, gui=args.gui, meshes=args.gui or args.video is not None) as sim:
+        recorder = Recorder(sim) if recorded else None
+        total = round(float(trajectory.duration) + settings.hold_after + settings.settle_after, 1)
+        bar = Progress(total, unit="s simulated", what="  executing:")
+
+        def on_step(t: float) -> None:
+            if recorder is not None:
+                recorder(t)
+            bar.update(round(t, 1))
+
+        result = sim.execute(trajectory, on_step=on_step)
+        bar.update(total)
+        if recorder is None:
+            return result
+        tool_path = np.asarray(problem.robot.tool_poses(np.asarray(trajectory.positions)))[:, :3, 3]
+        recording = recorder.recording(
+            trajectory, plan.handover, plan.method, plan.scene_file, plan.fingerprint, tool_path
+        )
+        if args.record:
+            write_recording(args.record, recording)
+        if args.video:
+            camera = render.animation_camera(problem.scene, args.width, args.height)
+            frames = Progress(len(animation.frame_times(recording)), unit="frames", what="  rendering:")
+            title = METHOD_LABELS[plan.method]
+            animation.animate(sim, recording, args.video, camera, title, on_frame=frames.advance)
+    return result
 
 
 def _checked_plan_problem(plan, ignore_scene_change: bool):
@@ -165,6 +209,17 @@ def _report(args: argparse.Namespace) -> int:
     return 0
 
 
+def _replay(args: argparse.Namespace) -> int:
+    from pathlib import Path
+
+    from .replay import write_replay
+
+    out = Path(args.out) if args.out else Path(args.recording).with_suffix(".html")
+    path = write_replay(args.recording, out, ignore_scene_change=args.ignore_scene_change)
+    print(f"cmaplan replay: {path} ({path.stat().st_size / 1e6:.1f} MB): open it in a browser")
+    return 0
+
+
 def _render(args: argparse.Namespace) -> int:
     from .render import render_scene, scene_camera
     from .scene import load_scene
@@ -185,6 +240,10 @@ def _plan(args: argparse.Namespace) -> int:
     check_time_limit(args.time_limit, "--time-limit")
     problem = load_problem(args.scene)
     setup = build_problem(problem)
+    if args.time_limit >= 2.0:  # a plan that may take a while says so
+        from .progress import say
+
+        say(f"cmaplan plan: planning {args.scene} with {args.method} (at most {args.time_limit:g} s)")
     result = plan(setup, args.method, seed=args.seed, time_limit=args.time_limit)
     stats = result.stats
     print(
@@ -255,6 +314,15 @@ def build_parser() -> argparse.ArgumentParser:
     sim.add_argument("--gui", action="store_true", help="show the execution in a pybullet window")
     sim.add_argument("--out", help="write the simulation result as JSON here")
     sim.add_argument(
+        "--record", help="write the execution's states over time here (JSON, for cmaplan replay)"
+    )
+    sim.add_argument(
+        "--video",
+        help="write an animation of the execution here: .webp or .gif (animated images), .mp4 (H.264)",
+    )
+    sim.add_argument("--width", type=int, default=480, help="the animation's width [pixels]")
+    sim.add_argument("--height", type=int, default=360, help="the animation's height [pixels]")
+    sim.add_argument(
         "--ignore-scene-change",
         action="store_true",
         help="run a plan whose scene, task or demonstration changed since planning (or a version 1 plan "
@@ -295,6 +363,19 @@ def build_parser() -> argparse.ArgumentParser:
     rep.add_argument("--out", help="output folder (default: the records' folder)")
     rep.add_argument("--allow-partial", action="store_true", help="skip a half-written last line")
     rep.set_defaults(run=_report)
+    rep = sub.add_parser(
+        "replay",
+        help="a recorded execution (cmaplan simulate --record, cmaplan demo) as one HTML file to open in a "
+        "browser: the scene in 3-D over time, the planned tool path drawn",
+    )
+    rep.add_argument("recording", help="recording file (JSON)")
+    rep.add_argument("--out", help="HTML file to write (default: the recording's name with .html)")
+    rep.add_argument(
+        "--ignore-scene-change",
+        action="store_true",
+        help="replay a recording whose scene, task or demonstration changed since it was made",
+    )
+    rep.set_defaults(run=_replay)
     ren = sub.add_parser("render", help="a picture of a scene file")
     ren.add_argument("scene", help="scene file (YAML)")
     ren.add_argument("--out", required=True, help="PNG file to write")

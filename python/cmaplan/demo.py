@@ -23,7 +23,7 @@ from pathlib import Path
 
 import numpy as np
 
-from . import _core, benchmark, render
+from . import _core, animation, benchmark, render
 from .files import write_json_atomically
 from .planning import (
     PlanningSetup,
@@ -33,14 +33,15 @@ from .planning import (
     result_to_dict,
     validation_settings,
 )
+from .progress import Progress, say
+from .recording import Recorder, write_recording
 from .records import new_record, plan_fields, simulation_fields, write_records
 from .report import METHOD_LABELS, METHODS
 from .scene import load_scene, scene_path
 from .simulation import ActionSimulation, SimulationResult, SimulationSettings
 
-#: Path markers: the motion-planned part of a trajectory (before the handover) and the DMP's part.
-PLANNED_COLOUR = (0.12, 0.47, 0.71, 1.0)  # blue
-DMP_COLOUR = (1.0, 0.50, 0.05, 1.0)  # orange
+#: The animations' size [pixels]: small enough to keep, large enough to see the beads.
+ANIMATION_SIZE = (480, 360)
 #: When the pictures of the hybrid execution are taken: fractions of its trajectory's duration.
 ACTION_FRAMES = (0.25, 0.6, 0.75, 1.0)
 
@@ -50,12 +51,12 @@ def draw_path(
 ) -> list[int]:
     """Markers along a trajectory's tool frame (the demonstration's: a cup's rim centre): before
     ``handover`` in :data:`PLANNED_COLOUR`, from it on in :data:`DMP_COLOUR`. Returns the marker bodies."""
-    points = np.asarray(setup.robot.tool_poses(np.asarray(trajectory.positions)))[:, :3, 3]
-    handover = min(max(handover, 0), len(points))
-    p, client = simulation.p, simulation.client
-    # The DMP's part starts at the handover sample, so the two parts meet.
-    markers = render.add_path(p, client, points[: handover + 1], PLANNED_COLOUR) if handover > 0 else []
-    return markers + render.add_path(p, client, points[handover:], DMP_COLOUR)
+    return render.add_plan_path(simulation.p, simulation.client, tool_path(setup, trajectory), handover)
+
+
+def tool_path(setup: PlanningSetup, trajectory: _core.JointTrajectory) -> np.ndarray:
+    """The positions (n, 3) of a trajectory's tool frame (the demonstration's: a cup's rim centre)."""
+    return np.asarray(setup.robot.tool_poses(np.asarray(trajectory.positions)))[:, :3, 3].reshape(-1, 3)
 
 
 def picture(simulation: ActionSimulation, camera: render.Camera, path: Path, written: list[Path]) -> None:
@@ -65,36 +66,66 @@ def picture(simulation: ActionSimulation, camera: render.Camera, path: Path, wri
 
 def simulate_method(
     setup: PlanningSetup,
-    trajectory: _core.JointTrajectory,
+    result: _core.PlanResult,
     settings: SimulationSettings,
     camera: render.Camera,
     out: Path,
     method: str,
     gui: bool,
     written: list[Path],
+    recorded: tuple[str, dict[str, str]],
 ) -> SimulationResult:
-    """Execute a trajectory in physics and picture it: its end state (``end_METHOD.png``) and, for the
-    hybrid planner, the execution at :data:`ACTION_FRAMES` (``action_hybrid_K.png``, seen from the side
-    of the target by ``render.action_camera``); the pictures' paths are appended to ``written``."""
-    with ActionSimulation(setup, settings, gui=gui) as simulation:
+    """Execute a plan in physics, record it and picture it: its end state (``end_METHOD.png``), for the
+    hybrid planner the execution at :data:`ACTION_FRAMES` (``action_hybrid_K.png``, seen from the side
+    of the target by ``render.action_camera``), and the whole execution (``recording_METHOD.json``,
+    rendered afterwards as ``action_METHOD.webp`` at :data:`ANIMATION_SIZE`); the files' paths are
+    appended to ``written``. ``recorded``: the scene file and the plan's fingerprint, for the recording."""
+    trajectory = result.trajectory
+    with ActionSimulation(setup, settings, gui=gui, meshes=True) as simulation:
         duration = float(trajectory.duration)
         frames = list(ACTION_FRAMES) if method == "hybrid" else []
         close = render.action_camera(setup.scene, camera.width, camera.height)
         taken: list[Path] = []
+        recorder = Recorder(simulation)
+        settle = settings.hold_after + settings.settle_after
+        bar = Progress(round(duration + settle, 1), unit="s simulated", what=f"  executing {method}:")
 
         def on_step(t: float) -> None:
+            recorder(t)
+            bar.update(round(t, 1))
             # Each frame once, at the first step at or after its time (the last motion step reaches 1.0).
             if len(taken) < len(frames) and t >= frames[len(taken)] * duration - 1e-9:
                 picture(simulation, close, out / f"action_{method}_{len(taken) + 1}.png", taken)
 
-        result = simulation.execute(trajectory, on_step=on_step)
+        executed = simulation.execute(trajectory, on_step=on_step)
+        bar.update(bar.total)
         if len(taken) != len(frames):
             raise RuntimeError(
                 f"expected {len(frames)} pictures of the {method} execution, took {len(taken)}"
             )
         written += taken
         picture(simulation, camera, out / f"end_{method}.png", written)
-    return result
+        scene_file, fingerprint = recorded
+        recording = recorder.recording(
+            trajectory,
+            result.trajectory_handover,
+            method,
+            scene_file,
+            fingerprint,
+            tool_path(setup, trajectory),
+        )
+        written.append(write_recording(out / f"recording_{method}.json", recording))
+        written.append(
+            animate_execution(simulation, recording, out / f"action_{method}.webp", METHOD_LABELS[method])
+        )
+    return executed
+
+
+def animate_execution(simulation: ActionSimulation, recording, path: Path, title: str) -> Path:
+    """The animation of a recorded execution, seen by :func:`render.animation_camera`, with progress."""
+    camera = render.animation_camera(simulation.scene, *ANIMATION_SIZE)
+    bar = Progress(len(animation.frame_times(recording)), unit="frames", what=f"  rendering {path.name}:")
+    return animation.animate(simulation, recording, path, camera, title, on_frame=bar.advance)
 
 
 def run_record(
@@ -176,6 +207,7 @@ def run_demo(
     results, checks = {}, {}
     written: list[Path] = []
     for method in METHODS:
+        say(f"  planning {METHOD_LABELS[method]} (at most {time_limit:g} s)")
         result = plan(setup, method, seed=seed, time_limit=time_limit)
         results[method] = result
         checks[method] = None
@@ -203,7 +235,9 @@ def run_demo(
         result, checked = results[method], checks[method]
         executable = benchmark.executes(result, method)
         simulated = (
-            simulate_method(setup, result.trajectory, settings, camera, folder, method, gui, written)
+            simulate_method(
+                setup, result, settings, camera, folder, method, gui, written, (str(scene_file), fingerprint)
+            )
             if executable
             else None
         )

@@ -98,6 +98,18 @@ def action_camera(scene, width: int = 800, height: int = 600) -> Camera:
     )
 
 
+def animation_camera(scene, width: int = 480, height: int = 360) -> Camera:
+    """A camera for an execution in motion: :func:`scene_camera`'s view of the whole scene (the arm's
+    way from the tool to the target and over it), a little closer and higher on the target."""
+    camera = scene_camera(scene, width, height)
+    target = np.asarray(scene.target.pose.xyz, dtype=float)
+    centre = np.asarray(camera.target, dtype=float)
+    centre[:2] = 0.5 * centre[:2] + 0.5 * target[:2]
+    camera.target = (float(centre[0]), float(centre[1]), float(centre[2]) + 0.05)
+    camera.distance *= 0.8
+    return camera
+
+
 def render(p, client: int, camera: Camera) -> np.ndarray:
     """An RGB image (height, width, 3) of the world, by pybullet's software renderer."""
     camera.check()
@@ -173,6 +185,21 @@ def add_path(
 ) -> list[int]:
     """A path drawn as markers (see :func:`add_markers`) about ``spacing`` apart along it."""
     return add_markers(p, client, spaced(points, spacing), rgba=rgba, radius=radius)
+
+
+#: Path markers: the motion-planned part of a trajectory (before the handover) and the DMP's part.
+PLANNED_COLOUR = (0.12, 0.47, 0.71, 1.0)  # blue
+DMP_COLOUR = (1.0, 0.50, 0.05, 1.0)  # orange
+
+
+def add_plan_path(p, client: int, points: np.ndarray, handover: int) -> list[int]:
+    """A planned tool path (n, 3) drawn as markers (see :func:`add_path`): before sample ``handover``
+    in :data:`PLANNED_COLOUR`, from it on in :data:`DMP_COLOUR`. Returns the marker bodies."""
+    points = np.asarray(points, dtype=float).reshape(-1, 3)
+    handover = min(max(handover, 0), len(points))
+    # The DMP's part starts at the handover sample, so the two parts meet.
+    markers = add_path(p, client, points[: handover + 1], PLANNED_COLOUR) if handover > 0 else []
+    return markers + add_path(p, client, points[handover:], DMP_COLOUR)
 
 
 def start_simulation(setup, settings=None, gui: bool = False):

@@ -385,6 +385,12 @@ class SimulatedArm:
             if parent in below:
                 below.add(j)
         self.hand_links = sorted(below)
+        # Every joint that moves (the arm's and the fingers'), for recording and restoring states.
+        self.movable = [
+            (j, p.getJointInfo(robot, j, physicsClientId=c)[1].decode())
+            for j in range(p.getNumJoints(robot, physicsClientId=c))
+            if p.getJointInfo(robot, j, physicsClientId=c)[2] != p.JOINT_FIXED
+        ]
 
     def set_configuration(self, q: np.ndarray) -> None:
         """Place the arm at q (and the fingers at the tool's grip width)."""
@@ -558,6 +564,35 @@ class ActionSimulation:
 
     def _drive(self, q: np.ndarray, velocity: np.ndarray | None = None) -> None:
         self.arm.hold(q, self.settings, velocity)
+
+    def moving_bodies(self) -> list[str]:
+        """The bodies a state holds the pose of: the tool, the target and the obstacles."""
+        return ["tool", "target", *self.obstacle_names]
+
+    def state(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """What a picture of this moment needs: the positions of the robot's moving joints (in the order
+        of ``arm.movable``), the poses of :meth:`moving_bodies` ((b, 7): position and xyzw quaternion)
+        and the beads' positions (n, 3)."""
+        p, c, robot = self.p, self.client, self.arm.body
+        joints = np.array([p.getJointState(robot, j, physicsClientId=c)[0] for j, _ in self.arm.movable])
+        poses = np.array(
+            [
+                np.concatenate(p.getBasePositionAndOrientation(self.bodies[name], physicsClientId=c))
+                for name in self.moving_bodies()
+            ]
+        ).reshape(-1, 7)
+        return joints, poses, self.bead_positions()
+
+    def restore(self, joints: np.ndarray, poses: np.ndarray, beads: np.ndarray) -> None:
+        """Put everything where a :meth:`state` had it (for pictures: velocities and motors are not
+        restored, so the physics does not go on from there)."""
+        p, c, robot = self.p, self.client, self.arm.body
+        for (j, _), value in zip(self.arm.movable, joints):
+            p.resetJointState(robot, j, float(value), physicsClientId=c)
+        for name, pose in zip(self.moving_bodies(), poses):
+            p.resetBasePositionAndOrientation(self.bodies[name], pose[:3], pose[3:], physicsClientId=c)
+        for bead, position in zip(self.beads, beads):
+            p.resetBasePositionAndOrientation(bead, position, (0, 0, 0, 1), physicsClientId=c)
 
     def body_pose(self, name: str) -> np.ndarray:
         position, quaternion = self.p.getBasePositionAndOrientation(
