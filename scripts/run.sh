@@ -21,10 +21,12 @@ debian_packages=(
   libboost-serialization-dev libboost-filesystem-dev libboost-system-dev
   libgtest-dev libbenchmark-dev
 )
+# Only the tests need these: headless Chromium opens the browser replay (tests/python/test_replay.py).
+test_debian_packages=(chromium)
 
 install_debian_packages() {
   local missing=()
-  for pkg in "${debian_packages[@]}"; do
+  for pkg in "$@"; do
     dpkg-query -W -f='${Status}' "$pkg" 2>/dev/null | grep -q "install ok installed" || missing+=("$pkg")
   done
   [ ${#missing[@]} -eq 0 ] && return 0
@@ -69,7 +71,11 @@ install_python_package() {
   echo "$stamp" > "$stamp_file"
 }
 
-install_debian_packages
+if [ "$job" = test ]; then
+  install_debian_packages "${debian_packages[@]}" "${test_debian_packages[@]}"
+else
+  install_debian_packages "${debian_packages[@]}"
+fi
 install_python_package
 
 case "$job" in

@@ -36,8 +36,10 @@ def _simulate(args: argparse.Namespace) -> int:
         check_seed(args.seed, "--seed")
     if args.video is not None:
         from .animation import check_animation_path
+        from .render import Camera
 
         check_animation_path(args.video)  # before the simulation, not after it
+        Camera(width=args.width, height=args.height).check()
     plan = load_plan(args.plan)
     if len(plan.trajectory) < 2:
         raise ValueError(f"{args.plan}: the plan ({plan.status}) has no trajectory to execute")

@@ -24,6 +24,7 @@ import base64
 import html
 import json
 import os
+import warnings
 from pathlib import Path
 
 import numpy as np
@@ -34,7 +35,6 @@ from .recording import PHASE_CAPTIONS, Recording, load_recording
 
 #: The vertical field of view of meshcat's camera [deg].
 VIEWER_FOV = 75.0
-
 
 
 def write_replay(
@@ -62,8 +62,8 @@ def _recorded_problem(recording: Recording, source, ignore_scene_change: bool):
         changed = fingerprint_changes(recording.fingerprint, problem.scene, problem.task)
         if changed:
             raise ValueError(
-                f"{source}: the {' and '.join(changed)} changed since the recording ({scene_file}): record it "
-                "again, or pass --ignore-scene-change"
+                f"{source}: the {' and '.join(changed)} changed since the recording ({scene_file}): "
+                "record it again, or pass --ignore-scene-change"
             )
     return problem
 
@@ -72,6 +72,7 @@ def replay_html(recording: Recording, problem, title: str = "") -> str:
     """The replay page of a recording in its resolved scene (see the module docstring)."""
     commands = _scene_commands(recording, problem)
     viewer = (Path(_meshcat_folder()) / "viewer" / "dist" / "main.min.js").read_text(encoding="utf-8")
+    notices = _licences().replace("*/", "* /")
     encoded = json.dumps([base64.b64encode(command).decode("ascii") for command in commands])
     phases = json.dumps(
         [{"start": p.start, "end": p.end, "caption": PHASE_CAPTIONS[p.name]} for p in recording.phases]
@@ -83,6 +84,7 @@ def replay_html(recording: Recording, problem, title: str = "") -> str:
         title=html.escape(title or heading),
         heading=html.escape(heading),
         viewer=viewer.replace("</script>", "<\\/script>"),
+        notices=notices.replace("</script>", "<\\/script>"),
         commands=encoded,
         phases=phases,
         planned=_css(render.PLANNED_COLOUR),
@@ -99,6 +101,23 @@ def _meshcat_folder() -> str:
     return str(Path(spec.origin).parent)
 
 
+def _licences() -> str:
+    """meshcat's licence and those of the libraries its viewer bundles (three.js and others), which the
+    page carries with the viewer."""
+    from importlib import metadata
+
+    texts = []
+    try:
+        licence = metadata.distribution("meshcat").read_text("LICENSE.txt")
+    except metadata.PackageNotFoundError:
+        licence = None
+    texts.append(f"meshcat (https://github.com/rdeits/meshcat-python):\n{licence or 'MIT License'}")
+    bundled = Path(_meshcat_folder()) / "viewer" / "dist" / "main.min.js.LICENSE.txt"
+    if bundled.is_file():
+        texts.append(f"Libraries in meshcat's viewer:\n{bundled.read_text(encoding='utf-8')}")
+    return "\n\n".join(texts)
+
+
 def _css(rgba) -> str:
     return "#" + "".join(f"{round(255 * c):02x}" for c in rgba[:3])
 
@@ -106,12 +125,20 @@ def _css(rgba) -> str:
 # -- the scene as meshcat commands ----------------------------------------------------------------------
 
 
+def _meshcat():
+    """meshcat's modules for building a scene. Importing meshcat also imports its server, whose pyzmq
+    event loop warns that it is deprecated: that part is never used here."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", DeprecationWarning)
+        from meshcat import animation, commands, geometry, path
+    return animation, commands, geometry, path
+
+
 def _scene_commands(recording: Recording, problem) -> list[bytes]:
     import umsgpack
-    from meshcat import commands as mc
-    from meshcat import geometry as g
-    from meshcat.animation import Animation
-    from meshcat.path import Path as NodePath
+
+    animations, mc, g, paths = _meshcat()
+    Animation, NodePath = animations.Animation, paths.Path
 
     from .simulation import ActionSimulation, SimulationSettings
 
@@ -197,9 +224,7 @@ def _check_fits(recording: Recording, simulation) -> None:
 
 
 def _key(animation, path, frame: float, position, quaternion=None) -> None:
-    from meshcat.animation import AnimationClip
-
-    clip = animation.clips.setdefault(path, AnimationClip(fps=animation.default_framerate))
+    clip = animation.clips.setdefault(path, _meshcat()[0].AnimationClip(fps=animation.default_framerate))
     clip.set_property(frame, "position", "vector3", [float(v) for v in position])
     if quaternion is not None:
         clip.set_property(frame, "quaternion", "quaternion", [float(v) for v in quaternion])  # x y z w
@@ -243,9 +268,9 @@ def _visuals(p, c: int, body: int, link: int, g) -> list:
 
 def _obj_parts(path: Path, scale: np.ndarray, rgb) -> list:
     """A Wavefront OBJ file as meshcat triangle meshes with per-vertex colours and normals."""
-    from meshcat.geometry import TriangularMeshGeometry
+    geometry = _meshcat()[2]
 
-    class ShadedMesh(TriangularMeshGeometry):
+    class ShadedMesh(geometry.TriangularMeshGeometry):
         """meshcat's triangle mesh with its vertex normals (so that it is shaded, not flat)."""
 
         def __init__(self, vertices, faces, colours, normals):
@@ -253,10 +278,8 @@ def _obj_parts(path: Path, scale: np.ndarray, rgb) -> list:
             self.normals = np.asarray(normals, dtype=np.float32)
 
         def lower(self, object_data):
-            from meshcat.geometry import pack_numpy_array
-
             data = super().lower(object_data)
-            data["data"]["attributes"]["normal"] = pack_numpy_array(self.normals.T)
+            data["data"]["attributes"]["normal"] = geometry.pack_numpy_array(self.normals.T)
             return data
 
     vertices, faces, colours = read_obj(path, rgb)
@@ -361,7 +384,7 @@ def vertex_normals(vertices: np.ndarray, faces: np.ndarray) -> np.ndarray:
 
 def _path_commands(recording: Recording, root, send, g) -> None:
     """The planned tool path as points: the tree planner's part and the DMP's, in their colours."""
-    from meshcat import commands as mc
+    mc = _meshcat()[1]
 
     points = recording.tool_path
     if len(points) == 0:
@@ -419,6 +442,9 @@ body {{ margin: 0; font-family: sans-serif; }}
 <div id="caption"><b>{heading}</b><span class="key" style="background:{planned}"></span>tree path
 <span class="key" style="background:{dmp}"></span>DMP action<br><span id="phase"></span></div>
 <script>
+/*
+{notices}
+*/
 {viewer}
 </script>
 <script>
