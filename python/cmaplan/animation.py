@@ -70,21 +70,15 @@ def render_frames(
 
 def caption(image: np.ndarray, recording: Recording, t: float, title: str = "") -> np.ndarray:
     """``image`` with the caption (title, phase, time) at the top and the phase bar at the bottom."""
-    from PIL import Image, ImageDraw, ImageFont
+    from PIL import Image, ImageDraw
 
-    picture = Image.fromarray(np.asarray(image, dtype=np.uint8)).convert("RGBA")
-    width, height = picture.size
-    overlay = Image.new("RGBA", picture.size, (0, 0, 0, 0))
-    draw = ImageDraw.Draw(overlay)
-    size = max(10, round(height / 26))
-    font = ImageFont.load_default(size=size)
     phase = recording.phase_at(t)
-    text = f"{title}: " if title else ""
-    text += f"{PHASE_CAPTIONS[phase.name]}   t = {t:4.1f} s"
-    band = round(size * 1.7)
-    draw.rectangle((0, 0, width, band), fill=(255, 255, 255, 200))
-    draw.text((round(size * 0.6), round(size * 0.3)), text, fill=(20, 20, 20, 255), font=font)
+    text = (f"{title}: " if title else "") + f"{PHASE_CAPTIONS[phase.name]}   t = {t:4.1f} s"
+    picture = Image.fromarray(render.caption_image(image, text))
+    width, height = picture.size
+    draw = ImageDraw.Draw(picture)
     # The phase bar: each phase as long as it lasts, the frame's moment a dark line.
+    size = render.caption_size(height)
     bar_top, bar_bottom = height - round(size * 0.9), height - round(size * 0.3)
     left, right = round(size * 0.6), width - round(size * 0.6)
     total = max(recording.phases[-1].end, t, 1e-9)
@@ -94,9 +88,9 @@ def caption(image: np.ndarray, recording: Recording, t: float, title: str = "") 
 
     for part in recording.phases:
         colour = tuple(round(255 * c) for c in PHASE_COLOURS[part.name][:3])
-        draw.rectangle((x(part.start), bar_top, x(part.end), bar_bottom), fill=(*colour, 230))
-    draw.rectangle((x(t) - 1, bar_top - 3, x(t) + 1, bar_bottom + 3), fill=(20, 20, 20, 255))
-    return np.asarray(Image.alpha_composite(picture, overlay).convert("RGB"))
+        draw.rectangle((x(part.start), bar_top, x(part.end), bar_bottom), fill=colour)
+    draw.rectangle((x(t) - 1, bar_top - 3, x(t) + 1, bar_bottom + 3), fill=(20, 20, 20))
+    return np.asarray(picture)
 
 
 def write_animation(path: str | os.PathLike, frames: Iterable[np.ndarray], fps: float = FPS) -> Path:

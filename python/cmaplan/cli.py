@@ -206,6 +206,7 @@ def _report(args: argparse.Namespace) -> int:
         out,
         allow_partial_tail=args.allow_partial,
         on_warning=lambda warning: print(f"cmaplan report: warning: {warning}", file=sys.stderr),
+        pictures=not args.no_picture,
     )
     print(f"cmaplan report: {', '.join(Path(p).name for p in written.values())} written to {out}/")
     return 0
@@ -360,24 +361,31 @@ def build_parser() -> argparse.ArgumentParser:
     bench.add_argument("--out", default="reports/bench", help="folder for runs.jsonl and the report")
     bench.add_argument("--quiet", action="store_true", help="no progress bar")
     bench.set_defaults(run=_bench)
-    rep = sub.add_parser("report", help="Fig. 5 and Table I from a benchmark's run records")
+    rep = sub.add_parser(
+        "report", help="Fig. 5, Table I, each scene's outcome and the worst run pictured, from run records"
+    )
     rep.add_argument("runs", help="run records (JSON Lines, from cmaplan bench)")
     rep.add_argument("--out", help="output folder (default: the records' folder)")
     rep.add_argument("--allow-partial", action="store_true", help="skip a half-written last line")
+    rep.add_argument(
+        "--no-picture",
+        action="store_true",
+        help="no picture of the worst run (which plans and executes it again, seconds to a minute)",
+    )
     rep.set_defaults(run=_report)
-    rep = sub.add_parser(
+    replay = sub.add_parser(
         "replay",
         help="a recorded execution (cmaplan simulate --record, cmaplan demo) as one HTML file to open in a "
         "browser: the scene in 3-D over time, the planned tool path drawn",
     )
-    rep.add_argument("recording", help="recording file (JSON)")
-    rep.add_argument("--out", help="HTML file to write (default: the recording's name with .html)")
-    rep.add_argument(
+    replay.add_argument("recording", help="recording file (JSON)")
+    replay.add_argument("--out", help="HTML file to write (default: the recording's name with .html)")
+    replay.add_argument(
         "--ignore-scene-change",
         action="store_true",
         help="replay a recording whose scene, task or demonstration changed since it was made",
     )
-    rep.set_defaults(run=_replay)
+    replay.set_defaults(run=_replay)
     ren = sub.add_parser("render", help="a picture of a scene file")
     ren.add_argument("scene", help="scene file (YAML)")
     ren.add_argument("--out", required=True, help="PNG file to write")

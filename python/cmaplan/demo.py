@@ -14,7 +14,13 @@ report folder:
   path (the demonstration's tool frame), the motion-planned part in :data:`PLANNED_COLOUR`, the
   DMP's in :data:`DMP_COLOUR`;
   ``action_hybrid_1.png`` .. ``action_hybrid_4.png``: the hybrid execution at :data:`ACTION_FRAMES` of its
-  trajectory; ``end_hybrid.png``, ``end_dmp.png``: the executions' end states after settling.
+  trajectory; ``end_hybrid.png``, ``end_dmp.png``: the executions' end states after settling;
+- ``recording_dmp.json``, ``recording_hybrid.json``: each execution's states over time
+  (:mod:`cmaplan.recording`; ``cmaplan replay`` shows one in a browser), and ``action_dmp.webp``,
+  ``action_hybrid.webp``: each execution in motion (:mod:`cmaplan.animation`), its phases captioned.
+
+The robot is drawn with its visual meshes (:mod:`cmaplan.visuals`). What it is doing goes to stderr:
+which planner runs, how far each execution and each animation got.
 """
 
 from __future__ import annotations
@@ -266,7 +272,8 @@ def run_demo(
         summary["methods"][method] = entry
         print(_report_line(setup, method, entry, checked))
     write_records(folder / "runs.jsonl", records)
-    summary["pictures"] = [path.name for path in written]
+    summary["pictures"] = [path.name for path in written if path.suffix != ".json"]
+    summary["recordings"] = [path.name for path in written if path.suffix == ".json"]
     write_json_atomically(folder / "summary.json", summary)
     print(f"  plans, runs, summary and pictures written to {out}/")
     hybrid = summary["methods"]["hybrid"]

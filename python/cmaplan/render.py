@@ -238,6 +238,25 @@ def render_scene(scene_file_or_scene, out_png: str | Path, camera: Camera | None
     return write_png(out_png, image)
 
 
+def caption_image(image: np.ndarray, text: str) -> np.ndarray:
+    """``image`` (h, w, 3) with ``text`` on a white band across its top, its size from the image's height."""
+    from PIL import Image, ImageDraw, ImageFont
+
+    picture = Image.fromarray(np.asarray(image, dtype=np.uint8)).convert("RGBA")
+    overlay = Image.new("RGBA", picture.size, (0, 0, 0, 0))
+    draw = ImageDraw.Draw(overlay)
+    size = caption_size(picture.size[1])
+    draw.rectangle((0, 0, picture.size[0], round(size * 1.7)), fill=(255, 255, 255, 200))
+    font = ImageFont.load_default(size=size)
+    draw.text((round(size * 0.6), round(size * 0.3)), text, fill=(20, 20, 20, 255), font=font)
+    return np.asarray(Image.alpha_composite(picture, overlay).convert("RGB"))
+
+
+def caption_size(height: int) -> int:
+    """The caption's font size [pixels] in a picture ``height`` pixels high."""
+    return max(10, round(height / 26))
+
+
 def png_bytes(image: np.ndarray) -> bytes:
     """An 8-bit RGB or grey image as PNG data."""
     image = np.asarray(image)

@@ -9,6 +9,8 @@ From the records:
 - :func:`table_one`: per clutter level and method, the mean computation and execution times over the
   runs that delivered at least one bead (Table I), plus the runs that reached the task's success
   threshold and the mean beads delivered; :func:`table_one_markdown`, :func:`write_table_csv`.
+- :func:`scene_table_markdown`: each scene's outcome per method; :func:`worst_run`: the run of the
+  hybrid planner that delivered fewest beads, pictured again by :func:`cmaplan.rerun.picture_run`.
 - :func:`write_report`: all of it into a folder (``cmaplan report RUNS.jsonl --out DIR``).
 """
 
@@ -353,6 +355,58 @@ def summary(records: Sequence[dict]) -> dict:
     return document | {"groups": groups}
 
 
+def succeeded(record: dict) -> bool:
+    """Whether a run delivered at least its task's success count."""
+    return record["success_beads"] is not None and delivered(record) >= record["success_beads"]
+
+
+def _outcome(record: dict | None) -> str:
+    if record is None:
+        return "–"
+    if record["beads"] is None:
+        return record["status"]
+    mark = "✓" if succeeded(record) else "✗"
+    return f"{record['status']}: {delivered(record)} {mark}"
+
+
+def scene_table_markdown(records: Sequence[dict]) -> str:
+    """Every scene's outcome per method (Markdown): the plan's status, the beads delivered and whether
+    that is a success (✓) or not (✗); a group of runs (task and family) per table."""
+    parts = []
+    for (task, family), group in _groups(records):
+        methods = [m for m in METHODS if any(r["method"] == m for r in group)]
+        by_scene: dict[tuple, dict[str, dict]] = {}
+        for record in group:
+            scene = (levels_present(group).index(record["level"]), record["scene_index"], record["scene"])
+            by_scene.setdefault(scene, {})[record["method"]] = record
+        lines = [
+            "| clutter | scene | " + " | ".join(METHOD_LABELS[m] for m in methods) + " |",
+            "|---|---|" + "---|" * len(methods),
+        ]
+        for (level_rank, _, scene), runs in sorted(by_scene.items()):
+            level = level_label(levels_present(group)[level_rank])
+            lines.append(
+                f"| {level} | {scene} | " + " | ".join(_outcome(runs.get(m)) for m in methods) + " |"
+            )
+        label = MEASURE_LABELS[measure(group)]
+        caption = (
+            f"{group_label(task, family)}: each scene's outcome, the plan's status and the {label} "
+            f"(✓: at least {success_beads(group)})"
+        )
+        parts.append(caption + "\n\n" + "\n".join(lines) + "\n")
+    return "\n".join(parts)
+
+
+def worst_run(records: Sequence[dict]) -> dict | None:
+    """The run of the last method (the hybrid planner) that delivered fewest beads: of equal counts, one
+    that did not plan before one that did, then the slowest to plan. None without such runs."""
+    method = next((m for m in reversed(METHODS) if any(r["method"] == m for r in records)), None)
+    runs = [r for r in records if r["method"] == method]
+    if not runs:
+        return None
+    return min(runs, key=lambda r: (delivered(r), r["status"] == SOLVED, -r["computation_seconds"]))
+
+
 def plot_fig5(records: Sequence[dict], path: str | os.PathLike, total: int | None = None) -> Path:
     """Draw Fig. 5 (bottom row) as a PNG: a panel per clutter level present, the runs with at least
     ``b`` beads delivered over ``b = 0..total``, the obstacle-aware DMP in orange and the hybrid
@@ -430,11 +484,14 @@ def write_report(
     out_dir: str | os.PathLike,
     allow_partial_tail: bool = False,
     on_warning: Callable[[str], Any] | None = None,
+    pictures: bool = True,
 ) -> dict[str, Path]:
     """Read a run file and write its report to ``out_dir``: ``fig5.png`` (:func:`plot_fig5`),
-    ``table1.md`` (:func:`table_one_markdown`), ``table1.csv`` (:func:`write_table_csv`) and
-    ``summary.json`` (:func:`summary`, plus the run file and the loader's warnings). Runs of several tasks
-    or scene families are reported per task and family.
+    ``table1.md`` (:func:`table_one_markdown`), ``table1.csv`` (:func:`write_table_csv`), ``scenes.md``
+    (:func:`scene_table_markdown`), ``worst_run.png`` (the :func:`worst_run` planned and executed
+    again, :func:`cmaplan.rerun.picture_run`; with ``pictures``, when its scene can be had again, else a
+    warning) and ``summary.json`` (:func:`summary`, plus the run file, the warnings and the worst run's
+    key). Runs of several tasks or scene families are reported per task and family.
 
     Every file is written through a temporary file in ``out_dir``, so none is left half-written.
     ``on_warning`` is called with each of the loader's warnings (a skipped partial last line, by number).
@@ -442,7 +499,8 @@ def write_report(
     Returns
     -------
     dict
-        ``{"fig5": path, "table1_markdown": path, "table1_csv": path, "summary": path}``.
+        ``{"fig5": path, "table1_markdown": path, "table1_csv": path, "scenes": path, "summary": path}``
+        and ``"worst_run": path`` when it was pictured.
     """
     records = load_records(records_path, allow_partial_tail=allow_partial_tail)
     for warning in records.warnings if on_warning is not None else ():
@@ -461,9 +519,29 @@ def write_report(
     markdown = table_one_markdown(rows)
     _write_atomically(paths["table1_markdown"], lambda f: f.write(markdown))
     write_table_csv(rows, paths["table1_csv"])
+    paths["scenes"] = out / "scenes.md"
+    _write_atomically(paths["scenes"], lambda f: f.write(scene_table_markdown(records)))
+    worst = worst_run(records)
+    unpictured = None
+    if worst is not None and pictures:
+        from . import rerun
+
+        try:
+            paths["worst_run"] = rerun.picture_run(worst, records_path, out / "worst_run.png")
+        except (ValueError, OSError) as error:  # its scene cannot be had again: the report goes on
+            unpictured = f"no picture of the worst run ({worst['key']}): {error}"
+            if on_warning is not None:
+                on_warning(unpictured)
     document = summary(records) | {
         "records": str(records_path),
         "warnings": list(records.warnings),
+        "worst_run": None
+        if worst is None
+        else {
+            "key": worst["key"],
+            "picture": paths["worst_run"].name if "worst_run" in paths else None,
+            "why_no_picture": unpictured,
+        },
     }
     _write_atomically(paths["summary"], lambda f: f.write(json.dumps(document, indent=2) + "\n"))
     return paths

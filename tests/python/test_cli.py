@@ -13,9 +13,9 @@ from pathlib import Path
 import cmaplan
 import pytest
 import yaml
-from cmaplan import benchmark
+from cmaplan import benchmark, rerun
 from cmaplan.cli import main
-from cmaplan.files import exclusive_lock
+from cmaplan.files import exclusive_lock, write_atomically
 from cmaplan.planning import build_problem, fingerprint_changes, load_plan, plan_fingerprint
 from cmaplan.problem import scene_task
 from cmaplan.report import RecordError, load_records
@@ -435,7 +435,13 @@ def test_report_writes_the_figure_and_the_tables(tmp_path, capsys):
     runs = write_records(tmp_path / "runs.jsonl", RECORDS)
     out = tmp_path / "report"
     assert main(["report", str(runs), "--out", str(out)]) == 0
-    assert sorted(p.name for p in out.iterdir()) == ["fig5.png", "summary.json", "table1.csv", "table1.md"]
+    assert sorted(p.name for p in out.iterdir()) == [
+        "fig5.png",
+        "scenes.md",
+        "summary.json",
+        "table1.csv",
+        "table1.md",
+    ]
     assert (out / "fig5.png").read_bytes()[:8] == PNG_SIGNATURE
     summary = json.loads((out / "summary.json").read_text())
     assert summary["format"] == "cmaplan-report" and summary["records"] == str(runs)
@@ -490,6 +496,13 @@ BENCH = ["bench", "--levels", "easy", "--count", "1", "--workers", "1", "--time-
 def test_bench_writes_the_runs_and_the_report(tmp_path, monkeypatch, capsys):
     # The real benchmark (planning and physics) is in test_benchmark.py: here only the command's bookkeeping.
     monkeypatch.setattr(benchmark, "execute_run", fake_run)
+    pictured = []
+
+    def fake_picture(record, records_path, out):  # the real one plans and executes: test_report.py
+        pictured.append(record["key"])
+        return write_atomically(out, PNG_SIGNATURE)
+
+    monkeypatch.setattr(rerun, "picture_run", fake_picture)
     out = tmp_path / "bench"
     assert main([*BENCH, "--out", str(out)]) == 0
     records = load_records(out / "runs.jsonl")
@@ -499,10 +512,13 @@ def test_bench_writes_the_runs_and_the_report(tmp_path, monkeypatch, capsys):
         "runs.jsonl",
         "runs.jsonl.lock",
         "runs.jsonl.settings.json",
+        "scenes.md",
         "summary.json",
         "table1.csv",
         "table1.md",
+        "worst_run.png",
     ]
+    assert pictured == ["pour/easy/00/hybrid/0"]
     printed = capsys.readouterr().out
     assert "1 levels x 1 scenes x 2 methods, 1 workers" in printed
     assert "Table I" in printed and "| easy |" in printed

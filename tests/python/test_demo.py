@@ -1,6 +1,7 @@
 """``cmaplan demo`` end to end: both methods planned, executed in physics, recorded and pictured.
 
-One run of the demo (planning, two executions, eleven pictures) serves every check below.
+One run of the demo (planning, two executions, recorded and animated, eleven pictures) serves every
+check below.
 """
 
 from __future__ import annotations
@@ -24,6 +25,9 @@ PICTURES = [
     "action_hybrid_4.png",
     "end_hybrid.png",
 ]
+#: The files of each method's execution in motion, in the order the demo writes them.
+RECORDINGS = ["recording_dmp.json", "recording_hybrid.json"]
+ANIMATIONS = ["action_dmp.webp", "action_hybrid.webp"]
 
 
 def pixels_near(image: np.ndarray, rgba) -> int:
@@ -39,7 +43,8 @@ def test_demo_plans_executes_records_and_pictures_both_methods(tmp_path, capsys)
     printed = capsys.readouterr().out
     assert "hybrid planner: solved" in printed and "of 50 beads in the bowl" in printed
 
-    names = {"plan_dmp.json", "plan_hybrid.json", "runs.jsonl", "summary.json", *PICTURES}
+    names = {"plan_dmp.json", "plan_hybrid.json", "runs.jsonl", "summary.json", *PICTURES, *RECORDINGS}
+    names |= set(ANIMATIONS)
     assert sorted(p.name for p in out.iterdir()) == sorted(names)  # and no temporary file left behind
 
     images = {}
@@ -72,7 +77,21 @@ def test_demo_plans_executes_records_and_pictures_both_methods(tmp_path, capsys)
     assert dmp["beads"] is not None  # the baseline executes as far as it planned, solved or not
 
     summary = json.loads((out / "summary.json").read_text())
-    assert summary["pictures"] == PICTURES
+    assert summary["pictures"] == PICTURES[:4] + ["action_dmp.webp"] + PICTURES[4:] + ["action_hybrid.webp"]
+    assert summary["recordings"] == RECORDINGS
+    # Each execution recorded and animated: the hybrid's longer (its tree path first), both 480 x 360.
+    from cmaplan.recording import load_recording
+    from PIL import Image
+
+    for method in ("dmp", "hybrid"):
+        recording = load_recording(out / f"recording_{method}.json")
+        record = next(r for r in records if r["method"] == method)
+        assert recording.phases[-1].start == pytest.approx(record["execution_seconds"], abs=1e-6)
+        with Image.open(out / f"action_{method}.webp") as image:
+            assert image.size == (480, 360) and image.n_frames > 12 * recording.duration
+    phases = [p.name for p in load_recording(out / "recording_hybrid.json").phases]
+    assert phases == ["tree path", "DMP action", "hold"]
+    assert [p.name for p in load_recording(out / "recording_dmp.json").phases] == ["DMP action", "hold"]
     for record in records:
         entry = summary["methods"][record["method"]]
         for key in (
@@ -107,4 +126,5 @@ def test_the_scooping_demo_runs_from_the_command_line(tmp_path, capsys):
     assert hybrid["beads"]["total"] == 40 and hybrid["delivered"] == hybrid["beads"]["tool"]
     summary = json.loads((out / "summary.json").read_text())
     assert summary["task"] == "scoop" and summary["methods"]["hybrid"]["tool_height"] >= 0.20
-    assert summary["pictures"] == PICTURES
+    assert summary["pictures"] == PICTURES[:4] + ["action_dmp.webp"] + PICTURES[4:] + ["action_hybrid.webp"]
+    assert summary["recordings"] == RECORDINGS

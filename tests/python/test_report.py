@@ -10,6 +10,7 @@ import json
 
 import numpy as np
 import pytest
+from cmaplan.render import DMP_COLOUR, PLANNED_COLOUR
 from cmaplan.report import (
     DPI,
     PANEL_SIZE,
@@ -17,8 +18,10 @@ from cmaplan.report import (
     cumulative_counts,
     load_records,
     plot_fig5,
+    scene_table_markdown,
     table_one,
     table_one_markdown,
+    worst_run,
     write_report,
     write_table_csv,
 )
@@ -318,8 +321,9 @@ def test_write_report_writes_every_file(tmp_path):
         "fig5": "fig5.png",
         "table1_markdown": "table1.md",
         "table1_csv": "table1.csv",
+        "scenes": "scenes.md",
         "summary": "summary.json",
-    }
+    }  # and no picture of the worst run: these records name no scene that can be had again
     assert sorted(p.name for p in (tmp_path / "report").iterdir()) == sorted(p.name for p in paths.values())
     width, height = PANEL_SIZE
     assert imread_shape(paths["fig5"]) == (round(height * DPI), round(3 * width * DPI))
@@ -393,3 +397,72 @@ def imread_shape(path):
     from matplotlib.image import imread
 
     return imread(path).shape[:2]
+
+
+# -- each scene's outcome, the worst run -------------------------------------------------------------
+
+
+def test_the_scene_table_gives_each_scenes_outcome_per_method():
+    text = scene_table_markdown(RECORDS)
+    lines = text.splitlines()
+    assert lines[0].startswith("pour, scattered: each scene's outcome") and "(✓: at least 45)" in lines[0]
+    assert lines[2] == "| clutter | scene | obstacle-aware DMP | hybrid planner |"
+    rows = [line for line in lines[4:] if line.startswith("| ")]
+    assert rows[0] == "| easy | easy_00 | solved: 0 ✗ | solved: 44 ✗ |"
+    assert rows[2] == "| easy | easy_02 | solved: 45 ✓ | solved: 50 ✓ |"
+    assert rows[4] == "| easy | easy_04 | dmp_failed | – |"  # not planned, not executed; no hybrid run
+    assert rows[5] == "| hard | hard_00 | – | timeout |"
+    assert len(rows) == 7
+
+
+def test_the_worst_run_is_the_hybrid_planners_that_delivered_fewest():
+    assert worst_run(RECORDS)["key"] == "pour/hard/00/hybrid/0"  # not planned: 0 beads
+    solved = [r for r in RECORDS if r["status"] == "solved"]
+    assert worst_run(solved)["key"] == "pour/easy/00/hybrid/0"  # 44 beads
+    assert worst_run([r for r in RECORDS if r["method"] == "dmp"])["key"] == "pour/easy/04/dmp/0"
+    assert worst_run([]) is None
+
+
+def test_the_worst_run_is_planned_and_executed_again_for_its_picture(tmp_path):
+    # A demo's records: the shipped scooping scene, no benchmark settings.
+    records = [
+        make_record(
+            None,
+            "hybrid",
+            0,
+            3,
+            task="scoop",
+            scene_name="scoop_default",
+            total=40,
+            success_beads=5,
+            key="scoop/demo/00/hybrid/0",
+        ),
+        make_record(None, "dmp", 0, 1, task="scoop", scene_name="scoop_default", total=40, success_beads=5),
+    ]
+    path = write_records(tmp_path / "runs.jsonl", records)
+    paths = write_report(path, tmp_path / "report")
+    from matplotlib.image import imread
+
+    image = imread(paths["worst_run"])[..., :3]
+    assert image.shape == (600, 800, 3)
+    near = lambda rgb: (np.abs(image - np.asarray(rgb[:3])).max(axis=-1) < 0.12).sum()  # noqa: E731
+    assert near(PLANNED_COLOUR) > 50 and near(DMP_COLOUR) > 30  # the plan's tool path, drawn again
+    assert (image[:30].min(axis=-1) > 0.75).mean() > 0.5  # the caption band
+    summary = json.loads(paths["summary"].read_text())
+    assert summary["worst_run"] == {
+        "key": "scoop/demo/00/hybrid/0",
+        "picture": "worst_run.png",
+        "why_no_picture": None,
+    }
+
+
+def test_a_worst_run_whose_scene_is_unknown_is_reported_without_a_picture(tmp_path):
+    path = write_records(tmp_path / "runs.jsonl", RECORDS)  # generated scenes, no settings file
+    warnings = []
+    paths = write_report(path, tmp_path / "report", on_warning=warnings.append)
+    assert "worst_run" not in paths and not (tmp_path / "report" / "worst_run.png").exists()
+    (warning,) = warnings
+    assert warning.startswith("no picture of the worst run (pour/hard/00/hybrid/0): its scene 'hard_00'")
+    summary = json.loads(paths["summary"].read_text())
+    assert summary["worst_run"]["picture"] is None and summary["worst_run"]["why_no_picture"] == warning
+    assert summary["warnings"] == []
