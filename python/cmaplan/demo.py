@@ -11,8 +11,8 @@ report folder:
 - ``runs.jsonl``: a run record per method (:mod:`cmaplan.records`' format, ``level`` null);
 - ``summary.json``: the plans' and the executions' figures per method;
 - ``scene.png``: the scene before the motion; ``path_hybrid.png``, ``path_dmp.png``: the planned tool
-  path (the demonstration's tool frame), the motion-planned part in :data:`PLANNED_COLOUR`, the
-  DMP's in :data:`DMP_COLOUR`;
+  path (the demonstration's tool frame), the motion-planned part in
+  :data:`~cmaplan.render.PLANNED_COLOUR`, the DMP's in :data:`~cmaplan.render.DMP_COLOUR`;
   ``action_hybrid_1.png`` .. ``action_hybrid_4.png``: the hybrid execution at :data:`ACTION_FRAMES` of its
   trajectory; ``end_hybrid.png``, ``end_dmp.png``: the executions' end states after settling;
 - ``recording_dmp.json``, ``recording_hybrid.json``: each execution's states over time
@@ -56,7 +56,7 @@ def draw_path(
     simulation: ActionSimulation, setup: PlanningSetup, trajectory: _core.JointTrajectory, handover: int
 ) -> list[int]:
     """Markers along a trajectory's tool frame (the demonstration's: a cup's rim centre): before
-    ``handover`` in :data:`PLANNED_COLOUR`, from it on in :data:`DMP_COLOUR`. Returns the marker bodies."""
+    ``handover`` in ``render.PLANNED_COLOUR``, from it on in ``render.DMP_COLOUR``; the marker bodies."""
     return render.add_plan_path(simulation.p, simulation.client, tool_path(setup, trajectory), handover)
 
 

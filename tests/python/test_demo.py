@@ -10,7 +10,8 @@ import json
 
 import numpy as np
 import pytest
-from cmaplan.demo import DMP_COLOUR, PLANNED_COLOUR, run_demo
+from cmaplan.demo import run_demo
+from cmaplan.render import DMP_COLOUR, PLANNED_COLOUR
 from cmaplan.report import load_records
 
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
