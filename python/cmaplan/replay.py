@@ -9,6 +9,7 @@ and the scene as meshcat's own commands (:mod:`meshcat.commands`, MessagePack) r
 as meshcat's static HTML export writes them, but made here without meshcat's server. The viewer gives
 orbit, pan and zoom with the mouse, and its "Animations" panel play, pause, reset, a time slider and
 the playback speed; a caption names the method, the scene and the phase at the slider's time.
+``FILE.html#t=5.2`` opens the execution 5.2 s in, paused.
 
 The geometry is the simulation's: the recording's scene is built in pybullet
 (:class:`~cmaplan.simulation.ActionSimulation`, the robot with :mod:`cmaplan.visuals`' meshes), every
@@ -464,6 +465,13 @@ function showPhase() {{
     if (t <= phases[k].end + 1e-9) {{ caption = phases[k].caption; break; }}
   }}
   document.getElementById("phase").textContent = caption + "   t = " + t.toFixed(1) + " s";
+}}
+// A moment to open at: FILE.html#t=5.2 shows the execution 5.2 s in, paused.
+var moment = /t=([0-9.]+)/.exec(location.hash);
+if (moment && viewer.animator) {{
+  viewer.animator.pause();
+  viewer.animator.seek(parseFloat(moment[1]));
+  viewer.animator.display_progress(parseFloat(moment[1]));
 }}
 setInterval(showPhase, 100);
 showPhase();

@@ -39,8 +39,9 @@ def chromium() -> str:
     pytest.fail("headless Chromium is needed (Debian's chromium package: scripts/run.sh test installs it)")
 
 
-def screenshot(page, out, budget_ms: int = 2500) -> np.ndarray:
-    """A screenshot of ``page`` after ``budget_ms`` of the page's (virtual) time."""
+def screenshot(page, out, moment: float, budget_ms: int = 2500) -> np.ndarray:
+    """A screenshot of ``page`` opened at ``moment`` [s] into the execution (``#t=``, paused), after
+    ``budget_ms`` of the page's (virtual) time."""
     command = [
         chromium(),
         "--headless",
@@ -53,7 +54,7 @@ def screenshot(page, out, budget_ms: int = 2500) -> np.ndarray:
         f"--window-size={WIDTH},{HEIGHT}",
         f"--virtual-time-budget={budget_ms}",
         f"--screenshot={out}",
-        page.resolve().as_uri(),
+        f"{page.resolve().as_uri()}#t={moment}",
     ]
     subprocess.run(command, check=True, capture_output=True, timeout=120)
     with Image.open(out) as image:
@@ -75,8 +76,8 @@ def test_the_replay_is_one_file_that_needs_no_network(replayed):
 
 
 def test_chromium_draws_the_scene_from_the_file(replayed, tmp_path):
-    _, _, html = replayed
-    image = screenshot(html, tmp_path / "shot.png")
+    recording, _, html = replayed
+    image = screenshot(html, tmp_path / "start.png", 0.0)
     assert image.shape == (HEIGHT, WIDTH, 3)
     scene = image[60:]  # below the caption
     # meshcat's background is a blue gradient: the scene's colours are none of it.
@@ -93,6 +94,11 @@ def test_chromium_draws_the_scene_from_the_file(replayed, tmp_path):
     # The caption names the phase at the animation's time.
     caption = image[:60, :400]
     assert (caption.min(axis=2) > 230).mean() > 0.3 and (caption.max(axis=2) < 80).sum() > 200
+    # Later on the arm has moved, and the caption's time and phase changed with it.
+    later = screenshot(html, tmp_path / "later.png", recording.phases[-1].start)
+    moved = np.abs(later[60:] - scene).max(axis=2) > 60
+    assert moved.sum() > 1000, moved.sum()
+    assert np.abs(later[:60, :400] - caption).max() > 100
 
 
 def test_the_replay_animates_every_recorded_frame(replayed):
