@@ -14,7 +14,10 @@ says which count a run delivers.
 a ``SimulationResult``. Its parts: :func:`rigid_body` and :func:`object_shapes` build the world's
 bodies, :class:`SimulatedArm` loads the robot and drives its motors, :func:`bead_slots` says where the
 content starts, and :class:`ActionSimulation` puts them together: the world, the grasp, the content
-and the execution.
+and the execution. ``ActionSimulation(..., meshes=True)`` draws the robot with its visual meshes
+(:mod:`cmaplan.visuals`, for pictures; the physics is the same); :meth:`ActionSimulation.state` and
+:meth:`ActionSimulation.restore` take and put back what a picture of a moment needs
+(:mod:`cmaplan.recording`).
 """
 
 from __future__ import annotations
