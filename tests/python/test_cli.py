@@ -485,6 +485,22 @@ def test_report_on_a_missing_file(tmp_path, capsys):
 # -- bench ---------------------------------------------------------------------------------------------
 
 
+@pytest.fixture(autouse=True)
+def pictured(monkeypatch) -> list[str]:
+    """The worst runs the reports pictured: found again as the real picture finds them, then only noted,
+    a PNG signature for a picture (the real one plans and executes the run again: test_report.py)."""
+    keys: list[str] = []
+    find = rerun.run_of_record
+
+    def fake_picture(record, records_path, out):
+        find(record, records_path)  # a ValueError when its scene cannot be had again
+        keys.append(record["key"])
+        return write_atomically(out, PNG_SIGNATURE)
+
+    monkeypatch.setattr(rerun, "picture_run", fake_picture)
+    return keys
+
+
 def fake_run(run) -> dict:
     """What ``benchmark.execute_run`` returns, without planning or simulating: the hybrid pours more."""
     return record(run.level, run.method, run.scene_index, 45 if run.method == "hybrid" else 5)
@@ -493,16 +509,9 @@ def fake_run(run) -> dict:
 BENCH = ["bench", "--levels", "easy", "--count", "1", "--workers", "1", "--time-limit", "2", "--quiet"]
 
 
-def test_bench_writes_the_runs_and_the_report(tmp_path, monkeypatch, capsys):
+def test_bench_writes_the_runs_and_the_report(tmp_path, monkeypatch, capsys, pictured):
     # The real benchmark (planning and physics) is in test_benchmark.py: here only the command's bookkeeping.
     monkeypatch.setattr(benchmark, "execute_run", fake_run)
-    pictured = []
-
-    def fake_picture(record, records_path, out):  # the real one plans and executes: test_report.py
-        pictured.append(record["key"])
-        return write_atomically(out, PNG_SIGNATURE)
-
-    monkeypatch.setattr(rerun, "picture_run", fake_picture)
     out = tmp_path / "bench"
     assert main([*BENCH, "--out", str(out)]) == 0
     records = load_records(out / "runs.jsonl")
@@ -636,6 +645,8 @@ def test_bench_on_scene_files_with_a_task_file(tmp_path, monkeypatch, capsys):
     summary = json.loads((out / "summary.json").read_text())
     assert (summary["task"], summary["family"], summary["measure"]) == ("pour_kept", "files", "in_tool")
     assert sorted(summary["levels"]) == ["custom", "hard"]
+    # The worst run found again from the settings file: a scene file's run, with the task file.
+    assert summary["worst_run"]["picture"] == "worst_run.png", summary["worst_run"]
 
     def no_run(run):
         raise AssertionError(f"ran {run.key} again")
