@@ -98,6 +98,18 @@ def action_camera(scene, width: int = 800, height: int = 600) -> Camera:
     )
 
 
+def animation_camera(scene, width: int = 480, height: int = 360) -> Camera:
+    """A camera for an execution in motion: :func:`scene_camera`'s view of the whole scene (the arm's
+    way from the tool to the target and over it), a little closer and higher on the target."""
+    camera = scene_camera(scene, width, height)
+    target = np.asarray(scene.target.pose.xyz, dtype=float)
+    centre = np.asarray(camera.target, dtype=float)
+    centre[:2] = 0.5 * centre[:2] + 0.5 * target[:2]
+    camera.target = (float(centre[0]), float(centre[1]), float(centre[2]) + 0.05)
+    camera.distance *= 0.8
+    return camera
+
+
 def render(p, client: int, camera: Camera) -> np.ndarray:
     """An RGB image (height, width, 3) of the world, by pybullet's software renderer."""
     camera.check()
@@ -175,15 +187,31 @@ def add_path(
     return add_markers(p, client, spaced(points, spacing), rgba=rgba, radius=radius)
 
 
+#: Path markers: the motion-planned part of a trajectory (before the handover) and the DMP's part.
+PLANNED_COLOUR = (0.12, 0.47, 0.71, 1.0)  # blue
+DMP_COLOUR = (1.0, 0.50, 0.05, 1.0)  # orange
+
+
+def add_plan_path(p, client: int, points: np.ndarray, handover: int) -> list[int]:
+    """A planned tool path (n, 3) drawn as markers (see :func:`add_path`): before sample ``handover``
+    in :data:`PLANNED_COLOUR`, from it on in :data:`DMP_COLOUR`. Returns the marker bodies."""
+    points = np.asarray(points, dtype=float).reshape(-1, 3)
+    handover = min(max(handover, 0), len(points))
+    # The DMP's part starts at the handover sample, so the two parts meet.
+    markers = add_path(p, client, points[: handover + 1], PLANNED_COLOUR) if handover > 0 else []
+    return markers + add_path(p, client, points[handover:], DMP_COLOUR)
+
+
 def start_simulation(setup, settings=None, gui: bool = False):
     """A planning setup's scene in a simulation world of its own, before any motion: the robot at the
     problem's start configuration holding the tool, the beads settled (as an execution begins).
 
-    The world is for pictures: drawing in it (markers) changes no execution. Close it when done.
+    The world is for pictures (the robot drawn with its visual meshes): drawing in it (markers) changes
+    no execution. Close it when done.
     """
     from .simulation import ActionSimulation
 
-    simulation = ActionSimulation(setup, settings, gui=gui)
+    simulation = ActionSimulation(setup, settings, gui=gui, meshes=True)
     try:
         simulation.prepare(np.asarray(setup.problem.start, dtype=float))
     except BaseException:
@@ -208,6 +236,25 @@ def render_scene(scene_file_or_scene, out_png: str | Path, camera: Camera | None
     with start_simulation(build_problem(scene)) as simulation:
         image = render(simulation.p, simulation.client, camera)
     return write_png(out_png, image)
+
+
+def caption_image(image: np.ndarray, text: str) -> np.ndarray:
+    """``image`` (h, w, 3) with ``text`` on a white band across its top, its size from the image's height."""
+    from PIL import Image, ImageDraw, ImageFont
+
+    picture = Image.fromarray(np.asarray(image, dtype=np.uint8)).convert("RGBA")
+    overlay = Image.new("RGBA", picture.size, (0, 0, 0, 0))
+    draw = ImageDraw.Draw(overlay)
+    size = caption_size(picture.size[1])
+    draw.rectangle((0, 0, picture.size[0], round(size * 1.7)), fill=(255, 255, 255, 200))
+    font = ImageFont.load_default(size=size)
+    draw.text((round(size * 0.6), round(size * 0.3)), text, fill=(20, 20, 20, 255), font=font)
+    return np.asarray(Image.alpha_composite(picture, overlay).convert("RGB"))
+
+
+def caption_size(height: int) -> int:
+    """The caption's font size [pixels] in a picture ``height`` pixels high."""
+    return max(10, round(height / 26))
 
 
 def png_bytes(image: np.ndarray) -> bytes:

@@ -14,7 +14,10 @@ says which count a run delivers.
 a ``SimulationResult``. Its parts: :func:`rigid_body` and :func:`object_shapes` build the world's
 bodies, :class:`SimulatedArm` loads the robot and drives its motors, :func:`bead_slots` says where the
 content starts, and :class:`ActionSimulation` puts them together: the world, the grasp, the content
-and the execution.
+and the execution. ``ActionSimulation(..., meshes=True)`` draws the robot with its visual meshes
+(:mod:`cmaplan.visuals`, for pictures; the physics is the same); :meth:`ActionSimulation.state` and
+:meth:`ActionSimulation.restore` take and put back what a picture of a moment needs
+(:mod:`cmaplan.recording`).
 """
 
 from __future__ import annotations
@@ -26,7 +29,6 @@ import threading
 import time
 from collections.abc import Iterator
 from dataclasses import asdict, dataclass, field
-from pathlib import Path
 from typing import Callable
 
 import numpy as np
@@ -42,6 +44,7 @@ from .limits import (
 )
 from .robot import robot_description
 from .task import MAX_PRIMITIVES
+from .visuals import robot_urdf, visual_urdf
 
 #: The files ``cmaplan simulate --out`` writes (see :meth:`SimulationResult.to_document`).
 SIMULATION_FORMAT = "cmaplan-simulation"
@@ -327,14 +330,14 @@ class SimulatedArm:
     """The robot in a simulation: its URDF loaded at the scene's base pose, the planner's joints found
     among pybullet's, its fingers, and the links that hold the tool; its joints driven by motors."""
 
-    def __init__(self, p, client: int, scene, model: _core.RobotModel, grip_width: float) -> None:
+    def __init__(
+        self, p, client: int, scene, model: _core.RobotModel, grip_width: float, meshes: bool = False
+    ) -> None:
+        """``meshes``: draw the links with their visual meshes (:func:`cmaplan.visuals.visual_urdf`: the
+        same links, joints and collision primitives), not with the primitives."""
         self.p, self.client, self.model, self.grip_width = p, client, model, grip_width
         c = client
-        urdf = scene.urdf_path()
-        if urdf is None:
-            from . import urdf_path
-
-            urdf = Path(urdf_path(scene.robot.urdf))
+        urdf = visual_urdf(scene) if meshes else robot_urdf(scene)
         position, quaternion = _pose(scene.robot.base_pose.matrix())
         with _quiet():
             robot = p.loadURDF(
@@ -385,6 +388,12 @@ class SimulatedArm:
             if parent in below:
                 below.add(j)
         self.hand_links = sorted(below)
+        # Every joint that moves (the arm's and the fingers'), for recording and restoring states.
+        self.movable = [
+            (j, p.getJointInfo(robot, j, physicsClientId=c)[1].decode())
+            for j in range(p.getNumJoints(robot, physicsClientId=c))
+            if p.getJointInfo(robot, j, physicsClientId=c)[2] != p.JOINT_FIXED
+        ]
 
     def set_configuration(self, q: np.ndarray) -> None:
         """Place the arm at q (and the fingers at the tool's grip width)."""
@@ -438,10 +447,18 @@ class SimulatedArm:
 class ActionSimulation:
     """A scene built in a pybullet world of its own (several can exist side by side)."""
 
-    def __init__(self, setup, settings: SimulationSettings | None = None, gui: bool = False) -> None:
+    def __init__(
+        self,
+        setup,
+        settings: SimulationSettings | None = None,
+        gui: bool = False,
+        meshes: bool | None = None,
+    ) -> None:
         """``setup`` gives the scene, its task and the robot: a resolved scene
         (:class:`cmaplan.problem.Problem`) or a planning setup (:func:`cmaplan.planning.build_problem`,
-        whose scene has the tool where the start grasp holds it)."""
+        whose scene has the tool where the start grasp holds it). ``meshes`` draws the robot with its
+        visual meshes (default: in the ``gui`` window), for pictures; the physics is the same either way."""
+        self.meshes = gui if meshes is None else meshes
         self.scene, self.task, robot = setup.scene, setup.task, setup.robot
         # The tool's body frame on the tip link, as the robot holds it (the task's grasp in its grasp frame).
         self.tool_in_tip = np.asarray(robot.tool) @ setup.tool_from_body
@@ -522,7 +539,7 @@ class ActionSimulation:
             task.target.mass,
             (0.85, 0.85, 0.80, 1.0),
         )
-        self.arm = SimulatedArm(p, c, scene, self._model, task.tool.grip_width())
+        self.arm = SimulatedArm(p, c, scene, self._model, task.tool.grip_width(), self.meshes)
         self.bodies["robot"] = self.arm.body
         self.bodies["tool"] = rigid_body(
             p,
@@ -550,6 +567,35 @@ class ActionSimulation:
 
     def _drive(self, q: np.ndarray, velocity: np.ndarray | None = None) -> None:
         self.arm.hold(q, self.settings, velocity)
+
+    def moving_bodies(self) -> list[str]:
+        """The bodies a state holds the pose of: the tool, the target and the obstacles."""
+        return ["tool", "target", *self.obstacle_names]
+
+    def state(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """What a picture of this moment needs: the positions of the robot's moving joints (in the order
+        of ``arm.movable``), the poses of :meth:`moving_bodies` ((b, 7): position and xyzw quaternion)
+        and the beads' positions (n, 3)."""
+        p, c, robot = self.p, self.client, self.arm.body
+        joints = np.array([p.getJointState(robot, j, physicsClientId=c)[0] for j, _ in self.arm.movable])
+        poses = np.array(
+            [
+                np.concatenate(p.getBasePositionAndOrientation(self.bodies[name], physicsClientId=c))
+                for name in self.moving_bodies()
+            ]
+        ).reshape(-1, 7)
+        return joints, poses, self.bead_positions()
+
+    def restore(self, joints: np.ndarray, poses: np.ndarray, beads: np.ndarray) -> None:
+        """Put everything where a :meth:`state` had it (for pictures: velocities and motors are not
+        restored, so the physics does not go on from there)."""
+        p, c, robot = self.p, self.client, self.arm.body
+        for (j, _), value in zip(self.arm.movable, joints):
+            p.resetJointState(robot, j, float(value), physicsClientId=c)
+        for name, pose in zip(self.moving_bodies(), poses):
+            p.resetBasePositionAndOrientation(self.bodies[name], pose[:3], pose[3:], physicsClientId=c)
+        for bead, position in zip(self.beads, beads):
+            p.resetBasePositionAndOrientation(bead, position, (0, 0, 0, 1), physicsClientId=c)
 
     def body_pose(self, name: str) -> np.ndarray:
         position, quaternion = self.p.getBasePositionAndOrientation(

@@ -13,9 +13,9 @@ from pathlib import Path
 import cmaplan
 import pytest
 import yaml
-from cmaplan import benchmark
+from cmaplan import benchmark, rerun
 from cmaplan.cli import main
-from cmaplan.files import exclusive_lock
+from cmaplan.files import exclusive_lock, write_atomically
 from cmaplan.planning import build_problem, fingerprint_changes, load_plan, plan_fingerprint
 from cmaplan.problem import scene_task
 from cmaplan.report import RecordError, load_records
@@ -435,7 +435,13 @@ def test_report_writes_the_figure_and_the_tables(tmp_path, capsys):
     runs = write_records(tmp_path / "runs.jsonl", RECORDS)
     out = tmp_path / "report"
     assert main(["report", str(runs), "--out", str(out)]) == 0
-    assert sorted(p.name for p in out.iterdir()) == ["fig5.png", "summary.json", "table1.csv", "table1.md"]
+    assert sorted(p.name for p in out.iterdir()) == [
+        "fig5.png",
+        "scenes.md",
+        "summary.json",
+        "table1.csv",
+        "table1.md",
+    ]
     assert (out / "fig5.png").read_bytes()[:8] == PNG_SIGNATURE
     summary = json.loads((out / "summary.json").read_text())
     assert summary["format"] == "cmaplan-report" and summary["records"] == str(runs)
@@ -479,6 +485,22 @@ def test_report_on_a_missing_file(tmp_path, capsys):
 # -- bench ---------------------------------------------------------------------------------------------
 
 
+@pytest.fixture(autouse=True)
+def pictured(monkeypatch) -> list[str]:
+    """The worst runs the reports pictured: found again as the real picture finds them, then only noted,
+    a PNG signature for a picture (the real one plans and executes the run again: test_report.py)."""
+    keys: list[str] = []
+    find = rerun.run_of_record
+
+    def fake_picture(record, records_path, out):
+        find(record, records_path)  # a ValueError when its scene cannot be had again
+        keys.append(record["key"])
+        return write_atomically(out, PNG_SIGNATURE)
+
+    monkeypatch.setattr(rerun, "picture_run", fake_picture)
+    return keys
+
+
 def fake_run(run) -> dict:
     """What ``benchmark.execute_run`` returns, without planning or simulating: the hybrid pours more."""
     return record(run.level, run.method, run.scene_index, 45 if run.method == "hybrid" else 5)
@@ -487,7 +509,7 @@ def fake_run(run) -> dict:
 BENCH = ["bench", "--levels", "easy", "--count", "1", "--workers", "1", "--time-limit", "2", "--quiet"]
 
 
-def test_bench_writes_the_runs_and_the_report(tmp_path, monkeypatch, capsys):
+def test_bench_writes_the_runs_and_the_report(tmp_path, monkeypatch, capsys, pictured):
     # The real benchmark (planning and physics) is in test_benchmark.py: here only the command's bookkeeping.
     monkeypatch.setattr(benchmark, "execute_run", fake_run)
     out = tmp_path / "bench"
@@ -499,10 +521,13 @@ def test_bench_writes_the_runs_and_the_report(tmp_path, monkeypatch, capsys):
         "runs.jsonl",
         "runs.jsonl.lock",
         "runs.jsonl.settings.json",
+        "scenes.md",
         "summary.json",
         "table1.csv",
         "table1.md",
+        "worst_run.png",
     ]
+    assert pictured == ["pour/easy/00/hybrid/0"]
     printed = capsys.readouterr().out
     assert "1 levels x 1 scenes x 2 methods, 1 workers" in printed
     assert "Table I" in printed and "| easy |" in printed
@@ -620,6 +645,8 @@ def test_bench_on_scene_files_with_a_task_file(tmp_path, monkeypatch, capsys):
     summary = json.loads((out / "summary.json").read_text())
     assert (summary["task"], summary["family"], summary["measure"]) == ("pour_kept", "files", "in_tool")
     assert sorted(summary["levels"]) == ["custom", "hard"]
+    # The worst run found again from the settings file: a scene file's run, with the task file.
+    assert summary["worst_run"]["picture"] == "worst_run.png", summary["worst_run"]
 
     def no_run(run):
         raise AssertionError(f"ran {run.key} again")
