@@ -27,7 +27,16 @@ VARIANTS = Path(__file__).resolve().parent / "variants"
 def cell(task: str, family: str, level: str, count: int, seed: int, workers: int, out: Path) -> Path:
     folder = out / f"{Path(task).stem}__{family}__{level}"
     args = ["bench", "--task", task, "--family", family, "--levels", level, "--count", str(count)]
-    args += ["--scene-seed", str(seed), "--methods", "hybrid", "--out", str(folder), "--quiet"]
+    args += [
+        "--scene-seed",
+        str(seed),
+        "--methods",
+        "hybrid",
+        "--out",
+        str(folder),
+        "--quiet",
+        "--no-picture",
+    ]
     args += ["--workers", str(workers)]
     status = cmaplan(args)
     if status != 0:

@@ -189,7 +189,7 @@ def _bench(args: argparse.Namespace) -> int:
             file=sys.stderr,
         )
         return 130
-    written = write_report(runs, out)
+    written = write_report(runs, out, pictures=not args.no_picture)
     print(table_one_markdown(table_one(records)))
     print(f"  report written to {out}/: {', '.join(Path(p).name for p in written.values())}")
     return 0
@@ -360,6 +360,11 @@ def build_parser() -> argparse.ArgumentParser:
     bench.add_argument("--workers", type=int, help="worker processes (default: the machine's cores)")
     bench.add_argument("--out", default="reports/bench", help="folder for runs.jsonl and the report")
     bench.add_argument("--quiet", action="store_true", help="no progress bar")
+    bench.add_argument(
+        "--no-picture",
+        action="store_true",
+        help="no picture of the worst run in the report (which plans and executes it again)",
+    )
     bench.set_defaults(run=_bench)
     rep = sub.add_parser(
         "report", help="Fig. 5, Table I, each scene's outcome and the worst run pictured, from run records"

@@ -533,6 +533,14 @@ def test_bench_writes_the_runs_and_the_report(tmp_path, monkeypatch, capsys, pic
     assert "Table I" in printed and "| easy |" in printed
 
 
+def test_bench_without_the_worst_runs_picture(tmp_path, monkeypatch, pictured):
+    monkeypatch.setattr(benchmark, "execute_run", fake_run)
+    out = tmp_path / "bench"
+    assert main([*BENCH, "--no-picture", "--out", str(out)]) == 0
+    assert (out / "table1.md").exists() and not (out / "worst_run.png").exists()
+    assert pictured == []
+
+
 def test_a_second_bench_into_the_same_folder_is_refused(tmp_path, monkeypatch, capsys):
     calls = []
     monkeypatch.setattr(benchmark, "execute_run", lambda run: calls.append(run) or fake_run(run))
