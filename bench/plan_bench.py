@@ -15,6 +15,7 @@ Computation time is the planner's own ``stats["total_seconds"]`` (problem constr
 The paper reports 1.19 / 5.08 / 6.91 s (hybrid) and 0.23-0.30 s (DMP rollout) on its machine.
 
 Usage: python bench/plan_bench.py [--scenes 10] [--time-limit 10] [--seed 0] [--levels easy hard] [--json]
+                                  [--family scattered|wall|ring|canopy|beside_tool]
                                   [--plan-seed S] [--no-connect]
 --plan-seed plans every scene with the same seed (as ``cmaplan bench`` does) instead of its own;
 --no-connect turns off the trees grown from the transitions (HybridPlannerSettings.connect_transitions).
@@ -32,13 +33,13 @@ import time
 import numpy as np
 from cmaplan import _core
 from cmaplan.demonstrations import demonstration_path, load_demonstration
-from cmaplan.generate import LEVELS, generate_scenes
+from cmaplan.generate import FAMILIES, LEVELS, generate_scenes
 from cmaplan.planning import METHODS, build_problem, default_planner_settings, plan
 
 
 def run_level(level: str, args: argparse.Namespace, demonstration) -> dict:
     started = time.perf_counter()
-    scenes = generate_scenes(level, args.scenes, args.seed)
+    scenes = generate_scenes(level, args.scenes, args.seed, family=args.family)
     generation = time.perf_counter() - started
     print(f"[{level}] generated {len(scenes)} scenes in {generation:.1f} s", file=sys.stderr, flush=True)
     runs = []
@@ -63,6 +64,7 @@ def run_level(level: str, args: argparse.Namespace, demonstration) -> dict:
         "level": level,
         "scenes": len(scenes),
         "seed": args.seed,
+        "family": args.family,
         "time_limit": args.time_limit,
         "generation_seconds": generation,
         "methods": {m: summarize([r[m] for r in runs], args.time_limit) for m in METHODS},
@@ -90,7 +92,7 @@ def summarize(runs: list[dict], time_limit: float) -> dict:
 def print_table(levels: list[dict]) -> None:
     first = levels[0]
     print(
-        f"plan_bench: {first['scenes']} scenes per level, seed {first['seed']}, "
+        f"plan_bench: {first['scenes']} {first['family']} scenes per level, seed {first['seed']}, "
         f"hybrid time limit {first['time_limit']:g} s, single-threaded"
     )
     print(
@@ -115,6 +117,9 @@ def main(argv: list[str] | None = None) -> int:
     )
     parser.add_argument("--seed", type=int, default=0, help="seed of the scene generator (default 0)")
     parser.add_argument("--levels", nargs="+", choices=tuple(LEVELS), default=list(LEVELS))
+    parser.add_argument(
+        "--family", default="scattered", choices=tuple(FAMILIES), help="scene family (default scattered)"
+    )
     parser.add_argument(
         "--plan-seed", type=int, help="plan every scene with this seed (default: the scene's)"
     )
