@@ -276,6 +276,14 @@ void exposeWorld(py::module_& m) {
           "Whether q is within the joint limits and collision-free.\n\nParameters\n----------\n"
           "q : array_like, shape (dof,)\n\nReturns\n-------\nbool")
       .def(
+          "attached_clear",
+          [](const CollisionWorld& w, const py::object& tool_pose) {
+            return w.attachedClear(poseArg(tool_pose, "tool_pose"));
+          },
+          py::arg("tool_pose"),
+          "Whether the attached objects, with the robot's tool frame at tool_pose (4x4, world), touch no\n"
+          "obstacle; the arm is not looked at (a cheap test before IK).")
+      .def(
           "in_collision",
           [](const CollisionWorld& w, const py::object& q) {
             return w.inCollision(vectorArg(q, w.robot().dof(), "q"));

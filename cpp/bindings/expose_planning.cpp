@@ -29,6 +29,7 @@ py::dict statsDict(const PlanStats& s) {
   d["transition_draws"] = t.transition_draws;
   d["transition_no_ik"] = t.transition_no_ik;
   d["transition_in_collision"] = t.transition_in_collision;
+  d["transition_tool_in_collision"] = t.transition_tool_in_collision;
   d["rollouts_invalid"] = t.rollouts_invalid;
   d["rollouts_spilling"] = t.rollouts_spilling;
   d["rollouts_goal_missed"] = t.rollouts_goal_missed;

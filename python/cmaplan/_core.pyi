@@ -474,6 +474,11 @@ class CollisionWorld:
         touch_links : list of str
             Robot links allowed to touch the object (the hand and fingers holding it).
         """
+    def attached_clear(self, tool_pose: typing.Any) -> bool:
+        """
+        Whether the attached objects, with the robot's tool frame at tool_pose (4x4, world), touch no
+        obstacle; the arm is not looked at (a cheap test before IK).
+        """
     def clear_obstacles(self) -> None:
         ...
     def clearance(self, q: typing.Any) -> float:

@@ -238,6 +238,27 @@ TEST(CollisionTwoLink, AttachedObjectCollidesWhereTheBareRobotMisses) {
   EXPECT_FALSE(world.inCollision(q));
 }
 
+TEST(CollisionTwoLink, TheHeldObjectAloneIsCheckedAtAToolPose) {
+  CollisionWorld world = twoLinkWorld();
+  const Eigen::VectorXd q = vec({0, 0});
+  world.addObstacle({"wall", box(0.05, 1.0, 1.0), at(1.05, 0, 0.1)});
+  world.addObstacle({"post", box(0.05, 0.05, 1.0), at(0.25, 0, 0.1)});  // through the upper arm only
+  world.attach({"rod",
+                {cylinder(0.02, 0.6, at(0.32, 0, 0) * Pose(Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitY())))},
+                {"fore"}});
+  const Pose tool = world.robot().toolPose(q);
+  EXPECT_FALSE(world.attachedClear(tool));  // the rod reaches the wall
+  // Turned to point along y the rod clears the wall; the arm through the post is not looked at.
+  const Pose turned = tool * Pose(Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitZ()));
+  EXPECT_TRUE(world.attachedClear(turned));
+  EXPECT_TRUE(world.inCollision(q));
+  world.allowCollision("rod", "wall");
+  EXPECT_TRUE(world.attachedClear(tool));
+  Pose bad = tool;
+  bad(0, 3) = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_THROW(world.attachedClear(bad), std::invalid_argument);
+}
+
 TEST(CollisionTwoLink, AttachedObjectTouchesOnlyItsTouchLinks) {
   CollisionWorld world = twoLinkWorld();
   const Eigen::VectorXd q = vec({0, 0});

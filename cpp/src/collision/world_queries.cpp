@@ -181,6 +181,36 @@ bool CollisionWorld::isValid(const Eigen::VectorXd& q) const {
   return ok;
 }
 
+bool CollisionWorld::attachedClear(const Pose& tool_pose) const {
+  require(tool_pose.matrix().allFinite(), "attachedClear: expected a finite tool pose");
+  const Impl& w = impl_->ready();
+  Scratch& s = detail::threadScratch();
+  Counters c;
+  ++c.states;
+  // Attached objects ride on the last chain frame, the tool frame's place on the tip link before it.
+  const int last = w.robot.dof();
+  s.frames.resize(static_cast<size_t>(last) + 1);
+  s.frames[last] = tool_pose * (w.robot.tipOffset() * w.robot.options().tool).inverse();
+  s.shapes.resize(w.moving.size());
+  s.bodies.resize(w.moving_bodies.size());
+  s.placed.assign(w.moving_bodies.size(), 0);
+  bool clear = true;
+  for (const BodyCheck& check : w.fixed_checks) {
+    const detail::MovingBody& body = w.moving_bodies[check.a];
+    if (body.body < w.linkCount()) continue;
+    const Pose& frame = s.frames[last];
+    const Eigen::Vector3d centre = frame.linear() * body.centre + frame.translation();
+    const Eigen::Vector3d half = frame.linear().cwiseAbs() * body.half;
+    s.bodies[check.a] = {centre - half, centre + half};
+    if (w.fixedCheckTouches(check, s, c)) {
+      clear = false;
+      break;
+    }
+  }
+  w.record(c);
+  return clear;
+}
+
 bool CollisionWorld::inCollision(const Eigen::VectorXd& q) const {
   impl_->robot.checkConfiguration(q, "inCollision: q");
   const Impl& w = impl_->ready();

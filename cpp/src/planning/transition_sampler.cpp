@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "cmaplan/errors.hpp"
 
@@ -162,20 +163,32 @@ CandidateOutcome TransitionSampler::sample(TransitionCandidate& out) {
   ++stats_.transition_draws;
   const Pose tip_from_tool = problem_.robot.options().tool.inverse();
   const Eigen::Vector3d base = problem_.robot.options().base_pose.translation();
-  Pose pose = drawTransitionPose(rng_);
-  double nearest = ((pose * tip_from_tool).translation() - base).norm();
-  for (int k = 1; k < settings_.reach_candidates; ++k) {
+  // The nearest to the base of reach_candidates draws whose held object clears the obstacles (a
+  // check of the tool alone, far cheaper than the IK it saves).
+  Pose pose;
+  bool clear = false;
+  double nearest = std::numeric_limits<double>::infinity();
+  for (int k = 0; k < std::max(1, settings_.reach_candidates); ++k) {
     const Pose candidate = drawTransitionPose(rng_);
+    const bool candidate_clear = problem_.world.attachedClear(candidate);
     const double d = ((candidate * tip_from_tool).translation() - base).norm();
-    if (d < nearest) {
+    if ((candidate_clear && !clear) || (candidate_clear == clear && d < nearest)) {
       nearest = d;
       pose = candidate;
+      clear = candidate_clear;
     }
   }
-  IkResult ik = ik_.solve(pose, problem_.start);
-  if (ik.success && project_ && !project_(ik.q)) ik.success = false;
   CandidateOutcome outcome;
-  if (!ik.success) {
+  IkResult ik;
+  if (clear) {
+    ik = ik_.solve(pose, problem_.start);
+    if (ik.success && project_ && !project_(ik.q)) ik.success = false;
+  }
+  if (!clear) {
+    ++stats_.transition_in_collision;
+    ++stats_.transition_tool_in_collision;
+    outcome = CandidateOutcome::StartInCollision;
+  } else if (!ik.success) {
     ++stats_.transition_no_ik;
     outcome = CandidateOutcome::NoIk;
   } else if (!problem_.world.isValid(ik.q)) {

@@ -146,6 +146,10 @@ class CollisionWorld {
   /// contact reports (exact for sphere-primitive and box-box pairs, an MPR estimate along some
   /// separating direction, not the minimal one, for pairs involving cylinders), 0 when touching.
   double clearance(const Eigen::VectorXd& q) const;
+  /// Whether the attached objects, with the robot's tool frame at `tool_pose` (world), touch no
+  /// obstacle; the arm is not looked at. A cheap necessary condition for isValid at any
+  /// configuration that puts the tool there (a sampler's test before it solves IK).
+  bool attachedClear(const Pose& tool_pose) const;
   /// Checks the joint-space segment from q0 to q1 at steps of at most `resolution` [rad or m] in
   /// the max-norm, both ends included (ends first, then by bisection so that a blocked segment
   /// fails early). Throws unless resolution > 0.

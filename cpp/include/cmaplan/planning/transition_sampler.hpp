@@ -83,6 +83,8 @@ Pose nominalGoal(const MotorActionProblem& problem);
 /// part before it; the DMP baseline fails).
 struct TransitionSamplerStats {
   long transition_draws = 0, transition_no_ik = 0, transition_in_collision = 0;
+  /// Of transition_in_collision: draws whose held object alone meets an obstacle, rejected before IK.
+  long transition_tool_in_collision = 0;
   long rollouts_invalid = 0, rollouts_spilling = 0, rollouts_goal_missed = 0, rollouts_below_threshold = 0,
        rollouts_undelivered = 0, rollouts_accepted = 0;
   int region_relaxations = 0;
