@@ -3,22 +3,24 @@ simulated, one record a run.
 
 For each clutter level, ``count`` scenes of a scene family are generated from ``scene_seed`` (the same
 scenes for both methods), or every scene file in a folder is read (``scenes``); every (scene, method)
-run plans with the given planning ``seed`` and time limit, simulates the plan with the beads, and
-appends one JSON line to the run file: written whole and flushed to disk before the next, so an
-interrupted benchmark resumes where it stopped (finished runs are not repeated; a half-written last line
-is dropped). Runs are spread over worker processes. A task given as a file (or a shipped task without
-a default scene) replaces the scenes' own task in every run: a variant of a task (another
-demonstration, say) on the same scenes. Afterwards ``report.write_report`` turns the run file into
-Fig. 5 and Table I.
-"""
+run plans with the given planning ``seed`` and time limit (and ``max_iterations``), simulates the plan
+with the beads, and appends one JSON line to the run file: written whole and flushed to disk before the
+next, so an interrupted benchmark resumes where it stopped (finished runs are not repeated; a
+half-written last line is dropped). Runs are spread over the worker processes of this machine or over
+a Ray cluster (:mod:`cmaplan.executors`); a run whose worker dies is run once more, then recorded as an
+error. A task given as a file (or a shipped task without a default scene) replaces the scenes' own task
+in every run: a variant of a task (another demonstration, say) on the same scenes. Afterwards
+``report.write_report`` turns the run file into Fig. 5 and Table I.
+
+A run carries its scene's text to the worker; the files the scene names (a task file, the task's
+demonstration, a robot's URDF) and a replacing task file are read by the worker at the same absolute
+paths, so on a cluster they live on storage every node mounts at the same place (or in the installed
+package: the shipped tasks, demonstrations and robots)."""
 
 from __future__ import annotations
 
-import concurrent.futures
 import json
-import multiprocessing
 import os
-import signal
 import sys
 import time
 from collections.abc import Sequence
@@ -27,9 +29,10 @@ from pathlib import Path
 from typing import Callable
 
 from . import report
+from .executors import Executor, Lost, make_executor
 from .files import exclusive_lock, write_atomically, write_json_atomically
 from .generate import DEFAULT_FAMILY, FAMILIES, LEVELS, generate_scenes, scene_name
-from .limits import MAX_SCENE_COUNT, MAX_SEED, check_time_limit
+from .limits import MAX_SCENE_COUNT, MAX_SEED, check_max_iterations, check_time_limit
 from .planning import METHODS
 from .records import ERROR_STATUS, check_record, load_records, new_record, plan_fields, simulation_fields
 
@@ -57,6 +60,7 @@ class Run:
     scene_file: str | None = None  # the scene file read (None: a generated scene)
     base_dir: str | None = None  # the folder the scene's relative paths start from
     task_file: str | None = None  # the task replacing the scene's: a shipped name or a file's path
+    max_iterations: int | None = None  # the planner's iteration limit (None: the settings' default)
 
 
 @dataclass
@@ -82,6 +86,7 @@ class BenchmarkConfig:
     workers: int = field(default_factory=lambda: os.cpu_count() or 1)
     family: str = DEFAULT_FAMILY
     scenes: str | os.PathLike | None = None
+    max_iterations: int | None = None
 
     def check(self) -> None:
         """Raise ValueError naming the first setting out of its range (FileNotFoundError for a missing
@@ -125,6 +130,7 @@ class BenchmarkConfig:
         check_time_limit(self.time_limit)
         if isinstance(self.workers, bool) or not isinstance(self.workers, int) or self.workers < 1:
             raise ValueError(f"expected workers >= 1, got {self.workers!r}")
+        check_max_iterations(self.max_iterations)
 
     def task_reference(self) -> str | None:
         """The task setting as runs take it: a shipped task's name or a task file's absolute path; None
@@ -231,7 +237,12 @@ def benchmark_runs(config: BenchmarkConfig) -> list[Run]:
     config.check()
     replacing = config.replacing_task()
     replacement = None if replacing is None else load_benchmark_task(replacing)
-    common = dict(seed=config.seed, time_limit=config.time_limit, task_file=replacing)
+    common = dict(
+        seed=config.seed,
+        time_limit=config.time_limit,
+        task_file=replacing,
+        max_iterations=config.max_iterations,
+    )
     runs = []
     if config.scenes is not None:
         from .problem import scene_task
@@ -258,7 +269,7 @@ def benchmark_runs(config: BenchmarkConfig) -> list[Run]:
                         method=method,
                         family=FILES_FAMILY,
                         scene_file=str(path),
-                        base_dir=str(path.parent),
+                        base_dir=os.path.abspath(path.parent),  # the same from a Ray worker's folder
                         **common,
                     )
                 )
@@ -295,15 +306,54 @@ def executes(result, method: str) -> bool:
 def execute_run(run: Run) -> dict:
     """Plan and simulate one run; the record (never raises for a plan or simulation failure)."""
     from .grasp import GraspError
-    from .planning import build_problem, plan
-    from .problem import scene_task
-    from .scene import parse_scene
+    from .planning import build_problem, default_planner_settings, plan
     from .simulation import SimulationSettings, simulate
 
+    scene, task = _run_scene_and_task(run)
+    record = _new_run_record(run, task)
+    try:
+        setup = build_problem(scene, task=task)
+    except GraspError as error:  # no collision-free grasp of the tool at its start
+        record.update(status="invalid_start", message=str(error))
+        return record
+    except ValueError as error:
+        record.update(status="invalid_scene", message=str(error))
+        return record
+    try:
+        settings = default_planner_settings(setup.task)
+        if run.max_iterations is not None:
+            settings.max_iterations = run.max_iterations
+        result = plan(setup, run.method, seed=run.seed, time_limit=run.time_limit, settings=settings)
+        record.update(plan_fields(result))
+        if not executes(result, run.method):
+            return record
+        simulated = simulate(setup, result.trajectory, SimulationSettings(seed=run.seed))
+    except Exception as error:  # one broken run is recorded (and retried on resume), not fatal
+        record.update(status=ERROR_STATUS, message=f"{type(error).__name__}: {error}")
+        return record
+    record.update(simulation_fields(simulated))
+    return record
+
+
+def lost_record(run: Run, why: str) -> dict:
+    """The record of a run whose worker died twice: status error (run again on resume)."""
+    record = _new_run_record(run, _run_scene_and_task(run)[1])
+    record.update(status=ERROR_STATUS, message=f"not run: {why}")
+    return record
+
+
+def _run_scene_and_task(run: Run):
+    """A run's scene, and the task it performs: the replacing task, which plans, is simulated
+    (setup.task) and names the record's task and measure, or else the scene's own."""
+    from .problem import scene_task
+    from .scene import parse_scene
+
     scene = parse_scene(run.scene_yaml, source=run.scene_file or run.scene_name, base_dir=run.base_dir)
-    # The replacing task plans, is simulated (setup.task) and names the record's task and measure.
-    task = load_benchmark_task(run.task_file) if run.task_file is not None else scene_task(scene)
-    record = new_record(
+    return scene, load_benchmark_task(run.task_file) if run.task_file is not None else scene_task(scene)
+
+
+def _new_run_record(run: Run, task) -> dict:
+    return new_record(
         run.key,
         task,
         run.level,
@@ -314,25 +364,6 @@ def execute_run(run: Run) -> dict:
         family=run.family,
         scene_file=run.scene_file,
     )
-    try:
-        setup = build_problem(scene, task=task)
-    except GraspError as error:  # no collision-free grasp of the tool at its start
-        record.update(status="invalid_start", message=str(error))
-        return record
-    except ValueError as error:
-        record.update(status="invalid_scene", message=str(error))
-        return record
-    try:
-        result = plan(setup, run.method, seed=run.seed, time_limit=run.time_limit)
-        record.update(plan_fields(result))
-        if not executes(result, run.method):
-            return record
-        simulated = simulate(setup, result.trajectory, SimulationSettings(seed=run.seed))
-    except Exception as error:  # one broken run is recorded (and retried on resume), not fatal
-        record.update(status=ERROR_STATUS, message=f"{type(error).__name__}: {error}")
-        return record
-    record.update(simulation_fields(simulated))
-    return record
 
 
 # -- the run file ------------------------------------------------------------------------------------
@@ -363,8 +394,8 @@ def check_settings(path: Path, config: BenchmarkConfig) -> None:
             recorded = json.loads(settings_path.read_text())
         except (json.JSONDecodeError, UnicodeDecodeError) as error:
             raise ValueError(f"{settings_path}: not a settings file ({error})") from None
-        if isinstance(recorded, dict):  # a file from before families and scene folders: generated, scattered
-            recorded = {"family": DEFAULT_FAMILY, "scenes": None} | recorded
+        if isinstance(recorded, dict):  # a file from before families, scene folders or iteration limits
+            recorded = {"family": DEFAULT_FAMILY, "scenes": None, "max_iterations": None} | recorded
         if recorded != settings:
             raise ValueError(
                 f"{path} holds runs made with other settings ({recorded}; now {settings}): "
@@ -389,6 +420,7 @@ def benchmark_settings(config: BenchmarkConfig) -> dict:
         "seed": config.seed,
         "family": FILES_FAMILY if files else config.family,
         "scenes": str(Path(config.scenes).resolve()) if files else None,
+        "max_iterations": config.max_iterations,
     }
 
 
@@ -456,13 +488,21 @@ def run_benchmark(
     path: str | os.PathLike,
     progress: bool = True,
     on_record: Callable[[dict], None] | None = None,
+    executor: Executor | None = None,
 ) -> list[dict]:
-    """Run every unfinished run of the benchmark, appending records to ``path``; all records at the end."""
+    """Run every unfinished run of the benchmark, appending records to ``path``; all records at the end.
+
+    The runs go to ``executor`` (default: ``config.workers`` processes of this machine, see
+    :func:`cmaplan.executors.make_executor`), which the caller closes when it gave one.
+    """
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     runs = benchmark_runs(config)
     with exclusive_lock(path, "another cmaplan bench is writing these run records"):
-        return _run_locked(config, path, runs, progress, on_record)
+        if executor is not None:
+            return _run_locked(config, path, runs, progress, on_record, executor)
+        with make_executor("local", config.workers) as local:
+            return _run_locked(config, path, runs, progress, on_record, local)
 
 
 def _run_locked(
@@ -471,45 +511,22 @@ def _run_locked(
     runs: list[Run],
     progress: bool,
     on_record: Callable[[dict], None] | None,
+    executor: Executor,
 ) -> list[dict]:
     check_settings(path, config)
     done = {record["key"]: record for record in finished_records(path)}
     todo = [run for run in runs if run.key not in done]
     bar = Progress(len(runs), len(runs) - len(todo)) if progress else None
     records = dict(done)
-
-    def finish(record: dict) -> None:
+    if len(todo) == 1 and executor.name == "local":
+        executor = make_executor("local", 1)  # one run: no worker process to start
+    for index, outcome in executor.run(execute_run, todo):
+        record = lost_record(todo[index], outcome.message) if isinstance(outcome, Lost) else outcome
         append_record(path, record)
         records[record["key"]] = record
         if on_record is not None:
             on_record(record)
         if bar is not None:
             bar.advance(f"{record['scene']} {record['method']}: {report.delivered(record)} beads")
-
-    if config.workers == 1 or len(todo) <= 1:
-        for run in todo:
-            finish(execute_run(run))
-    else:
-        # Fresh interpreters: the parent's pybullet and OMPL state is not forked into the workers.
-        # Workers ignore Ctrl-C: the parent stops them, so that no half-done run reaches the file.
-        context = multiprocessing.get_context("spawn")
-        pool = concurrent.futures.ProcessPoolExecutor(
-            min(config.workers, len(todo)), mp_context=context, initializer=_ignore_interrupts
-        )
-        try:
-            futures = [pool.submit(execute_run, run) for run in todo]
-            for future in concurrent.futures.as_completed(futures):
-                finish(future.result())
-        except BaseException:
-            processes = list((pool._processes or {}).values())  # noqa: SLF001 - no public way to stop them
-            pool.shutdown(wait=False, cancel_futures=True)
-            for process in processes:
-                process.terminate()
-            raise
-        pool.shutdown()
     order = {run.key: i for i, run in enumerate(runs)}
     return sorted(records.values(), key=lambda r: order.get(r["key"], len(order)))
-
-
-def _ignore_interrupts() -> None:
-    signal.signal(signal.SIGINT, signal.SIG_IGN)

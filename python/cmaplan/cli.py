@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 import sys
 
-from .limits import MAX_PLAN_SECONDS, check_seed, check_time_limit
+from .limits import MAX_PLAN_SECONDS, check_max_iterations, check_seed, check_time_limit
 
 
 def _tasks() -> tuple[str, ...]:
@@ -95,6 +95,20 @@ def _checked_plan_problem(plan, ignore_scene_change: bool):
     return problem
 
 
+def _executor(args: argparse.Namespace):
+    """The executor of ``--executor``, ``--address`` and ``--workers``."""
+    from .executors import make_executor
+
+    if args.address is not None and args.executor != "ray":
+        raise ValueError("--address: the address of a Ray cluster, for --executor ray")
+    if args.workers is not None and args.workers < 1:
+        raise ValueError(f"--workers: expected workers >= 1, got {args.workers}")
+    try:
+        return make_executor(args.executor, args.workers, args.address)
+    except ImportError as error:
+        raise ValueError(str(error)) from None
+
+
 def _bench(args: argparse.Namespace) -> int:
     from pathlib import Path
 
@@ -120,7 +134,12 @@ def _bench(args: argparse.Namespace) -> int:
     if args.methods is not None:
         options["methods"] = tuple(args.methods)
     config = BenchmarkConfig(
-        task=args.task, scenes=args.scenes, seed=args.seed, time_limit=args.time_limit, **options
+        task=args.task,
+        scenes=args.scenes,
+        seed=args.seed,
+        time_limit=args.time_limit,
+        max_iterations=args.max_iterations,
+        **options,
     )
     config.check()
     out = Path(args.out)
@@ -131,18 +150,19 @@ def _bench(args: argparse.Namespace) -> int:
     else:
         family = "" if config.family == "scattered" else f" ({config.family})"
         scenes = f"{len(config.levels)} levels x {config.count} scenes{family}"
-    print(
-        f"cmaplan bench: {task}: {scenes} x {len(config.methods)} methods, "
-        f"{config.workers} workers; records in {runs}"
-    )
-    try:
-        records = run_benchmark(config, runs, progress=not args.quiet)
-    except KeyboardInterrupt:
+    with _executor(args) as executor:
         print(
-            f"\ncmaplan bench: interrupted; finished runs are in {runs}: run the same command to resume",
-            file=sys.stderr,
+            f"cmaplan bench: {task}: {scenes} x {len(config.methods)} methods on {executor.describe()}; "
+            f"records in {runs}"
         )
-        return 130
+        try:
+            records = run_benchmark(config, runs, progress=not args.quiet, executor=executor)
+        except KeyboardInterrupt:
+            print(
+                f"\ncmaplan bench: interrupted; finished runs are in {runs}: run the same command to resume",
+                file=sys.stderr,
+            )
+            return 130
     written = write_report(runs, out)
     print(table_one_markdown(table_one(records)))
     print(f"  report written to {out}/: {', '.join(Path(p).name for p in written.values())}")
@@ -202,6 +222,43 @@ def _plan(args: argparse.Namespace) -> int:
     return 0 if result.solved else 3
 
 
+def _plan_batch(args: argparse.Namespace) -> int:
+    from collections import Counter
+
+    from .batch import INDEX_NAME, batch_scenes, plan_batch
+
+    check_seed(args.seed, "--seed")
+    time_limit = None if args.time_limit == 0 else check_time_limit(args.time_limit, "--time-limit")
+    check_max_iterations(args.max_iterations, "--max-iterations")
+    scenes = batch_scenes(args.scenes)
+    with _executor(args) as executor:
+        print(
+            f"cmaplan plan-batch: {args.method}: {len(scenes)} scenes on {executor.describe()}; "
+            f"plans in {args.out}"
+        )
+        try:
+            index = plan_batch(
+                scenes,
+                args.out,
+                method=args.method,
+                seed=args.seed,
+                time_limit=time_limit,
+                max_iterations=args.max_iterations,
+                executor=executor,
+                progress=not args.quiet,
+            )
+        except KeyboardInterrupt:
+            print(
+                f"\ncmaplan plan-batch: interrupted; the plans so far are listed in {args.out}/{INDEX_NAME}",
+                file=sys.stderr,
+            )
+            return 130
+    counts = Counter(entry["status"] for entry in index["plans"])
+    summary = ", ".join(f"{n} {status}" for status, n in sorted(counts.items()))
+    print(f"  {summary} in {index['wall_seconds']:.1f} s; index written to {args.out}/{INDEX_NAME}")
+    return 0 if counts["solved"] == len(index["plans"]) else 3
+
+
 def _generate(args: argparse.Namespace) -> int:
     from .generate import write_scenes
 
@@ -209,6 +266,28 @@ def _generate(args: argparse.Namespace) -> int:
     family = "" if args.family == "scattered" else f" {args.family}"
     print(f"cmaplan generate: {len(paths)} {args.level}{family} {args.task} scenes written to {args.out}")
     return 0
+
+
+def _executor_options(parser: argparse.ArgumentParser) -> None:
+    from .executors import EXECUTORS
+
+    parser.add_argument(
+        "--executor",
+        choices=EXECUTORS,
+        default="local",
+        help="where the runs go: worker processes of this machine (local, the default) or a Ray cluster "
+        "(ray: pip install 'cmaplan[ray]')",
+    )
+    parser.add_argument(
+        "--address",
+        help="with --executor ray: the cluster's head (host:port, as `ray start --head` prints it, or auto); "
+        "without it a Ray cluster of --workers CPUs is started on this machine",
+    )
+    parser.add_argument(
+        "--workers",
+        type=int,
+        help="worker processes, or the CPUs of a Ray cluster started here (default: the machine's cores)",
+    )
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -233,6 +312,26 @@ def build_parser() -> argparse.ArgumentParser:
     plan.add_argument("--time-limit", type=float, default=10.0, help="planning time limit [s], > 0")
     plan.add_argument("--out", help="write the plan as JSON here")
     plan.set_defaults(run=_plan)
+    batch = sub.add_parser(
+        "plan-batch",
+        help="plan many scenes (no simulation): one plan file each and an index, on any executor",
+    )
+    batch.add_argument("scenes", nargs="+", help="scene files (YAML), or folders of them (read recursively)")
+    batch.add_argument("--out", required=True, help="folder for the plan files and index.json")
+    batch.add_argument("--method", choices=METHODS, default="hybrid")
+    batch.add_argument("--seed", type=int, default=0, help="seed of every random choice, for every scene")
+    batch.add_argument(
+        "--time-limit", type=float, default=10.0, help="planning time limit per scene [s], > 0; 0: none"
+    )
+    batch.add_argument(
+        "--max-iterations",
+        type=int,
+        help="the planner's iteration limit per scene: without a time limit, the plans are the same on any "
+        "machine and executor (default: the planner's, 200000)",
+    )
+    batch.add_argument("--quiet", action="store_true", help="no progress bar")
+    _executor_options(batch)
+    batch.set_defaults(run=_plan_batch)
     gen = sub.add_parser("generate", help="write seeded benchmark scenes of a clutter level")
     gen.add_argument("level", choices=("easy", "medium", "hard"))
     gen.add_argument("--task", choices=tasks, default="pour", help="the shipped task whose scene to vary")
@@ -286,7 +385,13 @@ def build_parser() -> argparse.ArgumentParser:
     bench.add_argument("--methods", nargs="+", choices=METHODS, help=f"default: {' '.join(METHODS)}")
     bench.add_argument("--seed", type=int, default=0, help="seed of the planners and the beads")
     bench.add_argument("--time-limit", type=float, default=10.0, help="planning time limit per run [s], > 0")
-    bench.add_argument("--workers", type=int, help="worker processes (default: the machine's cores)")
+    bench.add_argument(
+        "--max-iterations",
+        type=int,
+        help="the planner's iteration limit per run: with a time limit that is not reached, a run's record "
+        "is the same on any machine and executor (default: the planner's, 200000)",
+    )
+    _executor_options(bench)
     bench.add_argument("--out", default="reports/bench", help="folder for runs.jsonl and the report")
     bench.add_argument("--quiet", action="store_true", help="no progress bar")
     bench.set_defaults(run=_bench)

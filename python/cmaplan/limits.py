@@ -76,6 +76,8 @@ MAX_BEADS = 500
 
 #: seeds are unsigned 64-bit integers.
 MAX_SEED = 2**64 - 1
+#: the planner's iteration limit (a benchmark's or a batch's ``max_iterations``).
+MAX_ITERATIONS = 10**9
 
 
 def check_seed(seed, where: str = "seed") -> int:
@@ -94,6 +96,17 @@ def check_time_limit(time_limit, where: str = "time limit") -> float | None:
     if not real or not math.isfinite(time_limit) or time_limit <= 0:
         raise ValueError(f"{where}: expected a finite time limit > 0 s, got {time_limit!r}")
     return float(time_limit)
+
+
+def check_max_iterations(max_iterations, where: str = "max_iterations") -> int | None:
+    """A planner iteration limit: an integer in [1, MAX_ITERATIONS], or None for the planner settings'
+    own. A ValueError otherwise."""
+    if max_iterations is None:
+        return None
+    integer = isinstance(max_iterations, numbers.Integral) and not isinstance(max_iterations, bool)
+    if not integer or not 1 <= max_iterations <= MAX_ITERATIONS:
+        raise ValueError(f"{where}: expected an integer in [1, {MAX_ITERATIONS:,}], got {max_iterations!r}")
+    return int(max_iterations)
 
 
 def real_array(value, where: str) -> np.ndarray:

@@ -1,0 +1,26 @@
+"""Fixtures shared by the executor tests: a local Ray cluster of 2 CPUs, started once per session."""
+
+from __future__ import annotations
+
+import os
+
+import pytest
+
+
+@pytest.fixture(scope="session")
+def ray_cluster():
+    """A Ray cluster on this machine (2 CPUs), connected: ``make_executor("ray")`` uses it. Skipped
+    when Ray is not installed, unless ``CMAPLAN_REQUIRE_RAY=1`` (as scripts/run.sh test sets it)."""
+    try:
+        import ray
+    except ImportError:
+        if os.environ.get("CMAPLAN_REQUIRE_RAY") == "1":
+            pytest.fail("CMAPLAN_REQUIRE_RAY=1 but Ray is not installed: pip install '.[test,ray]'")
+        pytest.skip("Ray is not installed (pip install '.[ray]')")
+    import dying
+    from ray import cloudpickle
+
+    cloudpickle.register_pickle_by_value(dying)  # the workers import cmaplan, not the tests' helpers
+    ray.init(num_cpus=2, include_dashboard=False, log_to_driver=False)
+    yield ray
+    ray.shutdown()
