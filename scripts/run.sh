@@ -35,7 +35,8 @@ install_debian_packages() {
   DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq --no-install-recommends "${missing[@]}"
 }
 
-pip_args=(-Cbuild-dir=build/release -Ccmake.define.CMAPLAN_BUILD_TESTS=ON ".[test]")
+# The test extra and the ray extra: the executor tests run on a local Ray cluster.
+pip_args=(-Cbuild-dir=build/release -Ccmake.define.CMAPLAN_BUILD_TESTS=ON ".[test,ray]")
 stamp_file=.venv/cmaplan-install.stamp
 
 # A fingerprint of everything the installation is built from: the sources the package and the C++
@@ -81,7 +82,8 @@ case "$job" in
     ctest --test-dir build/release --output-on-failure -j2 || ctest_status=$?
     echo "==> Python tests (pytest)"
     pytest_status=0
-    .venv/bin/python -m pytest "$@" || pytest_status=$?
+    # The Ray tests fail instead of skipping when Ray is missing: the ray extra is installed above.
+    CMAPLAN_REQUIRE_RAY=1 .venv/bin/python -m pytest "$@" || pytest_status=$?
     exit $(( ctest_status != 0 || pytest_status != 0 ))
     ;;
   *) echo "usage: scripts/run.sh setup|demo|test" >&2; exit 2 ;;

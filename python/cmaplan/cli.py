@@ -280,8 +280,8 @@ def _executor_options(parser: argparse.ArgumentParser) -> None:
     )
     parser.add_argument(
         "--address",
-        help="with --executor ray: the cluster's head (host:port, as `ray start --head` prints it, or auto); "
-        "without it a Ray cluster of --workers CPUs is started on this machine",
+        help="with --executor ray: the cluster's head (host:port, as `ray start --head` prints it, or auto), "
+        "whose CPUs all take runs; without it a Ray cluster of --workers CPUs is started on this machine",
     )
     parser.add_argument(
         "--workers",

@@ -82,10 +82,10 @@ def make_executor(name: str = "local", workers: int | None = None, address: str 
 
     ``local``: ``workers`` processes (default: the machine's cores), this process for one; ``address``
     is refused. ``ray``: the Ray cluster at ``address`` (``host:port`` of its head, ``auto`` for the one
-    ``ray start`` started on this machine, a ``ray://`` client address), or a new cluster on this
-    machine with ``workers`` CPUs (default: its cores) when no address is given. Bad settings are
-    ValueErrors, a Ray that is not installed an ImportError saying how to install it, an unreachable
-    cluster a ConnectionError.
+    ``ray start`` started on this machine, a ``ray://`` client address), all of its CPUs; or, when no
+    address is given, a new cluster on this machine with ``workers`` CPUs (default: its cores).
+    Bad settings are ValueErrors, a Ray that is not installed an ImportError saying how to install it,
+    an unreachable cluster a ConnectionError.
     """
     if name not in EXECUTORS:
         raise ValueError(f"unknown executor {name!r}; expected one of: {', '.join(EXECUTORS)}")
@@ -96,6 +96,10 @@ def make_executor(name: str = "local", workers: int | None = None, address: str 
             raise ValueError("an address is for the ray executor; the local executor runs on this machine")
         workers = workers or os.cpu_count() or 1
         return InProcess() if workers == 1 else ProcessPool(workers)
+    if address is not None and workers is not None:
+        raise ValueError(
+            f"workers are the CPUs of a Ray cluster started here; the cluster at {address} has its own"
+        )
     return RayCluster(address, workers)
 
 
@@ -151,6 +155,8 @@ class ProcessPool(Executor):
             finished, started, death = yield from self._run_pool(function, items, batch)
             if death is None:
                 continue
+            if not started and not finished:  # every time again: the workers cannot start
+                raise RuntimeError(f"the worker processes died before running a task ({death})")
             for index in batch:
                 if index in finished:
                     continue
@@ -260,7 +266,7 @@ class RayCluster(Executor):
         self._owned = not ray.is_initialized()
         if self._owned:
             if address is None:
-                ray.init(num_cpus=workers, include_dashboard=False, log_to_driver=False)
+                ray.init(address="local", num_cpus=workers, include_dashboard=False, log_to_driver=False)
             else:
                 check_reachable(address)
                 try:
@@ -270,7 +276,7 @@ class RayCluster(Executor):
                         f"cannot connect to the Ray cluster at {address}: {error}"
                     ) from None
         self.cpus = max(1, int(ray.cluster_resources().get("CPU", 0)))
-        self.window = RAY_TASKS_PER_CPU * (workers if address is not None and workers else self.cpus)
+        self.window = RAY_TASKS_PER_CPU * self.cpus
         self._task = ray.remote(num_cpus=1, max_retries=1, retry_exceptions=False)(_apply)
 
     def describe(self) -> str:

@@ -1,4 +1,5 @@
-"""Fixtures shared by the executor tests: a local Ray cluster of 2 CPUs, started once per session."""
+"""Fixtures shared by the executor tests: a local Ray cluster of 2 CPUs, started once per session, and
+an executor of each kind."""
 
 from __future__ import annotations
 
@@ -24,3 +25,14 @@ def ray_cluster():
     ray.init(num_cpus=2, include_dashboard=False, log_to_driver=False)
     yield ray
     ray.shutdown()
+
+
+@pytest.fixture(params=["local", "ray"])
+def executor(request):
+    """Two worker processes of this machine, or the session's Ray cluster."""
+    from cmaplan.executors import make_executor
+
+    if request.param == "ray":
+        request.getfixturevalue("ray_cluster")
+    with make_executor(request.param, 2) as chosen:
+        yield chosen

@@ -59,10 +59,10 @@ def _count_attempt(folder: str, key: str) -> int:
 
 @dataclass(frozen=True)
 class Dying:
-    """Runs ``function`` (or the one named ``"module:name"``), but its worker dies: by its own SIGKILL on the first
-    attempt at an item of ``once`` and on every attempt at an item of ``always``; killed by the test
-    on the first attempt at an item of ``announce``, which writes its pid to :func:`pid_file` and
-    waits ``pause`` seconds for the kill (:func:`kill_when_announced`)."""
+    """Runs ``function`` (or the one named ``"module:name"``), but its worker dies: by its own SIGKILL
+    on the first attempt at an item of ``once`` and on every attempt at an item of ``always``; killed
+    by the test on the first attempt at an item of ``announce``, which writes its pid to
+    :func:`pid_file` and waits ``pause`` seconds for the kill (:func:`kill_when_announced`)."""
 
     function: Callable | str
     folder: str
