@@ -135,6 +135,8 @@ def test_scenes_are_generated_deterministically_from_the_scene_seed():
         ({"time_limit": 0.0}, "time limit > 0 s, got 0.0"),
         ({"time_limit": float("inf")}, "time limit > 0 s, got inf"),
         ({"time_limit": "2"}, "time limit > 0 s, got '2'"),
+        ({"max_iterations": 0}, r"max_iterations: expected an integer in \[1, 1,000,000,000\], got 0"),
+        ({"max_iterations": 2.5}, r"max_iterations: expected an integer in \[1, 1,000,000,000\], got 2.5"),
     ],
 )
 def test_config_errors_name_the_setting(settings, message):
@@ -337,7 +339,7 @@ def test_resuming_with_other_settings_is_refused(tmp_path, fake_runs):
     path = tmp_path / "runs.jsonl"
     run_benchmark(BenchmarkConfig(**SMALL), path, progress=False)
     before = path.read_bytes()
-    for change in ({"scene_seed": 1}, {"time_limit": 3.0}, {"seed": 2}):
+    for change in ({"scene_seed": 1}, {"time_limit": 3.0}, {"seed": 2}, {"max_iterations": 500}):
         with pytest.raises(ValueError, match="other settings"):
             run_benchmark(BenchmarkConfig(**{**SMALL, **change}), path, progress=False)
     assert path.read_bytes() == before
@@ -492,3 +494,22 @@ def test_a_settings_file_from_before_families_resumes(tmp_path, fake_runs):
     old = {"task": "pour", "scene_seed": 0, "time_limit": 2.0, "seed": 0}
     path.with_name("runs.jsonl.settings.json").write_text(json.dumps(old))
     assert len(run_benchmark(BenchmarkConfig(**SMALL), path, progress=False)) == 4
+
+
+def test_runs_carry_the_iteration_limit_to_the_planner(monkeypatch):
+    import cmaplan.planning
+
+    seen = []
+
+    def planned(setup, method, seed, time_limit, settings):
+        seen.append((method, settings.max_iterations, time_limit))
+        raise RuntimeError("stop after planning")  # recorded as an error; nothing to simulate
+
+    monkeypatch.setattr(cmaplan.planning, "plan", planned)
+    runs = benchmark_runs(BenchmarkConfig(**SMALL | {"max_iterations": 1234, "count": 1}))
+    assert [run.max_iterations for run in runs] == [1234, 1234]
+    records = [benchmark.execute_run(run) for run in runs]
+    assert seen == [("dmp", 1234, 2.0), ("hybrid", 1234, 2.0)]
+    assert [r["message"] for r in records] == ["RuntimeError: stop after planning"] * 2
+    default = benchmark_runs(BenchmarkConfig(**SMALL | {"count": 1}))[0]
+    assert default.max_iterations is None

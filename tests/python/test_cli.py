@@ -504,7 +504,7 @@ def test_bench_writes_the_runs_and_the_report(tmp_path, monkeypatch, capsys):
         "table1.md",
     ]
     printed = capsys.readouterr().out
-    assert "1 levels x 1 scenes x 2 methods, 1 workers" in printed
+    assert "1 levels x 1 scenes x 2 methods on 1 worker (this process)" in printed
     assert "Table I" in printed and "| easy |" in printed
 
 

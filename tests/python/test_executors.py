@@ -199,10 +199,11 @@ def test_ctrl_c_stops_a_benchmark_on_ray_after_whole_records(tmp_path, ray_clust
         "import sys\n"
         "from cmaplan import benchmark\n"
         "from cmaplan.cli import main\n"
-        "append = benchmark.append_record\n"
+        "append, stdout = benchmark.append_record, sys.stdout\n"
+        "sys.stdout = sys.stderr  # the test reads 'started' alone\n"
         "def announce(path, record):\n"
         "    append(path, record)\n"
-        "    print('started', flush=True)\n"
+        "    print('started', file=stdout, flush=True)\n"
         "benchmark.append_record = announce\n"
         f"sys.exit(main({[*argv, '--out', str(out)]!r}))\n"
     )
