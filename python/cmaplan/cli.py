@@ -228,7 +228,7 @@ def _plan_batch(args: argparse.Namespace) -> int:
     from .batch import INDEX_NAME, batch_scenes, plan_batch
 
     check_seed(args.seed, "--seed")
-    time_limit = None if args.time_limit == 0 else check_time_limit(args.time_limit, "--time-limit")
+    check_time_limit(args.time_limit, "--time-limit")
     check_max_iterations(args.max_iterations, "--max-iterations")
     scenes = batch_scenes(args.scenes)
     with _executor(args) as executor:
@@ -242,7 +242,7 @@ def _plan_batch(args: argparse.Namespace) -> int:
                 args.out,
                 method=args.method,
                 seed=args.seed,
-                time_limit=time_limit,
+                time_limit=args.time_limit,
                 max_iterations=args.max_iterations,
                 executor=executor,
                 progress=not args.quiet,
@@ -321,13 +321,13 @@ def build_parser() -> argparse.ArgumentParser:
     batch.add_argument("--method", choices=METHODS, default="hybrid")
     batch.add_argument("--seed", type=int, default=0, help="seed of every random choice, for every scene")
     batch.add_argument(
-        "--time-limit", type=float, default=10.0, help="planning time limit per scene [s], > 0; 0: none"
+        "--time-limit", type=float, default=10.0, help="planning time limit per scene [s], > 0"
     )
     batch.add_argument(
         "--max-iterations",
         type=int,
-        help="the planner's iteration limit per scene: without a time limit, the plans are the same on any "
-        "machine and executor (default: the planner's, 200000)",
+        help="the planner's iteration limit per scene: with a time limit that is not reached, the plans are "
+        "the same on any machine and executor (default: the planner's, 200000)",
     )
     batch.add_argument("--quiet", action="store_true", help="no progress bar")
     _executor_options(batch)

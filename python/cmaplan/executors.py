@@ -266,7 +266,14 @@ class RayCluster(Executor):
         self._owned = not ray.is_initialized()
         if self._owned:
             if address is None:
-                ray.init(address="local", num_cpus=workers, include_dashboard=False, log_to_driver=False)
+                # Ray starts its workers at niceness 15; here they are the work, as the local pool's are.
+                ray.init(
+                    address="local",
+                    num_cpus=workers,
+                    include_dashboard=False,
+                    log_to_driver=False,
+                    _system_config={"worker_niceness": 0},
+                )
             else:
                 check_reachable(address)
                 try:

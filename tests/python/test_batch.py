@@ -184,7 +184,7 @@ def test_a_folder_another_batch_writes_is_refused(scenes, tmp_path, monkeypatch)
 
 def test_the_command_plans_a_folder_and_exits_3_when_a_scene_is_not_solved(scenes, tmp_path, capsys):
     argv = ["plan-batch", str(scenes), "--out", str(tmp_path / "all"), "--workers", "2", "--quiet"]
-    assert cli.main([*argv, "--time-limit", "0", "--max-iterations", "3000"]) == 3
+    assert cli.main([*argv, "--time-limit", "60", "--max-iterations", "3000"]) == 3
     out = capsys.readouterr().out
     assert "4 scenes on 2 worker processes" in out and "1 invalid_scene, 3 solved in" in out
     assert (tmp_path / "all" / "medium" / "medium_000.json").exists()
@@ -201,6 +201,7 @@ def test_the_command_plans_a_folder_and_exits_3_when_a_scene_is_not_solved(scene
     ("options", "message"),
     [
         (["--executor", "cluster"], "invalid choice: 'cluster'"),
+        (["--time-limit", "0"], "--time-limit: expected a finite time limit > 0 s, got 0.0"),
         (["--max-iterations", "-3"], "--max-iterations: expected an integer in [1, 1,000,000,000], got -3"),
         (["--workers", "0"], "--workers: expected workers >= 1, got 0"),
         (["--address", "10.0.0.1:6379"], "--address: the address of a Ray cluster, for --executor ray"),
