@@ -22,7 +22,7 @@ def ray_cluster():
     from ray import cloudpickle
 
     cloudpickle.register_pickle_by_value(dying)  # the workers import cmaplan, not the tests' helpers
-    ray.init(num_cpus=2, include_dashboard=False, log_to_driver=False)
+    ray.init(address="local", num_cpus=2, include_dashboard=False, log_to_driver=False)  # a new cluster
     yield ray
     ray.shutdown()
 
