@@ -30,6 +30,7 @@ py::dict statsDict(const PlanStats& s) {
   d["transition_no_ik"] = t.transition_no_ik;
   d["transition_in_collision"] = t.transition_in_collision;
   d["transition_tool_in_collision"] = t.transition_tool_in_collision;
+  d["transition_other_solutions"] = t.transition_other_solutions;
   d["rollouts_invalid"] = t.rollouts_invalid;
   d["rollouts_spilling"] = t.rollouts_spilling;
   d["rollouts_goal_missed"] = t.rollouts_goal_missed;
@@ -209,6 +210,8 @@ void exposePlanner(py::module_& m) {
       [](auto& c) {
         c.def_readwrite("reach_candidates", &TransitionSamplerSettings::reach_candidates)
             .def_readwrite("ik_restarts", &TransitionSamplerSettings::ik_restarts)
+            .def_readwrite("collision_retries", &TransitionSamplerSettings::collision_retries,
+                           "more IK solutions from random seeds when the first collides")
             .def_readwrite("trace", &TransitionSamplerSettings::trace)
             .def_readwrite("trace_resolution", &TransitionSamplerSettings::trace_resolution)
             .def_readwrite("trace_stride", &TransitionSamplerSettings::trace_stride)

@@ -1879,6 +1879,14 @@ class TransitionSamplerSettings:
     def __repr__(self) -> str:
         ...
     @property
+    def collision_retries(self) -> int:
+        """
+        more IK solutions from random seeds when the first collides
+        """
+    @collision_retries.setter
+    def collision_retries(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
     def goal_angle_tolerance(self) -> float:
         """
         [rad]

@@ -9,7 +9,8 @@ import numpy as np
 import pytest
 from cmaplan import _core
 from cmaplan.grasp import GraspError
-from cmaplan.planning import build_problem, plan
+from cmaplan.generate import generate_scenes
+from cmaplan.planning import build_problem, default_planner_settings, plan
 
 
 def bounded_settings(iterations: int = 3000) -> _core.HybridPlannerSettings:
@@ -279,3 +280,21 @@ def test_trees_grown_from_the_transitions_connect_to_the_start(setup):
     settings.connect_transitions = False
     alone = plan(setup, "hybrid", seed=2, time_limit=None, settings=settings)
     assert not alone.solved and alone.stats["transition_tree_nodes"] == 0
+
+
+def test_a_transition_whose_first_ik_solution_collides_tries_others():
+    scene = generate_scenes("hard", 1, 9091, family="wall")[0]
+    setup = build_problem(scene)
+    counts = {}
+    for retries in (0, 2):
+        settings = default_planner_settings(setup.task)
+        settings.max_iterations = 300
+        settings.sampler.collision_retries = retries
+        result = plan(setup, "hybrid", seed=3, time_limit=None, settings=settings)
+        counts[retries] = result.stats
+    assert counts[0]["transition_other_solutions"] == 0
+    assert counts[2]["transition_other_solutions"] > 0
+    with pytest.raises(ValueError, match="collision_retries"):
+        settings = default_planner_settings(setup.task)
+        settings.sampler.collision_retries = -1
+        plan(setup, "hybrid", seed=3, time_limit=1.0, settings=settings)

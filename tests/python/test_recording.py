@@ -22,7 +22,10 @@ def recorded():
 def test_the_recorder_keeps_the_state_25_times_a_second_with_the_plans_phases(recorded):
     recording, setup, _ = recorded
     settle = SETTINGS["hold_after"] + SETTINGS["settle_after"]
-    assert recording.duration == pytest.approx(SECONDS + settle, abs=0.05)
+    # The plan's first SECONDS timed again to stop at rest: a little longer than SECONDS, then held.
+    moving = recording.phases[-1].start
+    assert SECONDS <= moving <= 1.5 * SECONDS
+    assert recording.duration == pytest.approx(moving + settle, abs=0.05)
     count = len(recording.times)
     assert count == pytest.approx(25 * recording.duration, abs=2)
     assert np.all(np.diff(recording.times) > 0)
@@ -38,7 +41,7 @@ def test_the_recorder_keeps_the_state_25_times_a_second_with_the_plans_phases(re
     assert recording.poses.shape == (count, len(recording.bodies), 7)
     assert recording.beads.shape == (count, 50, 3)
     # The arm moves during the motion and is still while it holds.
-    motion = recording.times <= SECONDS
+    motion = recording.times <= moving
     assert np.abs(np.diff(recording.joints[motion, :7], axis=0)).max() > 1e-3
     assert [phase.name for phase in recording.phases] == [TREE_PATH, DMP_ACTION, HOLD]
     tree, dmp, hold = recording.phases

@@ -18,6 +18,9 @@ IkSettings transitionIkSettings(const TransitionSamplerSettings& s, std::uint64_
 }
 
 void checkSettings(const TransitionSamplerSettings& s) {
+  require(s.collision_retries >= 0 && s.collision_retries <= kMaxIkRestarts,
+          "TransitionSamplerSettings.collision_retries: expected 0 to " + std::to_string(kMaxIkRestarts) + ", got " +
+              std::to_string(s.collision_retries));
   require(s.ik_restarts >= 0 && s.ik_restarts <= kMaxIkRestarts,
           "TransitionSamplerSettings.ik_restarts: expected 0 to " + std::to_string(kMaxIkRestarts) + ", got " +
               std::to_string(s.ik_restarts));
@@ -191,7 +194,7 @@ CandidateOutcome TransitionSampler::sample(TransitionCandidate& out) {
   } else if (!ik.success) {
     ++stats_.transition_no_ik;
     outcome = CandidateOutcome::NoIk;
-  } else if (!problem_.world.isValid(ik.q)) {
+  } else if (!problem_.world.isValid(ik.q) && !otherSolution(pose, ik.q)) {
     ++stats_.transition_in_collision;
     outcome = CandidateOutcome::StartInCollision;
   } else {
@@ -210,6 +213,17 @@ CandidateOutcome TransitionSampler::sample(TransitionCandidate& out) {
     failures_since_success_ = 0;
   }
   return outcome;
+}
+
+bool TransitionSampler::otherSolution(const Pose& pose, Eigen::VectorXd& q) {
+  for (int k = 0; k < settings_.collision_retries; ++k) {
+    IkResult other = ik_.solve(pose, ik_.randomConfiguration());
+    if (!other.success || (project_ && !project_(other.q)) || !problem_.world.isValid(other.q)) continue;
+    ++stats_.transition_other_solutions;
+    q = std::move(other.q);
+    return true;
+  }
+  return false;
 }
 
 bool TransitionSampler::spills(const std::vector<Pose>& rollout, const Pose& goal) const {

@@ -25,6 +25,10 @@ struct TransitionSamplerSettings {
   /// spin free, and with a side grasp half the spins put the hand out of reach.
   int reach_candidates = 8;
   int ik_restarts = 3;             ///< random IK restarts per transition pose (unreachable poses are common: fail fast)
+  /// When the IK solution of a transition pose puts the arm in collision, up to this many more
+  /// solutions from random seeds (elsewhere in the arm's null space) are tried before the draw is
+  /// given up: in clutter the first solution's elbow is often the part that collides.
+  int collision_retries = 2;
   IkTraceSettings trace;           ///< continuity bound of the IK trace of a rollout
   double trace_resolution = 0.02;  ///< joint-space step for collision checks along the traced motion [rad]
   int trace_stride = 2;            ///< trace every k-th rollout pose (the last is always traced)
@@ -85,6 +89,8 @@ struct TransitionSamplerStats {
   long transition_draws = 0, transition_no_ik = 0, transition_in_collision = 0;
   /// Of transition_in_collision: draws whose held object alone meets an obstacle, rejected before IK.
   long transition_tool_in_collision = 0;
+  /// Draws whose first IK solution collided and another one (collision_retries) did not.
+  long transition_other_solutions = 0;
   long rollouts_invalid = 0, rollouts_spilling = 0, rollouts_goal_missed = 0, rollouts_below_threshold = 0,
        rollouts_undelivered = 0, rollouts_accepted = 0;
   int region_relaxations = 0;
@@ -114,6 +120,8 @@ class TransitionSampler {
   const TransitionSamplerStats& stats() const { return stats_; }
   /// Whether a rollout to `goal` tilts its container beyond the problem's spill limit away from the goal.
   bool spills(const std::vector<Pose>& rollout, const Pose& goal) const;
+  /// A collision-free IK solution of `pose` from a random seed (collision_retries tries) into `q`.
+  bool otherSolution(const Pose& pose, Eigen::VectorXd& q);
 
  private:
   Pose drawTransitionPose(std::mt19937_64& rng) const;
