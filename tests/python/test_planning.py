@@ -8,8 +8,8 @@ import cmaplan
 import numpy as np
 import pytest
 from cmaplan import _core
-from cmaplan.grasp import GraspError
 from cmaplan.generate import generate_scenes
+from cmaplan.grasp import GraspError
 from cmaplan.planning import build_problem, default_planner_settings, plan
 
 
