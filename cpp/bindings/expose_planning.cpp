@@ -31,6 +31,7 @@ py::dict statsDict(const PlanStats& s) {
   d["transition_in_collision"] = t.transition_in_collision;
   d["transition_tool_in_collision"] = t.transition_tool_in_collision;
   d["transition_other_solutions"] = t.transition_other_solutions;
+  d["transition_out_of_reach"] = t.transition_out_of_reach;
   d["rollouts_invalid"] = t.rollouts_invalid;
   d["rollouts_spilling"] = t.rollouts_spilling;
   d["rollouts_goal_missed"] = t.rollouts_goal_missed;

@@ -89,6 +89,28 @@ TEST(RobotModel, ToolAndBasePoseCompose) {
   EXPECT_LT((moved.toolPose(q).matrix() - expected.matrix()).cwiseAbs().maxCoeff(), 1e-12);
 }
 
+TEST(RobotModel, EveryConfigurationKeepsTheTipInsideTheReachSphere) {
+  for (const std::string name : {"panda", "kuka_iiwa"}) {
+    const RobotModel robot = RobotModel::builtin(name).withBasePose(Pose(Eigen::Translation3d(0.3, -0.2, 0.1)));
+    const auto [centre, radius] = robot.reachSphere();
+    EXPECT_NEAR(centre.x(), 0.3, 1e-12);
+    std::mt19937_64 rng(7);
+    double farthest = 0;
+    for (int i = 0; i < 2000; ++i) {
+      Eigen::VectorXd q(robot.dof());
+      for (int j = 0; j < robot.dof(); ++j) {
+        q[j] = std::uniform_real_distribution<double>(robot.lowerLimits()[j], robot.upperLimits()[j])(rng);
+      }
+      std::vector<Pose> frames;
+      robot.chainFrames(q, frames);
+      const double d = ((frames.back() * robot.tipOffset()).translation() - centre).norm();
+      farthest = std::max(farthest, d);
+    }
+    EXPECT_LE(farthest, radius + 1e-9) << name;
+    EXPECT_GT(farthest, 0.8 * radius) << name;  // a bound, but not a loose one
+  }
+}
+
 TEST(RobotModel, PandaHasPublishedAccelerationLimits) {
   const RobotModel robot = RobotModel::builtin("panda");
   EXPECT_DOUBLE_EQ(robot.accelerationLimits()[0], 15.0);

@@ -183,11 +183,17 @@ CandidateOutcome TransitionSampler::sample(TransitionCandidate& out) {
   }
   CandidateOutcome outcome;
   IkResult ik;
-  if (clear) {
+  const auto [shoulder, reach] = problem_.robot.reachSphere();
+  const bool in_reach = ((pose * tip_from_tool).translation() - shoulder).norm() <= reach;
+  if (clear && in_reach) {
     ik = ik_.solve(pose, problem_.start);
     if (ik.success && project_ && !project_(ik.q)) ik.success = false;
   }
-  if (!clear) {
+  if (clear && !in_reach) {
+    ++stats_.transition_no_ik;
+    ++stats_.transition_out_of_reach;
+    outcome = CandidateOutcome::NoIk;
+  } else if (!clear) {
     ++stats_.transition_in_collision;
     ++stats_.transition_tool_in_collision;
     outcome = CandidateOutcome::StartInCollision;

@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <fstream>
+#include <limits>
 #include <map>
 #include <mutex>
 #include <set>
@@ -437,6 +438,17 @@ void RobotModel::chainFrames(const Eigen::VectorXd& q, std::vector<Pose>& frames
   for (size_t i = 0; i < joints_.size(); ++i) {
     frames[i + 1] = frames[i] * joints_[i].origin * jointMotion(joints_[i], q[i]);
   }
+}
+
+std::pair<Eigen::Vector3d, double> RobotModel::reachSphere() const {
+  const Eigen::Vector3d centre = options_.base_pose * (joints_.empty() ? Eigen::Vector3d::Zero()
+                                                                        : Eigen::Vector3d(joints_[0].origin.translation()));
+  double radius = tip_offset_.translation().norm();
+  for (size_t k = 0; k < joints_.size(); ++k) {
+    if (joints_[k].type == JointType::Prismatic) return {centre, std::numeric_limits<double>::infinity()};
+    if (k > 0) radius += joints_[k].origin.translation().norm();
+  }
+  return {centre, radius};
 }
 
 Pose RobotModel::toolPose(const Eigen::VectorXd& q) const {

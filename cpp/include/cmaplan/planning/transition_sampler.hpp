@@ -89,6 +89,8 @@ struct TransitionSamplerStats {
   long transition_draws = 0, transition_no_ik = 0, transition_in_collision = 0;
   /// Of transition_in_collision: draws whose held object alone meets an obstacle, rejected before IK.
   long transition_tool_in_collision = 0;
+  /// Of transition_no_ik: draws beyond the arm's reach sphere (RobotModel::reachSphere), not tried.
+  long transition_out_of_reach = 0;
   /// Draws whose first IK solution collided and another one (collision_retries) did not.
   long transition_other_solutions = 0;
   long rollouts_invalid = 0, rollouts_spilling = 0, rollouts_goal_missed = 0, rollouts_below_threshold = 0,

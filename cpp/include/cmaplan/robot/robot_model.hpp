@@ -7,6 +7,7 @@
 #include <Eigen/Geometry>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace cmaplan {
@@ -96,6 +97,10 @@ class RobotModel {
   void chainFrames(const Eigen::VectorXd& q, std::vector<Pose>& frames) const;
   /// Tool pose in the world (tip pose times the tool transform).
   Pose toolPose(const Eigen::VectorXd& q) const;
+  /// A sphere (world frame) that holds the tip link's origin at every configuration: centred on the
+  /// first joint's origin, its radius the sum of the chain's link offsets after it (infinite with a
+  /// prismatic joint). A pose whose tip lies outside has no IK solution.
+  std::pair<Eigen::Vector3d, double> reachSphere() const;
   /// World pose of every link in links() order.
   void linkPoses(const Eigen::VectorXd& q, std::vector<Pose>& poses) const;
   Pose linkPose(const Eigen::VectorXd& q, const std::string& link) const;
