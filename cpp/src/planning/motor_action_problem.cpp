@@ -62,12 +62,8 @@ Eigen::Vector3d exitPoint(const DeliveryRule& rule, const Eigen::Vector3d& a, do
 
 constexpr double kGravity = 9.81;  // [m/s^2]
 
-}  // namespace
-
-Eigen::Vector3d contentLanding(const DeliveryRule& rule, const Eigen::Vector3d& upright_axis, const Pose& pose) {
-  const Eigen::Vector3d a = pose.linear() * upright_axis.normalized();
-  const double tilt = std::acos(std::clamp(a.z(), -1.0, 1.0));
-  Eigen::Vector3d landing = exitPoint(rule, a, tilt, pose);
+// Where content leaving at `exit` (the upright axis `a` in the world, tilted `tilt`) lands.
+Eigen::Vector3d landingFrom(const DeliveryRule& rule, const Eigen::Vector3d& a, double tilt, Eigen::Vector3d landing) {
   const double drop = landing.z() - rule.opening_centre.z();
   const double incline = tilt - M_PI / 2;  // how far the axis points below the horizontal
   if (rule.roll_length <= 0 || incline <= 0 || drop <= 0) return landing;
@@ -80,6 +76,14 @@ Eigen::Vector3d contentLanding(const DeliveryRule& rule, const Eigen::Vector3d& 
   landing.head<2>() += ahead * fall * lean;
   landing.z() = rule.opening_centre.z();
   return landing;
+}
+
+}  // namespace
+
+Eigen::Vector3d contentLanding(const DeliveryRule& rule, const Eigen::Vector3d& upright_axis, const Pose& pose) {
+  const Eigen::Vector3d a = pose.linear() * upright_axis.normalized();
+  const double tilt = std::acos(std::clamp(a.z(), -1.0, 1.0));
+  return landingFrom(rule, a, tilt, exitPoint(rule, a, tilt, pose));
 }
 
 std::string deliveryFailure(const DeliveryRule& rule, const Eigen::Vector3d& upright_axis, double spill_tilt,
@@ -105,7 +109,8 @@ std::string deliveryFailure(const DeliveryRule& rule, const Eigen::Vector3d& upr
       lifted = true;
     }
     if (!rule.over_opening || tilt <= spill_tilt) continue;
-    const Eigen::Vector3d exit = exitPoint(rule, pose.linear() * axis, tilt, pose);
+    const Eigen::Vector3d a = pose.linear() * axis;
+    const Eigen::Vector3d exit = exitPoint(rule, a, tilt, pose);
     const double off_axis = (exit - rule.opening_centre).head<2>().norm();
     const std::string where = " at traced sample " + std::to_string(i) + " of " + std::to_string(executed.size());
     if (off_axis > rule.opening_radius || exit.z() < rule.opening_centre.z()) {
@@ -114,7 +119,7 @@ std::string deliveryFailure(const DeliveryRule& rule, const Eigen::Vector3d& upr
              " cm)," + where;
     }
     if (rule.roll_length > 0) {
-      const double landing = (contentLanding(rule, axis, pose) - rule.opening_centre).head<2>().norm();
+      const double landing = (landingFrom(rule, a, tilt, exit) - rule.opening_centre).head<2>().norm();
       if (landing > rule.landing_radius) {
         return "the executed motion tilts the tool " + degrees(tilt) + " degrees with its content landing " +
                centimetres(landing) + " cm from the target's axis (thrown beyond its rim at " +

@@ -108,7 +108,8 @@ TransitionSampler::TransitionSampler(const MotorActionProblem& problem, const Tr
       rng_(seed),
       ik_(problem.robot, transitionIkSettings(settings, seed ^ 0x9e3779b97f4a7c15ULL)),
       region_(problem.transition_region),
-      dmp_(problem.dmp) {
+      dmp_(problem.dmp),
+      reach_(problem.robot.reachSphere()) {
   checkSettings(settings);
   checkProblem(problem);
   template_ = problem.dmp.templateRollout();
@@ -183,8 +184,7 @@ CandidateOutcome TransitionSampler::sample(TransitionCandidate& out) {
   }
   CandidateOutcome outcome;
   IkResult ik;
-  const auto [shoulder, reach] = problem_.robot.reachSphere();
-  const bool in_reach = ((pose * tip_from_tool).translation() - shoulder).norm() <= reach;
+  const bool in_reach = ((pose * tip_from_tool).translation() - reach_.first).norm() <= reach_.second;
   if (clear && in_reach) {
     ik = ik_.solve(pose, problem_.start);
     if (ik.success && project_ && !project_(ik.q)) ik.success = false;

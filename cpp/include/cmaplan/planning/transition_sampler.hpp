@@ -137,6 +137,7 @@ class TransitionSampler {
   IkSolver ik_;
   TaskSpaceRegion region_;
   CartesianDmp dmp_;  // a copy: configure() changes it
+  std::pair<Eigen::Vector3d, double> reach_;  // the robot's reach sphere (centre, radius)
   DmpRollout template_;
   DmpRollout rollout_;
   TransitionSamplerStats stats_;
