@@ -13,10 +13,8 @@ The animation plays in real time at :data:`FPS` frames per second.
 
 from __future__ import annotations
 
-import contextlib
 import io
 import os
-import tempfile
 from collections.abc import Iterable, Iterator
 from pathlib import Path
 from typing import Callable
@@ -24,7 +22,7 @@ from typing import Callable
 import numpy as np
 
 from . import render
-from .files import write_atomically
+from .files import replacing, write_atomically
 from .recording import DMP_ACTION, HOLD, PHASE_CAPTIONS, TREE_PATH, Recording
 
 #: Frames per second: real time at a rate a person watches (and a file small enough to keep).
@@ -116,10 +114,7 @@ def write_animation(path: str | os.PathLike, frames: Iterable[np.ndarray], fps: 
 def _write_mp4(path: Path, frames: Iterable[np.ndarray], fps: float) -> Path:
     import imageio.v2 as imageio
 
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".mp4")
-    os.close(fd)
-    try:
+    with replacing(path, suffix=".mp4") as tmp:
         count = 0
         # 8-pixel blocks: 480 x 360 and the like go through unscaled.
         with imageio.get_writer(
@@ -130,12 +125,6 @@ def _write_mp4(path: Path, frames: Iterable[np.ndarray], fps: float) -> Path:
                 count += 1
         if count == 0:
             raise ValueError(f"{path}: no frames to write")
-        os.chmod(tmp, 0o644)
-        os.replace(tmp, path)
-    except BaseException:
-        with contextlib.suppress(FileNotFoundError):
-            os.unlink(tmp)
-        raise
     return path
 
 

@@ -11,26 +11,58 @@ import socket
 import tempfile
 from collections.abc import Iterator
 from pathlib import Path
+from typing import Any
 
 
-def write_atomically(path: str | os.PathLike, data: str | bytes) -> Path:
-    """Write ``data`` to ``path`` through a temporary file in the same folder, flushed to disk, then
-    moved onto ``path`` in one step. Creates the folder; the file is readable by everyone (0644)."""
+@contextlib.contextmanager
+def replacing(path: str | os.PathLike, suffix: str = ".tmp") -> Iterator[str]:
+    """A temporary file in ``path``'s folder (created, with ``suffix``) to write ``path`` through: moved
+    onto ``path`` in one step when the block ends, removed when it raises. Creates the folder; the file
+    is readable by everyone (0644)."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=suffix)
+    os.close(fd)
     try:
-        with os.fdopen(fd, "wb") as f:
-            f.write(data.encode("utf-8") if isinstance(data, str) else data)
-            f.flush()
-            os.fsync(f.fileno())
+        yield tmp
         os.chmod(tmp, 0o644)  # mkstemp's file is private to its owner; results are to be read
         os.replace(tmp, path)
     except BaseException:
         with contextlib.suppress(FileNotFoundError):
             os.unlink(tmp)
         raise
-    return path
+
+
+def write_atomically(path: str | os.PathLike, data: str | bytes) -> Path:
+    """Write ``data`` to ``path`` through a temporary file in the same folder, flushed to disk, then
+    moved onto ``path`` in one step (:func:`replacing`)."""
+    with replacing(path) as tmp, open(tmp, "wb") as f:
+        f.write(data.encode("utf-8") if isinstance(data, str) else data)
+        f.flush()
+        os.fsync(f.fileno())
+    return Path(path)
+
+
+def read_json_file(path: Path, kind: str, max_bytes: int) -> Any:
+    """The JSON document in ``path``, a ``kind`` ("plan file", "recording") of at most ``max_bytes``.
+
+    Raises FileNotFoundError when it does not exist, ValueError naming the path for a directory, a
+    special file, a larger file or text that is not JSON."""
+    if not path.exists():
+        raise FileNotFoundError(f"{kind} not found: {path}")
+    if path.is_dir():
+        raise ValueError(f"{path}: expected a {kind}, found a directory")
+    if not path.is_file():
+        raise ValueError(f"{path}: expected a {kind}, found a special file (a device, a pipe or a socket)")
+    size = path.stat().st_size
+    if size > max_bytes:
+        raise ValueError(f"{path}: expected a {kind} of at most {max_bytes} bytes, found {size}")
+    try:
+        return json.loads(path.read_text(encoding="utf-8"))
+    except (json.JSONDecodeError, UnicodeDecodeError) as error:
+        raise ValueError(f"{path}: not a JSON {kind} ({error})") from None
+    except RecursionError:
+        raise ValueError(f"{path}: not a JSON {kind} (nested too deeply to read)") from None
 
 
 def write_json_atomically(path: str | os.PathLike, data) -> Path:

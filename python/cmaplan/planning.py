@@ -20,6 +20,7 @@ import numpy as np
 
 from . import _core
 from .demonstrations import check_demonstration
+from .files import read_json_file
 from .geometry import yaw_rotation
 from .grasp import Grasp, select_grasp
 from .limits import MAX_PLAN_BYTES, MAX_PLAN_SECONDS, MAX_SEED, check_seed, check_time_limit
@@ -366,7 +367,7 @@ def load_plan(path: str | os.PathLike) -> PlanFile:
         For anything else wrong, naming the plan file and the key.
     """
     path = Path(path)
-    data = _read_plan_json(path)
+    data = read_json_file(path, "plan file", MAX_PLAN_BYTES)
 
     def fail(message: str) -> ValueError:
         return ValueError(f"{path}: {message}")
@@ -388,24 +389,6 @@ def load_plan(path: str | os.PathLike) -> PlanFile:
         version=data["version"],
         fingerprint=_plan_fingerprint_of(data, fail),
     )
-
-
-def _read_plan_json(path: Path):
-    if not path.exists():
-        raise FileNotFoundError(f"plan file not found: {path}")
-    if path.is_dir():
-        raise ValueError(f"{path}: expected a plan file, found a directory")
-    if not path.is_file():
-        raise ValueError(f"{path}: expected a plan file, found a special file (a device, a pipe or a socket)")
-    size = path.stat().st_size
-    if size > MAX_PLAN_BYTES:
-        raise ValueError(f"{path}: expected a plan file of at most {MAX_PLAN_BYTES} bytes, found {size}")
-    try:
-        return json.loads(path.read_text(encoding="utf-8"))
-    except (json.JSONDecodeError, UnicodeDecodeError) as error:
-        raise ValueError(f"{path}: not a JSON plan file ({error})") from None
-    except RecursionError:
-        raise ValueError(f"{path}: not a JSON plan file (nested too deeply to read)") from None
 
 
 def _plan_trajectory(trajectory, fail) -> tuple[np.ndarray, np.ndarray, int]:

@@ -29,7 +29,7 @@ from pathlib import Path
 import numpy as np
 
 from . import _core
-from .files import write_atomically
+from .files import read_json_file, write_atomically
 from .schema import Key, check_json, check_version
 
 RECORDING_FORMAT = "cmaplan-recording"
@@ -211,7 +211,7 @@ def load_recording(path: str | os.PathLike) -> Recording:
     def fail(message: str) -> ValueError:
         return ValueError(f"{path}: {message}")
 
-    data = _read_json(path, fail)
+    data = read_json_file(path, "recording", MAX_RECORDING_BYTES)
     if not isinstance(data, dict):
         raise fail(f"expected a JSON object, found {type(data).__name__}")
     if data.get("format") != RECORDING_FORMAT:
@@ -253,22 +253,6 @@ def load_recording(path: str | os.PathLike) -> Recording:
         poses=poses,
         beads=beads.reshape(count, -1, 3),
     )
-
-
-def _read_json(path: Path, fail):
-    if not path.exists():
-        raise FileNotFoundError(f"recording not found: {path}")
-    if not path.is_file():
-        raise fail("expected a recording file (JSON), found a directory or a special file")
-    size = path.stat().st_size
-    if size > MAX_RECORDING_BYTES:
-        raise fail(f"expected a recording of at most {MAX_RECORDING_BYTES} bytes, found {size}")
-    try:
-        return json.loads(path.read_text(encoding="utf-8"))
-    except (json.JSONDecodeError, UnicodeDecodeError) as error:
-        raise fail(f"not a JSON recording ({error})") from None
-    except RecursionError:
-        raise fail("not a JSON recording (nested too deeply to read)") from None
 
 
 def _numbers(value, key: str, fail, shape: tuple, empty_ok: bool = False) -> np.ndarray:

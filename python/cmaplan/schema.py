@@ -233,19 +233,24 @@ class Text(Spec):
         return value
 
 
+def parse_items(spec: Spec, value: list | tuple) -> tuple:
+    """Each item of a list parsed by ``spec``; an error names the item's index."""
+    out = []
+    for i, item in enumerate(value):
+        try:
+            out.append(spec.parse(item))
+        except SchemaError as error:
+            raise error.within(i) from None
+    return tuple(out)
+
+
 class Names(Spec):
     """A list of non-empty strings."""
 
     def parse(self, value: Any) -> tuple[str, ...]:
         if not isinstance(value, (list, tuple)):
             raise SchemaError(f"expected a list of names, got {describe(value)}")
-        out = []
-        for i, item in enumerate(value):
-            try:
-                out.append(Text().parse(item))
-            except SchemaError as error:
-                raise error.within(i) from None
-        return tuple(out)
+        return parse_items(Text(), value)
 
     def dump(self, value: tuple) -> list:
         return list(value)
@@ -263,13 +268,7 @@ class Vector(Spec):
             raise SchemaError(f"expected a list of {count}{self.unit}, got {describe(value)}")
         if self.size is not None and len(value) != self.size:
             raise SchemaError(f"expected a list of {count}{self.unit}, got {len(value)}")
-        out = []
-        for i, item in enumerate(value):
-            try:
-                out.append(self.element.parse(item))
-            except SchemaError as error:
-                raise error.within(i) from None
-        return tuple(out)
+        return parse_items(self.element, value)
 
     def dump(self, value: tuple[float, ...]) -> list:
         return list(value)
@@ -295,13 +294,7 @@ class Points(Spec):
     def parse(self, value: Any) -> tuple[tuple[float, float, float], ...]:
         if not isinstance(value, (list, tuple)) or not value:
             raise SchemaError(f"expected a non-empty list of [x, y, z] points [m], got {describe(value)}")
-        out = []
-        for i, item in enumerate(value):
-            try:
-                out.append(Vector(3, unit=" [m]").parse(item))
-            except SchemaError as error:
-                raise error.within(i) from None
-        return tuple(out)
+        return parse_items(Vector(3, unit=" [m]"), value)
 
     def dump(self, value: tuple) -> list:
         return [list(p) for p in value]
@@ -339,13 +332,7 @@ class ListOf(Spec):
             raise SchemaError(f"expected a list, got {describe(value)}")
         if self.maximum is not None and len(value) > self.maximum:
             raise SchemaError(f"expected at most {self.maximum} items, got {len(value)}")
-        out = []
-        for i, item in enumerate(value):
-            try:
-                out.append(self.item.parse(item))
-            except SchemaError as error:
-                raise error.within(i) from None
-        return tuple(out)
+        return parse_items(self.item, value)
 
     def dump(self, value: tuple) -> list:
         return [self.item.dump(v) for v in value]
