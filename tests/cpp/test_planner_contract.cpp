@@ -1,12 +1,17 @@
-// The planner contract: one termination condition, the planner registry.
+// The planner contract: one termination condition, the planner registry, problems checked at every
+// entry point.
 
 #include <gtest/gtest.h>
 
+#include <functional>
 #include <stdexcept>
 #include <string>
 
+#include "cmaplan/planning/dmp_baseline.hpp"
 #include "cmaplan/planning/planner.hpp"
 #include "cmaplan/planning/termination.hpp"
+#include "cmaplan/planning/transition_sampler.hpp"
+#include "panda_configurations.hpp"
 
 namespace cmaplan {
 namespace {
@@ -49,6 +54,32 @@ TEST(Planners, ListTheBaselineThenTheHybridPlanner) {
   } catch (const std::invalid_argument& e) {
     EXPECT_EQ(std::string(e.what()), "unknown planner 'rrt'; expected one of: dmp, hybrid");
   }
+}
+
+// A Panda problem whose one fault is its DMP, never trained.
+MotorActionProblem untrainedProblem() {
+  const RobotModel robot = RobotModel::builtin("panda");
+  const TaskSpaceRegion region(Pose::Identity(), Pose::Identity(), TsrBounds::Zero());
+  return MotorActionProblem{robot, CollisionWorld(robot), ObstaclePotential(), {}, CartesianDmp(), region, region,
+                            test_support::home()};
+}
+
+void expectUntrainedDmpError(const std::function<void()>& start) {
+  try {
+    start();
+    ADD_FAILURE() << "expected std::invalid_argument";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_EQ(std::string(e.what()), "MotorActionProblem: the DMP is not trained (call imitate first)");
+  }
+}
+
+// The planners check their problem once and build their sampler without a second check; a sampler
+// built directly still checks its own.
+TEST(Planners, EveryEntryPointChecksTheProblem) {
+  const MotorActionProblem problem = untrainedProblem();
+  expectUntrainedDmpError([&] { HybridPlanner planner(problem); });
+  expectUntrainedDmpError([&] { planDmpBaseline(problem, TransitionSamplerSettings{}, 0); });
+  expectUntrainedDmpError([&] { TransitionSampler sampler(problem, TransitionSamplerSettings{}, 0); });
 }
 
 }  // namespace

@@ -14,7 +14,7 @@ PlanResult planDmpBaseline(const MotorActionProblem& problem, const TransitionSa
     r.status = PlanStatus::InvalidStart;
     r.message = "the start configuration is in collision or outside the joint limits";
   } else {
-    TransitionSampler sampler(problem, settings, seed);
+    TransitionSampler sampler(TransitionSampler::ProblemChecked(), problem, settings, seed);
     TransitionCandidate c;
     const CandidateOutcome outcome = sampler.evaluate(problem.start, nominalGoal(problem), c, true);
     r.transition = c;

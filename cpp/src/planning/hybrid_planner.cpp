@@ -92,8 +92,8 @@ struct HybridPlanner::Impl {
   PlanStats stats;
   Clock::time_point started = Clock::now();
 
-  Impl(const MotorActionProblem& p, const HybridPlannerSettings& s)
-      : problem(p), settings(s), rng(s.seed), sampler(p, s.sampler, s.seed + 1) {
+  Impl(const MotorActionProblem& p, const HybridPlannerSettings& s, TransitionSampler::ProblemChecked checked)
+      : problem(p), settings(s), rng(s.seed), sampler(checked, p, s.sampler, s.seed + 1) {
     const int n = p.robot.dof();
     auto space = std::make_shared<ob::RealVectorStateSpace>(n);
     ob::RealVectorBounds bounds(n);
@@ -555,7 +555,7 @@ HybridPlanner::~HybridPlanner() = default;
 
 PlanResult HybridPlanner::solve(const std::function<bool()>& stop_requested) {
   Termination stop(settings_.time_limit, settings_.max_iterations, stop_requested);
-  Impl impl(problem_, settings_);
+  Impl impl(problem_, settings_, TransitionSampler::ProblemChecked());  // the constructor checked the problem
   return impl.run(stop);
 }
 

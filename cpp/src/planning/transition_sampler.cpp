@@ -103,6 +103,14 @@ Pose nominalGoal(const MotorActionProblem& problem) {
 
 TransitionSampler::TransitionSampler(const MotorActionProblem& problem, const TransitionSamplerSettings& settings,
                                      std::uint64_t seed)
+    : TransitionSampler(problem, settings, seed, true) {}
+
+TransitionSampler::TransitionSampler(ProblemChecked, const MotorActionProblem& problem,
+                                     const TransitionSamplerSettings& settings, std::uint64_t seed)
+    : TransitionSampler(problem, settings, seed, false) {}
+
+TransitionSampler::TransitionSampler(const MotorActionProblem& problem, const TransitionSamplerSettings& settings,
+                                     std::uint64_t seed, bool check_problem)
     : problem_(problem),
       settings_(settings),
       rng_(seed),
@@ -111,7 +119,7 @@ TransitionSampler::TransitionSampler(const MotorActionProblem& problem, const Tr
       dmp_(problem.dmp),
       reach_(problem.robot.reachSphere()) {
   checkSettings(settings);
-  checkProblem(problem);
+  if (check_problem) checkProblem(problem);
   template_ = problem.dmp.templateRollout();
   if (settings_.relative_similarity) settings_.score.reference_distance = reproductionDistance();
   stats_.similarity_reference = settings_.score.reference_distance;

@@ -101,10 +101,28 @@ struct TransitionSamplerStats {
   long rolloutsTried() const { return transition_draws - transition_no_ik - transition_in_collision; }
 };
 
+class HybridPlanner;
+struct PlanResult;
+struct TimingSettings;
+
 class TransitionSampler {
  public:
-  /// `problem` must outlive the sampler.
+  /// `problem` must outlive the sampler. Throws std::invalid_argument for settings out of range and
+  /// for a problem that checkProblem() rejects.
   TransitionSampler(const MotorActionProblem& problem, const TransitionSamplerSettings& settings, std::uint64_t seed);
+
+  /// Says that checkProblem() has passed on the problem. The planners check their problem when they
+  /// start and build their sampler with one of these, so that a plan checks its problem once; only
+  /// they can make one.
+  class ProblemChecked {
+    ProblemChecked() {}  // user-provided: a C++17 aggregate would let anyone write ProblemChecked{}
+    friend class HybridPlanner;
+    friend PlanResult planDmpBaseline(const MotorActionProblem& problem, const TransitionSamplerSettings& settings,
+                                      std::uint64_t seed, const TimingSettings& timing);
+  };
+  /// The same sampler, without checking the problem again.
+  TransitionSampler(ProblemChecked, const MotorActionProblem& problem, const TransitionSamplerSettings& settings,
+                    std::uint64_t seed);
 
   /// One iteration of Algorithm 2: returns the outcome; fills `out` when accepted.
   CandidateOutcome sample(TransitionCandidate& out);
@@ -126,6 +144,8 @@ class TransitionSampler {
   bool otherSolution(const Pose& pose, Eigen::VectorXd& q);
 
  private:
+  TransitionSampler(const MotorActionProblem& problem, const TransitionSamplerSettings& settings, std::uint64_t seed,
+                    bool check_problem);
   Pose drawTransitionPose(std::mt19937_64& rng) const;
   Pose goalFor(const Pose& start, std::mt19937_64& rng) const;
   std::vector<Pose> tracedSamples(std::vector<double>* times) const;
