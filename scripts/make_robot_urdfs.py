@@ -26,7 +26,8 @@ load without any mesh file. The output is deterministic: the one pseudo-random o
 min_enclosing_circle) comes from a fixed seed, and nothing depends on timing.
 
 Usage: python scripts/make_robot_urdfs.py [--out-dir DIR] [--quiet]
-Needs numpy, scipy and pybullet (for pybullet_data); prints a per-link summary of the fit.
+Needs numpy, scipy, pybullet (for pybullet_data) and cmaplan (its OBJ reader, cmaplan.meshes); prints
+a per-link summary of the fit.
 """
 
 import argparse
@@ -40,6 +41,7 @@ from pathlib import Path
 
 import numpy as np
 import pybullet_data
+from cmaplan.meshes import read_obj
 from scipy.spatial import ConvexHull, QhullError, cKDTree
 
 REPO_ROOT = Path(__file__).resolve().parents[1]
@@ -161,23 +163,6 @@ def canonical_box_rotation(rot):
 # Meshes
 
 
-def load_obj(path):
-    """Triangles (T, 3, 3) of a Wavefront OBJ file; polygons are fan-triangulated."""
-    vertices, faces = [], []
-    for line in Path(path).read_text().splitlines():
-        parts = line.split()
-        if not parts:
-            continue
-        if parts[0] == "v":
-            vertices.append([float(x) for x in parts[1:4]])
-        elif parts[0] == "f":
-            # "f v/vt/vn ...", with 1-based or negative (counted from the end) vertex indices.
-            idx = [int(p.split("/")[0]) for p in parts[1:]]
-            idx = [i - 1 if i > 0 else len(vertices) + i for i in idx]
-            faces.extend([idx[0], idx[k], idx[k + 1]] for k in range(1, len(idx) - 1))
-    return np.asarray(vertices)[np.asarray(faces)]
-
-
 def load_stl(path):
     """Triangles (T, 3, 3) of a binary or ASCII STL file."""
     data = Path(path).read_bytes()
@@ -195,7 +180,7 @@ def load_mesh(path):
     """Triangles of an OBJ or STL mesh file."""
     suffix = Path(path).suffix.lower()
     if suffix == ".obj":
-        return load_obj(path)
+        return read_obj(path).triangles()
     if suffix == ".stl":
         return load_stl(path)
     raise ValueError(f"unsupported mesh format: {path}")

@@ -32,6 +32,7 @@ import numpy as np
 
 from . import render
 from .files import write_atomically
+from .meshes import ObjMesh, read_obj
 from .recording import PHASE_CAPTIONS, Recording, load_recording
 
 #: The vertical field of view of meshcat's camera [deg].
@@ -283,64 +284,30 @@ def _obj_parts(path: Path, scale: np.ndarray, rgb) -> list:
             data["data"]["attributes"]["normal"] = geometry.pack_numpy_array(self.normals.T)
             return data
 
-    vertices, faces, colours = read_obj(path, rgb)
-    vertices = vertices * scale
-    return [ShadedMesh(vertices, faces, colours, vertex_normals(vertices, faces))]
+    mesh = read_obj(path)
+    vertices = mesh.vertices * scale
+    colours = _vertex_colours(mesh, rgb)
+    return [ShadedMesh(vertices, mesh.faces, colours, vertex_normals(vertices, mesh.faces))]
 
 
-def read_obj(path: Path, rgb=(1.0, 1.0, 1.0)) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """The triangles of a Wavefront OBJ file: vertices (n, 3), faces (m, 3) (polygons as fans) and a
-    colour per vertex (n, 3): its material's diffuse colour (``Kd``) times its texture's colour at the
-    vertex (``map_Kd``), times ``rgb``."""
-    vertices: list[list[float]] = []
-    uvs: list[list[float]] = []
-    faces: list[tuple[int, int, int]] = []
-    corner_uv: dict[int, int] = {}  # vertex -> a texture coordinate it has
-    vertex_material: dict[int, str] = {}
+def _vertex_colours(mesh: ObjMesh, rgb) -> np.ndarray:
+    """A colour per vertex (n, 3): its material's diffuse colour (``Kd``) times its texture's colour at
+    the vertex (``map_Kd``), times ``rgb``."""
     materials: dict[str, tuple[np.ndarray, np.ndarray | None]] = {}
-    current = ""
-    for line in path.read_text(encoding="utf-8", errors="replace").splitlines():
-        parts = line.split()
-        if not parts:
-            continue
-        if parts[0] == "v":
-            vertices.append([float(v) for v in parts[1:4]])
-        elif parts[0] == "vt":
-            uvs.append([float(v) for v in parts[1:3]])
-        elif parts[0] == "f":
-            corners = []
-            for item in parts[1:]:
-                fields = item.split("/")
-                v = int(fields[0])
-                v = v - 1 if v > 0 else len(vertices) + v
-                if len(fields) > 1 and fields[1]:
-                    t = int(fields[1])
-                    corner_uv.setdefault(v, t - 1 if t > 0 else len(uvs) + t)
-                vertex_material.setdefault(v, current)
-                corners.append(v)
-            faces += [(corners[0], corners[k], corners[k + 1]) for k in range(1, len(corners) - 1)]
-        elif parts[0] == "mtllib":
-            materials.update(_read_mtl(path.parent / " ".join(parts[1:])))
-        elif parts[0] == "usemtl":
-            current = " ".join(parts[1:])
-    if not vertices or not faces:
-        raise ValueError(f"{path}: expected an OBJ mesh with vertices and faces, found none")
-    points = np.asarray(vertices, dtype=float)
-    triangles = np.asarray(faces, dtype=np.int64)
-    if triangles.min() < 0 or triangles.max() >= len(points):
-        raise ValueError(f"{path}: a face names a vertex that is not there")
-    colours = np.ones((len(points), 3))
-    for v in range(len(points)):
-        diffuse, texture = materials.get(vertex_material.get(v, ""), (np.ones(3), None))
+    for library in mesh.material_libraries:
+        materials.update(_read_mtl(library))
+    colours = np.ones((len(mesh.vertices), 3))
+    for v in range(len(mesh.vertices)):
+        diffuse, texture = materials.get(mesh.vertex_material.get(v, ""), (np.ones(3), None))
         colour = diffuse
-        if texture is not None and v in corner_uv and corner_uv[v] < len(uvs):
-            u, w = uvs[corner_uv[v]]
+        if texture is not None and v in mesh.vertex_texture:
+            u, w = mesh.texture_coordinates[mesh.vertex_texture[v]]
             height, width = texture.shape[:2]
             x = min(max(int((u % 1.0) * width), 0), width - 1)
             y = min(max(int((1.0 - w % 1.0) * height), 0), height - 1)
             colour = diffuse * texture[y, x, :3]
         colours[v] = colour
-    return points, triangles, np.clip(colours * np.asarray(rgb, dtype=float), 0.0, 1.0)
+    return np.clip(colours * np.asarray(rgb, dtype=float), 0.0, 1.0)
 
 
 def _read_mtl(path: Path) -> dict[str, tuple[np.ndarray, np.ndarray | None]]:
