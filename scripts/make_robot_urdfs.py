@@ -75,6 +75,11 @@ ROBOTS = [
         # pybullet_data's iiwa ends at its flange: a parallel gripper from primitives goes on it.
         # Mounted at 45 degrees about its closing axis: a side grasp low on the table keeps the wrist
         # (16 cm across) above the grasp instead of on the table.
+        # More pieces where a loose cover takes free space the arm needs: link 5's top (joint 6's
+        # housing) and the flange swing past each other whenever the wrist bends. Their covers met
+        # in 73 % of random configurations with link 5 in three pieces, in 17 % with six; their
+        # meshes meet in 8 %.
+        "max_pieces": {"lbr_iiwa_link_5": 6},
         "gripper": {"parent": "lbr_iiwa_link_7", "flange": 0.05, "prefix": "iiwa", "mount_pitch": -0.7853981633974483},
     },
 ]
@@ -707,10 +712,10 @@ def plane_cuts(tris):
                 yield lower, upper
 
 
-def decompose(tris):
+def decompose(tris, max_pieces=MAX_PIECES):
     """The convex pieces covering a link's mesh.
 
-    Start from one piece. Then, while there are fewer than MAX_PIECES, take the part whose piece
+    Start from one piece. Then, while there are fewer than max_pieces, take the part whose piece
     sticks out most and find the plane cut whose two new pieces stick out least (volume settling
     near ties), leaving no other piece sticking out more than the one being replaced. Keep the
     cut if it makes that piece stick out at least MIN_SPLIT_GAIN less; otherwise stop.
@@ -718,7 +723,7 @@ def decompose(tris):
     mesh_distance = MeshDistance(tris)
     parts = [Part.of(tris)]
     fits = choose_shapes(parts, mesh_distance)
-    while len(parts) < MAX_PIECES:
+    while len(parts) < max_pieces:
         worst = max(range(len(parts)), key=lambda i: fits[i][0])
         before = fits[worst][0]
         candidates = []
@@ -954,7 +959,7 @@ def make_robot(robot_cfg, out_dir):
                 raise ValueError(f"link {link.get('name')} has a visual but no collision mesh to fit")
             summary.append((link.get("name"), [], [], None))
             continue
-        pieces = decompose(tris)
+        pieces = decompose(tris, robot_cfg.get("max_pieces", {}).get(link.get("name"), MAX_PIECES))
         prims = [
             prim for i, piece in enumerate(pieces) for prim in piece_primitives(piece, f"{piece.label}{i}")
         ]

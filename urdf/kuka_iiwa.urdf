@@ -346,27 +346,20 @@
       <inertia ixx="0.03" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.029" />
     </inertial>
     <visual name="bullet0_cylinder">
-      <origin xyz="0.00083 0.00836 0.02453" rpy="0 0 0" />
+      <origin xyz="0.00004 0.06079 0.03692" rpy="-1.5708 0 0" />
       <geometry>
-        <cylinder radius="0.0816" length="0.0816" />
+        <cylinder radius="0.08263" length="0.13109" />
       </geometry>
       <material name="Blue" />
     </visual>
-    <visual name="bullet0_end">
-      <origin xyz="0.00083 0.00836 0.06533" rpy="0 0 0" />
+    <visual name="bullet0_start">
+      <origin xyz="0.00004 -0.00475 0.03692" rpy="0 0 0" />
       <geometry>
-        <sphere radius="0.0816" />
+        <sphere radius="0.08263" />
       </geometry>
       <material name="Blue" />
     </visual>
     <visual name="cylinder1">
-      <origin xyz="-0.00013 0.0849 0.03382" rpy="-1.61478 0.0064 -0.00669" />
-      <geometry>
-        <cylinder radius="0.07352" length="0.08904" />
-      </geometry>
-      <material name="Blue" />
-    </visual>
-    <visual name="cylinder2">
       <origin xyz="-0.00025 0.15292 0.00797" rpy="-1.5708 0 0" />
       <geometry>
         <cylinder radius="0.08105" length="0.07317" />
@@ -374,24 +367,18 @@
       <material name="Blue" />
     </visual>
     <collision name="bullet0_cylinder">
-      <origin xyz="0.00083 0.00836 0.02453" rpy="0 0 0" />
+      <origin xyz="0.00004 0.06079 0.03692" rpy="-1.5708 0 0" />
       <geometry>
-        <cylinder radius="0.0816" length="0.0816" />
+        <cylinder radius="0.08263" length="0.13109" />
       </geometry>
     </collision>
-    <collision name="bullet0_end">
-      <origin xyz="0.00083 0.00836 0.06533" rpy="0 0 0" />
+    <collision name="bullet0_start">
+      <origin xyz="0.00004 -0.00475 0.03692" rpy="0 0 0" />
       <geometry>
-        <sphere radius="0.0816" />
+        <sphere radius="0.08263" />
       </geometry>
     </collision>
     <collision name="cylinder1">
-      <origin xyz="-0.00013 0.0849 0.03382" rpy="-1.61478 0.0064 -0.00669" />
-      <geometry>
-        <cylinder radius="0.07352" length="0.08904" />
-      </geometry>
-    </collision>
-    <collision name="cylinder2">
       <origin xyz="-0.00025 0.15292 0.00797" rpy="-1.5708 0 0" />
       <geometry>
         <cylinder radius="0.08105" length="0.07317" />
@@ -413,68 +400,146 @@
       <inertia ixx="0.02" ixy="0" ixz="0" iyy="0.018" iyz="0" izz="0.005" />
     </inertial>
     <visual name="capsule0_cylinder">
-      <origin xyz="-0.00043 0.00985 0.05217" rpy="-1.05487 -0.05512 0.03211" />
+      <origin xyz="-0.00048 0.01 0.05201" rpy="-1.05537 -0.06216 0.03624" />
       <geometry>
-        <cylinder radius="0.07267" length="0.03895" />
+        <cylinder radius="0.07264" length="0.03944" />
       </geometry>
       <material name="Blue" />
     </visual>
     <visual name="capsule0_start">
-      <origin xyz="0.00064 -0.00706 0.04258" rpy="0 0 0" />
+      <origin xyz="0.00075 -0.00712 0.04231" rpy="0 0 0" />
       <geometry>
-        <sphere radius="0.07267" />
+        <sphere radius="0.07264" />
       </geometry>
       <material name="Blue" />
     </visual>
     <visual name="capsule0_end">
-      <origin xyz="-0.00151 0.02676 0.06176" rpy="0 0 0" />
+      <origin xyz="-0.0017 0.02712 0.06171" rpy="0 0 0" />
       <geometry>
-        <sphere radius="0.07267" />
+        <sphere radius="0.07264" />
       </geometry>
       <material name="Blue" />
     </visual>
     <visual name="cylinder1">
-      <origin xyz="-0.00021 0.00404 0.03681" rpy="0 0 0" />
+      <origin xyz="-0.00022 0.00412 0.03711" rpy="0 0 0" />
       <geometry>
-        <cylinder radius="0.07717" length="0.10363" />
+        <cylinder radius="0.07724" length="0.10423" />
       </geometry>
       <material name="Blue" />
     </visual>
-    <visual name="box2">
-      <origin xyz="0.00085 0.06873 0.17887" rpy="-0.13372 -0.02127 -0.00876" />
+    <visual name="capsule2_cylinder">
+      <origin xyz="0.00006 0.06017 0.11457" rpy="0.8345 1.55298 0.82138" />
       <geometry>
-        <box size="0.11298 0.07028 0.18409" />
+        <cylinder radius="0.03569" length="0.03589" />
+      </geometry>
+      <material name="Blue" />
+    </visual>
+    <visual name="capsule2_start">
+      <origin xyz="-0.01788 0.0604 0.11436" rpy="0 0 0" />
+      <geometry>
+        <sphere radius="0.03569" />
+      </geometry>
+      <material name="Blue" />
+    </visual>
+    <visual name="capsule2_end">
+      <origin xyz="0.018 0.05993 0.11479" rpy="0 0 0" />
+      <geometry>
+        <sphere radius="0.03569" />
+      </geometry>
+      <material name="Blue" />
+    </visual>
+    <visual name="capsule3_cylinder">
+      <origin xyz="-0.00085 0.07539 0.14843" rpy="0.13703 1.48324 0.12556" />
+      <geometry>
+        <cylinder radius="0.03278" length="0.04376" />
+      </geometry>
+      <material name="Blue" />
+    </visual>
+    <visual name="capsule3_start">
+      <origin xyz="-0.02264 0.07565 0.14653" rpy="0 0 0" />
+      <geometry>
+        <sphere radius="0.03278" />
+      </geometry>
+      <material name="Blue" />
+    </visual>
+    <visual name="capsule3_end">
+      <origin xyz="0.02095 0.07512 0.15032" rpy="0 0 0" />
+      <geometry>
+        <sphere radius="0.03278" />
+      </geometry>
+      <material name="Blue" />
+    </visual>
+    <visual name="cylinder4">
+      <origin xyz="-0.00053 0.07982 0.20896" rpy="-1.5708 0 0" />
+      <geometry>
+        <cylinder radius="0.06308" length="0.04824" />
       </geometry>
       <material name="Blue" />
     </visual>
     <collision name="capsule0_cylinder">
-      <origin xyz="-0.00043 0.00985 0.05217" rpy="-1.05487 -0.05512 0.03211" />
+      <origin xyz="-0.00048 0.01 0.05201" rpy="-1.05537 -0.06216 0.03624" />
       <geometry>
-        <cylinder radius="0.07267" length="0.03895" />
+        <cylinder radius="0.07264" length="0.03944" />
       </geometry>
     </collision>
     <collision name="capsule0_start">
-      <origin xyz="0.00064 -0.00706 0.04258" rpy="0 0 0" />
+      <origin xyz="0.00075 -0.00712 0.04231" rpy="0 0 0" />
       <geometry>
-        <sphere radius="0.07267" />
+        <sphere radius="0.07264" />
       </geometry>
     </collision>
     <collision name="capsule0_end">
-      <origin xyz="-0.00151 0.02676 0.06176" rpy="0 0 0" />
+      <origin xyz="-0.0017 0.02712 0.06171" rpy="0 0 0" />
       <geometry>
-        <sphere radius="0.07267" />
+        <sphere radius="0.07264" />
       </geometry>
     </collision>
     <collision name="cylinder1">
-      <origin xyz="-0.00021 0.00404 0.03681" rpy="0 0 0" />
+      <origin xyz="-0.00022 0.00412 0.03711" rpy="0 0 0" />
       <geometry>
-        <cylinder radius="0.07717" length="0.10363" />
+        <cylinder radius="0.07724" length="0.10423" />
       </geometry>
     </collision>
-    <collision name="box2">
-      <origin xyz="0.00085 0.06873 0.17887" rpy="-0.13372 -0.02127 -0.00876" />
+    <collision name="capsule2_cylinder">
+      <origin xyz="0.00006 0.06017 0.11457" rpy="0.8345 1.55298 0.82138" />
       <geometry>
-        <box size="0.11298 0.07028 0.18409" />
+        <cylinder radius="0.03569" length="0.03589" />
+      </geometry>
+    </collision>
+    <collision name="capsule2_start">
+      <origin xyz="-0.01788 0.0604 0.11436" rpy="0 0 0" />
+      <geometry>
+        <sphere radius="0.03569" />
+      </geometry>
+    </collision>
+    <collision name="capsule2_end">
+      <origin xyz="0.018 0.05993 0.11479" rpy="0 0 0" />
+      <geometry>
+        <sphere radius="0.03569" />
+      </geometry>
+    </collision>
+    <collision name="capsule3_cylinder">
+      <origin xyz="-0.00085 0.07539 0.14843" rpy="0.13703 1.48324 0.12556" />
+      <geometry>
+        <cylinder radius="0.03278" length="0.04376" />
+      </geometry>
+    </collision>
+    <collision name="capsule3_start">
+      <origin xyz="-0.02264 0.07565 0.14653" rpy="0 0 0" />
+      <geometry>
+        <sphere radius="0.03278" />
+      </geometry>
+    </collision>
+    <collision name="capsule3_end">
+      <origin xyz="0.02095 0.07512 0.15032" rpy="0 0 0" />
+      <geometry>
+        <sphere radius="0.03278" />
+      </geometry>
+    </collision>
+    <collision name="cylinder4">
+      <origin xyz="-0.00053 0.07982 0.20896" rpy="-1.5708 0 0" />
+      <geometry>
+        <cylinder radius="0.06308" length="0.04824" />
       </geometry>
     </collision>
   </link>
