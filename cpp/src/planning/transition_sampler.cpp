@@ -174,18 +174,20 @@ double TransitionSampler::reproductionDistance() {
 CandidateOutcome TransitionSampler::sample(TransitionCandidate& out) {
   ++stats_.transition_draws;
   const Pose tip_from_tool = problem_.robot.options().tool.inverse();
-  const Eigen::Vector3d base = problem_.robot.options().base_pose.translation();
-  // The nearest to the base of reach_candidates draws whose held object clears the obstacles (a
-  // check of the tool alone, far cheaper than the IK it saves).
+  // Of reach_candidates draws whose held object clears the obstacles (a check of the tool alone, far
+  // cheaper than the IK it saves), the one whose arm tip pose lies in the cell with the best record
+  // so far: (reached + 1) / (tried + 2), so untried cells count as even odds and are explored before
+  // cells that keep failing. Ties go to the earlier draw.
   Pose pose;
   bool clear = false;
-  double nearest = std::numeric_limits<double>::infinity();
+  double best = -1.0;
   for (int k = 0; k < std::max(1, settings_.reach_candidates); ++k) {
     const Pose candidate = drawTransitionPose(rng_);
     const bool candidate_clear = problem_.world.attachedClear(candidate);
-    const double d = ((candidate * tip_from_tool).translation() - base).norm();
-    if ((candidate_clear && !clear) || (candidate_clear == clear && d < nearest)) {
-      nearest = d;
+    const int cell = reachCell(candidate * tip_from_tool);
+    const double odds = (reach_reached_[cell] + 1.0) / (reach_tried_[cell] + 2.0);
+    if ((candidate_clear && !clear) || (candidate_clear == clear && odds > best)) {
+      best = odds;
       pose = candidate;
       clear = candidate_clear;
     }
@@ -214,6 +216,11 @@ CandidateOutcome TransitionSampler::sample(TransitionCandidate& out) {
   } else {
     outcome = evaluate(ik.q, goalFor(problem_.robot.toolPose(ik.q), rng_), out);
   }
+  if (clear) {  // out of reach counts against its cell too
+    const int cell = reachCell(pose * tip_from_tool);
+    ++reach_tried_[cell];
+    if (outcome != CandidateOutcome::NoIk && outcome != CandidateOutcome::StartInCollision) ++reach_reached_[cell];
+  }
   // The paper relaxes the region when valid sampling keeps failing, so that exploration goes on.
   if (outcome == CandidateOutcome::NoIk || outcome == CandidateOutcome::StartInCollision) {
     if (++failures_since_success_ >= settings_.relax_after && stats_.region_relaxations < settings_.max_relaxations) {
@@ -227,6 +234,23 @@ CandidateOutcome TransitionSampler::sample(TransitionCandidate& out) {
     failures_since_success_ = 0;
   }
   return outcome;
+}
+
+int TransitionSampler::reachCell(const Pose& tip) const {
+  // Robot-neutral features of an arm tip pose, about the arm's reach sphere: the distance from its
+  // centre (5 cells over the radius), and the tip frame's z axis against the horizontal direction
+  // out from the centre (4 cells of the cosine) and against the vertical (3 cells).
+  const Eigen::Vector3d offset = tip.translation() - reach_.first;
+  Eigen::Vector3d outward(offset.x(), offset.y(), 0.0);
+  outward = outward.norm() > 1e-9 ? outward.normalized() : Eigen::Vector3d::UnitX();
+  const Eigen::Vector3d axis = tip.linear().col(2);
+  const auto cell = [](double x, double lo, double hi, int n) {
+    return std::clamp(static_cast<int>((x - lo) / (hi - lo) * n), 0, n - 1);
+  };
+  const int distance = cell(offset.norm() / reach_.second, 0.0, 1.0, 5);
+  const int heading = cell(axis.dot(outward), -1.0, 1.0, 4);
+  const int vertical = cell(axis.z(), -1.0, 1.0, 3);
+  return (distance * 4 + heading) * 3 + vertical;
 }
 
 bool TransitionSampler::otherSolution(const Pose& pose, Eigen::VectorXd& q) {

@@ -13,6 +13,8 @@
 #include <string>
 #include <vector>
 
+#include <array>
+
 #include "cmaplan/dmp/scoring.hpp"
 #include "cmaplan/planning/motor_action_problem.hpp"
 #include "cmaplan/robot/ik.hpp"
@@ -20,9 +22,10 @@
 namespace cmaplan {
 
 struct TransitionSamplerSettings {
-  /// Region samples drawn per transition; the one whose arm tip (the tool frame's origin moved back
-  /// to the tip link) lies nearest the robot's base is kept. Regions often leave the held object's
-  /// spin free, and with a side grasp half the spins put the hand out of reach.
+  /// Region samples drawn per transition; of those whose held object clears the obstacles, the one
+  /// whose arm tip pose has the best record so far is kept (see TransitionSampler::sample). Regions
+  /// often leave the held object's spin free, and with a side grasp half the spins put the hand out
+  /// of reach; which half depends on the arm, so the sampler learns it as it draws.
   int reach_candidates = 8;
   int ik_restarts = 3;             ///< random IK restarts per transition pose (unreachable poses are common: fail fast)
   /// When the IK solution of a transition pose puts the arm in collision, up to this many more
@@ -158,6 +161,11 @@ class TransitionSampler {
   TaskSpaceRegion region_;
   CartesianDmp dmp_;  // a copy: configure() changes it
   std::pair<Eigen::Vector3d, double> reach_;  // the robot's reach sphere (centre, radius)
+  // The arm tip's poses in cells (reachCell); per cell, the draws tried and those that gave a
+  // collision-free IK solution.
+  static constexpr int kReachCells = 5 * 4 * 3;
+  int reachCell(const Pose& tip) const;
+  std::array<int, kReachCells> reach_tried_{}, reach_reached_{};
   DmpRollout template_;
   DmpRollout rollout_;
   TransitionSamplerStats stats_;

@@ -1,0 +1,46 @@
+"""Any arm does the tasks: the KUKA iiwa beside the Panda, and an arm that exists only as test data."""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+import pytest
+from cmaplan.planning import build_problem, default_planner_settings, plan
+from cmaplan.scene import load_scene, scene_path
+
+
+def with_robot(scene, urdf: str):
+    return dataclasses.replace(scene, robot=dataclasses.replace(scene.robot, urdf=urdf))
+
+
+@pytest.fixture(scope="module")
+def iiwa_pour():
+    return build_problem(with_robot(load_scene(scene_path("pour_default")), "kuka_iiwa"))
+
+
+@pytest.mark.parametrize("task", ["pour", "scoop"])
+def test_the_iiwa_grasps_each_tool_at_its_start_pose_without_collision(task):
+    setup = build_problem(with_robot(load_scene(scene_path(f"{task}_default")), "kuka_iiwa"))
+    start = np.asarray(setup.problem.start)
+    assert setup.problem.world.is_valid(start)
+    body = setup.problem.robot.tool_pose(start) @ setup.tool_from_body
+    np.testing.assert_allclose(body[:3, 3], setup.scene.tool.pose.matrix()[:3, 3], atol=1e-3)
+
+
+def test_the_sampler_learns_which_tip_poses_an_arm_reaches(iiwa_pour):
+    """Of eight region draws the sampler keeps the one in its best-recorded cell of tip poses: for the
+    iiwa, whose elbow folds to 120 degrees only, far fewer draws then have no IK than when each draw
+    is taken as it comes."""
+    rates = {}
+    for candidates in (1, 8):
+        settings = default_planner_settings(iiwa_pour.task)
+        settings.sampler.reach_candidates = candidates
+        settings.max_iterations = 400
+        no_ik = draws = 0
+        for seed in range(4):
+            stats = plan(iiwa_pour, "hybrid", seed=seed, time_limit=60, settings=settings).stats
+            no_ik += stats["transition_no_ik"]
+            draws += stats["transition_draws"]
+        rates[candidates] = no_ik / draws
+    assert rates[8] < 0.5 * rates[1], rates
