@@ -34,6 +34,7 @@ from .limits import MAX_SCENE_COUNT, MAX_SEED, check_max_iterations, check_time_
 from .planning import METHODS
 from .progress import Progress
 from .records import ERROR_STATUS, check_record, load_records, new_record, plan_fields, simulation_fields
+from .scene import is_shipped_robot
 
 #: The ``family`` of runs on scene files, and the ``level`` of scene files directly in the folder.
 FILES_FAMILY = "files"
@@ -86,6 +87,7 @@ class BenchmarkConfig:
     family: str = DEFAULT_FAMILY
     scenes: str | os.PathLike | None = None
     max_iterations: int | None = None
+    robot: str | None = None  # replaces every scene's robot: a shipped name or a URDF file's path
 
     def check(self) -> None:
         """Raise ValueError naming the first setting out of its range (FileNotFoundError for a missing
@@ -130,6 +132,13 @@ class BenchmarkConfig:
         if isinstance(self.workers, bool) or not isinstance(self.workers, int) or self.workers < 1:
             raise ValueError(f"expected workers >= 1, got {self.workers!r}")
         check_max_iterations(self.max_iterations)
+        if self.robot is not None:
+            if not isinstance(self.robot, str) or not self.robot:
+                raise ValueError(
+                    f"expected a robot: a shipped robot's name or a URDF file's path, got {self.robot!r}"
+                )
+            if not is_shipped_robot(self.robot) and not Path(self.robot).is_file():
+                raise FileNotFoundError(f"robot: no URDF file at {self.robot}")
 
     def task_reference(self) -> str | None:
         """The task setting as runs take it: a shipped task's name or a task file's absolute path; None
@@ -245,6 +254,7 @@ def benchmark_runs(config: BenchmarkConfig) -> list[Run]:
     runs = []
     if config.scenes is not None:
         from .problem import scene_task
+        from .robot import with_robot
         from .scene import load_scene
 
         root = Path(config.scenes)
@@ -252,6 +262,8 @@ def benchmark_runs(config: BenchmarkConfig) -> list[Run]:
         for path in scene_files(root):
             relative = path.relative_to(root)
             scene = load_scene(path)
+            if config.robot is not None:
+                scene = with_robot(scene, config.robot)
             task = (replacement or scene_task(scene)).name
             level = scene_file_level(relative)
             index = indices[level] = indices.get(level, -1) + 1
@@ -264,7 +276,7 @@ def benchmark_runs(config: BenchmarkConfig) -> list[Run]:
                         level=level,
                         scene_index=index,
                         scene_name=name,
-                        scene_yaml=path.read_text(encoding="utf-8"),
+                        scene_yaml=scene.to_yaml() if config.robot else path.read_text(encoding="utf-8"),
                         method=method,
                         family=FILES_FAMILY,
                         scene_file=str(path),
@@ -276,7 +288,9 @@ def benchmark_runs(config: BenchmarkConfig) -> list[Run]:
     base = generator_task(config.task_reference())
     task = replacement.name if replacement is not None else base
     for level in config.levels:
-        scenes = generate_scenes(level, config.count, config.scene_seed, task=base, family=config.family)
+        scenes = generate_scenes(
+            level, config.count, config.scene_seed, task=base, family=config.family, robot=config.robot
+        )
         for index, scene in enumerate(scenes):
             text = scene.to_yaml()
             for method in config.methods:
@@ -394,7 +408,8 @@ def check_settings(path: Path, config: BenchmarkConfig) -> None:
         except (json.JSONDecodeError, UnicodeDecodeError) as error:
             raise ValueError(f"{settings_path}: not a settings file ({error})") from None
         if isinstance(recorded, dict):  # a file from before families, scene folders or iteration limits
-            recorded = {"family": DEFAULT_FAMILY, "scenes": None, "max_iterations": None} | recorded
+            before = {"family": DEFAULT_FAMILY, "scenes": None, "max_iterations": None, "robot": None}
+            recorded = before | recorded
         if recorded != settings:
             raise ValueError(
                 f"{path} holds runs made with other settings ({recorded}; now {settings}): "
@@ -420,7 +435,13 @@ def benchmark_settings(config: BenchmarkConfig) -> dict:
         "family": FILES_FAMILY if files else config.family,
         "scenes": str(Path(config.scenes).resolve()) if files else None,
         "max_iterations": config.max_iterations,
+        "robot": None if config.robot is None else with_robot_reference(config.robot),
     }
+
+
+def with_robot_reference(robot: str) -> str:
+    """A robot as the settings file keeps it: a shipped name, or a URDF file's absolute path."""
+    return robot if is_shipped_robot(robot) else str(Path(robot).resolve())
 
 
 def _ends_a_line(path: Path) -> bool:

@@ -22,7 +22,9 @@ def _demo(args: argparse.Namespace) -> int:
     check_seed(args.seed, "--seed")
     check_time_limit(args.time_limit, "--time-limit")
     out = args.out or f"reports/demo{'' if args.task == 'pour' else '_' + args.task}"
-    return run_demo(seed=args.seed, out=out, time_limit=args.time_limit, gui=args.gui, task=args.task)
+    return run_demo(
+        seed=args.seed, out=out, time_limit=args.time_limit, gui=args.gui, task=args.task, robot=args.robot
+    )
 
 
 def _simulate(args: argparse.Namespace) -> int:
@@ -155,6 +157,9 @@ def _executor(args: argparse.Namespace):
         raise ValueError(str(error)) from None
 
 
+ROBOT_HELP = "another robot for the scenes: a shipped robot (panda, kuka_iiwa) or a URDF file's path"
+
+
 def _bench(args: argparse.Namespace) -> int:
     from pathlib import Path
 
@@ -185,6 +190,7 @@ def _bench(args: argparse.Namespace) -> int:
         seed=args.seed,
         time_limit=args.time_limit,
         max_iterations=args.max_iterations,
+        robot=args.robot,
         **options,
     )
     config.check()
@@ -324,7 +330,9 @@ def _plan_batch(args: argparse.Namespace) -> int:
 def _generate(args: argparse.Namespace) -> int:
     from .generate import write_scenes
 
-    paths = write_scenes(args.level, args.count, args.seed, args.out, task=args.task, family=args.family)
+    paths = write_scenes(
+        args.level, args.count, args.seed, args.out, task=args.task, family=args.family, robot=args.robot
+    )
     family = "" if args.family == "scattered" else f" {args.family}"
     print(f"cmaplan generate: {len(paths)} {args.level}{family} {args.task} scenes written to {args.out}")
     return 0
@@ -366,6 +374,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     demo.add_argument("--time-limit", type=float, default=10.0, help="planning time limit [s], > 0")
     demo.add_argument("--gui", action="store_true", help="show the executions in a pybullet window")
+    demo.add_argument("--robot", help=ROBOT_HELP)
     demo.set_defaults(run=_demo)
     plan = sub.add_parser("plan", help="plan a scene with the hybrid planner or the DMP baseline")
     plan.add_argument("scene", help="scene file (YAML)")
@@ -404,6 +413,7 @@ def build_parser() -> argparse.ArgumentParser:
         default="scattered",
         help="scene family: scattered (the level's clutter, the default), wall, ring, canopy, beside_tool",
     )
+    gen.add_argument("--robot", help=ROBOT_HELP)
     gen.add_argument("--out", required=True, help="output folder")
     gen.set_defaults(run=_generate)
     sim = sub.add_parser(
@@ -454,6 +464,7 @@ def build_parser() -> argparse.ArgumentParser:
     bench.add_argument("--scene-seed", type=int, help="seed of the generated scenes (default 0)")
     bench.add_argument("--family", help="scene family of the generated scenes (default: scattered)")
     bench.add_argument("--methods", nargs="+", choices=METHODS, help=f"default: {' '.join(METHODS)}")
+    bench.add_argument("--robot", help=ROBOT_HELP)
     bench.add_argument("--seed", type=int, default=0, help="seed of the planners and the beads")
     bench.add_argument("--time-limit", type=float, default=10.0, help="planning time limit per run [s], > 0")
     bench.add_argument(

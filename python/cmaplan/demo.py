@@ -43,7 +43,8 @@ from .progress import Progress, say
 from .recording import Recorder, write_recording
 from .records import new_record, plan_fields, simulation_fields, write_records
 from .report import METHOD_LABELS, METHODS
-from .scene import load_scene, scene_path
+from .robot import with_robot
+from .scene import load_scene, save_scene, scene_path
 from .simulation import ActionSimulation, SimulationResult, SimulationSettings
 
 #: The animations' size [pixels]: small enough to keep, large enough to see the beads.
@@ -180,21 +181,35 @@ def _report_line(setup: PlanningSetup, method: str, entry: dict, checked) -> str
 
 
 def run_demo(
-    seed: int = 0, out: str = "reports/demo", time_limit: float = 10.0, gui: bool = False, task: str = "pour"
+    seed: int = 0,
+    out: str = "reports/demo",
+    time_limit: float = 10.0,
+    gui: bool = False,
+    task: str = "pour",
+    robot: str | None = None,
 ) -> int:
     """Plan, validate, execute and picture both methods on a shipped task's default scene (see the
     module docstring).
 
-    ``gui=True`` shows the executions in a pybullet window. Returns 0 when the hybrid plan is solved,
-    valid and executed; 1 otherwise.
+    ``gui=True`` shows the executions in a pybullet window. ``robot`` replaces the scene's robot (a
+    shipped robot's name or a URDF file's path); the scene is then written into ``out`` as
+    ``<task>_default_<robot>.yaml``, which the plan files and recordings name. Returns 0 when the
+    hybrid plan is solved, valid and executed; 1 otherwise.
     """
     scene_file = scene_path(f"{task}_default")
-    scene_name = Path(scene_file).stem
     scene = load_scene(scene_file)
+    folder = Path(out)
+    if robot is not None:
+        scene = with_robot(scene, robot)
+        build_problem(scene)  # a robot that cannot hold the tool fails here, before anything is written
+        folder.mkdir(parents=True, exist_ok=True)
+        scene_file = str(folder / f"{task}_default_{Path(robot).stem}.yaml")
+        save_scene(scene, scene_file)
+        scene = load_scene(scene_file)
+    scene_name = Path(scene_file).stem
     setup = build_problem(scene)
     fingerprint = plan_fingerprint(scene, setup.task)
     world = setup.problem.world
-    folder = Path(out)
     settings = SimulationSettings(seed=seed)
     camera = render.scene_camera(setup.scene)
     print(

@@ -46,7 +46,17 @@ from .geometry import yaw_rotation
 from .limits import MAX_SCENE_COUNT, MAX_SEED
 from .planning import build_problem
 from .problem import Problem, resolve_problem
-from .scene import GRASP_TOOL, Obstacle, Placement, Pose, Scene, load_scene, save_scene, scene_path
+from .robot import with_robot
+from .scene import (
+    GRASP_TOOL,
+    Obstacle,
+    Placement,
+    Pose,
+    Scene,
+    load_scene,
+    save_scene,
+    scene_path,
+)
 from .world import TOOL, tool_shapes
 
 #: The clutter levels. Per level:
@@ -263,6 +273,7 @@ def generate_scenes(
     base: Scene | None = None,
     task: str = "pour",
     family: str = DEFAULT_FAMILY,
+    robot: str | None = None,
 ) -> list[Scene]:
     """Draw ``count`` benchmark scenes of a clutter level.
 
@@ -282,6 +293,9 @@ def generate_scenes(
     family : str
         The scene family (see :data:`FAMILIES`): ``"scattered"`` (the level's clutter alone), ``"wall"``,
         ``"ring"``, ``"canopy"`` or ``"beside_tool"``.
+    robot : str, optional
+        Another robot for the base scene (see :func:`cmaplan.scene.with_robot`): a shipped robot's
+        name or a URDF file's path.
 
     Returns
     -------
@@ -300,7 +314,8 @@ def generate_scenes(
     _check_count(count)
     if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or not 0 <= seed <= MAX_SEED:
         raise ValueError(f"expected a seed that is an integer >= 0, at most 2**64 - 1, got {seed!r}")
-    base = resolve_problem(base if base is not None else load_scene(scene_path(f"{task}_default")))
+    base = base if base is not None else load_scene(scene_path(f"{task}_default"))
+    base = resolve_problem(base if robot is None else with_robot(base, robot))
     frame = _Frame(base.scene)
     demonstration = base.task.load_demonstration()
     rng = np.random.default_rng(int(seed))
@@ -315,6 +330,7 @@ def write_scenes(
     base: Scene | None = None,
     task: str = "pour",
     family: str = DEFAULT_FAMILY,
+    robot: str | None = None,
 ) -> list[Path]:
     """Generate scenes (see :func:`generate_scenes`) and write them as :func:`scene_name` ``.yaml``
     (``<level>_<index>.yaml``; ``<level>_<family>_<index>.yaml`` for a family other than scattered).
@@ -326,7 +342,7 @@ def write_scenes(
     list of Path
         The files written, in order.
     """
-    scenes = generate_scenes(level, count, seed, base, task, family)
+    scenes = generate_scenes(level, count, seed, base, task, family, robot)
     folder = Path(out_dir)
     folder.mkdir(parents=True, exist_ok=True)
     paths = []

@@ -22,6 +22,8 @@ strict in the manner of scene files: unknown keys and wrong types are errors nam
 
 from __future__ import annotations
 
+import dataclasses
+import os
 from dataclasses import dataclass
 from importlib import resources
 from pathlib import Path
@@ -29,12 +31,12 @@ from pathlib import Path
 import numpy as np
 
 from . import _core
-from .scene import Pose, Scene, SceneError
+from .scene import Pose, Scene, SceneError, is_shipped_robot
 from .schema import Names, Nested, Schema, Text, Vector, Version, cached_reader, parse_document, schema_field
 
 ROBOT_VERSION = 1
 
-__all__ = ["RobotDescription", "load_robot_description", "robot_description"]
+__all__ = ["RobotDescription", "load_robot_description", "robot_description", "with_robot"]
 
 
 @dataclass(frozen=True)
@@ -111,3 +113,28 @@ def robot_description(scene: Scene) -> RobotDescription:
     if not path.is_file():
         return RobotDescription(version=ROBOT_VERSION)
     return load_robot_description(path)  # its errors name the description file
+
+
+def with_robot(scene: Scene, urdf: str | os.PathLike) -> Scene:
+    """The scene with another robot: a shipped robot's name (``"kuka_iiwa"``) or a URDF file's path,
+    relative to the working directory (made absolute, so the scene may be written anywhere). A URDF
+    file's chain comes from the description beside it (see the module docstring). The robot's base
+    pose and start are kept; a start given as joint values must suit the new robot."""
+    urdf = os.fspath(urdf)
+    if is_shipped_robot(urdf):
+        robot = dataclasses.replace(scene.robot, urdf=urdf, base_link=None, tip_link=None)
+        return dataclasses.replace(scene, robot=robot)
+    path = Path(os.path.abspath(urdf))
+    if not path.is_file():
+        raise FileNotFoundError(f"robot: no URDF file at {path}")
+    description = path.with_suffix(".yaml")
+    chain = load_robot_description(description) if description.is_file() else None
+    if chain is None or chain.base_link is None or chain.tip_link is None:
+        raise SceneError(
+            f"robot {path}: expected its chain's base_link and tip_link in a description file at "
+            f"{description}"
+        )
+    robot = dataclasses.replace(
+        scene.robot, urdf=path.as_posix(), base_link=chain.base_link, tip_link=chain.tip_link
+    )
+    return dataclasses.replace(scene, robot=robot)

@@ -165,6 +165,11 @@ class Pose(Schema, error=SceneError, flow=True):
 _IDENTITY = Pose.identity()
 
 
+def is_shipped_robot(urdf: str) -> bool:
+    """Whether a scene's ``robot.urdf`` names a shipped robot rather than a URDF file's path."""
+    return "/" not in urdf and "\\" not in urdf and not urdf.endswith(".urdf")
+
+
 @dataclass(frozen=True)
 class Robot(Schema, error=SceneError):
     """The arm: a shipped robot (``"panda"``, ``"kuka_iiwa"``) or a URDF file relative to the scene file."""
@@ -178,7 +183,7 @@ class Robot(Schema, error=SceneError):
     tip_link: str | None = schema_field(Text(), None, "hand link of the chain (required for a URDF path)")
 
     def is_shipped(self) -> bool:
-        return "/" not in self.urdf and "\\" not in self.urdf and not self.urdf.endswith(".urdf")
+        return is_shipped_robot(self.urdf)
 
     def _check(self) -> None:
         if self.is_shipped():

@@ -44,3 +44,30 @@ def test_the_sampler_learns_which_tip_poses_an_arm_reaches(iiwa_pour):
             draws += stats["transition_draws"]
         rates[candidates] = no_ik / draws
     assert rates[8] < 0.5 * rates[1], rates
+
+
+def test_generated_and_benchmarked_scenes_take_another_robot(tmp_path):
+    from cmaplan.benchmark import BenchmarkConfig, benchmark_runs
+    from cmaplan.generate import generate_scenes
+    from cmaplan.scene import parse_scene
+
+    scenes = generate_scenes("easy", 2, 5, robot="kuka_iiwa")
+    assert [s.robot.urdf for s in scenes] == ["kuka_iiwa", "kuka_iiwa"]
+    runs = benchmark_runs(BenchmarkConfig(levels=("easy",), count=1, methods=("hybrid",), robot="kuka_iiwa"))
+    assert parse_scene(runs[0].scene_yaml).robot.urdf == "kuka_iiwa"
+    with pytest.raises(FileNotFoundError, match="no URDF file at"):
+        BenchmarkConfig(robot=str(tmp_path / "arm.urdf")).check()
+
+
+def test_a_urdf_path_robot_takes_its_chain_from_the_description_beside_it(tmp_path):
+    from cmaplan.robot import with_robot
+    from cmaplan.scene import SceneError
+
+    urdf = tmp_path / "arm.urdf"
+    urdf.write_text("<robot name='arm'/>")
+    scene = load_scene(scene_path("pour_default"))
+    with pytest.raises(SceneError, match=r"expected its chain.s base_link and tip_link"):
+        with_robot(scene, urdf)
+    (tmp_path / "arm.yaml").write_text("version: 1\nbase_link: base\ntip_link: flange\n")
+    robot = with_robot(scene, urdf).robot
+    assert (robot.urdf, robot.base_link, robot.tip_link) == (urdf.as_posix(), "base", "flange")
