@@ -2,16 +2,19 @@
 
 from __future__ import annotations
 
-import dataclasses
+from pathlib import Path
 
 import numpy as np
 import pytest
-from cmaplan.planning import build_problem, default_planner_settings, plan
+from cmaplan import _core
+from cmaplan.planning import build_problem, default_planner_settings, plan, validation_settings
+from cmaplan.robot import with_robot
 from cmaplan.scene import load_scene, scene_path
+from cmaplan.simulation import simulate
 
-
-def with_robot(scene, urdf: str):
-    return dataclasses.replace(scene, robot=dataclasses.replace(scene.robot, urdf=urdf))
+#: A six-joint arm that exists only as test data (UR5 proportions, primitives, a parallel gripper),
+#: with its description beside it.
+ARM6 = Path(__file__).resolve().parents[1] / "data" / "arm6" / "arm6.urdf"
 
 
 @pytest.fixture(scope="module")
@@ -71,3 +74,24 @@ def test_a_urdf_path_robot_takes_its_chain_from_the_description_beside_it(tmp_pa
     (tmp_path / "arm.yaml").write_text("version: 1\nbase_link: base\ntip_link: flange\n")
     robot = with_robot(scene, urdf).robot
     assert (robot.urdf, robot.base_link, robot.tip_link) == (urdf.as_posix(), "base", "flange")
+
+
+@pytest.mark.parametrize("robot", ["kuka_iiwa", ARM6], ids=["kuka_iiwa", "arm6"])
+def test_a_pour_by_another_arm_plans_validates_and_fills_the_bowl(robot):
+    """Nothing assumes a Panda or seven joints: the iiwa and a six-joint arm plan the shipped pour
+    (under an iteration limit, so the same plan on any machine), the validator passes it, and pybullet
+    pours the beads into the bowl."""
+    setup = build_problem(with_robot(load_scene(scene_path("pour_default")), robot))
+    settings = default_planner_settings(setup.task)
+    settings.max_iterations = 3000
+    result = plan(setup, "hybrid", seed=1, time_limit=None, settings=settings)
+    assert result.status == _core.PlanStatus.SOLVED, result.message
+    assert result.trajectory.dof == setup.problem.robot.dof
+    report = _core.validate_trajectory(
+        setup.problem.world, result.trajectory, validation_settings(setup, result)
+    )
+    assert report, report.problems[:3]
+    simulated = simulate(setup, result.trajectory)
+    assert simulated.beads.target >= setup.task.success.min_beads, simulated.beads
+    assert not simulated.tool_dropped
+    assert simulated.moved_obstacles == []
