@@ -479,3 +479,39 @@ def test_primitives_are_not_loose(robot, link_name):
     # Random mesh samples 3 mm apart on average overstate the distance by a few millimetres at most.
     far = nearest_distance(surface, area_samples(tris, spacing=0.003)).max()
     assert far <= MAX_PROTRUSION, f"{link_name}: the primitives reach {far * 1000:.1f} mm beyond the mesh"
+
+
+def test_the_script_fits_a_users_urdf(tmp_path):
+    """``make_robot_urdfs.py --urdf`` covers a mesh-only URDF of the user's with primitives that hold
+    the mesh with the margin, and keeps its kinematics."""
+    import importlib.util
+
+    path = REPO_ROOT / "scripts" / "make_robot_urdfs.py"
+    spec = importlib.util.spec_from_file_location("make_robot_urdfs", path)
+    script = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(script)
+    corners = [(x, y, z) for x in (-0.03, 0.03) for y in (-0.02, 0.02) for z in (0.0, 0.2)]
+    faces = [(1, 2, 4), (1, 4, 3), (5, 7, 8), (5, 8, 6), (1, 5, 6), (1, 6, 2),
+             (3, 4, 8), (3, 8, 7), (1, 3, 7), (1, 7, 5), (2, 6, 8), (2, 8, 4)]  # fmt: skip
+    (tmp_path / "post.obj").write_text(
+        "".join(f"v {x} {y} {z}\n" for x, y, z in corners) + "".join(f"f {a} {b} {c}\n" for a, b, c in faces)
+    )
+    mesh_link = (
+        '<link name="{0}"><inertial><mass value="1"/><inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01"'
+        ' iyz="0" izz="0.01"/></inertial>'
+        '<collision><geometry><mesh filename="post.obj"/></geometry></collision></link>'
+    )
+    (tmp_path / "post.urdf").write_text(
+        '<robot name="post">' + mesh_link.format("base") + mesh_link.format("arm")
+        + '<joint name="j" type="revolute"><parent link="base"/><child link="arm"/><origin xyz="0 0 0.2"/>'
+        '<axis xyz="0 0 1"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint></robot>'
+    )  # fmt: skip
+    out = tmp_path / "out"
+    assert script.main(["--urdf", str(tmp_path / "post.urdf"), "--out-dir", str(out), "--quiet"]) == 0
+    assert ET.parse(out / "post.urdf").getroot().find("joint/origin").get("xyz") == "0 0 0.2"
+    for name in ("base", "arm"):
+        link = find_link(out / "post.urdf", name)
+        assert not link.findall("collision/geometry/mesh")
+        tris = mesh_triangles(tmp_path / "post.urdf", find_link(tmp_path / "post.urdf", name))
+        samples = np.concatenate([tris.reshape(-1, 3), surface_points(tris, spacing=0.004)])
+        assert union_depth(link_primitives(link), samples).min() >= MIN_CLEARANCE
