@@ -16,9 +16,12 @@ The paper reports 1.19 / 5.08 / 6.91 s (hybrid) and 0.23-0.30 s (DMP rollout) on
 
 Usage: python bench/plan_bench.py [--scenes 10] [--time-limit 10] [--seed 0] [--levels easy hard] [--json]
                                   [--family scattered|wall|ring|canopy|beside_tool]
-                                  [--plan-seed S] [--no-connect]
+                                  [--plan-seed S] [--no-connect] [--paper-peer]
 --plan-seed plans every scene with the same seed (as ``cmaplan bench`` does) instead of its own;
 --no-connect turns off the trees grown from the transitions (HybridPlannerSettings.connect_transitions).
+--paper-peer also plans every scene with the planner as the paper configured it
+(cmaplan.planning.paper_planner_settings: fixed goal bias 0.5, no transition trees, one region draw per
+transition, raw D), same seed and limit, as method "paper", and prints its times over today's.
 --json prints one JSON object per level (with every run) instead of the table. A progress line per
 scene goes to stderr.
 """
@@ -34,7 +37,7 @@ import numpy as np
 from cmaplan import _core
 from cmaplan.demonstrations import demonstration_path, load_demonstration
 from cmaplan.generate import FAMILIES, LEVELS, generate_scenes
-from cmaplan.planning import METHODS, build_problem, default_planner_settings, plan
+from cmaplan.planning import METHODS, build_problem, default_planner_settings, paper_planner_settings, plan
 
 
 def run_level(level: str, args: argparse.Namespace, demonstration) -> dict:
@@ -48,13 +51,17 @@ def run_level(level: str, args: argparse.Namespace, demonstration) -> dict:
         run = {"scene": index, "seed": scene.seed, "obstacles": len(scene.obstacles)}
         seed = scene.seed if args.plan_seed is None else args.plan_seed
         run["seed"] = seed
-        for method in METHODS:
-            settings = default_planner_settings(setup.task)
-            settings.connect_transitions = not args.no_connect
-            result = plan(setup, method, seed=seed, time_limit=args.time_limit, settings=settings)
+        for method in methods(args):
+            if method == PAPER:
+                settings = paper_planner_settings(setup.task)
+            else:
+                settings = default_planner_settings(setup.task)
+                settings.connect_transitions = not args.no_connect
+            planner = "hybrid" if method == PAPER else method
+            result = plan(setup, planner, seed=seed, time_limit=args.time_limit, settings=settings)
             run[method] = {"status": result.status.label, "seconds": float(result.stats["total_seconds"])}
         runs.append(run)
-        outcome = "  ".join(f"{m} {run[m]['status']} {run[m]['seconds']:.2f} s" for m in METHODS)
+        outcome = "  ".join(f"{m} {run[m]['status']} {run[m]['seconds']:.2f} s" for m in methods(args))
         print(
             f"[{level} {index + 1}/{len(scenes)}] {run['obstacles']} obstacles: {outcome}",
             file=sys.stderr,
@@ -67,9 +74,17 @@ def run_level(level: str, args: argparse.Namespace, demonstration) -> dict:
         "family": args.family,
         "time_limit": args.time_limit,
         "generation_seconds": generation,
-        "methods": {m: summarize([r[m] for r in runs], args.time_limit) for m in METHODS},
+        "methods": {m: summarize([r[m] for r in runs], args.time_limit) for m in methods(args)},
         "runs": runs,
     }
+
+
+#: The planner as the paper configured it (--paper-peer).
+PAPER = "paper"
+
+
+def methods(args: argparse.Namespace) -> tuple[str, ...]:
+    return (*METHODS, PAPER) if args.paper_peer else tuple(METHODS)
 
 
 def summarize(runs: list[dict], time_limit: float) -> dict:
@@ -107,6 +122,14 @@ def print_table(levels: list[dict]) -> None:
                 f"{level['level']:<8} {method:<7} {success:>13} {s['median_seconds']:>9.3f} "
                 f"{s['p90_seconds']:>8.3f} {mean:>10}  {outcomes}"
             )
+        if PAPER in level["methods"]:
+            paper, ours = level["methods"][PAPER], level["methods"]["hybrid"]
+            median = paper["median_seconds"] / ours["median_seconds"]
+            p90 = paper["p90_seconds"] / ours["p90_seconds"]
+            print(
+                f"{level['level']:<8} paper / hybrid: median {median:.2f}x, p90 {p90:.2f}x, "
+                f"solved {paper['solved']} vs {ours['solved']}"
+            )
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -124,6 +147,9 @@ def main(argv: list[str] | None = None) -> int:
         "--plan-seed", type=int, help="plan every scene with this seed (default: the scene's)"
     )
     parser.add_argument("--no-connect", action="store_true", help="no trees grown from the transitions")
+    parser.add_argument(
+        "--paper-peer", action="store_true", help="also plan with the paper's configuration ('paper')"
+    )
     parser.add_argument("--json", action="store_true", help="one JSON object per level instead of the table")
     args = parser.parse_args(argv)
     if args.scenes < 1:

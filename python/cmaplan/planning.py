@@ -102,6 +102,24 @@ def default_planner_settings(task: TaskDefinition | None = None) -> _core.Hybrid
     return settings
 
 
+def paper_planner_settings(task: TaskDefinition | None = None) -> _core.HybridPlannerSettings:
+    """The hybrid planner as Sobti et al. configured it, for comparisons on the same scenes: a fixed
+    goal bias of 0.5 (not scaled by the top transition's weight), no trees grown from the transitions,
+    one region draw per transition (no learned reach, no other IK solutions), and the score's raw D
+    (no unit from the demonstration's own reproductions). One thread, as every configuration here.
+    The task's constraint, its delivery rule and the checks that make a plan valid are kept."""
+    settings = default_planner_settings(task)
+    settings.goal_bias = 0.5
+    settings.weighted_goal_bias = False
+    settings.connect_transitions = False
+    sampler = settings.sampler
+    sampler.reach_candidates = 1
+    sampler.collision_retries = 0
+    sampler.relative_similarity = False
+    settings.sampler = sampler
+    return settings
+
+
 def start_grasp(problem: Problem, world: _core.CollisionWorld) -> Grasp:
     """The start grasp of a ``robot.start: grasp_tool`` scene (see :mod:`cmaplan.grasp`)."""
     scene, task, robot = problem.scene, problem.task, problem.robot

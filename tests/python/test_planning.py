@@ -298,3 +298,19 @@ def test_a_transition_whose_first_ik_solution_collides_tries_others():
         settings = default_planner_settings(setup.task)
         settings.sampler.collision_retries = -1
         plan(setup, "hybrid", seed=3, time_limit=1.0, settings=settings)
+
+
+def test_the_papers_configuration_differs_from_the_defaults_where_the_paper_does_and_plans():
+    from cmaplan.planning import paper_planner_settings
+
+    setup = build_problem(cmaplan.load_scene(cmaplan.scene_path("pour_default")))
+    paper, ours = paper_planner_settings(setup.task), default_planner_settings(setup.task)
+    assert (paper.goal_bias, paper.weighted_goal_bias, paper.connect_transitions) == (0.5, False, False)
+    assert (ours.weighted_goal_bias, ours.connect_transitions) == (True, True)
+    assert (paper.sampler.reach_candidates, paper.sampler.collision_retries) == (1, 0)
+    assert not paper.sampler.relative_similarity and ours.sampler.relative_similarity
+    assert paper.constrained == ours.constrained and paper.sampler.score.gamma == ours.sampler.score.gamma
+    paper.max_iterations = 3000
+    result = plan(setup, "hybrid", seed=0, time_limit=None, settings=paper)
+    assert result.solved, result.message
+    assert result.stats["transition_tree_nodes"] == 0  # no trees from the transitions
