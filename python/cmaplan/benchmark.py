@@ -80,7 +80,7 @@ class BenchmarkConfig:
     levels: Sequence[str] = ("easy", "medium", "hard")
     count: int = 25
     scene_seed: int = 0
-    methods: Sequence[str] = ("dmp", "hybrid")
+    methods: Sequence[str] = METHODS
     seed: int = 0
     time_limit: float = 10.0
     workers: int = field(default_factory=lambda: os.cpu_count() or 1)

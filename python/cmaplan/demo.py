@@ -201,7 +201,6 @@ def run_demo(
     folder = Path(out)
     if robot is not None:
         scene = with_robot(scene, robot)
-        build_problem(scene)  # a robot that cannot hold the tool fails here, before anything is written
         folder.mkdir(parents=True, exist_ok=True)
         scene_file = str(folder / f"{task}_default_{Path(robot).stem}.yaml")
         save_scene(scene, scene_file)
