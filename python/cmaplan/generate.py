@@ -44,7 +44,7 @@ import numpy as np
 from . import _core
 from .geometry import yaw_rotation
 from .limits import MAX_SCENE_COUNT, MAX_SEED
-from .planning import build_problem
+from .planning import build_problem, default_planner_settings, plan
 from .problem import Problem, resolve_problem
 from .robot import with_robot
 from .scene import (
@@ -535,6 +535,12 @@ def _draw_scene(level, params, family, base: Problem, frame, rng, demonstration)
         if not setup.problem.world.is_valid(setup.problem.start):
             rejection = "the grasping configuration collides with the table or the target"
             continue
+        if not _action_within_reach(setup, scene_seed):
+            rejection = (
+                f"the arm cannot perform the action at the target even without clutter (no plan in "
+                f"{REACH_ITERATIONS} iterations)"
+            )
+            continue
         arm = _ArmProbe(empty, setup)
         site = _Site(
             frame,
@@ -570,6 +576,20 @@ def _draw_scene(level, params, family, base: Problem, frame, rng, demonstration)
         f"could not generate a valid {kind} scene in {layouts} layouts of {clutters} clutter draws each "
         f"(last rejection: {rejection}); check the base scene's robot and table and the task's tool"
     )
+
+
+#: Iterations within which the hybrid planner must find the action on a layout without clutter.
+REACH_ITERATIONS = 1000
+
+
+def _action_within_reach(setup, seed: int) -> bool:
+    """Whether the hybrid planner finds the action on the layout alone (the table, the tool and the
+    target) within REACH_ITERATIONS: a target where the arm cannot perform the demonstrated action at
+    all (a plate nearer the iiwa's base than its elbow can fold for the scoop's dip) makes a scene
+    that measures the arm's reach, not planning in clutter. Iteration-bounded, so deterministic."""
+    settings = default_planner_settings(setup.task)
+    settings.max_iterations = REACH_ITERATIONS
+    return plan(setup, "hybrid", seed=seed, time_limit=None, settings=settings).solved
 
 
 class _ArmProbe:

@@ -26,7 +26,7 @@ from cmaplan.generate import (
 )
 from cmaplan.planning import build_problem
 from cmaplan.problem import scene_task
-from cmaplan.scene import Obstacle, Scene
+from cmaplan.scene import Obstacle, Pose, Scene, load_scene, scene_path
 from cmaplan.world import TOOL, tool_shapes
 
 SEED = 11
@@ -514,3 +514,21 @@ def test_write_scenes_names_the_family(family_scenes, tmp_path):
     paths = write_scenes("easy", PER_LEVEL, SEED, tmp_path, family="ring")
     assert [p.name for p in paths] == ["easy_ring_000.yaml", "easy_ring_001.yaml"]
     assert [cmaplan.load_scene(p) for p in paths] == family_scenes[("ring", "easy")]
+
+
+def test_a_target_where_the_arm_cannot_act_is_no_layout():
+    """The generator keeps a layout only where the hybrid planner finds the action without clutter: a
+    plate 0.36 m from the iiwa's base is beyond its elbow for the scoop's dip (every trace stops with
+    joint 4 at its limit), while the Panda scoops there."""
+    from cmaplan.generate import _action_within_reach
+    from cmaplan.robot import with_robot
+
+    scene = load_scene(scene_path("scoop_default"))
+    scene = dataclasses.replace(
+        scene,
+        tool=dataclasses.replace(scene.tool, pose=Pose(xyz=(0.5503, 0.3703, 0.16), rpy=(0.0, 0.0, 0.5923))),
+        target=dataclasses.replace(scene.target, pose=Pose(xyz=(0.3202, 0.1691, 0.0), rpy=(0.0, 0.0, 0.0))),
+        obstacles=(),
+    )
+    assert _action_within_reach(build_problem(scene), scene.seed)
+    assert not _action_within_reach(build_problem(with_robot(scene, "kuka_iiwa")), scene.seed)
