@@ -157,7 +157,11 @@ def _executor(args: argparse.Namespace):
         raise ValueError(str(error)) from None
 
 
-ROBOT_HELP = "another robot for the scenes: a shipped robot (panda, kuka_iiwa) or a URDF file's path"
+def _robot_help() -> str:
+    from . import _core
+
+    shipped = ", ".join(_core.RobotModel.builtin_names())
+    return f"another robot for the scenes: a shipped robot ({shipped}) or a URDF file's path"
 
 
 def _bench(args: argparse.Namespace) -> int:
@@ -374,7 +378,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     demo.add_argument("--time-limit", type=float, default=10.0, help="planning time limit [s], > 0")
     demo.add_argument("--gui", action="store_true", help="show the executions in a pybullet window")
-    demo.add_argument("--robot", help=ROBOT_HELP)
+    demo.add_argument("--robot", help=_robot_help())
     demo.set_defaults(run=_demo)
     plan = sub.add_parser("plan", help="plan a scene with the hybrid planner or the DMP baseline")
     plan.add_argument("scene", help="scene file (YAML)")
@@ -413,7 +417,7 @@ def build_parser() -> argparse.ArgumentParser:
         default="scattered",
         help="scene family: scattered (the level's clutter, the default), wall, ring, canopy, beside_tool",
     )
-    gen.add_argument("--robot", help=ROBOT_HELP)
+    gen.add_argument("--robot", help=_robot_help())
     gen.add_argument("--out", required=True, help="output folder")
     gen.set_defaults(run=_generate)
     sim = sub.add_parser(
@@ -464,7 +468,7 @@ def build_parser() -> argparse.ArgumentParser:
     bench.add_argument("--scene-seed", type=int, help="seed of the generated scenes (default 0)")
     bench.add_argument("--family", help="scene family of the generated scenes (default: scattered)")
     bench.add_argument("--methods", nargs="+", choices=METHODS, help=f"default: {' '.join(METHODS)}")
-    bench.add_argument("--robot", help=ROBOT_HELP)
+    bench.add_argument("--robot", help=_robot_help())
     bench.add_argument("--seed", type=int, default=0, help="seed of the planners and the beads")
     bench.add_argument("--time-limit", type=float, default=10.0, help="planning time limit per run [s], > 0")
     bench.add_argument(
