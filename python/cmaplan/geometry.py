@@ -31,6 +31,14 @@ def translation(x: float, y: float, z: float) -> np.ndarray:
     return t
 
 
+def pose_matrix(position: Sequence[float], quaternion: Sequence[float]) -> np.ndarray:
+    """A (4, 4) pose from a position and an xyzw quaternion (pybullet's order)."""
+    m = np.eye(4)
+    m[:3, :3] = rotation_from_quaternion(np.asarray(quaternion, dtype=float))
+    m[:3, 3] = position
+    return m
+
+
 def yaw_rotation(yaw: float) -> np.ndarray:
     """A (4, 4) rotation by ``yaw`` [rad] about z."""
     c, s = np.cos(yaw), np.sin(yaw)

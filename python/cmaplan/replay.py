@@ -32,6 +32,7 @@ import numpy as np
 
 from . import render
 from .files import write_atomically
+from .geometry import axis_rotation, pose_matrix, translation
 from .meshes import ObjMesh, read_obj
 from .recording import PHASE_CAPTIONS, Recording, load_recording
 
@@ -186,13 +187,13 @@ def _scene_commands(recording: Recording, problem) -> list[bytes]:
                 _key(animation, root.append(f"beads/{b}"), frame, position)
         first = recording.poses[0]
         for name, pose in zip(recording.bodies, first):  # where everything starts, before any playing
-            send(mc.SetTransform(_matrix(pose[:3], pose[3:]), root.append(name)))
+            send(mc.SetTransform(pose_matrix(pose[:3], pose[3:]), root.append(name)))
     # The viewer orbits its origin: the scene moved so that the pictures' camera target is there, and
     # the camera where the pictures' camera is.
     camera = render.scene_camera(problem.scene)
     centre, eye = np.asarray(camera.target), camera_position(camera) - np.asarray(camera.target)
     eye *= np.tan(np.radians(camera.fov / 2)) / np.tan(np.radians(VIEWER_FOV / 2))  # the same framing
-    send(mc.SetTransform(_translation(-centre), root))
+    send(mc.SetTransform(translation(*-centre), root))
     send(mc.SetProperty("visible", False, NodePath(("Grid",))))
     send(mc.SetProperty("visible", False, NodePath(("Axes",))))
     # The viewer's camera sits in a frame turned from three.js's y-up to z-up: (x, y, z) is (x, z, -y).
@@ -248,7 +249,7 @@ def _visuals(p, c: int, body: int, link: int, g) -> list:
         if shape[1] != link:
             continue
         kind, size, filename = shape[2], shape[3], shape[4].decode()
-        local = _matrix(shape[5], shape[6])
+        local = pose_matrix(shape[5], shape[6])
         colour = int("".join(f"{round(255 * min(max(v, 0.0), 1.0)):02x}" for v in shape[7][:3]), 16)
         material = g.MeshLambertMaterial(color=colour)
         if kind == p.GEOM_BOX:
@@ -257,7 +258,7 @@ def _visuals(p, c: int, body: int, link: int, g) -> list:
             geometry = g.Sphere(size[0])
         elif kind in (p.GEOM_CYLINDER, p.GEOM_CAPSULE):
             geometry = g.Cylinder(size[0], size[1])  # (length, radius); meshcat's axis is y, pybullet's z
-            local = local @ _rotation_x(np.pi / 2)
+            local = local @ axis_rotation((1.0, 0.0, 0.0), np.pi / 2)
         elif kind == p.GEOM_MESH and filename.lower().endswith(".obj"):
             for part in _obj_parts(Path(filename), np.asarray(size), shape[7][:3]):
                 shapes.append((part, g.MeshLambertMaterial(vertexColors=True), local))
@@ -369,27 +370,6 @@ def _path_commands(recording: Recording, root, send, g) -> None:
         colours = np.tile(np.asarray(rgba[:3], np.float32), (len(dense), 1))
         cloud = g.PointCloud(dense.T.astype(np.float32), colours.T, size=0.008)
         send(mc.SetObject(cloud, path=root.append(f"tool_path/{name}")))
-
-
-def _matrix(position, quaternion) -> np.ndarray:
-    from .geometry import rotation_from_quaternion
-
-    m = np.eye(4)
-    m[:3, :3] = rotation_from_quaternion(np.asarray(quaternion, dtype=float))
-    m[:3, 3] = position
-    return m
-
-
-def _translation(offset: np.ndarray) -> np.ndarray:
-    m = np.eye(4)
-    m[:3, 3] = offset
-    return m
-
-
-def _rotation_x(angle: float) -> np.ndarray:
-    m = np.eye(4)
-    m[1:3, 1:3] = [[np.cos(angle), -np.sin(angle)], [np.sin(angle), np.cos(angle)]]
-    return m
 
 
 _PAGE = """<!DOCTYPE html>

@@ -34,7 +34,7 @@ from typing import Callable
 import numpy as np
 
 from . import _core
-from .geometry import quaternion_from_rotation
+from .geometry import pose_matrix, quaternion_from_rotation
 from .limits import (
     MAX_BEADS,
     MAX_PLAN_SECONDS,
@@ -240,13 +240,6 @@ def _orientation(shape: dict, p) -> list[float]:
     return list(p.getQuaternionFromEuler((0, 0, shape.get("yaw", 0.0))))
 
 
-def _matrix(position, quaternion, p) -> np.ndarray:
-    m = np.eye(4)
-    m[:3, :3] = np.reshape(p.getMatrixFromQuaternion(quaternion), (3, 3))
-    m[:3, 3] = position
-    return m
-
-
 def container_shapes(
     radius: float, height: float, wall: float, segments: int, base: float | None = None
 ) -> list[dict]:
@@ -407,7 +400,7 @@ class SimulatedArm:
     def hand_pose(self) -> np.ndarray:
         """World pose of the tip link's URDF frame."""
         state = self.p.getLinkState(self.body, self.tip_index, physicsClientId=self.client)
-        return _matrix(state[4], state[5], self.p)
+        return pose_matrix(state[4], state[5])
 
     def hold(self, q: np.ndarray, settings: SimulationSettings, velocity: np.ndarray | None = None) -> None:
         """Drive the joints to ``q`` (at ``velocity``) with the motors' effort limits, the fingers closed
@@ -601,7 +594,7 @@ class ActionSimulation:
         position, quaternion = self.p.getBasePositionAndOrientation(
             self.bodies[name], physicsClientId=self.client
         )
-        return _matrix(position, quaternion, self.p)
+        return pose_matrix(position, quaternion)
 
     def grasp(self, q: np.ndarray) -> None:
         """Put the arm at q and fix the tool in the hand at the task's grasp transform."""
@@ -615,7 +608,7 @@ class ActionSimulation:
             p.setCollisionFilterPair(robot, tool, link, -1, 0, physicsClientId=c)
         # Constraint frames are relative to the links' centres of mass.
         info = p.getDynamicsInfo(robot, self.arm.tip_index, physicsClientId=c)
-        inertial = _matrix(info[3], info[4], p)
+        inertial = pose_matrix(info[3], info[4])
         parent_position, parent_quaternion = _pose(np.linalg.inv(inertial) @ self.tool_in_tip)
         self.constraint = p.createConstraint(
             robot,
@@ -655,7 +648,7 @@ class ActionSimulation:
 
     def _base_pose(self, body: int) -> np.ndarray:
         position, quaternion = self.p.getBasePositionAndOrientation(body, physicsClientId=self.client)
-        return _matrix(position, quaternion, self.p)
+        return pose_matrix(position, quaternion)
 
     def _spawn(self, frame: np.ndarray, slots) -> None:
         p, c, content = self.p, self.client, self.task.content

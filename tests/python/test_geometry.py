@@ -9,6 +9,7 @@ import pytest
 from cmaplan.geometry import (
     axis_rotation,
     minimal_rotation,
+    pose_matrix,
     quaternion_from_rotation,
     rotation_from_quaternion,
     rotation_from_rpy,
@@ -102,3 +103,18 @@ def test_translation():
     t = translation(1.0, -2.0, 0.5)
     np.testing.assert_array_equal(t[:3, :3], np.eye(3))
     np.testing.assert_array_equal(t[:3, 3], [1.0, -2.0, 0.5])
+
+
+def test_pose_matrix_matches_pybullets_reading_of_its_quaternions():
+    import pybullet
+
+    rng = np.random.default_rng(7)
+    for _ in range(20):
+        q = rng.normal(size=4)
+        q /= np.linalg.norm(q)
+        position = rng.normal(size=3)
+        m = pose_matrix(position, q)
+        expected = np.reshape(pybullet.getMatrixFromQuaternion(q), (3, 3))
+        np.testing.assert_allclose(m[:3, :3], expected, atol=1e-12)
+        np.testing.assert_allclose(m[:3, 3], position)
+        np.testing.assert_allclose(m[3], [0, 0, 0, 1])
