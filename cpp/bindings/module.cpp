@@ -129,12 +129,10 @@ CollisionShape shapeArg(const py::handle& type_obj, const py::handle& size_obj, 
     requireSize(2, "(radius, length)");
     shape.type = CollisionShape::Type::Cylinder;
     shape.size = Eigen::Vector3d(s[0], s[1], 0);
-  } else if (type == "sphere") {
+  } else {  // a sphere: the type was checked above
     requireSize(1, "(radius,)");
     shape.type = CollisionShape::Type::Sphere;
     shape.size = Eigen::Vector3d(s[0], 0, 0);
-  } else {
-    throw std::invalid_argument(what + ": expected type 'box', 'cylinder' or 'sphere', got '" + type + "'");
   }
   shape.origin = origin.is_none() ? Pose::Identity() : poseArg(origin, (what + " origin").c_str());
   return shape;
