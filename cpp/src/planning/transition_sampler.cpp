@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <limits>
 
 #include "cmaplan/errors.hpp"
 
@@ -179,45 +178,44 @@ CandidateOutcome TransitionSampler::sample(TransitionCandidate& out) {
   // so far: (reached + 1) / (tried + 2), so untried cells count as even odds and are explored before
   // cells that keep failing. Ties go to the earlier draw.
   Pose pose;
+  int cell = 0;
   bool clear = false;
   double best = -1.0;
-  for (int k = 0; k < std::max(1, settings_.reach_candidates); ++k) {
+  for (int k = 0; k < settings_.reach_candidates; ++k) {
     const Pose candidate = drawTransitionPose(rng_);
     const bool candidate_clear = problem_.world.attachedClear(candidate);
-    const int cell = reachCell(candidate * tip_from_tool);
-    const double odds = (reach_reached_[cell] + 1.0) / (reach_tried_[cell] + 2.0);
+    const int candidate_cell = reachCell(candidate * tip_from_tool);
+    const double odds = (reach_reached_[candidate_cell] + 1.0) / (reach_tried_[candidate_cell] + 2.0);
     if ((candidate_clear && !clear) || (candidate_clear == clear && odds > best)) {
       best = odds;
       pose = candidate;
+      cell = candidate_cell;
       clear = candidate_clear;
     }
   }
   CandidateOutcome outcome;
-  IkResult ik;
-  const bool in_reach = ((pose * tip_from_tool).translation() - reach_.first).norm() <= reach_.second;
-  if (clear && in_reach) {
-    ik = ik_.solve(pose, problem_.start);
-    if (ik.success && project_ && !project_(ik.q)) ik.success = false;
-  }
-  if (clear && !in_reach) {
-    ++stats_.transition_no_ik;
-    ++stats_.transition_out_of_reach;
-    outcome = CandidateOutcome::NoIk;
-  } else if (!clear) {
+  if (!clear) {
     ++stats_.transition_in_collision;
     ++stats_.transition_tool_in_collision;
     outcome = CandidateOutcome::StartInCollision;
-  } else if (!ik.success) {
+  } else if (((pose * tip_from_tool).translation() - reach_.first).norm() > reach_.second) {
     ++stats_.transition_no_ik;
+    ++stats_.transition_out_of_reach;
     outcome = CandidateOutcome::NoIk;
-  } else if (!problem_.world.isValid(ik.q) && !otherSolution(pose, ik.q)) {
-    ++stats_.transition_in_collision;
-    outcome = CandidateOutcome::StartInCollision;
   } else {
-    outcome = evaluate(ik.q, goalFor(problem_.robot.toolPose(ik.q), rng_), out);
+    IkResult ik = ik_.solve(pose, problem_.start);
+    if (ik.success && project_ && !project_(ik.q)) ik.success = false;
+    if (!ik.success) {
+      ++stats_.transition_no_ik;
+      outcome = CandidateOutcome::NoIk;
+    } else if (!problem_.world.isValid(ik.q) && !otherSolution(pose, ik.q)) {
+      ++stats_.transition_in_collision;
+      outcome = CandidateOutcome::StartInCollision;
+    } else {
+      outcome = evaluate(ik.q, goalFor(problem_.robot.toolPose(ik.q), rng_), out);
+    }
   }
   if (clear) {  // out of reach counts against its cell too
-    const int cell = reachCell(pose * tip_from_tool);
     ++reach_tried_[cell];
     if (outcome != CandidateOutcome::NoIk && outcome != CandidateOutcome::StartInCollision) ++reach_reached_[cell];
   }

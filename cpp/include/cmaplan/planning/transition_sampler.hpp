@@ -5,6 +5,7 @@
 // candidates above the threshold go to the transition heap.
 
 #include <Eigen/Core>
+#include <array>
 #include <cstdint>
 #include <functional>
 #include <limits>
@@ -12,8 +13,6 @@
 #include <random>
 #include <string>
 #include <vector>
-
-#include <array>
 
 #include "cmaplan/dmp/scoring.hpp"
 #include "cmaplan/planning/motor_action_problem.hpp"
@@ -143,10 +142,9 @@ class TransitionSampler {
   const TransitionSamplerStats& stats() const { return stats_; }
   /// Whether a rollout to `goal` tilts its container beyond the problem's spill limit away from the goal.
   bool spills(const std::vector<Pose>& rollout, const Pose& goal) const;
+ private:
   /// A collision-free IK solution of `pose` from a random seed (collision_retries tries) into `q`.
   bool otherSolution(const Pose& pose, Eigen::VectorXd& q);
-
- private:
   TransitionSampler(const MotorActionProblem& problem, const TransitionSamplerSettings& settings, std::uint64_t seed,
                     bool check_problem);
   Pose drawTransitionPose(std::mt19937_64& rng) const;
