@@ -53,11 +53,10 @@ def run_level(level: str, args: argparse.Namespace, demonstration) -> dict:
         run["seed"] = seed
         for method in methods(args):
             if method == PAPER:
-                settings = paper_planner_settings(setup.task)
+                planner, settings = "hybrid", paper_planner_settings(setup.task)
             else:
-                settings = default_planner_settings(setup.task)
+                planner, settings = method, default_planner_settings(setup.task)
                 settings.connect_transitions = not args.no_connect
-            planner = "hybrid" if method == PAPER else method
             result = plan(setup, planner, seed=seed, time_limit=args.time_limit, settings=settings)
             run[method] = {"status": result.status.label, "seconds": float(result.stats["total_seconds"])}
         runs.append(run)

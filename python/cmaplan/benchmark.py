@@ -435,11 +435,11 @@ def benchmark_settings(config: BenchmarkConfig) -> dict:
         "family": FILES_FAMILY if files else config.family,
         "scenes": str(Path(config.scenes).resolve()) if files else None,
         "max_iterations": config.max_iterations,
-        "robot": None if config.robot is None else with_robot_reference(config.robot),
+        "robot": None if config.robot is None else _robot_reference(config.robot),
     }
 
 
-def with_robot_reference(robot: str) -> str:
+def _robot_reference(robot: str) -> str:
     """A robot as the settings file keeps it: a shipped name, or a URDF file's absolute path."""
     return robot if is_shipped_robot(robot) else str(Path(robot).resolve())
 

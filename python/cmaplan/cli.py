@@ -367,6 +367,7 @@ def _executor_options(parser: argparse.ArgumentParser) -> None:
 def build_parser() -> argparse.ArgumentParser:
     from .planning import METHODS
 
+    robot_help = _robot_help()
     tasks = _tasks()
     parser = argparse.ArgumentParser(prog="cmaplan", description=__doc__)
     sub = parser.add_subparsers(dest="command", required=True)
@@ -378,7 +379,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     demo.add_argument("--time-limit", type=float, default=10.0, help="planning time limit [s], > 0")
     demo.add_argument("--gui", action="store_true", help="show the executions in a pybullet window")
-    demo.add_argument("--robot", help=_robot_help())
+    demo.add_argument("--robot", help=robot_help)
     demo.set_defaults(run=_demo)
     plan = sub.add_parser("plan", help="plan a scene with the hybrid planner or the DMP baseline")
     plan.add_argument("scene", help="scene file (YAML)")
@@ -417,7 +418,7 @@ def build_parser() -> argparse.ArgumentParser:
         default="scattered",
         help="scene family: scattered (the level's clutter, the default), wall, ring, canopy, beside_tool",
     )
-    gen.add_argument("--robot", help=_robot_help())
+    gen.add_argument("--robot", help=robot_help)
     gen.add_argument("--out", required=True, help="output folder")
     gen.set_defaults(run=_generate)
     sim = sub.add_parser(
@@ -468,7 +469,7 @@ def build_parser() -> argparse.ArgumentParser:
     bench.add_argument("--scene-seed", type=int, help="seed of the generated scenes (default 0)")
     bench.add_argument("--family", help="scene family of the generated scenes (default: scattered)")
     bench.add_argument("--methods", nargs="+", choices=METHODS, help=f"default: {' '.join(METHODS)}")
-    bench.add_argument("--robot", help=_robot_help())
+    bench.add_argument("--robot", help=robot_help)
     bench.add_argument("--seed", type=int, default=0, help="seed of the planners and the beads")
     bench.add_argument("--time-limit", type=float, default=10.0, help="planning time limit per run [s], > 0")
     bench.add_argument(

@@ -47,16 +47,7 @@ from .limits import MAX_SCENE_COUNT, MAX_SEED
 from .planning import build_problem, default_planner_settings, plan
 from .problem import Problem, resolve_problem
 from .robot import with_robot
-from .scene import (
-    GRASP_TOOL,
-    Obstacle,
-    Placement,
-    Pose,
-    Scene,
-    load_scene,
-    save_scene,
-    scene_path,
-)
+from .scene import GRASP_TOOL, Obstacle, Placement, Pose, Scene, load_scene, save_scene, scene_path
 from .world import TOOL, tool_shapes
 
 #: The clutter levels. Per level:
@@ -294,7 +285,7 @@ def generate_scenes(
         The scene family (see :data:`FAMILIES`): ``"scattered"`` (the level's clutter alone), ``"wall"``,
         ``"ring"``, ``"canopy"`` or ``"beside_tool"``.
     robot : str, optional
-        Another robot for the base scene (see :func:`cmaplan.scene.with_robot`): a shipped robot's
+        Another robot for the base scene (see :func:`cmaplan.robot.with_robot`): a shipped robot's
         name or a URDF file's path.
 
     Returns
