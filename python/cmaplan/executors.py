@@ -323,8 +323,13 @@ class RayCluster(Executor):
                     result = Lost(f"its Ray worker died twice ({type(error).__name__}: {_first_line(error)})")
                 yield index, result
         except BaseException:
-            for ref in pending:
-                ray.cancel(ref, force=True)
+            # A cluster this executor started or connected to ends its tasks with the job, in close().
+            # Cancelling them here as well can crash the driver: in Ray 2.x a cancel that meets a task's
+            # completion fails a check in the core worker ("Tried to complete task that was not
+            # pending", ray-project/ray#54798), so only a caller's own connection gets the cancels.
+            if not self._owned:
+                for ref in pending:
+                    ray.cancel(ref)
             raise
 
 
