@@ -226,7 +226,9 @@ void exposePlanner(py::module_& m) {
             .def_readwrite("goal_angle_tolerance", &TransitionSamplerSettings::goal_angle_tolerance, "[rad]")
             .def_readwrite("relative_similarity", &TransitionSamplerSettings::relative_similarity,
                            "D in units of the demonstration's own obstacle-free reproductions")
-            .def_readwrite("reference_rollouts", &TransitionSamplerSettings::reference_rollouts);
+            .def_readwrite("reference_rollouts", &TransitionSamplerSettings::reference_rollouts)
+            .def_readwrite("draws_ahead", &TransitionSamplerSettings::draws_ahead,
+                           "draws chosen ahead of their outcomes (what the threads evaluate at once)");
       });
   bindSettings<HybridPlannerSettings>(
       m, "HybridPlannerSettings", "Limits, tree and heap parameters of the hybrid planner.", [](auto& c) {
@@ -251,8 +253,13 @@ void exposePlanner(py::module_& m) {
                            "grow trees from the transitions and connect the start's tree to them")
             .def_readwrite("timing", &HybridPlannerSettings::timing)
             .def_readwrite("sampler", &HybridPlannerSettings::sampler)
+            .def_readwrite("threads", &HybridPlannerSettings::threads,
+                           "threads that evaluate transition draws; 0: one per core (the plan is the same on any number)")
             .def_readwrite("seed", &HybridPlannerSettings::seed);
       });
+  m.attr("MAX_SAMPLER_THREADS") = kMaxSamplerThreads;
+  m.def("planner_threads", &plannerThreads, py::arg("settings"),
+        "The threads a plan with these settings uses: settings.threads, or the machine's cores when it is 0.");
 
   py::enum_<PlanStatus>(m, "PlanStatus")
       .value("SOLVED", PlanStatus::Solved)

@@ -6,7 +6,7 @@ import collections.abc
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['CartesianDmp', 'CheckStats', 'CollisionSettings', 'CollisionShape', 'CollisionWorld', 'DEFAULT_ACCELERATION_LIMIT', 'DEFAULT_VELOCITY_LIMIT', 'DeliveryRule', 'Demonstration', 'DmpRollout', 'DmpSettings', 'DtwMethod', 'FeatureSet', 'Generalisation', 'HybridPlanner', 'HybridPlannerSettings', 'IkMode', 'IkResult', 'IkSettings', 'IkSolver', 'IkTrace', 'IkTraceSettings', 'JointTrajectory', 'MIN_DEMONSTRATION_SAMPLES', 'MotorActionProblem', 'ObstaclePotential', 'ObstaclePotentialSettings', 'PlanResult', 'PlanStatus', 'RobotModel', 'ScoreForm', 'ScoreParts', 'ScoreSettings', 'SimilaritySettings', 'Superquadric', 'TaskSpaceRegion', 'TimingSettings', 'TransitionCandidate', 'TransitionSamplerSettings', 'TsrCoordinates', 'ValidationReport', 'ValidationSettings', 'aligned_goal', 'combine_score', 'concatenate_trajectories', 'content_landing', 'delivery_failure', 'dtw', 'effective_limits', 'fastdtw', 'forcing_map', 'instruction_set', 'load_demonstration_csv', 'parse_demonstration_csv', 'penalised_weight', 'plan', 'plan_dmp_baseline', 'planners', 'promoted_weight', 'retime_timed_path', 'save_demonstration_csv', 'score_rollout', 'set_instruction_set', 'similarity_cost', 'similarity_features', 'supported_instruction_set', 'time_parameterize_path', 'validate_trajectory', 'warping_path_cost']
+__all__: list[str] = ['CartesianDmp', 'CheckStats', 'CollisionSettings', 'CollisionShape', 'CollisionWorld', 'DEFAULT_ACCELERATION_LIMIT', 'DEFAULT_VELOCITY_LIMIT', 'DeliveryRule', 'Demonstration', 'DmpRollout', 'DmpSettings', 'DtwMethod', 'FeatureSet', 'Generalisation', 'HybridPlanner', 'HybridPlannerSettings', 'IkMode', 'IkResult', 'IkSettings', 'IkSolver', 'IkTrace', 'IkTraceSettings', 'JointTrajectory', 'MAX_SAMPLER_THREADS', 'MIN_DEMONSTRATION_SAMPLES', 'MotorActionProblem', 'ObstaclePotential', 'ObstaclePotentialSettings', 'PlanResult', 'PlanStatus', 'RobotModel', 'ScoreForm', 'ScoreParts', 'ScoreSettings', 'SimilaritySettings', 'Superquadric', 'TaskSpaceRegion', 'TimingSettings', 'TransitionCandidate', 'TransitionSamplerSettings', 'TsrCoordinates', 'ValidationReport', 'ValidationSettings', 'aligned_goal', 'combine_score', 'concatenate_trajectories', 'content_landing', 'delivery_failure', 'dtw', 'effective_limits', 'fastdtw', 'forcing_map', 'instruction_set', 'load_demonstration_csv', 'parse_demonstration_csv', 'penalised_weight', 'plan', 'plan_dmp_baseline', 'planner_threads', 'planners', 'promoted_weight', 'retime_timed_path', 'save_demonstration_csv', 'score_rollout', 'set_instruction_set', 'similarity_cost', 'similarity_features', 'supported_instruction_set', 'time_parameterize_path', 'validate_trajectory', 'warping_path_cost']
 class RobotModel:
     """
     A serial chain read from a URDF: forward kinematics, Jacobian, limits.
@@ -1887,6 +1887,14 @@ class TransitionSamplerSettings:
     def collision_retries(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
         ...
     @property
+    def draws_ahead(self) -> int:
+        """
+        draws chosen ahead of their outcomes (what the threads evaluate at once)
+        """
+    @draws_ahead.setter
+    def draws_ahead(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
     def goal_angle_tolerance(self) -> float:
         """
         [rad]
@@ -2079,6 +2087,14 @@ class HybridPlannerSettings:
         ...
     @shortcut_attempts.setter
     def shortcut_attempts(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def threads(self) -> int:
+        """
+        threads that evaluate transition draws; 0: one per core (the plan is the same on any number)
+        """
+    @threads.setter
+    def threads(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
         ...
     @property
     def time_limit(self) -> float:
@@ -2335,6 +2351,10 @@ def plan_dmp_baseline(problem: MotorActionProblem, settings: TransitionSamplerSe
     """
     The obstacle-aware DMP from the start to the nominal goal, traced by IK and scored.
     """
+def planner_threads(settings: HybridPlannerSettings) -> int:
+    """
+    The threads a plan with these settings uses: settings.threads, or the machine's cores when it is 0.
+    """
 def planners() -> list[tuple[str, str, str]]:
     """
     The planners as (name, label, description), in the order reports list them.
@@ -2432,4 +2452,5 @@ def warping_path_cost(x: typing.Any, y: typing.Any, path: typing.Any) -> float:
     """
 DEFAULT_ACCELERATION_LIMIT: float = 5.0
 DEFAULT_VELOCITY_LIMIT: float = 1.0
+MAX_SAMPLER_THREADS: int = 256
 MIN_DEMONSTRATION_SAMPLES: int = 10

@@ -77,6 +77,7 @@ def plan_scene(job: PlanJob) -> dict:
     else:
         try:
             settings = default_planner_settings(setup.task)
+            settings.threads = 1  # the batch's workers share the cores: one planning thread each
             if job.max_iterations is not None:
                 settings.max_iterations = job.max_iterations
             result = plan(setup, job.method, seed=job.seed, time_limit=job.time_limit, settings=settings)

@@ -334,6 +334,7 @@ def execute_run(run: Run) -> dict:
         return record
     try:
         settings = default_planner_settings(setup.task)
+        settings.threads = 1  # the benchmark's workers share the cores: one planning thread each
         if run.max_iterations is not None:
             settings.max_iterations = run.max_iterations
         result = plan(setup, run.method, seed=run.seed, time_limit=run.time_limit, settings=settings)

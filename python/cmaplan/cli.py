@@ -266,18 +266,26 @@ def _render(args: argparse.Namespace) -> int:
 
 def _plan(args: argparse.Namespace) -> int:
     from .files import write_json_atomically
-    from .planning import build_problem, plan, plan_fingerprint, result_to_dict
+    from .planning import build_problem, default_planner_settings, plan, plan_fingerprint, result_to_dict
     from .problem import load_problem
 
     check_seed(args.seed, "--seed")
     check_time_limit(args.time_limit, "--time-limit")
+    from . import _core
+
+    if not 0 <= args.threads <= _core.MAX_SAMPLER_THREADS:
+        raise ValueError(
+            f"--threads: expected 0 (one per core) to {_core.MAX_SAMPLER_THREADS}, got {args.threads}"
+        )
     problem = load_problem(args.scene)
     setup = build_problem(problem)
     if args.time_limit >= 2.0:  # a plan that may take a while says so
         from .progress import say
 
         say(f"cmaplan plan: planning {args.scene} with {args.method} (at most {args.time_limit:g} s)")
-    result = plan(setup, args.method, seed=args.seed, time_limit=args.time_limit)
+    settings = default_planner_settings(setup.task)
+    settings.threads = args.threads
+    result = plan(setup, args.method, seed=args.seed, time_limit=args.time_limit, settings=settings)
     stats = result.stats
     print(
         f"cmaplan plan: {args.method}: {result.status.label} in {stats['total_seconds']:.3f} s: "
@@ -386,6 +394,12 @@ def build_parser() -> argparse.ArgumentParser:
     plan.add_argument("--method", choices=METHODS, default="hybrid")
     plan.add_argument("--seed", type=int, default=0, help="seed of every random choice")
     plan.add_argument("--time-limit", type=float, default=10.0, help="planning time limit [s], > 0")
+    plan.add_argument(
+        "--threads",
+        type=int,
+        default=0,
+        help="threads that sample transitions (default 0: one per core; the plan is the same on any number)",
+    )
     plan.add_argument("--out", help="write the plan as JSON here")
     plan.set_defaults(run=_plan)
     batch = sub.add_parser(

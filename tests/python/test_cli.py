@@ -77,6 +77,7 @@ def test_bad_scene_file_is_a_clear_error(tmp_path, capsys):
         (["--time-limit", "-1"], "--time-limit: expected a finite time limit > 0 s, got -1.0"),
         (["--time-limit", "0"], "--time-limit: expected a finite time limit > 0 s, got 0.0"),
         (["--time-limit", "nan"], "--time-limit: expected a finite time limit > 0 s, got nan"),
+        (["--threads", "-1"], "--threads: expected 0 (one per core) to 256, got -1"),
     ],
 )
 def test_plan_refuses_a_bad_seed_or_time_limit(option, message, capsys):

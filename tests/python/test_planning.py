@@ -314,3 +314,52 @@ def test_the_papers_configuration_differs_from_the_defaults_where_the_paper_does
     result = plan(setup, "hybrid", seed=0, time_limit=None, settings=paper)
     assert result.solved, result.message
     assert result.stats["transition_tree_nodes"] == 0  # no trees from the transitions
+
+
+def test_the_plan_is_the_same_on_any_number_of_threads():
+    """Each transition draw has its own random stream and the planner takes their outcomes in order,
+    so threads change the speed only: the same path and the same counts on 1, 2 and 3 threads."""
+    scene = generate_scenes("hard", 1, 9091, family="wall")[0]
+    setup = build_problem(scene)
+    results = []
+    for threads in (1, 2, 3):
+        settings = default_planner_settings(setup.task)
+        settings.threads = threads
+        settings.max_iterations = 3000
+        results.append(plan(setup, "hybrid", seed=5, time_limit=None, settings=settings))
+    first = results[0]
+    assert first.solved, first.message
+    counts = [k for k in first.stats if k.startswith(("transition", "rollouts")) or k == "iterations"]
+    assert first.stats["transition_draws"] > 10  # the draws ran ahead on the other threads
+    for other in results[1:]:
+        assert other.solved, other.message
+        np.testing.assert_array_equal(other.path, first.path)
+        assert {k: other.stats[k] for k in counts} == {k: first.stats[k] for k in counts}
+
+
+def test_planner_threads_default_to_the_machines_cores():
+    import os
+
+    assert _core.planner_threads(_core.HybridPlannerSettings()) == os.cpu_count()
+    assert _core.planner_threads(_core.HybridPlannerSettings(threads=3)) == 3
+
+
+@pytest.mark.parametrize(
+    ("change", "message"),
+    [
+        ({"threads": -1}, r"HybridPlannerSettings.threads: expected 0 \(one per core\) to 256, got -1"),
+        ({"threads": 257}, r"HybridPlannerSettings.threads: expected 0 \(one per core\) to 256, got 257"),
+    ],
+)
+def test_thread_counts_out_of_range_are_rejected(setup, change, message):
+    with pytest.raises(ValueError, match=message):
+        _core.HybridPlanner(setup.problem, _core.HybridPlannerSettings(**change))
+
+
+def test_draws_ahead_out_of_range_is_rejected(setup):
+    settings = _core.HybridPlannerSettings()
+    sampler = settings.sampler
+    sampler.draws_ahead = 0
+    settings.sampler = sampler
+    with pytest.raises(ValueError, match="TransitionSamplerSettings.draws_ahead: expected 1 to 1024, got 0"):
+        _core.HybridPlanner(setup.problem, settings)

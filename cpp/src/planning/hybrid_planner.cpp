@@ -11,6 +11,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <thread>
 
 #include "cmaplan/errors.hpp"
 
@@ -61,6 +62,10 @@ void checkSettings(const HybridPlannerSettings& s) {
   require(s.sampler_period >= 1 && s.sampler_draws_per_iteration >= 0,
           "HybridPlannerSettings: expected sampler_period >= 1 and sampler_draws_per_iteration >= 0");
   require(s.max_heap >= 1, "HybridPlannerSettings.max_heap: expected >= 1");
+  checkSamplerSettings(s.sampler);
+  require(s.threads >= 0 && s.threads <= kMaxSamplerThreads,
+          "HybridPlannerSettings.threads: expected 0 (one per core) to " + std::to_string(kMaxSamplerThreads) +
+              ", got " + std::to_string(s.threads));
 }
 
 }  // namespace
@@ -108,13 +113,14 @@ struct HybridPlanner::Impl {
       auto css = std::make_shared<ob::ProjectedStateSpace>(space, constraint);
       css->setDelta(s.resolution);
       si = std::make_shared<ob::ConstrainedSpaceInformation>(css);
-      sampler.setProjection([this](Eigen::VectorXd& q) { return project(q); });
+      sampler.setProjection([this](Eigen::VectorXd& q) { return project(q); });  // thread-safe
     } else {
       si = std::make_shared<ob::SpaceInformation>(space);
       si->setStateValidityCheckingResolution(s.resolution / space->getMaximumExtent());
     }
     si->setStateValidityChecker([this](const ob::State* st) { return problem.world.isValid(toVector(st)); });
     si->setup();
+    sampler.setThreads(plannerThreads(s));
     tree.setDistanceFunction([this](const Motion* a, const Motion* b) { return si->distance(a->state, b->state); });
     goal_trees.setDistanceFunction(
         [this](const Motion* a, const Motion* b) { return si->distance(a->state, b->state); });
@@ -190,7 +196,9 @@ struct HybridPlanner::Impl {
     const auto t0 = Clock::now();
     for (int i = 0; i < draws; ++i) {
       TransitionCandidate candidate;
-      if (sampler.sample(candidate) == CandidateOutcome::Accepted) insert(std::move(candidate));
+      const CandidateOutcome outcome = sampler.sample(candidate, [this] { return (*stop_)(); });
+      if (outcome == CandidateOutcome::Accepted) insert(std::move(candidate));
+      if (outcome == CandidateOutcome::Stopped) break;
     }
     stats.sampling_seconds += secondsSince(t0);
   }
@@ -539,6 +547,11 @@ struct HybridPlanner::Impl {
                                          " iterations, " + std::to_string(heap.size()) + " transitions in the heap)");
   }
 };
+
+int plannerThreads(const HybridPlannerSettings& settings) {
+  if (settings.threads > 0) return settings.threads;
+  return static_cast<int>(std::clamp(std::thread::hardware_concurrency(), 1u, static_cast<unsigned>(kMaxSamplerThreads)));
+}
 
 double promotedWeight(double w) { return w >= 0.5 ? 1.0 : std::min(1.0, w / (1.0 - w)); }
 

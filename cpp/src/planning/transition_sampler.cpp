@@ -1,7 +1,13 @@
 #include "cmaplan/planning/transition_sampler.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
+#include <condition_variable>
+#include <deque>
+#include <exception>
+#include <mutex>
+#include <thread>
 
 #include "cmaplan/errors.hpp"
 
@@ -16,7 +22,9 @@ IkSettings transitionIkSettings(const TransitionSamplerSettings& s, std::uint64_
   return ik;
 }
 
-void checkSettings(const TransitionSamplerSettings& s) {
+}  // namespace
+
+void checkSamplerSettings(const TransitionSamplerSettings& s) {
   require(s.collision_retries >= 0 && s.collision_retries <= kMaxIkRestarts,
           "TransitionSamplerSettings.collision_retries: expected 0 to " + std::to_string(kMaxIkRestarts) + ", got " +
               std::to_string(s.collision_retries));
@@ -30,8 +38,13 @@ void checkSettings(const TransitionSamplerSettings& s) {
   require(s.relax_position >= 0 && s.relax_angle >= 0, "TransitionSamplerSettings: expected non-negative relax steps");
   require(s.goal_position_tolerance > 0, "TransitionSamplerSettings.goal_position_tolerance: expected > 0 m");
   require(s.goal_angle_tolerance > 0, "TransitionSamplerSettings.goal_angle_tolerance: expected > 0 rad");
+  require(s.draws_ahead >= 1 && s.draws_ahead <= kMaxDrawsAhead,
+          "TransitionSamplerSettings.draws_ahead: expected 1 to " + std::to_string(kMaxDrawsAhead) + ", got " +
+              std::to_string(s.draws_ahead));
   checkScoreSettings(s.score);
 }
+
+namespace {
 
 /// The angle about the vertical that turns the horizontal part of `axis` (world frame) onto the
 /// horizontal direction `toward`; 0 when either is (nearly) vertical or zero.
@@ -100,6 +113,106 @@ Pose nominalGoal(const MotorActionProblem& problem) {
   return alignedGoal(problem, problem.robot.toolPose(problem.start), problem.goal_region.centre());
 }
 
+// --- one thread's evaluation ---------------------------------------------------------------------
+
+/// What evaluating a draw needs of its own: an IK solver (its random generator reseeded per draw),
+/// a DMP (configure() changes it) and the rollout's buffer. One per thread.
+struct TransitionSampler::Evaluator {
+  Evaluator(const MotorActionProblem& problem, const TransitionSamplerSettings& settings)
+      : ik(problem.robot, transitionIkSettings(settings, 0)), dmp(problem.dmp) {}
+
+  IkSolver ik;
+  CartesianDmp dmp;
+  DmpRollout rollout;
+
+  /// The rollout's samples that the IK trace follows (every trace_stride-th, and the last).
+  std::vector<Pose> tracedSamples(int stride, std::vector<double>* times) const {
+    std::vector<Pose> poses;
+    const size_t n = rollout.size();
+    const auto keep = [&](size_t i) {
+      poses.push_back(rollout.poses[i]);
+      if (times) times->push_back(rollout.times[i]);
+    };
+    for (size_t i = 1; i < n; i += stride) keep(i);
+    // The loop took samples 1, 1 + stride, ...: the last one unless n - 2 is a multiple of the stride.
+    if (n > 1 && (n - 2) % stride != 0) keep(n - 1);
+    return poses;
+  }
+
+  CandidateOutcome evaluate(const TransitionSampler& sampler, const Eigen::VectorXd& q, const Pose& goal,
+                            TransitionCandidate& out, bool complete, TransitionSamplerStats& stats);
+};
+
+/// A region draw, chosen in order by the caller's thread.
+struct TransitionSampler::Draw {
+  long index = 0;
+  Pose pose = Pose::Identity();
+  int cell = 0;
+  bool clear = false;  ///< the held object alone clears the obstacles
+};
+
+/// A draw's evaluation: its outcome, the candidate, and the counts it adds.
+struct TransitionSampler::Outcome {
+  CandidateOutcome outcome = CandidateOutcome::NoIk;
+  TransitionCandidate candidate;
+  TransitionSamplerStats stats;
+};
+
+/// The draws ahead, oldest first, and the threads that evaluate them. A slot's draw is chosen by the
+/// caller's thread; any thread may evaluate it; the caller takes the outcomes in order.
+struct TransitionSampler::Pipeline {
+  struct Slot {
+    explicit Slot(const Draw& d) : draw(d) {}
+    Draw draw;
+    bool taken = false;  ///< a thread is evaluating it (or has)
+    bool done = false;
+    Outcome outcome;
+    std::exception_ptr error;
+  };
+  std::deque<Slot> slots;  // push_back and pop_front keep references to the other slots valid
+  std::mutex mutex;
+  std::condition_variable work, finished;
+  bool closing = false;
+  std::vector<std::unique_ptr<Evaluator>> evaluators;
+  std::vector<std::thread> threads;
+
+  Slot* untaken() {
+    for (Slot& slot : slots) {
+      if (!slot.taken) return &slot;
+    }
+    return nullptr;
+  }
+};
+
+namespace {
+
+void add(TransitionSamplerStats& to, const TransitionSamplerStats& from) {
+  to.transition_draws += from.transition_draws;
+  to.transition_no_ik += from.transition_no_ik;
+  to.transition_in_collision += from.transition_in_collision;
+  to.transition_tool_in_collision += from.transition_tool_in_collision;
+  to.transition_out_of_reach += from.transition_out_of_reach;
+  to.transition_other_solutions += from.transition_other_solutions;
+  to.rollouts_invalid += from.rollouts_invalid;
+  to.rollouts_spilling += from.rollouts_spilling;
+  to.rollouts_goal_missed += from.rollouts_goal_missed;
+  to.rollouts_below_threshold += from.rollouts_below_threshold;
+  to.rollouts_undelivered += from.rollouts_undelivered;
+  to.rollouts_accepted += from.rollouts_accepted;
+}
+
+/// SplitMix64 (Steele, Lea and Flood 2014): the seed of draw `index`'s own random stream.
+std::uint64_t drawSeed(std::uint64_t seed, long index) {
+  std::uint64_t z = seed + 0x9e3779b97f4a7c15ULL * (static_cast<std::uint64_t>(index) + 1);
+  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
+  z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
+  return z ^ (z >> 31);
+}
+
+}  // namespace
+
+// --- the sampler ------------------------------------------------------------------------------------
+
 TransitionSampler::TransitionSampler(const MotorActionProblem& problem, const TransitionSamplerSettings& settings,
                                      std::uint64_t seed)
     : TransitionSampler(problem, settings, seed, true) {}
@@ -112,16 +225,35 @@ TransitionSampler::TransitionSampler(const MotorActionProblem& problem, const Tr
                                      std::uint64_t seed, bool check_problem)
     : problem_(problem),
       settings_(settings),
+      seed_(seed),
       rng_(seed),
-      ik_(problem.robot, transitionIkSettings(settings, seed ^ 0x9e3779b97f4a7c15ULL)),
       region_(problem.transition_region),
-      dmp_(problem.dmp),
       reach_(problem.robot.reachSphere()) {
-  checkSettings(settings);
+  checkSamplerSettings(settings);
   if (check_problem) checkProblem(problem);
+  own_ = std::make_unique<Evaluator>(problem, settings_);
+  own_->ik.reseed(seed ^ 0x9e3779b97f4a7c15ULL);
   template_ = problem.dmp.templateRollout();
   if (settings_.relative_similarity) settings_.score.reference_distance = reproductionDistance();
   stats_.similarity_reference = settings_.score.reference_distance;
+}
+
+TransitionSampler::~TransitionSampler() {
+  if (!pipeline_) return;
+  {
+    std::lock_guard<std::mutex> lock(pipeline_->mutex);
+    pipeline_->closing = true;
+  }
+  pipeline_->work.notify_all();
+  for (std::thread& thread : pipeline_->threads) thread.join();
+}
+
+void TransitionSampler::setThreads(int threads) {
+  require(threads >= 1 && threads <= kMaxSamplerThreads,
+          "TransitionSampler: expected 1 to " + std::to_string(kMaxSamplerThreads) + " threads, got " +
+              std::to_string(threads));
+  require(!pipeline_, "TransitionSampler::setThreads: the sampler has already begun drawing");
+  threads_ = threads;
 }
 
 Pose TransitionSampler::drawTransitionPose(std::mt19937_64& rng) const {
@@ -138,19 +270,6 @@ Pose TransitionSampler::goalFor(const Pose& start, std::mt19937_64& rng) const {
   return settings_.align_goal_yaw ? alignedGoal(problem_, start, goal) : goal;
 }
 
-std::vector<Pose> TransitionSampler::tracedSamples(std::vector<double>* times) const {
-  std::vector<Pose> poses;
-  const size_t n = rollout_.size();
-  const auto keep = [&](size_t i) {
-    poses.push_back(rollout_.poses[i]);
-    if (times) times->push_back(rollout_.times[i]);
-  };
-  for (size_t i = 1; i < n; i += settings_.trace_stride) keep(i);
-  // The loop took samples 1, 1 + stride, ...: the last one unless n - 2 is a multiple of the stride.
-  if (n > 1 && (n - 2) % settings_.trace_stride != 0) keep(n - 1);
-  return poses;
-}
-
 double TransitionSampler::reproductionDistance() {
   // Its own seed: the unit is a property of the problem (demonstration, regions), not of a plan.
   std::mt19937_64 rng(0x5eed5eedULL);
@@ -158,66 +277,84 @@ double TransitionSampler::reproductionDistance() {
   for (int k = 0; k < settings_.reference_rollouts; ++k) {
     const Pose start = drawTransitionPose(rng);
     const Pose goal = goalFor(start, rng);
-    dmp_.configure(start, goal);
-    dmp_.rollout(nullptr, {}, rollout_);
-    std::vector<Pose> poses = tracedSamples(nullptr);
+    own_->dmp.configure(start, goal);
+    own_->dmp.rollout(nullptr, {}, own_->rollout);
+    std::vector<Pose> poses = own_->tracedSamples(settings_.trace_stride, nullptr);
     poses.insert(poses.begin(), start);  // as a fully traced candidate is scored
     distances.push_back(
-        similarityCost(poses, goal, template_.poses, dmp_.demonstrationGoal(), settings_.score.similarity));
+        similarityCost(poses, goal, template_.poses, own_->dmp.demonstrationGoal(), settings_.score.similarity));
   }
   if (distances.empty()) return settings_.score.reference_distance;
   std::nth_element(distances.begin(), distances.begin() + distances.size() / 2, distances.end());
   return std::max(distances[distances.size() / 2], settings_.score.min_distance);
 }
 
-CandidateOutcome TransitionSampler::sample(TransitionCandidate& out) {
-  ++stats_.transition_draws;
+TransitionSampler::Draw TransitionSampler::choose() {
   const Pose tip_from_tool = problem_.robot.options().tool.inverse();
   // Of reach_candidates draws whose held object clears the obstacles (a check of the tool alone, far
   // cheaper than the IK it saves), the one whose arm tip pose lies in the cell with the best record
   // so far: (reached + 1) / (tried + 2), so untried cells count as even odds and are explored before
   // cells that keep failing. Ties go to the earlier draw.
-  Pose pose;
-  int cell = 0;
-  bool clear = false;
+  Draw draw;
+  draw.index = next_draw_++;
   double best = -1.0;
   for (int k = 0; k < settings_.reach_candidates; ++k) {
     const Pose candidate = drawTransitionPose(rng_);
-    const bool candidate_clear = problem_.world.attachedClear(candidate);
-    const int candidate_cell = reachCell(candidate * tip_from_tool);
-    const double odds = (reach_reached_[candidate_cell] + 1.0) / (reach_tried_[candidate_cell] + 2.0);
-    if ((candidate_clear && !clear) || (candidate_clear == clear && odds > best)) {
+    const bool clear = problem_.world.attachedClear(candidate);
+    const int cell = reachCell(candidate * tip_from_tool);
+    const double odds = (reach_reached_[cell] + 1.0) / (reach_tried_[cell] + 2.0);
+    if ((clear && !draw.clear) || (clear == draw.clear && odds > best)) {
       best = odds;
-      pose = candidate;
-      cell = candidate_cell;
-      clear = candidate_clear;
+      draw.pose = candidate;
+      draw.cell = cell;
+      draw.clear = clear;
     }
   }
-  CandidateOutcome outcome;
-  if (!clear) {
-    ++stats_.transition_in_collision;
-    ++stats_.transition_tool_in_collision;
-    outcome = CandidateOutcome::StartInCollision;
-  } else if (((pose * tip_from_tool).translation() - reach_.first).norm() > reach_.second) {
-    ++stats_.transition_no_ik;
-    ++stats_.transition_out_of_reach;
-    outcome = CandidateOutcome::NoIk;
+  return draw;
+}
+
+TransitionSampler::Outcome TransitionSampler::attempt(Evaluator& evaluator, const Draw& draw) const {
+  Outcome result;
+  TransitionSamplerStats& stats = result.stats;
+  stats.transition_draws = 1;
+  const Pose tip_from_tool = problem_.robot.options().tool.inverse();
+  if (!draw.clear) {
+    ++stats.transition_in_collision;
+    ++stats.transition_tool_in_collision;
+    result.outcome = CandidateOutcome::StartInCollision;
+    return result;
+  }
+  if (((draw.pose * tip_from_tool).translation() - reach_.first).norm() > reach_.second) {
+    ++stats.transition_no_ik;
+    ++stats.transition_out_of_reach;
+    result.outcome = CandidateOutcome::NoIk;
+    return result;
+  }
+  // The draw's own random stream: its outcome does not depend on which thread evaluates it, or when.
+  const std::uint64_t seed = drawSeed(seed_, draw.index);
+  evaluator.ik.reseed(seed);
+  IkResult ik = evaluator.ik.solve(draw.pose, problem_.start);
+  if (ik.success && project_ && !project_(ik.q)) ik.success = false;
+  if (!ik.success) {
+    ++stats.transition_no_ik;
+    result.outcome = CandidateOutcome::NoIk;
+  } else if (!problem_.world.isValid(ik.q) && !otherSolution(evaluator, draw.pose, ik.q, stats)) {
+    ++stats.transition_in_collision;
+    result.outcome = CandidateOutcome::StartInCollision;
   } else {
-    IkResult ik = ik_.solve(pose, problem_.start);
-    if (ik.success && project_ && !project_(ik.q)) ik.success = false;
-    if (!ik.success) {
-      ++stats_.transition_no_ik;
-      outcome = CandidateOutcome::NoIk;
-    } else if (!problem_.world.isValid(ik.q) && !otherSolution(pose, ik.q)) {
-      ++stats_.transition_in_collision;
-      outcome = CandidateOutcome::StartInCollision;
-    } else {
-      outcome = evaluate(ik.q, goalFor(problem_.robot.toolPose(ik.q), rng_), out);
-    }
+    std::mt19937_64 rng(seed ^ 0x5851f42d4c957f2dULL);
+    const Pose goal = goalFor(problem_.robot.toolPose(ik.q), rng);
+    result.outcome = evaluator.evaluate(*this, ik.q, goal, result.candidate, false, stats);
   }
-  if (clear) {  // out of reach counts against its cell too
-    ++reach_tried_[cell];
-    if (outcome != CandidateOutcome::NoIk && outcome != CandidateOutcome::StartInCollision) ++reach_reached_[cell];
+  return result;
+}
+
+CandidateOutcome TransitionSampler::record(const Draw& draw, Outcome&& result, TransitionCandidate& out) {
+  const CandidateOutcome outcome = result.outcome;
+  add(stats_, result.stats);
+  if (draw.clear) {  // out of reach counts against its cell too
+    ++reach_tried_[draw.cell];
+    if (outcome != CandidateOutcome::NoIk && outcome != CandidateOutcome::StartInCollision) ++reach_reached_[draw.cell];
   }
   // The paper relaxes the region when valid sampling keeps failing, so that exploration goes on.
   if (outcome == CandidateOutcome::NoIk || outcome == CandidateOutcome::StartInCollision) {
@@ -231,6 +368,82 @@ CandidateOutcome TransitionSampler::sample(TransitionCandidate& out) {
   } else {
     failures_since_success_ = 0;
   }
+  if (outcome == CandidateOutcome::Accepted) {
+    out = std::move(result.candidate);
+    out.id = next_id_++;
+  }
+  return outcome;
+}
+
+void TransitionSampler::startPipeline() {
+  pipeline_ = std::make_unique<Pipeline>();
+  for (int k = 0; k < settings_.draws_ahead; ++k) pipeline_->slots.emplace_back(choose());
+  for (int t = 1; t < threads_; ++t) {
+    pipeline_->evaluators.push_back(std::make_unique<Evaluator>(problem_, settings_));
+    Evaluator& evaluator = *pipeline_->evaluators.back();
+    pipeline_->threads.emplace_back([this, &evaluator] { work(evaluator); });
+  }
+}
+
+void TransitionSampler::evaluateSlot(Evaluator& evaluator, void* slot_pointer, std::unique_lock<std::mutex>& lock) {
+  auto& slot = *static_cast<Pipeline::Slot*>(slot_pointer);
+  slot.taken = true;
+  lock.unlock();
+  Outcome result;
+  std::exception_ptr error;
+  try {
+    result = attempt(evaluator, slot.draw);
+  } catch (...) {
+    error = std::current_exception();
+  }
+  lock.lock();
+  slot.outcome = std::move(result);
+  slot.error = error;
+  slot.done = true;
+  pipeline_->finished.notify_all();
+}
+
+void TransitionSampler::work(Evaluator& evaluator) {
+  Pipeline& p = *pipeline_;
+  std::unique_lock<std::mutex> lock(p.mutex);
+  for (;;) {
+    p.work.wait(lock, [&] { return p.closing || p.untaken(); });
+    if (p.closing) return;
+    evaluateSlot(evaluator, p.untaken(), lock);
+  }
+}
+
+CandidateOutcome TransitionSampler::sample(TransitionCandidate& out, const std::function<bool()>& stop_requested) {
+  if (!pipeline_) startPipeline();
+  Pipeline& p = *pipeline_;
+  std::unique_lock<std::mutex> lock(p.mutex);
+  Pipeline::Slot& front = p.slots.front();
+  // Until the next draw's outcome is known, this thread evaluates the draws nobody has taken, the
+  // next one first, then waits.
+  while (!front.done) {
+    if (Pipeline::Slot* slot = p.untaken()) {
+      evaluateSlot(*own_, slot, lock);
+      continue;
+    }
+    p.finished.wait_for(lock, std::chrono::milliseconds(2));
+    if (front.done || !stop_requested) continue;
+    lock.unlock();  // the callback may wait for Python's lock
+    const bool stop = stop_requested();
+    lock.lock();
+    if (stop && !front.done) return CandidateOutcome::Stopped;
+  }
+  const Draw draw = front.draw;
+  Outcome result = std::move(front.outcome);
+  const std::exception_ptr error = front.error;
+  p.slots.pop_front();
+  lock.unlock();
+  if (error) std::rethrow_exception(error);
+  const CandidateOutcome outcome = record(draw, std::move(result), out);
+  Draw next = choose();  // with what this outcome taught
+  lock.lock();
+  p.slots.emplace_back(next);
+  lock.unlock();
+  p.work.notify_one();
   return outcome;
 }
 
@@ -251,11 +464,12 @@ int TransitionSampler::reachCell(const Pose& tip) const {
   return (distance * 4 + heading) * 3 + vertical;
 }
 
-bool TransitionSampler::otherSolution(const Pose& pose, Eigen::VectorXd& q) {
+bool TransitionSampler::otherSolution(Evaluator& evaluator, const Pose& pose, Eigen::VectorXd& q,
+                                      TransitionSamplerStats& stats) const {
   for (int k = 0; k < settings_.collision_retries; ++k) {
-    IkResult other = ik_.solve(pose, ik_.randomConfiguration());
+    IkResult other = evaluator.ik.solve(pose, evaluator.ik.randomConfiguration());
     if (!other.success || (project_ && !project_(other.q)) || !problem_.world.isValid(other.q)) continue;
-    ++stats_.transition_other_solutions;
+    ++stats.transition_other_solutions;
     q = std::move(other.q);
     return true;
   }
@@ -275,36 +489,48 @@ bool TransitionSampler::spills(const std::vector<Pose>& rollout, const Pose& goa
 
 CandidateOutcome TransitionSampler::evaluate(const Eigen::VectorXd& q, const Pose& goal, TransitionCandidate& out,
                                             bool complete) {
-  const Pose start = problem_.robot.toolPose(q);
-  dmp_.configure(start, goal);
-  dmp_.rollout(&problem_.potential, problem_.control_points, rollout_);
+  TransitionSamplerStats stats;
+  const CandidateOutcome outcome = own_->evaluate(*this, q, goal, out, complete, stats);
+  add(stats_, stats);
+  if (outcome == CandidateOutcome::Accepted) out.id = next_id_++;
+  return outcome;
+}
+
+CandidateOutcome TransitionSampler::Evaluator::evaluate(const TransitionSampler& sampler, const Eigen::VectorXd& q,
+                                                        const Pose& goal, TransitionCandidate& out, bool complete,
+                                                        TransitionSamplerStats& stats) {
+  const MotorActionProblem& problem = sampler.problem_;
+  const TransitionSamplerSettings& settings = sampler.settings_;
+  const Pose start = problem.robot.toolPose(q);
+  dmp.configure(start, goal);
+  dmp.rollout(&problem.potential, problem.control_points, rollout);
 
   std::vector<double> times;
-  const std::vector<Pose> poses = tracedSamples(&times);
+  const std::vector<Pose> poses = tracedSamples(settings.trace_stride, &times);
   out = TransitionCandidate{};
   out.q = q;
   out.goal = goal;
-  const bool spilling = spills(rollout_.poses, goal);
+  const bool spilling = sampler.spills(rollout.poses, goal);
   if (spilling && !complete) {
-    ++stats_.rollouts_spilling;
+    ++stats.rollouts_spilling;
     return CandidateOutcome::Spills;
   }
   // A rollout that does not deliver even where IK would follow all of it is rejected before its
   // trace (the executed motion is a part of it, checked again below).
   if (!complete) {
-    const std::string failure = deliveryFailure(problem_.delivery, problem_.upright_axis, problem_.spill_tilt, poses);
+    const std::string failure = deliveryFailure(problem.delivery, problem.upright_axis, problem.spill_tilt, poses);
     if (!failure.empty()) {
       out.undelivered = failure;
-      ++stats_.rollouts_undelivered;
+      ++stats.rollouts_undelivered;
       return CandidateOutcome::Undelivered;
     }
   }
   // IsValid of Algorithm 2, checked as the trace goes: the motion the robot would execute, with the
   // held object, collision-free. A collision ends the executed motion where it would begin.
   const auto collision_free = [&](const Eigen::VectorXd& from, const Eigen::VectorXd& to) {
-    return problem_.world.isMotionValid(from, to, settings_.trace_resolution);
+    return problem.world.isMotionValid(from, to, settings.trace_resolution);
   };
-  const IkTrace trace = ik_.trace(poses, q, settings_.trace, collision_free);
+  const IkTrace trace = ik.trace(poses, q, settings.trace, collision_free);
 
   out.times.push_back(0.0);
   out.poses.push_back(start);
@@ -314,9 +540,9 @@ CandidateOutcome TransitionSampler::evaluate(const Eigen::VectorXd& q, const Pos
     out.poses.push_back(poses[i]);
     out.trace.push_back(trace.path[i]);
   }
-  out.score = scoreRollout(out.poses, goal, template_.poses, dmp_.demonstrationGoal(), trace, settings_.score);
+  out.score = scoreRollout(out.poses, goal, sampler.template_.poses, dmp.demonstrationGoal(), trace, settings.score);
   if (trace.blocked) {
-    ++stats_.rollouts_invalid;
+    ++stats.rollouts_invalid;
     // The DMP alone has no other motion: its collision is its failure. A transition's executed motion
     // is the part before the collision, judged below (completion, delivery) like any other trace.
     if (complete) {
@@ -326,33 +552,32 @@ CandidateOutcome TransitionSampler::evaluate(const Eigen::VectorXd& q, const Pos
   }
   if (spilling) {
     out.score.accepted = false;
-    ++stats_.rollouts_spilling;
+    ++stats.rollouts_spilling;
     return CandidateOutcome::Spills;
   }
-  const Pose& end = rollout_.poses.back();
+  const Pose& end = rollout.poses.back();
   const double position_error = (end.translation() - goal.translation()).norm();
   const double angle_error = Eigen::AngleAxisd(end.linear().transpose() * goal.linear()).angle();
-  if (position_error > settings_.goal_position_tolerance || angle_error > settings_.goal_angle_tolerance) {
+  if (position_error > settings.goal_position_tolerance || angle_error > settings.goal_angle_tolerance) {
     out.score.accepted = false;
-    ++stats_.rollouts_goal_missed;
+    ++stats.rollouts_goal_missed;
     return CandidateOutcome::GoalMissed;
   }
   // Solved means delivered: judge the motion that will be executed, the IK trace, not the rollout.
   std::vector<Pose> executed;
   executed.reserve(out.trace.size());
-  for (const Eigen::VectorXd& qi : out.trace) executed.push_back(problem_.robot.toolPose(qi));
-  out.undelivered = deliveryFailure(problem_.delivery, problem_.upright_axis, problem_.spill_tilt, executed);
+  for (const Eigen::VectorXd& qi : out.trace) executed.push_back(problem.robot.toolPose(qi));
+  out.undelivered = deliveryFailure(problem.delivery, problem.upright_axis, problem.spill_tilt, executed);
   if (!out.undelivered.empty() && !complete) {
     out.score.accepted = false;
-    ++stats_.rollouts_undelivered;
+    ++stats.rollouts_undelivered;
     return CandidateOutcome::Undelivered;
   }
   if (!out.score.accepted) {
-    ++stats_.rollouts_below_threshold;
+    ++stats.rollouts_below_threshold;
     return CandidateOutcome::BelowThreshold;
   }
-  out.id = next_id_++;
-  ++stats_.rollouts_accepted;
+  ++stats.rollouts_accepted;
   return CandidateOutcome::Accepted;
 }
 

@@ -44,8 +44,15 @@ struct HybridPlannerSettings {
   bool connect_transitions = true;
   TimingSettings timing;             ///< time parameterisation of the plan
   TransitionSamplerSettings sampler;
+  /// Threads that evaluate transition draws while the tree grows (the paper's anytime sampler):
+  /// 0, the default, one per core of the machine; 1: the planner's thread alone. The plan is the same
+  /// on any number (each draw has its own random stream; see TransitionSamplerSettings.draws_ahead).
+  int threads = 0;
   std::uint64_t seed = 0;
 };
+
+/// The threads a plan with these settings uses: `threads`, or the machine's cores when it is 0.
+int plannerThreads(const HybridPlannerSettings& settings);
 
 class HybridPlanner {
  public:

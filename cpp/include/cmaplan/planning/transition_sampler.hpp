@@ -10,6 +10,7 @@
 #include <functional>
 #include <limits>
 #include <memory>
+#include <mutex>
 #include <random>
 #include <string>
 #include <vector>
@@ -52,10 +53,22 @@ struct TransitionSamplerSettings {
   /// recorded. false: D as it is (ScoreSettings::reference_distance as given).
   bool relative_similarity = true;
   int reference_rollouts = 16;
+  /// Region draws chosen ahead of their outcomes (1 to kMaxDrawsAhead): the learned reach and the
+  /// region's relaxation see each outcome this many draws late, and the sampler's threads evaluate up
+  /// to this many draws at once. Every draw has its own random stream, so the draws and their
+  /// outcomes, and so the plan, are the same on any number of threads.
+  int draws_ahead = 8;
 };
 
+constexpr int kMaxDrawsAhead = 1024;
+
+/// Throws std::invalid_argument (naming the field, the range and the value) for settings out of range.
+void checkSamplerSettings(const TransitionSamplerSettings& settings);
+constexpr int kMaxSamplerThreads = 256;
+
 enum class CandidateOutcome {
-  Accepted, NoIk, StartInCollision, RolloutInvalid, Spills, GoalMissed, BelowThreshold, Undelivered
+  Accepted, NoIk, StartInCollision, RolloutInvalid, Spills, GoalMissed, BelowThreshold, Undelivered,
+  Stopped  ///< sample() was asked to stop before the draw's outcome was known (the draw stays next)
 };
 
 /// The multi-goal weight of a new transition, and of every transition after a reset (the authors' code).
@@ -112,6 +125,9 @@ class TransitionSampler {
   /// `problem` must outlive the sampler. Throws std::invalid_argument for settings out of range and
   /// for a problem that checkProblem() rejects.
   TransitionSampler(const MotorActionProblem& problem, const TransitionSamplerSettings& settings, std::uint64_t seed);
+  ~TransitionSampler();
+  TransitionSampler(const TransitionSampler&) = delete;
+  TransitionSampler& operator=(const TransitionSampler&) = delete;
 
   /// Says that checkProblem() has passed on the problem. The planners check their problem when they
   /// start and build their sampler with one of these, so that a plan checks its problem once; only
@@ -126,8 +142,15 @@ class TransitionSampler {
   TransitionSampler(ProblemChecked, const MotorActionProblem& problem, const TransitionSamplerSettings& settings,
                     std::uint64_t seed);
 
-  /// One iteration of Algorithm 2: returns the outcome; fills `out` when accepted.
-  CandidateOutcome sample(TransitionCandidate& out);
+  /// Evaluates the draws ahead on `threads` threads, the caller's included (1, the default: on the
+  /// caller's alone; at most kMaxSamplerThreads). Changes the speed, never the outcomes. Call before
+  /// the first sample().
+  void setThreads(int threads);
+
+  /// One iteration of Algorithm 2, the next draw in order: returns its outcome and fills `out` when
+  /// accepted. `stop_requested`, when given, is polled (on the caller's thread) while another
+  /// thread finishes the draw; true returns Stopped and leaves the draw for the next call.
+  CandidateOutcome sample(TransitionCandidate& out, const std::function<bool()>& stop_requested = {});
 
   /// Rolls out, traces, checks and scores the DMP from configuration `q` to `goal` (shared by the
   /// sampler and the DMP baseline). Returns the outcome; `out` holds whatever was computed. A
@@ -136,28 +159,45 @@ class TransitionSampler {
                             bool complete = false);
 
   /// Moves every sampled transition configuration onto a constraint manifold before its DMP is
-  /// rolled out (returns false when that fails). Used by constrained motion planning.
+  /// rolled out (returns false when that fails). Used by constrained motion planning; called from
+  /// the sampler's threads, so it must be safe to call concurrently. Set before the first sample().
   void setProjection(std::function<bool(Eigen::VectorXd&)> project) { project_ = std::move(project); }
 
+  /// Counts over the draws sample() returned (not those still ahead) and the evaluate() calls.
   const TransitionSamplerStats& stats() const { return stats_; }
   /// Whether a rollout to `goal` tilts its container beyond the problem's spill limit away from the goal.
   bool spills(const std::vector<Pose>& rollout, const Pose& goal) const;
+
  private:
-  /// A collision-free IK solution of `pose` from a random seed (collision_retries tries) into `q`.
-  bool otherSolution(const Pose& pose, Eigen::VectorXd& q);
+  struct Evaluator;  // one thread's IK solver, DMP and buffers
+  struct Draw;       // a chosen region pose and its random stream
+  struct Outcome;    // what a draw's evaluation gave
+  struct Pipeline;   // the draws ahead and the threads that evaluate them
+
   TransitionSampler(const MotorActionProblem& problem, const TransitionSamplerSettings& settings, std::uint64_t seed,
                     bool check_problem);
   Pose drawTransitionPose(std::mt19937_64& rng) const;
   Pose goalFor(const Pose& start, std::mt19937_64& rng) const;
-  std::vector<Pose> tracedSamples(std::vector<double>* times) const;
   double reproductionDistance();
+  /// The next draw: of reach_candidates region poses, the one the learned reach prefers.
+  Draw choose();
+  /// A draw's IK, collision checks, rollout, trace and score, on `evaluator`'s thread.
+  Outcome attempt(Evaluator& evaluator, const Draw& draw) const;
+  /// A collision-free IK solution of `pose` from a random seed (collision_retries tries) into `q`.
+  bool otherSolution(Evaluator& evaluator, const Pose& pose, Eigen::VectorXd& q, TransitionSamplerStats& stats) const;
+  /// The draw's outcome into the learned reach, the region's relaxation and the statistics.
+  CandidateOutcome record(const Draw& draw, Outcome&& outcome, TransitionCandidate& out);
+  void startPipeline();
+  /// Evaluates a slot of the pipeline (a Pipeline::Slot) on `evaluator`, `lock` released meanwhile.
+  void evaluateSlot(Evaluator& evaluator, void* slot, std::unique_lock<std::mutex>& lock);
+  /// A worker thread's loop: evaluates the draws nobody has taken until the sampler closes.
+  void work(Evaluator& evaluator);
 
   const MotorActionProblem& problem_;
   TransitionSamplerSettings settings_;
-  std::mt19937_64 rng_;
-  IkSolver ik_;
+  std::uint64_t seed_;
+  std::mt19937_64 rng_;  // the region draws', in order
   TaskSpaceRegion region_;
-  CartesianDmp dmp_;  // a copy: configure() changes it
   std::pair<Eigen::Vector3d, double> reach_;  // the robot's reach sphere (centre, radius)
   // The arm tip's poses in cells (reachCell); per cell, the draws tried and those that gave a
   // collision-free IK solution.
@@ -165,11 +205,14 @@ class TransitionSampler {
   int reachCell(const Pose& tip) const;
   std::array<int, kReachCells> reach_tried_{}, reach_reached_{};
   DmpRollout template_;
-  DmpRollout rollout_;
   TransitionSamplerStats stats_;
   std::function<bool(Eigen::VectorXd&)> project_;
   int failures_since_success_ = 0;
+  long next_draw_ = 0;
   long next_id_ = 0;
+  int threads_ = 1;
+  std::unique_ptr<Evaluator> own_;  // the caller's thread's
+  std::unique_ptr<Pipeline> pipeline_;
 };
 
 }  // namespace cmaplan
