@@ -1,8 +1,12 @@
 // cmaplan-bench collision: validity checks, motion checks and clearance queries per second on a
-// seeded random household scene with a cup held in the hand.
+// seeded random household scene with a cup held in the hand, beside the same validity checks done
+// as MoveIt's FCL plugin does them.
+
+#include <fcl/fcl.h>
 
 #include <cmath>
 #include <ctime>
+#include <memory>
 #include <random>
 
 #include "bench.hpp"
@@ -87,6 +91,120 @@ Eigen::VectorXd nearby(const RobotModel& robot, const Eigen::VectorXd& q, double
   return out;
 }
 
+/// Validity checks as MoveIt's FCL plugin (collision_detection_fcl) makes them: one FCL object per
+/// collision shape, the obstacles in a dynamic AABB tree manager, and per check every robot and
+/// attached shape placed at its forward kinematics pose, registered in a fresh manager, collided with
+/// the obstacles' manager and with itself, the allowed-collision matrix consulted in the callback.
+/// No culling of its own. The allowed pairs are CollisionWorld's, so both answer the same question.
+class MoveItStyleFcl {
+ public:
+  explicit MoveItStyleFcl(const CollisionWorld& world) : robot_(world.robot()) {
+    const auto& links = robot_.links();
+    for (size_t l = 0; l < links.size(); ++l) {
+      for (const CollisionShape& shape : links[l].shapes) addShape(links[l].name, static_cast<int>(l), shape);
+    }
+    for (const AttachedObject& object : world.attachedObjects()) {
+      for (const CollisionShape& shape : object.shapes) addShape(object.name, -1, shape);
+    }
+    for (const Obstacle& obstacle : world.obstacles()) {
+      auto object = std::make_unique<fcl::CollisionObjectd>(geometry(obstacle.shape));
+      object->setTransform(obstacle.pose * obstacle.shape.origin);
+      object->computeAABB();
+      object->setUserData(reinterpret_cast<void*>(static_cast<std::intptr_t>(body(obstacle.name))));
+      world_objects_.push_back(std::move(object));
+    }
+    for (auto& object : world_objects_) world_manager_.registerObject(object.get());
+    world_manager_.setup();
+    const size_t n = names_.size();
+    allowed_.assign(n * n, false);
+    for (size_t a = 0; a < n; ++a) {
+      for (size_t b = 0; b < n; ++b) allowed_[a * n + b] = a == b || world.isCollisionAllowed(names_[a], names_[b]);
+    }
+  }
+
+  bool isValid(const Eigen::VectorXd& q) {
+    if (!robot_.withinLimits(q)) return false;
+    robot_.linkPoses(q, link_poses_);
+    const Pose tool = robot_.toolPose(q);
+    std::vector<fcl::CollisionObjectd*> placed;
+    for (Shape& shape : shapes_) {
+      const Pose& frame = shape.link >= 0 ? link_poses_[shape.link] : tool;
+      shape.object->setTransform(frame * shape.origin);
+      shape.object->computeAABB();
+      placed.push_back(shape.object.get());
+    }
+    fcl::DynamicAABBTreeCollisionManagerd manager;  // MoveIt builds the robot's manager per query
+    manager.registerObjects(placed);
+    manager.setup();
+    Query query{this};
+    world_manager_.collide(&manager, &query, &MoveItStyleFcl::callback);
+    if (!query.collided) manager.collide(&query, &MoveItStyleFcl::callback);
+    return !query.collided;
+  }
+
+ private:
+  struct Shape {
+    std::unique_ptr<fcl::CollisionObjectd> object;
+    Pose origin;
+    int link;  ///< index in links(); -1: attached to the tool frame
+  };
+  struct Query {
+    MoveItStyleFcl* self;
+    bool collided = false;
+  };
+
+  static std::shared_ptr<fcl::CollisionGeometryd> geometry(const CollisionShape& shape) {
+    switch (shape.type) {
+      case CollisionShape::Type::Box:
+        return std::make_shared<fcl::Boxd>(shape.size.x(), shape.size.y(), shape.size.z());
+      case CollisionShape::Type::Cylinder:
+        return std::make_shared<fcl::Cylinderd>(shape.size.x(), shape.size.y());
+      case CollisionShape::Type::Sphere:
+        return std::make_shared<fcl::Sphered>(shape.size.x());
+      default:
+        throw std::invalid_argument("the MoveIt-style peer takes primitives only, got a mesh");
+    }
+  }
+
+  int body(const std::string& name) {
+    for (size_t i = 0; i < names_.size(); ++i) {
+      if (names_[i] == name) return static_cast<int>(i);
+    }
+    names_.push_back(name);
+    return static_cast<int>(names_.size()) - 1;
+  }
+
+  void addShape(const std::string& name, int link, const CollisionShape& shape) {
+    auto object = std::make_unique<fcl::CollisionObjectd>(geometry(shape));
+    object->setUserData(reinterpret_cast<void*>(static_cast<std::intptr_t>(body(name))));
+    shapes_.push_back({std::move(object), shape.origin, link});
+  }
+
+  static int bodyOf(const fcl::CollisionObjectd* o) {
+    return static_cast<int>(reinterpret_cast<std::intptr_t>(o->getUserData()));
+  }
+
+  static bool callback(fcl::CollisionObjectd* o1, fcl::CollisionObjectd* o2, void* data) {
+    auto& query = *static_cast<Query*>(data);
+    if (query.collided) return true;
+    const size_t n = query.self->names_.size();
+    if (query.self->allowed_[static_cast<size_t>(bodyOf(o1)) * n + static_cast<size_t>(bodyOf(o2))]) return false;
+    fcl::CollisionRequestd request;
+    fcl::CollisionResultd result;
+    fcl::collide(o1, o2, request, result);
+    query.collided = result.isCollision();
+    return query.collided;
+  }
+
+  RobotModel robot_;
+  std::vector<std::string> names_;
+  std::vector<bool> allowed_;
+  std::vector<Shape> shapes_;
+  std::vector<std::unique_ptr<fcl::CollisionObjectd>> world_objects_;
+  fcl::DynamicAABBTreeCollisionManagerd world_manager_;
+  std::vector<Pose> link_poses_;
+};
+
 /// Calls per second of wall-clock time and of this process's CPU time; on a shared machine the
 /// second is the per-core figure.
 struct Rate {
@@ -131,6 +249,14 @@ int benchCollision(const Args& args) {
     for (const auto& q : qs) valid += world.isValid(q) ? 1 : 0;
   });
   const CheckStats check_stats = world.stats();
+  // The same checks as MoveIt makes them, on fewer samples (it is the slower).
+  MoveItStyleFcl peer(world);
+  const long peer_samples = std::max(1L, samples / 4);
+  long peer_valid = 0, agree = 0;
+  const Rate peer_checks = perSecond(peer_samples, [&] {
+    for (long i = 0; i < peer_samples; ++i) peer_valid += peer.isValid(qs[i]) ? 1 : 0;
+  });
+  for (long i = 0; i < peer_samples; ++i) agree += peer.isValid(qs[i]) == world.isValid(qs[i]) ? 1 : 0;
   long valid_motions = 0;
   world.resetStats();
   const Rate motion = perSecond(motions, [&] {
@@ -153,6 +279,11 @@ int benchCollision(const Args& args) {
   report.add("checks_per_cpu_s", checks.cpu);
   report.add("mean_us", 1e6 / checks.wall);
   report.add("valid_fraction", static_cast<double>(valid) / static_cast<double>(samples));
+  report.add("moveit_fcl_checks_per_s", peer_checks.wall);
+  report.add("moveit_fcl_checks_per_cpu_s", peer_checks.cpu);
+  report.add("speedup_over_moveit_fcl", checks.cpu / peer_checks.cpu);
+  report.add("moveit_fcl_valid_fraction", static_cast<double>(peer_valid) / static_cast<double>(peer_samples));
+  report.add("moveit_fcl_agreement", static_cast<double>(agree) / static_cast<double>(peer_samples));
   report.add("narrow_phase_per_check", static_cast<double>(check_stats.narrow_phase) / static_cast<double>(samples));
   report.add("motions", motions);
   report.add("motion_checks_per_s", motion.wall);

@@ -52,3 +52,15 @@ def test_bench_rejects_unknown_commands_and_options():
     done = run_bench("ik", "--robot", "fetch")
     assert done.returncode == 1
     assert "unknown built-in robot 'fetch'" in done.stderr
+
+
+@pytest.mark.parametrize("robot", ["panda", "kuka_iiwa"])
+def test_the_collision_bench_agrees_with_fcl_checked_as_moveit_does(robot):
+    """The bench's peer (one FCL object per shape, FCL's broad phase, no culling) answers every
+    validity check as the collision world does: both the world's culling and the peer are right."""
+    done = run_bench("collision", "--robot", robot, "--samples", "800", "--seed", "3", "--json")
+    assert done.returncode == 0, done.stderr
+    report = json.loads(done.stdout)
+    assert report["moveit_fcl_agreement"] == 1.0
+    assert 0.05 < report["moveit_fcl_valid_fraction"] < 0.95  # both answers occur
+    assert report["speedup_over_moveit_fcl"] > 0
