@@ -144,6 +144,17 @@ def start_grasp(problem: Problem, world: _core.CollisionWorld) -> Grasp:
     )
 
 
+def start_state(problem: Problem, world: _core.CollisionWorld) -> tuple[Scene, np.ndarray, Grasp | None]:
+    """Where a plan starts: the scene as planned (for a ``start: grasp_tool`` scene, the tool where the
+    chosen grasp holds it, turned about its upright axis), the start configuration, and the grasp (None
+    when the scene gives its joint angles)."""
+    scene = problem.scene
+    if not isinstance(scene.robot.start, str):
+        return scene, np.asarray(scene.robot.start, dtype=float), None
+    grasp = start_grasp(problem, world)
+    return dataclasses.replace(scene, tool=Placement(pose=Pose.from_matrix(grasp.tool_pose))), grasp.q, grasp
+
+
 def build_problem(
     problem: Problem | Scene,
     demonstration: _core.Demonstration | None = None,
@@ -186,14 +197,7 @@ def build_problem(
     task.check_transition_height(demonstration_start)
     transition_region = task.transition.tsr(target, demonstration_start)
 
-    grasp = None
-    if isinstance(scene.robot.start, str):
-        grasp = start_grasp(problem, world)
-        start = grasp.q
-        # The scene as planned: the tool where the grasp holds it (turned about its upright axis).
-        scene = dataclasses.replace(scene, tool=Placement(pose=Pose.from_matrix(grasp.tool_pose)))
-    else:
-        start = np.asarray(scene.robot.start, dtype=float)
+    scene, start, grasp = start_state(problem, world)
     upright = np.asarray(task.upright_axis)
     heading = None if task.heading_axis is None else np.asarray(task.heading_axis)
     spill = task.spill

@@ -202,9 +202,10 @@ def add_plan_path(p, client: int, points: np.ndarray, handover: int) -> list[int
     return markers + add_path(p, client, points[handover:], DMP_COLOUR)
 
 
-def start_simulation(setup, settings=None, gui: bool = False):
+def start_simulation(setup, settings=None, gui: bool = False, start: np.ndarray | None = None):
     """A planning setup's scene in a simulation world of its own, before any motion: the robot at the
-    problem's start configuration holding the tool, the beads settled (as an execution begins).
+    problem's start configuration (or ``start``, with a resolved scene as ``setup``) holding the tool, the
+    beads settled (as an execution begins).
 
     The world is for pictures (the robot drawn with its visual meshes): drawing in it (markers) changes
     no execution. Close it when done.
@@ -213,7 +214,7 @@ def start_simulation(setup, settings=None, gui: bool = False):
 
     simulation = ActionSimulation(setup, settings, gui=gui, meshes=True)
     try:
-        simulation.prepare(np.asarray(setup.problem.start, dtype=float))
+        simulation.prepare(np.asarray(setup.problem.start if start is None else start, dtype=float))
     except BaseException:
         simulation.close()
         raise
@@ -227,13 +228,20 @@ def render_scene(scene_file_or_scene, out_png: str | Path, camera: Camera | None
     its start configuration (the scene's joint angles, or the IK grasp of the tool) holding the tool with
     the beads in it; ``camera`` defaults to :func:`scene_camera`. Returns the PNG's path.
     """
-    from .planning import build_problem
+    import dataclasses
+
+    from .planning import start_state
+    from .problem import resolve_problem
     from .scene import Scene, load_scene
+    from .world import collision_world
 
     scene = scene_file_or_scene if isinstance(scene_file_or_scene, Scene) else load_scene(scene_file_or_scene)
     camera = camera or scene_camera(scene)
     camera.check()
-    with start_simulation(build_problem(scene)) as simulation:
+    # Only the start (the grasp's IK and collision checks): a picture needs no DMP or planning problem.
+    problem = resolve_problem(scene)
+    planned, start, _ = start_state(problem, collision_world(problem))
+    with start_simulation(dataclasses.replace(problem, scene=planned), start=start) as simulation:
         image = render(simulation.p, simulation.client, camera)
     return write_png(out_png, image)
 

@@ -92,10 +92,23 @@ def test_a_picture_shows_the_mesh_robot_not_the_primitives(setup):
     assert dark[True] > 100 and dark[False] == 0, dark
 
 
-def test_render_scene_draws_the_meshes(tmp_path):
-    out = render.render_scene(
-        cmaplan.scene_path("pour_default"), tmp_path / "scene.png", render.Camera(width=64, height=48)
-    )
+def test_render_scene_draws_the_meshes_from_the_start_alone(tmp_path, monkeypatch):
+    from cmaplan import planning
+    from cmaplan.problem import load_problem
+    from cmaplan.world import collision_world
+
+    scene = cmaplan.scene_path("pour_default")
+    # The picture's start is the plan's (the same grasp), found without a DMP or a planning problem.
+    problem = load_problem(scene)
+    _, start, grasp = planning.start_state(problem, collision_world(problem))
+    assert grasp is not None
+    np.testing.assert_array_equal(start, planning.build_problem(problem).problem.start)
+
+    def no_planning(*args, **kwargs):
+        raise AssertionError("a picture built the planning problem")
+
+    monkeypatch.setattr(planning, "build_problem", no_planning)
+    out = render.render_scene(scene, tmp_path / "scene.png", render.Camera(width=64, height=48))
     assert out.read_bytes().startswith(b"\x89PNG")
 
 
