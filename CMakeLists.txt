@@ -48,14 +48,14 @@ find_package(Threads REQUIRED)
 # The shipped robot descriptions are compiled into the library so that the C++ bench binary and the
 # tests find them wherever they are installed.
 set(CMAPLAN_URDF_DIR ${CMAKE_CURRENT_SOURCE_DIR}/urdf)
-file(GLOB CMAPLAN_URDF_FILES CONFIGURE_DEPENDS ${CMAPLAN_URDF_DIR}/*.urdf)
+file(GLOB CMAPLAN_URDF_FILES CONFIGURE_DEPENDS ${CMAPLAN_URDF_DIR}/*.urdf ${CMAPLAN_URDF_DIR}/*.yaml)
 set(CMAPLAN_BUILTIN_CPP ${CMAKE_CURRENT_BINARY_DIR}/generated/builtin_robots.cpp)
 add_custom_command(
   OUTPUT ${CMAPLAN_BUILTIN_CPP}
   COMMAND ${CMAKE_COMMAND} -DOUT=${CMAPLAN_BUILTIN_CPP} -DURDF_DIR=${CMAPLAN_URDF_DIR}
           -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/embed_urdf.cmake
   DEPENDS ${CMAPLAN_URDF_FILES} ${CMAKE_CURRENT_SOURCE_DIR}/cmake/embed_urdf.cmake
-  COMMENT "Embedding shipped URDF files")
+  COMMENT "Embedding shipped URDF files and their descriptions")
 
 file(GLOB_RECURSE CMAPLAN_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cpp/src/*.cpp)
 add_library(cmaplan_core STATIC ${CMAPLAN_SOURCES} ${CMAPLAN_BUILTIN_CPP})

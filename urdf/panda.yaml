@@ -3,6 +3,8 @@
 version: 1
 base_link: panda_link0
 tip_link: panda_hand
+# Joint acceleration limits [rad/s^2], one per chain joint: Franka's data sheet (URDF carries none).
+acceleration_limits: [15.0, 7.5, 10.0, 12.5, 15.0, 20.0, 20.0]
 # A natural posture: the elbow up and out, the hand below the wrist. IK for a grasp starts from it.
 home: [0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785]
 # The links that touch a held tool: the hand and its two fingers.

@@ -17,7 +17,7 @@ from pathlib import Path
 import numpy as np
 
 from . import _core
-from .robot import RobotDescription, robot_description
+from .robot import RobotDescription, description_path, robot_description
 from .scene import Scene, load_scene
 from .task import TaskDefinition, is_shipped_name, load_task, task_path
 
@@ -70,22 +70,30 @@ def scene_task(scene: Scene) -> TaskDefinition:
         raise scene.error(str(error), ("task",)) from None
 
 
-def arm_model(scene: Scene) -> _core.RobotModel:
-    """The scene's arm as its URDF describes it (base at the origin, no tool)."""
+def arm_model(scene: Scene, description: RobotDescription | None = None) -> _core.RobotModel:
+    """The scene's arm as its URDF describes it (base at the origin, no tool), with the acceleration
+    limits of its description (``description``, default: the one beside its URDF) when the scene's
+    chain is the description's."""
     robot = scene.robot
+    if robot.is_shipped() and robot.base_link is None:
+        return _core.RobotModel.builtin(robot.urdf)  # its chain and limits from urdf/<name>.yaml
+    description = description or robot_description(scene)
+    same_chain = (description.base_link, description.tip_link) == (robot.base_link, robot.tip_link)
+    limits = description.acceleration_limits if same_chain else None
     if robot.is_shipped():
-        if robot.base_link is None:
-            return _core.RobotModel.builtin(robot.urdf)
-        return _core.RobotModel.from_urdf_string(
-            _core.RobotModel.builtin_urdf(robot.urdf), robot.base_link, robot.tip_link
-        )
+        urdf = _core.RobotModel.builtin_urdf(robot.urdf)
+        chain = robot.base_link, robot.tip_link
+        return _core.RobotModel.from_urdf_string(urdf, *chain, acceleration_limits=limits)
     path = scene.urdf_path()
     try:
-        return _core.RobotModel.from_urdf_file(str(path), robot.base_link, robot.tip_link)
+        return _core.RobotModel.from_urdf_file(
+            str(path), robot.base_link, robot.tip_link, acceleration_limits=limits
+        )
     except FileNotFoundError:
         raise scene.error(f"URDF file not found: {path}", ("robot", "urdf")) from None
     except ValueError as error:
-        raise scene.error(f"{path}: {error}", ("robot", "urdf")) from None
+        where = description_path(scene) if "acceleration_limits" in str(error) else path
+        raise scene.error(f"{where}: {error}", ("robot", "urdf")) from None
 
 
 def _check_start(scene: Scene, arm: _core.RobotModel) -> None:
@@ -120,11 +128,11 @@ def resolve_problem(scene: Scene, task: TaskDefinition | None = None) -> Problem
         (a ValueError) naming the scene file and the key: a task, URDF or robot description that
         cannot be read (their own messages name them), a start that does not fit the robot.
     """
-    base = arm_model(scene)
+    description = robot_description(scene)  # its errors name the description file
+    base = arm_model(scene, description)
     _check_start(scene, base)
     task = task if task is not None else scene_task(scene)
     arm = base.with_base_pose(scene.robot.base_pose.matrix())
-    description = robot_description(scene)  # its errors name the description file
     return Problem(scene, task, description, arm, _holding(arm, task, description))
 
 

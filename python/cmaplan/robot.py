@@ -6,6 +6,7 @@ beside ``urdf/panda.urdf``)::
     version: 1
     base_link: panda_link0          # the chain the planner uses
     tip_link: panda_hand
+    acceleration_limits: [15.0, 7.5, 10.0, 12.5, 15.0, 20.0, 20.0]  # [rad/s^2], one per chain joint
     home: [0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785]   # a natural posture; grasp IK starts here
     hand_links: [panda_hand, panda_leftfinger, panda_rightfinger]  # links that touch a held tool
     finger_joints: [panda_finger_joint1, panda_finger_joint2]      # prismatic joints closed on it
@@ -32,7 +33,18 @@ import numpy as np
 
 from . import _core
 from .scene import Pose, Scene, SceneError, is_shipped_robot
-from .schema import Names, Nested, Schema, Text, Vector, Version, cached_reader, parse_document, schema_field
+from .schema import (
+    Names,
+    Nested,
+    Number,
+    Schema,
+    Text,
+    Vector,
+    Version,
+    cached_reader,
+    parse_document,
+    schema_field,
+)
 
 ROBOT_VERSION = 1
 
@@ -48,6 +60,12 @@ class RobotDescription(Schema, error=SceneError):
     )
     base_link: str | None = schema_field(Text(), None, "first link of the planning chain")
     tip_link: str | None = schema_field(Text(), None, "last link of the planning chain (the hand or flange)")
+    acceleration_limits: tuple[float, ...] | None = schema_field(
+        Vector(None, Number(0.0, exclusive=True), unit=" [rad/s^2]"),
+        None,
+        "the chain's joint acceleration limits, one per joint (URDF carries none; default: unknown, and"
+        " plans are timed with cmaplan's default limit)",
+    )
     home: tuple[float, ...] | None = schema_field(Vector(None, unit=" [rad]"), None, "a natural posture")
     hand_links: tuple[str, ...] = schema_field(Names(), (), "links that touch a held tool")
     finger_joints: tuple[str, ...] = schema_field(Names(), (), "prismatic joints closed on a held tool")

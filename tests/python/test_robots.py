@@ -2,8 +2,10 @@
 
 from __future__ import annotations
 
+import dataclasses
 from pathlib import Path
 
+import cmaplan
 import numpy as np
 import pytest
 from cmaplan import _core
@@ -95,3 +97,35 @@ def test_a_pour_by_another_arm_plans_validates_and_fills_the_bowl(robot):
     assert simulated.beads.target >= setup.task.success.min_beads, simulated.beads
     assert not simulated.tool_dropped
     assert simulated.moved_obstacles == []
+
+
+def test_acceleration_limits_come_from_the_description_beside_the_urdf(tmp_path):
+    from cmaplan.problem import resolve_problem
+    from cmaplan.robot import load_robot_description
+    from cmaplan.scene import SceneError
+
+    # The shipped Panda: its description's limits, in the library's model and in a scene that names
+    # its chain as well.
+    panda = load_robot_description(Path(cmaplan.urdf_path("panda")).with_suffix(".yaml"))
+    assert panda.acceleration_limits == (15.0, 7.5, 10.0, 12.5, 15.0, 20.0, 20.0)
+    builtin = _core.RobotModel.builtin("panda")
+    np.testing.assert_array_equal(builtin.acceleration_limits, panda.acceleration_limits)
+    scene = load_scene(scene_path("pour_default"))
+    named = dataclasses.replace(
+        scene, robot=dataclasses.replace(scene.robot, base_link="panda_link0", tip_link="panda_hand")
+    )
+    np.testing.assert_array_equal(resolve_problem(named).arm.acceleration_limits, panda.acceleration_limits)
+
+    # A user's arm: the limits in its description, or an error naming the file when they do not fit.
+    for name in ("arm6.urdf", "arm6.yaml"):
+        (tmp_path / name).write_bytes((ARM6.parent / name).read_bytes())
+    description = tmp_path / "arm6.yaml"
+    description.write_text(description.read_text() + "acceleration_limits: [9, 8, 7, 6, 5, 4]\n")
+    arm = resolve_problem(with_robot(scene, tmp_path / "arm6.urdf")).arm
+    np.testing.assert_array_equal(arm.acceleration_limits, [9, 8, 7, 6, 5, 4])
+    description.write_text(description.read_text().replace("[9, 8, 7, 6, 5, 4]", "[9, 8]"))
+    with pytest.raises(SceneError, match=r"arm6\.yaml: acceleration_limits: expected 6 values, got 2"):
+        resolve_problem(with_robot(scene, tmp_path / "arm6.urdf"))
+    description.write_text(description.read_text().replace("[9, 8]", "[9, 8, 7, 6, 5, -4]"))
+    with pytest.raises(SceneError, match=r"acceleration_limits\[5\]: expected a number > 0, got -4"):
+        resolve_problem(with_robot(scene, tmp_path / "arm6.urdf"))

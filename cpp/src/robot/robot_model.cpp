@@ -15,7 +15,8 @@
 
 namespace cmaplan {
 namespace detail {
-const std::map<std::string, std::string>& builtinUrdfs();  // generated from urdf/*.urdf
+const std::map<std::string, std::string>& builtinUrdfs();          // generated from urdf/*.urdf
+const std::map<std::string, std::string>& builtinDescriptions();  // and from urdf/*.yaml beside them
 }
 
 namespace {
@@ -342,21 +343,75 @@ const std::string& RobotModel::builtinUrdf(const std::string& name) {
   return it->second;
 }
 
-RobotModel RobotModel::builtin(const std::string& name) {
-  RobotModelOptions options;
-  if (name == "panda") {
-    options.base_link = "panda_link0";
-    options.tip_link = "panda_hand";
-    // Franka's published joint acceleration limits (URDF carries none).
-    options.acceleration_limits = {15.0, 7.5, 10.0, 12.5, 15.0, 20.0, 20.0};
-  } else if (name == "kuka_iiwa") {
-    options.base_link = "lbr_iiwa_link_0";
-    options.tip_link = "lbr_iiwa_link_7";
-  } else {
-    builtinUrdf(name);  // throws with the list of known names
-    throw std::invalid_argument("built-in robot '" + name + "' has no default chain");
+namespace {
+
+/// The top-level `key: value` lines of a robot description (YAML's block mapping, one line each, as
+/// the shipped descriptions write it), comments and nested keys left out. The Python driver reads the
+/// whole file with its schema; the C++ library needs only the chain and the acceleration limits.
+std::map<std::string, std::string> topLevelKeys(const std::string& text) {
+  std::map<std::string, std::string> keys;
+  std::istringstream lines(text);
+  std::string line;
+  while (std::getline(lines, line)) {
+    line = line.substr(0, line.find('#'));
+    const size_t colon = line.find(':');
+    if (line.empty() || line[0] == ' ' || colon == std::string::npos) continue;
+    std::string value = line.substr(colon + 1);
+    value.erase(0, value.find_first_not_of(" \t"));
+    value.erase(value.find_last_not_of(" \t\r") + 1);
+    keys[line.substr(0, colon)] = value;
   }
-  return fromUrdfString(builtinUrdf(name), options);
+  return keys;
+}
+
+/// A flow list of numbers, `[1.5, 2, 3e1]`; throws std::invalid_argument naming `what`.
+std::vector<double> numberList(const std::string& value, const std::string& what) {
+  if (value.size() < 2 || value.front() != '[' || value.back() != ']') {
+    throw std::invalid_argument(what + ": expected a list of numbers [a, b, ...], got '" + value + "'");
+  }
+  std::vector<double> numbers;
+  std::istringstream items(value.substr(1, value.size() - 2));
+  std::string item;
+  while (std::getline(items, item, ',')) {
+    size_t used = 0;
+    double x = 0;
+    try {
+      x = std::stod(item, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (used == 0 || item.find_first_not_of(" \t", used) != std::string::npos) {  // stod counts leading blanks
+      throw std::invalid_argument(what + ": expected a number, got '" + item + "'");
+    }
+    numbers.push_back(x);
+  }
+  return numbers;
+}
+
+}  // namespace
+
+RobotModel RobotModel::builtin(const std::string& name) {
+  const std::string& urdf = builtinUrdf(name);  // throws with the list of known names
+  // The chain and the acceleration limits (URDF carries none) come from the description beside the
+  // URDF, urdf/<name>.yaml, compiled in with it.
+  const std::string where = "built-in robot '" + name + "': urdf/" + name + ".yaml";
+  const auto keys = topLevelKeys(detail::builtinDescriptions().at(name));
+  RobotModelOptions options;
+  for (const char* key : {"base_link", "tip_link"}) {
+    const auto it = keys.find(key);
+    if (it == keys.end() || it->second.empty()) {
+      throw std::invalid_argument(where + " names no " + key + " (the chain the planner uses)");
+    }
+    (std::string(key) == "base_link" ? options.base_link : options.tip_link) = it->second;
+  }
+  if (const auto it = keys.find("acceleration_limits"); it != keys.end()) {
+    options.acceleration_limits = numberList(it->second, where + ": acceleration_limits");
+  }
+  try {
+    return fromUrdfString(urdf, options);
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument(where + ": " + e.what());
+  }
 }
 
 std::vector<std::string> RobotModel::jointNames() const {
