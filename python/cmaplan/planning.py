@@ -26,7 +26,7 @@ from .grasp import Grasp, select_grasp
 from .limits import MAX_PLAN_BYTES, MAX_PLAN_SECONDS, MAX_SEED, check_seed, check_time_limit
 from .problem import Problem, resolve_problem
 from .scene import Placement, Pose, Scene
-from .schema import Key, check_json, check_version, to_document
+from .schema import Key, check_json, check_version, numeric_array, to_document
 from .task import TaskDefinition
 from .world import TOOL, collision_world
 
@@ -414,18 +414,13 @@ def load_plan(path: str | os.PathLike) -> PlanFile:
 
 
 def _plan_trajectory(trajectory, fail) -> tuple[np.ndarray, np.ndarray, int]:
-    times, positions = (
-        _plan_numbers(trajectory[key], f"trajectory.{key}", fail) for key in ("times", "positions")
+    times = numeric_array(trajectory["times"], "trajectory.times", fail, (None,))
+    # A plan that did not solve has no samples: an empty list of positions.
+    positions = numeric_array(
+        trajectory["positions"], "trajectory.positions", fail, (len(times), None), empty_ok=len(times) == 0
     )
-    if times.shape == (0,) and positions.shape == (0,):  # a plan that did not solve: no samples
-        positions = positions.reshape(0, 0)
-    elif times.ndim != 1 or positions.ndim != 2 or len(times) != len(positions) or positions.shape[1] < 1:
-        raise fail(
-            f"key 'trajectory': expected n times and n x dof positions (dof >= 1), found shapes "
-            f"{times.shape} and {positions.shape}"
-        )
-    if not (np.all(np.isfinite(times)) and np.all(np.isfinite(positions))):
-        raise fail("key 'trajectory': expected finite numbers, found NaN or infinity")
+    if positions.shape[1] < 1 and len(times):
+        raise fail(f"key 'trajectory.positions': expected at least one joint, found shape {positions.shape}")
     if len(times) > 1 and not np.all(np.diff(times) > 0):
         raise fail("key 'trajectory': expected increasing times")
     if len(times) > 1 and times[-1] - times[0] > MAX_PLAN_SECONDS:
@@ -439,18 +434,6 @@ def _plan_trajectory(trajectory, fail) -> tuple[np.ndarray, np.ndarray, int]:
             f"key 'trajectory.handover': expected an index into the {len(times)} samples, found {handover!r}"
         )
     return times, positions, handover
-
-
-def _plan_numbers(value, key: str, fail) -> np.ndarray:
-    try:
-        values = np.asarray(value)
-    except ValueError:  # rows of different lengths
-        values = None
-    if values is None or values.dtype.kind not in "iuf":
-        kinds = {"U": "strings", "b": "booleans", "O": "nulls, objects or mixed values"}
-        found = "rows of different lengths" if values is None else kinds.get(values.dtype.kind, "others")
-        raise fail(f"key '{key}': expected numbers, found {found}")
-    return values.astype(float)
 
 
 def _plan_scene_file(path: Path, written: str) -> Path:

@@ -30,7 +30,7 @@ import numpy as np
 
 from . import _core
 from .files import read_json_file, write_atomically
-from .schema import Key, check_json, check_version
+from .schema import Key, check_json, check_version, numeric_array
 
 RECORDING_FORMAT = "cmaplan-recording"
 RECORDING_VERSION = 1
@@ -223,16 +223,16 @@ def load_recording(path: str | os.PathLike) -> Recording:
     check_json(data, RECORDING_KEYS, fail)
     check_json(data["frames"], FRAME_KEYS, fail, prefix="frames.")
     frames = data["frames"]
-    times = _numbers(frames["times"], "frames.times", fail, (None,))
+    times = numeric_array(frames["times"], "frames.times", fail, (None,))
     count = len(times)
     if count == 0:
         raise fail("key 'frames.times': expected at least one frame, found none")
     if not np.all(np.diff(times) > 0):
         raise fail("key 'frames.times': expected increasing times")
-    joints = _numbers(frames["joints"], "frames.joints", fail, (count, len(data["joints"])))
-    poses = _numbers(frames["poses"], "frames.poses", fail, (count, len(data["bodies"]), 7))
-    beads = _numbers(frames["beads"], "frames.beads", fail, (count, None, 3), empty_ok=True)
-    tool_path = _numbers(data["tool_path"], "tool_path", fail, (None, 3), empty_ok=True)
+    joints = numeric_array(frames["joints"], "frames.joints", fail, (count, len(data["joints"])))
+    poses = numeric_array(frames["poses"], "frames.poses", fail, (count, len(data["bodies"]), 7))
+    beads = numeric_array(frames["beads"], "frames.beads", fail, (count, None, 3), empty_ok=True)
+    tool_path = numeric_array(data["tool_path"], "tool_path", fail, (None, 3), empty_ok=True)
     if tool_path.size and data["handover"] >= len(tool_path):
         raise fail(
             f"key 'handover': expected an index into the {len(tool_path)} tool path samples, "
@@ -253,22 +253,6 @@ def load_recording(path: str | os.PathLike) -> Recording:
         poses=poses,
         beads=beads.reshape(count, -1, 3),
     )
-
-
-def _numbers(value, key: str, fail, shape: tuple, empty_ok: bool = False) -> np.ndarray:
-    """``value`` as a float array of ``shape`` (None: any length), finite."""
-    try:
-        array = np.asarray(value, dtype=float)
-    except (ValueError, TypeError):
-        raise fail(f"key '{key}': expected numbers in rows of equal length") from None
-    if empty_ok and array.size == 0:
-        return array.reshape([0 if n is None else n for n in shape])
-    wanted = " x ".join("n" if n is None else str(n) for n in shape)
-    if array.ndim != len(shape) or any(n is not None and n != m for n, m in zip(shape, array.shape)):
-        raise fail(f"key '{key}': expected an array of shape {wanted}, found shape {array.shape}")
-    if not np.all(np.isfinite(array)):
-        raise fail(f"key '{key}': expected finite numbers, found NaN or infinity")
-    return array
 
 
 def _phases(value: list, fail) -> tuple[Phase, ...]:

@@ -730,6 +730,35 @@ def check_version(
         raise error(f"key 'version': expected {' or '.join(map(str, read))}, found {value!r}")
 
 
+def numeric_array(
+    value: Any,
+    key: str,
+    error: Callable[[str], Exception],
+    shape: tuple[int | None, ...],
+    empty_ok: bool = False,
+) -> np.ndarray:
+    """A JSON key's (nested) list of numbers as a float array of ``shape`` (None: any length), every
+    number finite; ``empty_ok``: an empty list stands for no rows of that shape. Raises ``error`` with
+    what was expected and what was found (strings, booleans, nulls, ragged rows, another shape)."""
+    try:
+        array = np.asarray(value)
+    except ValueError:  # rows of different lengths
+        found = "rows of different lengths"
+        raise error(f"key '{key}': expected numbers in rows of equal length, found {found}") from None
+    if empty_ok and array.size == 0:
+        return np.zeros([0 if n is None else n for n in shape])
+    if array.dtype.kind not in "iuf":
+        kinds = {"U": "strings", "b": "booleans", "O": "nulls, objects or mixed values"}
+        raise error(f"key '{key}': expected numbers, found {kinds.get(array.dtype.kind, 'others')}")
+    wanted = " x ".join("n" if n is None else str(n) for n in shape)
+    if array.ndim != len(shape) or any(n is not None and n != m for n, m in zip(shape, array.shape)):
+        raise error(f"key '{key}': expected an array of shape {wanted}, found shape {array.shape}")
+    array = array.astype(float)
+    if not np.all(np.isfinite(array)):
+        raise error(f"key '{key}': expected finite numbers, found NaN or infinity")
+    return array
+
+
 def json_defaults(keys: Sequence[Key]) -> dict:
     """A new record: each key at its default (a copy of mutable ones)."""
     import copy
