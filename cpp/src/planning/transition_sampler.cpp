@@ -378,7 +378,8 @@ CandidateOutcome TransitionSampler::record(const Draw& draw, Outcome&& result, T
 void TransitionSampler::startPipeline() {
   pipeline_ = std::make_unique<Pipeline>();
   for (int k = 0; k < settings_.draws_ahead; ++k) pipeline_->slots.emplace_back(choose());
-  for (int t = 1; t < threads_; ++t) {
+  // No more threads than draws ahead: the others would find nothing to evaluate.
+  for (int t = 1; t < std::min(threads_, settings_.draws_ahead); ++t) {
     pipeline_->evaluators.push_back(std::make_unique<Evaluator>(problem_, settings_));
     Evaluator& evaluator = *pipeline_->evaluators.back();
     pipeline_->threads.emplace_back([this, &evaluator] { work(evaluator); });

@@ -143,8 +143,8 @@ class TransitionSampler {
                     std::uint64_t seed);
 
   /// Evaluates the draws ahead on `threads` threads, the caller's included (1, the default: on the
-  /// caller's alone; at most kMaxSamplerThreads). Changes the speed, never the outcomes. Call before
-  /// the first sample().
+  /// caller's alone; at most kMaxSamplerThreads, and no more are started than settings.draws_ahead).
+  /// Changes the speed, never the outcomes. Call before the first sample().
   void setThreads(int threads);
 
   /// One iteration of Algorithm 2, the next draw in order: returns its outcome and fills `out` when
