@@ -319,11 +319,12 @@ void exposePlanner(py::module_& m) {
   m.def(
       "planners",
       [] {
-        std::vector<std::tuple<std::string, std::string, std::string>> out;
-        for (const PlannerEntry& entry : planners()) out.emplace_back(entry.name, entry.label, entry.description);
+        std::vector<std::tuple<std::string, std::string, std::string, bool>> out;
+        for (const PlannerEntry& e : planners()) out.emplace_back(e.name, e.label, e.description, e.executes_failures);
         return out;
       },
-      "The planners as (name, label, description), in the order reports list them.");
+      "The planners as (name, label, description, executes_failures), in the order reports list them; "
+      "executes_failures: its failed plans are executed as far as they go (the DMP baseline's).");
   m.def(
       "plan",
       [](const std::string& name, const MotorActionProblem& problem, const HybridPlannerSettings& settings) {

@@ -2355,9 +2355,9 @@ def planner_threads(settings: HybridPlannerSettings) -> int:
     """
     The threads a plan with these settings uses: settings.threads, or the machine's cores when it is 0.
     """
-def planners() -> list[tuple[str, str, str]]:
+def planners() -> list[tuple[str, str, str, bool]]:
     """
-    The planners as (name, label, description), in the order reports list them.
+    The planners as (name, label, description, executes_failures), in the order reports list them; executes_failures: its failed plans are executed as far as they go (the DMP baseline's).
     """
 def promoted_weight(w: typing.SupportsFloat | typing.SupportsIndex) -> float:
     """

@@ -313,7 +313,9 @@ def benchmark_runs(config: BenchmarkConfig) -> list[Run]:
 def executes(result, method: str) -> bool:
     """Whether a plan is executed: the baseline as far as its IK trace reached (a DMP has no notion of
     failure), the hybrid planner only a solved plan."""
-    return len(result.trajectory) > 1 and (result.solved or method == "dmp")
+    from .planning import EXECUTES_FAILURES
+
+    return len(result.trajectory) > 1 and (result.solved or method in EXECUTES_FAILURES)
 
 
 def execute_run(run: Run) -> dict:

@@ -31,8 +31,11 @@ from .task import TaskDefinition
 from .world import TOOL, collision_world
 
 #: The planners by name, in the paper's column order (the baseline first), and how reports name them.
-METHODS = tuple(name for name, _, _ in _core.planners())
-METHOD_LABELS = {name: label for name, label, _ in _core.planners()}
+METHODS = tuple(name for name, *_ in _core.planners())
+METHOD_LABELS = {name: label for name, label, *_ in _core.planners()}
+#: The methods whose failed plans are executed as far as they go (the DMP baseline: it has no notion
+#: of failure).
+EXECUTES_FAILURES = frozenset(name for name, _, _, executes in _core.planners() if executes)
 
 #: The plan files ``cmaplan plan --out`` writes and ``load_plan`` reads.
 PLAN_FORMAT = "cmaplan-plan"

@@ -184,7 +184,7 @@ RECORDING_KEYS = (
     Key("version", "integer"),
     Key("scene", "string", non_empty=True, expected="the scene file's path"),
     Key("fingerprint", "string map", nullable=True),
-    Key("method", "string", choices=tuple(name for name, _, _ in _core.planners())),
+    Key("method", "string", choices=tuple(name for name, *_ in _core.planners())),
     Key("rate", "number", minimum=1.0, maximum=240.0),
     Key("phases", "list"),
     Key("tool_path", "list"),

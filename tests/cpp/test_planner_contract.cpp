@@ -47,6 +47,8 @@ TEST(Planners, ListTheBaselineThenTheHybridPlanner) {
   ASSERT_EQ(planners().size(), 2u);
   EXPECT_EQ(planners()[0].name, "dmp");
   EXPECT_EQ(planners()[1].name, "hybrid");
+  EXPECT_TRUE(planners()[0].executes_failures);  // the paper runs the DMP whatever it scored
+  EXPECT_FALSE(planners()[1].executes_failures);
   EXPECT_EQ(&findPlanner("hybrid"), &planners()[1]);
   try {
     findPlanner("rrt");

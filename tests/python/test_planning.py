@@ -121,9 +121,10 @@ def test_unknown_method_is_rejected(setup):
 
 
 def test_the_methods_are_the_registered_planners(setup):
-    from cmaplan.planning import METHOD_LABELS, METHODS
+    from cmaplan.planning import EXECUTES_FAILURES, METHOD_LABELS, METHODS
 
-    assert METHODS == tuple(name for name, _, _ in _core.planners()) == ("dmp", "hybrid")
+    assert METHODS == tuple(name for name, *_ in _core.planners()) == ("dmp", "hybrid")
+    assert EXECUTES_FAILURES == {"dmp"}  # the baseline runs whatever it scored; the hybrid's failures do not
     assert METHOD_LABELS == {"dmp": "obstacle-aware DMP", "hybrid": "hybrid planner"}
     # The registry runs the same planner as the class: the same plan for the same seed.
     settings = bounded_settings()

@@ -15,6 +15,9 @@ struct PlannerEntry {
   std::string name;         ///< what a user types: "hybrid", "dmp"
   std::string label;        ///< what a report prints
   std::string description;
+  /// Its failed plans are executed as far as they go: the DMP alone has no notion of failure (the
+  /// paper runs it whatever it scored), while the hybrid planner's failures have no motion to run.
+  bool executes_failures = false;
   std::function<PlanResult(const MotorActionProblem&, const HybridPlannerSettings&, const std::function<bool()>&)>
       plan;
 };
