@@ -227,6 +227,8 @@ void exposePlanner(py::module_& m) {
             .def_readwrite("relative_similarity", &TransitionSamplerSettings::relative_similarity,
                            "D in units of the demonstration's own obstacle-free reproductions")
             .def_readwrite("reference_rollouts", &TransitionSamplerSettings::reference_rollouts)
+            .def_readwrite("ik_seed_distance", &TransitionSamplerSettings::ik_seed_distance,
+                           "IK from an earlier draw's solution within this tool-pose distance (m + rad / 2); 0: from the start")
             .def_readwrite("draws_ahead", &TransitionSamplerSettings::draws_ahead,
                            "draws chosen ahead of their outcomes (what the threads evaluate at once)");
       });

@@ -6,6 +6,7 @@
 #include <functional>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "cmaplan/planning/dmp_baseline.hpp"
 #include "cmaplan/planning/planner.hpp"
@@ -82,6 +83,39 @@ TEST(Planners, EveryEntryPointChecksTheProblem) {
   expectUntrainedDmpError([&] { HybridPlanner planner(problem); });
   expectUntrainedDmpError([&] { planDmpBaseline(problem, TransitionSamplerSettings{}, 0); });
   expectUntrainedDmpError([&] { TransitionSampler sampler(problem, TransitionSamplerSettings{}, 0); });
+}
+
+// A trained problem: a short straight motion of the hand in free space, from the home configuration.
+MotorActionProblem trainedProblem() {
+  const RobotModel robot = RobotModel::builtin("panda");
+  const Pose start = robot.toolPose(test_support::home());
+  std::vector<double> t;
+  std::vector<Pose> poses;
+  for (int j = 0; j < 20; ++j) {
+    t.push_back(0.05 * j);
+    poses.push_back(Pose(Eigen::Translation3d(0.01 * j, 0.0, 0.0)) * start);
+  }
+  CartesianDmp dmp;
+  dmp.imitate(t, poses);
+  const TaskSpaceRegion transitions(start, Pose::Identity(), TsrBounds::Zero());
+  const TaskSpaceRegion goals(poses.back(), Pose::Identity(), TsrBounds::Zero());
+  return MotorActionProblem{robot, CollisionWorld(robot), ObstaclePotential(), {}, dmp, transitions, goals,
+                            test_support::home()};
+}
+
+// The baseline takes the contract's stop too: asked to stop, it returns Interrupted without a rollout;
+// not asked, it rolls its DMP out.
+TEST(Planners, TheBaselineStopsWhenAskedTo) {
+  const MotorActionProblem problem = trainedProblem();
+  const PlannerEntry& baseline = findPlanner("dmp");
+  int asked = 0;
+  const PlanResult stopped = baseline.plan(problem, HybridPlannerSettings{}, [&] { return ++asked > 0; });
+  EXPECT_EQ(stopped.status, PlanStatus::Interrupted) << stopped.message;
+  EXPECT_EQ(asked, 1);
+  EXPECT_TRUE(stopped.dmp_times.empty());
+  const PlanResult rolled = baseline.plan(problem, HybridPlannerSettings{}, [] { return false; });
+  EXPECT_NE(rolled.status, PlanStatus::Interrupted) << rolled.message;
+  EXPECT_FALSE(rolled.dmp_times.empty());  // the rollout's traced times
 }
 
 }  // namespace

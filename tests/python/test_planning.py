@@ -364,3 +364,32 @@ def test_draws_ahead_out_of_range_is_rejected(setup):
     settings.sampler = sampler
     with pytest.raises(ValueError, match="TransitionSamplerSettings.draws_ahead: expected 1 to 1024, got 0"):
         _core.HybridPlanner(setup.problem, settings)
+
+
+def test_ik_from_nearby_solutions_fails_less_often_than_from_the_start():
+    """Region draws seeded with an earlier draw's collision-free solution near them find IK more often
+    than from the start (over four hard canopy scenes; deterministic under the iteration limit)."""
+    counts = {0.0: [0, 0], 0.3: [0, 0]}
+    for scene in generate_scenes("hard", 4, 9091, family="canopy"):
+        setup = build_problem(scene)
+        for distance, count in counts.items():
+            settings = default_planner_settings(setup.task)
+            settings.threads = 1
+            settings.max_iterations = 300
+            sampler = settings.sampler
+            sampler.ik_seed_distance = distance
+            settings.sampler = sampler
+            stats = plan(setup, "hybrid", seed=2, time_limit=None, settings=settings).stats
+            count[0] += stats["transition_no_ik"]
+            count[1] += stats["transition_draws"]
+    rates = {distance: no_ik / draws for distance, (no_ik, draws) in counts.items()}
+    assert rates[0.3] < 0.9 * rates[0.0], rates  # measured: 0.169 against 0.209
+
+
+def test_a_negative_ik_seed_distance_is_rejected(setup):
+    settings = _core.HybridPlannerSettings()
+    sampler = settings.sampler
+    sampler.ik_seed_distance = -0.1
+    settings.sampler = sampler
+    with pytest.raises(ValueError, match="ik_seed_distance: expected a finite distance >= 0, got -0.1"):
+        _core.HybridPlanner(setup.problem, settings)

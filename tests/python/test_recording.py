@@ -22,9 +22,10 @@ def recorded():
 def test_the_recorder_keeps_the_state_25_times_a_second_with_the_plans_phases(recorded):
     recording, setup, _ = recorded
     settle = SETTINGS["hold_after"] + SETTINGS["settle_after"]
-    # The plan's first SECONDS timed again to stop at rest: a little longer than SECONDS, then held.
+    # The plan's first SECONDS timed again to stop at rest, then held: about SECONDS long (longer for
+    # the stop, shorter where the DMP's own timing was slower than the limits allow).
     moving = recording.phases[-1].start
-    assert SECONDS <= moving <= 1.5 * SECONDS
+    assert 0.5 * SECONDS <= moving <= 1.5 * SECONDS
     assert recording.duration == pytest.approx(moving + settle, abs=0.05)
     count = len(recording.times)
     assert count == pytest.approx(25 * recording.duration, abs=2)

@@ -5,12 +5,16 @@
 namespace cmaplan {
 
 PlanResult planDmpBaseline(const MotorActionProblem& problem, const TransitionSamplerSettings& settings,
-                           std::uint64_t seed, const TimingSettings& timing) {
+                           std::uint64_t seed, const TimingSettings& timing,
+                           const std::function<bool()>& stop_requested) {
   const auto started = std::chrono::steady_clock::now();
   PlanResult r;
   r.seed = seed;
   checkProblem(problem);
-  if (!problem.world.isValid(problem.start)) {
+  if (stop_requested && stop_requested()) {
+    r.status = PlanStatus::Interrupted;
+    r.message = "stopped before the DMP was rolled out";
+  } else if (!problem.world.isValid(problem.start)) {
     r.status = PlanStatus::InvalidStart;
     r.message = "the start configuration is in collision or outside the joint limits";
   } else {

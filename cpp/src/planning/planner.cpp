@@ -9,8 +9,9 @@ namespace cmaplan {
 const std::vector<PlannerEntry>& planners() {
   static const std::vector<PlannerEntry> list = {
       {"dmp", "obstacle-aware DMP", "the obstacle-aware DMP alone from the start (the paper's baseline)", true,
-       [](const MotorActionProblem& problem, const HybridPlannerSettings& settings, const std::function<bool()>&) {
-         return planDmpBaseline(problem, settings.sampler, settings.seed, settings.timing);
+       [](const MotorActionProblem& problem, const HybridPlannerSettings& settings,
+          const std::function<bool()>& stop_requested) {
+         return planDmpBaseline(problem, settings.sampler, settings.seed, settings.timing, stop_requested);
        }},
       {"hybrid", "hybrid planner", "the hybrid planner (Sobti et al., IROS 2021, Algorithm 1)", false,
        [](const MotorActionProblem& problem, const HybridPlannerSettings& settings,

@@ -38,6 +38,9 @@ void checkSamplerSettings(const TransitionSamplerSettings& s) {
   require(s.relax_position >= 0 && s.relax_angle >= 0, "TransitionSamplerSettings: expected non-negative relax steps");
   require(s.goal_position_tolerance > 0, "TransitionSamplerSettings.goal_position_tolerance: expected > 0 m");
   require(s.goal_angle_tolerance > 0, "TransitionSamplerSettings.goal_angle_tolerance: expected > 0 rad");
+  require(std::isfinite(s.ik_seed_distance) && s.ik_seed_distance >= 0,
+          "TransitionSamplerSettings.ik_seed_distance: expected a finite distance >= 0, got " +
+              std::to_string(s.ik_seed_distance));
   require(s.draws_ahead >= 1 && s.draws_ahead <= kMaxDrawsAhead,
           "TransitionSamplerSettings.draws_ahead: expected 1 to " + std::to_string(kMaxDrawsAhead) + ", got " +
               std::to_string(s.draws_ahead));
@@ -149,6 +152,7 @@ struct TransitionSampler::Draw {
   Pose pose = Pose::Identity();
   int cell = 0;
   bool clear = false;  ///< the held object alone clears the obstacles
+  Eigen::VectorXd seed;  ///< where its IK starts: an earlier draw's solution near it, or the start
 };
 
 /// A draw's evaluation: its outcome, the candidate, and the counts it adds.
@@ -310,7 +314,25 @@ TransitionSampler::Draw TransitionSampler::choose() {
       draw.clear = clear;
     }
   }
+  draw.seed = ikSeed(draw.pose);
   return draw;
+}
+
+Eigen::VectorXd TransitionSampler::ikSeed(const Pose& pose) const {
+  // The nearest of the recent collision-free solutions, when its tool pose is near (a metre of
+  // position weighs as 2 rad of turn): IK from there converges in fewer steps and more often than from
+  // the start, which is far from the target. Otherwise the start.
+  const Eigen::VectorXd* best = &problem_.start;
+  double nearest = settings_.ik_seed_distance;
+  for (const auto& [solved_pose, q] : solutions_) {
+    const double d = (solved_pose.translation() - pose.translation()).norm() +
+                     0.5 * Eigen::AngleAxisd(solved_pose.linear().transpose() * pose.linear()).angle();
+    if (d < nearest) {
+      nearest = d;
+      best = &q;
+    }
+  }
+  return *best;
 }
 
 TransitionSampler::Outcome TransitionSampler::attempt(Evaluator& evaluator, const Draw& draw) const {
@@ -333,7 +355,7 @@ TransitionSampler::Outcome TransitionSampler::attempt(Evaluator& evaluator, cons
   // The draw's own random stream: its outcome does not depend on which thread evaluates it, or when.
   const std::uint64_t seed = drawSeed(seed_, draw.index);
   evaluator.ik.reseed(seed);
-  IkResult ik = evaluator.ik.solve(draw.pose, problem_.start);
+  IkResult ik = evaluator.ik.solve(draw.pose, draw.seed);
   if (ik.success && project_ && !project_(ik.q)) ik.success = false;
   if (!ik.success) {
     ++stats.transition_no_ik;
@@ -367,6 +389,16 @@ CandidateOutcome TransitionSampler::record(const Draw& draw, Outcome&& result, T
     }
   } else {
     failures_since_success_ = 0;
+  }
+  // A collision-free solution (one that reached a rollout) seeds later draws near it.
+  if (settings_.ik_seed_distance > 0 && result.candidate.q.size() > 0) {
+    const std::pair<Pose, Eigen::VectorXd> solved(draw.pose, result.candidate.q);
+    if (static_cast<int>(solutions_.size()) < kIkSeeds) {
+      solutions_.push_back(solved);
+    } else {
+      solutions_[next_solution_] = solved;
+    }
+    next_solution_ = (next_solution_ + 1) % kIkSeeds;
   }
   if (outcome == CandidateOutcome::Accepted) {
     out = std::move(result.candidate);

@@ -58,6 +58,10 @@ struct TransitionSamplerSettings {
   /// to this many draws at once. Every draw has its own random stream, so the draws and their
   /// outcomes, and so the plan, are the same on any number of threads.
   int draws_ahead = 8;
+  /// A draw's IK starts from the collision-free solution of an earlier draw whose tool pose is within
+  /// this distance of its own (position [m] + half the turn [rad]), the nearest of the last kIkSeeds;
+  /// from the problem's start otherwise. 0: always from the start.
+  double ik_seed_distance = 0.3;
 };
 
 constexpr int kMaxDrawsAhead = 1024;
@@ -136,7 +140,8 @@ class TransitionSampler {
     ProblemChecked() {}  // user-provided: a C++17 aggregate would let anyone write ProblemChecked{}
     friend class HybridPlanner;
     friend PlanResult planDmpBaseline(const MotorActionProblem& problem, const TransitionSamplerSettings& settings,
-                                      std::uint64_t seed, const TimingSettings& timing);
+                                      std::uint64_t seed, const TimingSettings& timing,
+                                      const std::function<bool()>& stop_requested);
   };
   /// The same sampler, without checking the problem again.
   TransitionSampler(ProblemChecked, const MotorActionProblem& problem, const TransitionSamplerSettings& settings,
@@ -204,6 +209,11 @@ class TransitionSampler {
   static constexpr int kReachCells = 5 * 4 * 3;
   int reachCell(const Pose& tip) const;
   std::array<int, kReachCells> reach_tried_{}, reach_reached_{};
+  /// The IK seed of a draw at `pose` (see TransitionSamplerSettings::ik_seed_distance).
+  Eigen::VectorXd ikSeed(const Pose& pose) const;
+  static constexpr int kIkSeeds = 32;
+  std::vector<std::pair<Pose, Eigen::VectorXd>> solutions_;  // recent collision-free (pose, q), a ring
+  int next_solution_ = 0;
   DmpRollout template_;
   TransitionSamplerStats stats_;
   std::function<bool(Eigen::VectorXd&)> project_;
