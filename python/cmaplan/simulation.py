@@ -11,10 +11,11 @@ beads are counted: in the target's interior, in the tool, or elsewhere. The task
 says which count a run delivers.
 
 ``simulate(setup, trajectory)`` runs one execution headless (``gui=True`` opens a window) and returns
-a ``SimulationResult``. Its parts: :func:`rigid_body` and :func:`object_shapes` build the world's
-bodies, :class:`SimulatedArm` loads the robot and drives its motors, :func:`bead_slots` says where the
-content starts, and :class:`ActionSimulation` puts them together: the world, the grasp, the content
-and the execution. ``ActionSimulation(..., meshes=True)`` draws the robot with its visual meshes
+a ``SimulationResult``. Its parts live in modules of their own: :mod:`cmaplan.physics` builds the
+world's bodies from primitives, :class:`cmaplan.simulated_arm.SimulatedArm` loads the robot and
+drives its motors, and :mod:`cmaplan.content` says where the content starts and what holds it.
+:class:`ActionSimulation` puts them together in four steps: the world, the grasp, the content and the
+execution. ``ActionSimulation(..., meshes=True)`` draws the robot with its visual meshes
 (:mod:`cmaplan.visuals`, for pictures; the physics is the same); :meth:`ActionSimulation.state` and
 :meth:`ActionSimulation.restore` take and put back what a picture of a moment needs
 (:mod:`cmaplan.recording`).
@@ -23,9 +24,6 @@ and the execution. ``ActionSimulation(..., meshes=True)`` draws the robot with i
 from __future__ import annotations
 
 import contextlib
-import ctypes
-import os
-import threading
 import time
 from collections.abc import Iterator
 from dataclasses import asdict, dataclass, field
@@ -34,7 +32,8 @@ from typing import Callable
 import numpy as np
 
 from . import _core
-from .geometry import pose_matrix, quaternion_from_rotation
+from .content import BeadCount, bead_slots, inside_object
+from .geometry import pose_matrix
 from .limits import (
     MAX_BEADS,
     MAX_PLAN_SECONDS,
@@ -42,68 +41,13 @@ from .limits import (
     SIMULATION_TIME_STEP_RANGE,
     real_array,
 )
-from .robot import robot_description
+from .physics import object_shapes, pose_arguments, pybullet, quiet, rigid_body
+from .simulated_arm import SimulatedArm
 from .task import MAX_PRIMITIVES
-from .visuals import robot_urdf, visual_urdf
 
 #: The files ``cmaplan simulate --out`` writes (see :meth:`SimulationResult.to_document`).
 SIMULATION_FORMAT = "cmaplan-simulation"
 SIMULATION_VERSION = 1
-
-_quiet_lock = threading.Lock()
-_quiet_saved: list[int] = []  # the process's stdout and stderr while they point at /dev/null
-_quiet_depth = 0  # the _quiet blocks open, in every thread
-
-
-@contextlib.contextmanager
-def _quiet() -> Iterator[None]:
-    """Silence what the pybullet C module prints on the process's stdout and stderr (banners, warnings).
-
-    The redirection is the whole process's: blocks open at once (nested, or in several threads) share
-    it, and the last to close restores the descriptors the first one saved."""
-    if not _silence():
-        yield  # nothing to silence
-        return
-    try:
-        yield
-    finally:
-        _restore()
-
-
-def _silence() -> bool:
-    global _quiet_depth
-    with _quiet_lock:
-        if _quiet_depth == 0:
-            try:
-                _quiet_saved[:] = [os.dup(1), os.dup(2)]
-            except OSError:
-                return False
-            with open(os.devnull, "w") as null:
-                os.dup2(null.fileno(), 1)
-                os.dup2(null.fileno(), 2)
-        _quiet_depth += 1
-        return True
-
-
-def _restore() -> None:
-    global _quiet_depth
-    with _quiet_lock:
-        _quiet_depth -= 1
-        if _quiet_depth > 0:
-            return
-        with contextlib.suppress(Exception):  # flush C stdio's buffers into /dev/null, not the terminal
-            ctypes.CDLL(None).fflush(None)
-        for fd, target in zip(_quiet_saved, (1, 2)):
-            os.dup2(fd, target)
-            os.close(fd)
-        _quiet_saved.clear()
-
-
-def _pybullet():
-    with _quiet():
-        import pybullet
-
-    return pybullet
 
 
 @dataclass
@@ -188,19 +132,6 @@ class SimulationSettings:
 
 
 @dataclass
-class BeadCount:
-    """Where the beads ended up: in the target's interior, held by the tool, or elsewhere."""
-
-    total: int
-    target: int
-    tool: int
-    elsewhere: int
-
-    def to_dict(self) -> dict:
-        return asdict(self)
-
-
-@dataclass
 class SimulationResult:
     """One simulated execution."""
 
@@ -228,215 +159,6 @@ class SimulationResult:
         return {"format": SIMULATION_FORMAT, "version": SIMULATION_VERSION, "plan": plan, **self.to_dict()}
 
 
-def _pose(matrix: np.ndarray) -> tuple[list[float], list[float]]:
-    """Position and xyzw quaternion of a 4x4 pose, as pybullet takes them."""
-    return list(map(float, matrix[:3, 3])), list(map(float, quaternion_from_rotation(matrix[:3, :3])))
-
-
-def _orientation(shape: dict, p) -> list[float]:
-    """A primitive's xyzw quaternion: from its ``rotation`` matrix, or its ``yaw`` about z."""
-    if "rotation" in shape:
-        return list(map(float, quaternion_from_rotation(np.asarray(shape["rotation"]))))
-    return list(p.getQuaternionFromEuler((0, 0, shape.get("yaw", 0.0))))
-
-
-def container_shapes(
-    radius: float, height: float, wall: float, segments: int, base: float | None = None
-) -> list[dict]:
-    """A vessel (cup, bowl, plate) as primitives in its base frame: a base disc and a ring of wall boxes.
-
-    The ring is the regular polygon inscribed in the outer radius (neighbouring boxes meet at their
-    outer corners, so there is no gap), so the container never reaches beyond the cylinder the
-    planner checked.
-    """
-    base = wall if base is None else base  # the base's thickness
-    shapes = [dict(type="cylinder", radius=radius, length=base, xyz=(0.0, 0.0, base / 2))]
-    mid = radius * np.cos(np.pi / segments) - wall / 2
-    half_length = radius * np.sin(np.pi / segments)
-    for k in range(segments):
-        a = 2 * np.pi * k / segments
-        shapes.append(
-            dict(
-                type="box",
-                half_extents=(wall / 2, half_length, height / 2),
-                xyz=(mid * np.cos(a), mid * np.sin(a), height / 2),
-                yaw=a,
-            )
-        )
-    return shapes
-
-
-def object_shapes(obj, wall_segments: int) -> list[dict]:
-    """A task object's (tool's or target's) primitives in its body frame: a vessel as its base and
-    ``wall_segments`` wall boxes (see :func:`container_shapes`), or the object's shapes."""
-    if obj.vessel is not None:
-        v = obj.vessel
-        return container_shapes(v.radius, v.height, v.wall, wall_segments, v.floor)
-    return [shape.primitive() for shape in obj.shapes]
-
-
-def rigid_body(p, c: int, shapes: list[dict], pose: np.ndarray, mass: float, rgba) -> int:
-    """A rigid body of at most MAX_PRIMITIVES primitives (positions and yaw in the body frame) in
-    pybullet's client ``c``, at ``pose``."""
-
-    def arrays(items: list[dict]) -> dict:
-        return (
-            dict(
-                shapeTypes=[p.GEOM_BOX if shape["type"] == "box" else p.GEOM_CYLINDER for shape in items],
-                halfExtents=[list(map(float, shape.get("half_extents", (0, 0, 0)))) for shape in items],
-                radii=[float(shape.get("radius", 0.0)) for shape in items],
-                lengths=[float(shape.get("length", 0.0)) for shape in items],
-            ),
-            [list(map(float, shape["xyz"])) for shape in items],
-            [_orientation(shape, p) for shape in items],
-        )
-
-    if len(shapes) > MAX_PRIMITIVES:
-        raise ValueError(f"a body is made of at most {MAX_PRIMITIVES} primitives, got {len(shapes)}")
-    kinds, positions, orientations = arrays(shapes)
-    collision = p.createCollisionShapeArray(
-        **kinds,
-        collisionFramePositions=positions,
-        collisionFrameOrientations=orientations,
-        physicsClientId=c,
-    )
-    visual = p.createVisualShapeArray(
-        **kinds,
-        rgbaColors=[list(rgba)] * len(shapes),
-        meshScales=[[1.0, 1.0, 1.0]] * len(shapes),
-        visualFramePositions=positions,
-        visualFrameOrientations=orientations,
-        physicsClientId=c,
-    )
-    position, quaternion = _pose(pose)
-    return p.createMultiBody(
-        baseMass=mass,
-        baseCollisionShapeIndex=collision,
-        baseVisualShapeIndex=visual,
-        basePosition=position,
-        baseOrientation=quaternion,
-        physicsClientId=c,
-    )
-
-
-class SimulatedArm:
-    """The robot in a simulation: its URDF loaded at the scene's base pose, the planner's joints found
-    among pybullet's, its fingers, and the links that hold the tool; its joints driven by motors."""
-
-    def __init__(
-        self, p, client: int, scene, model: _core.RobotModel, grip_width: float, meshes: bool = False
-    ) -> None:
-        """``meshes``: draw the links with their visual meshes (:func:`cmaplan.visuals.visual_urdf`: the
-        same links, joints and collision primitives), not with the primitives."""
-        self.p, self.client, self.model, self.grip_width = p, client, model, grip_width
-        c = client
-        urdf = visual_urdf(scene) if meshes else robot_urdf(scene)
-        position, quaternion = _pose(scene.robot.base_pose.matrix())
-        with _quiet():
-            robot = p.loadURDF(
-                str(urdf),
-                position,
-                quaternion,
-                useFixedBase=True,
-                flags=p.URDF_USE_INERTIA_FROM_FILE,
-                physicsClientId=c,
-            )
-        if robot < 0:
-            raise ValueError(f"pybullet could not load the robot URDF {urdf}")
-        self.body = robot
-        joints = {}
-        links = {p.getBodyInfo(robot, physicsClientId=c)[0].decode(): -1}
-        upper_limits = {}
-        for j in range(p.getNumJoints(robot, physicsClientId=c)):
-            info = p.getJointInfo(robot, j, physicsClientId=c)
-            joints[info[1].decode()] = (j, info[10])  # index, effort limit
-            upper_limits[info[1].decode()] = info[11]
-            links[info[12].decode()] = j
-        # The fingers the robot's description names, closed on the tool.
-        fingers = robot_description(scene).finger_joints
-        absent = [name for name in fingers if name not in joints]
-        if absent:
-            raise ValueError(f"the simulated robot {urdf} has no finger joints named {', '.join(absent)}")
-        self.fingers: list[tuple[int, float]] = [(joints[n][0], upper_limits[n]) for n in fingers]
-        names = self.model.joint_names
-        missing = [n for n in names if n not in joints]
-        if missing:
-            raise ValueError(f"the simulated robot {urdf} has no joints named {', '.join(missing)}")
-        self.joint_indices = [joints[n][0] for n in names]
-        self.effort_limits = [float(joints[n][1]) for n in names]
-        weak = [n for n, effort in zip(names, self.effort_limits) if not effort > 0]
-        if weak:
-            raise ValueError(
-                f"the simulated robot {urdf} gives no effort limit for {', '.join(weak)} "
-                "(expected <limit effort=...> > 0: the joint motors would have no force)"
-            )
-        tip = self.model.tip_link
-        if tip not in links:
-            raise ValueError(f"the simulated robot {urdf} has no link named {tip!r}")
-        self.tip_index = links[tip]
-        # The links that hold the tool: the tip link and every link below it (hand, fingers).
-        below = {self.tip_index}
-        for j in range(p.getNumJoints(robot, physicsClientId=c)):
-            parent = p.getJointInfo(robot, j, physicsClientId=c)[16]
-            if parent in below:
-                below.add(j)
-        self.hand_links = sorted(below)
-        # Every joint that moves (the arm's and the fingers'), for recording and restoring states.
-        self.movable = [
-            (j, p.getJointInfo(robot, j, physicsClientId=c)[1].decode())
-            for j in range(p.getNumJoints(robot, physicsClientId=c))
-            if p.getJointInfo(robot, j, physicsClientId=c)[2] != p.JOINT_FIXED
-        ]
-
-    def set_configuration(self, q: np.ndarray) -> None:
-        """Place the arm at q (and the fingers at the tool's grip width)."""
-        p, c = self.p, self.client
-        robot = self.body
-        for index, value in zip(self.joint_indices, q):
-            p.resetJointState(robot, index, float(value), physicsClientId=c)
-        for index, upper in self.fingers:
-            p.resetJointState(robot, index, self.finger_target(upper), physicsClientId=c)
-
-    def hand_pose(self) -> np.ndarray:
-        """World pose of the tip link's URDF frame."""
-        state = self.p.getLinkState(self.body, self.tip_index, physicsClientId=self.client)
-        return pose_matrix(state[4], state[5])
-
-    def hold(self, q: np.ndarray, settings: SimulationSettings, velocity: np.ndarray | None = None) -> None:
-        """Drive the joints to ``q`` (at ``velocity``) with the motors' effort limits, the fingers closed
-        on the tool."""
-        p, s = self.p, settings
-        n = len(self.joint_indices)
-        p.setJointMotorControlArray(
-            self.body,
-            self.joint_indices,
-            p.POSITION_CONTROL,
-            targetPositions=list(map(float, q)),
-            targetVelocities=[0.0] * n if velocity is None else list(map(float, velocity)),
-            forces=self.effort_limits,
-            positionGains=[s.position_gain] * n,
-            velocityGains=[s.velocity_gain] * n,
-            physicsClientId=self.client,
-        )
-        for index, upper in self.fingers:
-            p.setJointMotorControl2(
-                self.body,
-                index,
-                p.POSITION_CONTROL,
-                targetPosition=self.finger_target(upper),
-                force=20.0,
-                physicsClientId=self.client,
-            )
-
-    def finger_target(self, upper: float) -> float:
-        """Each finger open by half the tool's grip width (the fingers close across it), within its limit."""
-        return min(upper, self.grip_width / 2)
-
-    def joint_positions(self) -> np.ndarray:
-        states = self.p.getJointStates(self.body, self.joint_indices, physicsClientId=self.client)
-        return np.array([state[0] for state in states])
-
-
 class ActionSimulation:
     """A scene built in a pybullet world of its own (several can exist side by side)."""
 
@@ -457,9 +179,9 @@ class ActionSimulation:
         self.tool_in_tip = np.asarray(robot.tool) @ setup.tool_from_body
         self.settings = settings or SimulationSettings()
         self.settings.check()
-        self.p = _pybullet()
+        self.p = pybullet()
         p = self.p
-        with _quiet():
+        with quiet():
             self.client = p.connect(p.GUI if gui else p.DIRECT)
         if self.client < 0:
             raise RuntimeError(
@@ -559,7 +281,7 @@ class ActionSimulation:
         return self.arm.joint_positions()
 
     def _drive(self, q: np.ndarray, velocity: np.ndarray | None = None) -> None:
-        self.arm.hold(q, self.settings, velocity)
+        self.arm.hold(q, self.settings.position_gain, self.settings.velocity_gain, velocity)
 
     def moving_bodies(self) -> list[str]:
         """The bodies a state holds the pose of: the tool, the target and the obstacles."""
@@ -600,7 +322,7 @@ class ActionSimulation:
         """Put the arm at q and fix the tool in the hand at the task's grasp transform."""
         p, c = self.p, self.client
         self.set_configuration(q)
-        position, quaternion = _pose(self.hand_pose() @ self.tool_in_tip)
+        position, quaternion = pose_arguments(self.hand_pose() @ self.tool_in_tip)
         tool = self.bodies["tool"]
         p.resetBasePositionAndOrientation(tool, position, quaternion, physicsClientId=c)
         robot = self.bodies["robot"]
@@ -609,7 +331,7 @@ class ActionSimulation:
         # Constraint frames are relative to the links' centres of mass.
         info = p.getDynamicsInfo(robot, self.arm.tip_index, physicsClientId=c)
         inertial = pose_matrix(info[3], info[4])
-        parent_position, parent_quaternion = _pose(np.linalg.inv(inertial) @ self.tool_in_tip)
+        parent_position, parent_quaternion = pose_arguments(np.linalg.inv(inertial) @ self.tool_in_tip)
         self.constraint = p.createConstraint(
             robot,
             self.arm.tip_index,
@@ -826,65 +548,14 @@ class ActionSimulation:
     def count_beads(self) -> BeadCount:
         positions = self.bead_positions()
         n = self.settings.wall_segments
-        in_tool = _inside(positions, self.body_pose("tool"), self.task.tool, n)
-        in_target = _inside(positions, self.body_pose("target"), self.task.target, n)
+        in_tool = inside_object(positions, self.body_pose("tool"), self.task.tool, n)
+        in_target = inside_object(positions, self.body_pose("target"), self.task.target, n)
         # A bead in the tool is not delivered to the target, even when the tool itself ended up in it.
         in_target &= ~in_tool
         target, tool = int(in_target.sum()), int(in_tool.sum())
         return BeadCount(
             total=len(positions), target=target, tool=tool, elsewhere=len(positions) - target - tool
         )
-
-
-def bead_slots(
-    vessel, patch: float, centre, content, count: int, segments: int, seed: int, name: str
-) -> list[tuple[float, float, float]]:
-    """Where ``count`` beads of the task's ``content`` start, in a vessel's frame (the vessel named
-    ``name`` in messages, its walls ``segments`` boxes): rings inside ``patch`` [m] about ``centre``
-    and inside its walls, layer on layer, jittered by ``seed``."""
-    r = content.radius
-    rng = np.random.default_rng(seed)
-    inner = min(interior_radius(vessel.radius, vessel.wall, segments) - float(np.hypot(*centre)), patch)
-    inner -= r * 1.05
-    if inner < 0:
-        raise ValueError(
-            f"beads of radius {r} m do not fit in the {name} (radius {vessel.radius} m, "
-            f"walls {vessel.wall} m)"
-        )
-    # Rings of beads from the edge inward, each bead at least `spacing` from its neighbours (the
-    # chord between neighbours, not the arc), a bead in the middle when there is room for it.
-    spacing = 2.05 * r
-    ring = []
-    radius = inner
-    while radius >= spacing / 2:
-        n = int(np.pi / np.arcsin(min(1.0, spacing / (2 * radius))))
-        ring += [(radius * np.cos(2 * np.pi * k / n), radius * np.sin(2 * np.pi * k / n)) for k in range(n)]
-        radius -= spacing
-    innermost = radius + spacing
-    if not ring or innermost >= spacing:
-        ring.append((0.0, 0.0))
-    per_layer = len(ring)
-    layers = -(-count // per_layer)
-    top = vessel.floor + r + spacing * layers
-    if content.start == "in_tool" and top > vessel.height:
-        raise ValueError(
-            f"{count} beads of radius {r} m do not fit in the {name}: {per_layer} a layer, they stack "
-            f"{top:.3g} m high, above the rim at {vessel.height} m"
-        )
-    slots = []
-    for k in range(count):
-        layer, slot = divmod(k, per_layer)
-        x, y = ring[slot]
-        # Small enough that no two beads start inside each other (each moves less than half the gap).
-        jitter = rng.uniform(-1.0, 1.0, 2) * 0.9 * (spacing - 2 * r) / (2 * np.sqrt(2))
-        slots.append(
-            (
-                centre[0] + x + jitter[0],
-                centre[1] + y + jitter[1],
-                vessel.floor + r * 1.02 + spacing * layer,
-            )
-        )
-    return slots
 
 
 #: Physics steps whose joint targets are sampled at once: what execute holds in memory at a time.
@@ -907,44 +578,6 @@ def motion_targets(
         velocities = np.gradient(targets, times, axis=0) if len(times) > 1 else np.zeros_like(targets)
         for k in range(begin - low, end - low):
             yield float(times[k] - t0), targets[k], velocities[k]
-
-
-def _inside(points: np.ndarray, pose: np.ndarray, obj, segments: int) -> np.ndarray:
-    """Which points a task object holds: a vessel's interior, or a tool's ``holds`` box."""
-    if obj.vessel is not None:
-        v = obj.vessel
-        return inside_container(points, pose, v.radius, v.height, v.wall, segments, v.floor)
-    holds = getattr(obj, "holds", None)
-    if holds is None:
-        return np.zeros(len(points), dtype=bool)
-    box = pose @ holds.pose.matrix()
-    local = (np.asarray(points, dtype=float).reshape(-1, 3) - box[:3, 3]) @ box[:3, :3]
-    return np.all(np.abs(local) <= np.asarray(holds.size) / 2, axis=1)
-
-
-def interior_radius(radius: float, wall: float, segments: int | None = None) -> float:
-    """The radius of the circle inside a container's walls: those of a cylinder, or of the ring of
-    ``segments`` wall boxes that container_shapes inscribes in it."""
-    return (radius if segments is None else radius * np.cos(np.pi / segments)) - wall
-
-
-def inside_container(
-    points: np.ndarray,
-    pose: np.ndarray,
-    radius: float,
-    height: float,
-    wall: float,
-    segments: int | None = None,
-    base: float | None = None,
-) -> np.ndarray:
-    """Which points lie in a container's interior: inside its walls (see interior_radius), above its
-    base (``base`` thick, the wall's thickness by default), below its rim."""
-    points = np.asarray(points, dtype=float).reshape(-1, 3)
-    local = (points - pose[:3, 3]) @ pose[:3, :3]
-    radial = np.hypot(local[:, 0], local[:, 1])
-    inner = interior_radius(radius, wall, segments)
-    floor = wall if base is None else base
-    return (radial <= inner) & (local[:, 2] >= floor - 1e-3) & (local[:, 2] <= height)
 
 
 def simulate(

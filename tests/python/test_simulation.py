@@ -19,19 +19,12 @@ import cmaplan
 import numpy as np
 import pytest
 from cmaplan import _core
+from cmaplan.content import BeadCount, bead_slots, inside_container
+from cmaplan.physics import container_shapes, quiet
 from cmaplan.planning import PlanningSetup, build_problem, default_planner_settings, plan
 from cmaplan.problem import scene_task
-from cmaplan.simulation import (
-    MAX_PRIMITIVES,
-    ActionSimulation,
-    BeadCount,
-    SimulationSettings,
-    _quiet,
-    container_shapes,
-    inside_container,
-    motion_targets,
-    simulate,
-)
+from cmaplan.simulation import ActionSimulation, SimulationSettings, motion_targets, simulate
+from cmaplan.task import MAX_PRIMITIVES
 
 STEEL_DENSITY = 7850.0  # [kg/m^3]
 
@@ -486,14 +479,14 @@ def test_quieting_from_two_threads_restores_stdout_and_stderr():
     a_in, b_in, a_out = threading.Event(), threading.Event(), threading.Event()
 
     def a() -> None:
-        with _quiet():
+        with quiet():
             a_in.set()
             b_in.wait(10)
         a_out.set()
 
     def b() -> None:
         a_in.wait(10)
-        with _quiet():
+        with quiet():
             b_in.set()
             a_out.wait(10)
 
@@ -525,7 +518,6 @@ def test_simulations_in_four_threads_leave_stdout_and_stderr_as_they_were(defaul
 
 
 def test_bead_slots_fit_the_vessel_without_overlap(default_setup):
-    from cmaplan.simulation import bead_slots, inside_container
 
     cup, content = default_setup.task.tool.vessel, default_setup.task.content
     slots = np.array(bead_slots(cup, cup.radius - cup.wall, (0.0, 0.0), content, content.count, 15, 3, "cup"))
