@@ -1,6 +1,6 @@
 // cmaplan-bench collision: validity checks, motion checks and clearance queries per second on a
-// seeded random household scene with a cup held in the hand, beside the same validity checks done
-// as MoveIt's FCL plugin does them.
+// seeded random household scene with a cup held in the hand, beside the same validity checks without
+// the sphere model and done as MoveIt's FCL plugin does them.
 
 #include <fcl/fcl.h>
 
@@ -12,6 +12,7 @@
 #include "bench.hpp"
 #include "cmaplan/collision/collision_world.hpp"
 #include "cmaplan/errors.hpp"
+#include "cmaplan/instruction_set.hpp"
 
 namespace cmaplan::bench {
 namespace {
@@ -232,9 +233,18 @@ int benchCollision(const Args& args) {
 
   Uniform u(seed);
   CollisionWorld world(robot);
-  for (const Obstacle& o : randomScene(static_cast<int>(obstacle_count), u)) world.addObstacle(o);
+  CollisionSettings without_spheres_settings;
+  without_spheres_settings.sphere_model = false;
+  CollisionWorld without_spheres(robot, without_spheres_settings);
+  for (const Obstacle& o : randomScene(static_cast<int>(obstacle_count), u)) {
+    world.addObstacle(o);
+    without_spheres.addObstacle(o);
+  }
   const bool cup = robot.name() == "panda";
-  if (cup) world.attach(heldCup());
+  if (cup) {
+    world.attach(heldCup());
+    without_spheres.attach(heldCup());
+  }
 
   std::vector<Eigen::VectorXd> qs;
   for (long i = 0; i < samples; ++i) qs.push_back(randomConfiguration(robot, u));
@@ -249,6 +259,14 @@ int benchCollision(const Args& args) {
     for (const auto& q : qs) valid += world.isValid(q) ? 1 : 0;
   });
   const CheckStats check_stats = world.stats();
+  // The same world without its sphere model: every pair the bounds leave open goes to FCL.
+  long valid_without = 0;
+  const Rate checks_without = perSecond(samples, [&] {
+    for (const auto& q : qs) valid_without += without_spheres.isValid(q) ? 1 : 0;
+  });
+  const CheckStats without_stats = without_spheres.stats();
+  long same = 0;
+  for (const auto& q : qs) same += world.isValid(q) == without_spheres.isValid(q) ? 1 : 0;
   // The same checks as MoveIt makes them, on fewer samples (it is the slower).
   MoveItStyleFcl peer(world);
   const long peer_samples = std::max(1L, samples / 4);
@@ -274,6 +292,7 @@ int benchCollision(const Args& args) {
   report.add("samples", samples);
   report.add("seed", static_cast<long>(seed));
   report.add("obstacles", obstacle_count);
+  report.add("instruction_set", std::string(toString(activeInstructionSet())));
   report.add("attached_shapes", static_cast<long>(cup ? heldCup().shapes.size() : 0));
   report.add("checks_per_s", checks.wall);
   report.add("checks_per_cpu_s", checks.cpu);
@@ -285,6 +304,12 @@ int benchCollision(const Args& args) {
   report.add("moveit_fcl_valid_fraction", static_cast<double>(peer_valid) / static_cast<double>(peer_samples));
   report.add("moveit_fcl_agreement", static_cast<double>(agree) / static_cast<double>(peer_samples));
   report.add("narrow_phase_per_check", static_cast<double>(check_stats.narrow_phase) / static_cast<double>(samples));
+  report.add("sphere_culled_per_check", static_cast<double>(check_stats.sphere_culled) / static_cast<double>(samples));
+  report.add("without_sphere_model_checks_per_cpu_s", checks_without.cpu);
+  report.add("without_sphere_model_narrow_phase_per_check",
+             static_cast<double>(without_stats.narrow_phase) / static_cast<double>(samples));
+  report.add("sphere_model_speedup", checks.cpu / checks_without.cpu);
+  report.add("sphere_model_agreement", static_cast<double>(same) / static_cast<double>(samples));
   report.add("motions", motions);
   report.add("motion_checks_per_s", motion.wall);
   report.add("motion_checks_per_cpu_s", motion.cpu);

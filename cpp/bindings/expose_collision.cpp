@@ -156,16 +156,20 @@ void exposeWorld(py::module_& m) {
                         "random configurations that find never/always colliding link pairs, 0 to 100000")
             .def_readwrite("seed", &CollisionSettings::seed)
             .def_readwrite("default_configuration", &CollisionSettings::default_configuration,
-                           "link pairs in contact here are allowed; empty: mid-range");
+                           "link pairs in contact here are allowed; empty: mid-range")
+            .def_readwrite("sphere_model", &CollisionSettings::sphere_model,
+                           "test body pairs on covering spheres first, FCL only where they touch (same answers)");
       });
 
   py::class_<CheckStats>(m, "CheckStats", "Query counters of a CollisionWorld (summed over threads).")
       .def_readonly("states", &CheckStats::states, "configurations checked")
       .def_readonly("narrow_phase", &CheckStats::narrow_phase, "FCL collide/distance calls")
       .def_readonly("bound_culled", &CheckStats::bound_culled, "shape pairs decided by bounds alone")
+      .def_readonly("sphere_culled", &CheckStats::sphere_culled, "body pairs the sphere model found apart")
       .def("__repr__", [](const CheckStats& s) {
         return "CheckStats(states=" + std::to_string(s.states) + ", narrow_phase=" + std::to_string(s.narrow_phase) +
-               ", bound_culled=" + std::to_string(s.bound_culled) + ")";
+               ", bound_culled=" + std::to_string(s.bound_culled) +
+               ", sphere_culled=" + std::to_string(s.sphere_culled) + ")";
       });
 
   py::class_<CollisionWorld> cls(

@@ -378,6 +378,14 @@ class CollisionSettings:
     @self_collision_samples.setter
     def self_collision_samples(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
         ...
+    @property
+    def sphere_model(self) -> bool:
+        """
+        test body pairs on covering spheres first, FCL only where they touch (same answers)
+        """
+    @sphere_model.setter
+    def sphere_model(self, arg0: bool) -> None:
+        ...
 class CheckStats:
     """
     Query counters of a CollisionWorld (summed over threads).
@@ -393,6 +401,11 @@ class CheckStats:
     def narrow_phase(self) -> int:
         """
         FCL collide/distance calls
+        """
+    @property
+    def sphere_culled(self) -> int:
+        """
+        body pairs the sphere model found apart
         """
     @property
     def states(self) -> int:
@@ -1915,6 +1928,14 @@ class TransitionSamplerSettings:
         ...
     @ik_restarts.setter
     def ik_restarts(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def ik_seed_distance(self) -> float:
+        """
+        IK from an earlier draw's solution within this tool-pose distance (m + rad / 2); 0: from the start
+        """
+    @ik_seed_distance.setter
+    def ik_seed_distance(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def max_relaxations(self) -> int:

@@ -164,8 +164,38 @@ void CollisionWorld::Impl::compileChecks() {
   }
 }
 
+void CollisionWorld::Impl::compileSpheres() {
+  spheres = {};
+  sphere_runs.clear();
+  for (const detail::MovingBody& body : moving_bodies) {
+    detail::SphereRun run;
+    run.usable = settings.sphere_model && body.end - body.begin <= detail::kMaxSphereShapes;
+    if (run.usable) {
+      std::vector<detail::Sphere> cover;
+      std::vector<std::uint8_t> shapes;
+      for (int i = body.begin; i < body.end; ++i) {
+        const detail::MovingShape& m = moving[i];
+        Pose local = Pose::Identity();
+        local.linear() = m.rotation;
+        local.translation() = m.position;
+        for (const detail::Sphere& sphere : detail::coverShape(m.geometry, local)) {
+          cover.push_back(sphere);
+          shapes.push_back(static_cast<std::uint8_t>(i - body.begin));
+        }
+      }
+      run.begin = spheres.addBody(cover, shapes);
+      run.count = static_cast<int>(cover.size());
+      run.padded = spheres.size() - run.begin;
+    }
+    sphere_runs.push_back(run);
+  }
+  fixed_primitives.clear();
+  for (const detail::FixedShape& f : fixed) fixed_primitives.push_back(detail::spherePrimitive(f.geometry, f.world));
+}
+
 void CollisionWorld::Impl::compile() {
   compileShapes();
+  compileSpheres();
   compileChecks();
 }
 

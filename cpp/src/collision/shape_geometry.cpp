@@ -23,6 +23,38 @@ void requirePositive(const Eigen::Vector3d& size, int n, const std::string& owne
   require(ok, owner + ": expected a " + kind + " with finite positive " + fields + ", got " + formatSize(size, n));
 }
 
+/// Spheres of radius g.inner_radius inside the shape, spaced at most that radius apart along each
+/// axis on which the shape is longer (at most 5 per axis: a long shape's middle and ends).
+std::vector<Eigen::Vector3d> innerCentres(const ShapeGeometry& g) {
+  if (g.type == CollisionShape::Type::Sphere || !(g.inner_radius > 0)) return {Eigen::Vector3d::Zero()};
+  Eigen::Vector3d reach = Eigen::Vector3d::Zero();  // how far a centre may go along each axis
+  if (g.type == CollisionShape::Type::Box) {
+    reach = 0.5 * g.size - Eigen::Vector3d::Constant(g.inner_radius);
+  } else {
+    reach << g.size[0] - g.inner_radius, 0.0, 0.5 * g.size[1] - g.inner_radius;
+    if (reach[0] > 1e-12) reach[1] = reach[0];  // a disc: across it both ways
+  }
+  int steps[3];
+  for (int i = 0; i < 3; ++i) {
+    reach[i] = std::max(reach[i], 0.0);
+    steps[i] = static_cast<int>(std::min(2.0, std::ceil(reach[i] / g.inner_radius)));
+  }
+  std::vector<Eigen::Vector3d> out{Eigen::Vector3d::Zero()};
+  for (int x = -steps[0]; x <= steps[0]; ++x) {
+    for (int y = -steps[1]; y <= steps[1]; ++y) {
+      for (int z = -steps[2]; z <= steps[2]; ++z) {
+        if (x == 0 && y == 0 && z == 0) continue;
+        const Eigen::Vector3d c(steps[0] ? reach[0] * x / steps[0] : 0.0, steps[1] ? reach[1] * y / steps[1] : 0.0,
+                                steps[2] ? reach[2] * z / steps[2] : 0.0);
+        // In a cylinder, a centre off the axis must keep the whole sphere inside the radius.
+        if (g.type == CollisionShape::Type::Cylinder && c.head<2>().norm() > reach[0] + 1e-12) continue;
+        out.push_back(c);
+      }
+    }
+  }
+  return out;
+}
+
 }  // namespace
 
 void checkRigidPose(const Pose& pose, const std::string& what) {
@@ -65,6 +97,7 @@ ShapeGeometry makeShapeGeometry(const CollisionShape& shape, const std::string& 
       throw std::invalid_argument(owner + ": has mesh collision geometry ('" + shape.mesh +
                                   "'); expected a box, cylinder or sphere primitive" + mesh_hint);
   }
+  g.inner_centres = innerCentres(g);
   return g;
 }
 

@@ -8,6 +8,7 @@
 #include <memory>
 #include <string>
 #include <type_traits>
+#include <vector>
 
 #include "cmaplan/robot/robot_model.hpp"
 
@@ -22,6 +23,9 @@ struct ShapeGeometry {
   Eigen::Vector3d size = Eigen::Vector3d::Zero();  ///< as in CollisionShape
   double outer_radius = 0;                         ///< bounding sphere about the shape frame's origin
   double inner_radius = 0;                         ///< inscribed sphere about the same point
+  /// Centres (shape frame) of spheres of radius inner_radius inscribed along the shape's long axes,
+  /// the first at the origin: any of them touching another shape proves a contact.
+  std::vector<Eigen::Vector3d> inner_centres;
 };
 
 /// Checks a primitive (type, finite positive sizes, a rigid origin) and builds its geometry.

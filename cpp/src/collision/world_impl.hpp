@@ -21,6 +21,7 @@
 
 #include "cmaplan/collision/collision_world.hpp"
 #include "collision/shape_geometry.hpp"
+#include "collision/sphere_model.hpp"
 
 namespace cmaplan {
 namespace detail {
@@ -76,7 +77,7 @@ inline bool boundsOverlap(const Bounds& a, const Eigen::Vector3d& lo, const Eige
 
 /// Per-query counters, added to the shared atomics once per query to keep contention low.
 struct Counters {
-  std::uint64_t states = 0, narrow = 0, culled = 0;
+  std::uint64_t states = 0, narrow = 0, culled = 0, spheres = 0;
 };
 
 /// Per-thread buffers. One query never needs two at once, so every world on a thread shares them.
@@ -85,8 +86,21 @@ struct Scratch {
   std::vector<WorldShape> shapes;  ///< per moving shape, valid once its body is placed
   std::vector<Bounds> bodies;      ///< per moving body
   std::vector<char> placed;        ///< per moving body: its shapes are in `shapes`
+  std::vector<float> sx, sy, sz;   ///< per sphere of the sphere model: world centres, valid once placed
+  std::vector<char> spheres_placed;  ///< per moving body: its spheres are in sx, sy, sz
   Bounds robot;                    ///< all moving bodies
   Eigen::VectorXd q;
+
+  /// Nothing placed yet, for `bodies` moving bodies and `spheres` spheres.
+  void forget(size_t bodies, size_t spheres) {
+    placed.assign(bodies, 0);
+    spheres_placed.assign(bodies, 0);
+    if (sx.size() < spheres) {
+      sx.resize(spheres);
+      sy.resize(spheres);
+      sz.resize(spheres);
+    }
+  }
 };
 
 Scratch& threadScratch();
@@ -130,11 +144,14 @@ struct CollisionWorld::Impl {
   std::vector<detail::BodyCheck> fixed_checks;   ///< (moving body, fixed shape), disallowed, by fixed shape
   std::vector<detail::FixedGroup> fixed_groups;  ///< fixed_checks split by fixed shape
   std::vector<detail::BodyCheck> moving_checks;  ///< (moving body, moving body), disallowed
+  detail::SphereArrays spheres;                  ///< the sphere model of the moving bodies
+  std::vector<detail::SphereRun> sphere_runs;    ///< per moving body, its run in `spheres`
+  std::vector<detail::SpherePrimitive> fixed_primitives;  ///< per fixed shape, for the sphere tests
   mutable std::atomic<bool> compiled{false};
   mutable std::mutex compile_mutex;
 
   struct Stats {
-    std::atomic<std::uint64_t> states{0}, narrow{0}, culled{0};
+    std::atomic<std::uint64_t> states{0}, narrow{0}, culled{0}, spheres{0};
   };
   mutable Stats stats;
 
@@ -158,6 +175,12 @@ struct CollisionWorld::Impl {
   void placeMoving(const Eigen::VectorXd& q, detail::Scratch& s) const;
   /// The placed shapes of moving body `b` (placing them on first use in this query).
   const detail::WorldShape* shapesOf(int b, detail::Scratch& s) const;
+  /// Places the spheres of moving body `b` on first use in this query; false when the body has no
+  /// usable sphere model (or the settings turn it off).
+  bool placeSpheresOf(int b, detail::Scratch& s) const;
+  /// The shapes of moving body `b` (bit k: its shape k) that the sphere model cannot tell clear of
+  /// fixed shape `f`; every bit set when the body has no sphere model.
+  std::uint64_t sphereCandidates(int b, int f, detail::Scratch& s, detail::Counters& c) const;
   /// Whether the fixed shape of the group lies within the robot's bounds at all.
   bool fixedGroupReaches(const detail::FixedGroup& group, const detail::Scratch& s, detail::Counters& c) const;
   bool fixedCheckTouches(const detail::BodyCheck& check, detail::Scratch& s, detail::Counters& c) const;
@@ -169,6 +192,7 @@ struct CollisionWorld::Impl {
  private:
   void compile();
   void compileShapes();
+  void compileSpheres();
   void compileChecks();
 };
 

@@ -37,11 +37,55 @@ Scratch& threadScratch() {
   return scratch;
 }
 
+namespace {
+
+/// Whether a sphere primitive touches another primitive: the exact distance from its centre (as
+/// FCL's own sphere tests compute it), without FCL's dispatch.
+bool sphereTouches(const WorldShape& sphere, double radius, const WorldShape& other, const ShapeGeometry& g) {
+  const Eigen::Vector3d d = other.rotation.transpose() * (sphere.position - other.position);
+  double gap = 0;  // the distance from the sphere's centre to the other shape
+  switch (g.type) {
+    case CollisionShape::Type::Box:
+      gap = (d.cwiseAbs() - 0.5 * g.size).cwiseMax(0.0).norm();
+      break;
+    case CollisionShape::Type::Cylinder:
+    {
+      // std::hypot is exact to the last bit and several times slower than the square root.
+      const double radial = std::max(std::sqrt(d.x() * d.x() + d.y() * d.y()) - g.size[0], 0.0);
+      const double axial = std::max(std::abs(d.z()) - 0.5 * g.size[1], 0.0);
+      gap = std::sqrt(radial * radial + axial * axial);
+    }
+      break;
+    default:
+      gap = std::max(d.norm() - g.size[0], 0.0);
+  }
+  return gap <= radius;
+}
+
+/// Whether one of the spheres inscribed in `a` (ShapeGeometry::inner_centres) touches `b`: a
+/// contact proved without FCL.
+bool innerSpheresTouch(const WorldShape& a, const ShapeGeometry& ga, const WorldShape& b, const ShapeGeometry& gb) {
+  WorldShape sphere;
+  for (const Eigen::Vector3d& centre : ga.inner_centres) {
+    sphere.position.noalias() = a.rotation * centre;
+    sphere.position += a.position;
+    if (sphereTouches(sphere, ga.inner_radius, b, gb)) return true;
+  }
+  return false;
+}
+
+}  // namespace
+
 bool shapesTouch(const WorldShape& a, const ShapeGeometry& ga, const WorldShape& b, const ShapeGeometry& gb,
                  Counters& c) {
   if (!boxesOverlap(a, b)) {
     ++c.culled;
     return false;
+  }
+  if (ga.type == CollisionShape::Type::Sphere || gb.type == CollisionShape::Type::Sphere) {
+    ++c.culled;  // decided without FCL
+    return ga.type == CollisionShape::Type::Sphere ? sphereTouches(a, ga.size[0], b, gb)
+                                                   : sphereTouches(b, gb.size[0], a, ga);
   }
   // Bounding spheres apart: no contact. Inscribed spheres overlapping: contact, FCL not needed.
   const double d2 = (a.position - b.position).squaredNorm();
@@ -49,6 +93,10 @@ bool shapesTouch(const WorldShape& a, const ShapeGeometry& ga, const WorldShape&
   if (d2 > outer * outer || d2 < inner * inner) {
     ++c.culled;
     return d2 < inner * inner;
+  }
+  if (innerSpheresTouch(a, ga, b, gb) || innerSpheresTouch(b, gb, a, ga)) {
+    ++c.culled;
+    return true;
   }
   ++c.narrow;
   fcl::CollisionResultd result;
@@ -81,7 +129,7 @@ void CollisionWorld::Impl::placeMoving(const Eigen::VectorXd& q, Scratch& s) con
   robot.chainFrames(q, s.frames);
   s.shapes.resize(moving.size());
   s.bodies.resize(moving_bodies.size());
-  s.placed.assign(moving_bodies.size(), 0);
+  s.forget(moving_bodies.size(), static_cast<size_t>(spheres.size()));
   s.robot.lo.setConstant(std::numeric_limits<double>::infinity());
   s.robot.hi.setConstant(-std::numeric_limits<double>::infinity());
   for (size_t b = 0; b < moving_bodies.size(); ++b) {
@@ -108,6 +156,28 @@ const detail::WorldShape* CollisionWorld::Impl::shapesOf(int b, Scratch& s) cons
   return s.shapes.data() + body.begin;
 }
 
+bool CollisionWorld::Impl::placeSpheresOf(int b, Scratch& s) const {
+  const detail::SphereRun& run = sphere_runs[b];
+  if (!run.usable) return false;
+  if (!s.spheres_placed[b]) {
+    detail::placeSpheres(s.frames[moving_bodies[b].frame], spheres, run.begin, run.padded, s.sx.data() + run.begin,
+                         s.sy.data() + run.begin, s.sz.data() + run.begin);
+    s.spheres_placed[b] = 1;
+  }
+  return true;
+}
+
+std::uint64_t CollisionWorld::Impl::sphereCandidates(int b, int f, Scratch& s, Counters& c) const {
+  if (!placeSpheresOf(b, s)) return ~std::uint64_t{0};
+  const detail::SphereRun& run = sphere_runs[b];
+  const std::uint64_t hits =
+      detail::spheresTouchPrimitive(s.sx.data() + run.begin, s.sy.data() + run.begin, s.sz.data() + run.begin,
+                                    spheres.r.data() + run.begin, spheres.shape.data() + run.begin, run.padded,
+                                    fixed_primitives[f]);
+  if (hits == 0) ++c.spheres;
+  return hits;
+}
+
 bool CollisionWorld::Impl::fixedGroupReaches(const detail::FixedGroup& group, const Scratch& s, Counters& c) const {
   const detail::FixedShape& f = fixed[group.fixed];
   if (detail::boundsOverlap(s.robot, f.world.lo, f.world.hi)) return true;
@@ -121,10 +191,14 @@ bool CollisionWorld::Impl::fixedCheckTouches(const BodyCheck& check, Scratch& s,
     ++c.culled;
     return false;
   }
+  const std::uint64_t candidates = sphereCandidates(check.a, check.b, s, c);
+  if (candidates == 0) return false;
   const detail::MovingBody& body = moving_bodies[check.a];
   const detail::WorldShape* shapes = shapesOf(check.a, s);
   for (int i = body.begin; i < body.end; ++i) {
-    if (detail::shapesTouch(shapes[i - body.begin], moving[i].geometry, f.world, f.geometry, c)) return true;
+    const int k = i - body.begin;
+    if (k < 64 && !((candidates >> k) & 1)) continue;  // its spheres touch nothing: neither does it
+    if (detail::shapesTouch(shapes[k], moving[i].geometry, f.world, f.geometry, c)) return true;
   }
   return false;
 }
@@ -136,10 +210,26 @@ bool CollisionWorld::Impl::movingCheckTouches(const BodyCheck& check, Scratch& s
     return false;
   }
   const detail::MovingBody &a = moving_bodies[check.a], &b = moving_bodies[check.b];
+  // Per shape of a, the shapes of b that the sphere model cannot tell apart from it.
+  std::uint64_t pairs[detail::kMaxSphereShapes];
+  const bool filtered = placeSpheresOf(check.a, s) && placeSpheresOf(check.b, s);
+  if (filtered) {
+    const detail::SphereRun &ra = sphere_runs[check.a], &rb = sphere_runs[check.b];
+    std::fill(pairs, pairs + (a.end - a.begin), std::uint64_t{0});
+    if (!detail::spheresTouchSpheres(s.sx.data() + ra.begin, s.sy.data() + ra.begin, s.sz.data() + ra.begin,
+                                     spheres.r.data() + ra.begin, spheres.shape.data() + ra.begin, ra.count,
+                                     s.sx.data() + rb.begin, s.sy.data() + rb.begin, s.sz.data() + rb.begin,
+                                     spheres.r.data() + rb.begin, spheres.shape.data() + rb.begin, rb.padded, pairs)) {
+      ++c.spheres;
+      return false;
+    }
+  }
   const detail::WorldShape* shapes_a = shapesOf(check.a, s);
   const detail::WorldShape* shapes_b = shapesOf(check.b, s);
   for (int i = a.begin; i < a.end; ++i) {
+    const std::uint64_t near = filtered ? pairs[i - a.begin] : ~std::uint64_t{0};
     for (int j = b.begin; j < b.end; ++j) {
+      if (filtered && !((near >> (j - b.begin)) & 1)) continue;  // their spheres do not touch: neither do they
       if (detail::shapesTouch(shapes_a[i - a.begin], moving[i].geometry, shapes_b[j - b.begin], moving[j].geometry,
                               c)) {
         return true;
@@ -170,6 +260,7 @@ void CollisionWorld::Impl::record(const Counters& c) const {
   if (c.states) stats.states.fetch_add(c.states, std::memory_order_relaxed);
   if (c.narrow) stats.narrow.fetch_add(c.narrow, std::memory_order_relaxed);
   if (c.culled) stats.culled.fetch_add(c.culled, std::memory_order_relaxed);
+  if (c.spheres) stats.spheres.fetch_add(c.spheres, std::memory_order_relaxed);
 }
 
 bool CollisionWorld::isValid(const Eigen::VectorXd& q) const {
@@ -193,7 +284,7 @@ bool CollisionWorld::attachedClear(const Pose& tool_pose) const {
   s.frames[last] = tool_pose * (w.robot.tipOffset() * w.robot.options().tool).inverse();
   s.shapes.resize(w.moving.size());
   s.bodies.resize(w.moving_bodies.size());
-  s.placed.assign(w.moving_bodies.size(), 0);
+  s.forget(w.moving_bodies.size(), static_cast<size_t>(w.spheres.size()));
   bool clear = true;
   for (const BodyCheck& check : w.fixed_checks) {
     const detail::MovingBody& body = w.moving_bodies[check.a];
@@ -344,6 +435,7 @@ CheckStats CollisionWorld::stats() const {
   out.states = impl_->stats.states.load(std::memory_order_relaxed);
   out.narrow_phase = impl_->stats.narrow.load(std::memory_order_relaxed);
   out.bound_culled = impl_->stats.culled.load(std::memory_order_relaxed);
+  out.sphere_culled = impl_->stats.spheres.load(std::memory_order_relaxed);
   return out;
 }
 
@@ -351,6 +443,7 @@ void CollisionWorld::resetStats() {
   impl_->stats.states = 0;
   impl_->stats.narrow = 0;
   impl_->stats.culled = 0;
+  impl_->stats.spheres = 0;
 }
 
 }  // namespace cmaplan

@@ -54,6 +54,11 @@ struct CollisionSettings {
   /// reason: primitives fitted around meshes overlap where the meshes only nearly touch). Empty:
   /// the middle of every joint's range.
   std::vector<double> default_configuration;
+  /// Tests each body pair on a sphere model first (every moving shape covered by a few spheres,
+  /// checked in vector registers) and leaves to FCL only the shapes whose spheres touch. The answers
+  /// are the same either way (the spheres contain their shapes); false checks every pair that the
+  /// bounds leave undecided with FCL, for comparison.
+  bool sphere_model = true;
 };
 
 /// Two bodies (robot links, attached objects, obstacles) in contact. `first` is the moving body
@@ -77,14 +82,17 @@ struct CheckStats {
                                    ///< outside the joint limits are rejected before and not counted)
   std::uint64_t narrow_phase = 0;  ///< FCL collide/distance calls
   std::uint64_t bound_culled = 0;  ///< body or shape pairs decided by bounding boxes or spheres alone
+  std::uint64_t sphere_culled = 0;  ///< body pairs the sphere model found apart (not in bound_culled)
 };
 
 /// Discrete collision checking of a serial robot against primitives with FCL (Pan, Chitta and
 /// Manocha, "FCL: A general purpose library for collision and proximity queries", ICRA 2012).
 /// FCL does not cull by itself, so each query bounds the whole robot, each body and each shape by
-/// world AABBs and tests body pairs top-down; a shape pair is decided by its AABBs and bounding
-/// spheres, or accepted when its inscribed spheres overlap, and only the rest reach FCL's narrow
-/// phase (on the prebuilt, shared geometries with per-query transforms).
+/// world AABBs and tests body pairs top-down. A body pair whose boxes meet is tested on the sphere
+/// model (each shape covered by at most 8 spheres, as VAMP checks robots: Thomason, Kingston and
+/// Kavraki, ICRA 2024), and only the shapes whose spheres touch go on; a shape pair is then decided
+/// by its AABBs and bounding spheres, or accepted when its inscribed spheres overlap, and only the
+/// rest reach FCL's narrow phase (on the prebuilt, shared geometries with per-query transforms).
 /// The default allowed-collision matrix follows the MoveIt Setup Assistant: adjacent links, links
 /// on the same chain frame, link pairs in contact at a default configuration, and link pairs that
 /// never or always collide over random samples.
