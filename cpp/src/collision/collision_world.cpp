@@ -167,25 +167,26 @@ void CollisionWorld::Impl::compileChecks() {
 void CollisionWorld::Impl::compileSpheres() {
   spheres = {};
   sphere_runs.clear();
+  shape_runs.assign(moving.size(), {});
   for (const detail::MovingBody& body : moving_bodies) {
     detail::SphereRun run;
-    run.usable = settings.sphere_model && body.end - body.begin <= detail::kMaxSphereShapes;
+    run.usable = settings.sphere_model;
+    std::vector<detail::Sphere> cover;  // the body's shapes' spheres, one shape after the other
+    for (int i = body.begin; run.usable && i < body.end; ++i) {
+      const detail::MovingShape& m = moving[i];
+      Pose local = Pose::Identity();
+      local.linear() = m.rotation;
+      local.translation() = m.position;
+      const std::vector<detail::Sphere> shape = detail::coverShape(m.geometry, local);
+      shape_runs[i] = {static_cast<int>(cover.size()), static_cast<int>(shape.size()), static_cast<int>(shape.size()),
+                       true};
+      cover.insert(cover.end(), shape.begin(), shape.end());
+    }
     if (run.usable) {
-      std::vector<detail::Sphere> cover;
-      std::vector<std::uint8_t> shapes;
-      for (int i = body.begin; i < body.end; ++i) {
-        const detail::MovingShape& m = moving[i];
-        Pose local = Pose::Identity();
-        local.linear() = m.rotation;
-        local.translation() = m.position;
-        for (const detail::Sphere& sphere : detail::coverShape(m.geometry, local)) {
-          cover.push_back(sphere);
-          shapes.push_back(static_cast<std::uint8_t>(i - body.begin));
-        }
-      }
-      run.begin = spheres.addBody(cover, shapes);
+      run.begin = spheres.addRun(cover);
       run.count = static_cast<int>(cover.size());
       run.padded = spheres.size() - run.begin;
+      for (int i = body.begin; i < body.end; ++i) shape_runs[i].begin += run.begin;
     }
     sphere_runs.push_back(run);
   }

@@ -1,7 +1,8 @@
 // Internal to sphere_model.cpp, which includes it once per instruction set (no include guard) inside
 // a namespace that defines `Lanes`: kWidth float32 lanes F, load/store, splat, max, sqrt, and
 // le(a, b), the bit mask of the lanes where a <= b. Runs are padded to a multiple of kSphereBlock,
-// itself a multiple of every kWidth.
+// itself a multiple of every kWidth, with spheres of a negative radius: a distance is compared with a
+// reach squared with its sign (r |r|), which no padding sphere's reach passes.
 
 static_assert(kSphereBlock % Lanes::kWidth == 0, "a run of spheres is whole vectors");
 
@@ -41,59 +42,49 @@ inline Lanes::F squaredDistance(Lanes::F dx, Lanes::F dy, Lanes::F dz, const Sph
 }
 
 template <CollisionShape::Type kType>
-inline std::uint64_t touchKernel(const float* wx, const float* wy, const float* wz, const float* r,
-                                 const std::uint8_t* shape, int n, const SpherePrimitive& p) {
+inline bool touchKernel(const float* wx, const float* wy, const float* wz, const float* r, int n,
+                        const SpherePrimitive& p) {
   using F = Lanes::F;
   const F px = Lanes::splat(p.p[0]), py = Lanes::splat(p.p[1]), pz = Lanes::splat(p.p[2]);
   const F a00 = Lanes::splat(p.rt[0]), a01 = Lanes::splat(p.rt[1]), a02 = Lanes::splat(p.rt[2]);
   const F a10 = Lanes::splat(p.rt[3]), a11 = Lanes::splat(p.rt[4]), a12 = Lanes::splat(p.rt[5]);
   const F a20 = Lanes::splat(p.rt[6]), a21 = Lanes::splat(p.rt[7]), a22 = Lanes::splat(p.rt[8]);
-  std::uint64_t hits = 0;
   for (int i = 0; i < n; i += Lanes::kWidth) {
     const F x = Lanes::load(wx + i) - px, y = Lanes::load(wy + i) - py, z = Lanes::load(wz + i) - pz;
     const F dx = a00 * x + a01 * y + a02 * z;
     const F dy = a10 * x + a11 * y + a12 * z;
     const F dz = a20 * x + a21 * y + a22 * z;
     const F radius = Lanes::load(r + i);
-    unsigned touching = Lanes::le(squaredDistance<kType>(dx, dy, dz, p), radius * radius);
-    while (touching) {  // rare: only spheres near the primitive
-      hits |= std::uint64_t{1} << shape[i + __builtin_ctz(touching)];
-      touching &= touching - 1;
+    if (Lanes::le(squaredDistance<kType>(dx, dy, dz, p), radius * Lanes::max(radius, Lanes::splat(0.0f) - radius))) {
+      return true;
     }
   }
-  return hits;
+  return false;
 }
 
-inline std::uint64_t touchPrimitiveKernel(const float* wx, const float* wy, const float* wz, const float* r,
-                                          const std::uint8_t* shape, int n, const SpherePrimitive& p) {
+inline bool touchPrimitiveKernel(const float* wx, const float* wy, const float* wz, const float* r, int n,
+                                 const SpherePrimitive& p) {
   switch (p.type) {
     case CollisionShape::Type::Box:
-      return touchKernel<CollisionShape::Type::Box>(wx, wy, wz, r, shape, n, p);
+      return touchKernel<CollisionShape::Type::Box>(wx, wy, wz, r, n, p);
     case CollisionShape::Type::Cylinder:
-      return touchKernel<CollisionShape::Type::Cylinder>(wx, wy, wz, r, shape, n, p);
+      return touchKernel<CollisionShape::Type::Cylinder>(wx, wy, wz, r, n, p);
     default:
-      return touchKernel<CollisionShape::Type::Sphere>(wx, wy, wz, r, shape, n, p);
+      return touchKernel<CollisionShape::Type::Sphere>(wx, wy, wz, r, n, p);
   }
 }
 
-inline bool touchSpheresKernel(const float* ax, const float* ay, const float* az, const float* ar,
-                               const std::uint8_t* shape_a, int count_a, const float* bx, const float* by,
-                               const float* bz, const float* br, const std::uint8_t* shape_b, int n_b,
-                               std::uint64_t* pairs) {
+inline bool touchSpheresKernel(const float* ax, const float* ay, const float* az, const float* ar, int n_a,
+                               const float* bx, const float* by, const float* bz, const float* br, int n_b) {
   using F = Lanes::F;
-  bool any = false;
-  for (int i = 0; i < count_a; ++i) {
+  for (int i = 0; i < n_a; ++i) {
+    if (ar[i] < 0) continue;  // padding
     const F x = Lanes::splat(ax[i]), y = Lanes::splat(ay[i]), z = Lanes::splat(az[i]), ra = Lanes::splat(ar[i]);
     for (int j = 0; j < n_b; j += Lanes::kWidth) {
       const F dx = Lanes::load(bx + j) - x, dy = Lanes::load(by + j) - y, dz = Lanes::load(bz + j) - z;
       const F reach = Lanes::load(br + j) + ra;
-      unsigned touching = Lanes::le(dx * dx + dy * dy + dz * dz, reach * reach);
-      while (touching) {  // rare: only spheres near each other
-        pairs[shape_a[i]] |= std::uint64_t{1} << shape_b[j + __builtin_ctz(touching)];
-        touching &= touching - 1;
-        any = true;
-      }
+      if (Lanes::le(dx * dx + dy * dy + dz * dz, reach * Lanes::max(reach, Lanes::splat(0.0f) - reach))) return true;
     }
   }
-  return any;
+  return false;
 }

@@ -17,9 +17,9 @@
 namespace cmaplan::detail {
 namespace {
 
-/// Where a padding sphere sits (in its chain frame): placed by any rigid frame within reach of a
-/// robot, it stays some 1e15 m from every shape, and its squared distances stay within float32.
-constexpr float kFarAway = 1e15f;
+/// A padding sphere's radius: negative, so that every reach it is part of (its radius plus another,
+/// compared signed-squared) is negative and touches nothing.
+constexpr float kPaddingRadius = -1e6f;
 
 /// The split of a box of half extents `e` into at most kSphereBudget cells whose circumscribed
 /// sphere is smallest (ties: fewer cells): the cells' half extents and their counts per axis.
@@ -106,7 +106,7 @@ std::vector<Sphere> coverShape(const ShapeGeometry& g, const Pose& local) {
   return spheres;
 }
 
-int SphereArrays::addBody(const std::vector<Sphere>& spheres, const std::vector<std::uint8_t>& shapes) {
+int SphereArrays::addRun(const std::vector<Sphere>& spheres) {
   const int begin = size();
   for (size_t i = 0; i < spheres.size(); ++i) {
     x.push_back(static_cast<float>(spheres[i].centre.x()));
@@ -114,14 +114,12 @@ int SphereArrays::addBody(const std::vector<Sphere>& spheres, const std::vector<
     z.push_back(static_cast<float>(spheres[i].centre.z()));
     // Rounded up, so that the float32 sphere still contains the double one.
     r.push_back(std::nextafter(static_cast<float>(spheres[i].radius), std::numeric_limits<float>::infinity()));
-    shape.push_back(shapes[i]);
   }
   while ((size() - begin) % kSphereBlock != 0) {
-    x.push_back(kFarAway);
-    y.push_back(kFarAway);
-    z.push_back(kFarAway);
-    r.push_back(0.0f);
-    shape.push_back(0);
+    x.push_back(0.0f);
+    y.push_back(0.0f);
+    z.push_back(0.0f);
+    r.push_back(kPaddingRadius);
   }
   return begin;
 }
@@ -234,35 +232,37 @@ void placeSpheres(const Pose& frame, const SphereArrays& a, int begin, int padde
   scalar::placeKernel(m, lx, ly, lz, padded, wx, wy, wz);
 }
 
-std::uint64_t spheresTouchPrimitive(const float* wx, const float* wy, const float* wz, const float* r,
-                                    const std::uint8_t* shape, int padded, const SpherePrimitive& p) {
+bool spheresTouchPrimitive(const float* wx, const float* wy, const float* wz, const float* r, int padded,
+                           const SpherePrimitive& p, bool exact_count) {
+  if (exact_count) return scalar::touchPrimitiveKernel(wx, wy, wz, r, padded, p);
 #ifdef CMAPLAN_HAVE_SPHERE_KERNELS
   switch (activeInstructionSet()) {
     case InstructionSet::Avx512:
-      return avx512::touchPrimitiveKernel(wx, wy, wz, r, shape, padded, p);
+      return avx512::touchPrimitiveKernel(wx, wy, wz, r, padded, p);
     case InstructionSet::Avx2:
-      return avx2::touchPrimitiveKernel(wx, wy, wz, r, shape, padded, p);
+      return avx2::touchPrimitiveKernel(wx, wy, wz, r, padded, p);
     default:
       break;
   }
 #endif
-  return scalar::touchPrimitiveKernel(wx, wy, wz, r, shape, padded, p);
+  return scalar::touchPrimitiveKernel(wx, wy, wz, r, padded, p);
 }
 
-bool spheresTouchSpheres(const float* ax, const float* ay, const float* az, const float* ar, const std::uint8_t* shape_a,
-                         int count_a, const float* bx, const float* by, const float* bz, const float* br,
-                         const std::uint8_t* shape_b, int padded_b, std::uint64_t* pairs) {
+bool spheresTouchSpheres(const float* ax, const float* ay, const float* az, const float* ar, int count_a,
+                         const float* bx, const float* by, const float* bz, const float* br, int padded_b,
+                         bool exact_count) {
+  if (exact_count) return scalar::touchSpheresKernel(ax, ay, az, ar, count_a, bx, by, bz, br, padded_b);
 #ifdef CMAPLAN_HAVE_SPHERE_KERNELS
   switch (activeInstructionSet()) {
     case InstructionSet::Avx512:
-      return avx512::touchSpheresKernel(ax, ay, az, ar, shape_a, count_a, bx, by, bz, br, shape_b, padded_b, pairs);
+      return avx512::touchSpheresKernel(ax, ay, az, ar, count_a, bx, by, bz, br, padded_b);
     case InstructionSet::Avx2:
-      return avx2::touchSpheresKernel(ax, ay, az, ar, shape_a, count_a, bx, by, bz, br, shape_b, padded_b, pairs);
+      return avx2::touchSpheresKernel(ax, ay, az, ar, count_a, bx, by, bz, br, padded_b);
     default:
       break;
   }
 #endif
-  return scalar::touchSpheresKernel(ax, ay, az, ar, shape_a, count_a, bx, by, bz, br, shape_b, padded_b, pairs);
+  return scalar::touchSpheresKernel(ax, ay, az, ar, count_a, bx, by, bz, br, padded_b);
 }
 
 }  // namespace cmaplan::detail

@@ -24,32 +24,30 @@ struct Sphere {
 constexpr double kSphereMargin = 1e-4;
 /// Most spheres covering one box or cylinder (a sphere primitive is its own cover).
 constexpr int kSphereBudget = 8;
-/// Sphere sets are padded to a multiple of this (the widest vector: 16 float32 lanes of AVX-512)
-/// with spheres of radius zero far from everything.
+/// Sphere runs are padded to a multiple of this (the widest vector: 16 float32 lanes of AVX-512)
+/// with spheres of a negative radius, which touch nothing.
 constexpr int kSphereBlock = 16;
-/// A body's spheres name their shape in a 64-bit mask: a body of more shapes is checked exactly.
-constexpr int kMaxSphereShapes = 64;
 
 /// Spheres whose union contains the primitive `g` placed at `local` (centres in `local`'s parent
 /// frame): the box's or cylinder's cells of the split (at most kSphereBudget cells) whose largest
 /// sphere is smallest, each cell in its circumscribed sphere; radii grown by kSphereMargin.
 std::vector<Sphere> coverShape(const ShapeGeometry& g, const Pose& local);
 
-/// The spheres of every moving body, structure of arrays (float32), each body's run padded to a
-/// multiple of kSphereBlock.
+/// The spheres of every moving body, structure of arrays (float32): each body's run holds its shapes'
+/// spheres one shape after the other, and is padded to a multiple of kSphereBlock.
 struct SphereArrays {
-  std::vector<float> x, y, z, r;       ///< centres in the body's chain frame, radii
-  std::vector<std::uint8_t> shape;     ///< the sphere's shape, counted from the body's first
+  std::vector<float> x, y, z, r;  ///< centres in the body's chain frame, radii
 
-  /// Appends a body's spheres (each with its shape index) and pads the run; returns its start.
-  int addBody(const std::vector<Sphere>& spheres, const std::vector<std::uint8_t>& shapes);
+  /// Appends a body's spheres and pads the run; returns its start.
+  int addRun(const std::vector<Sphere>& spheres);
   int size() const { return static_cast<int>(x.size()); }
 };
 
-/// A moving body's run of spheres: [begin, begin + padded), the first `count` real.
+/// A run of spheres: [begin, begin + padded), the first `count` real; a body's run is padded, a shape's
+/// (inside its body's) is not (padded = count).
 struct SphereRun {
   int begin = 0, count = 0, padded = 0;
-  bool usable = false;  ///< false: more than kMaxSphereShapes shapes (checked exactly)
+  bool usable = false;  ///< false: the world's settings turn the sphere model off
 };
 
 /// An obstacle's primitive as the sphere tests take it: the rows of its world-to-shape rotation, its
@@ -65,16 +63,16 @@ SpherePrimitive spherePrimitive(const ShapeGeometry& g, const WorldShape& placed
 /// World centres of spheres [begin, begin + padded) at chain frame `frame`.
 void placeSpheres(const Pose& frame, const SphereArrays& a, int begin, int padded, float* wx, float* wy, float* wz);
 
-/// The shapes (bit k: the body's shape k) with a sphere touching the primitive; `w*` are the run's
-/// world centres, `r` and `shape` its radii and shape indices, `padded` its length.
-std::uint64_t spheresTouchPrimitive(const float* wx, const float* wy, const float* wz, const float* r,
-                                    const std::uint8_t* shape, int padded, const SpherePrimitive& p);
+/// Whether a sphere of a run touches the primitive; `w*` are the run's world centres, `r` its radii,
+/// `n` its length: a multiple of kSphereBlock (vectorised), or any length with `exact_count` (one
+/// sphere at a time, for a shape's few spheres).
+bool spheresTouchPrimitive(const float* wx, const float* wy, const float* wz, const float* r, int n,
+                           const SpherePrimitive& p, bool exact_count = false);
 
-/// Whether any of the first `count_a` spheres of run a touches any sphere of run b; adds to
-/// `pairs[k]` (one per shape of a's body, zeroed by the caller) the bits of b's shapes whose spheres
-/// touch a sphere of a's shape k.
-bool spheresTouchSpheres(const float* ax, const float* ay, const float* az, const float* ar, const std::uint8_t* shape_a,
-                         int count_a, const float* bx, const float* by, const float* bz, const float* br,
-                         const std::uint8_t* shape_b, int padded_b, std::uint64_t* pairs);
+/// Whether any sphere of run a (`n_a` long) touches any sphere of run b (`n_b` long, a multiple of
+/// kSphereBlock, or any length with `exact_count`).
+bool spheresTouchSpheres(const float* ax, const float* ay, const float* az, const float* ar, int n_a,
+                         const float* bx, const float* by, const float* bz, const float* br, int n_b,
+                         bool exact_count = false);
 
 }  // namespace cmaplan::detail

@@ -105,9 +105,19 @@ struct Scratch {
 
 Scratch& threadScratch();
 
+enum class Decided { Apart, Touching, Open };
+/// What two placed shapes' bounds tell without FCL: their AABBs and bounding spheres apart, their
+/// inscribed spheres touching, or an exact test where one of them is a sphere.
+Decided decideByBounds(const WorldShape& a, const ShapeGeometry& ga, const WorldShape& b, const ShapeGeometry& gb,
+                       Counters& c);
+/// FCL's narrow phase on two placed shapes.
+bool fclTouch(const WorldShape& a, const ShapeGeometry& ga, const WorldShape& b, const ShapeGeometry& gb, Counters& c);
 /// Exact contact test of two placed shapes: bounds first, FCL's narrow phase only when undecided.
-bool shapesTouch(const WorldShape& a, const ShapeGeometry& ga, const WorldShape& b, const ShapeGeometry& gb,
-                 Counters& c);
+inline bool shapesTouch(const WorldShape& a, const ShapeGeometry& ga, const WorldShape& b, const ShapeGeometry& gb,
+                        Counters& c) {
+  const Decided d = decideByBounds(a, ga, b, gb, c);
+  return d == Decided::Open ? fclTouch(a, ga, b, gb, c) : d == Decided::Touching;
+}
 /// Distance of two placed shapes, or minus FCL's penetration depth when they intersect.
 double shapesDistance(const WorldShape& a, const ShapeGeometry& ga, const WorldShape& b, const ShapeGeometry& gb,
                       Counters& c);
@@ -144,8 +154,9 @@ struct CollisionWorld::Impl {
   std::vector<detail::BodyCheck> fixed_checks;   ///< (moving body, fixed shape), disallowed, by fixed shape
   std::vector<detail::FixedGroup> fixed_groups;  ///< fixed_checks split by fixed shape
   std::vector<detail::BodyCheck> moving_checks;  ///< (moving body, moving body), disallowed
-  detail::SphereArrays spheres;                  ///< the sphere model of the moving bodies
-  std::vector<detail::SphereRun> sphere_runs;    ///< per moving body, its run in `spheres`
+  detail::SphereArrays spheres;                  ///< the sphere model of the moving shapes
+  std::vector<detail::SphereRun> sphere_runs;    ///< per moving body, its shapes' runs in `spheres`
+  std::vector<detail::SphereRun> shape_runs;     ///< per moving shape, its run in `spheres`
   std::vector<detail::SpherePrimitive> fixed_primitives;  ///< per fixed shape, for the sphere tests
   mutable std::atomic<bool> compiled{false};
   mutable std::mutex compile_mutex;
@@ -175,12 +186,17 @@ struct CollisionWorld::Impl {
   void placeMoving(const Eigen::VectorXd& q, detail::Scratch& s) const;
   /// The placed shapes of moving body `b` (placing them on first use in this query).
   const detail::WorldShape* shapesOf(int b, detail::Scratch& s) const;
-  /// Places the spheres of moving body `b` on first use in this query; false when the body has no
-  /// usable sphere model (or the settings turn it off).
+  /// Places the spheres of moving body `b` on first use in this query; false when the settings turn
+  /// the sphere model off.
   bool placeSpheresOf(int b, detail::Scratch& s) const;
-  /// The shapes of moving body `b` (bit k: its shape k) that the sphere model cannot tell clear of
-  /// fixed shape `f`; every bit set when the body has no sphere model.
-  std::uint64_t sphereCandidates(int b, int f, detail::Scratch& s, detail::Counters& c) const;
+  /// Whether the sphere model shows moving body `b` apart from fixed shape `f` (before its shapes are
+  /// placed), or the two moving bodies of `check` apart.
+  bool bodySpheresApart(int b, int f, detail::Scratch& s, detail::Counters& c) const;
+  bool bodySpheresApart(const detail::BodyCheck& check, detail::Scratch& s, detail::Counters& c) const;
+  /// Whether the sphere model shows moving shape `i` (of body `b`) apart from fixed shape `f`.
+  bool spheresApart(int b, int i, int f, detail::Scratch& s, detail::Counters& c) const;
+  /// Whether it shows moving shapes `i` (of body `a`) and `j` (of body `b`) apart.
+  bool spheresApart(int a, int i, int b, int j, detail::Scratch& s, detail::Counters& c) const;
   /// Whether the fixed shape of the group lies within the robot's bounds at all.
   bool fixedGroupReaches(const detail::FixedGroup& group, const detail::Scratch& s, detail::Counters& c) const;
   bool fixedCheckTouches(const detail::BodyCheck& check, detail::Scratch& s, detail::Counters& c) const;

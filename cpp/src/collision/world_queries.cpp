@@ -76,28 +76,33 @@ bool innerSpheresTouch(const WorldShape& a, const ShapeGeometry& ga, const World
 
 }  // namespace
 
-bool shapesTouch(const WorldShape& a, const ShapeGeometry& ga, const WorldShape& b, const ShapeGeometry& gb,
-                 Counters& c) {
+Decided decideByBounds(const WorldShape& a, const ShapeGeometry& ga, const WorldShape& b, const ShapeGeometry& gb,
+                       Counters& c) {
   if (!boxesOverlap(a, b)) {
     ++c.culled;
-    return false;
+    return Decided::Apart;
   }
   if (ga.type == CollisionShape::Type::Sphere || gb.type == CollisionShape::Type::Sphere) {
     ++c.culled;  // decided without FCL
-    return ga.type == CollisionShape::Type::Sphere ? sphereTouches(a, ga.size[0], b, gb)
-                                                   : sphereTouches(b, gb.size[0], a, ga);
+    const bool touch = ga.type == CollisionShape::Type::Sphere ? sphereTouches(a, ga.size[0], b, gb)
+                                                               : sphereTouches(b, gb.size[0], a, ga);
+    return touch ? Decided::Touching : Decided::Apart;
   }
   // Bounding spheres apart: no contact. Inscribed spheres overlapping: contact, FCL not needed.
   const double d2 = (a.position - b.position).squaredNorm();
   const double outer = ga.outer_radius + gb.outer_radius, inner = ga.inner_radius + gb.inner_radius;
   if (d2 > outer * outer || d2 < inner * inner) {
     ++c.culled;
-    return d2 < inner * inner;
+    return d2 < inner * inner ? Decided::Touching : Decided::Apart;
   }
   if (innerSpheresTouch(a, ga, b, gb) || innerSpheresTouch(b, gb, a, ga)) {
     ++c.culled;
-    return true;
+    return Decided::Touching;
   }
+  return Decided::Open;
+}
+
+bool fclTouch(const WorldShape& a, const ShapeGeometry& ga, const WorldShape& b, const ShapeGeometry& gb, Counters& c) {
   ++c.narrow;
   fcl::CollisionResultd result;
   fcl::collide(ga.fcl.get(), a.pose(), gb.fcl.get(), b.pose(), collisionRequest(), result);
@@ -167,15 +172,46 @@ bool CollisionWorld::Impl::placeSpheresOf(int b, Scratch& s) const {
   return true;
 }
 
-std::uint64_t CollisionWorld::Impl::sphereCandidates(int b, int f, Scratch& s, Counters& c) const {
-  if (!placeSpheresOf(b, s)) return ~std::uint64_t{0};
+bool CollisionWorld::Impl::spheresApart(int b, int i, int f, Scratch& s, Counters& c) const {
+  if (!placeSpheresOf(b, s)) return false;
+  const detail::SphereRun& run = shape_runs[i];
+  const bool apart = !detail::spheresTouchPrimitive(s.sx.data() + run.begin, s.sy.data() + run.begin,
+                                                    s.sz.data() + run.begin, spheres.r.data() + run.begin, run.count,
+                                                    fixed_primitives[f], /*exact_count=*/true);
+  if (apart) ++c.spheres;
+  return apart;
+}
+
+bool CollisionWorld::Impl::bodySpheresApart(int b, int f, Scratch& s, Counters& c) const {
+  if (!placeSpheresOf(b, s)) return false;
   const detail::SphereRun& run = sphere_runs[b];
-  const std::uint64_t hits =
-      detail::spheresTouchPrimitive(s.sx.data() + run.begin, s.sy.data() + run.begin, s.sz.data() + run.begin,
-                                    spheres.r.data() + run.begin, spheres.shape.data() + run.begin, run.padded,
-                                    fixed_primitives[f]);
-  if (hits == 0) ++c.spheres;
-  return hits;
+  const bool apart =
+      !detail::spheresTouchPrimitive(s.sx.data() + run.begin, s.sy.data() + run.begin, s.sz.data() + run.begin,
+                                     spheres.r.data() + run.begin, run.padded, fixed_primitives[f]);
+  if (apart) ++c.spheres;
+  return apart;
+}
+
+bool CollisionWorld::Impl::bodySpheresApart(const BodyCheck& check, Scratch& s, Counters& c) const {
+  if (!placeSpheresOf(check.a, s) || !placeSpheresOf(check.b, s)) return false;
+  const detail::SphereRun &ra = sphere_runs[check.a], &rb = sphere_runs[check.b];
+  const bool apart = !detail::spheresTouchSpheres(s.sx.data() + ra.begin, s.sy.data() + ra.begin,
+                                                  s.sz.data() + ra.begin, spheres.r.data() + ra.begin, ra.padded,
+                                                  s.sx.data() + rb.begin, s.sy.data() + rb.begin,
+                                                  s.sz.data() + rb.begin, spheres.r.data() + rb.begin, rb.padded);
+  if (apart) ++c.spheres;
+  return apart;
+}
+
+bool CollisionWorld::Impl::spheresApart(int a, int i, int b, int j, Scratch& s, Counters& c) const {
+  if (!placeSpheresOf(a, s) || !placeSpheresOf(b, s)) return false;
+  const detail::SphereRun &ri = shape_runs[i], &rj = shape_runs[j];
+  const bool apart = !detail::spheresTouchSpheres(
+      s.sx.data() + ri.begin, s.sy.data() + ri.begin, s.sz.data() + ri.begin, spheres.r.data() + ri.begin, ri.count,
+      s.sx.data() + rj.begin, s.sy.data() + rj.begin, s.sz.data() + rj.begin, spheres.r.data() + rj.begin, rj.count,
+      /*exact_count=*/true);
+  if (apart) ++c.spheres;
+  return apart;
 }
 
 bool CollisionWorld::Impl::fixedGroupReaches(const detail::FixedGroup& group, const Scratch& s, Counters& c) const {
@@ -191,14 +227,15 @@ bool CollisionWorld::Impl::fixedCheckTouches(const BodyCheck& check, Scratch& s,
     ++c.culled;
     return false;
   }
-  const std::uint64_t candidates = sphereCandidates(check.a, check.b, s, c);
-  if (candidates == 0) return false;
+  if (bodySpheresApart(check.a, check.b, s, c)) return false;
   const detail::MovingBody& body = moving_bodies[check.a];
   const detail::WorldShape* shapes = shapesOf(check.a, s);
   for (int i = body.begin; i < body.end; ++i) {
-    const int k = i - body.begin;
-    if (k < 64 && !((candidates >> k) & 1)) continue;  // its spheres touch nothing: neither does it
-    if (detail::shapesTouch(shapes[k], moving[i].geometry, f.world, f.geometry, c)) return true;
+    const detail::WorldShape& shape = shapes[i - body.begin];
+    const detail::Decided d = detail::decideByBounds(shape, moving[i].geometry, f.world, f.geometry, c);
+    if (d == detail::Decided::Touching) return true;
+    if (d == detail::Decided::Apart || spheresApart(check.a, i, check.b, s, c)) continue;
+    if (detail::fclTouch(shape, moving[i].geometry, f.world, f.geometry, c)) return true;
   }
   return false;
 }
@@ -210,30 +247,15 @@ bool CollisionWorld::Impl::movingCheckTouches(const BodyCheck& check, Scratch& s
     return false;
   }
   const detail::MovingBody &a = moving_bodies[check.a], &b = moving_bodies[check.b];
-  // Per shape of a, the shapes of b that the sphere model cannot tell apart from it.
-  std::uint64_t pairs[detail::kMaxSphereShapes];
-  const bool filtered = placeSpheresOf(check.a, s) && placeSpheresOf(check.b, s);
-  if (filtered) {
-    const detail::SphereRun &ra = sphere_runs[check.a], &rb = sphere_runs[check.b];
-    std::fill(pairs, pairs + (a.end - a.begin), std::uint64_t{0});
-    if (!detail::spheresTouchSpheres(s.sx.data() + ra.begin, s.sy.data() + ra.begin, s.sz.data() + ra.begin,
-                                     spheres.r.data() + ra.begin, spheres.shape.data() + ra.begin, ra.count,
-                                     s.sx.data() + rb.begin, s.sy.data() + rb.begin, s.sz.data() + rb.begin,
-                                     spheres.r.data() + rb.begin, spheres.shape.data() + rb.begin, rb.padded, pairs)) {
-      ++c.spheres;
-      return false;
-    }
-  }
   const detail::WorldShape* shapes_a = shapesOf(check.a, s);
   const detail::WorldShape* shapes_b = shapesOf(check.b, s);
   for (int i = a.begin; i < a.end; ++i) {
-    const std::uint64_t near = filtered ? pairs[i - a.begin] : ~std::uint64_t{0};
     for (int j = b.begin; j < b.end; ++j) {
-      if (filtered && !((near >> (j - b.begin)) & 1)) continue;  // their spheres do not touch: neither do they
-      if (detail::shapesTouch(shapes_a[i - a.begin], moving[i].geometry, shapes_b[j - b.begin], moving[j].geometry,
-                              c)) {
-        return true;
-      }
+      const detail::WorldShape &si = shapes_a[i - a.begin], &sj = shapes_b[j - b.begin];
+      const detail::Decided d = detail::decideByBounds(si, moving[i].geometry, sj, moving[j].geometry, c);
+      if (d == detail::Decided::Touching) return true;
+      if (d == detail::Decided::Apart || spheresApart(check.a, i, check.b, j, s, c)) continue;
+      if (detail::fclTouch(si, moving[i].geometry, sj, moving[j].geometry, c)) return true;
     }
   }
   return false;

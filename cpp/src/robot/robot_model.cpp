@@ -141,6 +141,25 @@ Pose jointMotion(const ChainJoint& joint, double q) {
   return m;
 }
 
+/// out = parent * joint.origin * jointMotion(joint, q), without the general products: the motion of a
+/// joint about its frame's z axis (every shipped robot's, and most URDFs') turns two columns.
+void composeJoint(const Pose& parent, const ChainJoint& joint, double q, Pose& out) {
+  const Eigen::Matrix3d r = parent.linear() * joint.origin.linear();
+  out.translation() = parent.linear() * joint.origin.translation() + parent.translation();
+  if (joint.type == JointType::Prismatic) {
+    out.translation() += r * (joint.axis * q);
+    out.linear() = r;
+  } else if (joint.axis == Eigen::Vector3d::UnitZ()) {
+    const double c = std::cos(q), s = std::sin(q);
+    out.linear().col(0) = c * r.col(0) + s * r.col(1);
+    out.linear().col(1) = c * r.col(1) - s * r.col(0);
+    out.linear().col(2) = r.col(2);
+  } else {
+    out.linear() = r * axisRotation(joint.axis, q);
+  }
+  out.makeAffine();  // the last row, which a frame resized into place does not have yet
+}
+
 }  // namespace
 
 namespace {
@@ -490,9 +509,7 @@ void RobotModel::chainFrames(const Eigen::VectorXd& q, std::vector<Pose>& frames
   assert(q.size() == dof());
   frames.resize(joints_.size() + 1);
   frames[0] = options_.base_pose;
-  for (size_t i = 0; i < joints_.size(); ++i) {
-    frames[i + 1] = frames[i] * joints_[i].origin * jointMotion(joints_[i], q[i]);
-  }
+  for (size_t i = 0; i < joints_.size(); ++i) composeJoint(frames[i], joints_[i], q[i], frames[i + 1]);
 }
 
 std::pair<Eigen::Vector3d, double> RobotModel::reachSphere() const {
@@ -508,8 +525,11 @@ std::pair<Eigen::Vector3d, double> RobotModel::reachSphere() const {
 
 Pose RobotModel::toolPose(const Eigen::VectorXd& q) const {
   assert(q.size() == dof());
-  Pose t = options_.base_pose;
-  for (size_t i = 0; i < joints_.size(); ++i) t = t * joints_[i].origin * jointMotion(joints_[i], q[i]);
+  Pose t = options_.base_pose, next;
+  for (size_t i = 0; i < joints_.size(); ++i) {
+    composeJoint(t, joints_[i], q[i], next);
+    t = next;
+  }
   return t * tip_offset_ * options_.tool;
 }
 
