@@ -164,7 +164,7 @@ def print_table(levels: list[dict]) -> None:
                 p90 = one["p90_seconds"] / s["p90_seconds"]
                 print(
                     f"{level['level']:<8} hybrid / {method}: median {median:.2f}x, p90 {p90:.2f}x faster; "
-                    f"solved {s['solved']} vs {one['solved']}; "
+                    f"solved {one['solved']} vs {s['solved']}; "
                     f"the same plan in {s['same_plans']} of {s['runs']}"
                 )
 

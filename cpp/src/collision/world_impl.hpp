@@ -189,10 +189,9 @@ struct CollisionWorld::Impl {
   /// Places the spheres of moving body `b` on first use in this query; false when the settings turn
   /// the sphere model off.
   bool placeSpheresOf(int b, detail::Scratch& s) const;
-  /// Whether the sphere model shows moving body `b` apart from fixed shape `f` (before its shapes are
-  /// placed), or the two moving bodies of `check` apart.
+  /// Whether the sphere model shows moving body `b` apart from fixed shape `f`, before its shapes are
+  /// placed (on vector lanes only).
   bool bodySpheresApart(int b, int f, detail::Scratch& s, detail::Counters& c) const;
-  bool bodySpheresApart(const detail::BodyCheck& check, detail::Scratch& s, detail::Counters& c) const;
   /// Whether the sphere model shows moving shape `i` (of body `b`) apart from fixed shape `f`.
   bool spheresApart(int b, int i, int f, detail::Scratch& s, detail::Counters& c) const;
   /// Whether it shows moving shapes `i` (of body `a`) and `j` (of body `b`) apart.

@@ -5,6 +5,7 @@
 #include <limits>
 
 #include "cmaplan/errors.hpp"
+#include "cmaplan/instruction_set.hpp"
 #include "collision/world_impl.hpp"
 
 namespace cmaplan {
@@ -183,22 +184,12 @@ bool CollisionWorld::Impl::spheresApart(int b, int i, int f, Scratch& s, Counter
 }
 
 bool CollisionWorld::Impl::bodySpheresApart(int b, int f, Scratch& s, Counters& c) const {
-  if (!placeSpheresOf(b, s)) return false;
+  // One sphere at a time, a body's spheres cost more than the shape tests they would spare.
+  if (activeInstructionSet() == InstructionSet::Scalar || !placeSpheresOf(b, s)) return false;
   const detail::SphereRun& run = sphere_runs[b];
   const bool apart =
       !detail::spheresTouchPrimitive(s.sx.data() + run.begin, s.sy.data() + run.begin, s.sz.data() + run.begin,
                                      spheres.r.data() + run.begin, run.padded, fixed_primitives[f]);
-  if (apart) ++c.spheres;
-  return apart;
-}
-
-bool CollisionWorld::Impl::bodySpheresApart(const BodyCheck& check, Scratch& s, Counters& c) const {
-  if (!placeSpheresOf(check.a, s) || !placeSpheresOf(check.b, s)) return false;
-  const detail::SphereRun &ra = sphere_runs[check.a], &rb = sphere_runs[check.b];
-  const bool apart = !detail::spheresTouchSpheres(s.sx.data() + ra.begin, s.sy.data() + ra.begin,
-                                                  s.sz.data() + ra.begin, spheres.r.data() + ra.begin, ra.padded,
-                                                  s.sx.data() + rb.begin, s.sy.data() + rb.begin,
-                                                  s.sz.data() + rb.begin, spheres.r.data() + rb.begin, rb.padded);
   if (apart) ++c.spheres;
   return apart;
 }

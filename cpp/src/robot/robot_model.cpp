@@ -142,10 +142,12 @@ Pose jointMotion(const ChainJoint& joint, double q) {
 }
 
 /// out = parent * joint.origin * jointMotion(joint, q), without the general products: the motion of a
-/// joint about its frame's z axis (every shipped robot's, and most URDFs') turns two columns.
+/// joint about its frame's z axis (every shipped robot's, and most URDFs') turns two columns. `out`
+/// may be `parent`.
 void composeJoint(const Pose& parent, const ChainJoint& joint, double q, Pose& out) {
   const Eigen::Matrix3d r = parent.linear() * joint.origin.linear();
-  out.translation() = parent.linear() * joint.origin.translation() + parent.translation();
+  const Eigen::Vector3d t = parent.linear() * joint.origin.translation() + parent.translation();
+  out.translation() = t;
   if (joint.type == JointType::Prismatic) {
     out.translation() += r * (joint.axis * q);
     out.linear() = r;
@@ -525,11 +527,8 @@ std::pair<Eigen::Vector3d, double> RobotModel::reachSphere() const {
 
 Pose RobotModel::toolPose(const Eigen::VectorXd& q) const {
   assert(q.size() == dof());
-  Pose t = options_.base_pose, next;
-  for (size_t i = 0; i < joints_.size(); ++i) {
-    composeJoint(t, joints_[i], q[i], next);
-    t = next;
-  }
+  Pose t = options_.base_pose;
+  for (size_t i = 0; i < joints_.size(); ++i) composeJoint(t, joints_[i], q[i], t);  // in place
   return t * tip_offset_ * options_.tool;
 }
 

@@ -88,11 +88,13 @@ struct CheckStats {
 /// Discrete collision checking of a serial robot against primitives with FCL (Pan, Chitta and
 /// Manocha, "FCL: A general purpose library for collision and proximity queries", ICRA 2012).
 /// FCL does not cull by itself, so each query bounds the whole robot, each body and each shape by
-/// world AABBs and tests body pairs top-down. A body pair whose boxes meet is tested on the sphere
-/// model (each shape covered by at most 8 spheres, as VAMP checks robots: Thomason, Kingston and
-/// Kavraki, ICRA 2024), and only the shapes whose spheres touch go on; a shape pair is then decided
-/// by its AABBs and bounding spheres, or accepted when its inscribed spheres overlap, and only the
-/// rest reach FCL's narrow phase (on the prebuilt, shared geometries with per-query transforms).
+/// world AABBs and tests body pairs top-down. Each moving shape is also covered by at most 8 spheres
+/// (the sphere model; VAMP checks robots so: Thomason, Kingston and Kavraki, ICRA 2024): a body whose
+/// box meets an obstacle's is tested on its spheres, in vector registers, before its shapes are
+/// placed. A shape pair is then decided by its AABBs and bounding spheres, by an exact test where one
+/// of them is a sphere, or by spheres inscribed in one touching the other; what is left is tested on
+/// the two shapes' covering spheres, and only pairs whose spheres touch reach FCL's narrow phase (on
+/// the prebuilt, shared geometries with per-query transforms).
 /// The default allowed-collision matrix follows the MoveIt Setup Assistant: adjacent links, links
 /// on the same chain frame, link pairs in contact at a default configuration, and link pairs that
 /// never or always collide over random samples.
