@@ -354,3 +354,29 @@ def test_many_obstacles_build_in_one_pass(panda):
     assert not world.is_valid(HOME)
     assert {b for _, b in world.contacts(HOME)} == {"on_the_hand"}
     assert len(world.obstacle_names) == 20_001
+
+
+def test_the_sphere_model_changes_no_answer_and_spares_fcl_calls(panda):
+    # The same cluttered world with and without the sphere model: every check answers alike, and the
+    # model decides pairs that would otherwise reach FCL's narrow phase.
+    rng = np.random.default_rng(5)
+    worlds = {}
+    for spheres in (True, False):
+        world = cmaplan.CollisionWorld(panda, cmaplan.CollisionSettings(sphere_model=spheres))
+        layout = np.random.default_rng(3)
+        for k in range(12):
+            r, angle = layout.uniform(0.3, 0.8), layout.uniform(-np.pi, np.pi)
+            pose = np.eye(4)
+            pose[:3, 3] = (r * np.cos(angle), r * np.sin(angle), layout.uniform(0.0, 0.8))
+            if k % 2:
+                world.add_box(f"box_{k}", layout.uniform(0.05, 0.3, 3), pose)
+            else:
+                world.add_cylinder(f"cylinder_{k}", layout.uniform(0.03, 0.1), layout.uniform(0.1, 0.3), pose)
+        worlds[spheres] = world
+    lower, upper = panda.lower_limits, panda.upper_limits
+    qs = rng.uniform(lower, upper, size=(1500, len(lower)))
+    with_model = [worlds[True].in_collision(q) for q in qs]
+    assert with_model == [worlds[False].in_collision(q) for q in qs]
+    assert 100 < sum(with_model) < 1400  # both answers occur
+    assert worlds[True].stats.sphere_culled > 0 and worlds[False].stats.sphere_culled == 0
+    assert worlds[True].stats.narrow_phase < worlds[False].stats.narrow_phase
