@@ -158,14 +158,15 @@ void exposeWorld(py::module_& m) {
             .def_readwrite("default_configuration", &CollisionSettings::default_configuration,
                            "link pairs in contact here are allowed; empty: mid-range")
             .def_readwrite("sphere_model", &CollisionSettings::sphere_model,
-                           "test body pairs on covering spheres first, FCL only where they touch (same answers)");
+                           "test bodies and shape pairs on covering spheres before FCL, FCL only where they touch "
+                           "(same answers)");
       });
 
   py::class_<CheckStats>(m, "CheckStats", "Query counters of a CollisionWorld (summed over threads).")
       .def_readonly("states", &CheckStats::states, "configurations checked")
       .def_readonly("narrow_phase", &CheckStats::narrow_phase, "FCL collide/distance calls")
       .def_readonly("bound_culled", &CheckStats::bound_culled, "shape pairs decided by bounds alone")
-      .def_readonly("sphere_culled", &CheckStats::sphere_culled, "body pairs the sphere model found apart")
+      .def_readonly("sphere_culled", &CheckStats::sphere_culled, "body-obstacle and shape pairs the sphere model found apart")
       .def("__repr__", [](const CheckStats& s) {
         return "CheckStats(states=" + std::to_string(s.states) + ", narrow_phase=" + std::to_string(s.narrow_phase) +
                ", bound_culled=" + std::to_string(s.bound_culled) +

@@ -381,7 +381,7 @@ class CollisionSettings:
     @property
     def sphere_model(self) -> bool:
         """
-        test body pairs on covering spheres first, FCL only where they touch (same answers)
+        test bodies and shape pairs on covering spheres before FCL, FCL only where they touch (same answers)
         """
     @sphere_model.setter
     def sphere_model(self, arg0: bool) -> None:
@@ -405,7 +405,7 @@ class CheckStats:
     @property
     def sphere_culled(self) -> int:
         """
-        body pairs the sphere model found apart
+        body-obstacle and shape pairs the sphere model found apart
         """
     @property
     def states(self) -> int:

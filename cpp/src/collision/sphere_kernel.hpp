@@ -88,3 +88,10 @@ inline bool touchSpheresKernel(const float* ax, const float* ay, const float* az
   }
   return false;
 }
+
+// The kernels of this instruction set, as one type for sphere_model.cpp's dispatch.
+struct Kernels {
+  static constexpr auto place = placeKernel;
+  static constexpr auto touchPrimitive = touchPrimitiveKernel;
+  static constexpr auto touchSpheres = touchSpheresKernel;
+};

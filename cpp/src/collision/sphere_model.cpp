@@ -212,6 +212,26 @@ struct Lanes {
 #undef CMAPLAN_INLINE
 #endif
 
+namespace {
+
+/// `run(Kernels{})` with the kernels of the instruction set in use.
+template <class Run>
+decltype(auto) onActiveLanes(Run&& run) {
+#ifdef CMAPLAN_HAVE_SPHERE_KERNELS
+  switch (activeInstructionSet()) {
+    case InstructionSet::Avx512:
+      return run(avx512::Kernels{});
+    case InstructionSet::Avx2:
+      return run(avx2::Kernels{});
+    default:
+      break;
+  }
+#endif
+  return run(scalar::Kernels{});
+}
+
+}  // namespace
+
 void placeSpheres(const Pose& frame, const SphereArrays& a, int begin, int padded, float* wx, float* wy, float* wz) {
   float m[12];
   for (int i = 0; i < 3; ++i) {
@@ -219,50 +239,20 @@ void placeSpheres(const Pose& frame, const SphereArrays& a, int begin, int padde
     m[9 + i] = static_cast<float>(frame.translation()[i]);
   }
   const float *lx = a.x.data() + begin, *ly = a.y.data() + begin, *lz = a.z.data() + begin;
-#ifdef CMAPLAN_HAVE_SPHERE_KERNELS
-  switch (activeInstructionSet()) {
-    case InstructionSet::Avx512:
-      return avx512::placeKernel(m, lx, ly, lz, padded, wx, wy, wz);
-    case InstructionSet::Avx2:
-      return avx2::placeKernel(m, lx, ly, lz, padded, wx, wy, wz);
-    default:
-      break;
-  }
-#endif
-  scalar::placeKernel(m, lx, ly, lz, padded, wx, wy, wz);
+  onActiveLanes([&](auto kernels) { kernels.place(m, lx, ly, lz, padded, wx, wy, wz); });
 }
 
-bool spheresTouchPrimitive(const float* wx, const float* wy, const float* wz, const float* r, int padded,
+bool spheresTouchPrimitive(const float* wx, const float* wy, const float* wz, const float* r, int n,
                            const SpherePrimitive& p, bool exact_count) {
-  if (exact_count) return scalar::touchPrimitiveKernel(wx, wy, wz, r, padded, p);
-#ifdef CMAPLAN_HAVE_SPHERE_KERNELS
-  switch (activeInstructionSet()) {
-    case InstructionSet::Avx512:
-      return avx512::touchPrimitiveKernel(wx, wy, wz, r, padded, p);
-    case InstructionSet::Avx2:
-      return avx2::touchPrimitiveKernel(wx, wy, wz, r, padded, p);
-    default:
-      break;
-  }
-#endif
-  return scalar::touchPrimitiveKernel(wx, wy, wz, r, padded, p);
+  if (exact_count) return scalar::Kernels::touchPrimitive(wx, wy, wz, r, n, p);
+  return onActiveLanes([&](auto kernels) { return kernels.touchPrimitive(wx, wy, wz, r, n, p); });
 }
 
-bool spheresTouchSpheres(const float* ax, const float* ay, const float* az, const float* ar, int count_a,
-                         const float* bx, const float* by, const float* bz, const float* br, int padded_b,
+bool spheresTouchSpheres(const float* ax, const float* ay, const float* az, const float* ar, int n_a,
+                         const float* bx, const float* by, const float* bz, const float* br, int n_b,
                          bool exact_count) {
-  if (exact_count) return scalar::touchSpheresKernel(ax, ay, az, ar, count_a, bx, by, bz, br, padded_b);
-#ifdef CMAPLAN_HAVE_SPHERE_KERNELS
-  switch (activeInstructionSet()) {
-    case InstructionSet::Avx512:
-      return avx512::touchSpheresKernel(ax, ay, az, ar, count_a, bx, by, bz, br, padded_b);
-    case InstructionSet::Avx2:
-      return avx2::touchSpheresKernel(ax, ay, az, ar, count_a, bx, by, bz, br, padded_b);
-    default:
-      break;
-  }
-#endif
-  return scalar::touchSpheresKernel(ax, ay, az, ar, count_a, bx, by, bz, br, padded_b);
+  if (exact_count) return scalar::Kernels::touchSpheres(ax, ay, az, ar, n_a, bx, by, bz, br, n_b);
+  return onActiveLanes([&](auto kernels) { return kernels.touchSpheres(ax, ay, az, ar, n_a, bx, by, bz, br, n_b); });
 }
 
 }  // namespace cmaplan::detail

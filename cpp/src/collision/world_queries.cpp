@@ -49,14 +49,13 @@ bool sphereTouches(const WorldShape& sphere, double radius, const WorldShape& ot
     case CollisionShape::Type::Box:
       gap = (d.cwiseAbs() - 0.5 * g.size).cwiseMax(0.0).norm();
       break;
-    case CollisionShape::Type::Cylinder:
-    {
+    case CollisionShape::Type::Cylinder: {
       // std::hypot is exact to the last bit and several times slower than the square root.
       const double radial = std::max(std::sqrt(d.x() * d.x() + d.y() * d.y()) - g.size[0], 0.0);
       const double axial = std::max(std::abs(d.z()) - 0.5 * g.size[1], 0.0);
       gap = std::sqrt(radial * radial + axial * axial);
-    }
       break;
+    }
     default:
       gap = std::max(d.norm() - g.size[0], 0.0);
   }

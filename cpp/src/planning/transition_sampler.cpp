@@ -325,8 +325,9 @@ Eigen::VectorXd TransitionSampler::ikSeed(const Pose& pose) const {
   const Eigen::VectorXd* best = &problem_.start;
   double nearest = settings_.ik_seed_distance;
   for (const auto& [solved_pose, q] : solutions_) {
-    const double d = (solved_pose.translation() - pose.translation()).norm() +
-                     0.5 * Eigen::AngleAxisd(solved_pose.linear().transpose() * pose.linear()).angle();
+    const double position = (solved_pose.translation() - pose.translation()).norm();
+    if (position >= nearest) continue;  // no turn can bring it nearer
+    const double d = position + 0.5 * Eigen::AngleAxisd(solved_pose.linear().transpose() * pose.linear()).angle();
     if (d < nearest) {
       nearest = d;
       best = &q;

@@ -54,10 +54,11 @@ struct CollisionSettings {
   /// reason: primitives fitted around meshes overlap where the meshes only nearly touch). Empty:
   /// the middle of every joint's range.
   std::vector<double> default_configuration;
-  /// Tests each body pair on a sphere model first (every moving shape covered by a few spheres,
-  /// checked in vector registers) and leaves to FCL only the shapes whose spheres touch. The answers
-  /// are the same either way (the spheres contain their shapes); false checks every pair that the
-  /// bounds leave undecided with FCL, for comparison.
+  /// Tests on a sphere model (every moving shape covered by a few spheres) before FCL: a body against
+  /// an obstacle in vector registers before its shapes are placed, and each shape pair that the bounds
+  /// leave open just before FCL, which then sees only pairs whose spheres touch. The answers are the
+  /// same either way (the spheres contain their shapes); false sends every pair that the bounds leave
+  /// open to FCL, for comparison.
   bool sphere_model = true;
 };
 
@@ -82,7 +83,8 @@ struct CheckStats {
                                    ///< outside the joint limits are rejected before and not counted)
   std::uint64_t narrow_phase = 0;  ///< FCL collide/distance calls
   std::uint64_t bound_culled = 0;  ///< body or shape pairs decided by bounding boxes or spheres alone
-  std::uint64_t sphere_culled = 0;  ///< body pairs the sphere model found apart (not in bound_culled)
+  std::uint64_t sphere_culled = 0;  ///< body-obstacle and shape pairs the sphere model found apart
+                                    ///< (not in bound_culled)
 };
 
 /// Discrete collision checking of a serial robot against primitives with FCL (Pan, Chitta and
