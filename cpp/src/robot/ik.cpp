@@ -87,7 +87,10 @@ bool IkSolver::descend(const Pose& target, Eigen::VectorXd& q, int max_iteration
                        double& rot_err, int& iterations) {
   // Levenberg-Marquardt on the pose error with joint limits handled by clamping. The damping adapts
   // (smaller after a successful step, larger after a rejected one); joints pinned at a limit and pushed
-  // outward are frozen for the step so that the remaining joints still make progress.
+  // outward are frozen for the step so that the remaining joints still make progress. The step
+  // (J^T J + lambda I)^-1 J^T e is computed as J^T (J J^T + lambda I)^-1 e, the same step with a 6 x 6
+  // system whatever the number of joints; a frozen joint's column of J is zero.
+  using Matrix6 = Eigen::Matrix<double, 6, 6>;
   const int n = robot_.dof();
   Pose current;
   robot_.toolPoseAndJacobian(q, current, jac_);
@@ -95,42 +98,40 @@ bool IkSolver::descend(const Pose& target, Eigen::VectorXd& q, int max_iteration
   double cost = e.squaredNorm();
   double lambda = 1e-2;
   double cost_window_start = cost;
-  Eigen::VectorXd candidate(n), step(n), gradient(n);
-  Eigen::MatrixXd jtj(n, n), damped(n, n);
   Pose trial_pose;
-  Jacobian trial_jac;
   const auto converged = [&](const Vector6& err) {
     return err.head<3>().norm() < settings_.position_tolerance && err.tail<3>().norm() < settings_.orientation_tolerance;
   };
   for (int it = 0; it < max_iterations && !converged(e); ++it) {
     ++iterations;
-    gradient.noalias() = jac_.transpose() * e;
-    jtj.noalias() = jac_.transpose() * jac_;
+    free_jac_ = jac_;
+    Matrix6 jjt = Matrix6::Zero();
     for (int i = 0; i < n; ++i) {
-      const bool pinned_low = q[i] <= lower_[i] && gradient[i] < 0;
-      const bool pinned_high = q[i] >= upper_[i] && gradient[i] > 0;
+      const double gradient = jac_.col(i).dot(e);
+      const bool pinned_low = q[i] <= lower_[i] && gradient < 0;
+      const bool pinned_high = q[i] >= upper_[i] && gradient > 0;
       if (pinned_low || pinned_high) {
-        jtj.row(i).setZero();
-        jtj.col(i).setZero();
-        jtj(i, i) = 1.0;
-        gradient[i] = 0.0;
+        free_jac_.col(i).setZero();
+      } else {
+        jjt.noalias() += free_jac_.col(i) * free_jac_.col(i).transpose();
       }
     }
     bool improved = false;
     for (int attempt = 0; attempt < 6; ++attempt) {
-      damped = jtj;
+      Matrix6 damped = jjt;
       damped.diagonal().array() += lambda;
-      step = damped.llt().solve(gradient);
-      candidate = (q + step).cwiseMax(lower_).cwiseMin(upper_);
-      robot_.toolPoseAndJacobian(candidate, trial_pose, trial_jac);
+      const Vector6 y = damped.llt().solve(e);
+      step_.noalias() = free_jac_.transpose() * y;
+      candidate_ = (q + step_).cwiseMax(lower_).cwiseMin(upper_);
+      robot_.toolPoseAndJacobian(candidate_, trial_pose, trial_jac_);
       const Vector6 trial_e = poseError(target, trial_pose);
       const double trial_cost = trial_e.squaredNorm();
       if (trial_cost < cost) {
         improved = true;
-        q = candidate;
+        q = candidate_;
         e = trial_e;
         cost = trial_cost;
-        jac_ = trial_jac;
+        jac_.swap(trial_jac_);
         lambda = std::max(lambda * 0.2, 1e-10);
         break;
       }

@@ -12,6 +12,7 @@
 #include <urdf_parser/urdf_parser.h>
 
 #include "cmaplan/errors.hpp"
+#include "robot/sin_cos.hpp"
 
 namespace cmaplan {
 namespace detail {
@@ -152,7 +153,8 @@ void composeJoint(const Pose& parent, const ChainJoint& joint, double q, Pose& o
     out.translation() += r * (joint.axis * q);
     out.linear() = r;
   } else if (joint.axis == Eigen::Vector3d::UnitZ()) {
-    const double c = std::cos(q), s = std::sin(q);
+    double c, s;
+    detail::sinCos(q, s, c);
     out.linear().col(0) = c * r.col(0) + s * r.col(1);
     out.linear().col(1) = c * r.col(1) - s * r.col(0);
     out.linear().col(2) = r.col(2);

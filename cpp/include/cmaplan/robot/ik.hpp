@@ -101,7 +101,9 @@ class IkSolver {
   IkSettings settings_;
   std::mt19937_64 rng_;
   Eigen::VectorXd lower_, upper_;
-  Jacobian jac_;
+  // descend()'s buffers, sized once: a descent allocates nothing.
+  Jacobian jac_, trial_jac_, free_jac_;
+  Eigen::VectorXd candidate_, step_;
 };
 
 /// Pose error as a 6-vector [dp; dtheta] in world coordinates (target minus current).
