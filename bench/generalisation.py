@@ -111,6 +111,11 @@ def variant_task(task: str, variant: str) -> str:
     return task if variant == "shipped" else str(VARIANTS / f"{variant}.yaml")
 
 
+def spread_family(record: dict) -> str:
+    """The family of a --spread run's scene, from its file's name (<family>_<index>.yaml)."""
+    return Path(record["scene_file"]).stem.rsplit("_", 1)[0]
+
+
 def records_of(folder: Path) -> list[dict]:
     return [json.loads(line) for line in (folder / "runs.jsonl").read_text().splitlines() if line.strip()]
 
@@ -160,24 +165,23 @@ def main() -> None:
                 args.out,
             )
         )
-        family_of = {id(r): Path(r["scene_file"]).stem.rsplit("_", 1)[0] for r in records}
         for family in args.families:
             for level in args.levels:
-                mine = [r for r in records if family_of[id(r)] == family and r["level"] == level]
+                mine = [r for r in records if spread_family(r) == family and r["level"] == level]
                 rows.append(("spread", family, level, summary(mine)))
         shipped = Path(args.task).stem
         for variant in args.variants:
             name = shipped if variant == "shipped" else variant
             rows.append((variant, "all", "all", summary([r for r in records if r["task"] == name])))
-    for variant in args.variants if not args.spread else []:
-        task = variant_task(args.task, variant)
-        for family in args.families:
-            for level in args.levels:
-                s = summary(
-                    records_of(cell(task, family, level, args.count, args.scene_seed, args.workers, args.out))
-                )
-                rows.append((variant, family, level, s))
-                print(variant, family, level, s, flush=True)
+    else:
+        for variant in args.variants:
+            task = variant_task(args.task, variant)
+            for family in args.families:
+                for level in args.levels:
+                    folder = cell(task, family, level, args.count, args.scene_seed, args.workers, args.out)
+                    s = summary(records_of(folder))
+                    rows.append((variant, family, level, s))
+                    print(variant, family, level, s, flush=True)
     lines = [
         "| demonstration | family | level | delivered | solved (of them delivered) | invalid start "
         "| median s | p90 s |",

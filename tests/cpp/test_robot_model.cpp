@@ -237,27 +237,27 @@ TEST(RobotModel, RejectsWrongAccelerationLimitCount) {
                std::invalid_argument);
 }
 
-}  // namespace
-}  // namespace cmaplan
-
 TEST(SinCos, AgreesWithTheCLibraryToTheLastBits) {
   std::mt19937_64 rng(7);
-  std::uniform_real_distribution<double> joint(-20.0, 20.0), wide(-cmaplan::detail::kSinCosRange,
-                                                                   cmaplan::detail::kSinCosRange);
+  std::uniform_real_distribution<double> joint(-20.0, 20.0), wide(-detail::kSinCosRange,
+                                                                   detail::kSinCosRange);
   std::vector<double> angles = {0.0, -0.0, M_PI / 4, -M_PI / 4, M_PI / 2, M_PI, -M_PI, 1.5 * M_PI, 2 * M_PI, 1e-300};
   for (int i = 0; i < 200000; ++i) angles.push_back(joint(rng));
   for (int i = 0; i < 20000; ++i) angles.push_back(wide(rng));
   double worst = 0.0;
   for (const double x : angles) {
     double s, c;
-    cmaplan::detail::sinCos(x, s, c);
+    detail::sinCos(x, s, c);
     worst = std::max({worst, std::abs(s - std::sin(x)), std::abs(c - std::cos(x))});
   }
   EXPECT_LE(worst, 2.3e-16);  // one unit in the last place of 1
   double s, c;
-  cmaplan::detail::sinCos(std::nan(""), s, c);
+  detail::sinCos(std::nan(""), s, c);
   EXPECT_TRUE(std::isnan(s) && std::isnan(c));
-  cmaplan::detail::sinCos(1e300, s, c);  // beyond the range: the C library's
+  detail::sinCos(1e300, s, c);  // beyond the range: the C library's
   EXPECT_EQ(s, std::sin(1e300));
   EXPECT_EQ(c, std::cos(1e300));
 }
+
+}  // namespace
+}  // namespace cmaplan

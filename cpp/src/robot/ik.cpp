@@ -89,7 +89,7 @@ bool IkSolver::descend(const Pose& target, Eigen::VectorXd& q, int max_iteration
   // (smaller after a successful step, larger after a rejected one); joints pinned at a limit and pushed
   // outward are frozen for the step so that the remaining joints still make progress. The step
   // (J^T J + lambda I)^-1 J^T e is computed as J^T (J J^T + lambda I)^-1 e, the same step with a 6 x 6
-  // system whatever the number of joints; a frozen joint's column of J is zero.
+  // system whatever the number of joints; a frozen joint takes no part in J J^T and no step.
   using Matrix6 = Eigen::Matrix<double, 6, 6>;
   const int n = robot_.dof();
   Pose current;
@@ -104,24 +104,20 @@ bool IkSolver::descend(const Pose& target, Eigen::VectorXd& q, int max_iteration
   };
   for (int it = 0; it < max_iterations && !converged(e); ++it) {
     ++iterations;
-    free_jac_ = jac_;
+    frozen_.resize(n);
     Matrix6 jjt = Matrix6::Zero();
     for (int i = 0; i < n; ++i) {
       const double gradient = jac_.col(i).dot(e);
-      const bool pinned_low = q[i] <= lower_[i] && gradient < 0;
-      const bool pinned_high = q[i] >= upper_[i] && gradient > 0;
-      if (pinned_low || pinned_high) {
-        free_jac_.col(i).setZero();
-      } else {
-        jjt.noalias() += free_jac_.col(i) * free_jac_.col(i).transpose();
-      }
+      frozen_[i] = (q[i] <= lower_[i] && gradient < 0) || (q[i] >= upper_[i] && gradient > 0);
+      if (!frozen_[i]) jjt.noalias() += jac_.col(i) * jac_.col(i).transpose();
     }
     bool improved = false;
     for (int attempt = 0; attempt < 6; ++attempt) {
       Matrix6 damped = jjt;
       damped.diagonal().array() += lambda;
       const Vector6 y = damped.llt().solve(e);
-      step_.noalias() = free_jac_.transpose() * y;
+      step_.noalias() = jac_.transpose() * y;
+      step_ = frozen_.select(0.0, step_);
       candidate_ = (q + step_).cwiseMax(lower_).cwiseMin(upper_);
       robot_.toolPoseAndJacobian(candidate_, trial_pose, trial_jac_);
       const Vector6 trial_e = poseError(target, trial_pose);

@@ -5,11 +5,12 @@
 
 namespace cmaplan::detail {
 
-/// sin(x) and cos(x) within 2 ulp of the exact values for |x| <= kSinCosRange (beyond it, the C
-/// library's): x = j pi/2 + r with |r| <= pi/4 (Cody-Waite, pi/2 in three parts, so that r keeps
-/// double precision for any j up to 2^20), the minimax polynomials of sin and cos on [-pi/4, pi/4]
-/// (Cephes, Moshier 1989), and the quadrant of j. No branch but the range test and no table: joint
-/// angles are small, and the C library's sincos spends most of its time on arguments that are not.
+/// sin(x) and cos(x) within 2.3e-16 (one unit in the last place of 1) of the C library's for
+/// |x| <= kSinCosRange, the C library's beyond it: x = j pi/2 + r with |r| <= pi/4 (Cody-Waite, pi/2
+/// in three parts, so that r keeps double precision for any j up to 2^20), the minimax polynomials of
+/// sin and cos on [-pi/4, pi/4] (Cephes, Moshier 1989), and the quadrant of j. No branch but the range
+/// test and no table: joint angles are small, and the C library's sincos spends most of its time on
+/// arguments that are not.
 constexpr double kSinCosRange = 1.0e6;
 
 inline void sinCos(double x, double& s, double& c) {

@@ -102,8 +102,9 @@ class IkSolver {
   std::mt19937_64 rng_;
   Eigen::VectorXd lower_, upper_;
   // descend()'s buffers, sized once: a descent allocates nothing.
-  Jacobian jac_, trial_jac_, free_jac_;
+  Jacobian jac_, trial_jac_;
   Eigen::VectorXd candidate_, step_;
+  Eigen::Array<bool, Eigen::Dynamic, 1> frozen_;
 };
 
 /// Pose error as a 6-vector [dp; dtheta] in world coordinates (target minus current).
