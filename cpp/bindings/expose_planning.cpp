@@ -13,6 +13,13 @@
 namespace cmaplan::python {
 namespace {
 
+/// [(first, second, count), ...], the most frequent first.
+py::list contactCounts(const ContactCounts& counts) {
+  py::list out;
+  for (const ContactCount& c : rankedContacts(counts)) out.append(py::make_tuple(c.first, c.second, c.count));
+  return out;
+}
+
 py::dict statsDict(const PlanStats& s) {
   py::dict d;
   d["iterations"] = s.iterations;
@@ -39,6 +46,8 @@ py::dict statsDict(const PlanStats& s) {
   d["rollouts_undelivered"] = t.rollouts_undelivered;
   d["region_relaxations"] = t.region_relaxations;
   d["similarity_reference"] = t.similarity_reference;
+  d["start_contacts"] = contactCounts(t.start_contacts);
+  d["trace_contacts"] = contactCounts(t.trace_contacts);
   d["sampling_seconds"] = s.sampling_seconds;
   d["tree_seconds"] = s.tree_seconds;
   d["total_seconds"] = s.total_seconds;
@@ -146,7 +155,8 @@ void exposeProblem(py::module_& m) {
                        const TaskSpaceRegion& goal, const py::object& start,
                        const py::object& upright_axis, double spill_radius, double spill_tilt,
                        double goal_approach_offset, const py::object& heading_axis, double goal_lateral_offset,
-                       double goal_lean_angle, const DeliveryRule& delivery) {
+                       double goal_lean_angle, const DeliveryRule& delivery,
+                       const std::optional<CollisionWorld>& clearance_world) {
              MotorActionProblem p{robot,
                                   world,
                                   potential,
@@ -162,6 +172,7 @@ void exposeProblem(py::module_& m) {
              p.goal_lateral_offset = goal_lateral_offset;
              p.goal_lean_angle = goal_lean_angle;
              p.delivery = delivery;
+             p.clearance_world = clearance_world;
              if (!heading_axis.is_none()) {
                p.heading_axis = vectorArg(heading_axis, 3, "heading_axis");
                require(p.heading_axis.norm() > 1e-9, "heading_axis: expected a non-zero vector or None");
@@ -174,9 +185,11 @@ void exposeProblem(py::module_& m) {
            py::arg("upright_axis") = Eigen::Vector3d::UnitZ(), py::arg("spill_radius") = 0.0,
            py::arg("spill_tilt") = M_PI, py::arg("goal_approach_offset") = 0.0, py::arg("heading_axis") = py::none(),
            py::arg("goal_lateral_offset") = 0.0, py::arg("goal_lean_angle") = 0.0,
-           py::arg("delivery") = DeliveryRule{})
+           py::arg("delivery") = DeliveryRule{}, py::arg("clearance_world") = py::none())
       .def_readonly("robot", &MotorActionProblem::robot)
       .def_readonly("world", &MotorActionProblem::world)
+      .def_readonly("clearance_world", &MotorActionProblem::clearance_world,
+                    "the world with the obstacles grown by the clearance the planned motion keeps, or None")
       .def_readonly("start", &MotorActionProblem::start)
       .def_readonly("spill_radius", &MotorActionProblem::spill_radius, "[m]")
       .def_readonly("spill_tilt", &MotorActionProblem::spill_tilt, "[rad]")
@@ -251,6 +264,9 @@ void exposePlanner(py::module_& m) {
             .def_readwrite("constrained", &HybridPlannerSettings::constrained, "keep the upright axis vertical")
             .def_readwrite("constraint_tolerance", &HybridPlannerSettings::constraint_tolerance)
             .def_readwrite("shortcut_attempts", &HybridPlannerSettings::shortcut_attempts)
+            .def_readwrite("clearance_release", &HybridPlannerSettings::clearance_release,
+                           "near the start or a transition (max-norm [rad]) a planned state need not keep the "
+                           "problem's clearance_world clear")
             .def_readwrite("connect_transitions", &HybridPlannerSettings::connect_transitions,
                            "grow trees from the transitions and connect the start's tree to them")
             .def_readwrite("timing", &HybridPlannerSettings::timing)
@@ -299,7 +315,12 @@ void exposePlanner(py::module_& m) {
       .def_readonly("trajectory", &PlanResult::trajectory, "timed plan under the robot's limits")
       .def_readonly("trajectory_handover", &PlanResult::trajectory_handover)
       .def_readonly("transition", &PlanResult::transition)
-      .def_property_readonly("stats", [](const PlanResult& r) { return statsDict(r.stats); })
+      .def_property_readonly(
+          "stats", [](const PlanResult& r) { return statsDict(r.stats); },
+          "The planner's counts and times: the tree's, the transition sampler's (draws and what became "
+          "of them), and in start_contacts and trace_contacts the body pairs that the rejected draws met "
+          "(at transitions in collision, where a collision cut a trace short), as (first, second, count), "
+          "the most frequent first")
       .def_readonly("seed", &PlanResult::seed)
       .def_property_readonly("solved", &PlanResult::solved)
       .def("__repr__", [](const PlanResult& r) {

@@ -1826,8 +1826,13 @@ class MotorActionProblem:
     """
     A complex motor action to plan: robot holding its tool, scene, DMP, regions.
     """
-    def __init__(self, robot: RobotModel, world: CollisionWorld, potential: ObstaclePotential, control_points: typing.Any, dmp: CartesianDmp, transition_region: TaskSpaceRegion, goal_region: TaskSpaceRegion, start: typing.Any, upright_axis: typing.Any = ..., spill_radius: typing.SupportsFloat | typing.SupportsIndex = 0.0, spill_tilt: typing.SupportsFloat | typing.SupportsIndex = 3.141592653589793, goal_approach_offset: typing.SupportsFloat | typing.SupportsIndex = 0.0, heading_axis: typing.Any = None, goal_lateral_offset: typing.SupportsFloat | typing.SupportsIndex = 0.0, goal_lean_angle: typing.SupportsFloat | typing.SupportsIndex = 0.0, delivery: DeliveryRule = ...) -> None:
+    def __init__(self, robot: RobotModel, world: CollisionWorld, potential: ObstaclePotential, control_points: typing.Any, dmp: CartesianDmp, transition_region: TaskSpaceRegion, goal_region: TaskSpaceRegion, start: typing.Any, upright_axis: typing.Any = ..., spill_radius: typing.SupportsFloat | typing.SupportsIndex = 0.0, spill_tilt: typing.SupportsFloat | typing.SupportsIndex = 3.141592653589793, goal_approach_offset: typing.SupportsFloat | typing.SupportsIndex = 0.0, heading_axis: typing.Any = None, goal_lateral_offset: typing.SupportsFloat | typing.SupportsIndex = 0.0, goal_lean_angle: typing.SupportsFloat | typing.SupportsIndex = 0.0, delivery: DeliveryRule = ..., clearance_world: CollisionWorld | None = None) -> None:
         ...
+    @property
+    def clearance_world(self) -> CollisionWorld | None:
+        """
+        the world with the obstacles grown by the clearance the planned motion keeps, or None
+        """
     @property
     def delivery(self) -> DeliveryRule:
         """
@@ -2002,6 +2007,14 @@ class HybridPlannerSettings:
     def __init__(self, **kwargs) -> None:
         ...
     def __repr__(self) -> str:
+        ...
+    @property
+    def clearance_release(self) -> float:
+        """
+        near the start or a transition (max-norm [rad]) a planned state need not keep the problem's clearance_world clear
+        """
+    @clearance_release.setter
+    def clearance_release(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def connect_transitions(self) -> bool:
@@ -2249,7 +2262,9 @@ class PlanResult:
         ...
     @property
     def stats(self) -> dict:
-        ...
+        """
+        The planner's counts and times: the tree's, the transition sampler's (draws and what became of them), and in start_contacts and trace_contacts the body pairs that the rejected draws met (at transitions in collision, where a collision cut a trace short), as (first, second, count), the most frequent first
+        """
     @property
     def status(self) -> PlanStatus:
         ...

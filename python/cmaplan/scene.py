@@ -39,6 +39,7 @@ from .schema import (
     Integer,
     ListOf,
     Nested,
+    Number,
     Schema,
     SchemaError,
     Spec,
@@ -58,6 +59,8 @@ from .schema import (
 
 SCENE_VERSION = 2
 QUATERNION_TOLERANCE = 1e-6
+#: The largest clearance a scene may ask of the planned motion [m].
+MAX_CLEARANCE = 0.1
 GRASP_TOOL = (
     "grasp_tool"  #: robot.start value: begin from an IK solution that grasps the tool at its start pose
 )
@@ -181,6 +184,12 @@ class Robot(Schema, error=SceneError):
     start: str | tuple[float, ...] = schema_field(_Start(), doc="joint configuration [rad], or 'grasp_tool'")
     base_link: str | None = schema_field(Text(), None, "first link of the chain (required for a URDF path)")
     tip_link: str | None = schema_field(Text(), None, "hand link of the chain (required for a URDF path)")
+    clearance: float | None = schema_field(
+        Number(0.0, maximum=MAX_CLEARANCE),
+        None,
+        "the planned motion keeps the arm and the held tool this far from the obstacles [m], except near "
+        "its start and its transitions (an arm follows its plan only so closely); none when not given",
+    )
 
     def is_shipped(self) -> bool:
         return is_shipped_robot(self.urdf)

@@ -23,13 +23,15 @@ def tool_shapes(task: TaskDefinition, tool_from_body: np.ndarray | None = None) 
     return task.tool.planner_shapes(origin)
 
 
-def collision_world(problem: Problem) -> _core.CollisionWorld:
+def collision_world(problem: Problem, clearance: float = 0.0) -> _core.CollisionWorld:
     """Table, target and obstacles as obstacles; the tool attached to the robot's tool frame.
 
     The robot's base link may touch the table it stands on. The links allowed to touch the tool are
     those in contact with it when the hand holds it: the fingers and the hand. The target is a solid
     (a vessel: a solid cylinder, so a cup never dips into a bowl); the tool may touch it only when the
-    task says so (a scoop drags through a plate).
+    task says so (a scoop drags through a plate). ``clearance`` [m] grows the scene's obstacles (the
+    table and the target keep their size: the tool stands on the one, the target has its own
+    clearance); see :func:`clearance_world`.
     """
     scene, task, robot = problem.scene, problem.task, problem.robot
     world = _core.CollisionWorld(robot)
@@ -43,15 +45,27 @@ def collision_world(problem: Problem) -> _core.CollisionWorld:
         world.add_obstacle(name, shape, scene.target.pose.matrix())
     for obstacle in scene.obstacles:
         if obstacle.type == "box":
-            world.add_box(obstacle.name, np.asarray(obstacle.size), obstacle.pose.matrix())
+            world.add_box(obstacle.name, np.asarray(obstacle.size) + 2 * clearance, obstacle.pose.matrix())
         else:
-            world.add_cylinder(obstacle.name, obstacle.radius, obstacle.length, obstacle.pose.matrix())
+            world.add_cylinder(
+                obstacle.name,
+                obstacle.radius + clearance,
+                obstacle.length + 2 * clearance,
+                obstacle.pose.matrix(),
+            )
     shapes = tool_shapes(task, problem.tool_from_body)
     world.attach(TOOL, shapes, touch_links=_links_touching(robot, shapes, problem.home()))
     if task.target.tool_contact:
         for name in target_names:
             world.allow_collision(TOOL, name)
     return world
+
+
+def clearance_world(problem: Problem) -> _core.CollisionWorld | None:
+    """The collision world with the obstacles grown by the scene's ``robot.clearance``, which the
+    planned motion keeps clear away from its start and its transitions; None without a clearance."""
+    clearance = problem.scene.robot.clearance or 0.0
+    return collision_world(problem, clearance) if clearance > 0 else None
 
 
 def _links_touching(

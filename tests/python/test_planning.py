@@ -64,6 +64,39 @@ def test_hybrid_solves_where_the_dmp_baseline_fails(setup):
     assert report.valid, report.summary()
 
 
+def test_the_planned_motion_keeps_the_scene_clearance(setup):
+    """Away from its start and its transition, the planned part clears the obstacles grown by the
+    scene's robot.clearance; none, or 0, asks for none."""
+    assert setup.scene.robot.clearance is None and setup.problem.clearance_world is None
+    scene = setup.scene
+    setup = build_problem(dataclasses.replace(scene, robot=dataclasses.replace(scene.robot, clearance=0.01)))
+    grown = setup.problem.clearance_world
+    assert grown is not None
+    settings = bounded_settings()
+    result = plan(setup, "hybrid", seed=0, time_limit=None, settings=settings)
+    assert result.solved, result.message
+    release = settings.clearance_release
+    start, transition = setup.problem.start, result.transition.q
+    away = [
+        q
+        for q in result.path[: result.handover + 1]
+        if np.abs(q - start).max() > release and np.abs(q - transition).max() > release
+    ]
+    assert len(away) > 10  # the plan has a stretch that the clearance governs
+    assert all(grown.is_valid(q) for q in away)
+    # Grown obstacles contain the scene's: what the grown world clears, the scene's world clears, and
+    # some configurations the scene's world clears come too close.
+    rng = np.random.default_rng(0)
+    robot = setup.robot
+    qs = rng.uniform(robot.lower_limits, robot.upper_limits, size=(3000, robot.dof))
+    exact, near = setup.problem.world.are_valid(qs), grown.are_valid(qs)
+    assert not np.any(near & ~exact)
+    assert np.count_nonzero(exact & ~near) > 0
+
+    bare = dataclasses.replace(setup.scene, robot=dataclasses.replace(setup.scene.robot, clearance=0.0))
+    assert build_problem(bare).problem.clearance_world is None
+
+
 def test_validator_rejects_a_corrupted_plan(setup):
     result = plan(setup, "hybrid", seed=0, time_limit=None, settings=bounded_settings())
     assert result.solved
@@ -111,6 +144,36 @@ def test_a_bowl_out_of_reach_ends_with_a_clear_status(setup):
     result = plan(problem, "hybrid", seed=0, time_limit=None, settings=settings)
     assert result.status == _core.PlanStatus.NO_TRANSITION_FOUND
     assert "without IK" in result.message
+
+
+def test_an_unsolved_scene_names_what_its_draws_met(setup):
+    """A lid over the bowl: the statistics and the message name the bodies that stopped the draws."""
+    scene = setup.scene
+    x, y, _ = scene.target.pose.xyz
+    lid = dataclasses.replace(
+        scene.obstacles[0],
+        name="lid",
+        type="box",
+        size=(0.6, 0.6, 0.02),
+        pose=dataclasses.replace(scene.target.pose, xyz=(x, y, 0.15)),
+    )
+    problem = build_problem(dataclasses.replace(scene, obstacles=(*scene.obstacles, lid)))
+    settings = bounded_settings(200)
+    settings.max_initial_draws = 200
+    result = plan(problem, "hybrid", seed=0, time_limit=None, settings=settings)
+    assert result.status == _core.PlanStatus.NO_TRANSITION_FOUND
+    stats = result.stats
+    for key, rejected in (
+        ("start_contacts", stats["transition_in_collision"] - stats["transition_tool_in_collision"]),
+        ("trace_contacts", stats["rollouts_invalid"]),
+    ):
+        counts = stats[key]
+        assert counts and counts[0][1] == "lid", counts
+        assert [n for *_, n in counts] == sorted((n for *_, n in counts), reverse=True)
+        assert 0 < counts[0][2] <= rejected  # each rejected draw counts a pair once
+    first, second, count = stats["trace_contacts"][0]
+    assert f"traces cut most often by {first} against {second} ({count})" in result.message
+    assert "transitions in collision most often by " in result.message
 
 
 def test_unknown_method_is_rejected(setup):

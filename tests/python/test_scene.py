@@ -268,6 +268,14 @@ BAD = {
         lambda d: d["robot"].update(start="home"),
         r"robot\.start: expected a list of joint values or the string 'grasp_tool', got 'home'",
     ),
+    "negative clearance": (
+        lambda d: d["robot"].update(clearance=-0.01),
+        r"robot\.clearance: expected a number in \[0, 0\.1\], got -0\.01",
+    ),
+    "clearance beyond the limit": (
+        lambda d: d["robot"].update(clearance=0.5),
+        r"robot\.clearance: expected a number in \[0, 0\.1\], got 0\.5",
+    ),
     # Beyond the documented limits (cmaplan.limits).
     "the table 5 m below the robot": (
         lambda d: d["table"]["pose"].update(xyz=[0.4, 0.0, -5.025]),

@@ -62,10 +62,24 @@ void checkSettings(const HybridPlannerSettings& s) {
   require(s.sampler_period >= 1 && s.sampler_draws_per_iteration >= 0,
           "HybridPlannerSettings: expected sampler_period >= 1 and sampler_draws_per_iteration >= 0");
   require(s.max_heap >= 1, "HybridPlannerSettings.max_heap: expected >= 1");
+  require(std::isfinite(s.clearance_release) && s.clearance_release >= 0,
+          "HybridPlannerSettings.clearance_release: expected >= 0 rad, got " + std::to_string(s.clearance_release));
   checkSamplerSettings(s.sampler);
   require(s.threads >= 0 && s.threads <= kMaxSamplerThreads,
           "HybridPlannerSettings.threads: expected 0 (one per core) to " + std::to_string(kMaxSamplerThreads) +
               ", got " + std::to_string(s.threads));
+}
+
+/// `what` and the pairs met most often (at most three) with their counts; empty when none.
+std::string mostFrequent(const ContactCounts& counts, const std::string& what) {
+  const std::vector<ContactCount> ranked = rankedContacts(counts);
+  if (ranked.empty()) return "";
+  std::string text = what + " most often by ";
+  for (std::size_t k = 0; k < std::min<std::size_t>(3, ranked.size()); ++k) {
+    if (k > 0) text += ", ";
+    text += ranked[k].first + " against " + ranked[k].second + " (" + std::to_string(ranked[k].count) + ")";
+  }
+  return text;
 }
 
 }  // namespace
@@ -93,6 +107,7 @@ struct HybridPlanner::Impl {
   std::vector<Motion*> motions;
   std::vector<Motion*> goal_motions;
   std::vector<TransitionCandidate> heap;
+  std::vector<Eigen::VectorXd> transition_configurations;  ///< of every transition accepted, dropped or not
   TransitionSampler sampler;
   PlanStats stats;
   Clock::time_point started = Clock::now();
@@ -118,7 +133,7 @@ struct HybridPlanner::Impl {
       si = std::make_shared<ob::SpaceInformation>(space);
       si->setStateValidityCheckingResolution(s.resolution / space->getMaximumExtent());
     }
-    si->setStateValidityChecker([this](const ob::State* st) { return problem.world.isValid(toVector(st)); });
+    si->setStateValidityChecker([this](const ob::State* st) { return stateValid(toVector(st)); });
     si->setup();
     sampler.setThreads(plannerThreads(s));
     tree.setDistanceFunction([this](const Motion* a, const Motion* b) { return si->distance(a->state, b->state); });
@@ -205,6 +220,7 @@ struct HybridPlanner::Impl {
 
   void insert(TransitionCandidate&& candidate) {
     if (settings.connect_transitions) addGoalMotion(candidate.q, nullptr, candidate.id);
+    if (problem.clearance_world) transition_configurations.push_back(candidate.q);
     heap.push_back(std::move(candidate));
     if (static_cast<int>(heap.size()) > settings.max_heap) {
       const auto worst = std::min_element(heap.begin(), heap.end(), [](const auto& a, const auto& b) {
@@ -297,6 +313,34 @@ struct HybridPlanner::Impl {
     return path;
   }
 
+  /// Collision-free, and clear of the grown obstacles (MotorActionProblem::clearance_world) unless
+  /// near the start or a transition.
+  bool stateValid(const Eigen::VectorXd& q) const {
+    if (!problem.clearance_world) return problem.world.isValid(q);
+    if (problem.clearance_world->isValid(q)) return true;
+    return released(q) && problem.world.isValid(q);
+  }
+
+  /// Within clearance_release of the start or of a transition.
+  bool released(const Eigen::VectorXd& q) const {
+    const double r = settings.clearance_release;
+    if ((q - problem.start).cwiseAbs().maxCoeff() <= r) return true;
+    for (const Eigen::VectorXd& t : transition_configurations) {
+      if ((q - t).cwiseAbs().maxCoeff() <= r) return true;
+    }
+    return false;
+  }
+
+  /// stateValid at steps of at most the resolution from a to b, both ends included.
+  bool motionValid(const Eigen::VectorXd& a, const Eigen::VectorXd& b) const {
+    if (!problem.clearance_world) return problem.world.isMotionValid(a, b, settings.resolution);
+    const int steps = std::max(1, static_cast<int>(std::ceil((b - a).cwiseAbs().maxCoeff() / settings.resolution)));
+    for (int k = 0; k <= steps; ++k) {
+      if (!stateValid(a + (b - a) * (static_cast<double>(k) / steps))) return false;
+    }
+    return true;
+  }
+
   bool edgeValid(const Eigen::VectorXd& a, const Eigen::VectorXd& b) const {
     ob::State* sa = si->allocState();
     ob::State* sb = si->allocState();
@@ -363,7 +407,7 @@ struct HybridPlanner::Impl {
         }
         const Eigen::VectorXd& previous = segment.empty() ? a : segment.back();
         ok = ok && (q - previous).cwiseAbs().maxCoeff() <= 2 * settings.resolution &&
-             problem.world.isMotionValid(previous, q, settings.resolution);
+             motionValid(previous, q);
         segment.push_back(std::move(q));
       }
       if (!ok) {
@@ -541,7 +585,9 @@ struct HybridPlanner::Impl {
                       " in collision, " + std::to_string(s.rollouts_invalid) + " traces cut short by a collision, " +
                       std::to_string(s.rollouts_spilling) + " spilling, " + std::to_string(s.rollouts_goal_missed) +
                       " short of the goal, " + std::to_string(s.rollouts_undelivered) + " not delivering the action, " +
-                      std::to_string(s.rollouts_below_threshold) + " below threshold)");
+                      std::to_string(s.rollouts_below_threshold) + " below threshold)" +
+                      mostFrequent(s.start_contacts, "; transitions in collision") +
+                      mostFrequent(s.trace_contacts, "; traces cut"));
     }
     return fail(PlanStatus::Timeout, "no transition reached within the limits (" + std::to_string(stats.iterations) +
                                          " iterations, " + std::to_string(heap.size()) + " transitions in the heap)");

@@ -164,6 +164,12 @@ void checkProblem(const MotorActionProblem& p) {
     require(c.allFinite(), "MotorActionProblem.control_points: expected finite points, got NaN or infinity");
   }
   checkDeliveryRule(p.delivery);
+  if (p.clearance_world) {
+    const RobotModel& other = p.clearance_world->robot();
+    require(other.name() == p.robot.name() && other.dof() == p.robot.dof(),
+            "MotorActionProblem.clearance_world: expected a world of the problem's robot '" + p.robot.name() +
+                "', got one of '" + other.name() + "'");
+  }
 }
 
 }  // namespace cmaplan

@@ -108,6 +108,13 @@ Pose headedGoal(const Pose& start, const Pose& goal, const MotorActionProblem& p
 
 }  // namespace
 
+std::vector<ContactCount> rankedContacts(const ContactCounts& counts) {
+  std::vector<ContactCount> ranked;
+  for (const auto& [pair, count] : counts) ranked.push_back({pair.first, pair.second, count});
+  std::stable_sort(ranked.begin(), ranked.end(), [](const ContactCount& a, const ContactCount& b) { return a.count > b.count; });
+  return ranked;
+}
+
 Pose alignedGoal(const MotorActionProblem& problem, const Pose& start, const Pose& goal) {
   return problem.heading_axis.isZero() ? uprightGoal(start, goal, problem) : headedGoal(start, goal, problem);
 }
@@ -203,6 +210,25 @@ void add(TransitionSamplerStats& to, const TransitionSamplerStats& from) {
   to.rollouts_below_threshold += from.rollouts_below_threshold;
   to.rollouts_undelivered += from.rollouts_undelivered;
   to.rollouts_accepted += from.rollouts_accepted;
+  for (const auto& [pair, count] : from.start_contacts) to.start_contacts[pair] += count;
+  for (const auto& [pair, count] : from.trace_contacts) to.trace_contacts[pair] += count;
+}
+
+/// Counts each body pair in contact at `q` once into `counts`.
+void countContacts(const CollisionWorld& world, const Eigen::VectorXd& q, ContactCounts& counts) {
+  for (const Contact& c : world.contacts(q)) ++counts[{c.first, c.second}];
+}
+
+/// The first configuration in collision on the segment from q0 to q1 at steps of at most
+/// `resolution` (max-norm), q1 when none is found between (its check refused the step).
+Eigen::VectorXd firstInCollision(const CollisionWorld& world, const Eigen::VectorXd& q0, const Eigen::VectorXd& q1,
+                                 double resolution) {
+  const int steps = std::max(1, static_cast<int>(std::ceil((q1 - q0).cwiseAbs().maxCoeff() / resolution)));
+  for (int k = 0; k <= steps; ++k) {
+    const Eigen::VectorXd q = q0 + (q1 - q0) * (static_cast<double>(k) / steps);
+    if (world.inCollision(q)) return q;
+  }
+  return q1;
 }
 
 /// SplitMix64 (Steele, Lea and Flood 2014): the seed of draw `index`'s own random stream.
@@ -363,6 +389,7 @@ TransitionSampler::Outcome TransitionSampler::attempt(Evaluator& evaluator, cons
     result.outcome = CandidateOutcome::NoIk;
   } else if (!problem_.world.isValid(ik.q) && !otherSolution(evaluator, draw.pose, ik.q, stats)) {
     ++stats.transition_in_collision;
+    countContacts(problem_.world, ik.q, stats.start_contacts);
     result.outcome = CandidateOutcome::StartInCollision;
   } else {
     std::mt19937_64 rng(seed ^ 0x5851f42d4c957f2dULL);
@@ -561,10 +588,18 @@ CandidateOutcome TransitionSampler::Evaluator::evaluate(const TransitionSampler&
   }
   // IsValid of Algorithm 2, checked as the trace goes: the motion the robot would execute, with the
   // held object, collision-free. A collision ends the executed motion where it would begin.
+  Eigen::VectorXd refused_from, refused_to;  // the last step the trace was refused
   const auto collision_free = [&](const Eigen::VectorXd& from, const Eigen::VectorXd& to) {
-    return problem.world.isMotionValid(from, to, settings.trace_resolution);
+    if (problem.world.isMotionValid(from, to, settings.trace_resolution)) return true;
+    refused_from = from;
+    refused_to = to;
+    return false;
   };
   const IkTrace trace = ik.trace(poses, q, settings.trace, collision_free);
+  if (trace.blocked) {
+    countContacts(problem.world, firstInCollision(problem.world, refused_from, refused_to, settings.trace_resolution),
+                  stats.trace_contacts);
+  }
 
   out.times.push_back(0.0);
   out.poses.push_back(start);

@@ -37,6 +37,10 @@ struct HybridPlannerSettings {
   /// and loose enough for the projection to find its way through clutter.
   double constraint_tolerance = 0.04;
   int shortcut_attempts = 100;       ///< random shortcuts of the planned part
+  /// Where the problem has a clearance_world, states this close to the start or to a transition
+  /// (max-norm [rad]) need only clear the problem's world: a grasp among clutter, or a transition
+  /// beside the target, sits closer to the obstacles than the clearance.
+  double clearance_release = 0.3;
   /// Grow trees from the transitions too, and connect the start's tree to them (RRT-Connect's
   /// bidirectional step): exploration iterations extend the transitions' trees toward the random
   /// sample and try to join the start's tree to the new node. Helps where the transitions sit in a

@@ -6,6 +6,7 @@
 
 #include <Eigen/Core>
 #include <limits>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -102,6 +103,12 @@ struct MotorActionProblem {
   /// along its approach (a forward pour), pi / 2 for one that leans to the left of it.
   double goal_lean_angle = 0.0;
   DeliveryRule delivery;  ///< what the executed motion must do (see DeliveryRule)
+  /// The same world with the obstacles grown by the clearance that the planned motion keeps from
+  /// them (an executing arm follows its plan only so closely), or none: the tree, its shortcuts and
+  /// its smoothing check their states in it, except near the start and the transitions (see
+  /// HybridPlannerSettings::clearance_release), which only `world` must clear. A state it clears
+  /// must be one that `world` clears (its obstacles contain `world`'s). The DMP part is not held to it.
+  std::optional<CollisionWorld> clearance_world;
 };
 
 /// Throws std::invalid_argument naming the field when a problem is inconsistent: an untrained DMP, a

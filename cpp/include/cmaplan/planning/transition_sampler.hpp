@@ -9,6 +9,7 @@
 #include <cstdint>
 #include <functional>
 #include <limits>
+#include <map>
 #include <memory>
 #include <mutex>
 #include <random>
@@ -100,6 +101,15 @@ Pose alignedGoal(const MotorActionProblem& problem, const Pose& start, const Pos
 /// aligned from the start's tool pose.
 Pose nominalGoal(const MotorActionProblem& problem);
 
+/// Counts per body pair in contact (CollisionWorld::contacts' names, in its order).
+using ContactCounts = std::map<std::pair<std::string, std::string>, long>;
+struct ContactCount {
+  std::string first, second;
+  long count = 0;
+};
+/// The counts, the largest first (ties by name).
+std::vector<ContactCount> rankedContacts(const ContactCounts& counts);
+
 /// Counts of the sampler's outcomes, named as the Python statistics name them: region draws, those
 /// without IK or in collision, and what became of the rollouts tried from the rest.
 /// `rollouts_invalid` counts the IK traces that a collision cut short (the candidate goes on with the
@@ -116,6 +126,10 @@ struct TransitionSamplerStats {
        rollouts_undelivered = 0, rollouts_accepted = 0;
   int region_relaxations = 0;
   double similarity_reference = 1.0;  ///< D of the demonstration's own reproductions (the similarity's unit)
+  /// What the rejected draws met, per body pair in contact: `start_contacts` at the transition configurations in collision (the last solution tried),
+  /// `trace_contacts` where a collision cut a trace short (the first configuration in contact on the
+  /// last step refused). Each draw counts a pair once. What stops a scene, for its user.
+  ContactCounts start_contacts, trace_contacts;
   /// Draws that reached a rollout (with IK, collision-free).
   long rolloutsTried() const { return transition_draws - transition_no_ik - transition_in_collision; }
 };
