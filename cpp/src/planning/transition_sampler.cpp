@@ -111,7 +111,8 @@ Pose headedGoal(const Pose& start, const Pose& goal, const MotorActionProblem& p
 std::vector<ContactCount> rankedContacts(const ContactCounts& counts) {
   std::vector<ContactCount> ranked;
   for (const auto& [pair, count] : counts) ranked.push_back({pair.first, pair.second, count});
-  std::stable_sort(ranked.begin(), ranked.end(), [](const ContactCount& a, const ContactCount& b) { return a.count > b.count; });
+  std::stable_sort(ranked.begin(), ranked.end(),
+                   [](const ContactCount& a, const ContactCount& b) { return a.count > b.count; });
   return ranked;
 }
 

@@ -126,9 +126,10 @@ struct TransitionSamplerStats {
        rollouts_undelivered = 0, rollouts_accepted = 0;
   int region_relaxations = 0;
   double similarity_reference = 1.0;  ///< D of the demonstration's own reproductions (the similarity's unit)
-  /// What the rejected draws met, per body pair in contact: `start_contacts` at the transition configurations in collision (the last solution tried),
-  /// `trace_contacts` where a collision cut a trace short (the first configuration in contact on the
-  /// last step refused). Each draw counts a pair once. What stops a scene, for its user.
+  /// What the rejected draws met, per body pair in contact: `start_contacts` at the transition
+  /// configurations in collision (the draw's first IK solution; the held object alone, rejected before
+  /// IK, is not counted), `trace_contacts` where a collision cut a trace short (the first configuration
+  /// in contact on the last step refused). Each draw counts a pair once. What stops a scene, for its user.
   ContactCounts start_contacts, trace_contacts;
   /// Draws that reached a rollout (with IK, collision-free).
   long rolloutsTried() const { return transition_draws - transition_no_ik - transition_in_collision; }
