@@ -28,7 +28,7 @@ from .problem import Problem, resolve_problem
 from .scene import Placement, Pose, Scene
 from .schema import Key, check_json, check_version, numeric_array, to_document
 from .task import TaskDefinition
-from .world import TOOL, clearance_world, collision_world
+from .world import TOOL, collision_world, grown_world
 
 #: The planners by name, in the paper's column order (the baseline first), and how reports name them.
 METHODS = tuple(name for name, *_ in _core.planners())
@@ -223,7 +223,7 @@ def build_problem(
         goal_lateral_offset=float(final[1, 3]),  # and this far to the left of its approach
         goal_lean_angle=float(np.arctan2(lean[1], lean[0])) if np.hypot(lean[0], lean[1]) > 1e-3 else 0.0,
         delivery=task.delivery_rule(target, table_top, largest_tilt(demo.poses, upright)),
-        clearance_world=clearance_world(problem),
+        clearance_world=grown_world(problem, world),
     )
     return PlanningSetup(scene, task, action, robot, tool_from_body, demo, grasp)
 

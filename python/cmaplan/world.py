@@ -23,15 +23,13 @@ def tool_shapes(task: TaskDefinition, tool_from_body: np.ndarray | None = None) 
     return task.tool.planner_shapes(origin)
 
 
-def collision_world(problem: Problem, clearance: float = 0.0) -> _core.CollisionWorld:
+def collision_world(problem: Problem) -> _core.CollisionWorld:
     """Table, target and obstacles as obstacles; the tool attached to the robot's tool frame.
 
     The robot's base link may touch the table it stands on. The links allowed to touch the tool are
     those in contact with it when the hand holds it: the fingers and the hand. The target is a solid
     (a vessel: a solid cylinder, so a cup never dips into a bowl); the tool may touch it only when the
-    task says so (a scoop drags through a plate). ``clearance`` [m] grows the scene's obstacles (the
-    table and the target keep their size: the tool stands on the one, the target has its own
-    clearance); see :func:`clearance_world`.
+    task says so (a scoop drags through a plate).
     """
     scene, task, robot = problem.scene, problem.task, problem.robot
     world = _core.CollisionWorld(robot)
@@ -43,16 +41,7 @@ def collision_world(problem: Problem, clearance: float = 0.0) -> _core.Collision
     )
     for name, shape in zip(target_names, target_shapes):
         world.add_obstacle(name, shape, scene.target.pose.matrix())
-    for obstacle in scene.obstacles:
-        if obstacle.type == "box":
-            world.add_box(obstacle.name, np.asarray(obstacle.size) + 2 * clearance, obstacle.pose.matrix())
-        else:
-            world.add_cylinder(
-                obstacle.name,
-                obstacle.radius + clearance,
-                obstacle.length + 2 * clearance,
-                obstacle.pose.matrix(),
-            )
+    _add_obstacles(world, problem, 0.0)
     shapes = tool_shapes(task, problem.tool_from_body)
     world.attach(TOOL, shapes, touch_links=_links_touching(robot, shapes, problem.home()))
     if task.target.tool_contact:
@@ -61,11 +50,29 @@ def collision_world(problem: Problem, clearance: float = 0.0) -> _core.Collision
     return world
 
 
-def clearance_world(problem: Problem) -> _core.CollisionWorld | None:
-    """The collision world with the obstacles grown by the scene's ``robot.clearance``, which the
-    planned motion keeps clear away from its start and its transitions; None without a clearance."""
+def grown_world(problem: Problem, world: _core.CollisionWorld) -> _core.CollisionWorld | None:
+    """A copy of ``world`` (:func:`collision_world`) with the scene's obstacles grown by the scene's
+    ``robot.clearance``, which the planned motion keeps clear away from its start and its
+    transitions; None without a clearance. The table and the target keep their size: the tool stands
+    on the one, and the other has its own clearance (the task's)."""
     clearance = problem.scene.robot.clearance or 0.0
-    return collision_world(problem, clearance) if clearance > 0 else None
+    if clearance <= 0:
+        return None
+    grown = world.copy()  # the same allowed-collision matrix and attached tool, not built again
+    for obstacle in problem.scene.obstacles:
+        grown.remove_obstacle(obstacle.name)
+    _add_obstacles(grown, problem, clearance)
+    return grown
+
+
+def _add_obstacles(world: _core.CollisionWorld, problem: Problem, clearance: float) -> None:
+    """The scene's obstacles, each grown by ``clearance`` [m] on every side."""
+    for obstacle in problem.scene.obstacles:
+        if obstacle.type == "box":
+            world.add_box(obstacle.name, np.asarray(obstacle.size) + 2 * clearance, obstacle.pose.matrix())
+        else:
+            radius, length = obstacle.radius + clearance, obstacle.length + 2 * clearance
+            world.add_cylinder(obstacle.name, radius, length, obstacle.pose.matrix())
 
 
 def _links_touching(
