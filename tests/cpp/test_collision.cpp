@@ -9,6 +9,7 @@
 #include <thread>
 
 #include "cmaplan/collision/collision_world.hpp"
+#include "cmaplan/collision/segment.hpp"
 
 namespace cmaplan {
 namespace {
@@ -219,6 +220,30 @@ TEST(CollisionTwoLink, MotionValidityCatchesAnObstacleBetweenFreeEnds) {
   world.resetStats();
   EXPECT_TRUE(world.isMotionValid(vec({-1, 0}), vec({-1.5, 0}), 0.1));
   EXPECT_EQ(world.stats().states, 6u);  // 0.5 rad in steps of 0.1: 5 steps, 6 states
+}
+
+TEST(Segment, StepsKeepEveryJointWithinTheResolutionAndEndExactlyAtTheEnd) {
+  const Eigen::VectorXd q0 = vec({0.125, -0.25, 0.5}), q1 = vec({0.5, -0.25, 0.5 + 1e-12});
+  EXPECT_EQ(segmentSteps(q0, q1, 0.125), 3);  // 0.375 rad at 0.125: three steps
+  EXPECT_EQ(segmentSteps(q0, q1, 0.1), 4);    // and at 0.1, four (ceil, not floor)
+  EXPECT_EQ(segmentSteps(q0, q0, 0.1), 1);  // a zero-length segment is one step, its two equal ends
+  EXPECT_EQ(segmentStepsNeeded(q0, q0, 0.1), 0.0);
+  Eigen::VectorXd q;
+  segmentPoint(q0, q1, 3, 3, q);
+  EXPECT_TRUE(q == q1);  // exactly, not q0 + (q1 - q0) * 1
+  segmentPoint(q0, q1, 1, 3, q);
+  EXPECT_EQ(q[0], 0.25);
+  // The first step where the predicate holds, searched in order and within the range asked for.
+  std::vector<long> seen;
+  const auto past = [&](const Eigen::VectorXd& x) {
+    seen.push_back(std::lround((x[0] - 0.125) / 0.075));  // steps of 0.075 rad
+    return x[0] > 0.3;
+  };
+  EXPECT_EQ(firstSegmentStep(q0, q1, 5, past), 3);
+  EXPECT_EQ(seen, (std::vector<long>{0, 1, 2, 3}));
+  EXPECT_EQ(firstSegmentStep(q0, q1, 5, past, 4), 4);
+  EXPECT_EQ(firstSegmentStep(q0, q1, 5, past, 1, 2), -1);
+  EXPECT_EQ(firstSegmentStep(q0, q1, 1, past, 1, 0), -1);  // an empty range: nothing is looked at
 }
 
 TEST(CollisionTwoLink, AttachedObjectCollidesWhereTheBareRobotMisses) {

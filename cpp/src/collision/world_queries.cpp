@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 
+#include "cmaplan/collision/segment.hpp"
 #include "cmaplan/errors.hpp"
 #include "cmaplan/instruction_set.hpp"
 #include "collision/world_impl.hpp"
@@ -412,19 +413,14 @@ bool CollisionWorld::isMotionValid(const Eigen::VectorXd& q0, const Eigen::Vecto
   w.robot.checkConfiguration(q1, "isMotionValid: q1");
   require(std::isfinite(resolution) && resolution > 0,
           "isMotionValid: expected a finite resolution > 0 [rad], got " + std::to_string(resolution));
-  const Eigen::VectorXd delta = q1 - q0;
-  const double steps_needed = std::ceil(delta.cwiseAbs().maxCoeff() / resolution);
-  require(steps_needed <= 1e7, "isMotionValid: resolution " + std::to_string(resolution) +
-                                   " needs more than 1e7 steps for this segment; expected a coarser resolution");
-  const long steps = std::max(1L, static_cast<long>(steps_needed));
+  require(segmentStepsNeeded(q0, q1, resolution) <= kMaxSegmentSteps,
+          "isMotionValid: resolution " + std::to_string(resolution) +
+              " needs more than 1e7 steps for this segment; expected a coarser resolution");
+  const long steps = segmentSteps(q0, q1, resolution);
   Counters c;
   Eigen::VectorXd& q = detail::threadScratch().q;
   auto validAt = [&](long i) {
-    if (i == steps) {
-      q = q1;
-    } else {
-      q = q0 + delta * (static_cast<double>(i) / static_cast<double>(steps));
-    }
+    segmentPoint(q0, q1, i, steps, q);
     return w.valid(q, c);
   };
   bool ok = validAt(0) && validAt(steps);

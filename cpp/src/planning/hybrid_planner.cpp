@@ -13,6 +13,7 @@
 #include <cmath>
 #include <thread>
 
+#include "cmaplan/collision/segment.hpp"
 #include "cmaplan/errors.hpp"
 
 namespace cmaplan {
@@ -334,11 +335,8 @@ struct HybridPlanner::Impl {
   /// stateValid at steps of at most the resolution from a to b, both ends included.
   bool motionValid(const Eigen::VectorXd& a, const Eigen::VectorXd& b) const {
     if (!problem.clearance_world) return problem.world.isMotionValid(a, b, settings.resolution);
-    const int steps = std::max(1, static_cast<int>(std::ceil((b - a).cwiseAbs().maxCoeff() / settings.resolution)));
-    for (int k = 0; k <= steps; ++k) {
-      if (!stateValid(a + (b - a) * (static_cast<double>(k) / steps))) return false;
-    }
-    return true;
+    const auto invalid = [&](const Eigen::VectorXd& q) { return !stateValid(q); };
+    return firstSegmentStep(a, b, segmentSteps(a, b, settings.resolution), invalid) < 0;
   }
 
   bool edgeValid(const Eigen::VectorXd& a, const Eigen::VectorXd& b) const {

@@ -9,6 +9,7 @@
 #include <mutex>
 #include <thread>
 
+#include "cmaplan/collision/segment.hpp"
 #include "cmaplan/errors.hpp"
 
 namespace cmaplan {
@@ -224,12 +225,11 @@ void countContacts(const CollisionWorld& world, const Eigen::VectorXd& q, Contac
 /// `resolution` (max-norm), q1 when none is found between (its check refused the step).
 Eigen::VectorXd firstInCollision(const CollisionWorld& world, const Eigen::VectorXd& q0, const Eigen::VectorXd& q1,
                                  double resolution) {
-  const int steps = std::max(1, static_cast<int>(std::ceil((q1 - q0).cwiseAbs().maxCoeff() / resolution)));
-  for (int k = 0; k <= steps; ++k) {
-    const Eigen::VectorXd q = q0 + (q1 - q0) * (static_cast<double>(k) / steps);
-    if (world.inCollision(q)) return q;
-  }
-  return q1;
+  const long steps = segmentSteps(q0, q1, resolution);
+  const long k = firstSegmentStep(q0, q1, steps, [&](const Eigen::VectorXd& q) { return world.inCollision(q); });
+  Eigen::VectorXd q;
+  segmentPoint(q0, q1, k < 0 ? steps : k, steps, q);
+  return q;
 }
 
 /// SplitMix64 (Steele, Lea and Flood 2014): the seed of draw `index`'s own random stream.

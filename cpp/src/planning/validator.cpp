@@ -6,6 +6,7 @@
 #include <optional>
 #include <utility>
 
+#include "cmaplan/collision/segment.hpp"
 #include "cmaplan/errors.hpp"
 
 namespace cmaplan {
@@ -110,20 +111,22 @@ void checkEdges(const CollisionWorld& world, const JointTrajectory& tr, const Va
     if (!valid[k] || !valid[k + 1]) continue;
     const Eigen::VectorXd& q0 = tr.positions[k];
     const Eigen::VectorXd& q1 = tr.positions[k + 1];
-    const Eigen::VectorXd delta = q1 - q0;
-    const double steps_needed = std::ceil(delta.cwiseAbs().maxCoeff() / s.resolution);
-    if (steps_needed > 1e7) {
+    if (segmentStepsNeeded(q0, q1, s.resolution) > kMaxSegmentSteps) {
       problems.add(edgeName(k), "too long to check at resolution " + num(s.resolution) + " (over 1e7 steps)");
       continue;
     }
     if (s.check_limits && world.isMotionValid(q0, q1, s.resolution)) continue;
-    const long steps = std::max(1L, static_cast<long>(steps_needed));
-    for (long i = 1; i < steps; ++i) {
+    // The ends are states, checked (and named) on their own.
+    const long steps = segmentSteps(q0, q1, s.resolution);
+    std::optional<std::string> what;
+    const auto blocked = [&](const Eigen::VectorXd& q) {
+      what = stateProblem(world, q, s.check_limits);
+      return what.has_value();
+    };
+    const long i = firstSegmentStep(q0, q1, steps, blocked, 1, steps - 1);
+    if (i > 0) {
       const double f = static_cast<double>(i) / static_cast<double>(steps);
-      if (const auto what = stateProblem(world, q0 + delta * f, s.check_limits)) {
-        problems.add(edgeName(k), *what + " at " + std::to_string(static_cast<int>(std::lround(100 * f))) + "%");
-        break;
-      }
+      problems.add(edgeName(k), *what + " at " + std::to_string(static_cast<int>(std::lround(100 * f))) + "%");
     }
   }
 }
