@@ -61,6 +61,9 @@ SCENE_VERSION = 2
 QUATERNION_TOLERANCE = 1e-6
 #: The largest clearance a scene may ask of the planned motion [m].
 MAX_CLEARANCE = 0.1
+#: The clearance a scene gets when it names none [m]: an arm held to its effort limits follows its plan
+#: within about 0.01 rad, a centimetre at the hand; plans without it passed thin walls within 0.3 mm.
+DEFAULT_CLEARANCE = 0.01
 GRASP_TOOL = (
     "grasp_tool"  #: robot.start value: begin from an IK solution that grasps the tool at its start pose
 )
@@ -184,11 +187,11 @@ class Robot(Schema, error=SceneError):
     start: str | tuple[float, ...] = schema_field(_Start(), doc="joint configuration [rad], or 'grasp_tool'")
     base_link: str | None = schema_field(Text(), None, "first link of the chain (required for a URDF path)")
     tip_link: str | None = schema_field(Text(), None, "hand link of the chain (required for a URDF path)")
-    clearance: float | None = schema_field(
+    clearance: float = schema_field(
         Number(0.0, maximum=MAX_CLEARANCE),
-        None,
+        DEFAULT_CLEARANCE,
         "the planned motion keeps the arm and the held tool this far from the obstacles [m], except near "
-        "its start and its transitions (an arm follows its plan only so closely); none when not given",
+        "its start and its transitions (an arm follows its plan only so closely); 0: only contact is refused",
     )
 
     def is_shipped(self) -> bool:

@@ -48,6 +48,8 @@ from .task import MAX_PRIMITIVES
 #: The files ``cmaplan simulate --out`` writes (see :meth:`SimulationResult.to_document`).
 SIMULATION_FORMAT = "cmaplan-simulation"
 SIMULATION_VERSION = 1
+#: The most physics steps a time step is split into (for a bead flung at up to 8 radii per time step).
+MAX_SUBSTEPS = 8
 
 
 @dataclass
@@ -56,6 +58,9 @@ class SimulationSettings:
 
     beads: int | None = None  # None: the task's content.count
     time_step: float = 1.0 / 240.0  # [s]
+    # [bead radii] the farthest a bead moves in one physics step: a time step in which a bead flies faster
+    # is split into as many physics steps as keep it within (see ActionSimulation.step)
+    max_bead_travel: float = 1.0
     solver_iterations: int = 20
     settle_before: float = 1.0  # [s] beads settle before the motion
     hold_after: float = 2.0  # [s] the last configuration is held while the beads run out...
@@ -75,7 +80,7 @@ class SimulationSettings:
         def number(value) -> bool:
             return isinstance(value, (int, float, np.integer, np.floating)) and not isinstance(value, bool)
 
-        for name in ("time_step", "obstacle_density", "position_gain"):
+        for name in ("time_step", "max_bead_travel", "obstacle_density", "position_gain"):
             value = getattr(self, name)
             if not (number(value) and np.isfinite(value) and value > 0):
                 raise ValueError(f"SimulationSettings.{name}: expected > 0, got {value!r}")
@@ -266,6 +271,7 @@ class ActionSimulation:
         )
         self.obstacle_names = [o.name for o in scene.obstacles]
         self.beads: list[int] = []
+        self._physics_substeps = 1  # physics steps per time step, as pybullet was last told
 
     # -- state ------------------------------------------------------------------------------------
 
@@ -420,8 +426,31 @@ class ActionSimulation:
         self.step(self._settle_steps())
 
     def step(self, count: int = 1) -> None:
+        """Advance ``count`` time steps. A step in which the fastest bead would move farther than
+        ``max_bead_travel`` of its radius is split into as many equal physics steps as keep it within
+        (at most MAX_SUBSTEPS): a steel bead poured from 20 cm lands at 2 m/s, 8 mm in a 1/240 s
+        step, and can pass the middle of a 5 mm vessel floor within one step, to be pushed out below
+        it; the vessel then rides on it across the table."""
+        p, c, dt = self.p, self.client, self.settings.time_step
         for _ in range(count):
-            self.p.stepSimulation(physicsClientId=self.client)
+            substeps = self._substeps()
+            if substeps != self._physics_substeps:
+                p.setPhysicsEngineParameter(fixedTimeStep=dt / substeps, physicsClientId=c)
+                self._physics_substeps = substeps
+            for _ in range(substeps):
+                p.stepSimulation(physicsClientId=c)
+
+    def _substeps(self) -> int:
+        """Physics steps for the next time step: the fastest bead's travel over a time step in units
+        of ``max_bead_travel`` radii, rounded up."""
+        if not self.beads:
+            return 1
+        p, c = self.p, self.client
+        speed = max(
+            float(np.dot(v, v)) for v in (p.getBaseVelocity(b, physicsClientId=c)[0] for b in self.beads)
+        )
+        reach = self.settings.max_bead_travel * self.task.content.radius
+        return int(min(MAX_SUBSTEPS, max(1, np.ceil(np.sqrt(speed) * self.settings.time_step / reach))))
 
     def _touching(self) -> set[str]:
         """Obstacles the robot or the tool touch, and the target (by its name) when the robot touches

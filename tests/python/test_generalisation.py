@@ -127,6 +127,39 @@ def test_delivery_rules_come_from_the_task(pour, scoop):
     assert lift.lift_height == pytest.approx(scoop.task.success.min_height)
 
 
+def test_a_stream_thrown_beyond_the_rim_is_refused(pour):
+    """The cup tilted about y (its axis leaning along +x) and placed so that its content leaves or lands
+    a given distance from the bowl's axis. Tilted 120 degrees, the content is thrown: landing 2 mm
+    inside the rim it delivers, 2 mm beyond it it does not. Tilted 60 degrees, only the lip counts,
+    within the bowl's radius plus the task's margin."""
+    task, up = pour.task, np.asarray(pour.task.upright_axis, dtype=float)
+    bowl = task.target.vessel
+    rule = task.delivery_rule(pour.scene.target.pose.matrix(), 0.0, 0.0)  # no tilt asked: landing only
+    assert rule.min_tilt == 0.0
+    centre = np.asarray(rule.opening_centre)
+
+    def tilted(degrees: float, distance: float) -> np.ndarray:
+        a = math.radians(degrees)
+        pose = np.eye(4)
+        pose[:3, :3] = [[math.cos(a), 0, math.sin(a)], [0, 1, 0], [-math.sin(a), 0, math.cos(a)]]
+        pose[:3, 3] = centre + [0.0, 0.0, 0.15]
+        reached = np.asarray(_core.content_landing(rule, up, pose)) - centre
+        assert abs(reached[1]) < 1e-9
+        pose[0, 3] += distance - reached[0]  # along the lean
+        landed = np.asarray(_core.content_landing(rule, up, pose)) - centre
+        assert np.linalg.norm(landed[:2]) == pytest.approx(distance)
+        return pose
+
+    spill = task.spill.tilt
+    assert _core.delivery_failure(rule, up, spill, [tilted(120, bowl.radius - 0.002)]) == ""
+    failure = _core.delivery_failure(rule, up, spill, [tilted(120, bowl.radius + 0.002)])
+    assert "thrown beyond" in failure, failure
+    rule.opening_radius = bowl.radius + 0.02
+    assert _core.delivery_failure(rule, up, spill, [tilted(60, bowl.radius + 0.01)]) == ""
+    failure = _core.delivery_failure(rule, up, spill, [tilted(60, bowl.radius + 0.03)])
+    assert "content leaving" in failure, failure
+
+
 # -- scoring independent of the demonstration's rate and duration -------------------------------------
 
 

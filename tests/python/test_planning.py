@@ -11,6 +11,7 @@ from cmaplan import _core
 from cmaplan.generate import generate_scenes
 from cmaplan.grasp import GraspError
 from cmaplan.planning import build_problem, default_planner_settings, plan
+from cmaplan.scene import DEFAULT_CLEARANCE
 
 
 def bounded_settings(iterations: int = 3000) -> _core.HybridPlannerSettings:
@@ -66,10 +67,8 @@ def test_hybrid_solves_where_the_dmp_baseline_fails(setup):
 
 def test_the_planned_motion_keeps_the_scene_clearance(setup):
     """Away from its start and its transition, the planned part clears the obstacles grown by the
-    scene's robot.clearance; none, or 0, asks for none."""
-    assert setup.scene.robot.clearance is None and setup.problem.clearance_world is None
-    scene = setup.scene
-    setup = build_problem(dataclasses.replace(scene, robot=dataclasses.replace(scene.robot, clearance=0.01)))
+    scene's robot.clearance (1 cm when the scene names none); 0 asks for none."""
+    assert setup.scene.robot.clearance == DEFAULT_CLEARANCE == 0.01
     grown = setup.problem.clearance_world
     assert grown is not None
     settings = bounded_settings()

@@ -198,6 +198,46 @@ def test_count_beads_on_hand_placed_beads(default_setup):
         assert sim.count_beads() == BeadCount(total=10, target=4, tool=3, elsewhere=3)
 
 
+def _thrown_into_the_bowl(setup: PlanningSetup, speed: float, settings: SimulationSettings):
+    """Ten beads thrown down at ``speed`` [m/s] from 1 mm above the bowl's floor, spread over it: the
+    beads in the bowl after half a second, and how far the bowl moved [m]."""
+    bowl = placed(setup.scene, "target")
+    r = setup.task.content.radius
+    with ActionSimulation(setup, settings) as sim:
+        sim.place_beads()
+        p, c = sim.p, sim.client
+        start = sim.body_pose("target")
+        for k, bead in enumerate(sim.beads):
+            angle = 2 * np.pi * k / len(sim.beads)
+            where = (
+                0.5 * bowl.radius * np.cos(angle),
+                0.5 * bowl.radius * np.sin(angle),
+                bowl.wall + r + 0.001,
+            )
+            position = transform(start, [where])[0]
+            p.resetBasePositionAndOrientation(
+                bead, list(map(float, position)), (0, 0, 0, 1), physicsClientId=c
+            )
+            p.resetBaseVelocity(bead, [0.0, 0.0, -speed], [0.0, 0.0, 0.0], physicsClientId=c)
+        sim.step(int(0.5 / settings.time_step))
+        moved = float(np.linalg.norm(sim.body_pose("target")[:3, 3] - start[:3, 3]))
+        return sim.count_beads().target, moved
+
+
+def test_beads_landing_fast_stay_in_the_bowl_and_the_bowl_stays_put(default_setup):
+    """At 3 m/s (a pour from 45 cm) a bead moves 12.5 mm in a 1/240 s step, past the middle of the
+    bowl's 5 mm floor from 1 mm above it: in single steps the floor pushes the beads out below it and
+    the bowl sits on them (raised a bead's diameter; on a table it then slides away on them, as planned
+    pours did); split steps keep every bead within its radius of travel."""
+    settings = SimulationSettings(beads=10)
+    assert _thrown_into_the_bowl(default_setup, 0.5, settings)[0] == 10  # slow: in either way
+    inside, moved = _thrown_into_the_bowl(default_setup, 3.0, settings)
+    assert inside == 10 and moved < 1e-3
+    unsplit = dataclasses.replace(settings, max_bead_travel=1e6)
+    inside, moved = _thrown_into_the_bowl(default_setup, 3.0, unsplit)
+    assert inside < 10 and moved > 0.01  # what the split steps prevent
+
+
 def test_beads_in_a_cup_dropped_into_the_bowl_are_not_poured(default_setup):
     scene = default_setup.scene
     bowl, cup = placed(scene, "target"), placed(scene, "tool")
@@ -381,6 +421,8 @@ def test_obstacles_are_pushed_by_the_arm(default_setup):
         ("beads", -1),
         ("seed", -1),
         ("position_gain", 0.0),
+        ("max_bead_travel", 0.0),
+        ("max_bead_travel", math.inf),
         # Bounded, so that a simulation's length and cost are (cmaplan.limits).
         ("time_step", 1e-9),
         ("time_step", 1.0),
