@@ -60,7 +60,7 @@ spill: {tilt: 0.7853981633974483, radius: 0.10}
 # Solved means poured: the executed motion tilts the cup nine tenths of the way from the spill tilt to
 # the demonstration's largest tilt, and the beads leave over the bowl's opening. They leave the lip
 # moving toward the bowl: plans whose lip came 0.9 cm beyond the bowl's rim poured 50 of 50 beads.
-delivery: {over_opening: true}                     # the lip within the bowl's rim
+delivery: {over_opening: true, margin: 0.02}
 
 content:
   count: 50

@@ -130,8 +130,9 @@ def test_delivery_rules_come_from_the_task(pour, scoop):
 def test_a_stream_thrown_beyond_the_rim_is_refused(pour):
     """The cup tilted about y (its axis leaning along +x) and placed so that its content leaves or lands
     a given distance from the bowl's axis. Tilted 120 degrees, the content is thrown: landing 2 mm
-    inside the rim it delivers, 2 mm beyond it it does not. Tilted 60 degrees, only the lip counts,
-    within the bowl's radius plus the task's margin."""
+    inside the rim it delivers, 2 mm beyond it it does not, even with the rim's centre within the
+    bowl's radius plus the task's margin. Tilted 60 degrees, nothing is thrown: the lip is where the
+    content lands, and it must be inside the rim too."""
     task, up = pour.task, np.asarray(pour.task.upright_axis, dtype=float)
     bowl = task.target.vessel
     rule = task.delivery_rule(pour.scene.target.pose.matrix(), 0.0, 0.0)  # no tilt asked: landing only
@@ -154,10 +155,12 @@ def test_a_stream_thrown_beyond_the_rim_is_refused(pour):
     assert _core.delivery_failure(rule, up, spill, [tilted(120, bowl.radius - 0.002)]) == ""
     failure = _core.delivery_failure(rule, up, spill, [tilted(120, bowl.radius + 0.002)])
     assert "thrown beyond" in failure, failure
-    rule.opening_radius = bowl.radius + 0.02
-    assert _core.delivery_failure(rule, up, spill, [tilted(60, bowl.radius + 0.01)]) == ""
-    failure = _core.delivery_failure(rule, up, spill, [tilted(60, bowl.radius + 0.03)])
-    assert "content leaving" in failure, failure
+    assert task.delivery.margin > 0 and rule.opening_radius == pytest.approx(
+        bowl.radius + task.delivery.margin
+    )
+    assert _core.delivery_failure(rule, up, spill, [tilted(60, bowl.radius - 0.002)]) == ""
+    failure = _core.delivery_failure(rule, up, spill, [tilted(60, bowl.radius + 0.002)])
+    assert "beyond its rim" in failure, failure
 
 
 # -- scoring independent of the demonstration's rate and duration -------------------------------------

@@ -118,7 +118,7 @@ std::string deliveryFailure(const DeliveryRule& rule, const Eigen::Vector3d& upr
              centimetres(off_axis) + " cm from the target's axis (its opening: " + centimetres(rule.opening_radius) +
              " cm)," + where;
     }
-    if (rule.roll_length > 0 && tilt > M_PI / 2) {
+    if (rule.roll_length > 0) {
       const double landing = (landingFrom(rule, a, tilt, exit) - rule.opening_centre).head<2>().norm();
       if (landing > rule.landing_radius) {
         return "the executed motion tilts the tool " + degrees(tilt) + " degrees with its content landing " +

@@ -49,8 +49,9 @@ struct DeliveryRule {
   /// Beyond a quarter turn the content rolls out along the upright axis and is thrown ahead of where
   /// it leaves: it leaves at the speed a rolling ball gains over `roll_length` down the tilted axis
   /// (v^2 = 10/7 g roll_length sin(tilt - pi/2)) and falls to the opening's height, landing within
-  /// `landing_radius` of the target's axis (see contentLanding). Up to a quarter turn only the lip's
-  /// `opening_radius` applies. 0: not checked.
+  /// `landing_radius` of the target's axis (see contentLanding). Up to a quarter turn nothing is
+  /// thrown and the landing point is the lip itself, so the lip must lie within both radii. 0: not
+  /// checked.
   double roll_length = 0.0;     ///< [m]
   double landing_radius = 0.0;  ///< [m]
 };
