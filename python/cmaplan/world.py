@@ -55,7 +55,7 @@ def grown_world(problem: Problem, world: _core.CollisionWorld) -> _core.Collisio
     ``robot.clearance``, which the planned motion keeps clear away from its start and its
     transitions; None without a clearance. The table and the target keep their size: the tool stands
     on the one, and the other has its own clearance (the task's)."""
-    clearance = problem.scene.robot.clearance or 0.0
+    clearance = problem.scene.robot.clearance
     if clearance <= 0:
         return None
     grown = world.copy()  # the same allowed-collision matrix and attached tool, not built again

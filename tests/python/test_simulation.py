@@ -230,7 +230,7 @@ def test_beads_landing_fast_stay_in_the_bowl_and_the_bowl_stays_put(default_setu
     the bowl sits on them (raised a bead's diameter; on a table it then slides away on them, as planned
     pours did); split steps keep every bead within its radius of travel."""
     settings = SimulationSettings(beads=10)
-    assert _thrown_into_the_bowl(default_setup, 0.5, settings)[0] == 10  # slow: in either way
+    assert _thrown_into_the_bowl(default_setup, 0.5, settings)[0] == 10  # slow: no step is split
     inside, moved = _thrown_into_the_bowl(default_setup, 3.0, settings)
     assert inside == 10 and moved < 1e-3
     unsplit = dataclasses.replace(settings, max_bead_travel=1e6)
