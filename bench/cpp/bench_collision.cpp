@@ -259,6 +259,15 @@ int benchCollision(const Args& args) {
     for (const auto& q : qs) valid += world.isValid(q) ? 1 : 0;
   });
   const CheckStats check_stats = world.stats();
+  // The same configurations checked in batches (one per vector lane), then the same answers counted.
+  Eigen::MatrixXd columns(robot.dof(), samples);
+  for (long i = 0; i < samples; ++i) columns.col(i) = qs[i];
+  Eigen::Matrix<bool, Eigen::Dynamic, 1> batched;
+  world.resetStats();
+  const Rate batch_checks = perSecond(samples, [&] { batched = world.areValid(columns); });
+  const CheckStats batch_stats = world.stats();
+  long batch_same = 0;
+  for (long i = 0; i < samples; ++i) batch_same += batched[i] == world.isValid(qs[i]) ? 1 : 0;
   // The same world without its sphere model: every pair the bounds leave open goes to FCL.
   long valid_without = 0;
   const Rate checks_without = perSecond(samples, [&] {
@@ -303,6 +312,11 @@ int benchCollision(const Args& args) {
   report.add("speedup_over_moveit_fcl", checks.cpu / peer_checks.cpu);
   report.add("moveit_fcl_valid_fraction", static_cast<double>(peer_valid) / static_cast<double>(peer_samples));
   report.add("moveit_fcl_agreement", static_cast<double>(agree) / static_cast<double>(peer_samples));
+  report.add("batched_checks_per_s", batch_checks.wall);
+  report.add("batched_checks_per_cpu_s", batch_checks.cpu);
+  report.add("batched_speedup_over_moveit_fcl", batch_checks.cpu / peer_checks.cpu);
+  report.add("batched_decided_by_spheres", static_cast<double>(batch_stats.batch_decided) / static_cast<double>(samples));
+  report.add("batched_agreement", static_cast<double>(batch_same) / static_cast<double>(samples));
   report.add("narrow_phase_per_check", static_cast<double>(check_stats.narrow_phase) / static_cast<double>(samples));
   report.add("sphere_culled_per_check", static_cast<double>(check_stats.sphere_culled) / static_cast<double>(samples));
   report.add("without_sphere_model_checks_per_cpu_s", checks_without.cpu);
@@ -315,6 +329,9 @@ int benchCollision(const Args& args) {
   report.add("motion_checks_per_cpu_s", motion.cpu);
   report.add("motion_valid_fraction", static_cast<double>(valid_motions) / static_cast<double>(motions));
   report.add("states_per_motion", static_cast<double>(motion_stats.states) / static_cast<double>(motions));
+  report.add("motion_states_per_cpu_s", motion.cpu * static_cast<double>(motion_stats.states) / static_cast<double>(motions));
+  report.add("motion_states_decided_by_spheres",
+             static_cast<double>(motion_stats.batch_decided) / static_cast<double>(std::max<std::uint64_t>(1, motion_stats.states)));
   report.add("clearance_per_s", clearance.wall);
   report.add("clearance_per_cpu_s", clearance.cpu);
   report.add("checksum", sink);

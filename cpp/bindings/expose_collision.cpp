@@ -1,5 +1,6 @@
 // Python bindings: CollisionShape, CollisionSettings, CollisionWorld.
 
+#include <algorithm>
 #include <map>
 #include <sstream>
 #include <tuple>
@@ -140,11 +141,8 @@ py::array_t<bool> areValid(const CollisionWorld& w, const py::object& qs) {
   bool* data = out.mutable_data();
   {
     py::gil_scoped_release release;
-    Eigen::VectorXd row(q.cols());
-    for (Eigen::Index i = 0; i < q.rows(); ++i) {
-      row = q.row(i).transpose();
-      data[i] = w.isValid(row);
-    }
+    const Eigen::Matrix<bool, Eigen::Dynamic, 1> valid = w.areValid(q.transpose());
+    std::copy(valid.data(), valid.data() + valid.size(), data);
   }
   return out;
 }
@@ -167,10 +165,13 @@ void exposeWorld(py::module_& m) {
       .def_readonly("narrow_phase", &CheckStats::narrow_phase, "FCL collide/distance calls")
       .def_readonly("bound_culled", &CheckStats::bound_culled, "shape pairs decided by bounds alone")
       .def_readonly("sphere_culled", &CheckStats::sphere_culled, "body-obstacle and shape pairs the sphere model found apart")
+      .def_readonly("batch_decided", &CheckStats::batch_decided,
+                    "states of batched checks (are_valid, is_motion_valid) that the spheres alone decided")
       .def("__repr__", [](const CheckStats& s) {
         return "CheckStats(states=" + std::to_string(s.states) + ", narrow_phase=" + std::to_string(s.narrow_phase) +
                ", bound_culled=" + std::to_string(s.bound_culled) +
-               ", sphere_culled=" + std::to_string(s.sphere_culled) + ")";
+               ", sphere_culled=" + std::to_string(s.sphere_culled) +
+               ", batch_decided=" + std::to_string(s.batch_decided) + ")";
       });
 
   py::class_<CollisionWorld> cls(
@@ -321,8 +322,9 @@ void exposeWorld(py::module_& m) {
           py::arg("q0"), py::arg("q1"), py::arg("resolution") = 0.02,
           "Checks the straight joint-space segment at steps of at most resolution [rad] (max-norm), ends included.")
       .def("are_valid", &areValid, py::arg("qs"),
-           "is_valid for a batch, without the GIL.\n\nParameters\n----------\nqs : array_like, shape (m, dof)\n\n"
-           "Returns\n-------\nnumpy.ndarray of bool, shape (m,)")
+           "is_valid for a batch, the same answers, without the GIL: 8 (AVX2) or 16 (AVX-512) configurations\n"
+           "at a time, one per vector lane, decided on the sphere model where it can be and exactly elsewhere.\n\n"
+           "Parameters\n----------\nqs : array_like, shape (m, dof)\n\nReturns\n-------\nnumpy.ndarray of bool, shape (m,)")
       .def_property_readonly("stats", &CollisionWorld::stats)
       .def("reset_stats", &CollisionWorld::resetStats)
       .def("__repr__", [](const CollisionWorld& w) {

@@ -393,6 +393,11 @@ class CheckStats:
     def __repr__(self) -> str:
         ...
     @property
+    def batch_decided(self) -> int:
+        """
+        states of batched checks (are_valid, is_motion_valid) that the spheres alone decided
+        """
+    @property
     def bound_culled(self) -> int:
         """
         shape pairs decided by bounds alone
@@ -463,7 +468,8 @@ class CollisionWorld:
         """
     def are_valid(self, qs: typing.Any) -> numpy.typing.NDArray[numpy.bool]:
         """
-        is_valid for a batch, without the GIL.
+        is_valid for a batch, the same answers, without the GIL: 8 (AVX2) or 16 (AVX-512) configurations
+        at a time, one per vector lane, decided on the sphere model where it can be and exactly elsewhere.
         
         Parameters
         ----------

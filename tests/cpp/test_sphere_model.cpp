@@ -1,6 +1,6 @@
 // The collision world's sphere model: every cover contains its shape, the sphere tests never call a
-// touching pair apart (at random and at near-contact configurations), and every instruction set
-// answers alike.
+// touching pair apart (at random and at near-contact configurations), every instruction set answers
+// alike, and the batched checks (many configurations per vector) answer as one at a time does.
 
 #include <gtest/gtest.h>
 
@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "cmaplan/collision/collision_world.hpp"
+#include "cmaplan/collision/segment.hpp"
 #include "cmaplan/instruction_set.hpp"
 #include "collision/sphere_model.hpp"
 
@@ -79,9 +80,10 @@ bool covered(const std::vector<Sphere>& cover, const Eigen::Vector3d& p) {
   return false;
 }
 
-void expectCovers(const CollisionShape& shape, const Pose& local, Rng& rng, const std::string& what) {
+void expectCovers(const CollisionShape& shape, const Pose& local, Rng& rng, const std::string& what,
+                  bool capped = false) {
   const detail::ShapeGeometry g = detail::makeShapeGeometry(shape, what, "");
-  const std::vector<Sphere> cover = detail::coverShape(g, local);
+  const std::vector<Sphere> cover = detail::coverShape(g, local, detail::kSphereBudget, capped);
   ASSERT_FALSE(cover.empty()) << what;
   EXPECT_LE(static_cast<int>(cover.size()), detail::kSphereBudget) << what;
   int missed = 0;
@@ -97,6 +99,7 @@ TEST(SphereModel, EveryShippedLinkIsCoveredByItsSpheres) {
     for (const auto& link : robot.links()) {
       for (const auto& shape : link.shapes) {
         expectCovers(shape, link.offset * shape.origin, rng, name + " link " + link.name);
+        expectCovers(shape, link.offset * shape.origin, rng, name + " link " + link.name + " (capped)", true);
         ++shapes;
       }
     }
@@ -113,14 +116,34 @@ TEST(SphereModel, BoxesAndCylindersOfEveryProportionAreCovered) {
     const double c = std::exp(rng(std::log(0.003), std::log(0.5)));
     expectCovers(shapeOf(CollisionShape::Type::Box, a, b, c), local, rng, "box " + std::to_string(k));
     expectCovers(shapeOf(CollisionShape::Type::Cylinder, a, b), local, rng, "cylinder " + std::to_string(k));
+    expectCovers(shapeOf(CollisionShape::Type::Cylinder, a, b), local, rng, "capped cylinder " + std::to_string(k), true);
     expectCovers(shapeOf(CollisionShape::Type::Sphere, a), local, rng, "sphere " + std::to_string(k));
   }
 }
 
+/// How far the cover of a cylinder (radius, half length) reaches beyond it: across its axis, and past
+/// its ends.
+std::pair<double, double> cylinderReach(const std::vector<Sphere>& cover, double radius, double half) {
+  double across = 0, past = 0;
+  for (const Sphere& s : cover) {
+    across = std::max(across, s.centre.head<2>().norm() + s.radius - radius);
+    past = std::max(past, std::abs(s.centre.z()) + s.radius - half);
+  }
+  return {across, past};
+}
+
 TEST(SphereModel, ACoverIsTightEnoughToBeWorthIt) {
-  // A cylinder link like the Panda's: eight spheres at most, none reaching past 1.2x its radius.
+  // A cylinder link: eight spheres at most, reaching no more than half its radius beyond it.
   const detail::ShapeGeometry g = detail::makeShapeGeometry(shapeOf(CollisionShape::Type::Cylinder, 0.06, 0.2), "", "");
-  for (const Sphere& s : detail::coverShape(g, Pose::Identity())) EXPECT_LE(s.radius, 1.2 * 0.06);
+  const auto [across, past] = cylinderReach(detail::coverShape(g, Pose::Identity()), 0.06, 0.1);
+  EXPECT_LE(across, 0.03);
+  EXPECT_LE(past, 0.03);
+  // A capsule's cylinder: spheres on its axis, within 1.5 mm of it across (what they reach past an
+  // end lies inside the sphere that caps it).
+  const std::vector<Sphere> capped = detail::coverShape(g, Pose::Identity(), detail::kSphereBudget, true);
+  EXPECT_LE(static_cast<int>(capped.size()), detail::kSphereBudget);
+  EXPECT_LE(cylinderReach(capped, 0.06, 0.1).first, 1.5e-3 + detail::kSphereMargin);
+  for (const Sphere& s : capped) EXPECT_LT(s.centre.head<2>().norm(), 1e-12);
   // A cup's thin wall: no sphere is as large as the wall's height.
   const detail::ShapeGeometry wall = detail::makeShapeGeometry(shapeOf(CollisionShape::Type::Box, 0.006, 0.07, 0.1), "", "");
   for (const Sphere& s : detail::coverShape(wall, Pose::Identity())) EXPECT_LT(s.radius, 0.03);
@@ -232,6 +255,152 @@ TEST(SphereModel, AHeldObjectAloneAtAToolPoseIsCheckedAlike) {
     ASSERT_EQ(fast.attachedClear(tool), clear) << "pose " << k;
   }
   EXPECT_GT(blocked, 20);
+}
+
+// --- batched checks --------------------------------------------------------------------------------
+
+Eigen::MatrixXd columns(const std::vector<Eigen::VectorXd>& qs) {
+  Eigen::MatrixXd m(qs.front().size(), static_cast<Eigen::Index>(qs.size()));
+  for (size_t k = 0; k < qs.size(); ++k) m.col(static_cast<Eigen::Index>(k)) = qs[k];
+  return m;
+}
+
+/// areValid against isValid of a world without the sphere model (FCL wherever the bounds leave a
+/// pair open), on every instruction set; most states must be decided by the spheres alone, so that
+/// a wrong sphere verdict (free where FCL finds contact, or the reverse) shows.
+void expectBatchesAnswerAsOneAtATime(const CollisionWorld& exact, const CollisionWorld& fast,
+                                     const std::vector<Eigen::VectorXd>& qs, const std::string& what) {
+  const Eigen::MatrixXd m = columns(qs);
+  const InstructionSet before = activeInstructionSet();
+  for (InstructionSet set : {InstructionSet::Scalar, InstructionSet::Avx2, InstructionSet::Avx512}) {
+    if (setInstructionSet(set) != set) continue;  // this CPU lacks it
+    CollisionWorld world = fast;
+    world.resetStats();
+    const Eigen::Matrix<bool, Eigen::Dynamic, 1> valid = world.areValid(m);
+    ASSERT_EQ(valid.size(), m.cols());
+    int invalid = 0;
+    for (size_t k = 0; k < qs.size(); ++k) {
+      const bool expected = exact.isValid(qs[k]);
+      invalid += expected ? 0 : 1;
+      ASSERT_EQ(valid[static_cast<Eigen::Index>(k)], expected) << what << ", " << toString(set) << ", sample " << k;
+    }
+    EXPECT_GT(invalid, static_cast<int>(qs.size()) / 10) << what;
+    EXPECT_LT(invalid, static_cast<int>(qs.size()) * 9 / 10) << what;
+    const CheckStats stats = world.stats();
+    EXPECT_EQ(stats.states, qs.size()) << what;
+    // Near-contact samples are left to the exact test by design; random ones mostly are not. The
+    // scalar path has no batched check.
+    if (set == InstructionSet::Scalar) {
+      EXPECT_EQ(stats.batch_decided, 0u) << what;
+    } else {
+      EXPECT_GT(stats.batch_decided, stats.states / 4) << what << ", " << toString(set);
+    }
+  }
+  setInstructionSet(before);
+}
+
+TEST(BatchCheck, ThePandaWithAHeldCupAnswersAsOneAtATimeAtRandomAndNearContact) {
+  for (std::uint64_t seed : {3u, 4u}) {
+    const CollisionWorld exact = clutteredPanda(false, seed), fast = clutteredPanda(true, seed);
+    expectBatchesAnswerAsOneAtATime(exact, fast, randomAndNearContact(exact, 1500, seed + 20),
+                                    "seed " + std::to_string(seed));
+  }
+}
+
+// Joints of every kind the batched kinematics composes: about z, about x, about a tilted axis, and
+// prismatic, with box, cylinder and sphere links.
+const char* kMixedChainUrdf = R"(<robot name="mixed">
+  <link name="base"><collision><geometry><box size="0.2 0.2 0.1"/></geometry></collision></link>
+  <joint name="j1" type="revolute">
+    <parent link="base"/><child link="l1"/><origin xyz="0 0 0.1"/><axis xyz="0 0 1"/>
+    <limit lower="-3" upper="3" velocity="1" effort="1"/>
+  </joint>
+  <link name="l1"><collision><origin xyz="0 0 0.15"/><geometry><cylinder radius="0.04" length="0.3"/></geometry></collision></link>
+  <joint name="j2" type="revolute">
+    <parent link="l1"/><child link="l2"/><origin xyz="0 0 0.3" rpy="0.3 0 0"/><axis xyz="1 0 0"/>
+    <limit lower="-2.5" upper="2.5" velocity="1" effort="1"/>
+  </joint>
+  <link name="l2"><collision><origin xyz="0 0 0.15"/><geometry><box size="0.06 0.05 0.3"/></geometry></collision></link>
+  <joint name="j3" type="prismatic">
+    <parent link="l2"/><child link="l3"/><origin xyz="0 0 0.3"/><axis xyz="0 0.6 0.8"/>
+    <limit lower="-0.1" upper="0.2" velocity="1" effort="1"/>
+  </joint>
+  <link name="l3"><collision><origin xyz="0 0 0.1"/><geometry><cylinder radius="0.03" length="0.2"/></geometry></collision></link>
+  <joint name="j4" type="continuous">
+    <parent link="l3"/><child link="l4"/><origin xyz="0 0 0.2" rpy="0 0.5 0.2"/><axis xyz="0.3 0.5 0.81"/>
+  </joint>
+  <link name="l4">
+    <collision><origin xyz="0.1 0 0"/><geometry><box size="0.2 0.04 0.04"/></geometry></collision>
+    <collision><origin xyz="0.22 0 0"/><geometry><sphere radius="0.04"/></geometry></collision>
+  </link>
+</robot>)";
+
+TEST(BatchCheck, AChainOfEveryJointKindAnswersAsOneAtATime) {
+  RobotModelOptions options;
+  options.base_link = "base";
+  options.tip_link = "l4";
+  options.base_pose.translation() << 0.05, -0.02, 0.0;
+  const RobotModel robot = RobotModel::fromUrdfString(kMixedChainUrdf, options);
+  Rng rng(5);
+  auto world = [&](bool spheres) {
+    CollisionSettings settings;
+    settings.sphere_model = spheres;
+    settings.self_collision_samples = 0;
+    CollisionWorld w(robot, settings);
+    Rng obstacles(6);
+    for (int i = 0; i < 12; ++i) {
+      Pose pose = obstacles.pose(0.7);
+      pose.translation().z() = obstacles(0.1, 0.9);
+      const CollisionShape shape =
+          i % 3 == 0   ? shapeOf(CollisionShape::Type::Box, obstacles(0.02, 0.2), obstacles(0.02, 0.2), obstacles(0.02, 0.2))
+          : i % 3 == 1 ? shapeOf(CollisionShape::Type::Cylinder, obstacles(0.02, 0.08), obstacles(0.05, 0.3))
+                       : shapeOf(CollisionShape::Type::Sphere, obstacles(0.02, 0.08));
+      w.addObstacle({"obstacle_" + std::to_string(i), shape, pose});
+    }
+    return w;
+  };
+  const CollisionWorld exact = world(false), fast = world(true);
+  expectBatchesAnswerAsOneAtATime(exact, fast, randomAndNearContact(exact, 1500, 7), "mixed chain");
+}
+
+TEST(BatchCheck, SegmentsAreCheckedAsStepByStep) {
+  const CollisionWorld exact = clutteredPanda(false, 12), fast = clutteredPanda(true, 12);
+  const std::vector<Eigen::VectorXd> qs = randomAndNearContact(exact, 400, 13);
+  int blocked = 0;
+  for (size_t k = 0; k + 1 < qs.size(); ++k) {
+    // Short segments from each sample, as the planner's edges and the IK trace's steps are.
+    const Eigen::VectorXd& q0 = qs[k];
+    const Eigen::VectorXd q1 = q0 + 0.3 * (qs[k + 1] - q0).normalized();
+    if (!exact.robot().withinLimits(q1)) continue;
+    const long steps = segmentSteps(q0, q1, 0.02);
+    const long expected = firstSegmentStep(q0, q1, steps, [&](const Eigen::VectorXd& q) { return !exact.isValid(q); });
+    blocked += expected >= 0 ? 1 : 0;
+    ASSERT_EQ(fast.firstInvalidStep(q0, q1, steps), expected) << "segment " << k;
+    ASSERT_EQ(fast.firstInvalidStep(q0, q1, steps, 3, steps - 2),
+              firstSegmentStep(q0, q1, steps, [&](const Eigen::VectorXd& q) { return !exact.isValid(q); }, 3, steps - 2))
+        << "segment " << k;
+    ASSERT_EQ(fast.isMotionValid(q0, q1, 0.02), expected < 0) << "segment " << k;
+  }
+  EXPECT_GT(blocked, 20);
+}
+
+TEST(BatchCheck, BadInputIsRefusedWithAClearMessage) {
+  const CollisionWorld world = clutteredPanda(true, 1);
+  const auto refuses = [](auto&& fn, const std::string& fragment) {
+    try {
+      fn();
+      ADD_FAILURE() << "expected std::invalid_argument mentioning '" << fragment << "'";
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find(fragment), std::string::npos) << e.what();
+    }
+  };
+  refuses([&] { world.areValid(Eigen::MatrixXd::Zero(6, 3)); }, "7 joint values per column, got 6 rows");
+  Eigen::MatrixXd nan = Eigen::MatrixXd::Zero(7, 2);
+  nan(3, 1) = std::nan("");
+  refuses([&] { world.areValid(nan); }, "finite");
+  const Eigen::VectorXd q = Eigen::VectorXd::Zero(7);
+  refuses([&] { world.firstInvalidStep(q, q, 0); }, "steps >= 1");
+  EXPECT_EQ(world.areValid(Eigen::MatrixXd::Zero(7, 0)).size(), 0);
 }
 
 }  // namespace

@@ -1,6 +1,7 @@
 // CollisionWorld's scene, allowed-collision matrix and compiled check lists.
 
 #include <algorithm>
+#include <cmath>
 #include <limits>
 #include <map>
 #include <random>
@@ -162,7 +163,50 @@ void CollisionWorld::Impl::compileChecks() {
       if (disallowed(moving_bodies[a].body, moving_bodies[b].body)) moving_checks.push_back({a, b});
     }
   }
+  // Two bodies on one chain frame never move relative to each other (a held object and the link that
+  // holds it): a pair of them apart at one configuration is apart at every one, so it is tested once,
+  // here, and only clearance() looks at it again. A pair in contact stays, and every query reports it.
+  rigid_checks.clear();
+  if (!moving_checks.empty()) {
+    detail::Scratch& s = detail::threadScratch();
+    placeMoving(0.5 * (robot.lowerLimits() + robot.upperLimits()), s);
+    detail::Counters unused;
+    std::vector<detail::BodyCheck> varying;
+    for (const detail::BodyCheck& c : moving_checks) {
+      const bool rigid = moving_bodies[c.a].frame == moving_bodies[c.b].frame;
+      (rigid && !movingCheckTouches(c, s, unused) ? rigid_checks : varying).push_back(c);
+    }
+    moving_checks = std::move(varying);
+  }
+  batch_fixed.clear();
+  batch_moving.clear();
+  for (const detail::BodyCheck& c : fixed_checks) batch_fixed.insert(batch_fixed.end(), {c.a, c.b});
+  for (const detail::BodyCheck& c : moving_checks) batch_moving.insert(batch_moving.end(), {c.a, c.b});
 }
+
+namespace {
+
+/// Whether moving shape `i` is a cylinder whose two end discs lie within sphere shapes of its body,
+/// shapes [begin, end): a capsule as URDFs write one (a cylinder and a sphere at each end, as the
+/// Panda's links are). It only makes a cover tighter: every cover contains its shape.
+bool cappedCylinder(const std::vector<detail::MovingShape>& shapes, int begin, int end, int i) {
+  const detail::MovingShape& c = shapes[i];
+  if (c.geometry.type != CollisionShape::Type::Cylinder) return false;
+  const double radius = c.geometry.size[0], half = 0.5 * c.geometry.size[1];
+  for (const double side : {-1.0, 1.0}) {
+    const Eigen::Vector3d cap = c.position + c.rotation.col(2) * (side * half);
+    bool inside = false;
+    for (int j = begin; j < end && !inside; ++j) {
+      const detail::MovingShape& s = shapes[j];
+      inside = s.geometry.type == CollisionShape::Type::Sphere &&
+               (s.position - cap).norm() + radius <= s.geometry.size[0] + 0.05 * radius;
+    }
+    if (!inside) return false;
+  }
+  return true;
+}
+
+}  // namespace
 
 void CollisionWorld::Impl::compileSpheres() {
   spheres = {};
@@ -177,7 +221,8 @@ void CollisionWorld::Impl::compileSpheres() {
       Pose local = Pose::Identity();
       local.linear() = m.rotation;
       local.translation() = m.position;
-      const std::vector<detail::Sphere> shape = detail::coverShape(m.geometry, local);
+      const std::vector<detail::Sphere> shape =
+          detail::coverShape(m.geometry, local, detail::kSphereBudget, cappedCylinder(moving, body.begin, body.end, i));
       shape_runs[i] = {static_cast<int>(cover.size()), static_cast<int>(shape.size()), static_cast<int>(shape.size()),
                        true};
       cover.insert(cover.end(), shape.begin(), shape.end());
@@ -192,6 +237,55 @@ void CollisionWorld::Impl::compileSpheres() {
   }
   fixed_primitives.clear();
   for (const detail::FixedShape& f : fixed) fixed_primitives.push_back(detail::spherePrimitive(f.geometry, f.world));
+  compileBatch();
+}
+
+void CollisionWorld::Impl::compileBatch() {
+  batch = {};
+  batch.usable = settings.sphere_model && !moving_bodies.empty();
+  if (!batch.usable) return;
+  detail::setBatchChain(robot, batch);
+  constexpr float kUp = std::numeric_limits<float>::infinity();
+  for (const detail::MovingBody& body : moving_bodies) {
+    detail::BatchBody b;
+    b.frame = body.frame;
+    b.shape_begin = static_cast<int>(batch.shapes.size());
+    double radius = 0;
+    for (int i = body.begin; i < body.end; ++i) {
+      const detail::MovingShape& m = moving[i];
+      Pose local = Pose::Identity();
+      local.linear() = m.rotation;
+      local.translation() = m.position;
+      detail::BatchShape shape;
+      shape.cover_begin = batch.cover.size();
+      const std::vector<detail::Sphere> cover = detail::coverShape(m.geometry, local, detail::kSphereBudget, cappedCylinder(moving, body.begin, body.end, i));
+      double shape_radius = 0;
+      for (const detail::Sphere& sphere : cover) {
+        batch.cover.add(sphere.centre, sphere.radius);
+        batch.cover.r.back() = std::nextafter(batch.cover.r.back(), kUp);  // still contains the shape
+        radius = std::max(radius, (sphere.centre - body.centre).norm() + sphere.radius);
+        shape_radius = std::max(shape_radius, (sphere.centre - m.position).norm() + sphere.radius);
+      }
+      shape.bound = batch.bounds.size();
+      batch.bounds.add(m.position, shape_radius + detail::kSphereMargin);
+      batch.bounds.r.back() = std::nextafter(batch.bounds.r.back(), kUp);
+      shape.cover_end = batch.cover.size();
+      shape.inner_begin = batch.inner.size();
+      // Inscribed spheres shrunk by the same margin, so that float32 rounding leaves them inside.
+      const double inner = m.geometry.inner_radius - detail::kSphereMargin;
+      for (const Eigen::Vector3d& centre : m.geometry.inner_centres) {
+        if (!(inner > 0)) break;
+        batch.inner.add(local * centre, inner);
+        batch.inner.r.back() = std::nextafter(batch.inner.r.back(), 0.0f);
+      }
+      shape.inner_end = batch.inner.size();
+      batch.shapes.push_back(shape);
+    }
+    b.shape_end = static_cast<int>(batch.shapes.size());
+    for (int k = 0; k < 3; ++k) b.centre[k] = static_cast<float>(body.centre[k]);
+    b.radius = std::nextafter(static_cast<float>(radius + detail::kSphereMargin), kUp);
+    batch.bodies.push_back(b);
+  }
 }
 
 void CollisionWorld::Impl::compile() {

@@ -3,11 +3,15 @@
 
 #include "collision/sphere_model.hpp"
 
+#include "collision/batch_model.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <stdexcept>
 
 #include "cmaplan/instruction_set.hpp"
+#include "robot/sin_cos.hpp"
 
 #if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__)
 #include <immintrin.h>
@@ -21,13 +25,13 @@ namespace {
 /// compared signed-squared) is negative and touches nothing.
 constexpr float kPaddingRadius = -1e6f;
 
-/// The split of a box of half extents `e` into at most kSphereBudget cells whose circumscribed
-/// sphere is smallest (ties: fewer cells): the cells' half extents and their counts per axis.
-void boxSplit(const Eigen::Vector3d& e, Eigen::Vector3i& cells, Eigen::Vector3d& half) {
+/// The split of a box of half extents `e` into at most `budget` cells whose circumscribed sphere is
+/// smallest (ties: fewer cells): the cells' half extents and their counts per axis.
+void boxSplit(const Eigen::Vector3d& e, int budget, Eigen::Vector3i& cells, Eigen::Vector3d& half) {
   double best = std::numeric_limits<double>::infinity();
-  for (int nx = 1; nx <= kSphereBudget; ++nx) {
-    for (int ny = 1; nx * ny <= kSphereBudget; ++ny) {
-      for (int nz = 1; nx * ny * nz <= kSphereBudget; ++nz) {
+  for (int nx = 1; nx <= budget; ++nx) {
+    for (int ny = 1; nx * ny <= budget; ++ny) {
+      for (int nz = 1; nx * ny * nz <= budget; ++nz) {
         const Eigen::Vector3d h(e[0] / nx, e[1] / ny, e[2] / nz);
         if (h.norm() < best * (1 - 1e-9)) {
           best = h.norm();
@@ -39,10 +43,10 @@ void boxSplit(const Eigen::Vector3d& e, Eigen::Vector3i& cells, Eigen::Vector3d&
   }
 }
 
-std::vector<Sphere> coverBox(const Eigen::Vector3d& e) {
+std::vector<Sphere> coverBox(const Eigen::Vector3d& e, int budget) {
   Eigen::Vector3i n = Eigen::Vector3i::Ones();
   Eigen::Vector3d h = e;
-  boxSplit(e, n, h);
+  boxSplit(e, budget, n, h);
   std::vector<Sphere> out;
   for (int i = 0; i < n[0]; ++i) {
     for (int j = 0; j < n[1]; ++j) {
@@ -56,10 +60,20 @@ std::vector<Sphere> coverBox(const Eigen::Vector3d& e) {
 }
 
 /// A cylinder (axis z) of radius `radius` and half length `half`: `slabs` slabs along the axis, each
-/// either one sphere on the axis (k = 1) or the k x k grid's cells that meet the disc.
-std::vector<Sphere> coverCylinder(double radius, double half) {
+/// either one sphere on the axis (k = 1) or the k x k grid's cells that meet the disc; of these, the
+/// split whose spheres reach least beyond the cylinder (across its axis or past its ends).
+std::vector<Sphere> coverCylinder(double radius, double half, int budget, bool capped) {
+  if (capped) {
+    // Spheres on the axis only: what they reach past an end lies inside the sphere that caps it.
+    int slabs = 1;
+    while (slabs < budget && std::hypot(radius, half / slabs) - radius > std::max(1e-3, 0.02 * radius)) ++slabs;
+    std::vector<Sphere> out;
+    const double t = half / slabs, r = std::hypot(radius, t);
+    for (int s = 0; s < slabs; ++s) out.push_back({Eigen::Vector3d(0, 0, -half + (2 * s + 1) * t), r});
+    return out;
+  }
   std::vector<Sphere> best;
-  double best_radius = std::numeric_limits<double>::infinity();
+  double best_excess = std::numeric_limits<double>::infinity();
   for (int k = 1; k <= 3; ++k) {
     std::vector<Eigen::Vector2d> cells;  // cell centres of the cross-section
     const double side = 2 * radius / k;  // a cell's side
@@ -72,10 +86,13 @@ std::vector<Sphere> coverCylinder(double radius, double half) {
       }
     }
     const double cross = k == 1 ? radius : side / std::sqrt(2.0);  // the cell's reach across the axis
-    for (int slabs = 1; slabs * static_cast<int>(cells.size()) <= kSphereBudget; ++slabs) {
+    double offset = 0;  // the farthest cell centre from the axis
+    for (const Eigen::Vector2d& c : cells) offset = std::max(offset, c.norm());
+    for (int slabs = 1; slabs * static_cast<int>(cells.size()) <= budget; ++slabs) {
       const double t = half / slabs, r = std::hypot(cross, t);
-      if (r >= best_radius * (1 - 1e-9)) continue;
-      best_radius = r;
+      const double excess = std::max(offset + r - radius, r - t);
+      if (excess >= best_excess * (1 - 1e-9)) continue;
+      best_excess = excess;
       best.clear();
       for (int s = 0; s < slabs; ++s) {
         for (const Eigen::Vector2d& c : cells) best.push_back({Eigen::Vector3d(c[0], c[1], -half + (2 * s + 1) * t), r});
@@ -87,14 +104,14 @@ std::vector<Sphere> coverCylinder(double radius, double half) {
 
 }  // namespace
 
-std::vector<Sphere> coverShape(const ShapeGeometry& g, const Pose& local) {
+std::vector<Sphere> coverShape(const ShapeGeometry& g, const Pose& local, int budget, bool capped) {
   std::vector<Sphere> spheres;
   switch (g.type) {
     case CollisionShape::Type::Box:
-      spheres = coverBox(0.5 * g.size);
+      spheres = coverBox(0.5 * g.size, budget);
       break;
     case CollisionShape::Type::Cylinder:
-      spheres = coverCylinder(g.size[0], 0.5 * g.size[1]);
+      spheres = coverCylinder(g.size[0], 0.5 * g.size[1], budget, capped);
       break;
     default:
       spheres = {{Eigen::Vector3d::Zero(), g.size[0]}};
@@ -147,6 +164,14 @@ SpherePrimitive spherePrimitive(const ShapeGeometry& g, const WorldShape& placed
 
 namespace {
 
+/// The buffers of one batch, as the kernels take them (batch_kernel.hpp has their layout).
+struct BatchBuffersView {
+  float *cs, *frames, *centres, *bounds, *cover, *inner;
+  char* placed;
+  int* open_pairs;
+  unsigned* open_lanes;
+};
+
 namespace scalar {
 struct Lanes {
   static constexpr int kWidth = 1;
@@ -182,6 +207,7 @@ struct Lanes {
   }
 };
 #include "collision/sphere_kernel.hpp"
+#include "collision/batch_kernel.hpp"
 }  // namespace avx2
 }  // namespace
 #pragma GCC pop_options
@@ -205,6 +231,7 @@ struct Lanes {
   static CMAPLAN_INLINE unsigned le(F a, F b) { return _mm512_cmp_ps_mask(a, b, _CMP_LE_OQ); }
 };
 #include "collision/sphere_kernel.hpp"
+#include "collision/batch_kernel.hpp"
 }  // namespace avx512
 }  // namespace
 #pragma GCC diagnostic pop
@@ -253,6 +280,145 @@ bool spheresTouchSpheres(const float* ax, const float* ay, const float* az, cons
                          bool exact_count) {
   if (exact_count) return scalar::Kernels::touchSpheres(ax, ay, az, ar, n_a, bx, by, bz, br, n_b);
   return onActiveLanes([&](auto kernels) { return kernels.touchSpheres(ax, ay, az, ar, n_a, bx, by, bz, br, n_b); });
+}
+
+// --- batched checks --------------------------------------------------------------------------------
+
+void setBatchChain(const RobotModel& robot, BatchModel& model) {
+  auto put = [](const Pose& pose, float* out) {
+    for (int i = 0; i < 3; ++i) {
+      for (int j = 0; j < 3; ++j) out[3 * i + j] = static_cast<float>(pose.linear()(i, j));
+      out[9 + i] = static_cast<float>(pose.translation()[i]);
+    }
+  };
+  put(robot.options().base_pose, model.base);
+  model.joints.clear();
+  for (const ChainJoint& joint : robot.joints()) {
+    BatchJoint b;
+    put(joint.origin, b.origin);
+    const Eigen::Vector3d a = joint.axis.normalized();
+    for (int i = 0; i < 3; ++i) b.axis[i] = static_cast<float>(a[i]);
+    if (joint.type == JointType::Prismatic) {
+      b.kind = BatchJoint::Kind::Prismatic;
+    } else if (joint.axis == Eigen::Vector3d::UnitZ()) {
+      b.kind = BatchJoint::Kind::RevoluteZ;
+    } else {
+      // Rodrigues: R(q) = a a^T + cos q (I - a a^T) + sin q [a]x.
+      b.kind = BatchJoint::Kind::Revolute;
+      const Eigen::Matrix3d outer = a * a.transpose();
+      const Eigen::Matrix3d rest = Eigen::Matrix3d::Identity() - outer;
+      Eigen::Matrix3d cross;
+      cross << 0, -a.z(), a.y(), a.z(), 0, -a.x(), -a.y(), a.x(), 0;
+      for (int i = 0; i < 3; ++i) {
+        for (int j = 0; j < 3; ++j) {
+          b.a[3 * i + j] = static_cast<float>(outer(i, j));
+          b.b[3 * i + j] = static_cast<float>(rest(i, j));
+          b.c[3 * i + j] = static_cast<float>(cross(i, j));
+        }
+      }
+    }
+    model.joints.push_back(b);
+  }
+}
+
+namespace {
+
+/// Per-thread buffers of the batched check, sized for the widest vector.
+struct BatchBuffers {
+  std::vector<float> cs, frames, centres, bounds, cover, inner;
+  std::vector<char> placed;
+  std::vector<int> open_pairs, pairs;  // one batch's open pairs; all batches' of a call
+  std::vector<unsigned> open_lanes, lanes;
+
+  void fit(const BatchModel& m, int pair_count) {
+    const size_t w = kMaxBatch, joints = m.joints.size();
+    cs.resize(2 * joints * w);
+    frames.resize((joints + 1) * 12 * w);
+    centres.resize(3 * m.bodies.size() * w);
+    bounds.resize(3 * static_cast<size_t>(m.bounds.size()) * w);
+    cover.resize(3 * static_cast<size_t>(m.cover.size()) * w);
+    inner.resize(3 * static_cast<size_t>(m.inner.size()) * w);
+    placed.resize(m.bodies.size());
+    open_pairs.resize(static_cast<size_t>(pair_count));
+    open_lanes.resize(static_cast<size_t>(pair_count));
+    pairs.clear();
+    lanes.clear();
+  }
+  BatchBuffersView view() {
+    return {cs.data(),     frames.data(),     centres.data(),   bounds.data(), cover.data(),
+            inner.data(),  placed.data(),     open_pairs.data(), open_lanes.data()};
+  }
+};
+
+/// Checks `n` configurations in batches of the kernel's width `W`.
+template <int W, class Kernel>
+BatchVerdict checkInBatches(const BatchModel& m, const BatchPairs& pairs, const double* const* qs, int n,
+                            Kernel kernel) {
+  thread_local BatchBuffers buffers;
+  buffers.fit(m, pairs.fixed_count + pairs.moving_count);
+  BatchVerdict out;
+  const size_t joints = m.joints.size();
+  for (int offset = 0; offset < n; offset += W) {
+    const int lanes = std::min(W, n - offset);
+    for (size_t j = 0; j < joints; ++j) {
+      float* c = buffers.cs.data() + 2 * j * W;
+      float* s = c + W;
+      for (int l = 0; l < W; ++l) {
+        const double q = qs[offset + std::min(l, lanes - 1)][j];  // spare lanes repeat the last
+        if (m.joints[j].kind == BatchJoint::Kind::Prismatic) {
+          c[l] = static_cast<float>(q);
+          s[l] = 0.0f;
+        } else {
+          double sn = 0, cn = 0;
+          sinCos(q, sn, cn);
+          c[l] = static_cast<float>(cn);
+          s[l] = static_cast<float>(sn);
+        }
+      }
+    }
+    std::fill(buffers.placed.begin(), buffers.placed.end(), 0);
+    const BatchVerdict v = kernel(m, pairs, lanes, buffers.view());
+    out.colliding |= v.colliding << offset;
+    out.undecided |= v.undecided << offset;
+    for (int k = 0; k < v.count; ++k) {
+      buffers.pairs.push_back(buffers.open_pairs[k]);
+      buffers.lanes.push_back(buffers.open_lanes[k] << offset);
+    }
+  }
+  out.pairs = buffers.pairs.data();
+  out.lanes = buffers.lanes.data();
+  out.count = static_cast<int>(buffers.pairs.size());
+  return out;
+}
+
+}  // namespace
+
+int batchWidth() {
+#ifdef CMAPLAN_HAVE_SPHERE_KERNELS
+  switch (activeInstructionSet()) {
+    case InstructionSet::Avx512:
+      return avx512::Lanes::kWidth;
+    case InstructionSet::Avx2:
+      return avx2::Lanes::kWidth;
+    default:
+      break;
+  }
+#endif
+  return 1;
+}
+
+BatchVerdict checkBatch(const BatchModel& model, const BatchPairs& pairs, const double* const* qs, int n) {
+#ifdef CMAPLAN_HAVE_SPHERE_KERNELS
+  switch (activeInstructionSet()) {
+    case InstructionSet::Avx512:
+      return checkInBatches<avx512::Lanes::kWidth>(model, pairs, qs, n, avx512::batchKernel);
+    case InstructionSet::Avx2:
+      return checkInBatches<avx2::Lanes::kWidth>(model, pairs, qs, n, avx2::batchKernel);
+    default:
+      break;
+  }
+#endif
+  throw std::logic_error("checkBatch: needs vector lanes (batchWidth() > 1)");
 }
 
 }  // namespace cmaplan::detail

@@ -29,9 +29,13 @@ constexpr int kSphereBudget = 8;
 constexpr int kSphereBlock = 16;
 
 /// Spheres whose union contains the primitive `g` placed at `local` (centres in `local`'s parent
-/// frame): the box's or cylinder's cells of the split (at most kSphereBudget cells) whose largest
-/// sphere is smallest, each cell in its circumscribed sphere; radii grown by kSphereMargin.
-std::vector<Sphere> coverShape(const ShapeGeometry& g, const Pose& local);
+/// frame), at most `budget`, radii grown by kSphereMargin. A box: the cells of the split whose
+/// circumscribed sphere is smallest. A cylinder: slabs along its axis, each one sphere on the axis or
+/// the cells of a grid across it, the split that reaches least beyond the cylinder; `capped` (a
+/// capsule's cylinder, each end inside a sphere of the same body) takes spheres on the axis only,
+/// as many as bring their reach across it within 1 mm (or 2 % of the radius).
+std::vector<Sphere> coverShape(const ShapeGeometry& g, const Pose& local, int budget = kSphereBudget,
+                               bool capped = false);
 
 /// The spheres of every moving body, structure of arrays (float32): each body's run holds its shapes'
 /// spheres one shape after the other, and is padded to a multiple of kSphereBlock.

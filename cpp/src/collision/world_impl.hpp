@@ -20,6 +20,7 @@
 #include <vector>
 
 #include "cmaplan/collision/collision_world.hpp"
+#include "collision/batch_model.hpp"
 #include "collision/shape_geometry.hpp"
 #include "collision/sphere_model.hpp"
 
@@ -77,7 +78,7 @@ inline bool boundsOverlap(const Bounds& a, const Eigen::Vector3d& lo, const Eige
 
 /// Per-query counters, added to the shared atomics once per query to keep contention low.
 struct Counters {
-  std::uint64_t states = 0, narrow = 0, culled = 0, spheres = 0;
+  std::uint64_t states = 0, narrow = 0, culled = 0, spheres = 0, batched = 0;
 };
 
 /// Per-thread buffers. One query never needs two at once, so every world on a thread shares them.
@@ -154,15 +155,18 @@ struct CollisionWorld::Impl {
   std::vector<detail::BodyCheck> fixed_checks;   ///< (moving body, fixed shape), disallowed, by fixed shape
   std::vector<detail::FixedGroup> fixed_groups;  ///< fixed_checks split by fixed shape
   std::vector<detail::BodyCheck> moving_checks;  ///< (moving body, moving body), disallowed
+  std::vector<detail::BodyCheck> rigid_checks;   ///< disallowed pairs on one chain frame, found apart once
   detail::SphereArrays spheres;                  ///< the sphere model of the moving shapes
   std::vector<detail::SphereRun> sphere_runs;    ///< per moving body, its shapes' runs in `spheres`
   std::vector<detail::SphereRun> shape_runs;     ///< per moving shape, its run in `spheres`
   std::vector<detail::SpherePrimitive> fixed_primitives;  ///< per fixed shape, for the sphere tests
+  detail::BatchModel batch;                     ///< the batched check's chain and spheres
+  std::vector<int> batch_fixed, batch_moving;   ///< fixed_checks and moving_checks as (a, b) pairs
   mutable std::atomic<bool> compiled{false};
   mutable std::mutex compile_mutex;
 
   struct Stats {
-    std::atomic<std::uint64_t> states{0}, narrow{0}, culled{0}, spheres{0};
+    std::atomic<std::uint64_t> states{0}, narrow{0}, culled{0}, spheres{0}, batched{0};
   };
   mutable Stats stats;
 
@@ -202,12 +206,16 @@ struct CollisionWorld::Impl {
   bool movingCheckTouches(const detail::BodyCheck& check, detail::Scratch& s, detail::Counters& c) const;
   bool collides(const Eigen::VectorXd& q, detail::Counters& c) const;
   bool valid(const Eigen::VectorXd& q, detail::Counters& c) const { return robot.withinLimits(q) && !collides(q, c); }
+  /// valid() of qs[0..n) (n <= detail::kMaxBatch) as a bit mask: the batched sphere test decides
+  /// what it can, and the exact check answers the configurations it leaves undecided.
+  unsigned validMask(const Eigen::VectorXd* const* qs, int n, detail::Counters& c) const;
   void record(const detail::Counters& c) const;
 
  private:
   void compile();
   void compileShapes();
   void compileSpheres();
+  void compileBatch();
   void compileChecks();
 };
 

@@ -269,7 +269,53 @@ bool CollisionWorld::Impl::collides(const Eigen::VectorXd& q, Counters& c) const
   return false;
 }
 
+unsigned CollisionWorld::Impl::validMask(const Eigen::VectorXd* const* qs, int n, Counters& c) const {
+  const double* within[detail::kMaxBatch];  // the configurations within the joint limits
+  int index[detail::kMaxBatch];
+  int m = 0;
+  for (int i = 0; i < n; ++i) {
+    if (!robot.withinLimits(*qs[i])) continue;
+    within[m] = qs[i]->data();
+    index[m++] = i;
+  }
+  unsigned valid = 0;
+  if (!batch.usable || m == 0 || detail::batchWidth() == 1) {
+    for (int k = 0; k < m; ++k) valid |= collides(*qs[index[k]], c) ? 0u : 1u << index[k];
+    return valid;
+  }
+  const detail::BatchPairs pairs{batch_fixed.data(), static_cast<int>(fixed_checks.size()), batch_moving.data(),
+                                 static_cast<int>(moving_checks.size()), fixed_primitives.data()};
+  const detail::BatchVerdict v = detail::checkBatch(batch, pairs, within, m);
+  const int fixed_count = static_cast<int>(fixed_checks.size());
+  for (int k = 0; k < m; ++k) {
+    const unsigned bit = 1u << k;
+    ++c.states;
+    if (v.colliding & bit) {
+      ++c.batched;
+      continue;
+    }
+    if (!(v.undecided & bit)) {
+      ++c.batched;
+      valid |= 1u << index[k];
+      continue;
+    }
+    // Every other pair's spheres showed it apart: the exact test of the pairs left open decides.
+    Scratch& s = detail::threadScratch();
+    placeMoving(*qs[index[k]], s);
+    bool hit = false;
+    for (int e = 0; !hit && e < v.count; ++e) {
+      if (!(v.lanes[e] & bit)) continue;
+      const int pair = v.pairs[e];
+      hit = pair < fixed_count ? fixedCheckTouches(fixed_checks[pair], s, c)
+                               : movingCheckTouches(moving_checks[pair - fixed_count], s, c);
+    }
+    if (!hit) valid |= 1u << index[k];
+  }
+  return valid;
+}
+
 void CollisionWorld::Impl::record(const Counters& c) const {
+  if (c.batched) stats.batched.fetch_add(c.batched, std::memory_order_relaxed);
   if (c.states) stats.states.fetch_add(c.states, std::memory_order_relaxed);
   if (c.narrow) stats.narrow.fetch_add(c.narrow, std::memory_order_relaxed);
   if (c.culled) stats.culled.fetch_add(c.culled, std::memory_order_relaxed);
@@ -365,15 +411,17 @@ double CollisionWorld::clearance(const Eigen::VectorXd& q) const {
     const BodyCheck* check;
   };
   std::vector<Candidate> candidates;
-  candidates.reserve(w.fixed_checks.size() + w.moving_checks.size());
+  candidates.reserve(w.fixed_checks.size() + w.moving_checks.size() + w.rigid_checks.size());
   for (const BodyCheck& check : w.fixed_checks) {
     const auto& a = s.bodies[check.a];
     const auto& f = w.fixed[check.b].world;
     candidates.push_back({detail::boxDistanceLowerBound(a.lo, a.hi, f.lo, f.hi), true, &check});
   }
-  for (const BodyCheck& check : w.moving_checks) {
-    const auto &a = s.bodies[check.a], &b = s.bodies[check.b];
-    candidates.push_back({detail::boxDistanceLowerBound(a.lo, a.hi, b.lo, b.hi), false, &check});
+  for (const auto* checks : {&w.moving_checks, &w.rigid_checks}) {
+    for (const BodyCheck& check : *checks) {
+      const auto &a = s.bodies[check.a], &b = s.bodies[check.b];
+      candidates.push_back({detail::boxDistanceLowerBound(a.lo, a.hi, b.lo, b.hi), false, &check});
+    }
   }
   std::sort(candidates.begin(), candidates.end(),
             [](const Candidate& x, const Candidate& y) { return x.bound < y.bound; });
@@ -407,6 +455,54 @@ double CollisionWorld::clearance(const Eigen::VectorXd& q) const {
   return best;
 }
 
+Eigen::Matrix<bool, Eigen::Dynamic, 1> CollisionWorld::areValid(const Eigen::MatrixXd& qs) const {
+  const Impl& w = impl_->ready();
+  require(qs.rows() == w.robot.dof(), "areValid: expected one configuration of " + std::to_string(w.robot.dof()) +
+                                          " joint values per column, got " + std::to_string(qs.rows()) + " rows");
+  require(qs.allFinite(), "areValid: expected finite joint values");
+  Eigen::Matrix<bool, Eigen::Dynamic, 1> out(qs.cols());
+  std::vector<Eigen::VectorXd> columns(static_cast<size_t>(std::min<Eigen::Index>(qs.cols(), detail::kMaxBatch)));
+  const Eigen::VectorXd* batch[detail::kMaxBatch];
+  Counters c;
+  for (Eigen::Index begin = 0; begin < qs.cols(); begin += detail::kMaxBatch) {
+    const int n = static_cast<int>(std::min<Eigen::Index>(detail::kMaxBatch, qs.cols() - begin));
+    for (int k = 0; k < n; ++k) {
+      columns[k] = qs.col(begin + k);
+      batch[k] = &columns[k];
+    }
+    const unsigned valid = w.validMask(batch, n, c);
+    for (int k = 0; k < n; ++k) out[begin + k] = (valid >> k) & 1u;
+  }
+  w.record(c);
+  return out;
+}
+
+long CollisionWorld::firstInvalidStep(const Eigen::VectorXd& q0, const Eigen::VectorXd& q1, long steps, long first,
+                                      long last) const {
+  const Impl& w = impl_->ready();
+  w.robot.checkConfiguration(q0, "firstInvalidStep: q0");
+  w.robot.checkConfiguration(q1, "firstInvalidStep: q1");
+  require(steps >= 1 && first >= 0, "firstInvalidStep: expected steps >= 1 and first >= 0, got steps " +
+                                        std::to_string(steps) + " and first " + std::to_string(first));
+  const long end = last < 0 ? steps : std::min(last, steps);
+  const int width = detail::batchWidth();
+  Eigen::VectorXd qs[detail::kMaxBatch];
+  const Eigen::VectorXd* batch[detail::kMaxBatch];
+  Counters c;
+  long found = -1;
+  for (long i = first; found < 0 && i <= end; i += width) {
+    const int n = static_cast<int>(std::min<long>(width, end - i + 1));
+    for (int k = 0; k < n; ++k) {
+      segmentPoint(q0, q1, i + k, steps, qs[k]);
+      batch[k] = &qs[k];
+    }
+    const unsigned invalid = ~w.validMask(batch, n, c) & ((1u << n) - 1u);
+    if (invalid) found = i + __builtin_ctz(invalid);
+  }
+  w.record(c);
+  return found;
+}
+
 bool CollisionWorld::isMotionValid(const Eigen::VectorXd& q0, const Eigen::VectorXd& q1, double resolution) const {
   const Impl& w = impl_->ready();
   w.robot.checkConfiguration(q0, "isMotionValid: q0");
@@ -417,22 +513,31 @@ bool CollisionWorld::isMotionValid(const Eigen::VectorXd& q0, const Eigen::Vecto
           "isMotionValid: resolution " + std::to_string(resolution) +
               " needs more than 1e7 steps for this segment; expected a coarser resolution");
   const long steps = segmentSteps(q0, q1, resolution);
-  Counters c;
-  Eigen::VectorXd& q = detail::threadScratch().q;
-  auto validAt = [&](long i) {
-    segmentPoint(q0, q1, i, steps, q);
-    return w.valid(q, c);
-  };
-  bool ok = validAt(0) && validAt(steps);
-  // Bisection order: a blocked segment usually fails within its first few midpoints.
+  // The steps in bisection order (both ends, then the midpoints of ever smaller intervals: a blocked
+  // segment usually fails within its first few), checked a batch at a time.
+  std::vector<long> order{0, steps};
+  order.reserve(static_cast<size_t>(steps) + 1);
   std::vector<std::pair<long, long>> intervals{{0, steps}};
-  for (size_t head = 0; ok && head < intervals.size(); ++head) {
+  for (size_t head = 0; head < intervals.size(); ++head) {
     const auto [lo, hi] = intervals[head];
     if (hi - lo < 2) continue;
     const long mid = lo + (hi - lo) / 2;
-    ok = validAt(mid);
+    order.push_back(mid);
     intervals.emplace_back(lo, mid);
     intervals.emplace_back(mid, hi);
+  }
+  const int width = detail::batchWidth();
+  Eigen::VectorXd qs[detail::kMaxBatch];
+  const Eigen::VectorXd* batch[detail::kMaxBatch];
+  Counters c;
+  bool ok = true;
+  for (size_t i = 0; ok && i < order.size(); i += width) {
+    const int n = static_cast<int>(std::min<size_t>(width, order.size() - i));
+    for (int k = 0; k < n; ++k) {
+      segmentPoint(q0, q1, order[i + k], steps, qs[k]);
+      batch[k] = &qs[k];
+    }
+    ok = w.validMask(batch, n, c) == (1u << n) - 1u;
   }
   w.record(c);
   return ok;
@@ -444,6 +549,7 @@ CheckStats CollisionWorld::stats() const {
   out.narrow_phase = impl_->stats.narrow.load(std::memory_order_relaxed);
   out.bound_culled = impl_->stats.culled.load(std::memory_order_relaxed);
   out.sphere_culled = impl_->stats.spheres.load(std::memory_order_relaxed);
+  out.batch_decided = impl_->stats.batched.load(std::memory_order_relaxed);
   return out;
 }
 
@@ -452,6 +558,7 @@ void CollisionWorld::resetStats() {
   impl_->stats.narrow = 0;
   impl_->stats.culled = 0;
   impl_->stats.spheres = 0;
+  impl_->stats.batched = 0;
 }
 
 }  // namespace cmaplan

@@ -2,6 +2,7 @@
 
 #include <ompl/base/ConstrainedSpaceInformation.h>
 #include <ompl/base/Constraint.h>
+#include <ompl/base/MotionValidator.h>
 #include <ompl/base/SpaceInformation.h>
 #include <ompl/base/spaces/RealVectorStateSpace.h>
 #include <ompl/base/spaces/constraint/ProjectedStateSpace.h>
@@ -11,6 +12,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <functional>
 #include <thread>
 
 #include "cmaplan/collision/segment.hpp"
@@ -51,6 +53,48 @@ class UprightConstraint : public ob::Constraint {
  private:
   const RobotModel& robot_;
   Eigen::Vector3d axis_;
+};
+
+/// OMPL's discrete motion check made many states at a time: the states DiscreteMotionValidator
+/// checks (the space's validSegmentCount steps, the first state taken as valid), on the collision
+/// world's batched checks through `first_invalid(a, b, steps, first)`, the first invalid step or -1.
+class BatchedMotionValidator : public ob::MotionValidator {
+ public:
+  using FirstInvalid = std::function<long(const Eigen::VectorXd&, const Eigen::VectorXd&, long, long)>;
+
+  BatchedMotionValidator(const ob::SpaceInformationPtr& si, FirstInvalid first_invalid)
+      : ob::MotionValidator(si), first_invalid_(std::move(first_invalid)) {}
+
+  bool checkMotion(const ob::State* s1, const ob::State* s2) const override {
+    const bool ok = firstInvalid(s1, s2) < 0;
+    ok ? ++valid_ : ++invalid_;
+    return ok;
+  }
+
+  bool checkMotion(const ob::State* s1, const ob::State* s2, std::pair<ob::State*, double>& last_valid) const override {
+    const long steps = std::max(1u, si_->getStateSpace()->validSegmentCount(s1, s2));
+    const long k = firstInvalid(s1, s2);
+    if (k < 0) {
+      ++valid_;
+      return true;
+    }
+    last_valid.second = static_cast<double>(k - 1) / static_cast<double>(steps);
+    if (last_valid.first) si_->getStateSpace()->interpolate(s1, s2, last_valid.second, last_valid.first);
+    ++invalid_;
+    return false;
+  }
+
+ private:
+  long firstInvalid(const ob::State* s1, const ob::State* s2) const {
+    const unsigned dim = si_->getStateDimension();
+    const auto* a = s1->as<ob::RealVectorStateSpace::StateType>()->values;
+    const auto* b = s2->as<ob::RealVectorStateSpace::StateType>()->values;
+    const long steps = std::max(1u, si_->getStateSpace()->validSegmentCount(s1, s2));
+    return first_invalid_(Eigen::Map<const Eigen::VectorXd>(a, dim), Eigen::Map<const Eigen::VectorXd>(b, dim), steps,
+                          1);
+  }
+
+  FirstInvalid first_invalid_;
 };
 
 void checkSettings(const HybridPlannerSettings& s) {
@@ -133,6 +177,10 @@ struct HybridPlanner::Impl {
     } else {
       si = std::make_shared<ob::SpaceInformation>(space);
       si->setStateValidityCheckingResolution(s.resolution / space->getMaximumExtent());
+      si->setMotionValidator(std::make_shared<BatchedMotionValidator>(
+          si, [this](const Eigen::VectorXd& a, const Eigen::VectorXd& b, long steps, long first) {
+            return firstInvalidStep(a, b, steps, first);
+          }));
     }
     si->setStateValidityChecker([this](const ob::State* st) { return stateValid(toVector(st)); });
     si->setup();
@@ -332,11 +380,22 @@ struct HybridPlanner::Impl {
     return false;
   }
 
+  /// The first of steps [first, steps] of the segment from a to b (segmentPoint) where stateValid
+  /// fails, -1 when none does; many states at a time.
+  long firstInvalidStep(const Eigen::VectorXd& a, const Eigen::VectorXd& b, long steps, long first) const {
+    if (!problem.clearance_world) return problem.world.firstInvalidStep(a, b, steps, first);
+    Eigen::VectorXd q;
+    for (long i = first; (i = problem.clearance_world->firstInvalidStep(a, b, steps, i)) >= 0; ++i) {
+      segmentPoint(a, b, i, steps, q);
+      if (!(released(q) && problem.world.isValid(q))) return i;
+    }
+    return -1;
+  }
+
   /// stateValid at steps of at most the resolution from a to b, both ends included.
   bool motionValid(const Eigen::VectorXd& a, const Eigen::VectorXd& b) const {
     if (!problem.clearance_world) return problem.world.isMotionValid(a, b, settings.resolution);
-    const auto invalid = [&](const Eigen::VectorXd& q) { return !stateValid(q); };
-    return firstSegmentStep(a, b, segmentSteps(a, b, settings.resolution), invalid) < 0;
+    return firstInvalidStep(a, b, segmentSteps(a, b, settings.resolution), 0) < 0;
   }
 
   bool edgeValid(const Eigen::VectorXd& a, const Eigen::VectorXd& b) const {

@@ -85,6 +85,7 @@ struct CheckStats {
   std::uint64_t bound_culled = 0;  ///< body or shape pairs decided by bounding boxes or spheres alone
   std::uint64_t sphere_culled = 0;  ///< body-obstacle and shape pairs the sphere model found apart
                                     ///< (not in bound_culled)
+  std::uint64_t batch_decided = 0;  ///< states of batched checks that the spheres alone decided (in `states`)
 };
 
 /// Discrete collision checking of a serial robot against primitives with FCL (Pan, Chitta and
@@ -164,8 +165,20 @@ class CollisionWorld {
   bool attachedClear(const Pose& tool_pose) const;
   /// Checks the joint-space segment from q0 to q1 at steps of at most `resolution` [rad or m] in
   /// the max-norm, both ends included (ends first, then by bisection so that a blocked segment
-  /// fails early). Throws unless resolution > 0.
+  /// fails early), many steps at a time as areValid checks them. Throws unless resolution > 0.
   bool isMotionValid(const Eigen::VectorXd& q0, const Eigen::VectorXd& q1, double resolution) const;
+  /// isValid of every column of `qs`, the same answers, checked many configurations at a time: one
+  /// per float32 lane (8 on AVX2, 16 on AVX-512), forward kinematics and the sphere model in vector
+  /// registers, as VAMP checks them. Covering spheres that touch nothing prove a configuration free;
+  /// spheres inscribed in a moving shape that reach into an obstacle, or into another moving
+  /// shape's, prove it in collision; the exact check (bounds, then FCL) answers the rest. With the
+  /// sphere model off (CollisionSettings.sphere_model) every column gets the exact check.
+  Eigen::Matrix<bool, Eigen::Dynamic, 1> areValid(const Eigen::MatrixXd& qs) const;
+  /// The first step in [first, last] (last < 0: the end) of the segment from q0 to q1 in `steps`
+  /// steps (segmentPoint in segment.hpp) whose configuration is not valid, -1 when every one is;
+  /// checked as areValid checks. Throws unless 0 <= first and steps >= 1.
+  long firstInvalidStep(const Eigen::VectorXd& q0, const Eigen::VectorXd& q1, long steps, long first = 0,
+                        long last = -1) const;
 
   CheckStats stats() const;
   void resetStats();

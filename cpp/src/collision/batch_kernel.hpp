@@ -1,0 +1,262 @@
+// Internal to sphere_model.cpp, which includes it after sphere_kernel.hpp once per vector instruction
+// set (AVX2, AVX-512; no include guard), inside the namespace that defines `Lanes`. The batched check
+// of batch_model.hpp: lane l of every vector holds configuration l of the batch. Buffers are plain
+// floats, kWidth per vector, sized by the caller (BatchBuffers), so that no container code is compiled
+// for this target.
+
+// A frame of the chain on every lane: rotation (row-major) and translation.
+struct LaneFrame {
+  Lanes::F r[9], t[3];
+};
+
+inline void storeFrame(const LaneFrame& f, float* out) {
+  for (int k = 0; k < 9; ++k) Lanes::store(out + k * Lanes::kWidth, f.r[k]);
+  for (int k = 0; k < 3; ++k) Lanes::store(out + (9 + k) * Lanes::kWidth, f.t[k]);
+}
+
+inline LaneFrame loadFrame(const float* in) {
+  LaneFrame f;
+  for (int k = 0; k < 9; ++k) f.r[k] = Lanes::load(in + k * Lanes::kWidth);
+  for (int k = 0; k < 3; ++k) f.t[k] = Lanes::load(in + (9 + k) * Lanes::kWidth);
+  return f;
+}
+
+// Every chain frame (12 vectors each) into `frames`; `cs` holds per joint its cosines then sines (a
+// prismatic joint: its positions, then nothing).
+inline void batchForward(const BatchModel& m, const float* cs, float* frames) {
+  using F = Lanes::F;
+  constexpr int W = Lanes::kWidth;
+  LaneFrame p;
+  for (int k = 0; k < 9; ++k) p.r[k] = Lanes::splat(m.base[k]);
+  for (int k = 0; k < 3; ++k) p.t[k] = Lanes::splat(m.base[9 + k]);
+  storeFrame(p, frames);
+  for (size_t j = 0; j < m.joints.size(); ++j) {
+    const BatchJoint& joint = m.joints[j];
+    const float* o = joint.origin;
+    F r[9];
+    LaneFrame next;
+    for (int a = 0; a < 3; ++a) {
+      const F p0 = p.r[3 * a], p1 = p.r[3 * a + 1], p2 = p.r[3 * a + 2];
+      for (int b = 0; b < 3; ++b) {
+        r[3 * a + b] = p0 * Lanes::splat(o[b]) + p1 * Lanes::splat(o[3 + b]) + p2 * Lanes::splat(o[6 + b]);
+      }
+      next.t[a] = p0 * Lanes::splat(o[9]) + p1 * Lanes::splat(o[10]) + p2 * Lanes::splat(o[11]) + p.t[a];
+    }
+    const F c = Lanes::load(cs + 2 * j * W), s = Lanes::load(cs + (2 * j + 1) * W);
+    switch (joint.kind) {
+      case BatchJoint::Kind::RevoluteZ:
+        for (int a = 0; a < 3; ++a) {
+          next.r[3 * a] = c * r[3 * a] + s * r[3 * a + 1];
+          next.r[3 * a + 1] = c * r[3 * a + 1] - s * r[3 * a];
+          next.r[3 * a + 2] = r[3 * a + 2];
+        }
+        break;
+      case BatchJoint::Kind::Revolute: {
+        F rot[9];
+        for (int k = 0; k < 9; ++k) {
+          rot[k] = Lanes::splat(joint.a[k]) + c * Lanes::splat(joint.b[k]) + s * Lanes::splat(joint.c[k]);
+        }
+        for (int a = 0; a < 3; ++a) {
+          for (int b = 0; b < 3; ++b) {
+            next.r[3 * a + b] = r[3 * a] * rot[b] + r[3 * a + 1] * rot[3 + b] + r[3 * a + 2] * rot[6 + b];
+          }
+        }
+        break;
+      }
+      default:  // prismatic
+        for (int k = 0; k < 9; ++k) next.r[k] = r[k];
+        for (int a = 0; a < 3; ++a) {
+          const F along = r[3 * a] * Lanes::splat(joint.axis[0]) + r[3 * a + 1] * Lanes::splat(joint.axis[1]) +
+                          r[3 * a + 2] * Lanes::splat(joint.axis[2]);
+          next.t[a] = next.t[a] + along * c;
+        }
+        break;
+    }
+    storeFrame(next, frames + (j + 1) * 12 * W);
+    p = next;
+  }
+}
+
+// Points of a chain frame (x, y, z) placed in the world on every lane: 3 vectors per point into `out`.
+inline void placePoints(const float* frame, const float* x, const float* y, const float* z, int n, float* out) {
+  constexpr int W = Lanes::kWidth;
+  const LaneFrame f = loadFrame(frame);
+  for (int i = 0; i < n; ++i) {
+    const Lanes::F px = Lanes::splat(x[i]), py = Lanes::splat(y[i]), pz = Lanes::splat(z[i]);
+    for (int a = 0; a < 3; ++a) {
+      Lanes::store(out + (3 * i + a) * W, f.r[3 * a] * px + f.r[3 * a + 1] * py + f.r[3 * a + 2] * pz + f.t[a]);
+    }
+  }
+}
+
+// The lanes where the sphere of `radius` about the point at `w` (3 vectors) touches the primitive.
+inline unsigned sphereNearPrimitive(const float* w, float radius, const SpherePrimitive& p) {
+  using F = Lanes::F;
+  constexpr int W = Lanes::kWidth;
+  const F x = Lanes::load(w) - Lanes::splat(p.p[0]);
+  const F y = Lanes::load(w + W) - Lanes::splat(p.p[1]);
+  const F z = Lanes::load(w + 2 * W) - Lanes::splat(p.p[2]);
+  const F dx = Lanes::splat(p.rt[0]) * x + Lanes::splat(p.rt[1]) * y + Lanes::splat(p.rt[2]) * z;
+  const F dy = Lanes::splat(p.rt[3]) * x + Lanes::splat(p.rt[4]) * y + Lanes::splat(p.rt[5]) * z;
+  const F dz = Lanes::splat(p.rt[6]) * x + Lanes::splat(p.rt[7]) * y + Lanes::splat(p.rt[8]) * z;
+  const F reach = Lanes::splat(radius * radius);
+  switch (p.type) {
+    case CollisionShape::Type::Box:
+      return Lanes::le(squaredDistance<CollisionShape::Type::Box>(dx, dy, dz, p), reach);
+    case CollisionShape::Type::Cylinder:
+      return Lanes::le(squaredDistance<CollisionShape::Type::Cylinder>(dx, dy, dz, p), reach);
+    default:
+      return Lanes::le(squaredDistance<CollisionShape::Type::Sphere>(dx, dy, dz, p), reach);
+  }
+}
+
+// The lanes where spheres about the points at `a` and `b` (3 vectors each) with radii summing to
+// `reach` touch.
+inline unsigned spheresNear(const float* a, const float* b, float reach) {
+  using F = Lanes::F;
+  constexpr int W = Lanes::kWidth;
+  const F dx = Lanes::load(a) - Lanes::load(b);
+  const F dy = Lanes::load(a + W) - Lanes::load(b + W);
+  const F dz = Lanes::load(a + 2 * W) - Lanes::load(b + 2 * W);
+  return Lanes::le(dx * dx + dy * dy + dz * dz, Lanes::splat(reach * reach));
+}
+
+struct BatchState {
+  const BatchModel& m;
+  float* frames;
+  float* centres;  // per body
+  float* bounds;   // per shape
+  float* cover;    // per covering sphere
+  float* inner;    // per inscribed sphere
+  char* placed;    // per body: its spheres are in bounds, cover and inner
+  int* open_pairs;  // the pairs left open, and their lanes
+  unsigned* open_lanes;
+  int open_count = 0;
+  unsigned colliding = 0, undecided = 0;
+
+  void leaveOpen(int pair, unsigned lanes) {
+    if (!lanes) return;
+    undecided |= lanes;
+    if (open_count > 0 && open_pairs[open_count - 1] == pair) {
+      open_lanes[open_count - 1] |= lanes;
+      return;
+    }
+    open_pairs[open_count] = pair;
+    open_lanes[open_count++] = lanes;
+  }
+
+  void placeBody(int b) {
+    if (placed[b]) return;
+    placed[b] = 1;
+    constexpr int W = Lanes::kWidth;
+    const BatchBody& body = m.bodies[b];
+    const float* frame = frames + body.frame * 12 * W;
+    const BatchShape& first = m.shapes[body.shape_begin];
+    const BatchShape& last = m.shapes[body.shape_end - 1];
+    const int c0 = first.cover_begin, c1 = last.cover_end, i0 = first.inner_begin, i1 = last.inner_end;
+    const int b0 = first.bound, b1 = last.bound + 1;
+    placePoints(frame, m.bounds.x.data() + b0, m.bounds.y.data() + b0, m.bounds.z.data() + b0, b1 - b0,
+                bounds + 3 * b0 * W);
+    placePoints(frame, m.cover.x.data() + c0, m.cover.y.data() + c0, m.cover.z.data() + c0, c1 - c0,
+                cover + 3 * c0 * W);
+    placePoints(frame, m.inner.x.data() + i0, m.inner.y.data() + i0, m.inner.z.data() + i0, i1 - i0,
+                inner + 3 * i0 * W);
+  }
+
+  // Moving body b against a fixed primitive, on the lanes `open`; `pair` names the pair.
+  void againstFixed(int pair, int b, const SpherePrimitive& p, unsigned open) {
+    constexpr int W = Lanes::kWidth;
+    const BatchBody& body = m.bodies[b];
+    const unsigned near_body = sphereNearPrimitive(centres + 3 * b * W, body.radius, p) & open;
+    if (!near_body) return;
+    placeBody(b);
+    unsigned left = 0;
+    for (int i = body.shape_begin; i < body.shape_end; ++i) {
+      const BatchShape& shape = m.shapes[i];
+      const unsigned near = sphereNearPrimitive(bounds + 3 * shape.bound * W, m.bounds.r[shape.bound], p) & near_body;
+      if (!near) continue;
+      unsigned touch = 0;
+      for (int k = shape.cover_begin; k < shape.cover_end && (touch & near) != near; ++k) {
+        touch |= sphereNearPrimitive(cover + 3 * k * W, m.cover.r[k], p);
+      }
+      touch &= near;
+      if (!touch) continue;
+      unsigned proved = 0;
+      for (int k = shape.inner_begin; k < shape.inner_end && (proved & touch) != touch; ++k) {
+        proved |= sphereNearPrimitive(inner + 3 * k * W, m.inner.r[k], p);
+      }
+      proved &= touch;
+      colliding |= proved;
+      left |= touch & ~proved;
+    }
+    leaveOpen(pair, left & ~colliding);
+  }
+
+  // Moving bodies a and b against each other, on the lanes `open`; `pair` names the pair.
+  void againstMoving(int pair, int a, int b, unsigned open) {
+    constexpr int W = Lanes::kWidth;
+    const BatchBody &ba = m.bodies[a], &bb = m.bodies[b];
+    const unsigned near_bodies = spheresNear(centres + 3 * a * W, centres + 3 * b * W, ba.radius + bb.radius) & open;
+    if (!near_bodies) return;
+    placeBody(a);
+    placeBody(b);
+    unsigned left = 0;
+    for (int i = ba.shape_begin; i < ba.shape_end; ++i) {
+      const BatchShape& si = m.shapes[i];
+      for (int j = bb.shape_begin; j < bb.shape_end; ++j) {
+        const BatchShape& sj = m.shapes[j];
+        const unsigned near = spheresNear(bounds + 3 * si.bound * W, bounds + 3 * sj.bound * W,
+                                          m.bounds.r[si.bound] + m.bounds.r[sj.bound]) &
+                              near_bodies;
+        if (!near) continue;
+        unsigned touch = 0;
+        for (int k = si.cover_begin; k < si.cover_end && (touch & near) != near; ++k) {
+          for (int l = sj.cover_begin; l < sj.cover_end && (touch & near) != near; ++l) {
+            touch |= spheresNear(cover + 3 * k * W, cover + 3 * l * W, m.cover.r[k] + m.cover.r[l]);
+          }
+        }
+        touch &= near;
+        if (!touch) continue;
+        unsigned proved = 0;
+        for (int k = si.inner_begin; k < si.inner_end && (proved & touch) != touch; ++k) {
+          for (int l = sj.inner_begin; l < sj.inner_end && (proved & touch) != touch; ++l) {
+            proved |= spheresNear(inner + 3 * k * W, inner + 3 * l * W, m.inner.r[k] + m.inner.r[l]);
+          }
+        }
+        proved &= touch;
+        colliding |= proved;
+        left |= touch & ~proved;
+      }
+    }
+    leaveOpen(pair, left & ~colliding);
+  }
+};
+
+// One batch of n <= kWidth configurations, whose cosines and sines are already in `cs`. The pairs it
+// leaves open go to open_pairs and open_lanes (room for every pair), their count to `open_count`.
+inline BatchVerdict batchKernel(const BatchModel& m, const BatchPairs& pairs, int n, const BatchBuffersView& v) {
+  constexpr int W = Lanes::kWidth;
+  batchForward(m, v.cs, v.frames);
+  for (size_t b = 0; b < m.bodies.size(); ++b) {
+    const BatchBody& body = m.bodies[b];
+    placePoints(v.frames + body.frame * 12 * W, &body.centre[0], &body.centre[1], &body.centre[2], 1,
+                v.centres + 3 * b * W);
+  }
+  BatchState s{m, v.frames, v.centres, v.bounds, v.cover, v.inner, v.placed, v.open_pairs, v.open_lanes};
+  const unsigned all = n >= 32 ? ~0u : (1u << n) - 1u;
+  for (int k = 0; k < pairs.fixed_count; ++k) {
+    const unsigned open = all & ~s.colliding;
+    if (!open) break;
+    s.againstFixed(k, pairs.fixed_pairs[2 * k], pairs.primitives[pairs.fixed_pairs[2 * k + 1]], open);
+  }
+  for (int k = 0; k < pairs.moving_count; ++k) {
+    const unsigned open = all & ~s.colliding;
+    if (!open) break;
+    s.againstMoving(pairs.fixed_count + k, pairs.moving_pairs[2 * k], pairs.moving_pairs[2 * k + 1], open);
+  }
+  BatchVerdict out;
+  out.colliding = s.colliding & all;
+  out.undecided = s.undecided & ~s.colliding & all;
+  out.count = s.open_count;
+  return out;
+}
