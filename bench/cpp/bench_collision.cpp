@@ -315,7 +315,8 @@ int benchCollision(const Args& args) {
   report.add("batched_checks_per_s", batch_checks.wall);
   report.add("batched_checks_per_cpu_s", batch_checks.cpu);
   report.add("batched_speedup_over_moveit_fcl", batch_checks.cpu / peer_checks.cpu);
-  report.add("batched_decided_by_spheres", static_cast<double>(batch_stats.batch_decided) / static_cast<double>(samples));
+  report.add("batched_decided_by_spheres",
+             static_cast<double>(batch_stats.batch_decided) / static_cast<double>(samples));
   report.add("batched_agreement", static_cast<double>(batch_same) / static_cast<double>(samples));
   report.add("narrow_phase_per_check", static_cast<double>(check_stats.narrow_phase) / static_cast<double>(samples));
   report.add("sphere_culled_per_check", static_cast<double>(check_stats.sphere_culled) / static_cast<double>(samples));
@@ -329,9 +330,11 @@ int benchCollision(const Args& args) {
   report.add("motion_checks_per_cpu_s", motion.cpu);
   report.add("motion_valid_fraction", static_cast<double>(valid_motions) / static_cast<double>(motions));
   report.add("states_per_motion", static_cast<double>(motion_stats.states) / static_cast<double>(motions));
-  report.add("motion_states_per_cpu_s", motion.cpu * static_cast<double>(motion_stats.states) / static_cast<double>(motions));
+  report.add("motion_states_per_cpu_s",
+             motion.cpu * static_cast<double>(motion_stats.states) / static_cast<double>(motions));
   report.add("motion_states_decided_by_spheres",
-             static_cast<double>(motion_stats.batch_decided) / static_cast<double>(std::max<std::uint64_t>(1, motion_stats.states)));
+             static_cast<double>(motion_stats.batch_decided) /
+                 static_cast<double>(std::max<std::uint64_t>(1, motion_stats.states)));
   report.add("clearance_per_s", clearance.wall);
   report.add("clearance_per_cpu_s", clearance.cpu);
   report.add("checksum", sink);

@@ -164,7 +164,8 @@ void exposeWorld(py::module_& m) {
       .def_readonly("states", &CheckStats::states, "configurations checked")
       .def_readonly("narrow_phase", &CheckStats::narrow_phase, "FCL collide/distance calls")
       .def_readonly("bound_culled", &CheckStats::bound_culled, "shape pairs decided by bounds alone")
-      .def_readonly("sphere_culled", &CheckStats::sphere_culled, "body-obstacle and shape pairs the sphere model found apart")
+      .def_readonly("sphere_culled", &CheckStats::sphere_culled,
+                    "body-obstacle and shape pairs the sphere model found apart")
       .def_readonly("batch_decided", &CheckStats::batch_decided,
                     "states of batched checks (are_valid, is_motion_valid) that the spheres alone decided")
       .def("__repr__", [](const CheckStats& s) {
@@ -239,7 +240,9 @@ void exposeWorld(py::module_& m) {
       .def(
           "attach",
           [](CollisionWorld& w, const std::string& name, const py::iterable& shapes,
-             const std::vector<std::string>& touch_links) { w.attach({name, shapesArg(shapes), touch_links}); },
+             const std::vector<std::string>& touch_links) {
+            w.attach({name, shapesArg(shapes), touch_links});
+          },
           py::arg("name"), py::arg("shapes"), py::arg("touch_links") = std::vector<std::string>{},
           "Fix an object to the robot's tool frame.\n\n"
           "Parameters\n----------\n"
@@ -324,7 +327,8 @@ void exposeWorld(py::module_& m) {
       .def("are_valid", &areValid, py::arg("qs"),
            "is_valid for a batch, the same answers, without the GIL: 8 (AVX2) or 16 (AVX-512) configurations\n"
            "at a time, one per vector lane, decided on the sphere model where it can be and exactly elsewhere.\n\n"
-           "Parameters\n----------\nqs : array_like, shape (m, dof)\n\nReturns\n-------\nnumpy.ndarray of bool, shape (m,)")
+           "Parameters\n----------\nqs : array_like, shape (m, dof)\n\nReturns\n-------\nnumpy.ndarray of bool, shape "
+           "(m,)")
       .def_property_readonly("stats", &CollisionWorld::stats)
       .def("reset_stats", &CollisionWorld::resetStats)
       .def("__repr__", [](const CollisionWorld& w) {

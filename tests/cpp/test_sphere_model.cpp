@@ -116,7 +116,8 @@ TEST(SphereModel, BoxesAndCylindersOfEveryProportionAreCovered) {
     const double c = std::exp(rng(std::log(0.003), std::log(0.5)));
     expectCovers(shapeOf(CollisionShape::Type::Box, a, b, c), local, rng, "box " + std::to_string(k));
     expectCovers(shapeOf(CollisionShape::Type::Cylinder, a, b), local, rng, "cylinder " + std::to_string(k));
-    expectCovers(shapeOf(CollisionShape::Type::Cylinder, a, b), local, rng, "capped cylinder " + std::to_string(k), true);
+    expectCovers(shapeOf(CollisionShape::Type::Cylinder, a, b), local, rng, "capped cylinder " + std::to_string(k),
+                 true);
     expectCovers(shapeOf(CollisionShape::Type::Sphere, a), local, rng, "sphere " + std::to_string(k));
   }
 }
@@ -352,7 +353,8 @@ TEST(BatchCheck, AChainOfEveryJointKindAnswersAsOneAtATime) {
       Pose pose = obstacles.pose(0.7);
       pose.translation().z() = obstacles(0.1, 0.9);
       const CollisionShape shape =
-          i % 3 == 0   ? shapeOf(CollisionShape::Type::Box, obstacles(0.02, 0.2), obstacles(0.02, 0.2), obstacles(0.02, 0.2))
+          i % 3 == 0
+              ? shapeOf(CollisionShape::Type::Box, obstacles(0.02, 0.2), obstacles(0.02, 0.2), obstacles(0.02, 0.2))
           : i % 3 == 1 ? shapeOf(CollisionShape::Type::Cylinder, obstacles(0.02, 0.08), obstacles(0.05, 0.3))
                        : shapeOf(CollisionShape::Type::Sphere, obstacles(0.02, 0.08));
       w.addObstacle({"obstacle_" + std::to_string(i), shape, pose});
@@ -377,7 +379,8 @@ TEST(BatchCheck, SegmentsAreCheckedAsStepByStep) {
     blocked += expected >= 0 ? 1 : 0;
     ASSERT_EQ(fast.firstInvalidStep(q0, q1, steps), expected) << "segment " << k;
     ASSERT_EQ(fast.firstInvalidStep(q0, q1, steps, 3, steps - 2),
-              firstSegmentStep(q0, q1, steps, [&](const Eigen::VectorXd& q) { return !exact.isValid(q); }, 3, steps - 2))
+              firstSegmentStep(
+                  q0, q1, steps, [&](const Eigen::VectorXd& q) { return !exact.isValid(q); }, 3, steps - 2))
         << "segment " << k;
     ASSERT_EQ(fast.isMotionValid(q0, q1, 0.02), expected < 0) << "segment " << k;
   }

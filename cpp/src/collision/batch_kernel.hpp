@@ -89,25 +89,47 @@ inline void placePoints(const float* frame, const float* x, const float* y, cons
   }
 }
 
-// The lanes where the sphere of `radius` about the point at `w` (3 vectors) touches the primitive.
-inline unsigned sphereNearPrimitive(const float* w, float radius, const SpherePrimitive& p) {
+// An obstacle's primitive with its constants in vector registers, for the tests of many spheres
+// against it.
+struct LanePrimitive {
+  const SpherePrimitive& p;
+  Lanes::F px, py, pz, rt[9];
+
+  explicit LanePrimitive(const SpherePrimitive& prim) : p(prim) {
+    px = Lanes::splat(prim.p[0]);
+    py = Lanes::splat(prim.p[1]);
+    pz = Lanes::splat(prim.p[2]);
+    for (int k = 0; k < 9; ++k) rt[k] = Lanes::splat(prim.rt[k]);
+  }
+
+  // The lanes where the sphere of `radius` about the point at `w` (3 vectors) touches the primitive.
+  unsigned near(const float* w, float radius) const {
+    using F = Lanes::F;
+    constexpr int W = Lanes::kWidth;
+    const F x = Lanes::load(w) - px, y = Lanes::load(w + W) - py, z = Lanes::load(w + 2 * W) - pz;
+    const F dx = rt[0] * x + rt[1] * y + rt[2] * z;
+    const F dy = rt[3] * x + rt[4] * y + rt[5] * z;
+    const F dz = rt[6] * x + rt[7] * y + rt[8] * z;
+    const F reach = Lanes::splat(radius * radius);
+    switch (p.type) {
+      case CollisionShape::Type::Box:
+        return Lanes::le(squaredDistance<CollisionShape::Type::Box>(dx, dy, dz, p), reach);
+      case CollisionShape::Type::Cylinder:
+        return Lanes::le(squaredDistance<CollisionShape::Type::Cylinder>(dx, dy, dz, p), reach);
+      default:
+        return Lanes::le(squaredDistance<CollisionShape::Type::Sphere>(dx, dy, dz, p), reach);
+    }
+  }
+};
+
+// The lanes where the point at `w` (3 vectors) lies within `reach` of the fixed point `p`: a sphere
+// against an obstacle's bounding sphere, the cheap test that rules most pairs out.
+inline unsigned spheresNearPoint(const float* w, const float* p, float reach) {
   using F = Lanes::F;
   constexpr int W = Lanes::kWidth;
-  const F x = Lanes::load(w) - Lanes::splat(p.p[0]);
-  const F y = Lanes::load(w + W) - Lanes::splat(p.p[1]);
-  const F z = Lanes::load(w + 2 * W) - Lanes::splat(p.p[2]);
-  const F dx = Lanes::splat(p.rt[0]) * x + Lanes::splat(p.rt[1]) * y + Lanes::splat(p.rt[2]) * z;
-  const F dy = Lanes::splat(p.rt[3]) * x + Lanes::splat(p.rt[4]) * y + Lanes::splat(p.rt[5]) * z;
-  const F dz = Lanes::splat(p.rt[6]) * x + Lanes::splat(p.rt[7]) * y + Lanes::splat(p.rt[8]) * z;
-  const F reach = Lanes::splat(radius * radius);
-  switch (p.type) {
-    case CollisionShape::Type::Box:
-      return Lanes::le(squaredDistance<CollisionShape::Type::Box>(dx, dy, dz, p), reach);
-    case CollisionShape::Type::Cylinder:
-      return Lanes::le(squaredDistance<CollisionShape::Type::Cylinder>(dx, dy, dz, p), reach);
-    default:
-      return Lanes::le(squaredDistance<CollisionShape::Type::Sphere>(dx, dy, dz, p), reach);
-  }
+  const F x = Lanes::load(w) - Lanes::splat(p[0]), y = Lanes::load(w + W) - Lanes::splat(p[1]);
+  const F z = Lanes::load(w + 2 * W) - Lanes::splat(p[2]);
+  return Lanes::le(x * x + y * y + z * z, Lanes::splat(reach * reach));
 }
 
 // The lanes where spheres about the points at `a` and `b` (3 vectors each) with radii summing to
@@ -124,11 +146,11 @@ inline unsigned spheresNear(const float* a, const float* b, float reach) {
 struct BatchState {
   const BatchModel& m;
   float* frames;
-  float* centres;  // per body
-  float* bounds;   // per shape
-  float* cover;    // per covering sphere
-  float* inner;    // per inscribed sphere
-  char* placed;    // per body: its spheres are in bounds, cover and inner
+  float* centres;   // per body
+  float* bounds;    // per shape
+  float* cover;     // per covering sphere
+  float* inner;     // per inscribed sphere
+  char* placed;     // per body: its spheres are in bounds, cover and inner
   int* open_pairs;  // the pairs left open, and their lanes
   unsigned* open_lanes;
   int open_count = 0;
@@ -145,45 +167,60 @@ struct BatchState {
     open_lanes[open_count++] = lanes;
   }
 
+  // The bounding spheres of body b's shapes, on first use in this batch.
   void placeBody(int b) {
     if (placed[b]) return;
     placed[b] = 1;
-    constexpr int W = Lanes::kWidth;
     const BatchBody& body = m.bodies[b];
-    const float* frame = frames + body.frame * 12 * W;
-    const BatchShape& first = m.shapes[body.shape_begin];
-    const BatchShape& last = m.shapes[body.shape_end - 1];
-    const int c0 = first.cover_begin, c1 = last.cover_end, i0 = first.inner_begin, i1 = last.inner_end;
-    const int b0 = first.bound, b1 = last.bound + 1;
-    placePoints(frame, m.bounds.x.data() + b0, m.bounds.y.data() + b0, m.bounds.z.data() + b0, b1 - b0,
-                bounds + 3 * b0 * W);
-    placePoints(frame, m.cover.x.data() + c0, m.cover.y.data() + c0, m.cover.z.data() + c0, c1 - c0,
-                cover + 3 * c0 * W);
-    placePoints(frame, m.inner.x.data() + i0, m.inner.y.data() + i0, m.inner.z.data() + i0, i1 - i0,
-                inner + 3 * i0 * W);
+    const int b0 = m.shapes[body.shape_begin].bound, b1 = m.shapes[body.shape_end - 1].bound + 1;
+    placePoints(frames + body.frame * 12 * Lanes::kWidth, m.bounds.x.data() + b0, m.bounds.y.data() + b0,
+                m.bounds.z.data() + b0, b1 - b0, bounds + 3 * b0 * Lanes::kWidth);
   }
 
-  // Moving body b against a fixed primitive, on the lanes `open`; `pair` names the pair.
-  void againstFixed(int pair, int b, const SpherePrimitive& p, unsigned open) {
+  // The covering spheres of shape i (of body b), on first use in this batch.
+  void placeCover(int b, int i) {
+    char& done = placed[m.bodies.size() + i];
+    if (done) return;
+    done = 1;
+    const BatchShape& shape = m.shapes[i];
+    const int c0 = shape.cover_begin;
+    placePoints(frames + m.bodies[b].frame * 12 * Lanes::kWidth, m.cover.x.data() + c0, m.cover.y.data() + c0,
+                m.cover.z.data() + c0, shape.cover_end - c0, cover + 3 * c0 * Lanes::kWidth);
+  }
+
+  // The inscribed spheres of shape i (of body b), on first use in this batch.
+  void placeInner(int b, int i) {
+    char& done = placed[m.bodies.size() + m.shapes.size() + i];
+    if (done) return;
+    done = 1;
+    const BatchShape& shape = m.shapes[i];
+    const int i0 = shape.inner_begin;
+    placePoints(frames + m.bodies[b].frame * 12 * Lanes::kWidth, m.inner.x.data() + i0, m.inner.y.data() + i0,
+                m.inner.z.data() + i0, shape.inner_end - i0, inner + 3 * i0 * Lanes::kWidth);
+  }
+
+  // Moving body b against a fixed primitive; `pair` names the pair.
+  // `near_body`: the lanes where the body's bounding sphere meets the primitive.
+  void againstFixed(int pair, int b, const LanePrimitive& p, unsigned near_body) {
     constexpr int W = Lanes::kWidth;
-    const BatchBody& body = m.bodies[b];
-    const unsigned near_body = sphereNearPrimitive(centres + 3 * b * W, body.radius, p) & open;
-    if (!near_body) return;
     placeBody(b);
+    const BatchBody& body = m.bodies[b];
     unsigned left = 0;
     for (int i = body.shape_begin; i < body.shape_end; ++i) {
       const BatchShape& shape = m.shapes[i];
-      const unsigned near = sphereNearPrimitive(bounds + 3 * shape.bound * W, m.bounds.r[shape.bound], p) & near_body;
+      const unsigned near = p.near(bounds + 3 * shape.bound * W, m.bounds.r[shape.bound]) & near_body;
       if (!near) continue;
+      placeCover(b, i);
       unsigned touch = 0;
       for (int k = shape.cover_begin; k < shape.cover_end && (touch & near) != near; ++k) {
-        touch |= sphereNearPrimitive(cover + 3 * k * W, m.cover.r[k], p);
+        touch |= p.near(cover + 3 * k * W, m.cover.r[k]);
       }
       touch &= near;
       if (!touch) continue;
+      placeInner(b, i);
       unsigned proved = 0;
       for (int k = shape.inner_begin; k < shape.inner_end && (proved & touch) != touch; ++k) {
-        proved |= sphereNearPrimitive(inner + 3 * k * W, m.inner.r[k], p);
+        proved |= p.near(inner + 3 * k * W, m.inner.r[k]);
       }
       proved &= touch;
       colliding |= proved;
@@ -192,12 +229,11 @@ struct BatchState {
     leaveOpen(pair, left & ~colliding);
   }
 
-  // Moving bodies a and b against each other, on the lanes `open`; `pair` names the pair.
-  void againstMoving(int pair, int a, int b, unsigned open) {
+  // Moving bodies a and b against each other; `pair` names the pair, `near_bodies` the lanes where
+  // their bounding spheres meet.
+  void againstMoving(int pair, int a, int b, unsigned near_bodies) {
     constexpr int W = Lanes::kWidth;
     const BatchBody &ba = m.bodies[a], &bb = m.bodies[b];
-    const unsigned near_bodies = spheresNear(centres + 3 * a * W, centres + 3 * b * W, ba.radius + bb.radius) & open;
-    if (!near_bodies) return;
     placeBody(a);
     placeBody(b);
     unsigned left = 0;
@@ -209,14 +245,21 @@ struct BatchState {
                                           m.bounds.r[si.bound] + m.bounds.r[sj.bound]) &
                               near_bodies;
         if (!near) continue;
+        placeCover(a, i);
+        placeCover(b, j);
         unsigned touch = 0;
         for (int k = si.cover_begin; k < si.cover_end && (touch & near) != near; ++k) {
-          for (int l = sj.cover_begin; l < sj.cover_end && (touch & near) != near; ++l) {
+          // This sphere against the other shape's bounding sphere first, then against its cover.
+          const unsigned reach =
+              spheresNear(cover + 3 * k * W, bounds + 3 * sj.bound * W, m.cover.r[k] + m.bounds.r[sj.bound]) & near;
+          for (int l = sj.cover_begin; reach && l < sj.cover_end && (touch & reach) != reach; ++l) {
             touch |= spheresNear(cover + 3 * k * W, cover + 3 * l * W, m.cover.r[k] + m.cover.r[l]);
           }
         }
         touch &= near;
         if (!touch) continue;
+        placeInner(a, i);
+        placeInner(b, j);
         unsigned proved = 0;
         for (int k = si.inner_begin; k < si.inner_end && (proved & touch) != touch; ++k) {
           for (int l = sj.inner_begin; l < sj.inner_end && (proved & touch) != touch; ++l) {
@@ -244,15 +287,38 @@ inline BatchVerdict batchKernel(const BatchModel& m, const BatchPairs& pairs, in
   }
   BatchState s{m, v.frames, v.centres, v.bounds, v.cover, v.inner, v.placed, v.open_pairs, v.open_lanes};
   const unsigned all = n >= 32 ? ~0u : (1u << n) - 1u;
+  // The pairs whose bounding spheres meet on some lane, listed without a branch per pair: in clutter
+  // most pairs are apart, and which ones is as good as random.
+  int near = 0;
   for (int k = 0; k < pairs.fixed_count; ++k) {
-    const unsigned open = all & ~s.colliding;
-    if (!open) break;
-    s.againstFixed(k, pairs.fixed_pairs[2 * k], pairs.primitives[pairs.fixed_pairs[2 * k + 1]], open);
+    const int b = pairs.fixed_pairs[2 * k];
+    const SpherePrimitive& p = pairs.primitives[pairs.fixed_pairs[2 * k + 1]];
+    const float* centre = v.centres + 3 * b * W;
+    unsigned mask = spheresNearPoint(centre, p.p, m.bodies[b].radius + p.outer) & all;
+    if (mask) mask &= LanePrimitive(p).near(centre, m.bodies[b].radius);
+    v.near_pairs[near] = k;
+    v.near_lanes[near] = mask & all;
+    near += (mask & all) != 0;
   }
   for (int k = 0; k < pairs.moving_count; ++k) {
-    const unsigned open = all & ~s.colliding;
-    if (!open) break;
-    s.againstMoving(pairs.fixed_count + k, pairs.moving_pairs[2 * k], pairs.moving_pairs[2 * k + 1], open);
+    const int a = pairs.moving_pairs[2 * k], b = pairs.moving_pairs[2 * k + 1];
+    const unsigned mask =
+        spheresNear(v.centres + 3 * a * W, v.centres + 3 * b * W, m.bodies[a].radius + m.bodies[b].radius);
+    v.near_pairs[near] = pairs.fixed_count + k;
+    v.near_lanes[near] = mask & all;
+    near += (mask & all) != 0;
+  }
+  for (int i = 0; i < near; ++i) {
+    const unsigned lanes = v.near_lanes[i] & ~s.colliding;
+    if (!lanes) continue;
+    const int k = v.near_pairs[i];
+    if (k < pairs.fixed_count) {
+      s.againstFixed(k, pairs.fixed_pairs[2 * k], LanePrimitive(pairs.primitives[pairs.fixed_pairs[2 * k + 1]]), lanes);
+    } else {
+      const int j = k - pairs.fixed_count;
+      s.againstMoving(k, pairs.moving_pairs[2 * j], pairs.moving_pairs[2 * j + 1], lanes);
+    }
+    if (s.colliding == all) break;
   }
   BatchVerdict out;
   out.colliding = s.colliding & all;

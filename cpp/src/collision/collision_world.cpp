@@ -258,7 +258,8 @@ void CollisionWorld::Impl::compileBatch() {
       local.translation() = m.position;
       detail::BatchShape shape;
       shape.cover_begin = batch.cover.size();
-      const std::vector<detail::Sphere> cover = detail::coverShape(m.geometry, local, detail::kSphereBudget, cappedCylinder(moving, body.begin, body.end, i));
+      const std::vector<detail::Sphere> cover =
+          detail::coverShape(m.geometry, local, detail::kSphereBudget, cappedCylinder(moving, body.begin, body.end, i));
       double shape_radius = 0;
       for (const detail::Sphere& sphere : cover) {
         batch.cover.add(sphere.centre, sphere.radius);

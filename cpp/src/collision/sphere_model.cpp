@@ -3,14 +3,13 @@
 
 #include "collision/sphere_model.hpp"
 
-#include "collision/batch_model.hpp"
-
 #include <algorithm>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
 
 #include "cmaplan/instruction_set.hpp"
+#include "collision/batch_model.hpp"
 #include "robot/sin_cos.hpp"
 
 #if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__)
@@ -86,7 +85,8 @@ std::vector<Sphere> coverCylinder(double radius, double half, int budget, bool c
       }
     }
     const double cross = k == 1 ? radius : side / std::sqrt(2.0);  // the cell's reach across the axis
-    double offset = 0;  // the farthest cell centre from the axis
+    // The farthest cell centre from the axis.
+    double offset = 0;
     for (const Eigen::Vector2d& c : cells) offset = std::max(offset, c.norm());
     for (int slabs = 1; slabs * static_cast<int>(cells.size()) <= budget; ++slabs) {
       const double t = half / slabs, r = std::hypot(cross, t);
@@ -159,6 +159,9 @@ SpherePrimitive spherePrimitive(const ShapeGeometry& g, const WorldShape& placed
     default:
       p.dims[0] = static_cast<float>(g.size[0]);
   }
+  // Rounded up, so that the float32 sphere still holds the primitive.
+  p.outer =
+      std::nextafter(static_cast<float>(g.outer_radius * (1 + 1e-6) + 1e-6), std::numeric_limits<float>::infinity());
   return p;
 }
 
@@ -168,8 +171,10 @@ namespace {
 struct BatchBuffersView {
   float *cs, *frames, *centres, *bounds, *cover, *inner;
   char* placed;
-  int* open_pairs;
+  int* open_pairs;  // the pairs a batch leaves open, and their lanes
   unsigned* open_lanes;
+  int* near_pairs;  // the pairs whose bounding spheres meet, and their lanes
+  unsigned* near_lanes;
 };
 
 namespace scalar {
@@ -207,6 +212,7 @@ struct Lanes {
   }
 };
 #include "collision/sphere_kernel.hpp"
+// After the sphere kernels, whose distances it uses.
 #include "collision/batch_kernel.hpp"
 }  // namespace avx2
 }  // namespace
@@ -231,6 +237,7 @@ struct Lanes {
   static CMAPLAN_INLINE unsigned le(F a, F b) { return _mm512_cmp_ps_mask(a, b, _CMP_LE_OQ); }
 };
 #include "collision/sphere_kernel.hpp"
+// After the sphere kernels, whose distances it uses.
 #include "collision/batch_kernel.hpp"
 }  // namespace avx512
 }  // namespace
@@ -327,8 +334,8 @@ namespace {
 struct BatchBuffers {
   std::vector<float> cs, frames, centres, bounds, cover, inner;
   std::vector<char> placed;
-  std::vector<int> open_pairs, pairs;  // one batch's open pairs; all batches' of a call
-  std::vector<unsigned> open_lanes, lanes;
+  std::vector<int> open_pairs, near_pairs, pairs;  // one batch's open and near pairs; all batches' open ones
+  std::vector<unsigned> open_lanes, near_lanes, lanes;
 
   void fit(const BatchModel& m, int pair_count) {
     const size_t w = kMaxBatch, joints = m.joints.size();
@@ -338,15 +345,15 @@ struct BatchBuffers {
     bounds.resize(3 * static_cast<size_t>(m.bounds.size()) * w);
     cover.resize(3 * static_cast<size_t>(m.cover.size()) * w);
     inner.resize(3 * static_cast<size_t>(m.inner.size()) * w);
-    placed.resize(m.bodies.size());
-    open_pairs.resize(static_cast<size_t>(pair_count));
-    open_lanes.resize(static_cast<size_t>(pair_count));
+    placed.resize(m.bodies.size() + 2 * m.shapes.size());  // bodies' bounds, shapes' covers, inscribed spheres
+    for (auto* v : {&open_pairs, &near_pairs}) v->resize(static_cast<size_t>(pair_count));
+    for (auto* v : {&open_lanes, &near_lanes}) v->resize(static_cast<size_t>(pair_count));
     pairs.clear();
     lanes.clear();
   }
   BatchBuffersView view() {
-    return {cs.data(),     frames.data(),     centres.data(),   bounds.data(), cover.data(),
-            inner.data(),  placed.data(),     open_pairs.data(), open_lanes.data()};
+    return {cs.data(),     frames.data(),     centres.data(),    bounds.data(),     cover.data(),     inner.data(),
+            placed.data(), open_pairs.data(), open_lanes.data(), near_pairs.data(), near_lanes.data()};
   }
 };
 

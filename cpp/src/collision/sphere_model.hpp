@@ -61,6 +61,7 @@ struct SpherePrimitive {
   float rt[9] = {};
   float p[3] = {};
   float dims[3] = {};
+  float outer = 0;  ///< the radius of a sphere about `p` that holds the primitive
 };
 SpherePrimitive spherePrimitive(const ShapeGeometry& g, const WorldShape& placed);
 

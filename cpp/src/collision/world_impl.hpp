@@ -160,8 +160,8 @@ struct CollisionWorld::Impl {
   std::vector<detail::SphereRun> sphere_runs;    ///< per moving body, its shapes' runs in `spheres`
   std::vector<detail::SphereRun> shape_runs;     ///< per moving shape, its run in `spheres`
   std::vector<detail::SpherePrimitive> fixed_primitives;  ///< per fixed shape, for the sphere tests
-  detail::BatchModel batch;                     ///< the batched check's chain and spheres
-  std::vector<int> batch_fixed, batch_moving;   ///< fixed_checks and moving_checks as (a, b) pairs
+  detail::BatchModel batch;                               ///< the batched check's chain and spheres
+  std::vector<int> batch_fixed, batch_moving;             ///< fixed_checks and moving_checks as (a, b) pairs
   mutable std::atomic<bool> compiled{false};
   mutable std::mutex compile_mutex;
 
