@@ -158,6 +158,26 @@ def test_attached_objects_from_shapes_and_dicts(two_link):
     assert two_link.contacts(q) == [("fore", "held")]
 
 
+def test_the_panda_in_clutter_is_checked_in_batches_as_one_at_a_time(panda):
+    world = cmaplan.CollisionWorld(panda)
+    rng = np.random.default_rng(11)
+    for i in range(12):
+        r, a = rng.uniform(0.3, 0.8), rng.uniform(-np.pi, np.pi)
+        pose = translation(r * np.cos(a), r * np.sin(a), rng.uniform(0.0, 0.9))
+        if i % 2:
+            world.add_box(f"box_{i}", rng.uniform(0.05, 0.3, size=3), pose)
+        else:
+            world.add_cylinder(f"bottle_{i}", rng.uniform(0.02, 0.08), rng.uniform(0.1, 0.4), pose)
+    qs = rng.uniform(panda.lower_limits, panda.upper_limits, size=(2000, panda.dof))
+    expected = np.array([world.is_valid(q) for q in qs])
+    assert 200 < expected.sum() < 1800
+    world.reset_stats()
+    np.testing.assert_array_equal(world.are_valid(qs), expected)
+    # With vector lanes most configurations are decided by the spheres alone.
+    decided = world.stats.batch_decided
+    assert decided == 0 if cmaplan._core.instruction_set() == "scalar" else decided > len(qs) // 2
+
+
 def test_batches_match_single_queries_from_several_threads(two_link):
     two_link.add_cylinder("post", 0.02, 0.5, translation(0, 0.3, 0.25))
     rng = np.random.default_rng(5)
