@@ -455,6 +455,30 @@ double CollisionWorld::clearance(const Eigen::VectorXd& q) const {
   return best;
 }
 
+namespace {
+
+/// Steps of bisection's order that a thread keeps room for between motion checks.
+constexpr size_t kKeptSegmentSteps = 1 << 16;
+
+/// Per-thread buffers of the segment checks: a batch of configurations, and bisection's order.
+struct SegmentScratch {
+  Eigen::VectorXd qs[detail::kMaxBatch];
+  const Eigen::VectorXd* batch[detail::kMaxBatch];
+  std::vector<long> order;
+  std::vector<std::pair<long, long>> intervals;
+
+  SegmentScratch() {
+    for (int k = 0; k < detail::kMaxBatch; ++k) batch[k] = &qs[k];
+  }
+};
+
+SegmentScratch& segmentScratch() {
+  thread_local SegmentScratch scratch;
+  return scratch;
+}
+
+}  // namespace
+
 Eigen::Matrix<bool, Eigen::Dynamic, 1> CollisionWorld::areValid(const Eigen::MatrixXd& qs) const {
   const Impl& w = impl_->ready();
   require(qs.rows() == w.robot.dof(), "areValid: expected one configuration of " + std::to_string(w.robot.dof()) +
@@ -486,17 +510,13 @@ long CollisionWorld::firstInvalidStep(const Eigen::VectorXd& q0, const Eigen::Ve
                                         std::to_string(steps) + " and first " + std::to_string(first));
   const long end = last < 0 ? steps : std::min(last, steps);
   const int width = detail::batchWidth();
-  Eigen::VectorXd qs[detail::kMaxBatch];
-  const Eigen::VectorXd* batch[detail::kMaxBatch];
+  SegmentScratch& s = segmentScratch();
   Counters c;
   long found = -1;
   for (long i = first; found < 0 && i <= end; i += width) {
     const int n = static_cast<int>(std::min<long>(width, end - i + 1));
-    for (int k = 0; k < n; ++k) {
-      segmentPoint(q0, q1, i + k, steps, qs[k]);
-      batch[k] = &qs[k];
-    }
-    const unsigned invalid = ~w.validMask(batch, n, c) & ((1u << n) - 1u);
+    for (int k = 0; k < n; ++k) segmentPoint(q0, q1, i + k, steps, s.qs[k]);
+    const unsigned invalid = ~w.validMask(s.batch, n, c) & ((1u << n) - 1u);
     if (invalid) found = i + __builtin_ctz(invalid);
   }
   w.record(c);
@@ -515,9 +535,11 @@ bool CollisionWorld::isMotionValid(const Eigen::VectorXd& q0, const Eigen::Vecto
   const long steps = segmentSteps(q0, q1, resolution);
   // The steps in bisection order (both ends, then the midpoints of ever smaller intervals: a blocked
   // segment usually fails within its first few), checked a batch at a time.
-  std::vector<long> order{0, steps};
-  order.reserve(static_cast<size_t>(steps) + 1);
-  std::vector<std::pair<long, long>> intervals{{0, steps}};
+  SegmentScratch& s = segmentScratch();
+  std::vector<long>& order = s.order;
+  std::vector<std::pair<long, long>>& intervals = s.intervals;
+  order.assign({0, steps});
+  intervals.assign({{0, steps}});
   for (size_t head = 0; head < intervals.size(); ++head) {
     const auto [lo, hi] = intervals[head];
     if (hi - lo < 2) continue;
@@ -527,17 +549,16 @@ bool CollisionWorld::isMotionValid(const Eigen::VectorXd& q0, const Eigen::Vecto
     intervals.emplace_back(mid, hi);
   }
   const int width = detail::batchWidth();
-  Eigen::VectorXd qs[detail::kMaxBatch];
-  const Eigen::VectorXd* batch[detail::kMaxBatch];
   Counters c;
   bool ok = true;
   for (size_t i = 0; ok && i < order.size(); i += width) {
     const int n = static_cast<int>(std::min<size_t>(width, order.size() - i));
-    for (int k = 0; k < n; ++k) {
-      segmentPoint(q0, q1, order[i + k], steps, qs[k]);
-      batch[k] = &qs[k];
-    }
-    ok = w.validMask(batch, n, c) == (1u << n) - 1u;
+    for (int k = 0; k < n; ++k) segmentPoint(q0, q1, order[i + k], steps, s.qs[k]);
+    ok = w.validMask(s.batch, n, c) == (1u << n) - 1u;
+  }
+  if (order.capacity() > kKeptSegmentSteps) {  // a long segment's lists are not kept for the next
+    std::vector<long>().swap(order);
+    std::vector<std::pair<long, long>>().swap(intervals);
   }
   w.record(c);
   return ok;
