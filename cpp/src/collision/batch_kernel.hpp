@@ -169,34 +169,37 @@ struct BatchState {
 
   // The bounding spheres of body b's shapes, on first use in this batch.
   void placeBody(int b) {
-    if (placed[b]) return;
-    placed[b] = 1;
     const BatchBody& body = m.bodies[b];
-    const int b0 = m.shapes[body.shape_begin].bound, b1 = m.shapes[body.shape_end - 1].bound + 1;
-    placePoints(frames + body.frame * 12 * Lanes::kWidth, m.bounds.x.data() + b0, m.bounds.y.data() + b0,
-                m.bounds.z.data() + b0, b1 - b0, bounds + 3 * b0 * Lanes::kWidth);
+    placeOnce(placed[b], b, m.bounds, m.shapes[body.shape_begin].bound, m.shapes[body.shape_end - 1].bound + 1, bounds);
+  }
+
+  // Spheres [begin, end) of `spheres`, in body b's frame, placed in the world into `out` unless `done`.
+  void placeOnce(char& done, int b, const BatchSpheres& spheres, int begin, int end, float* out) {
+    if (done) return;
+    done = 1;
+    placePoints(frames + m.bodies[b].frame * 12 * Lanes::kWidth, spheres.x.data() + begin, spheres.y.data() + begin,
+                spheres.z.data() + begin, end - begin, out + 3 * begin * Lanes::kWidth);
   }
 
   // The covering spheres of shape i (of body b), on first use in this batch.
   void placeCover(int b, int i) {
-    char& done = placed[m.bodies.size() + i];
-    if (done) return;
-    done = 1;
     const BatchShape& shape = m.shapes[i];
-    const int c0 = shape.cover_begin;
-    placePoints(frames + m.bodies[b].frame * 12 * Lanes::kWidth, m.cover.x.data() + c0, m.cover.y.data() + c0,
-                m.cover.z.data() + c0, shape.cover_end - c0, cover + 3 * c0 * Lanes::kWidth);
+    placeOnce(placed[m.bodies.size() + i], b, m.cover, shape.cover_begin, shape.cover_end, cover);
   }
 
   // The inscribed spheres of shape i (of body b), on first use in this batch.
   void placeInner(int b, int i) {
-    char& done = placed[m.bodies.size() + m.shapes.size() + i];
-    if (done) return;
-    done = 1;
     const BatchShape& shape = m.shapes[i];
-    const int i0 = shape.inner_begin;
-    placePoints(frames + m.bodies[b].frame * 12 * Lanes::kWidth, m.inner.x.data() + i0, m.inner.y.data() + i0,
-                m.inner.z.data() + i0, shape.inner_end - i0, inner + 3 * i0 * Lanes::kWidth);
+    placeOnce(placed[m.bodies.size() + m.shapes.size() + i], b, m.inner, shape.inner_begin, shape.inner_end, inner);
+  }
+
+  // The lanes of `lanes` where one of spheres [begin, end) (world centres at `at`, radii `r`) touches
+  // the primitive; stops once all of them have.
+  static unsigned touching(const LanePrimitive& p, const float* at, const float* r, int begin, int end,
+                           unsigned lanes) {
+    unsigned hit = 0;
+    for (int k = begin; k < end && (hit & lanes) != lanes; ++k) hit |= p.near(at + 3 * k * Lanes::kWidth, r[k]);
+    return hit & lanes;
   }
 
   // Moving body b against a fixed primitive; `pair` names the pair.
@@ -211,18 +214,10 @@ struct BatchState {
       const unsigned near = p.near(bounds + 3 * shape.bound * W, m.bounds.r[shape.bound]) & near_body;
       if (!near) continue;
       placeCover(b, i);
-      unsigned touch = 0;
-      for (int k = shape.cover_begin; k < shape.cover_end && (touch & near) != near; ++k) {
-        touch |= p.near(cover + 3 * k * W, m.cover.r[k]);
-      }
-      touch &= near;
+      const unsigned touch = touching(p, cover, m.cover.r.data(), shape.cover_begin, shape.cover_end, near);
       if (!touch) continue;
       placeInner(b, i);
-      unsigned proved = 0;
-      for (int k = shape.inner_begin; k < shape.inner_end && (proved & touch) != touch; ++k) {
-        proved |= p.near(inner + 3 * k * W, m.inner.r[k]);
-      }
-      proved &= touch;
+      const unsigned proved = touching(p, inner, m.inner.r.data(), shape.inner_begin, shape.inner_end, touch);
       colliding |= proved;
       left |= touch & ~proved;
     }
