@@ -145,12 +145,13 @@ inline unsigned spheresNear(const float* a, const float* b, float reach) {
 
 struct BatchState {
   const BatchModel& m;
+  const SphereArrays& sm;  // the world's covering spheres, which the shapes' cover ranges index
   float* frames;
   float* centres;   // per body
   float* bounds;    // per shape
   float* cover;     // per covering sphere
   float* inner;     // per inscribed sphere
-  char* placed;     // per body: its spheres are in bounds, cover and inner
+  char* placed;     // per body (its bounds), then per shape (its cover), then per shape (its inscribed spheres)
   int* open_pairs;  // the pairs left open, and their lanes
   unsigned* open_lanes;
   int open_count = 0;
@@ -174,7 +175,7 @@ struct BatchState {
   }
 
   // Spheres [begin, end) of `spheres`, in body b's frame, placed in the world into `out` unless `done`.
-  void placeOnce(char& done, int b, const BatchSpheres& spheres, int begin, int end, float* out) {
+  void placeOnce(char& done, int b, const SphereArrays& spheres, int begin, int end, float* out) {
     if (done) return;
     done = 1;
     placePoints(frames + m.bodies[b].frame * 12 * Lanes::kWidth, spheres.x.data() + begin, spheres.y.data() + begin,
@@ -184,7 +185,7 @@ struct BatchState {
   // The covering spheres of shape i (of body b), on first use in this batch.
   void placeCover(int b, int i) {
     const BatchShape& shape = m.shapes[i];
-    placeOnce(placed[m.bodies.size() + i], b, m.cover, shape.cover_begin, shape.cover_end, cover);
+    placeOnce(placed[m.bodies.size() + i], b, sm, shape.cover_begin, shape.cover_end, cover);
   }
 
   // The inscribed spheres of shape i (of body b), on first use in this batch.
@@ -214,7 +215,7 @@ struct BatchState {
       const unsigned near = p.near(bounds + 3 * shape.bound * W, m.bounds.r[shape.bound]) & near_body;
       if (!near) continue;
       placeCover(b, i);
-      const unsigned touch = touching(p, cover, m.cover.r.data(), shape.cover_begin, shape.cover_end, near);
+      const unsigned touch = touching(p, cover, sm.r.data(), shape.cover_begin, shape.cover_end, near);
       if (!touch) continue;
       placeInner(b, i);
       const unsigned proved = touching(p, inner, m.inner.r.data(), shape.inner_begin, shape.inner_end, touch);
@@ -246,9 +247,9 @@ struct BatchState {
         for (int k = si.cover_begin; k < si.cover_end && (touch & near) != near; ++k) {
           // This sphere against the other shape's bounding sphere first, then against its cover.
           const unsigned reach =
-              spheresNear(cover + 3 * k * W, bounds + 3 * sj.bound * W, m.cover.r[k] + m.bounds.r[sj.bound]) & near;
+              spheresNear(cover + 3 * k * W, bounds + 3 * sj.bound * W, sm.r[k] + m.bounds.r[sj.bound]) & near;
           for (int l = sj.cover_begin; reach && l < sj.cover_end && (touch & reach) != reach; ++l) {
-            touch |= spheresNear(cover + 3 * k * W, cover + 3 * l * W, m.cover.r[k] + m.cover.r[l]);
+            touch |= spheresNear(cover + 3 * k * W, cover + 3 * l * W, sm.r[k] + sm.r[l]);
           }
         }
         touch &= near;
@@ -272,7 +273,7 @@ struct BatchState {
 
 // One batch of n <= kWidth configurations, whose cosines and sines are already in `cs`. The pairs it
 // leaves open go to open_pairs and open_lanes (room for every pair), their count to `open_count`.
-inline BatchVerdict batchKernel(const BatchModel& m, const BatchPairs& pairs, int n, const BatchBuffersView& v) {
+inline BatchVerdict batchKernel(const BatchModel& m, const BatchWorld& world, int n, const BatchBuffersView& v) {
   constexpr int W = Lanes::kWidth;
   batchForward(m, v.cs, v.frames);
   for (size_t b = 0; b < m.bodies.size(); ++b) {
@@ -280,14 +281,14 @@ inline BatchVerdict batchKernel(const BatchModel& m, const BatchPairs& pairs, in
     placePoints(v.frames + body.frame * 12 * W, &body.centre[0], &body.centre[1], &body.centre[2], 1,
                 v.centres + 3 * b * W);
   }
-  BatchState s{m, v.frames, v.centres, v.bounds, v.cover, v.inner, v.placed, v.open_pairs, v.open_lanes};
+  BatchState s{m, *world.cover, v.frames, v.centres, v.bounds, v.cover, v.inner, v.placed, v.open_pairs, v.open_lanes};
   const unsigned all = n >= 32 ? ~0u : (1u << n) - 1u;
   // The pairs whose bounding spheres meet on some lane, listed without a branch per pair: in clutter
   // most pairs are apart, and which ones is as good as random.
   int near = 0;
-  for (int k = 0; k < pairs.fixed_count; ++k) {
-    const int b = pairs.fixed_pairs[2 * k];
-    const SpherePrimitive& p = pairs.primitives[pairs.fixed_pairs[2 * k + 1]];
+  for (int k = 0; k < world.fixed_count; ++k) {
+    const int b = world.fixed_pairs[2 * k];
+    const SpherePrimitive& p = world.primitives[world.fixed_pairs[2 * k + 1]];
     const float* centre = v.centres + 3 * b * W;
     unsigned mask = spheresNearPoint(centre, p.p, m.bodies[b].radius + p.outer) & all;
     if (mask) mask &= LanePrimitive(p).near(centre, m.bodies[b].radius);
@@ -295,11 +296,11 @@ inline BatchVerdict batchKernel(const BatchModel& m, const BatchPairs& pairs, in
     v.near_lanes[near] = mask & all;
     near += (mask & all) != 0;
   }
-  for (int k = 0; k < pairs.moving_count; ++k) {
-    const int a = pairs.moving_pairs[2 * k], b = pairs.moving_pairs[2 * k + 1];
+  for (int k = 0; k < world.moving_count; ++k) {
+    const int a = world.moving_pairs[2 * k], b = world.moving_pairs[2 * k + 1];
     const unsigned mask =
         spheresNear(v.centres + 3 * a * W, v.centres + 3 * b * W, m.bodies[a].radius + m.bodies[b].radius);
-    v.near_pairs[near] = pairs.fixed_count + k;
+    v.near_pairs[near] = world.fixed_count + k;
     v.near_lanes[near] = mask & all;
     near += (mask & all) != 0;
   }
@@ -307,11 +308,11 @@ inline BatchVerdict batchKernel(const BatchModel& m, const BatchPairs& pairs, in
     const unsigned lanes = v.near_lanes[i] & ~s.colliding;
     if (!lanes) continue;
     const int k = v.near_pairs[i];
-    if (k < pairs.fixed_count) {
-      s.againstFixed(k, pairs.fixed_pairs[2 * k], LanePrimitive(pairs.primitives[pairs.fixed_pairs[2 * k + 1]]), lanes);
+    if (k < world.fixed_count) {
+      s.againstFixed(k, world.fixed_pairs[2 * k], LanePrimitive(world.primitives[world.fixed_pairs[2 * k + 1]]), lanes);
     } else {
-      const int j = k - pairs.fixed_count;
-      s.againstMoving(k, pairs.moving_pairs[2 * j], pairs.moving_pairs[2 * j + 1], lanes);
+      const int j = k - world.fixed_count;
+      s.againstMoving(k, world.moving_pairs[2 * j], world.moving_pairs[2 * j + 1], lanes);
     }
     if (s.colliding == all) break;
   }

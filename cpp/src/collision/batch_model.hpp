@@ -30,21 +30,9 @@ struct BatchJoint {
   float a[9] = {}, b[9] = {}, c[9] = {};
 };
 
-/// Spheres in a chain frame, structure of arrays: centres and radii.
-struct BatchSpheres {
-  std::vector<float> x, y, z, r;
-  int size() const { return static_cast<int>(x.size()); }
-  void add(const Eigen::Vector3d& centre, double radius) {
-    x.push_back(static_cast<float>(centre.x()));
-    y.push_back(static_cast<float>(centre.y()));
-    z.push_back(static_cast<float>(centre.z()));
-    r.push_back(static_cast<float>(radius));
-  }
-};
-
-/// A moving shape: a sphere around its covering spheres (`bound` in BatchModel::bounds), the covering
-/// spheres [cover_begin, cover_end) and its inscribed ones [inner_begin, inner_end) (none when too
-/// thin to prove anything).
+/// A moving shape: a sphere around its covering spheres (`bound` in BatchModel::bounds), its covering
+/// spheres [cover_begin, cover_end) in the world's sphere model (BatchWorld::cover) and its inscribed
+/// ones [inner_begin, inner_end) (none when too thin to prove anything).
 struct BatchShape {
   int bound = 0;
   int cover_begin = 0, cover_end = 0;
@@ -64,7 +52,7 @@ struct BatchModel {
   bool usable = false;  ///< false: the sphere model is off, or the world has nothing to check it on
   float base[12] = {};
   std::vector<BatchJoint> joints;
-  BatchSpheres bounds, cover, inner;
+  SphereArrays bounds, inner;  ///< one bound per shape; the shapes' inscribed spheres
   std::vector<BatchShape> shapes;
   std::vector<BatchBody> bodies;
 };
@@ -72,14 +60,16 @@ struct BatchModel {
 /// The model of `robot`'s chain; bodies and shapes are filled by the world.
 void setBatchChain(const RobotModel& robot, BatchModel& model);
 
-/// The pairs a batch tests: (moving body, fixed shape) and (moving body, moving body), as the world's
-/// check lists hold them.
-struct BatchPairs {
+/// What a batch reads of the world: the pairs it tests, (moving body, fixed shape) and (moving body,
+/// moving body), as the world's check lists hold them; the obstacles' primitives; the moving shapes'
+/// covering spheres (the sphere model the one-at-a-time checks use).
+struct BatchWorld {
   const int* fixed_pairs;  ///< 2 per pair: body, fixed shape
   int fixed_count;
   const int* moving_pairs;  ///< 2 per pair: body, body
   int moving_count;
   const SpherePrimitive* primitives;  ///< per fixed shape
+  const SphereArrays* cover;
 };
 
 /// What a batch found, one bit per lane.
@@ -96,7 +86,7 @@ struct BatchVerdict {
 
 /// Checks configurations `qs[0..n)` (each model.joints.size() long, 1 <= n <= kMaxBatch) on the
 /// instruction set in use, in batches of its width; needs batchWidth() > 1.
-BatchVerdict checkBatch(const BatchModel& model, const BatchPairs& pairs, const double* const* qs, int n);
+BatchVerdict checkBatch(const BatchModel& model, const BatchWorld& world, const double* const* qs, int n);
 
 /// The lanes of a batch on the instruction set in use: 8 on AVX2, 16 on AVX-512, and 1 on the scalar
 /// path, which has no batched check (one lane at a time, it is slower than the exact check's culling).

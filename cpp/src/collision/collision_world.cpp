@@ -253,31 +253,28 @@ void CollisionWorld::Impl::compileBatch() {
     double radius = 0;
     for (int i = body.begin; i < body.end; ++i) {
       const detail::MovingShape& m = moving[i];
-      Pose local = Pose::Identity();
-      local.linear() = m.rotation;
-      local.translation() = m.position;
+      // The shape's covering spheres are the sphere model's (compileSpheres): only a bound is added.
+      const detail::SphereRun& run = shape_runs[i];
       detail::BatchShape shape;
-      shape.cover_begin = batch.cover.size();
-      const std::vector<detail::Sphere> cover =
-          detail::coverShape(m.geometry, local, detail::kSphereBudget, cappedCylinder(moving, body.begin, body.end, i));
+      shape.cover_begin = run.begin;
+      shape.cover_end = run.begin + run.count;
       double shape_radius = 0;
-      for (const detail::Sphere& sphere : cover) {
-        batch.cover.add(sphere.centre, sphere.radius);
-        batch.cover.r.back() = std::nextafter(batch.cover.r.back(), kUp);  // still contains the shape
-        radius = std::max(radius, (sphere.centre - body.centre).norm() + sphere.radius);
-        shape_radius = std::max(shape_radius, (sphere.centre - m.position).norm() + sphere.radius);
+      for (int k = shape.cover_begin; k < shape.cover_end; ++k) {
+        const Eigen::Vector3d centre(spheres.x[k], spheres.y[k], spheres.z[k]);
+        radius = std::max(radius, (centre - body.centre).norm() + spheres.r[k]);
+        shape_radius = std::max(shape_radius, (centre - m.position).norm() + spheres.r[k]);
       }
       shape.bound = batch.bounds.size();
-      batch.bounds.add(m.position, shape_radius + detail::kSphereMargin);
-      batch.bounds.r.back() = std::nextafter(batch.bounds.r.back(), kUp);
-      shape.cover_end = batch.cover.size();
+      batch.bounds.add(m.position, shape_radius + detail::kSphereMargin, kUp);
       shape.inner_begin = batch.inner.size();
       // Inscribed spheres shrunk by the same margin, so that float32 rounding leaves them inside.
       const double inner = m.geometry.inner_radius - detail::kSphereMargin;
+      Pose local = Pose::Identity();
+      local.linear() = m.rotation;
+      local.translation() = m.position;
       for (const Eigen::Vector3d& centre : m.geometry.inner_centres) {
         if (!(inner > 0)) break;
-        batch.inner.add(local * centre, inner);
-        batch.inner.r.back() = std::nextafter(batch.inner.r.back(), 0.0f);
+        batch.inner.add(local * centre, inner, 0.0f);
       }
       shape.inner_end = batch.inner.size();
       batch.shapes.push_back(shape);

@@ -125,13 +125,7 @@ std::vector<Sphere> coverShape(const ShapeGeometry& g, const Pose& local, int bu
 
 int SphereArrays::addRun(const std::vector<Sphere>& spheres) {
   const int begin = size();
-  for (size_t i = 0; i < spheres.size(); ++i) {
-    x.push_back(static_cast<float>(spheres[i].centre.x()));
-    y.push_back(static_cast<float>(spheres[i].centre.y()));
-    z.push_back(static_cast<float>(spheres[i].centre.z()));
-    // Rounded up, so that the float32 sphere still contains the double one.
-    r.push_back(std::nextafter(static_cast<float>(spheres[i].radius), std::numeric_limits<float>::infinity()));
-  }
+  for (const Sphere& s : spheres) add(s.centre, s.radius, std::numeric_limits<float>::infinity());
   while ((size() - begin) % kSphereBlock != 0) {
     x.push_back(0.0f);
     y.push_back(0.0f);
@@ -139,6 +133,13 @@ int SphereArrays::addRun(const std::vector<Sphere>& spheres) {
     r.push_back(kPaddingRadius);
   }
   return begin;
+}
+
+void SphereArrays::add(const Eigen::Vector3d& centre, double radius, float rounding) {
+  x.push_back(static_cast<float>(centre.x()));
+  y.push_back(static_cast<float>(centre.y()));
+  z.push_back(static_cast<float>(centre.z()));
+  r.push_back(std::nextafter(static_cast<float>(radius), rounding));
 }
 
 SpherePrimitive spherePrimitive(const ShapeGeometry& g, const WorldShape& placed) {
@@ -337,13 +338,14 @@ struct BatchBuffers {
   std::vector<int> open_pairs, near_pairs, pairs;  // one batch's open and near pairs; all batches' open ones
   std::vector<unsigned> open_lanes, near_lanes, lanes;
 
-  void fit(const BatchModel& m, int pair_count) {
+  void fit(const BatchModel& m, const BatchWorld& world) {
+    const int pair_count = world.fixed_count + world.moving_count;
     const size_t w = kMaxBatch, joints = m.joints.size();
     cs.resize(2 * joints * w);
     frames.resize((joints + 1) * 12 * w);
     centres.resize(3 * m.bodies.size() * w);
     bounds.resize(3 * static_cast<size_t>(m.bounds.size()) * w);
-    cover.resize(3 * static_cast<size_t>(m.cover.size()) * w);
+    cover.resize(3 * static_cast<size_t>(world.cover->size()) * w);
     inner.resize(3 * static_cast<size_t>(m.inner.size()) * w);
     placed.resize(m.bodies.size() + 2 * m.shapes.size());  // bodies' bounds, shapes' covers, inscribed spheres
     for (auto* v : {&open_pairs, &near_pairs}) v->resize(static_cast<size_t>(pair_count));
@@ -359,10 +361,10 @@ struct BatchBuffers {
 
 /// Checks `n` configurations in batches of the kernel's width `W`.
 template <int W, class Kernel>
-BatchVerdict checkInBatches(const BatchModel& m, const BatchPairs& pairs, const double* const* qs, int n,
+BatchVerdict checkInBatches(const BatchModel& m, const BatchWorld& world, const double* const* qs, int n,
                             Kernel kernel) {
   thread_local BatchBuffers buffers;
-  buffers.fit(m, pairs.fixed_count + pairs.moving_count);
+  buffers.fit(m, world);
   BatchVerdict out;
   const size_t joints = m.joints.size();
   for (int offset = 0; offset < n; offset += W) {
@@ -384,7 +386,7 @@ BatchVerdict checkInBatches(const BatchModel& m, const BatchPairs& pairs, const 
       }
     }
     std::fill(buffers.placed.begin(), buffers.placed.end(), 0);
-    const BatchVerdict v = kernel(m, pairs, lanes, buffers.view());
+    const BatchVerdict v = kernel(m, world, lanes, buffers.view());
     out.colliding |= v.colliding << offset;
     out.undecided |= v.undecided << offset;
     for (int k = 0; k < v.count; ++k) {
@@ -414,13 +416,13 @@ int batchWidth() {
   return 1;
 }
 
-BatchVerdict checkBatch(const BatchModel& model, const BatchPairs& pairs, const double* const* qs, int n) {
+BatchVerdict checkBatch(const BatchModel& model, const BatchWorld& world, const double* const* qs, int n) {
 #ifdef CMAPLAN_HAVE_SPHERE_KERNELS
   switch (activeInstructionSet()) {
     case InstructionSet::Avx512:
-      return checkInBatches<avx512::Lanes::kWidth>(model, pairs, qs, n, avx512::batchKernel);
+      return checkInBatches<avx512::Lanes::kWidth>(model, world, qs, n, avx512::batchKernel);
     case InstructionSet::Avx2:
-      return checkInBatches<avx2::Lanes::kWidth>(model, pairs, qs, n, avx2::batchKernel);
+      return checkInBatches<avx2::Lanes::kWidth>(model, world, qs, n, avx2::batchKernel);
     default:
       break;
   }

@@ -44,6 +44,9 @@ struct SphereArrays {
 
   /// Appends a body's spheres and pads the run; returns its start.
   int addRun(const std::vector<Sphere>& spheres);
+  /// Appends one sphere, its radius rounded towards `rounding` (+infinity for a sphere that must still
+  /// contain the double one, 0 for one that must stay inside it).
+  void add(const Eigen::Vector3d& centre, double radius, float rounding);
   int size() const { return static_cast<int>(x.size()); }
 };
 

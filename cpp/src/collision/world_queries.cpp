@@ -283,9 +283,10 @@ unsigned CollisionWorld::Impl::validMask(const Eigen::VectorXd* const* qs, int n
     for (int k = 0; k < m; ++k) valid |= collides(*qs[index[k]], c) ? 0u : 1u << index[k];
     return valid;
   }
-  const detail::BatchPairs pairs{batch_fixed.data(), static_cast<int>(fixed_checks.size()), batch_moving.data(),
-                                 static_cast<int>(moving_checks.size()), fixed_primitives.data()};
-  const detail::BatchVerdict v = detail::checkBatch(batch, pairs, within, m);
+  const detail::BatchWorld world{batch_fixed.data(),      static_cast<int>(fixed_checks.size()),
+                                 batch_moving.data(),     static_cast<int>(moving_checks.size()),
+                                 fixed_primitives.data(), &spheres};
+  const detail::BatchVerdict v = detail::checkBatch(batch, world, within, m);
   const int fixed_count = static_cast<int>(fixed_checks.size());
   for (int k = 0; k < m; ++k) {
     const unsigned bit = 1u << k;

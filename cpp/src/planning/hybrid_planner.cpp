@@ -66,14 +66,14 @@ class BatchedMotionValidator : public ob::MotionValidator {
       : ob::MotionValidator(si), first_invalid_(std::move(first_invalid)) {}
 
   bool checkMotion(const ob::State* s1, const ob::State* s2) const override {
-    const bool ok = firstInvalid(s1, s2) < 0;
+    const bool ok = firstInvalid(s1, s2, steps(s1, s2)) < 0;
     ok ? ++valid_ : ++invalid_;
     return ok;
   }
 
   bool checkMotion(const ob::State* s1, const ob::State* s2, std::pair<ob::State*, double>& last_valid) const override {
-    const long steps = std::max(1u, si_->getStateSpace()->validSegmentCount(s1, s2));
-    const long k = firstInvalid(s1, s2);
+    const long steps = this->steps(s1, s2);
+    const long k = firstInvalid(s1, s2, steps);
     if (k < 0) {
       ++valid_;
       return true;
@@ -85,11 +85,14 @@ class BatchedMotionValidator : public ob::MotionValidator {
   }
 
  private:
-  long firstInvalid(const ob::State* s1, const ob::State* s2) const {
+  long steps(const ob::State* s1, const ob::State* s2) const {
+    return std::max(1u, si_->getStateSpace()->validSegmentCount(s1, s2));
+  }
+
+  long firstInvalid(const ob::State* s1, const ob::State* s2, long steps) const {
     const unsigned dim = si_->getStateDimension();
     const auto* a = s1->as<ob::RealVectorStateSpace::StateType>()->values;
     const auto* b = s2->as<ob::RealVectorStateSpace::StateType>()->values;
-    const long steps = std::max(1u, si_->getStateSpace()->validSegmentCount(s1, s2));
     return first_invalid_(Eigen::Map<const Eigen::VectorXd>(a, dim), Eigen::Map<const Eigen::VectorXd>(b, dim), steps,
                           1);
   }
@@ -366,9 +369,12 @@ struct HybridPlanner::Impl {
   /// near the start or a transition.
   bool stateValid(const Eigen::VectorXd& q) const {
     if (!problem.clearance_world) return problem.world.isValid(q);
-    if (problem.clearance_world->isValid(q)) return true;
-    return released(q) && problem.world.isValid(q);
+    return problem.clearance_world->isValid(q) || rescued(q);
   }
+
+  /// Valid, though not clear of the grown obstacles: within clearance_release of the start or of a
+  /// transition, and collision-free in the scene itself.
+  bool rescued(const Eigen::VectorXd& q) const { return released(q) && problem.world.isValid(q); }
 
   /// Within clearance_release of the start or of a transition.
   bool released(const Eigen::VectorXd& q) const {
@@ -387,7 +393,7 @@ struct HybridPlanner::Impl {
     Eigen::VectorXd q;
     for (long i = first; (i = problem.clearance_world->firstInvalidStep(a, b, steps, i)) >= 0; ++i) {
       segmentPoint(a, b, i, steps, q);
-      if (!(released(q) && problem.world.isValid(q))) return i;
+      if (!rescued(q)) return i;
     }
     return -1;
   }
