@@ -53,17 +53,12 @@ inline __attribute__((always_inline)) void pairForcesInline(const float* lanes, 
   using F = typename V::F;
   using I = typename V::I;
   constexpr int kWidth = V::kWidth;
-  const I n = I{} + static_cast<int>(obstacles);
+  // Lane l of the vector at pair p0 is pair p0 + l: point (p0 + l) / obstacles, by a float32 product
+  // (exact below 2^20 pairs: the quotient's error stays under half of 1 / obstacles).
   static_assert(sizeof(I) <= sizeof(kLaneIndex), "a vector of lane indices");
-  I obstacle, point = I{};
-  __builtin_memcpy(&obstacle, kLaneIndex, sizeof(I));  // a constant load (lane by lane: a chain of inserts)
-  auto wrap = [&] {  // obstacle -= n and ++point in the lanes that ran past the last obstacle
-    for (I past = obstacle >= n; V::any(past); past = obstacle >= n) {
-      obstacle -= past & n;
-      point -= past;  // true is -1
-    }
-  };
-  wrap();
+  I lane;
+  __builtin_memcpy(&lane, kLaneIndex, sizeof(I));  // a constant load (lane by lane: a chain of inserts)
+  const F inverse_obstacles = splat<V>(1.0f / static_cast<float>(obstacles));
   const F zero = splat<V>(0.0f), one = splat<V>(1.0f);
   const F static_gain = splat<V>(k.static_gain), static_eta = splat<V>(k.static_eta);
   const F dynamic_gain = splat<V>(k.dynamic_gain), dynamic_eta = splat<V>(k.dynamic_eta);
@@ -71,14 +66,14 @@ inline __attribute__((always_inline)) void pairForcesInline(const float* lanes, 
   const F max_force = splat<V>(k.max_force), max_force2 = max_force * max_force;
   F f_sum[3] = {zero, zero, zero}, t_sum[3] = {zero, zero, zero};  // per lane, over this call's vectors
   const size_t total = static_cast<size_t>(count) * obstacles;
-  size_t first = 0;  // obstacle of lane 0
+  size_t first = 0;  // obstacle of lane 0: pair % obstacles
   for (size_t pair = 0; pair < total; pair += kWidth) {
     if (pair > 0) {
-      obstacle += kWidth;
-      wrap();
       for (first += kWidth; first >= obstacles; first -= obstacles) {
       }
     }
+    const F index = __builtin_convertvector(lane + static_cast<int>(pair), F) + 0.5f;
+    const I point = __builtin_convertvector(index * inverse_obstacles, I);  // truncation: the floor here
     const float* base = lanes + first;
     auto field = [base, stride](size_t f) { return V::load(base + f * stride); };
     F d[3];
@@ -93,11 +88,15 @@ inline __attribute__((always_inline)) void pairForcesInline(const float* lanes, 
       y[i] = field(kRotation + 3 * i) * d[0] + field(kRotation + 3 * i + 1) * d[1] + field(kRotation + 3 * i + 2) * d[2];
     }
     const I magnitude = I{} + 0x7fffffff;
-    I active = (point < count) & (F(I(y[0]) & magnitude) < field(kBound)) &
-               (F(I(y[1]) & magnitude) < field(kBound + 1)) & (F(I(y[2]) & magnitude) < field(kBound + 2));
-    if (!V::any(active)) continue;
+    I active = point < count;
+    if (k.cutoff) {
+      active &= (F(I(y[0]) & magnitude) < field(kBound)) & (F(I(y[1]) & magnitude) < field(kBound + 1)) &
+                (F(I(y[2]) & magnitude) < field(kBound + 2));
+      if (!V::any(active)) continue;
+    }
 
-    F c = -one, g[3], p[3];
+    // Sums as trees, not chains: the whole pair loop is on the path from one DMP step to the next.
+    F pt[3], g[3], p[3];
 #pragma GCC unroll 3
     for (int i = 0; i < 3; ++i) {
       const F q = y[i] * field(kInverseAxes + i), t = q * q;
@@ -108,10 +107,11 @@ inline __attribute__((always_inline)) void pairForcesInline(const float* lanes, 
         p[i] = half > 1.5f ? t : one;
         if (kMaxHalf >= 3) p[i] = half > 2.5f ? p[i] * t : p[i];
       }
-      c += p[i] * t;
+      pt[i] = p[i] * t;
       g[i] = field(kGradientScale + i) * q * p[i];
     }
-    F g2 = g[0] * g[0] + g[1] * g[1] + g[2] * g[2];
+    F c = (pt[0] + pt[1]) + (pt[2] - one);
+    F g2 = (g[0] * g[0] + g[1] * g[1]) + g[2] * g[2];
     // Past the cutoff, and where float32 would overflow (C > 1e18: the forces are negligible there).
     active &= (c < limit) & (g2 < 1e37f);
     if (!V::any(active)) continue;
@@ -119,38 +119,35 @@ inline __attribute__((always_inline)) void pairForcesInline(const float* lanes, 
     g2 = V::max(g2, splat<V>(1e-30f));
     const F inverse_c = reciprocal<V>(c), inverse_g2 = reciprocal<V>(g2);
 
-    F f[3] = {zero, zero, zero};
-    if (k.use_static) {
-      // exp(-eta C) below exp(-60) is dropped, and computed at -60 first: the products stay clear of
-      // subnormal numbers.
-      const F exponent = -static_eta * c;
-      const F ks = exponent > -60.0f ? static_gain * exponential<V>(V::max(exponent, splat<V>(-60.0f))) *
-                                           (static_eta + inverse_c) * inverse_c
-                                     : zero;
-      for (int i = 0; i < 3; ++i) f[i] = ks * g[i];
+    // exp(-eta C) below exp(-60) is dropped, and computed at -60 first: the products stay clear of
+    // subnormal numbers. Both terms are computed whatever their gains (a zero gain gives zero): a branch
+    // per term would keep the force in memory across it.
+    const F exponent = -static_eta * c;
+    const F ks = exponent > -60.0f ? exponential<V>(V::max(exponent, splat<V>(-60.0f))) *
+                                         (static_gain * (static_eta + inverse_c) * inverse_c)
+                                   : zero;
+    F f[3];
+    for (int i = 0; i < 3; ++i) f[i] = ks * g[i];
+    const F vx = V::table(body.v[0], point), vy = V::table(body.v[1], point), vz = V::table(body.v[2], point);
+    F vl[3];
+#pragma GCC unroll 3
+    for (int i = 0; i < 3; ++i) {
+      vl[i] = field(kRotation + 3 * i) * vx + field(kRotation + 3 * i + 1) * vy + field(kRotation + 3 * i + 2) * vz;
     }
-    if (k.use_dynamic) {
-      const F vx = V::table(body.v[0], point), vy = V::table(body.v[1], point), vz = V::table(body.v[2], point);
-      F vl[3];
+    const F toward = -(g[0] * vl[0] + g[1] * vl[1] + g[2] * vl[2]);
+    const I approaching = active & (toward > 0.0f);
+    if (V::any(approaching)) {
+      const F inverse_c_eta = k.eta_half ? reciprocalSqrt<V>(c) : inverse_c;  // C^-eta
+      // u = lambda (-cos theta)^2 |v| / C^eta with cos theta = -toward / (|g| |v|); kv = 2 u / toward.
+      const F w = dynamic_gain * V::table(body.inverse_speed, point) * inverse_g2 * inverse_c_eta;
+      const F kv = (w + w) * toward, u = w * toward * toward;
+      const F kg = (u + u) * inverse_g2, kc = dynamic_eta * u * inverse_c;
 #pragma GCC unroll 3
       for (int i = 0; i < 3; ++i) {
-        vl[i] = field(kRotation + 3 * i) * vx + field(kRotation + 3 * i + 1) * vy + field(kRotation + 3 * i + 2) * vz;
-      }
-      const F toward = -(g[0] * vl[0] + g[1] * vl[1] + g[2] * vl[2]);
-      const I approaching = active & (toward > 0.0f);
-      if (V::any(approaching)) {
-        const F inverse_c_eta = k.eta_half ? reciprocalSqrt<V>(c) : inverse_c;  // C^-eta
-        // u = lambda (-cos theta)^2 |v| / C^eta with cos theta = -toward / (|g| |v|); kv = 2 u / toward.
-        const F w = dynamic_gain * V::table(body.inverse_speed, point) * inverse_g2 * inverse_c_eta;
-        const F kv = (w + w) * toward, u = w * toward * toward;
-        const F kg = (u + u) * inverse_g2, kc = dynamic_eta * u * inverse_c;
-#pragma GCC unroll 3
-        for (int i = 0; i < 3; ++i) {
-          f[i] += approaching ? field(kHessian + i) * p[i] * (kv * vl[i] + kg * g[i]) + kc * g[i] : zero;
-        }
+        f[i] += approaching ? field(kHessian + i) * p[i] * (kv * vl[i] + kg * g[i]) + kc * g[i] : zero;
       }
     }
-    const F n2 = f[0] * f[0] + f[1] * f[1] + f[2] * f[2];
+    const F n2 = (f[0] * f[0] + f[1] * f[1]) + f[2] * f[2];
     const I over = n2 > max_force2;
     if (V::any(over)) {
       const F scale = over ? max_force * reciprocalSqrt<V>(n2) : one;
@@ -203,47 +200,71 @@ inline PairKernel pairKernel(bool torque, int max_half_power) {
 }
 
 // A rigid body's lanes for pairForces: arms R r, positions x + R r and point velocities v + omega x R r
-// of up to kBodyPoints points in double (eight lanes: one AVX-512 instruction, or two AVX2 ones), then
-// the float32 tables, each one vector (in registers once inlined into the pair loop; element by element
-// through memory, the loads of whole tables would wait for the stores to retire).
+// of up to kBodyPoints points in double, four at a time (one AVX2 instruction; GCC lowers eight-wide
+// double vectors on AVX2 through memory, a store-forwarding stall per broadcast), then the float32
+// tables, each one vector (in registers once inlined into the pair loop; element by element through
+// memory, the loads of whole tables would wait for the stores to retire).
 inline __attribute__((always_inline)) void fillRigidBody(const RigidBodyInput& in, BodyLanes& body) {
-  typedef double D8 __attribute__((vector_size(64)));
-  typedef long long M8 __attribute__((vector_size(64)));
-  typedef float F8 __attribute__((vector_size(32)));
-  typedef int I8 __attribute__((vector_size(32)));
-  static_assert(kBodyPoints == 8, "the rigid body lanes are eight doubles wide");
-  D8 offset[3], arm[3];
-  for (int i = 0; i < 3; ++i) offset[i] = *reinterpret_cast<const D8*>(in.offsets[i]);
+  typedef double D4 __attribute__((vector_size(32)));
+  typedef long long M4 __attribute__((vector_size(32)));
+  typedef float F4 __attribute__((vector_size(16)));
+  static_assert(kBodyPoints == 8, "the rigid body lanes are two halves of four doubles");
   const double* r = in.rotation;  // column-major: R(i, j) = r[i + 3 j]
-#pragma GCC unroll 3
-  for (int i = 0; i < 3; ++i) arm[i] = r[i] * offset[0] + r[i + 3] * offset[1] + r[i + 6] * offset[2];
   const double* w = in.omega;
-  const D8 velocity[3] = {in.velocity[0] + (w[1] * arm[2] - w[2] * arm[1]),
-                          in.velocity[1] + (w[2] * arm[0] - w[0] * arm[2]),
-                          in.velocity[2] + (w[0] * arm[1] - w[1] * arm[0])};
-  const D8 speed2 = velocity[0] * velocity[0] + velocity[1] * velocity[1] + velocity[2] * velocity[2];
-  // Below 1e-18 m/s the dynamic force (proportional to |v|) is dropped: |v|^2 stays a normal float.
-  const I8 moving = __builtin_convertvector(M8(speed2 > 1e-36), I8);
-  const F8 zero = F8{} + 0.0f;
+  D4 rotation[9], omega[3], velocity0[3], origin[3];
+  for (int i = 0; i < 9; ++i) rotation[i] = D4{} + r[i];
+  for (int i = 0; i < 3; ++i) {
+    omega[i] = D4{} + w[i];
+    velocity0[i] = D4{} + in.velocity[i];
+    origin[i] = D4{} + in.origin[i];
+  }
   // x = high + low with high x truncated to float32's 24 significant bits (its exponent, sign and 23
   // leading mantissa bits, so exactly a float): one logical operation on the chain to the kernel's
   // x - c, where rounding to float32 and back would take two conversions.
-  const M8 float_bits = M8{} + static_cast<long long>(0xffffffffe0000000ull);
+  const M4 float_bits = M4{} + static_cast<long long>(0xffffffffe0000000ull);
+  const D4 zero = D4{} + 0.0;
+  F4 x_high[2][3], x_low[2][3], v[2][3], arm[2][3], inverse_speed[2];
+#pragma GCC unroll 2
+  for (int h = 0; h < 2; ++h) {
+    if (h == 1 && in.count <= 4) {  // absent points: never active, but set (no indeterminate values)
+      const F4 none = F4{} + 0.0f;
+      for (int i = 0; i < 3; ++i) x_high[h][i] = x_low[h][i] = v[h][i] = arm[h][i] = none;
+      inverse_speed[h] = none;
+      break;
+    }
+    D4 offset[3], a[3];
+    for (int i = 0; i < 3; ++i) __builtin_memcpy(&offset[i], in.offsets[i] + 4 * h, sizeof(D4));
 #pragma GCC unroll 3
-  for (int i = 0; i < 3; ++i) {
-    const D8 x = in.origin[i] + arm[i];
-    const D8 high = D8(M8(x) & float_bits);
-    body.x_high[i] = __builtin_convertvector(high, F8);
-    body.x_low[i] = __builtin_convertvector(x - high, F8);
-    body.v[i] = moving ? __builtin_convertvector(velocity[i], F8) : zero;
-    body.arm[i] = __builtin_convertvector(arm[i], F8);
+    for (int i = 0; i < 3; ++i)
+      a[i] = rotation[i] * offset[0] + rotation[i + 3] * offset[1] + rotation[i + 6] * offset[2];
+    const D4 velocity[3] = {velocity0[0] + (omega[1] * a[2] - omega[2] * a[1]),
+                            velocity0[1] + (omega[2] * a[0] - omega[0] * a[2]),
+                            velocity0[2] + (omega[0] * a[1] - omega[1] * a[0])};
+    const D4 speed2 = velocity[0] * velocity[0] + velocity[1] * velocity[1] + velocity[2] * velocity[2];
+    // Below 1e-18 m/s the dynamic force (proportional to |v|) is dropped: |v|^2 stays a normal float.
+    const M4 moving = speed2 > 1e-36;
+#pragma GCC unroll 3
+    for (int i = 0; i < 3; ++i) {
+      const D4 x = origin[i] + a[i];
+      const D4 high = D4(M4(x) & float_bits);
+      x_high[h][i] = __builtin_convertvector(high, F4);
+      x_low[h][i] = __builtin_convertvector(x - high, F4);
+      v[h][i] = __builtin_convertvector(moving ? velocity[i] : zero, F4);
+      arm[h][i] = __builtin_convertvector(a[i], F4);
+    }
+    // 1 / |v| in double (its float32 rounding), 0 where not moving.
+    const D4 speed = D4(_mm256_sqrt_pd(__m256d(moving ? speed2 : zero + 1.0)));
+    inverse_speed[h] = __builtin_convertvector(moving ? 1.0 / speed : zero, F4);
   }
-  // 1 / |v|: the estimate and two Newton steps (float32 rounding).
-  const F8 s2 = moving ? __builtin_convertvector(speed2, F8) : zero + 1.0f;
-  F8 y = _mm256_rsqrt_ps(s2);
-  y = (0.5f * y) * (3.0f - (s2 * y) * y);
-  y = (0.5f * y) * (3.0f - (s2 * y) * y);
-  body.inverse_speed = moving ? y : zero;
+#define CMAPLAN_JOIN(low, high) __builtin_shufflevector(low, high, 0, 1, 2, 3, 4, 5, 6, 7)
+  for (int i = 0; i < 3; ++i) {
+    body.x_high[i] = CMAPLAN_JOIN(x_high[0][i], x_high[1][i]);
+    body.x_low[i] = CMAPLAN_JOIN(x_low[0][i], x_low[1][i]);
+    body.v[i] = CMAPLAN_JOIN(v[0][i], v[1][i]);
+    body.arm[i] = CMAPLAN_JOIN(arm[0][i], arm[1][i]);
+  }
+  body.inverse_speed = CMAPLAN_JOIN(inverse_speed[0], inverse_speed[1]);
+#undef CMAPLAN_JOIN
 }
 
 // The force (and torque) of all obstacles on a rigid body's points (see fillRigidBody), the fill and

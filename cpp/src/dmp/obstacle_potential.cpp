@@ -107,7 +107,8 @@ struct BodyLanes {
 struct BodyConstants {
   float static_gain, static_eta, dynamic_gain, dynamic_eta;
   float min_isopotential, isopotential_limit, max_force;
-  bool use_static, use_dynamic, eta_half;  // eta_half: dynamic_eta = 0.5, else 1 (dynamic_beta = 2)
+  bool eta_half;  // dynamic_eta = 0.5, else 1 (dynamic_beta = 2)
+  bool cutoff;    // a finite cutoff_isopotential: the per-axis bounds apply
 };
 
 // A rigid body for the pair kernel: doubles, column-major rotation, offsets as in RigidBodyPoints.
@@ -129,16 +130,11 @@ bool bodyKernelApplies(const ObstaclePotentialSettings& s, int max_half_power) {
 }
 
 BodyConstants bodyConstants(const ObstaclePotentialSettings& s) {
-  return {static_cast<float>(s.static_gain),
-          static_cast<float>(s.static_eta),
-          static_cast<float>(s.dynamic_gain),
-          static_cast<float>(s.dynamic_eta),
-          static_cast<float>(s.min_isopotential),
-          static_cast<float>(std::min(s.cutoff_isopotential, 1e18)),
-          static_cast<float>(s.max_force),
-          s.static_gain > 0,
-          s.dynamic_gain > 0,
-          s.dynamic_eta == 0.5};
+  return {static_cast<float>(s.static_gain),      static_cast<float>(s.static_eta),
+          static_cast<float>(s.dynamic_gain),     static_cast<float>(s.dynamic_eta),
+          static_cast<float>(s.min_isopotential), static_cast<float>(std::min(s.cutoff_isopotential, 1e18)),
+          static_cast<float>(s.max_force),        s.dynamic_eta == 0.5,
+          std::isfinite(s.cutoff_isopotential)};
 }
 
 constexpr unsigned kFlushSubnormals = 0x8040;  // MXCSR FTZ | DAZ
