@@ -152,11 +152,11 @@ void exposeProblem(py::module_& m) {
                                  "A complex motor action to plan: robot holding its tool, scene, DMP, regions.")
       .def(py::init([](const RobotModel& robot, const CollisionWorld& world, const ObstaclePotential& potential,
                        const py::object& control_points, const CartesianDmp& dmp, const TaskSpaceRegion& transition,
-                       const TaskSpaceRegion& goal, const py::object& start,
-                       const py::object& upright_axis, double spill_radius, double spill_tilt,
-                       double goal_approach_offset, const py::object& heading_axis, double goal_lateral_offset,
-                       double goal_lean_angle, const DeliveryRule& delivery,
-                       const std::optional<CollisionWorld>& clearance_world) {
+                       const TaskSpaceRegion& goal, const py::object& start, const py::object& upright_axis,
+                       double spill_radius, double spill_tilt, double goal_approach_offset,
+                       const py::object& heading_axis, double goal_lateral_offset, double goal_lean_angle,
+                       const DeliveryRule& delivery, const std::optional<CollisionWorld>& clearance_world,
+                       const std::optional<CollisionWorld>& trace_clearance_world) {
              MotorActionProblem p{robot,
                                   world,
                                   potential,
@@ -173,6 +173,7 @@ void exposeProblem(py::module_& m) {
              p.goal_lean_angle = goal_lean_angle;
              p.delivery = delivery;
              p.clearance_world = clearance_world;
+             p.trace_clearance_world = trace_clearance_world;
              if (!heading_axis.is_none()) {
                p.heading_axis = vectorArg(heading_axis, 3, "heading_axis");
                require(p.heading_axis.norm() > 1e-9, "heading_axis: expected a non-zero vector or None");
@@ -184,12 +185,15 @@ void exposeProblem(py::module_& m) {
            py::arg("transition_region"), py::arg("goal_region"), py::arg("start"),
            py::arg("upright_axis") = Eigen::Vector3d::UnitZ(), py::arg("spill_radius") = 0.0,
            py::arg("spill_tilt") = M_PI, py::arg("goal_approach_offset") = 0.0, py::arg("heading_axis") = py::none(),
-           py::arg("goal_lateral_offset") = 0.0, py::arg("goal_lean_angle") = 0.0,
-           py::arg("delivery") = DeliveryRule{}, py::arg("clearance_world") = py::none())
+           py::arg("goal_lateral_offset") = 0.0, py::arg("goal_lean_angle") = 0.0, py::arg("delivery") = DeliveryRule{},
+           py::arg("clearance_world") = py::none(), py::arg("trace_clearance_world") = py::none())
       .def_readonly("robot", &MotorActionProblem::robot)
       .def_readonly("world", &MotorActionProblem::world)
       .def_readonly("clearance_world", &MotorActionProblem::clearance_world,
                     "the world with the obstacles grown by the clearance the planned motion keeps, or None")
+      .def_readonly("trace_clearance_world", &MotorActionProblem::trace_clearance_world,
+                    "the world with the obstacles grown by the clearance a transition's traced motion keeps, "
+                    "or None")
       .def_readonly("start", &MotorActionProblem::start)
       .def_readonly("spill_radius", &MotorActionProblem::spill_radius, "[m]")
       .def_readonly("spill_tilt", &MotorActionProblem::spill_tilt, "[rad]")
@@ -229,6 +233,11 @@ void exposePlanner(py::module_& m) {
             .def_readwrite("trace", &TransitionSamplerSettings::trace)
             .def_readwrite("trace_resolution", &TransitionSamplerSettings::trace_resolution)
             .def_readwrite("trace_stride", &TransitionSamplerSettings::trace_stride)
+            .def_readwrite("trace_clearance", &TransitionSamplerSettings::trace_clearance,
+                           "hold a transition's traced motion to the problem's trace_clearance_world")
+            .def_readwrite("trace_clearance_release", &TransitionSamplerSettings::trace_clearance_release,
+                           "[rad] max-norm distance from the transition within which traced states need only "
+                           "clear the world")
             .def_readwrite("score", &TransitionSamplerSettings::score)
             .def_readwrite("relax_after", &TransitionSamplerSettings::relax_after)
             .def_readwrite("relax_position", &TransitionSamplerSettings::relax_position)
@@ -240,8 +249,9 @@ void exposePlanner(py::module_& m) {
             .def_readwrite("relative_similarity", &TransitionSamplerSettings::relative_similarity,
                            "D in units of the demonstration's own obstacle-free reproductions")
             .def_readwrite("reference_rollouts", &TransitionSamplerSettings::reference_rollouts)
-            .def_readwrite("ik_seed_distance", &TransitionSamplerSettings::ik_seed_distance,
-                           "IK from an earlier draw's solution within this tool-pose distance (m + rad / 2); 0: from the start")
+            .def_readwrite(
+                "ik_seed_distance", &TransitionSamplerSettings::ik_seed_distance,
+                "IK from an earlier draw's solution within this tool-pose distance (m + rad / 2); 0: from the start")
             .def_readwrite("draws_ahead", &TransitionSamplerSettings::draws_ahead,
                            "draws chosen ahead of their outcomes (what the threads evaluate at once)");
       });

@@ -1832,7 +1832,7 @@ class MotorActionProblem:
     """
     A complex motor action to plan: robot holding its tool, scene, DMP, regions.
     """
-    def __init__(self, robot: RobotModel, world: CollisionWorld, potential: ObstaclePotential, control_points: typing.Any, dmp: CartesianDmp, transition_region: TaskSpaceRegion, goal_region: TaskSpaceRegion, start: typing.Any, upright_axis: typing.Any = ..., spill_radius: typing.SupportsFloat | typing.SupportsIndex = 0.0, spill_tilt: typing.SupportsFloat | typing.SupportsIndex = 3.141592653589793, goal_approach_offset: typing.SupportsFloat | typing.SupportsIndex = 0.0, heading_axis: typing.Any = None, goal_lateral_offset: typing.SupportsFloat | typing.SupportsIndex = 0.0, goal_lean_angle: typing.SupportsFloat | typing.SupportsIndex = 0.0, delivery: DeliveryRule = ..., clearance_world: CollisionWorld | None = None) -> None:
+    def __init__(self, robot: RobotModel, world: CollisionWorld, potential: ObstaclePotential, control_points: typing.Any, dmp: CartesianDmp, transition_region: TaskSpaceRegion, goal_region: TaskSpaceRegion, start: typing.Any, upright_axis: typing.Any = ..., spill_radius: typing.SupportsFloat | typing.SupportsIndex = 0.0, spill_tilt: typing.SupportsFloat | typing.SupportsIndex = 3.141592653589793, goal_approach_offset: typing.SupportsFloat | typing.SupportsIndex = 0.0, heading_axis: typing.Any = None, goal_lateral_offset: typing.SupportsFloat | typing.SupportsIndex = 0.0, goal_lean_angle: typing.SupportsFloat | typing.SupportsIndex = 0.0, delivery: DeliveryRule = ..., clearance_world: CollisionWorld | None = None, trace_clearance_world: CollisionWorld | None = None) -> None:
         ...
     @property
     def clearance_world(self) -> CollisionWorld | None:
@@ -1885,6 +1885,11 @@ class MotorActionProblem:
     @property
     def start(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
         ...
+    @property
+    def trace_clearance_world(self) -> CollisionWorld | None:
+        """
+        the world with the obstacles grown by the clearance a transition's traced motion keeps, or None
+        """
     @property
     def upright_axis(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
         ...
@@ -1991,6 +1996,22 @@ class TransitionSamplerSettings:
         ...
     @relax_position.setter
     def relax_position(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def trace_clearance(self) -> bool:
+        """
+        hold a transition's traced motion to the problem's trace_clearance_world
+        """
+    @trace_clearance.setter
+    def trace_clearance(self, arg0: bool) -> None:
+        ...
+    @property
+    def trace_clearance_release(self) -> float:
+        """
+        [rad] max-norm distance from the transition within which traced states need only clear the world
+        """
+    @trace_clearance_release.setter
+    def trace_clearance_release(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
     def trace_resolution(self) -> float:

@@ -28,7 +28,7 @@ from .problem import Problem, resolve_problem
 from .scene import Placement, Pose, Scene
 from .schema import Key, check_json, check_version, numeric_array, to_document
 from .task import TaskDefinition
-from .world import TOOL, collision_world, grown_world
+from .world import TOOL, TRACE_CLEARANCE_SHARE, collision_world, grown_world
 
 #: The planners by name, in the paper's column order (the baseline first), and how reports name them.
 METHODS = tuple(name for name, *_ in _core.planners())
@@ -224,6 +224,7 @@ def build_problem(
         goal_lean_angle=float(np.arctan2(lean[1], lean[0])) if np.hypot(lean[0], lean[1]) > 1e-3 else 0.0,
         delivery=task.delivery_rule(target, table_top, largest_tilt(demo.poses, upright)),
         clearance_world=grown_world(problem, world),
+        trace_clearance_world=grown_world(problem, world, TRACE_CLEARANCE_SHARE),
     )
     return PlanningSetup(scene, task, action, robot, tool_from_body, demo, grasp)
 

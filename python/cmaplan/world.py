@@ -50,12 +50,21 @@ def collision_world(problem: Problem) -> _core.CollisionWorld:
     return world
 
 
-def grown_world(problem: Problem, world: _core.CollisionWorld) -> _core.CollisionWorld | None:
-    """A copy of ``world`` (:func:`collision_world`) with the scene's obstacles grown by the scene's
-    ``robot.clearance``, which the planned motion keeps clear away from its start and its
+#: The share of the scene's clearance that a transition's traced DMP motion keeps from the obstacles
+#: (away from its transition; the tree keeps all of it). The simulated arms follow a trace to 6-8 mrad
+#: per joint, a few millimetres at their links; a trace held to the whole clearance fails in rings of
+#: bottles around the target, where the hand pours between them.
+TRACE_CLEARANCE_SHARE = 0.5
+
+
+def grown_world(
+    problem: Problem, world: _core.CollisionWorld, share: float = 1.0
+) -> _core.CollisionWorld | None:
+    """A copy of ``world`` (:func:`collision_world`) with the scene's obstacles grown by ``share`` of
+    the scene's ``robot.clearance``, which the planned motion keeps clear away from its start and its
     transitions; None without a clearance. The table and the target keep their size: the tool stands
     on the one, and the other has its own clearance (the task's)."""
-    clearance = problem.scene.robot.clearance
+    clearance = share * problem.scene.robot.clearance
     if clearance <= 0:
         return None
     grown = world.copy()  # the same allowed-collision matrix and attached tool, not built again

@@ -12,6 +12,7 @@ from cmaplan.generate import generate_scenes
 from cmaplan.grasp import GraspError
 from cmaplan.planning import build_problem, default_planner_settings, plan
 from cmaplan.scene import DEFAULT_CLEARANCE
+from cmaplan.world import TRACE_CLEARANCE_SHARE
 
 
 def bounded_settings(iterations: int = 3000) -> _core.HybridPlannerSettings:
@@ -94,6 +95,31 @@ def test_the_planned_motion_keeps_the_scene_clearance(setup):
 
     bare = dataclasses.replace(setup.scene, robot=dataclasses.replace(setup.scene.robot, clearance=0.0))
     assert build_problem(bare).problem.clearance_world is None
+    assert build_problem(bare).problem.trace_clearance_world is None
+
+
+def test_a_transitions_traced_motion_keeps_the_scene_clearance():
+    """The DMP's obstacle forces act on the tool alone: on this scene the iiwa's traced pour brushes a
+    bottle with the arm unless the trace clears the obstacles grown by half the scene's clearance
+    away from the transition."""
+    scene = generate_scenes("medium", 2, 0, task="pour", robot="kuka_iiwa")[1]
+    setup = build_problem(scene)
+    grown = setup.problem.trace_clearance_world
+    assert grown is not None and TRACE_CLEARANCE_SHARE == 0.5
+    brushes = {}
+    for hold in (True, False):
+        settings = bounded_settings()
+        settings.threads = 1
+        settings.sampler.trace_clearance = hold
+        result = plan(setup, "hybrid", seed=0, time_limit=None, settings=settings)
+        assert result.solved, result.message
+        release = settings.sampler.trace_clearance_release
+        traced = result.path[result.handover :]
+        away = [q for q in traced if np.abs(q - result.transition.q).max() > release]
+        assert len(away) > 10
+        brushes[hold] = sum(not grown.is_valid(q) for q in away)
+    assert brushes[True] == 0
+    assert brushes[False] > 0
 
 
 def test_validator_rejects_a_corrupted_plan(setup):
@@ -454,4 +480,12 @@ def test_a_negative_ik_seed_distance_is_rejected(setup):
     sampler.ik_seed_distance = -0.1
     settings.sampler = sampler
     with pytest.raises(ValueError, match="ik_seed_distance: expected a finite distance >= 0, got -0.1"):
+        _core.HybridPlanner(setup.problem, settings)
+
+
+@pytest.mark.parametrize("release", [-0.1, float("nan")])
+def test_a_trace_clearance_release_that_is_no_angle_is_rejected(setup, release):
+    settings = _core.HybridPlannerSettings()
+    settings.sampler.trace_clearance_release = release
+    with pytest.raises(ValueError, match="trace_clearance_release: expected a finite angle >= 0 rad"):
         _core.HybridPlanner(setup.problem, settings)

@@ -164,10 +164,12 @@ void checkProblem(const MotorActionProblem& p) {
     require(c.allFinite(), "MotorActionProblem.control_points: expected finite points, got NaN or infinity");
   }
   checkDeliveryRule(p.delivery);
-  if (p.clearance_world) {
-    const RobotModel& other = p.clearance_world->robot();
+  for (const auto& [grown, name] : {std::pair{&p.clearance_world, "clearance_world"},
+                                    std::pair{&p.trace_clearance_world, "trace_clearance_world"}}) {
+    if (!*grown) continue;
+    const RobotModel& other = (*grown)->robot();
     require(other.name() == p.robot.name() && other.dof() == p.robot.dof(),
-            "MotorActionProblem.clearance_world: expected a world of the problem's robot '" + p.robot.name() +
+            std::string("MotorActionProblem.") + name + ": expected a world of the problem's robot '" + p.robot.name() +
                 "', got one of '" + other.name() + "'");
   }
 }

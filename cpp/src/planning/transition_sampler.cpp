@@ -35,6 +35,9 @@ void checkSamplerSettings(const TransitionSamplerSettings& s) {
   require(s.reach_candidates >= 1, "TransitionSamplerSettings.reach_candidates: expected >= 1");
   require(s.trace_resolution > 0, "TransitionSamplerSettings.trace_resolution: expected > 0");
   require(s.trace_stride >= 1, "TransitionSamplerSettings.trace_stride: expected >= 1");
+  require(std::isfinite(s.trace_clearance_release) && s.trace_clearance_release >= 0,
+          "TransitionSamplerSettings.trace_clearance_release: expected a finite angle >= 0 rad, got " +
+              std::to_string(s.trace_clearance_release));
   require(s.relax_after >= 1, "TransitionSamplerSettings.relax_after: expected >= 1");
   require(s.relax_position >= 0 && s.relax_angle >= 0, "TransitionSamplerSettings: expected non-negative relax steps");
   require(s.goal_position_tolerance > 0, "TransitionSamplerSettings.goal_position_tolerance: expected > 0 m");
@@ -219,6 +222,18 @@ void add(TransitionSamplerStats& to, const TransitionSamplerStats& from) {
 /// Counts each body pair in contact at `q` once into `counts`.
 void countContacts(const CollisionWorld& world, const Eigen::VectorXd& q, ContactCounts& counts) {
   for (const Contact& c : world.contacts(q)) ++counts[{c.first, c.second}];
+}
+
+/// The segment from q0 to q1, at steps of at most `resolution`, clears `grown`, except at states within
+/// `release` (max-norm) of `near`, which need only clear `world`. `scratch` holds a state.
+bool clearMotion(const CollisionWorld& grown, const CollisionWorld& world, const Eigen::VectorXd& near, double release,
+                 const Eigen::VectorXd& q0, const Eigen::VectorXd& q1, double resolution, Eigen::VectorXd& scratch) {
+  const long steps = segmentSteps(q0, q1, resolution);
+  for (long i = 0; (i = grown.firstInvalidStep(q0, q1, steps, i)) >= 0; ++i) {
+    segmentPoint(q0, q1, i, steps, scratch);
+    if ((scratch - near).cwiseAbs().maxCoeff() > release || !world.isValid(scratch)) return false;
+  }
+  return true;
 }
 
 /// The first configuration in collision on the segment from q0 to q1 at steps of at most
@@ -588,17 +603,26 @@ CandidateOutcome TransitionSampler::Evaluator::evaluate(const TransitionSampler&
     }
   }
   // IsValid of Algorithm 2, checked as the trace goes: the motion the robot would execute, with the
-  // held object, collision-free. A collision ends the executed motion where it would begin.
-  Eigen::VectorXd refused_from, refused_to;  // the last step the trace was refused
+  // held object, collision-free, and clear of the grown obstacles away from the transition. A collision
+  // ends the executed motion where it would begin.
+  const CollisionWorld* grown = !complete && settings.trace_clearance && problem.trace_clearance_world
+                                    ? &*problem.trace_clearance_world
+                                    : nullptr;
+  Eigen::VectorXd refused_from, refused_to, scratch;  // the last step the trace was refused
   const auto collision_free = [&](const Eigen::VectorXd& from, const Eigen::VectorXd& to) {
-    if (problem.world.isMotionValid(from, to, settings.trace_resolution)) return true;
+    if (grown != nullptr ? clearMotion(*grown, problem.world, q, settings.trace_clearance_release, from, to,
+                                       settings.trace_resolution, scratch)
+                         : problem.world.isMotionValid(from, to, settings.trace_resolution)) {
+      return true;
+    }
     refused_from = from;
     refused_to = to;
     return false;
   };
   const IkTrace trace = ik.trace(poses, q, settings.trace, collision_free);
   if (trace.blocked) {
-    countContacts(problem.world, firstInCollision(problem.world, refused_from, refused_to, settings.trace_resolution),
+    const CollisionWorld& refusing = grown != nullptr ? *grown : problem.world;  // contacts with grown obstacles
+    countContacts(refusing, firstInCollision(refusing, refused_from, refused_to, settings.trace_resolution),
                   stats.trace_contacts);
   }
 

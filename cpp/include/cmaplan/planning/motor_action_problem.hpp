@@ -111,6 +111,10 @@ struct MotorActionProblem {
   /// HybridPlannerSettings::clearance_release), which only `world` must clear. A state it clears
   /// must be one that `world` clears (its obstacles contain `world`'s). The DMP part is not held to it.
   std::optional<CollisionWorld> clearance_world;
+  /// The same world with the obstacles grown by the clearance that a transition's traced DMP motion
+  /// keeps from them, away from its transition (TransitionSamplerSettings::trace_clearance), or none:
+  /// the trace then need only clear `world`. A state it clears must be one that `world` clears.
+  std::optional<CollisionWorld> trace_clearance_world;
 };
 
 /// Throws std::invalid_argument naming the field when a problem is inconsistent: an untrained DMP, a

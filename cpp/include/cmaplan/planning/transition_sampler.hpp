@@ -36,6 +36,15 @@ struct TransitionSamplerSettings {
   IkTraceSettings trace;           ///< continuity bound of the IK trace of a rollout
   double trace_resolution = 0.02;  ///< joint-space step for collision checks along the traced motion [rad]
   int trace_stride = 2;            ///< trace every k-th rollout pose (the last is always traced)
+  /// Hold a transition's traced motion to the problem's trace_clearance_world, where it has one: the
+  /// arm follows the trace only so closely, and the DMP's obstacle forces act on the tool alone, so
+  /// that a trace checked for contact only can brush an obstacle with the arm. States within
+  /// trace_clearance_release (max-norm [rad]) of the transition configuration need only clear the
+  /// world (a transition beside the target sits closer to the obstacles than the clearance, like
+  /// HybridPlannerSettings::clearance_release). The DMP baseline's motion (`complete` rollouts) is
+  /// checked in the world only.
+  bool trace_clearance = true;
+  double trace_clearance_release = 0.3;
   ScoreSettings score;
   int relax_after = 50;            ///< relax the transition region after this many failed draws
   double relax_position = 0.02;    ///< [m] widening of the position bounds per relaxation
