@@ -47,7 +47,7 @@ inline __attribute__((always_inline)) typename V::F exponential(typename V::F x)
 // pairs in float32 (a rounding error of that many times 6e-8 of their magnitudes: 2 for 3 points and
 // 10 obstacles), the lanes are summed in double. Adds to force[3] and torque[3].
 template <class V, bool kTorque, int kMaxHalf>
-inline __attribute__((always_inline)) void pairForcesInline(const float* lanes, size_t stride, size_t obstacles,
+inline __attribute__((always_inline)) void pairForcesInline(const float* lanes, size_t obstacles,
                                                             const BodyConstants& k, const BodyLanes& body, int count,
                                                             double* force, double* torque) {
   using F = typename V::F;
@@ -66,16 +66,12 @@ inline __attribute__((always_inline)) void pairForcesInline(const float* lanes, 
   const F max_force = splat<V>(k.max_force), max_force2 = max_force * max_force;
   F f_sum[3] = {zero, zero, zero}, t_sum[3] = {zero, zero, zero};  // per lane, over this call's vectors
   const size_t total = static_cast<size_t>(count) * obstacles;
-  size_t first = 0;  // obstacle of lane 0: pair % obstacles
+  static_assert(kPairWindow % kWidth == 0, "a vector of pairs lies in one block");
   for (size_t pair = 0; pair < total; pair += kWidth) {
-    if (pair > 0) {
-      for (first += kWidth; first >= obstacles; first -= obstacles) {
-      }
-    }
     const F index = __builtin_convertvector(lane + static_cast<int>(pair), F) + 0.5f;
     const I point = __builtin_convertvector(index * inverse_obstacles, I);  // truncation: the floor here
-    const float* base = lanes + first;
-    auto field = [base, stride](size_t f) { return V::load(base + f * stride); };
+    const float* base = lanes + pair / kPairWindow * kPairFields * kPairWindow + pair % kPairWindow;
+    auto field = [base](size_t f) { return V::load(base + f * kPairWindow); };
     F d[3];
 #pragma GCC unroll 3
     for (int i = 0; i < 3; ++i) {
@@ -126,26 +122,26 @@ inline __attribute__((always_inline)) void pairForcesInline(const float* lanes, 
     const F ks = exponent > -60.0f ? exponential<V>(V::max(exponent, splat<V>(-60.0f))) *
                                          (static_gain * (static_eta + inverse_c) * inverse_c)
                                    : zero;
-    F f[3];
-    for (int i = 0; i < 3; ++i) f[i] = ks * g[i];
     const F vx = V::table(body.v[0], point), vy = V::table(body.v[1], point), vz = V::table(body.v[2], point);
     F vl[3];
 #pragma GCC unroll 3
     for (int i = 0; i < 3; ++i) {
       vl[i] = field(kRotation + 3 * i) * vx + field(kRotation + 3 * i + 1) * vy + field(kRotation + 3 * i + 2) * vz;
     }
-    const F toward = -(g[0] * vl[0] + g[1] * vl[1] + g[2] * vl[2]);
+    const F toward = -((g[0] * vl[0] + g[1] * vl[1]) + g[2] * vl[2]);
     const I approaching = active & (toward > 0.0f);
+    F f[3];
     if (V::any(approaching)) {
       const F inverse_c_eta = k.eta_half ? reciprocalSqrt<V>(c) : inverse_c;  // C^-eta
       // u = lambda (-cos theta)^2 |v| / C^eta with cos theta = -toward / (|g| |v|); kv = 2 u / toward.
-      const F w = dynamic_gain * V::table(body.inverse_speed, point) * inverse_g2 * inverse_c_eta;
+      // f = (ks + kc) g + H p (kv v + kg g), the dynamic coefficients zero where not approaching.
+      const F w = approaching ? dynamic_gain * V::table(body.inverse_speed, point) * inverse_g2 * inverse_c_eta : zero;
       const F kv = (w + w) * toward, u = w * toward * toward;
-      const F kg = (u + u) * inverse_g2, kc = dynamic_eta * u * inverse_c;
+      const F kg = (u + u) * inverse_g2, kc = ks + dynamic_eta * u * inverse_c;
 #pragma GCC unroll 3
-      for (int i = 0; i < 3; ++i) {
-        f[i] += approaching ? field(kHessian + i) * p[i] * (kv * vl[i] + kg * g[i]) + kc * g[i] : zero;
-      }
+      for (int i = 0; i < 3; ++i) f[i] = kc * g[i] + (field(kHessian + i) * p[i]) * (kv * vl[i] + kg * g[i]);
+    } else {
+      for (int i = 0; i < 3; ++i) f[i] = ks * g[i];
     }
     const F n2 = (f[0] * f[0] + f[1] * f[1]) + f[2] * f[2];
     const I over = n2 > max_force2;
@@ -183,13 +179,12 @@ inline __attribute__((always_inline)) void pairForcesInline(const float* lanes, 
 
 // The same, out of line: bodyForce()'s kernel (rigidBodyPairForces inlines it after its own fill).
 template <class V, bool kTorque, int kMaxHalf>
-void pairForces(const float* lanes, size_t stride, size_t obstacles, const BodyConstants& k, const BodyLanes& body,
-                int count, double* force, double* torque) {
-  pairForcesInline<V, kTorque, kMaxHalf>(lanes, stride, obstacles, k, body, count, force, torque);
+void pairForces(const float* lanes, size_t obstacles, const BodyConstants& k, const BodyLanes& body, int count,
+                double* force, double* torque) {
+  pairForcesInline<V, kTorque, kMaxHalf>(lanes, obstacles, k, body, count, force, torque);
 }
 
-using PairKernel = void (*)(const float*, size_t, size_t, const BodyConstants&, const BodyLanes&, int, double*,
-                            double*);
+using PairKernel = void (*)(const float*, size_t, const BodyConstants&, const BodyLanes&, int, double*, double*);
 // pairForces for this torque flag and the largest half power n (1 to 3).
 inline PairKernel pairKernel(bool torque, int max_half_power) {
   static constexpr PairKernel kernels[2][3] = {
@@ -270,15 +265,14 @@ inline __attribute__((always_inline)) void fillRigidBody(const RigidBodyInput& i
 // The force (and torque) of all obstacles on a rigid body's points (see fillRigidBody), the fill and
 // the pair loop in one function: the tables stay in registers.
 template <bool kTorque, int kMaxHalf>
-void rigidBodyPairForces(const float* lanes, size_t stride, size_t obstacles, const BodyConstants& k,
-                         const RigidBodyInput& in, double* force, double* torque) {
+void rigidBodyPairForces(const float* lanes, size_t obstacles, const BodyConstants& k, const RigidBodyInput& in,
+                         double* force, double* torque) {
   BodyLanes body;
   fillRigidBody(in, body);
-  pairForcesInline<Lanes, kTorque, kMaxHalf>(lanes, stride, obstacles, k, body, in.count, force, torque);
+  pairForcesInline<Lanes, kTorque, kMaxHalf>(lanes, obstacles, k, body, in.count, force, torque);
 }
 
-using RigidBodyKernel = void (*)(const float*, size_t, size_t, const BodyConstants&, const RigidBodyInput&, double*,
-                                 double*);
+using RigidBodyKernel = void (*)(const float*, size_t, const BodyConstants&, const RigidBodyInput&, double*, double*);
 // rigidBodyPairForces for this torque flag and the largest half power n (1 to 3).
 inline RigidBodyKernel rigidBodyKernel(bool torque, int max_half_power) {
   static constexpr RigidBodyKernel kernels[2][3] = {

@@ -76,7 +76,7 @@ bool isRigid(const Pose& pose) {
          r.determinant() > 0;
 }
 
-// Fields of bodyForce()'s float32 pair lanes (ObstaclePotential::pair_lanes_), in strides.
+// Fields of bodyForce()'s float32 pair lanes (ObstaclePotential::pair_lanes_), in kPairWindow floats.
 enum PairField : size_t {
   kRotation = 0,        // rows of R^T (9)
   kCentreHigh = 9,      // float(c)
@@ -88,7 +88,7 @@ enum PairField : size_t {
   kHessian = 27,        // e_i (e_i - 1) / a_i^2
   kPairFields = 30,
 };
-constexpr size_t kPairWindow = 16;  // pairs per float32 instruction, at most (AVX-512)
+constexpr size_t kPairWindow = 16;  // pairs per float32 instruction, at most (AVX-512); pairs per block
 constexpr size_t kBodyPoints = 8;   // points per pair kernel call
 static_assert(kBodyPoints == RigidBodyPoints::kMaxPoints, "a RigidBodyPoints is one pair kernel call");
 
@@ -275,23 +275,19 @@ void ObstaclePotential::add(const Superquadric& superquadric) {
     b.hessian[i].v[lane] = e * (e - 1) * inverse * inverse;
     max_half_power_ = std::max(max_half_power_, superquadric.exponents()[i] / 2);
   }
-  // The float32 lanes: grown by doubling (all rewritten), else the new obstacle and the cyclic tail.
+  // The float32 pair lanes, all rewritten: every pair's obstacle changes with the count.
   const size_t count = obstacles_.size();
-  if (pair_stride_ < count + kPairWindow) {
-    pair_stride_ = std::max<size_t>(8, 2 * count) + kPairWindow;
-    pair_lanes_.assign(kPairFields * pair_stride_, 0.0f);
-    for (size_t j = 0; j < count + kPairWindow; ++j) writePairLanes(j, j % count);
-  } else {
-    for (size_t j = count - 1; j < count + kPairWindow; ++j) writePairLanes(j, j % count);
-  }
+  const size_t blocks = (kBodyPoints * count + kPairWindow - 1) / kPairWindow;
+  pair_lanes_.assign(blocks * kPairFields * kPairWindow, 0.0f);
+  for (size_t j = 0; j < blocks * kPairWindow; ++j) writePairLanes(j, j % count);
 }
 
-void ObstaclePotential::writePairLanes(size_t position, size_t obstacle) {
+void ObstaclePotential::writePairLanes(size_t pair, size_t obstacle) {
   const Block& b = blocks_[obstacle / 4];
   const size_t l = obstacle % 4;
-  auto put = [&](size_t field, double value) {
-    pair_lanes_[field * pair_stride_ + position] = static_cast<float>(value);
-  };
+  const size_t block = pair / kPairWindow * kPairFields * kPairWindow, lane = pair % kPairWindow;
+  auto at = [&](size_t field) -> float& { return pair_lanes_[block + field * kPairWindow + lane]; };
+  auto put = [&](size_t field, double value) { at(field) = static_cast<float>(value); };
   for (size_t i = 0; i < 9; ++i) put(kRotation + i, b.r[i].v[l]);
   for (size_t i = 0; i < 3; ++i) {
     const double c = b.c[i].v[l];
@@ -300,9 +296,9 @@ void ObstaclePotential::writePairLanes(size_t position, size_t obstacle) {
     put(kCentreLow + i, c - static_cast<double>(high));
     put(kInverseAxes + i, b.inverse_axes[i].v[l]);
     const float bound = static_cast<float>(b.bound[i].v[l]);
-    pair_lanes_[(kBound + i) * pair_stride_ + position] =
-        static_cast<double>(bound) < b.bound[i].v[l] ? std::nextafter(bound, std::numeric_limits<float>::infinity())
-                                                     : bound;
+    at(kBound + i) = static_cast<double>(bound) < b.bound[i].v[l]
+                         ? std::nextafter(bound, std::numeric_limits<float>::infinity())
+                         : bound;
     put(kHalfPower + i, b.half_power[i].v[l]);
     put(kGradientScale + i, b.gradient_scale[i].v[l]);
     put(kHessian + i, b.hessian[i].v[l]);
@@ -643,7 +639,7 @@ void ObstaclePotential::bodyForce(const Eigen::Vector3d& origin, const Eigen::Ve
         }
         body.inverse_speed[l] = moving ? static_cast<float>(1.0 / speed) : 0.0f;
       }
-      kernel(pair_lanes_.data(), pair_stride_, obstacles_.size(), k, body, static_cast<int>(points), force.data(),
+      kernel(pair_lanes_.data(), obstacles_.size(), k, body, static_cast<int>(points), force.data(),
              torque != nullptr ? torque->data() : nullptr);
     }
     if (switch_mode) _mm_setcsr(csr);
@@ -675,7 +671,7 @@ void ObstaclePotential::rigidBodyForce(const Eigen::Vector3d& origin, const Eige
     double* t = torque != nullptr ? torque->data() : nullptr;
     const auto kernel = cpuHasAvx512() ? avx512::rigidBodyKernel(torque != nullptr, max_half_power_)
                                        : avx2::rigidBodyKernel(torque != nullptr, max_half_power_);
-    kernel(pair_lanes_.data(), pair_stride_, obstacles_.size(), k, in, force.data(), t);
+    kernel(pair_lanes_.data(), obstacles_.size(), k, in, force.data(), t);
     if (switch_mode) _mm_setcsr(csr);
     return;
   }

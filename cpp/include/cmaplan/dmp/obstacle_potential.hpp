@@ -206,12 +206,12 @@ class ObstaclePotential {
   std::vector<Superquadric> obstacles_;
   std::vector<Block> blocks_;
   int max_half_power_ = 1;
-  // bodyForce()'s float32 copy of the hot-path data, field by field, pair_stride_ floats per field:
-  // obstacle j mod size() at position j, so that eight consecutive (point, obstacle) pairs load as one
-  // unaligned vector even where they wrap from the last obstacle to the first.
+  // bodyForce()'s float32 copy of the hot-path data for every (point, obstacle) pair of up to
+  // RigidBodyPoints::kMaxPoints points: pair j (point j / size(), obstacle j mod size()) in blocks of
+  // 16 pairs, each block field by field, so that a vector of consecutive pairs loads each field at a
+  // fixed offset from its block.
   std::vector<float> pair_lanes_;
-  size_t pair_stride_ = 0;
-  void writePairLanes(size_t position, size_t obstacle);
+  void writePairLanes(size_t pair, size_t obstacle);
 };
 
 }  // namespace cmaplan
