@@ -35,8 +35,13 @@ Eigen::Vector3d pointArg(const py::handle& obj, const char* what) { return vecto
 // A CollisionWorld's obstacles, or a list whose items are (type, size, pose) or (CollisionShape, pose):
 // the same scene feeds collision checking and the potential field.
 void addObstacles(ObstaclePotential& potential, const py::handle& obstacles) {
+  std::vector<Superquadric> fitted;  // added at once: the kernel's lanes are laid out once
+  const ObstaclePotentialSettings& settings = potential.settings();
   if (py::isinstance<CollisionWorld>(obstacles)) {
-    for (const Obstacle& o : obstacles.cast<const CollisionWorld&>().obstacles()) potential.add(o.shape, o.pose);
+    for (const Obstacle& o : obstacles.cast<const CollisionWorld&>().obstacles()) {
+      fitted.push_back(Superquadric::fit(o.shape, o.pose, settings));
+    }
+    potential.add(fitted);
     return;
   }
   if (!py::isinstance<py::sequence>(obstacles) || py::isinstance<py::str>(obstacles)) {
@@ -53,7 +58,8 @@ void addObstacles(ObstaclePotential& potential, const py::handle& obstacles) {
     if (sequence && py::len(item) == 2 &&
         py::isinstance<CollisionShape>(py::reinterpret_borrow<py::sequence>(item)[0])) {
       const py::sequence t = py::reinterpret_borrow<py::sequence>(item);
-      potential.add(t[0].cast<CollisionShape>(), poseArg(t[1], (what + " pose").c_str()));
+      fitted.push_back(
+          Superquadric::fit(t[0].cast<CollisionShape>(), poseArg(t[1], (what + " pose").c_str()), settings));
       continue;
     }
     if (!sequence || py::len(item) != 3) {
@@ -61,8 +67,9 @@ void addObstacles(ObstaclePotential& potential, const py::handle& obstacles) {
     }
     const py::sequence t = py::reinterpret_borrow<py::sequence>(item);
     const CollisionShape shape = shapeArg(t[0], t[1], py::none(), what);
-    potential.add(shape, poseArg(t[2], (what + " pose").c_str()));
+    fitted.push_back(Superquadric::fit(shape, poseArg(t[2], (what + " pose").c_str()), settings));
   }
+  potential.add(fitted);
 }
 
 // None, an ObstaclePotential (borrowed: the caller's object outlives the call), or a list of

@@ -228,6 +228,27 @@ TEST_P(BodyForce, RigidBodyMatchesTheReferenceAndBodyForce) {
   if (ObstaclePotential::bodyLanes() > 0) EXPECT_GT(worst, 0.0);  // the float32 kernel did run
 }
 
+// Obstacles added as a list lay out the same lanes as obstacles added one at a time, whatever the count
+// (the lanes hold every pair of up to eight points, in blocks of 16 pairs).
+TEST_P(BodyForce, ObstaclesAddedAtOnceGiveTheForcesOfObstaclesAddedOneByOne) {
+  std::mt19937_64 rng(37);
+  for (int obstacles : {1, 2, 7, 16, 17}) {
+    const ObstaclePotential one_by_one = randomScene(obstacles, {}, rng);
+    ObstaclePotential at_once;
+    at_once.add(one_by_one.superquadrics());
+    ASSERT_EQ(at_once.size(), one_by_one.size());
+    for (int points : {1, 5, 8}) {
+      const Body body = randomBody(one_by_one, points, rng);
+      Eigen::Vector3d f1, t1, f2, t2;
+      one_by_one.bodyForce(body.origin, body.arms.data(), body.velocities.data(), body.arms.size(), f1, &t1);
+      at_once.bodyForce(body.origin, body.arms.data(), body.velocities.data(), body.arms.size(), f2, &t2);
+      EXPECT_EQ(f1, f2);
+      EXPECT_EQ(t1, t2);
+      EXPECT_GT(f1.norm(), 0.0);
+    }
+  }
+}
+
 TEST_P(BodyForce, OtherDynamicPowersUseTheDoublePath) {
   std::mt19937_64 rng(29);
   ObstaclePotentialSettings settings;

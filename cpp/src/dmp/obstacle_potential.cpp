@@ -247,6 +247,16 @@ void ObstaclePotential::add(const CollisionShape& shape, const Pose& world_from_
 }
 
 void ObstaclePotential::add(const Superquadric& superquadric) {
+  append(superquadric);
+  layOutPairLanes();
+}
+
+void ObstaclePotential::add(const std::vector<Superquadric>& superquadrics) {
+  for (const Superquadric& superquadric : superquadrics) append(superquadric);
+  layOutPairLanes();
+}
+
+void ObstaclePotential::append(const Superquadric& superquadric) {
   const size_t lane = obstacles_.size() % 4;
   obstacles_.push_back(superquadric);
   if (lane == 0) {
@@ -275,18 +285,33 @@ void ObstaclePotential::add(const Superquadric& superquadric) {
     b.hessian[i].v[lane] = e * (e - 1) * inverse * inverse;
     max_half_power_ = std::max(max_half_power_, superquadric.exponents()[i] / 2);
   }
-  // The float32 pair lanes, all rewritten: every pair's obstacle changes with the count.
-  const size_t count = obstacles_.size();
-  const size_t blocks = (kBodyPoints * count + kPairWindow - 1) / kPairWindow;
-  pair_lanes_.assign(blocks * kPairFields * kPairWindow, 0.0f);
-  for (size_t j = 0; j < blocks * kPairWindow; ++j) writePairLanes(j, j % count);
+  // The new obstacle's float32 fields.
+  pair_fields_.resize(obstacles_.size() * kPairFields);
+  writePairFields(obstacles_.size() - 1);
 }
 
-void ObstaclePotential::writePairLanes(size_t pair, size_t obstacle) {
+// The pair lanes, all rewritten from the obstacles' fields (every pair's obstacle changes with the
+// count): copies only, 8 x 30 floats per obstacle.
+void ObstaclePotential::layOutPairLanes() {
+  const size_t count = obstacles_.size();
+  if (count == 0) return;
+  const size_t blocks = (kBodyPoints * count + kPairWindow - 1) / kPairWindow;
+  pair_lanes_.resize(blocks * kPairFields * kPairWindow);
+  size_t obstacle = 0;  // pair % count
+  for (size_t block = 0; block < blocks; ++block) {
+    float* lanes = pair_lanes_.data() + block * kPairFields * kPairWindow;
+    for (size_t lane = 0; lane < kPairWindow; ++lane, obstacle = obstacle + 1 == count ? 0 : obstacle + 1) {
+      const float* fields = pair_fields_.data() + obstacle * kPairFields;
+      for (size_t f = 0; f < kPairFields; ++f) lanes[f * kPairWindow + lane] = fields[f];
+    }
+  }
+}
+
+void ObstaclePotential::writePairFields(size_t obstacle) {
   const Block& b = blocks_[obstacle / 4];
   const size_t l = obstacle % 4;
-  const size_t block = pair / kPairWindow * kPairFields * kPairWindow, lane = pair % kPairWindow;
-  auto at = [&](size_t field) -> float& { return pair_lanes_[block + field * kPairWindow + lane]; };
+  float* fields = pair_fields_.data() + obstacle * kPairFields;
+  auto at = [&](size_t field) -> float& { return fields[field]; };
   auto put = [&](size_t field, double value) { at(field) = static_cast<float>(value); };
   for (size_t i = 0; i < 9; ++i) put(kRotation + i, b.r[i].v[l]);
   for (size_t i = 0; i < 3; ++i) {

@@ -134,9 +134,11 @@ class ObstaclePotential {
  public:
   explicit ObstaclePotential(const ObstaclePotentialSettings& settings = {});
 
-  /// Fits and adds a box, cylinder or sphere (see Superquadric::fit).
+  /// Fits and adds a box, cylinder or sphere (see Superquadric::fit). Each addition lays out the
+  /// kernel's pair lanes again, linear in size(): add many at once with the overload for a list.
   void add(const CollisionShape& shape, const Pose& world_from_parent = Pose::Identity());
   void add(const Superquadric& superquadric);
+  void add(const std::vector<Superquadric>& superquadrics);
 
   const ObstaclePotentialSettings& settings() const { return settings_; }
   const std::vector<Superquadric>& superquadrics() const { return obstacles_; }
@@ -211,7 +213,10 @@ class ObstaclePotential {
   // 16 pairs, each block field by field, so that a vector of consecutive pairs loads each field at a
   // fixed offset from its block.
   std::vector<float> pair_lanes_;
-  void writePairLanes(size_t pair, size_t obstacle);
+  std::vector<float> pair_fields_;  // the same fields obstacle by obstacle, which pair_lanes_ copies
+  void append(const Superquadric& superquadric);
+  void writePairFields(size_t obstacle);
+  void layOutPairLanes();
 };
 
 }  // namespace cmaplan
