@@ -66,7 +66,11 @@ target_link_libraries(cmaplan_core
   PUBLIC Eigen3::Eigen Threads::Threads
   PRIVATE urdfdom::urdfdom_model console_bridge::console_bridge fcl ${orocos_kdl_LIBRARIES} ${OMPL_LIBRARIES})
 target_compile_options(cmaplan_core PRIVATE -Wall -Wextra)
-set_target_properties(cmaplan_core PROPERTIES POSITION_INDEPENDENT_CODE ON)
+# Hidden symbols: the module's copies of template code (Eigen's decompositions, say) must not stand in
+# for the system libraries' own copies, which may be compiled differently (FCL's JacobiSVD, bound to
+# ours, failed its assertions), nor theirs for ours.
+set_target_properties(cmaplan_core PROPERTIES POSITION_INDEPENDENT_CODE ON CXX_VISIBILITY_PRESET hidden
+                                              VISIBILITY_INLINES_HIDDEN ON)
 
 if(CMAPLAN_BUILD_PYTHON)
   find_package(Python 3.9 REQUIRED COMPONENTS Interpreter Development.Module)
