@@ -67,8 +67,9 @@ target_link_libraries(cmaplan_core
   PRIVATE urdfdom::urdfdom_model console_bridge::console_bridge fcl ${orocos_kdl_LIBRARIES} ${OMPL_LIBRARIES})
 target_compile_options(cmaplan_core PRIVATE -Wall -Wextra)
 # Hidden symbols: the module's copies of template code (Eigen's decompositions, say) must not stand in
-# for the system libraries' own copies, which may be compiled differently (FCL's JacobiSVD, bound to
-# ours, failed its assertions), nor theirs for ours.
+# for the same code in the system libraries it loads (FCL, OMPL), which may be compiled with other
+# options, nor theirs for ours (an Eigen JacobiSVD instantiated in this library once took the place of
+# FCL's own and failed FCL's assertions).
 set_target_properties(cmaplan_core PROPERTIES POSITION_INDEPENDENT_CODE ON CXX_VISIBILITY_PRESET hidden
                                               VISIBILITY_INLINES_HIDDEN ON)
 

@@ -142,10 +142,7 @@ void exposeIk(py::module_& m) {
   bindSettings<IkTraceSettings>(m, "IkTraceSettings", "Continuity bound and retries of IkSolver.trace.", [](auto& c) {
     c.def_readwrite("max_joint_jump", &IkTraceSettings::max_joint_jump, "largest |dq_i| between waypoints")
         .def_readwrite("local_restarts", &IkTraceSettings::local_restarts, "perturbed retries per waypoint, 0 to 10000")
-        .def_readwrite("restart_spread", &IkTraceSettings::restart_spread, "std-dev of the perturbations")
-        .def_readwrite("null_space_moves", &IkTraceSettings::null_space_moves,
-                       "step sizes tried along the self-motion where a step is refused, 0 to 100")
-        .def_readwrite("null_space_step", &IkTraceSettings::null_space_step, "the smallest of those steps");
+        .def_readwrite("restart_spread", &IkTraceSettings::restart_spread, "std-dev of the perturbations");
   });
 
   py::class_<IkResult>(m, "IkResult")

@@ -138,40 +138,6 @@ TEST(IkTrace, StopsWhereTheStepCheckRefusesEverySolution) {
   EXPECT_FALSE(free.blocked);
 }
 
-TEST(IkTrace, MovesAlongTheSelfMotionWhereAStepIsRefused) {
-  // The tool holds still while the step check asks the elbow to move sideways (+y) by 5 mm at every
-  // waypoint: only the arm's self-motion (the Panda has one joint more than a pose needs) can do it,
-  // and the random retries are off.
-  const RobotModel robot = RobotModel::builtin("panda");
-  Eigen::VectorXd q0(7);
-  q0 << 0.0, -0.4, 0.0, -2.2, 0.0, 1.8, 0.8;
-  const Pose tool = robot.toolPose(q0);
-  const std::vector<Pose> poses(10, tool);
-  const auto elbow = [&](const Eigen::VectorXd& q) { return robot.linkPose(q, "panda_link4").translation().y(); };
-  const TraceStepCheck sideways = [&](const Eigen::VectorXd& from, const Eigen::VectorXd& to) {
-    return elbow(to) >= elbow(from) + 0.005;
-  };
-  IkSolver solver(robot, countBounded(1));
-  const IkTrace without =
-      solver.trace(poses, q0, IkTraceSettings{.local_restarts = 0, .null_space_moves = 0}, sideways);
-  EXPECT_EQ(without.traced, 0);
-  EXPECT_TRUE(without.blocked);
-  const IkTrace with = solver.trace(poses, q0, IkTraceSettings{.local_restarts = 0}, sideways);
-  ASSERT_EQ(with.traced, 10);
-  EXPECT_FALSE(with.blocked);
-  EXPECT_GE(elbow(with.path.back()), elbow(q0) + 0.05 - 1e-9);
-  for (const Eigen::VectorXd& q : with.path) {
-    EXPECT_LT((robot.toolPose(q).translation() - tool.translation()).norm(), 1e-4);
-    EXPECT_TRUE(robot.withinLimits(q));
-  }
-  EXPECT_LE(with.max_jump, IkTraceSettings{}.max_joint_jump);
-  // The moves are deterministic: the same trace again, whatever the solver's random state.
-  const IkTrace again =
-      IkSolver(robot, countBounded(1)).trace(poses, q0, IkTraceSettings{.local_restarts = 0}, sideways);
-  ASSERT_EQ(again.traced, 10);
-  EXPECT_EQ((again.path.back() - with.path.back()).norm(), 0.0);
-}
-
 TEST(IkTrace, ReportsTheJumpBoundAsADiscontinuity) {
   const RobotModel robot = RobotModel::builtin("panda");
   Eigen::VectorXd q0(7), q1(7);
@@ -226,10 +192,6 @@ TEST(Ik, BudgetsThatWouldRunForHoursAreRejected) {
                         "IkTraceSettings.restart_spread: expected a finite value > 0, got -0.1");
   expectInvalidArgument([&] { solver.trace(poses, q0, IkTraceSettings{.max_joint_jump = std::nan("")}); },
                         "IkTraceSettings.max_joint_jump");
-  expectInvalidArgument([&] { solver.trace(poses, q0, IkTraceSettings{.null_space_moves = -1}); },
-                        "IkTraceSettings.null_space_moves: expected 0 to 100, got -1");
-  expectInvalidArgument([&] { solver.trace(poses, q0, IkTraceSettings{.null_space_step = 0}); },
-                        "IkTraceSettings.null_space_step: expected a finite value > 0, got 0");
   // The largest budgets are accepted.
   IkSolver(robot,
            IkSettings{.timeout = kMaxIkTimeout, .max_restarts = kMaxIkRestarts, .max_iterations = kMaxIkIterations});

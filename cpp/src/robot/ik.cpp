@@ -1,7 +1,6 @@
 #include "cmaplan/robot/ik.hpp"
 
 #include <Eigen/Cholesky>
-#include <Eigen/SVD>
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -49,11 +48,6 @@ void checkTraceSettings(const IkTraceSettings& ts) {
               std::to_string(ts.local_restarts));
   require(std::isfinite(ts.restart_spread) && ts.restart_spread > 0,
           "IkTraceSettings.restart_spread: expected a finite value > 0, got " + number(ts.restart_spread));
-  require(ts.null_space_moves >= 0 && ts.null_space_moves <= kMaxIkTraceNullSpaceMoves,
-          "IkTraceSettings.null_space_moves: expected 0 to " + std::to_string(kMaxIkTraceNullSpaceMoves) + ", got " +
-              std::to_string(ts.null_space_moves));
-  require(std::isfinite(ts.null_space_step) && ts.null_space_step > 0,
-          "IkTraceSettings.null_space_step: expected a finite value > 0, got " + number(ts.null_space_step));
 }
 
 }  // namespace
@@ -208,26 +202,21 @@ IkTrace IkSolver::trace(const std::vector<Pose>& poses, const Eigen::VectorXd& s
   for (const Pose& pose : poses) {
     require(pose.matrix().allFinite(), "IK trace: expected finite poses, got NaN or infinity");
     if (stop_requested && stop_requested()) break;
-    bool refused = false;
-    // One candidate: a descent from `start`, then the jump bound and the step check.
-    const auto accepts = [&](Eigen::VectorXd& q) {
+    bool reached = false, refused = false;
+    Eigen::VectorXd q = previous;
+    for (int attempt = 0; attempt <= ts.local_restarts && !reached; ++attempt) {
+      if (attempt > 0) {
+        for (int i = 0; i < q.size(); ++i) q[i] = previous[i] + noise(rng_);
+        q = q.cwiseMax(lower_).cwiseMin(upper_);
+      }
       double pos_err = 0, rot_err = 0;
       int iterations = 0;
-      if (!descend(pose, q, settings_.max_iterations, pos_err, rot_err, iterations)) return false;
-      if ((q - previous).cwiseAbs().maxCoeff() > ts.max_joint_jump) return false;
-      if (step_allowed && !step_allowed(previous, q)) {
+      if (!descend(pose, q, settings_.max_iterations, pos_err, rot_err, iterations)) continue;
+      reached = (q - previous).cwiseAbs().maxCoeff() <= ts.max_joint_jump;
+      if (reached && step_allowed && !step_allowed(previous, q)) {
+        reached = false;
         refused = true;
-        return false;
       }
-      return true;
-    };
-    Eigen::VectorXd q = previous;
-    bool reached = accepts(q);
-    if (!reached && refused) reached = moveAlongSelfMotion(q, ts, accepts);
-    for (int attempt = 1; attempt <= ts.local_restarts && !reached; ++attempt) {
-      for (int i = 0; i < q.size(); ++i) q[i] = previous[i] + noise(rng_);
-      q = q.cwiseMax(lower_).cwiseMin(upper_);
-      reached = accepts(q);
     }
     if (!reached) {
       out.blocked = refused;
@@ -240,28 +229,6 @@ IkTrace IkSolver::trace(const std::vector<Pose>& poses, const Eigen::VectorXd& s
   out.traced = static_cast<int>(out.path.size());
   out.completion = static_cast<double>(out.traced) / static_cast<double>(poses.size());
   return out;
-}
-
-bool IkSolver::moveAlongSelfMotion(Eigen::VectorXd& q, const IkTraceSettings& ts,
-                                   const std::function<bool(Eigen::VectorXd&)>& accepts) {
-  // q reaches the waypoint but its step was refused (it collides, say). The arm's self-motion
-  // keeps the tool where it is and moves the elbow: the directions of the Jacobian's null space at
-  // q, tried in growing steps on both sides, each descended again to undo the drift of a finite step.
-  const int n = robot_.dof();
-  if (ts.null_space_moves == 0 || n <= 6) return false;
-  const Eigen::JacobiSVD<Eigen::MatrixXd> svd(robot_.jacobian(q), Eigen::ComputeFullV);
-  const Eigen::MatrixXd null_space = svd.matrixV().rightCols(n - 6);
-  const Eigen::VectorXd q0 = q;
-  for (int k = 1; k <= ts.null_space_moves; ++k) {
-    for (int d = 0; d < null_space.cols(); ++d) {
-      for (const double side : {1.0, -1.0}) {
-        q = (q0 + side * k * ts.null_space_step * null_space.col(d)).cwiseMax(lower_).cwiseMin(upper_);
-        if (accepts(q)) return true;
-      }
-    }
-  }
-  q = q0;
-  return false;
 }
 
 }  // namespace cmaplan

@@ -26,7 +26,6 @@ constexpr double kMaxIkTimeout = 60.0;  ///< [s]
 constexpr int kMaxIkRestarts = 100000;
 constexpr int kMaxIkIterations = 10000;
 constexpr int kMaxIkTraceRestarts = 10000;  ///< IkTraceSettings.local_restarts
-constexpr int kMaxIkTraceNullSpaceMoves = 100;  ///< IkTraceSettings.null_space_moves
 
 struct IkSettings {
   /// Wall-clock budget per solve [s], in [0, kMaxIkTimeout]; 0: no time limit, max_restarts
@@ -55,12 +54,6 @@ struct IkTraceSettings {
   double max_joint_jump = 0.3;   ///< largest allowed |dq_i| between consecutive waypoints [rad or m]
   int local_restarts = 8;        ///< perturbed retries per waypoint (0 to kMaxIkTraceRestarts)
   double restart_spread = 0.1;   ///< std-dev of those perturbations (> 0) [rad or m]
-  /// Where a waypoint's step is refused, the trace first moves the arm along its self-motion (the
-  /// Jacobian's null space, for arms with more than six joints) before the random retries: it tries
-  /// q +- k * null_space_step along each null-space direction, for k = 1 .. null_space_moves, each
-  /// followed by a descent. 0 moves: random retries only.
-  int null_space_moves = 3;       ///< step sizes tried along the self-motion (0 to kMaxIkTraceNullSpaceMoves)
-  double null_space_step = 0.07;  ///< the smallest of those steps (> 0) [rad or m]
 };
 
 struct IkTrace {
@@ -103,10 +96,6 @@ class IkSolver {
   /// One damped Newton descent from q (modified in place); true when within tolerance.
   bool descend(const Pose& target, Eigen::VectorXd& q, int max_iterations, double& pos_err, double& rot_err,
                int& iterations);
-  /// The trace's moves along the self-motion from q (a solution whose step was refused): true with
-  /// q the first candidate `accepts` takes, false with q unchanged.
-  bool moveAlongSelfMotion(Eigen::VectorXd& q, const IkTraceSettings& ts,
-                           const std::function<bool(Eigen::VectorXd&)>& accepts);
 
   RobotModel robot_;
   IkSettings settings_;
