@@ -44,6 +44,7 @@ py::dict statsDict(const PlanStats& s) {
   d["rollouts_goal_missed"] = t.rollouts_goal_missed;
   d["rollouts_below_threshold"] = t.rollouts_below_threshold;
   d["rollouts_undelivered"] = t.rollouts_undelivered;
+  d["rollouts_undelivered_traced"] = t.rollouts_undelivered_traced;
   d["region_relaxations"] = t.region_relaxations;
   d["similarity_reference"] = t.similarity_reference;
   d["start_contacts"] = contactCounts(t.start_contacts);

@@ -94,7 +94,7 @@ def test_a_plan_whose_trace_stops_before_the_pour_is_rejected(pour):
     executed = pour.robot.tool_poses(result.transition.trace)
     assert _failure(pour, executed) == ""
     # Rollouts whose executed part does not pour are counted and never returned.
-    assert result.stats["rollouts_undelivered"] >= 0
+    assert 0 <= result.stats["rollouts_undelivered_traced"] <= result.stats["rollouts_undelivered"]
     # A rule that asks for more tilt than any rollout reaches: nothing is solved, and the message says why.
     task = pour.task
     strict_task = dataclasses.replace(task, delivery=dataclasses.replace(task.delivery, tilt=math.pi))
@@ -103,6 +103,9 @@ def test_a_plan_whose_trace_stops_before_the_pour_is_rejected(pour):
     failed = plan(strict, "hybrid", seed=0, time_limit=None, settings=bounded(300))
     assert not failed.solved
     assert failed.stats["rollouts_undelivered"] > 0
+    # No rollout tilts that far, so none is rejected only for where its trace stopped.
+    assert failed.stats["rollouts_undelivered_traced"] == 0
+    assert "not delivering the action (0 of them only where the trace stopped)" in failed.message
     assert failed.stats["rollouts_accepted"] == 0
 
 

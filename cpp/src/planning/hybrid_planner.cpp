@@ -643,11 +643,13 @@ struct HybridPlanner::Impl {
     if (heap.empty()) {
       const TransitionSamplerStats& s = sampler.stats();
       return fail(PlanStatus::NoTransitionFound,
-                  "no DMP rollout from the transition region passed the score threshold (" + std::to_string(s.transition_draws) +
-                      " draws: " + std::to_string(s.transition_no_ik) + " without IK, " + std::to_string(s.transition_in_collision) +
-                      " in collision, " + std::to_string(s.rollouts_invalid) + " traces cut short by a collision, " +
+                  "no DMP rollout from the transition region passed the score threshold (" +
+                      std::to_string(s.transition_draws) + " draws: " + std::to_string(s.transition_no_ik) +
+                      " without IK, " + std::to_string(s.transition_in_collision) + " in collision, " +
+                      std::to_string(s.rollouts_invalid) + " traces cut short by a collision, " +
                       std::to_string(s.rollouts_spilling) + " spilling, " + std::to_string(s.rollouts_goal_missed) +
-                      " short of the goal, " + std::to_string(s.rollouts_undelivered) + " not delivering the action, " +
+                      " short of the goal, " + std::to_string(s.rollouts_undelivered) + " not delivering the action (" +
+                      std::to_string(s.rollouts_undelivered_traced) + " of them only where the trace stopped), " +
                       std::to_string(s.rollouts_below_threshold) + " below threshold)" +
                       mostFrequent(s.start_contacts, "; transitions in collision") +
                       mostFrequent(s.trace_contacts, "; traces cut"));

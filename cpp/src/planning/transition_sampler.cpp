@@ -214,6 +214,7 @@ void add(TransitionSamplerStats& to, const TransitionSamplerStats& from) {
   to.rollouts_goal_missed += from.rollouts_goal_missed;
   to.rollouts_below_threshold += from.rollouts_below_threshold;
   to.rollouts_undelivered += from.rollouts_undelivered;
+  to.rollouts_undelivered_traced += from.rollouts_undelivered_traced;
   to.rollouts_accepted += from.rollouts_accepted;
   for (const auto& [pair, count] : from.start_contacts) to.start_contacts[pair] += count;
   for (const auto& [pair, count] : from.trace_contacts) to.trace_contacts[pair] += count;
@@ -665,6 +666,7 @@ CandidateOutcome TransitionSampler::Evaluator::evaluate(const TransitionSampler&
   if (!out.undelivered.empty() && !complete) {
     out.score.accepted = false;
     ++stats.rollouts_undelivered;
+    ++stats.rollouts_undelivered_traced;
     return CandidateOutcome::Undelivered;
   }
   if (!out.score.accepted) {

@@ -133,6 +133,9 @@ struct TransitionSamplerStats {
   long transition_other_solutions = 0;
   long rollouts_invalid = 0, rollouts_spilling = 0, rollouts_goal_missed = 0, rollouts_below_threshold = 0,
        rollouts_undelivered = 0, rollouts_accepted = 0;
+  /// Of rollouts_undelivered: rollouts that deliver, whose executed motion (the IK trace, cut short by
+  /// a collision or by IK) does not; the others do not deliver even where IK would follow all of them.
+  long rollouts_undelivered_traced = 0;
   int region_relaxations = 0;
   double similarity_reference = 1.0;  ///< D of the demonstration's own reproductions (the similarity's unit)
   /// What the rejected draws met, per body pair in contact: `start_contacts` at the transition
