@@ -391,11 +391,8 @@ struct HybridPlanner::Impl {
   long firstInvalidStep(const Eigen::VectorXd& a, const Eigen::VectorXd& b, long steps, long first) const {
     if (!problem.clearance_world) return problem.world.firstInvalidStep(a, b, steps, first);
     Eigen::VectorXd q;
-    for (long i = first; (i = problem.clearance_world->firstInvalidStep(a, b, steps, i)) >= 0; ++i) {
-      segmentPoint(a, b, i, steps, q);
-      if (!rescued(q)) return i;
-    }
-    return -1;
+    return firstUnexcusedStep(
+        *problem.clearance_world, a, b, steps, first, [&](const Eigen::VectorXd& s) { return rescued(s); }, q);
   }
 
   /// stateValid at steps of at most the resolution from a to b, both ends included.

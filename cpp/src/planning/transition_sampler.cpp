@@ -226,15 +226,14 @@ void countContacts(const CollisionWorld& world, const Eigen::VectorXd& q, Contac
 }
 
 /// The segment from q0 to q1, at steps of at most `resolution`, clears `grown`, except at states within
-/// `release` (max-norm) of `near`, which need only clear `world`. `scratch` holds a state.
+/// `release` (max-norm) of `near`, which need only clear `world`. When it does not, `scratch` holds
+/// the first state that refuses it.
 bool clearMotion(const CollisionWorld& grown, const CollisionWorld& world, const Eigen::VectorXd& near, double release,
                  const Eigen::VectorXd& q0, const Eigen::VectorXd& q1, double resolution, Eigen::VectorXd& scratch) {
-  const long steps = segmentSteps(q0, q1, resolution);
-  for (long i = 0; (i = grown.firstInvalidStep(q0, q1, steps, i)) >= 0; ++i) {
-    segmentPoint(q0, q1, i, steps, scratch);
-    if ((scratch - near).cwiseAbs().maxCoeff() > release || !world.isValid(scratch)) return false;
-  }
-  return true;
+  const auto released = [&](const Eigen::VectorXd& q) {
+    return (q - near).cwiseAbs().maxCoeff() <= release && world.isValid(q);
+  };
+  return firstUnexcusedStep(grown, q0, q1, segmentSteps(q0, q1, resolution), 0, released, scratch) < 0;
 }
 
 /// The first configuration in collision on the segment from q0 to q1 at steps of at most

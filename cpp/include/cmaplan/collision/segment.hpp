@@ -46,4 +46,18 @@ long firstSegmentStep(const Eigen::VectorXd& q0, const Eigen::VectorXd& q1, long
   return -1;
 }
 
+/// The first step in [first, steps] whose configuration `grown` (a CollisionWorld with its obstacles
+/// grown) finds invalid and `excused(q)` does not excuse (a state near the start or a transition,
+/// which need only clear the scene itself), -1 when none; `q` holds the configuration of the last
+/// step looked at. `grown` checks its steps many at a time (firstInvalidStep).
+template <class World, class Excused>
+long firstUnexcusedStep(const World& grown, const Eigen::VectorXd& q0, const Eigen::VectorXd& q1, long steps,
+                        long first, Excused&& excused, Eigen::VectorXd& q) {
+  for (long i = first; (i = grown.firstInvalidStep(q0, q1, steps, i)) >= 0; ++i) {
+    segmentPoint(q0, q1, i, steps, q);
+    if (!excused(static_cast<const Eigen::VectorXd&>(q))) return i;
+  }
+  return -1;
+}
+
 }  // namespace cmaplan
