@@ -608,7 +608,7 @@ CandidateOutcome TransitionSampler::Evaluator::evaluate(const TransitionSampler&
   const CollisionWorld* grown = !complete && settings.trace_clearance && problem.trace_clearance_world
                                     ? &*problem.trace_clearance_world
                                     : nullptr;
-  Eigen::VectorXd refused_from, refused_to, scratch;  // the last step the trace was refused
+  Eigen::VectorXd refused_from, refused_to, refused_at, scratch;  // the last step the trace was refused
   const auto collision_free = [&](const Eigen::VectorXd& from, const Eigen::VectorXd& to) {
     if (grown != nullptr ? clearMotion(*grown, problem.world, q, settings.trace_clearance_release, from, to,
                                        settings.trace_resolution, scratch)
@@ -617,13 +617,17 @@ CandidateOutcome TransitionSampler::Evaluator::evaluate(const TransitionSampler&
     }
     refused_from = from;
     refused_to = to;
+    if (grown != nullptr) refused_at = scratch;  // the state that refused it, past any excused near q
     return false;
   };
   const IkTrace trace = ik.trace(poses, q, settings.trace, collision_free);
   if (trace.blocked) {
-    const CollisionWorld& refusing = grown != nullptr ? *grown : problem.world;  // contacts with grown obstacles
-    countContacts(refusing, firstInCollision(refusing, refused_from, refused_to, settings.trace_resolution),
-                  stats.trace_contacts);
+    if (grown != nullptr) {
+      countContacts(*grown, refused_at, stats.trace_contacts);  // contacts with the grown obstacles
+    } else {
+      countContacts(problem.world, firstInCollision(problem.world, refused_from, refused_to, settings.trace_resolution),
+                    stats.trace_contacts);
+    }
   }
 
   out.times.push_back(0.0);
