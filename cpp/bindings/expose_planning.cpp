@@ -45,6 +45,7 @@ py::dict statsDict(const PlanStats& s) {
   d["rollouts_below_threshold"] = t.rollouts_below_threshold;
   d["rollouts_undelivered"] = t.rollouts_undelivered;
   d["rollouts_undelivered_traced"] = t.rollouts_undelivered_traced;
+  d["rollouts_invalid_pretrace"] = t.rollouts_invalid_pretrace;
   d["region_relaxations"] = t.region_relaxations;
   d["similarity_reference"] = t.similarity_reference;
   d["start_contacts"] = contactCounts(t.start_contacts);
@@ -239,6 +240,9 @@ void exposePlanner(py::module_& m) {
             .def_readwrite("trace_clearance_release", &TransitionSamplerSettings::trace_clearance_release,
                            "[rad] max-norm distance from the transition within which traced states need only "
                            "clear the world")
+            .def_readwrite("pretrace_stride", &TransitionSamplerSettings::pretrace_stride,
+                           "traced samples per step of the coarse trace that rejects a rollout before its trace; "
+                           "0: none")
             .def_readwrite("score", &TransitionSamplerSettings::score)
             .def_readwrite("relax_after", &TransitionSamplerSettings::relax_after)
             .def_readwrite("relax_position", &TransitionSamplerSettings::relax_position)

@@ -1960,6 +1960,14 @@ class TransitionSamplerSettings:
     def max_relaxations(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
         ...
     @property
+    def pretrace_stride(self) -> int:
+        """
+        traced samples per step of the coarse trace that rejects a rollout before its trace; 0: none
+        """
+    @pretrace_stride.setter
+    def pretrace_stride(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
     def reach_candidates(self) -> int:
         ...
     @reach_candidates.setter

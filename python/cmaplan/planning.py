@@ -108,8 +108,9 @@ def default_planner_settings(task: TaskDefinition | None = None) -> _core.Hybrid
 def paper_planner_settings(task: TaskDefinition | None = None) -> _core.HybridPlannerSettings:
     """The hybrid planner as Sobti et al. configured it, for comparisons on the same scenes: a fixed
     goal bias of 0.5 (not scaled by the top transition's weight), no trees grown from the transitions,
-    one region draw per transition (no learned reach, no other IK solutions), and the score's raw D
-    (no unit from the demonstration's own reproductions). One thread, as every configuration here.
+    one region draw per transition (no learned reach, no other IK solutions), every rollout traced
+    (no coarse trace first), and the score's raw D (no unit from the
+    demonstration's own reproductions). One thread, as every configuration here.
     The task's constraint, its delivery rule and the checks that make a plan valid are kept."""
     settings = default_planner_settings(task)
     settings.goal_bias = 0.5
@@ -118,6 +119,7 @@ def paper_planner_settings(task: TaskDefinition | None = None) -> _core.HybridPl
     sampler = settings.sampler
     sampler.reach_candidates = 1
     sampler.collision_retries = 0
+    sampler.pretrace_stride = 0
     sampler.relative_similarity = False
     settings.sampler = sampler
     return settings

@@ -125,6 +125,32 @@ TEST(Delivery, AScoopMustGoUnderItsContentBeforeItLifts) {
   EXPECT_NE(early.find("never lifts"), std::string::npos) << early;
 }
 
+TEST(Delivery, ThePrefixThatDeliversEndsWhereTheTiltIsReached) {
+  const std::vector<Pose> poses = pour(-0.06, 2.6);  // tilts 0, 0.05, ...: 2.0 is reached at sample 40
+  EXPECT_EQ(deliveryPrefix(pourRule(), Eigen::Vector3d::UnitZ(), poses), 41u);
+  const std::vector<Pose> prefix(poses.begin(), poses.begin() + 41);
+  EXPECT_EQ(deliveryFailure(pourRule(), Eigen::Vector3d::UnitZ(), kSpill, prefix), "");
+  const std::vector<Pose> shorter(poses.begin(), poses.begin() + 40);
+  EXPECT_NE(deliveryFailure(pourRule(), Eigen::Vector3d::UnitZ(), kSpill, shorter), "");
+  EXPECT_EQ(deliveryPrefix(pourRule(), Eigen::Vector3d::UnitZ(), pour(-0.06, 1.5)), 0u);  // never tilts far enough
+  EXPECT_EQ(deliveryPrefix(DeliveryRule{}, Eigen::Vector3d::UnitZ(), poses), 1u);         // nothing required
+}
+
+TEST(Delivery, TheScoopsPrefixEndsWithItsLiftAfterTheDip) {
+  DeliveryRule rule;
+  rule.lift_height = 0.2;
+  rule.dip_height = 0.026;
+  rule.dip_centre = Eigen::Vector3d(0.5, 0, 0.015);
+  rule.dip_radius = 0.045;
+  auto at = [](double z) {
+    Pose pose = Pose::Identity();
+    pose.translation() = Eigen::Vector3d(0.5, 0, z);
+    return pose;
+  };
+  EXPECT_EQ(deliveryPrefix(rule, Eigen::Vector3d::UnitZ(), {at(0.25), at(0.02), at(0.1), at(0.25), at(0.3)}), 4u);
+  EXPECT_EQ(deliveryPrefix(rule, Eigen::Vector3d::UnitZ(), {at(0.25), at(0.1)}), 0u);
+}
+
 TEST(Delivery, RulesOutOfRangeAreRefused) {
   DeliveryRule rule = pourRule();
   rule.opening_radius = 0;

@@ -171,8 +171,8 @@ def test_a_bowl_out_of_reach_ends_with_a_clear_status(setup):
     assert "without IK" in result.message
 
 
-def test_an_unsolved_scene_names_what_its_draws_met(setup):
-    """A lid over the bowl: the statistics and the message name the bodies that stopped the draws."""
+def lidded(setup):
+    """The scene with a lid over the bowl, 15 cm up: no pour can pass."""
     scene = setup.scene
     x, y, _ = scene.target.pose.xyz
     lid = dataclasses.replace(
@@ -182,7 +182,12 @@ def test_an_unsolved_scene_names_what_its_draws_met(setup):
         size=(0.6, 0.6, 0.02),
         pose=dataclasses.replace(scene.target.pose, xyz=(x, y, 0.15)),
     )
-    problem = build_problem(dataclasses.replace(scene, obstacles=(*scene.obstacles, lid)))
+    return build_problem(dataclasses.replace(scene, obstacles=(*scene.obstacles, lid)))
+
+
+def test_an_unsolved_scene_names_what_its_draws_met(setup):
+    """A lid over the bowl: the statistics and the message name the bodies that stopped the draws."""
+    problem = lidded(setup)
     settings = bounded_settings(200)
     settings.max_initial_draws = 200
     result = plan(problem, "hybrid", seed=0, time_limit=None, settings=settings)
@@ -199,6 +204,43 @@ def test_an_unsolved_scene_names_what_its_draws_met(setup):
     first, second, count = stats["trace_contacts"][0]
     assert f"traces cut most often by {first} against {second} ({count})" in result.message
     assert "transitions in collision most often by " in result.message
+    # Most rollouts that reach the bowl put the cup in the lid: their coarse trace meets it, and they
+    # are rejected before their trace.
+    assert 0 < stats["rollouts_invalid_pretrace"] <= stats["rollouts_invalid"]
+    assert f"({stats['rollouts_invalid_pretrace']} of them before tracing)" in result.message
+
+
+def test_without_the_pretrace_every_rollout_is_traced(setup):
+    """pretrace_stride = 0 traces every rollout; the draws, chosen before their outcomes, stay the same."""
+    problem = lidded(setup)
+    stats = {}
+    for stride in (0, 8):
+        settings = bounded_settings(200)
+        settings.max_initial_draws = 200
+        settings.sampler.pretrace_stride = stride
+        stats[stride] = plan(problem, "hybrid", seed=0, time_limit=None, settings=settings).stats
+    assert stats[0]["rollouts_invalid_pretrace"] == 0
+    assert stats[8]["rollouts_invalid_pretrace"] > 0
+    assert stats[0]["transition_draws"] == stats[8]["transition_draws"]
+    assert stats[0]["rollouts_tried"] == stats[8]["rollouts_tried"]
+    # Every rollout the pretrace rejects is one whose trace does not deliver.
+    rejected = stats[8]["rollouts_invalid_pretrace"]
+    assert stats[0]["rollouts_undelivered"] >= stats[8]["rollouts_undelivered"] + rejected
+    assert stats[8]["rollouts_accepted"] == stats[0]["rollouts_accepted"] == 0
+
+
+@pytest.mark.parametrize(
+    "field, value, message",
+    [
+        ("pretrace_stride", -1, "TransitionSamplerSettings.pretrace_stride: expected 0 to 1000, got -1"),
+        ("pretrace_stride", 1001, "TransitionSamplerSettings.pretrace_stride: expected 0 to 1000, got 1001"),
+    ],
+)
+def test_pretrace_settings_out_of_range_are_rejected(setup, field, value, message):
+    settings = _core.HybridPlannerSettings()
+    setattr(settings.sampler, field, value)
+    with pytest.raises(ValueError, match=message):
+        _core.HybridPlanner(setup.problem, settings)
 
 
 def test_unknown_method_is_rejected(setup):

@@ -643,7 +643,8 @@ struct HybridPlanner::Impl {
                   "no DMP rollout from the transition region passed the score threshold (" +
                       std::to_string(s.transition_draws) + " draws: " + std::to_string(s.transition_no_ik) +
                       " without IK, " + std::to_string(s.transition_in_collision) + " in collision, " +
-                      std::to_string(s.rollouts_invalid) + " traces cut short by a collision, " +
+                      std::to_string(s.rollouts_invalid) + " traces cut short by a collision (" +
+                      std::to_string(s.rollouts_invalid_pretrace) + " of them before tracing), " +
                       std::to_string(s.rollouts_spilling) + " spilling, " + std::to_string(s.rollouts_goal_missed) +
                       " short of the goal, " + std::to_string(s.rollouts_undelivered) + " not delivering the action (" +
                       std::to_string(s.rollouts_undelivered_traced) + " of them only where the trace stopped), " +

@@ -86,15 +86,18 @@ Eigen::Vector3d contentLanding(const DeliveryRule& rule, const Eigen::Vector3d& 
   return landingFrom(rule, a, tilt, exitPoint(rule, a, tilt, pose));
 }
 
-std::string deliveryFailure(const DeliveryRule& rule, const Eigen::Vector3d& upright_axis, double spill_tilt,
-                            const std::vector<Pose>& executed) {
-  const Eigen::Vector3d axis = upright_axis.normalized();
-  double max_tilt = 0.0;
-  bool lifted = !std::isfinite(rule.lift_height);
-  bool dipped = !std::isfinite(rule.dip_height);
-  double lowest_dip = std::numeric_limits<double>::infinity();  // of dip_point, over the dip's disc
-  for (size_t i = 0; i < executed.size(); ++i) {
-    const Pose& pose = executed[i];
+namespace {
+
+/// What a motion has done toward the rule's requirements that stay met once met, pose by pose.
+struct DeliveryProgress {
+  DeliveryProgress(const DeliveryRule& r, const Eigen::Vector3d& upright_axis)
+      : rule(r),
+        axis(upright_axis.normalized()),
+        lifted(!std::isfinite(r.lift_height)),
+        dipped(!std::isfinite(r.dip_height)) {}
+
+  /// Takes in the next pose; returns its tilt.
+  double observe(const Pose& pose) {
     const double tilt = tiltOf(pose, axis);
     max_tilt = std::max(max_tilt, tilt);
     if (!dipped) {
@@ -108,6 +111,35 @@ std::string deliveryFailure(const DeliveryRule& rule, const Eigen::Vector3d& upr
     if (!lifted && dipped && (pose * rule.lift_point).z() >= rule.lift_height && tilt <= rule.lift_max_tilt) {
       lifted = true;
     }
+    return tilt;
+  }
+  bool done() const { return max_tilt >= rule.min_tilt && dipped && lifted; }
+
+  const DeliveryRule& rule;
+  Eigen::Vector3d axis;
+  double max_tilt = 0.0;
+  bool lifted, dipped;
+  double lowest_dip = std::numeric_limits<double>::infinity();  // of dip_point, over the dip's disc
+};
+
+}  // namespace
+
+size_t deliveryPrefix(const DeliveryRule& rule, const Eigen::Vector3d& upright_axis, const std::vector<Pose>& poses) {
+  DeliveryProgress progress(rule, upright_axis);
+  for (size_t i = 0; i < poses.size(); ++i) {
+    progress.observe(poses[i]);
+    if (progress.done()) return i + 1;
+  }
+  return 0;
+}
+
+std::string deliveryFailure(const DeliveryRule& rule, const Eigen::Vector3d& upright_axis, double spill_tilt,
+                            const std::vector<Pose>& executed) {
+  DeliveryProgress progress(rule, upright_axis);
+  const Eigen::Vector3d& axis = progress.axis;
+  for (size_t i = 0; i < executed.size(); ++i) {
+    const Pose& pose = executed[i];
+    const double tilt = progress.observe(pose);
     if (!rule.over_opening || tilt <= spill_tilt) continue;
     const Eigen::Vector3d a = pose.linear() * axis;
     const Eigen::Vector3d exit = exitPoint(rule, a, tilt, pose);
@@ -127,6 +159,9 @@ std::string deliveryFailure(const DeliveryRule& rule, const Eigen::Vector3d& upr
       }
     }
   }
+  const double max_tilt = progress.max_tilt;
+  const bool dipped = progress.dipped, lifted = progress.lifted;
+  const double lowest_dip = progress.lowest_dip;
   if (max_tilt < rule.min_tilt) {
     return "the executed motion tilts the tool at most " + degrees(max_tilt) + " degrees; the action needs " +
            degrees(rule.min_tilt) + " (IK followed the rollout only " + std::to_string(executed.size()) +

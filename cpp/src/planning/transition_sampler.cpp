@@ -38,6 +38,9 @@ void checkSamplerSettings(const TransitionSamplerSettings& s) {
   require(std::isfinite(s.trace_clearance_release) && s.trace_clearance_release >= 0,
           "TransitionSamplerSettings.trace_clearance_release: expected a finite angle >= 0 rad, got " +
               std::to_string(s.trace_clearance_release));
+  require(s.pretrace_stride >= 0 && s.pretrace_stride <= kMaxPretraceStride,
+          "TransitionSamplerSettings.pretrace_stride: expected 0 to " + std::to_string(kMaxPretraceStride) + ", got " +
+              std::to_string(s.pretrace_stride));
   require(s.relax_after >= 1, "TransitionSamplerSettings.relax_after: expected >= 1");
   require(s.relax_position >= 0 && s.relax_angle >= 0, "TransitionSamplerSettings: expected non-negative relax steps");
   require(s.goal_position_tolerance > 0, "TransitionSamplerSettings.goal_position_tolerance: expected > 0 m");
@@ -156,6 +159,12 @@ struct TransitionSampler::Evaluator {
 
   CandidateOutcome evaluate(const TransitionSampler& sampler, const Eigen::VectorXd& q, const Pose& goal,
                             TransitionCandidate& out, bool complete, TransitionSamplerStats& stats);
+
+  /// Whether a coarse trace of `poses` from `q` (TransitionSamplerSettings::pretrace_stride), its
+  /// states clear as `clear` says, is not refused; when it is, counts what the refused state met.
+  bool pretrace(const TransitionSampler& sampler, const Eigen::VectorXd& q, const std::vector<Pose>& poses,
+                const std::function<bool(const Eigen::VectorXd&)>& clear, const CollisionWorld& world,
+                ContactCounts& contacts);
 };
 
 /// A region draw, chosen in order by the caller's thread.
@@ -215,6 +224,7 @@ void add(TransitionSamplerStats& to, const TransitionSamplerStats& from) {
   to.rollouts_below_threshold += from.rollouts_below_threshold;
   to.rollouts_undelivered += from.rollouts_undelivered;
   to.rollouts_undelivered_traced += from.rollouts_undelivered_traced;
+  to.rollouts_invalid_pretrace += from.rollouts_invalid_pretrace;
   to.rollouts_accepted += from.rollouts_accepted;
   for (const auto& [pair, count] : from.start_contacts) to.start_contacts[pair] += count;
   for (const auto& [pair, count] : from.trace_contacts) to.trace_contacts[pair] += count;
@@ -573,6 +583,36 @@ CandidateOutcome TransitionSampler::evaluate(const Eigen::VectorXd& q, const Pos
   return outcome;
 }
 
+bool TransitionSampler::Evaluator::pretrace(const TransitionSampler& sampler, const Eigen::VectorXd& q,
+                                            const std::vector<Pose>& poses,
+                                            const std::function<bool(const Eigen::VectorXd&)>& clear,
+                                            const CollisionWorld& world, ContactCounts& contacts) {
+  const MotorActionProblem& problem = sampler.problem_;
+  const TransitionSamplerSettings& settings = sampler.settings_;
+  const long n = static_cast<long>(poses.size());
+  if (settings.pretrace_stride == 0 || n == 0) return true;
+  // The trace must reach the pose by which the rollout delivers, and min_completion of the samples.
+  const long completes = static_cast<long>(std::ceil(settings.score.min_completion * n - 1e-9));
+  const long delivers = static_cast<long>(deliveryPrefix(problem.delivery, problem.upright_axis, poses));
+  const long reach = std::clamp(std::max(completes, delivers), 1L, n);
+  std::vector<Pose> coarse;
+  for (long i = settings.pretrace_stride; i < reach; i += settings.pretrace_stride) coarse.push_back(poses[i - 1]);
+  coarse.push_back(poses[reach - 1]);
+  // The trace's own steps, each checked at its end only: a step the trace would take in one
+  // direction or another whatever the states between, the trace's rule refusing it where it would.
+  IkTraceSettings coarse_settings = settings.trace;
+  coarse_settings.max_joint_jump = settings.trace.max_joint_jump * settings.pretrace_stride;
+  Eigen::VectorXd refused;
+  const IkTrace trace = ik.trace(coarse, q, coarse_settings, [&](const Eigen::VectorXd&, const Eigen::VectorXd& to) {
+    if (clear(to)) return true;
+    refused = to;
+    return false;
+  });
+  if (!trace.blocked) return true;  // it reached the pose, or IK alone stopped it: the trace decides
+  countContacts(world, refused, contacts);
+  return false;
+}
+
 CandidateOutcome TransitionSampler::Evaluator::evaluate(const TransitionSampler& sampler, const Eigen::VectorXd& q,
                                                         const Pose& goal, TransitionCandidate& out, bool complete,
                                                         TransitionSamplerStats& stats) {
@@ -608,6 +648,19 @@ CandidateOutcome TransitionSampler::Evaluator::evaluate(const TransitionSampler&
   const CollisionWorld* grown = !complete && settings.trace_clearance && problem.trace_clearance_world
                                     ? &*problem.trace_clearance_world
                                     : nullptr;
+  // The trace's rule for a state: clear of the grown obstacles, or of the world itself near q.
+  const auto clear = [&](const Eigen::VectorXd& c) {
+    if (grown == nullptr || (c - q).cwiseAbs().maxCoeff() <= settings.trace_clearance_release) {
+      return problem.world.isValid(c);
+    }
+    return grown->isValid(c);
+  };
+  if (!complete &&
+      !pretrace(sampler, q, poses, clear, grown != nullptr ? *grown : problem.world, stats.trace_contacts)) {
+    ++stats.rollouts_invalid;
+    ++stats.rollouts_invalid_pretrace;
+    return CandidateOutcome::RolloutInvalid;
+  }
   Eigen::VectorXd refused_from, refused_to, refused_at, scratch;  // the last step the trace was refused
   const auto collision_free = [&](const Eigen::VectorXd& from, const Eigen::VectorXd& to) {
     if (grown != nullptr ? clearMotion(*grown, problem.world, q, settings.trace_clearance_release, from, to,

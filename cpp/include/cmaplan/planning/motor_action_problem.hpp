@@ -65,6 +65,11 @@ Eigen::Vector3d contentLanding(const DeliveryRule& rule, const Eigen::Vector3d& 
 std::string deliveryFailure(const DeliveryRule& rule, const Eigen::Vector3d& upright_axis, double spill_tilt,
                             const std::vector<Pose>& executed);
 
+/// How many of `poses` a motion must execute, from the first, to meet the rule's requirements that
+/// stay met once met (min_tilt, the dip, the lift); 0 when all of them never do. With nothing
+/// required, 1. The over_opening and landing checks, which a later pose can fail, are deliveryFailure's.
+size_t deliveryPrefix(const DeliveryRule& rule, const Eigen::Vector3d& upright_axis, const std::vector<Pose>& poses);
+
 /// Throws std::invalid_argument naming the field when a rule's value is out of range.
 void checkDeliveryRule(const DeliveryRule& rule);
 

@@ -45,6 +45,13 @@ struct TransitionSamplerSettings {
   /// checked in the world only.
   bool trace_clearance = true;
   double trace_clearance_release = 0.3;
+  /// Before a rollout is traced, it is traced coarsely: every pretrace_stride-th of its traced
+  /// samples up to the one the trace must reach (where the rollout has delivered and
+  /// score.min_completion of it is traced), the trace's steps checked at their ends only. Where that
+  /// coarse trace is refused by a collision, the rollout is rejected untraced: in clutter most
+  /// rollouts that deliver put the arm in an obstacle before they do, and tracing them is most of
+  /// the sampler's time. 0: every rollout is traced.
+  int pretrace_stride = 8;
   ScoreSettings score;
   int relax_after = 50;            ///< relax the transition region after this many failed draws
   double relax_position = 0.02;    ///< [m] widening of the position bounds per relaxation
@@ -75,6 +82,7 @@ struct TransitionSamplerSettings {
 };
 
 constexpr int kMaxDrawsAhead = 1024;
+constexpr int kMaxPretraceStride = 1000;
 
 /// Throws std::invalid_argument (naming the field, the range and the value) for settings out of range.
 void checkSamplerSettings(const TransitionSamplerSettings& settings);
@@ -122,7 +130,8 @@ std::vector<ContactCount> rankedContacts(const ContactCounts& counts);
 /// Counts of the sampler's outcomes, named as the Python statistics name them: region draws, those
 /// without IK or in collision, and what became of the rollouts tried from the rest.
 /// `rollouts_invalid` counts the IK traces that a collision cut short (the candidate goes on with the
-/// part before it; the DMP baseline fails).
+/// part before it; the DMP baseline fails), and the rollouts rejected before their trace because it
+/// would be (rollouts_invalid_pretrace).
 struct TransitionSamplerStats {
   long transition_draws = 0, transition_no_ik = 0, transition_in_collision = 0;
   /// Of transition_in_collision: draws whose held object alone meets an obstacle, rejected before IK.
@@ -133,6 +142,9 @@ struct TransitionSamplerStats {
   long transition_other_solutions = 0;
   long rollouts_invalid = 0, rollouts_spilling = 0, rollouts_goal_missed = 0, rollouts_below_threshold = 0,
        rollouts_undelivered = 0, rollouts_accepted = 0;
+  /// Of rollouts_invalid: rollouts rejected before their trace, where a coarse trace of them met an
+  /// obstacle (TransitionSamplerSettings::pretrace_stride).
+  long rollouts_invalid_pretrace = 0;
   /// Of rollouts_undelivered: rollouts that deliver, whose executed motion (the IK trace, cut short by
   /// a collision or by IK) does not; the others do not deliver even where IK would follow all of them.
   long rollouts_undelivered_traced = 0;
