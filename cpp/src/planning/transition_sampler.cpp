@@ -285,6 +285,7 @@ TransitionSampler::TransitionSampler(const MotorActionProblem& problem, const Tr
       rng_(seed),
       region_(problem.transition_region),
       reach_(problem.robot.reachSphere()) {
+  for (const Obstacle& o : problem.world.obstacles()) obstacle_names_.insert(o.name);
   checkSamplerSettings(settings);
   if (check_problem) checkProblem(problem);
   own_ = std::make_unique<Evaluator>(problem, settings_);
@@ -609,7 +610,15 @@ bool TransitionSampler::Evaluator::pretrace(const TransitionSampler& sampler, co
     return false;
   });
   if (!trace.blocked) return true;  // it reached the pose, or IK alone stopped it: the trace decides
-  countContacts(world, refused, contacts);
+  // The arm against itself depends on where in its null space the trace runs, which the coarse trace
+  // follows only roughly (a folded arm's links pass each other by millimetres): only a state that
+  // meets an obstacle rejects the rollout.
+  const std::vector<Contact> met = world.contacts(refused);
+  const auto obstacle = [&](const Contact& c) {
+    return sampler.obstacle_names_.count(c.first) > 0 || sampler.obstacle_names_.count(c.second) > 0;
+  };
+  if (std::none_of(met.begin(), met.end(), obstacle)) return true;
+  for (const Contact& c : met) ++contacts[{c.first, c.second}];
   return false;
 }
 

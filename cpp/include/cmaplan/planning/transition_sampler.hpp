@@ -13,6 +13,7 @@
 #include <memory>
 #include <mutex>
 #include <random>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -48,9 +49,10 @@ struct TransitionSamplerSettings {
   /// Before a rollout is traced, it is traced coarsely: every pretrace_stride-th of its traced
   /// samples up to the one the trace must reach (where the rollout has delivered and
   /// score.min_completion of it is traced), the trace's steps checked at their ends only. Where that
-  /// coarse trace is refused by a collision, the rollout is rejected untraced: in clutter most
-  /// rollouts that deliver put the arm in an obstacle before they do, and tracing them is most of
-  /// the sampler's time. 0: every rollout is traced.
+  /// coarse trace is refused by a collision with an obstacle, the rollout is rejected untraced: in
+  /// clutter most rollouts that deliver put the arm in an obstacle before they do, and tracing them
+  /// is most of the sampler's time. A refusal by the arm against itself is left to the trace. 0:
+  /// every rollout is traced.
   int pretrace_stride = 8;
   ScoreSettings score;
   int relax_after = 50;            ///< relax the transition region after this many failed draws
@@ -243,6 +245,7 @@ class TransitionSampler {
   std::mt19937_64 rng_;  // the region draws', in order
   TaskSpaceRegion region_;
   std::pair<Eigen::Vector3d, double> reach_;  // the robot's reach sphere (centre, radius)
+  std::set<std::string> obstacle_names_;      // the world's obstacles (the rest of its bodies are the robot's)
   // The arm tip's poses in cells (reachCell); per cell, the draws tried and those that gave a
   // collision-free IK solution.
   static constexpr int kReachCells = 5 * 4 * 3;
