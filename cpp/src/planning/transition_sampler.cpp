@@ -235,15 +235,18 @@ void countContacts(const CollisionWorld& world, const Eigen::VectorXd& q, Contac
   for (const Contact& c : world.contacts(q)) ++counts[{c.first, c.second}];
 }
 
-/// The segment from q0 to q1, at steps of at most `resolution`, clears `grown`, except at states within
-/// `release` (max-norm) of `near`, which need only clear `world`. When it does not, `scratch` holds
-/// the first state that refuses it.
+/// A trace's state excused from the grown obstacles: within `release` (max-norm) of `near`, and clear
+/// of `world` itself.
+bool released(const CollisionWorld& world, const Eigen::VectorXd& near, double release, const Eigen::VectorXd& q) {
+  return (q - near).cwiseAbs().maxCoeff() <= release && world.isValid(q);
+}
+
+/// The segment from q0 to q1, at steps of at most `resolution`, clears `grown`, except at states
+/// `released` near `near`. When it does not, `scratch` holds the first state that refuses it.
 bool clearMotion(const CollisionWorld& grown, const CollisionWorld& world, const Eigen::VectorXd& near, double release,
                  const Eigen::VectorXd& q0, const Eigen::VectorXd& q1, double resolution, Eigen::VectorXd& scratch) {
-  const auto released = [&](const Eigen::VectorXd& q) {
-    return (q - near).cwiseAbs().maxCoeff() <= release && world.isValid(q);
-  };
-  return firstUnexcusedStep(grown, q0, q1, segmentSteps(q0, q1, resolution), 0, released, scratch) < 0;
+  const auto excused = [&](const Eigen::VectorXd& q) { return released(world, near, release, q); };
+  return firstUnexcusedStep(grown, q0, q1, segmentSteps(q0, q1, resolution), 0, excused, scratch) < 0;
 }
 
 /// The first configuration in collision on the segment from q0 to q1 at steps of at most
@@ -657,12 +660,10 @@ CandidateOutcome TransitionSampler::Evaluator::evaluate(const TransitionSampler&
   const CollisionWorld* grown = !complete && settings.trace_clearance && problem.trace_clearance_world
                                     ? &*problem.trace_clearance_world
                                     : nullptr;
-  // The trace's rule for a state: clear of the grown obstacles, or of the world itself near q.
+  // The trace's rule for a state (clearMotion's): clear of the grown obstacles, or released near q.
   const auto clear = [&](const Eigen::VectorXd& c) {
-    if (grown == nullptr || (c - q).cwiseAbs().maxCoeff() <= settings.trace_clearance_release) {
-      return problem.world.isValid(c);
-    }
-    return grown->isValid(c);
+    if (grown == nullptr) return problem.world.isValid(c);
+    return released(problem.world, q, settings.trace_clearance_release, c) || grown->isValid(c);
   };
   if (!complete &&
       !pretrace(sampler, q, poses, clear, grown != nullptr ? *grown : problem.world, stats.trace_contacts)) {
