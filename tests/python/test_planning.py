@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import dataclasses
+import re
 
 import cmaplan
 import numpy as np
@@ -208,6 +209,18 @@ def test_an_unsolved_scene_names_what_its_draws_met(setup):
     # are rejected before their trace.
     assert 0 < stats["rollouts_invalid_pretrace"] <= stats["rollouts_invalid"]
     assert f"({stats['rollouts_invalid_pretrace']} of them before tracing)" in result.message
+    # The message says which limit ended the search.
+    assert "passed the score threshold before the iteration limit (200 iterations" in result.message
+
+
+def test_an_unsolved_scene_says_the_time_limit_stopped_it(setup):
+    scene = setup.scene
+    far = dataclasses.replace(scene.target, pose=dataclasses.replace(scene.target.pose, xyz=(2.5, 0.0, 0.0)))
+    problem = build_problem(dataclasses.replace(scene, target=far))
+    result = plan(problem, "hybrid", seed=0, time_limit=0.2, settings=bounded_settings(10**7))
+    assert result.status == _core.PlanStatus.NO_TRANSITION_FOUND
+    limit = re.compile(r"passed the score threshold before the time limit \(\d+\.\d s; \d+ draws: ")
+    assert limit.search(result.message), result.message
 
 
 def test_without_the_pretrace_every_rollout_is_traced(setup):

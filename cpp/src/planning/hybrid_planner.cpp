@@ -13,6 +13,8 @@
 #include <chrono>
 #include <cmath>
 #include <functional>
+#include <iomanip>
+#include <sstream>
 #include <thread>
 
 #include "cmaplan/collision/segment.hpp"
@@ -635,12 +637,25 @@ struct HybridPlanner::Impl {
     return settings.connect_transitions && goal_trees.size() > 0 && connect(target, result);
   }
 
+  /// Which limit ended the search, and when: "before the time limit (10.0 s; ", "before the iteration
+  /// limit (200000 iterations, HybridPlannerSettings.max_iterations; 22.3 s; ".
+  std::string stoppedBy(StopReason reason) const {
+    std::ostringstream out;
+    if (reason == StopReason::TimeLimit) out << "before the time limit (";
+    if (reason == StopReason::IterationLimit)
+      out << "before the iteration limit (" << settings.max_iterations
+          << " iterations, HybridPlannerSettings.max_iterations; ";
+    if (reason != StopReason::TimeLimit && reason != StopReason::IterationLimit) out << "(";
+    out << std::fixed << std::setprecision(1) << secondsSince(started) << " s; ";
+    return out.str();
+  }
+
   PlanResult unsolved(StopReason reason) {
     if (reason == StopReason::Requested) return fail(PlanStatus::Interrupted, "interrupted");
     if (heap.empty()) {
       const TransitionSamplerStats& s = sampler.stats();
       return fail(PlanStatus::NoTransitionFound,
-                  "no DMP rollout from the transition region passed the score threshold (" +
+                  "no DMP rollout from the transition region passed the score threshold " + stoppedBy(reason) +
                       std::to_string(s.transition_draws) + " draws: " + std::to_string(s.transition_no_ik) +
                       " without IK, " + std::to_string(s.transition_in_collision) + " in collision, " +
                       std::to_string(s.rollouts_invalid) + " traces cut short by a collision (" +
@@ -652,7 +667,7 @@ struct HybridPlanner::Impl {
                       mostFrequent(s.start_contacts, "; transitions in collision") +
                       mostFrequent(s.trace_contacts, "; traces cut"));
     }
-    return fail(PlanStatus::Timeout, "no transition reached within the limits (" + std::to_string(stats.iterations) +
+    return fail(PlanStatus::Timeout, "no transition reached " + stoppedBy(reason) + std::to_string(stats.iterations) +
                                          " iterations, " + std::to_string(heap.size()) + " transitions in the heap)");
   }
 };
