@@ -240,9 +240,7 @@ void exposeWorld(py::module_& m) {
       .def(
           "attach",
           [](CollisionWorld& w, const std::string& name, const py::iterable& shapes,
-             const std::vector<std::string>& touch_links) {
-            w.attach({name, shapesArg(shapes), touch_links});
-          },
+             const std::vector<std::string>& touch_links) { w.attach({name, shapesArg(shapes), touch_links}); },
           py::arg("name"), py::arg("shapes"), py::arg("touch_links") = std::vector<std::string>{},
           "Fix an object to the robot's tool frame.\n\n"
           "Parameters\n----------\n"
@@ -292,6 +290,14 @@ void exposeWorld(py::module_& m) {
           py::arg("tool_pose"),
           "Whether the attached objects, with the robot's tool frame at tool_pose (4x4, world), touch no\n"
           "obstacle; the arm is not looked at (a cheap test before IK).")
+      .def(
+          "hand_clear",
+          [](const CollisionWorld& w, const py::object& tool_pose) {
+            return w.handClear(poseArg(tool_pose, "tool_pose"));
+          },
+          py::arg("tool_pose"),
+          "attached_clear, and the links on the chain's last frame with them (the hand and its fingers): the\n"
+          "bodies that the tool pose alone places.")
       .def(
           "in_collision",
           [](const CollisionWorld& w, const py::object& q) {

@@ -533,6 +533,11 @@ class CollisionWorld:
         ...
     def disallow_collision(self, a: str, b: str) -> None:
         ...
+    def hand_clear(self, tool_pose: typing.Any) -> bool:
+        """
+        attached_clear, and the links on the chain's last frame with them (the hand and its fingers): the
+        bodies that the tool pose alone places.
+        """
     def in_collision(self, q: typing.Any) -> bool:
         """
         Any disallowed pair in contact (joint limits not looked at).
@@ -1958,6 +1963,14 @@ class TransitionSamplerSettings:
         ...
     @max_relaxations.setter
     def max_relaxations(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def prefer_clear_goal(self) -> bool:
+        """
+        prefer region draws whose held object and hand clear the obstacles at their nominal goal
+        """
+    @prefer_clear_goal.setter
+    def prefer_clear_goal(self, arg0: bool) -> None:
         ...
     @property
     def pretrace_stride(self) -> int:

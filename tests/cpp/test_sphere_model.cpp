@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <random>
 #include <string>
 #include <vector>
@@ -256,6 +257,31 @@ TEST(SphereModel, AHeldObjectAloneAtAToolPoseIsCheckedAlike) {
     ASSERT_EQ(fast.attachedClear(tool), clear) << "pose " << k;
   }
   EXPECT_GT(blocked, 20);
+}
+
+TEST(SphereModel, TheHandAtAToolPoseIsCheckedAlikeAndNeverRefusesACollisionFreeConfiguration) {
+  // handClear looks at the bodies that the tool pose alone places (the held cup, the hand and its
+  // fingers): a necessary condition of a collision-free configuration, checked before IK.
+  const CollisionWorld exact = clutteredPanda(false, 9), fast = clutteredPanda(true, 9);
+  const std::vector<Eigen::VectorXd> qs = randomAndNearContact(exact, 1500, 12);
+  int hand_only = 0, free = 0;
+  for (size_t k = 0; k < qs.size(); ++k) {
+    const Pose tool = exact.robot().toolPose(qs[k]);
+    const bool hand = exact.handClear(tool);
+    ASSERT_EQ(fast.handClear(tool), hand) << "sample " << k;
+    ASSERT_EQ(exact.handContacts(tool).empty(), hand) << "sample " << k;  // what it met, where it met any
+    if (!exact.inCollision(qs[k])) {
+      ++free;
+      ASSERT_TRUE(hand) << "sample " << k;
+    }
+    if (!exact.attachedClear(tool)) ASSERT_FALSE(hand) << "sample " << k;
+    if (exact.attachedClear(tool) && !hand) ++hand_only;  // the hand meets what the cup clears
+  }
+  EXPECT_GT(free, 100);
+  EXPECT_GT(hand_only, 20);
+  Pose bad = Pose::Identity();
+  bad(0, 3) = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_THROW(exact.handClear(bad), std::invalid_argument);
 }
 
 // --- batched checks --------------------------------------------------------------------------------

@@ -158,6 +158,29 @@ def test_attached_objects_from_shapes_and_dicts(two_link):
     assert two_link.contacts(q) == [("fore", "held")]
 
 
+def test_the_hand_is_checked_at_a_tool_pose_without_the_arm(two_link):
+    """hand_clear: the held objects and the links on the chain's last frame (here the forearm), placed
+    by the tool pose alone; attached_clear: the held objects alone."""
+    q = np.zeros(2)
+    tool = two_link.robot.tool_pose(q)  # the forearm's frame, at x = 0.5
+    two_link.add_box("post", [0.05, 0.05, 1], translation(0.25, 0, 0.1))  # through the upper arm only
+    assert two_link.in_collision(q)
+    assert two_link.hand_clear(tool) and two_link.attached_clear(tool)
+    two_link.add_box("stake", [0.05, 0.05, 1], translation(0.7, 0, 0.1))  # through the forearm
+    assert two_link.attached_clear(tool)
+    assert not two_link.hand_clear(tool)
+    turned = tool.copy()
+    turned[:3, :3] = [[0, -1, 0], [1, 0, 0], [0, 0, 1]]  # the forearm along y, clear of the stake
+    assert two_link.hand_clear(turned)
+    short = turned.copy()
+    short[:3, 3] = (0.7, -0.5, 0.1)  # the forearm along y from -0.5 to -0.1, short of the stake
+    assert two_link.hand_clear(short)
+    two_link.attach("ball", [cmaplan.CollisionShape.sphere(0.03, translation(0.5, 0, 0))])  # held beyond it
+    assert not two_link.attached_clear(short) and not two_link.hand_clear(short)
+    with pytest.raises(ValueError, match="tool_pose: expected finite values"):
+        two_link.hand_clear(np.full((4, 4), np.nan))
+
+
 def test_the_panda_in_clutter_is_checked_in_batches_as_one_at_a_time(panda):
     world = cmaplan.CollisionWorld(panda)
     rng = np.random.default_rng(11)

@@ -100,10 +100,10 @@ def test_the_planned_motion_keeps_the_scene_clearance(setup):
 
 
 def test_a_transitions_traced_motion_keeps_the_scene_clearance():
-    """The DMP's obstacle forces act on the tool alone: on this scene the iiwa's traced pour brushes a
-    bottle with the arm unless the trace clears the obstacles grown by half the scene's clearance
+    """The DMP's obstacle forces act on the tool alone: on this scene the Panda's traced pour brushes an
+    obstacle with the arm unless the trace clears the obstacles grown by half the scene's clearance
     away from the transition."""
-    scene = generate_scenes("medium", 2, 0, task="pour", robot="kuka_iiwa")[1]
+    scene = generate_scenes("medium", 6, 0, task="pour")[5]
     setup = build_problem(scene)
     grown = setup.problem.trace_clearance_world
     assert grown is not None and TRACE_CLEARANCE_SHARE == 0.5
@@ -195,13 +195,16 @@ def test_an_unsolved_scene_names_what_its_draws_met(setup):
     assert result.status == _core.PlanStatus.NO_TRANSITION_FOUND
     stats = result.stats
     for key, rejected in (
-        ("start_contacts", stats["transition_in_collision"] - stats["transition_tool_in_collision"]),
+        ("start_contacts", stats["transition_in_collision"]),
         ("trace_contacts", stats["rollouts_invalid"]),
     ):
         counts = stats[key]
-        assert counts and counts[0][1] == "lid", counts
+        assert counts and any(pair[1] == "lid" for pair in counts), counts
         assert [n for *_, n in counts] == sorted((n for *_, n in counts), reverse=True)
         assert 0 < counts[0][2] <= rejected  # each rejected draw counts a pair once
+    # The draws whose cup or hand meets the lid are mostly passed over before IK (of eight region
+    # samples the sampler takes one that clears); the rollouts that reach the bowl meet it.
+    assert stats["trace_contacts"][0][1] == "lid", stats["trace_contacts"]
     first, second, count = stats["trace_contacts"][0]
     assert f"traces cut most often by {first} against {second} ({count})" in result.message
     assert "transitions in collision most often by " in result.message

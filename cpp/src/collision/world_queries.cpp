@@ -332,8 +332,21 @@ bool CollisionWorld::isValid(const Eigen::VectorXd& q) const {
   return ok;
 }
 
-bool CollisionWorld::attachedClear(const Pose& tool_pose) const {
-  require(tool_pose.matrix().allFinite(), "attachedClear: expected a finite tool pose");
+bool CollisionWorld::attachedClear(const Pose& tool_pose) const { return endClear(tool_pose, false, nullptr); }
+
+bool CollisionWorld::handClear(const Pose& tool_pose) const { return endClear(tool_pose, true, nullptr); }
+
+std::vector<Contact> CollisionWorld::handContacts(const Pose& tool_pose) const {
+  std::vector<Contact> met;
+  endClear(tool_pose, true, &met);
+  return met;
+}
+
+bool CollisionWorld::endClear(const Pose& tool_pose, bool with_links, std::vector<Contact>* met) const {
+  require(tool_pose.matrix().allFinite(), std::string(met != nullptr ? "handContacts"
+                                                      : with_links   ? "handClear"
+                                                                     : "attachedClear") +
+                                              ": expected a finite tool pose");
   const Impl& w = impl_->ready();
   Scratch& s = detail::threadScratch();
   Counters c;
@@ -348,14 +361,15 @@ bool CollisionWorld::attachedClear(const Pose& tool_pose) const {
   bool clear = true;
   for (const BodyCheck& check : w.fixed_checks) {
     const detail::MovingBody& body = w.moving_bodies[check.a];
-    if (body.body < w.linkCount()) continue;
+    if (body.body < w.linkCount() && (!with_links || body.frame != last)) continue;
     const Pose& frame = s.frames[last];
     const Eigen::Vector3d centre = frame.linear() * body.centre + frame.translation();
     const Eigen::Vector3d half = frame.linear().cwiseAbs() * body.half;
     s.bodies[check.a] = {centre - half, centre + half};
     if (w.fixedCheckTouches(check, s, c)) {
       clear = false;
-      break;
+      if (met == nullptr) break;
+      met->push_back({w.body_names[body.body], w.body_names[w.fixed[check.b].body]});
     }
   }
   w.record(c);

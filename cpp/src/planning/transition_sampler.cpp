@@ -7,6 +7,7 @@
 #include <deque>
 #include <exception>
 #include <mutex>
+#include <numeric>
 #include <thread>
 
 #include "cmaplan/collision/segment.hpp"
@@ -172,7 +173,7 @@ struct TransitionSampler::Draw {
   long index = 0;
   Pose pose = Pose::Identity();
   int cell = 0;
-  bool clear = false;  ///< the held object alone clears the obstacles
+  bool clear = false;    ///< the held object and the hand clear the obstacles (CollisionWorld::handClear)
   Eigen::VectorXd seed;  ///< where its IK starts: an earlier draw's solution near it, or the start
 };
 
@@ -351,25 +352,49 @@ double TransitionSampler::reproductionDistance() {
 
 TransitionSampler::Draw TransitionSampler::choose() {
   const Pose tip_from_tool = problem_.robot.options().tool.inverse();
-  // Of reach_candidates draws whose held object clears the obstacles (a check of the tool alone, far
-  // cheaper than the IK it saves), the one whose arm tip pose lies in the cell with the best record
-  // so far: (reached + 1) / (tried + 2), so untried cells count as even odds and are explored before
-  // cells that keep failing. Ties go to the earlier draw.
+  // Of reach_candidates draws, those whose held object and hand clear the obstacles (the bodies the
+  // tool pose alone places: a test far cheaper than the IK it saves, which would only find the arm in
+  // collision); of those, the ones that leave them clear at the draw's nominal goal too (the goal
+  // region's centre turned to the draw: in a ring of obstacles around the target only a narrow range
+  // of approaches and spins puts the hand in the gap where the action happens); and of those the one
+  // whose arm tip pose lies in the cell with the best record so far: (reached + 1) / (tried + 2), so
+  // untried cells count as even odds and are explored before cells that keep failing. Ties go to the
+  // earlier draw. The draws are taken in the order of their odds and checked only until one passes
+  // both tests: this runs on the planner's thread, ahead of the threads that evaluate the draws.
+  struct Candidate {
+    Pose pose;
+    int cell;
+    double odds;
+  };
+  const int n = settings_.reach_candidates;
+  std::vector<Candidate> candidates(static_cast<size_t>(n));
+  std::vector<int> order(static_cast<size_t>(n));
+  for (int k = 0; k < n; ++k) {
+    Candidate& c = candidates[k];
+    c.pose = drawTransitionPose(rng_);
+    c.cell = reachCell(c.pose * tip_from_tool);
+    c.odds = (reach_reached_[c.cell] + 1.0) / (reach_tried_[c.cell] + 2.0);
+  }
+  std::iota(order.begin(), order.end(), 0);
+  std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return candidates[a].odds > candidates[b].odds; });
+  const Pose goal_centre = problem_.goal_region.centre();
+  const auto acts = [&](const Pose& pose) {
+    return problem_.world.handClear(settings_.align_goal_yaw ? alignedGoal(problem_, pose, goal_centre) : goal_centre);
+  };
+  int chosen = -1, first_clear = -1;
+  for (int k = 0; k < n && chosen < 0; ++k) {
+    const Candidate& c = candidates[order[k]];
+    if (!problem_.world.handClear(c.pose)) continue;
+    if (first_clear < 0) first_clear = order[k];
+    if (!settings_.prefer_clear_goal || acts(c.pose)) chosen = order[k];
+  }
+  if (chosen < 0) chosen = first_clear;
   Draw draw;
   draw.index = next_draw_++;
-  double best = -1.0;
-  for (int k = 0; k < settings_.reach_candidates; ++k) {
-    const Pose candidate = drawTransitionPose(rng_);
-    const bool clear = problem_.world.attachedClear(candidate);
-    const int cell = reachCell(candidate * tip_from_tool);
-    const double odds = (reach_reached_[cell] + 1.0) / (reach_tried_[cell] + 2.0);
-    if ((clear && !draw.clear) || (clear == draw.clear && odds > best)) {
-      best = odds;
-      draw.pose = candidate;
-      draw.cell = cell;
-      draw.clear = clear;
-    }
-  }
+  draw.clear = chosen >= 0;
+  if (chosen < 0) chosen = order[0];
+  draw.pose = candidates[chosen].pose;
+  draw.cell = candidates[chosen].cell;
   draw.seed = ikSeed(draw.pose);
   return draw;
 }
@@ -400,6 +425,7 @@ TransitionSampler::Outcome TransitionSampler::attempt(Evaluator& evaluator, cons
   if (!draw.clear) {
     ++stats.transition_in_collision;
     ++stats.transition_tool_in_collision;
+    for (const Contact& c : problem_.world.handContacts(draw.pose)) ++stats.start_contacts[{c.first, c.second}];
     result.outcome = CandidateOutcome::StartInCollision;
     return result;
   }

@@ -163,6 +163,11 @@ class CollisionWorld {
   /// obstacle; the arm is not looked at. A cheap necessary condition for isValid at any
   /// configuration that puts the tool there (a sampler's test before it solves IK).
   bool attachedClear(const Pose& tool_pose) const;
+  /// attachedClear, and the links that ride on the chain's last frame with them (the hand and its
+  /// fingers): the bodies whose poses the tool pose alone decides, whatever the arm's configuration.
+  bool handClear(const Pose& tool_pose) const;
+  /// The (body, obstacle) pairs in contact that handClear looks at, each once.
+  std::vector<Contact> handContacts(const Pose& tool_pose) const;
   /// Checks the joint-space segment from q0 to q1 at steps of at most `resolution` [rad or m] in
   /// the max-norm, both ends included (ends first, then by bisection so that a blocked segment
   /// fails early), many steps at a time as areValid checks them. Throws unless resolution > 0.
@@ -187,6 +192,9 @@ class CollisionWorld {
   std::vector<std::string> bodyNames() const;
 
  private:
+  // attachedClear, handClear and (with `met`) handContacts
+  bool endClear(const Pose& tool_pose, bool with_links, std::vector<Contact>* met) const;
+
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };

@@ -24,11 +24,16 @@
 namespace cmaplan {
 
 struct TransitionSamplerSettings {
-  /// Region samples drawn per transition; of those whose held object clears the obstacles, the one
+  /// Region samples drawn per transition; of those whose held object and hand clear the obstacles,
+  /// one that leaves them clear at its nominal DMP goal too (prefer_clear_goal), and of those the one
   /// whose arm tip pose has the best record so far is kept (see TransitionSampler::sample). Regions
   /// often leave the held object's spin free, and with a side grasp half the spins put the hand out
   /// of reach; which half depends on the arm, so the sampler learns it as it draws.
   int reach_candidates = 8;
+  /// Prefer the region samples whose held object and hand clear the obstacles at their nominal DMP
+  /// goal (the goal region's centre turned to the sample, as align_goal_yaw turns the goals): where
+  /// the action happens, the approach and the held object's spin decide where the hand is.
+  bool prefer_clear_goal = true;
   int ik_restarts = 3;             ///< random IK restarts per transition pose (unreachable poses are common: fail fast)
   /// When the IK solution of a transition pose puts the arm in collision, up to this many more
   /// solutions from random seeds (elsewhere in the arm's null space) are tried before the draw is
@@ -136,7 +141,8 @@ std::vector<ContactCount> rankedContacts(const ContactCounts& counts);
 /// would be (rollouts_invalid_pretrace).
 struct TransitionSamplerStats {
   long transition_draws = 0, transition_no_ik = 0, transition_in_collision = 0;
-  /// Of transition_in_collision: draws whose held object alone meets an obstacle, rejected before IK.
+  /// Of transition_in_collision: draws whose held object or hand (the bodies the tool pose alone
+  /// places, CollisionWorld::handClear) meets an obstacle, rejected before IK.
   long transition_tool_in_collision = 0;
   /// Of transition_no_ik: draws beyond the arm's reach sphere (RobotModel::reachSphere), not tried.
   long transition_out_of_reach = 0;
@@ -153,8 +159,9 @@ struct TransitionSamplerStats {
   int region_relaxations = 0;
   double similarity_reference = 1.0;  ///< D of the demonstration's own reproductions (the similarity's unit)
   /// What the rejected draws met, per body pair in contact: `start_contacts` at the transition
-  /// configurations in collision (the draw's first IK solution; the held object alone, rejected before
-  /// IK, is not counted), `trace_contacts` where a collision cut a trace short (the first configuration
+  /// configurations in collision (the draw's first IK solution; or, for a draw rejected before IK, its
+  /// held object and hand, CollisionWorld::handContacts), `trace_contacts` where a collision cut a
+  /// trace short (the first configuration
   /// in contact on the last step refused). Each draw counts a pair once. What stops a scene, for its user.
   ContactCounts start_contacts, trace_contacts;
   /// Draws that reached a rollout (with IK, collision-free).
