@@ -7,6 +7,7 @@
 #include <cmath>
 #include <limits>
 #include <random>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -269,7 +270,11 @@ TEST(SphereModel, TheHandAtAToolPoseIsCheckedAlikeAndNeverRefusesACollisionFreeC
     const Pose tool = exact.robot().toolPose(qs[k]);
     const bool hand = exact.handClear(tool);
     ASSERT_EQ(fast.handClear(tool), hand) << "sample " << k;
-    ASSERT_EQ(exact.handContacts(tool).empty(), hand) << "sample " << k;  // what it met, where it met any
+    const std::vector<Contact> met = exact.handContacts(tool);
+    ASSERT_EQ(met.empty(), hand) << "sample " << k;  // what it met, where it met any, each pair once
+    std::set<std::pair<std::string, std::string>> pairs;
+    for (const Contact& c : met) pairs.insert({c.first, c.second});
+    ASSERT_EQ(pairs.size(), met.size()) << "sample " << k;
     if (!exact.inCollision(qs[k])) {
       ++free;
       ASSERT_TRUE(hand) << "sample " << k;

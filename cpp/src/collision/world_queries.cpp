@@ -369,7 +369,9 @@ bool CollisionWorld::endClear(const Pose& tool_pose, bool with_links, std::vecto
     if (w.fixedCheckTouches(check, s, c)) {
       clear = false;
       if (met == nullptr) break;
-      met->push_back({w.body_names[body.body], w.body_names[w.fixed[check.b].body]});
+      const Contact pair{w.body_names[body.body], w.body_names[w.fixed[check.b].body]};
+      if (std::find(met->begin(), met->end(), pair) == met->end())
+        met->push_back(pair);  // an obstacle of several shapes
     }
   }
   w.record(c);
