@@ -641,11 +641,17 @@ struct HybridPlanner::Impl {
   /// limit (200000 iterations, HybridPlannerSettings.max_iterations; 22.3 s; ".
   std::string stoppedBy(StopReason reason) const {
     std::ostringstream out;
-    if (reason == StopReason::TimeLimit) out << "before the time limit (";
-    if (reason == StopReason::IterationLimit)
-      out << "before the iteration limit (" << settings.max_iterations
-          << " iterations, HybridPlannerSettings.max_iterations; ";
-    if (reason != StopReason::TimeLimit && reason != StopReason::IterationLimit) out << "(";
+    switch (reason) {
+      case StopReason::TimeLimit:
+        out << "before the time limit (";
+        break;
+      case StopReason::IterationLimit:
+        out << "before the iteration limit (" << settings.max_iterations
+            << " iterations, HybridPlannerSettings.max_iterations; ";
+        break;
+      default:
+        out << "(";
+    }
     out << std::fixed << std::setprecision(1) << secondsSince(started) << " s; ";
     return out.str();
   }

@@ -327,7 +327,10 @@ Pose TransitionSampler::drawTransitionPose(std::mt19937_64& rng) const {
 }
 
 Pose TransitionSampler::goalFor(const Pose& start, std::mt19937_64& rng) const {
-  const Pose goal = problem_.goal_region.sample(rng);
+  return goalFor(start, problem_.goal_region.sample(rng));
+}
+
+Pose TransitionSampler::goalFor(const Pose& start, const Pose& goal) const {
   return settings_.align_goal_yaw ? alignedGoal(problem_, start, goal) : goal;
 }
 
@@ -378,9 +381,7 @@ TransitionSampler::Draw TransitionSampler::choose() {
   std::iota(order.begin(), order.end(), 0);
   std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return candidates[a].odds > candidates[b].odds; });
   const Pose goal_centre = problem_.goal_region.centre();
-  const auto acts = [&](const Pose& pose) {
-    return problem_.world.handClear(settings_.align_goal_yaw ? alignedGoal(problem_, pose, goal_centre) : goal_centre);
-  };
+  const auto acts = [&](const Pose& pose) { return problem_.world.handClear(goalFor(pose, goal_centre)); };
   int chosen = -1, first_clear = -1;
   for (int k = 0; k < n && chosen < 0; ++k) {
     const Candidate& c = candidates[order[k]];

@@ -231,6 +231,8 @@ class TransitionSampler {
                     bool check_problem);
   Pose drawTransitionPose(std::mt19937_64& rng) const;
   Pose goalFor(const Pose& start, std::mt19937_64& rng) const;
+  /// `goal` (a goal-region pose) turned to a DMP starting at `start`, as align_goal_yaw says.
+  Pose goalFor(const Pose& start, const Pose& goal) const;
   double reproductionDistance();
   /// The next draw: of reach_candidates region poses, the one the learned reach prefers.
   Draw choose();
