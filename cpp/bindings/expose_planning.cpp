@@ -231,6 +231,8 @@ void exposePlanner(py::module_& m) {
         c.def_readwrite("reach_candidates", &TransitionSamplerSettings::reach_candidates)
             .def_readwrite("prefer_clear_goal", &TransitionSamplerSettings::prefer_clear_goal,
                            "prefer region draws whose held object and hand clear the obstacles at their nominal goal")
+            .def_readwrite("learn_action", &TransitionSamplerSettings::learn_action,
+                           "rank region draws by how rollouts from their place about the goal fared too")
             .def_readwrite("ik_restarts", &TransitionSamplerSettings::ik_restarts)
             .def_readwrite("collision_retries", &TransitionSamplerSettings::collision_retries,
                            "more IK solutions from random seeds when the first collides")

@@ -1959,6 +1959,14 @@ class TransitionSamplerSettings:
     def ik_seed_distance(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
+    def learn_action(self) -> bool:
+        """
+        rank region draws by how rollouts from their place about the goal fared too
+        """
+    @learn_action.setter
+    def learn_action(self, arg0: bool) -> None:
+        ...
+    @property
     def max_relaxations(self) -> int:
         ...
     @max_relaxations.setter

@@ -100,27 +100,29 @@ def test_the_planned_motion_keeps_the_scene_clearance(setup):
 
 
 def test_a_transitions_traced_motion_keeps_the_scene_clearance():
-    """The DMP's obstacle forces act on the tool alone: on this scene the Panda's traced pour brushes an
-    obstacle with the arm unless the trace clears the obstacles grown by half the scene's clearance
-    away from the transition."""
-    scene = generate_scenes("medium", 6, 0, task="pour")[5]
+    """The DMP's obstacle forces act on the tool alone: on this scene some of the Panda's traced pours
+    brush an obstacle with the arm unless the trace clears the obstacles grown by half the scene's
+    clearance away from the transition. Six planning seeds, so that the test does not hang on which
+    transition one seed happens to find."""
+    scene = generate_scenes("hard", 6, 0, task="pour")[5]
     setup = build_problem(scene)
     grown = setup.problem.trace_clearance_world
     assert grown is not None and TRACE_CLEARANCE_SHARE == 0.5
-    brushes = {}
+    brushes = {True: [], False: []}
     for hold in (True, False):
-        settings = bounded_settings()
-        settings.threads = 1
-        settings.sampler.trace_clearance = hold
-        result = plan(setup, "hybrid", seed=0, time_limit=None, settings=settings)
-        assert result.solved, result.message
-        release = settings.sampler.trace_clearance_release
-        traced = result.path[result.handover :]
-        away = [q for q in traced if np.abs(q - result.transition.q).max() > release]
-        assert len(away) > 10
-        brushes[hold] = sum(not grown.is_valid(q) for q in away)
-    assert brushes[True] == 0
-    assert brushes[False] > 0
+        for seed in range(6):
+            settings = bounded_settings()
+            settings.threads = 1
+            settings.sampler.trace_clearance = hold
+            result = plan(setup, "hybrid", seed=seed, time_limit=None, settings=settings)
+            assert result.solved, result.message
+            release = settings.sampler.trace_clearance_release
+            traced = result.path[result.handover :]
+            away = [q for q in traced if np.abs(q - result.transition.q).max() > release]
+            assert len(away) > 10
+            brushes[hold].append(sum(not grown.is_valid(q) for q in away))
+    assert not any(brushes[True]), brushes
+    assert any(brushes[False]), brushes
 
 
 def test_validator_rejects_a_corrupted_plan(setup):
@@ -239,9 +241,14 @@ def test_without_the_pretrace_every_rollout_is_traced(setup):
     assert stats[8]["rollouts_invalid_pretrace"] > 0
     assert stats[0]["transition_draws"] == stats[8]["transition_draws"]
     assert stats[0]["rollouts_tried"] == stats[8]["rollouts_tried"]
-    # Every rollout the pretrace rejects is one whose trace does not deliver.
+    # Every rollout the pretrace rejects is one whose trace does not deliver (or whose rollout, the
+    # trace done, turns out to miss its goal).
     rejected = stats[8]["rollouts_invalid_pretrace"]
-    assert stats[0]["rollouts_undelivered"] >= stats[8]["rollouts_undelivered"] + rejected
+
+    def failed(s):
+        return s["rollouts_undelivered"] + s["rollouts_goal_missed"]
+
+    assert failed(stats[0]) >= failed(stats[8]) + rejected
     assert stats[8]["rollouts_accepted"] == stats[0]["rollouts_accepted"] == 0
 
 
@@ -445,6 +452,25 @@ def test_a_transition_whose_first_ik_solution_collides_tries_others():
         settings = default_planner_settings(setup.task)
         settings.sampler.collision_retries = -1
         plan(setup, "hybrid", seed=3, time_limit=1.0, settings=settings)
+
+
+def test_the_sampler_learns_where_rollouts_fail_the_action():
+    """Behind a wall most rollouts spill or do not deliver, and how often depends on where they start
+    about the bowl: ranking the region draws by their place's record (learn_action) leaves fewer
+    of them to fail so, on the same scene, seed and iterations."""
+    scene = generate_scenes("hard", 9, 9091, family="wall")[8]
+    setup = build_problem(scene)
+    failed = {}
+    for learn in (False, True):
+        settings = default_planner_settings(setup.task)
+        settings.max_iterations = 2000
+        settings.threads = 1
+        settings.sampler.learn_action = learn
+        stats = plan(setup, "hybrid", seed=3, time_limit=None, settings=settings).stats
+        failures = ("rollouts_spilling", "rollouts_goal_missed", "rollouts_undelivered")
+        failed[learn] = sum(stats[k] for k in failures)
+        assert stats["rollouts_tried"] > 500
+    assert failed[True] <= 0.9 * failed[False], failed
 
 
 def test_the_papers_configuration_differs_from_the_defaults_where_the_paper_does_and_plans():

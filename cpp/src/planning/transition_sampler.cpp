@@ -143,6 +143,9 @@ struct TransitionSampler::Evaluator {
   IkSolver ik;
   CartesianDmp dmp;
   DmpRollout rollout;
+  /// Whether evaluate()'s last rollout, as rolled out (before any trace), spilled, did not deliver
+  /// or missed its goal: what learn_action learns of the draw's place.
+  bool action_failed = false;
 
   /// The rollout's samples that the IK trace follows (every trace_stride-th, and the last).
   std::vector<Pose> tracedSamples(int stride, std::vector<double>* times) const {
@@ -172,7 +175,8 @@ struct TransitionSampler::Evaluator {
 struct TransitionSampler::Draw {
   long index = 0;
   Pose pose = Pose::Identity();
-  int cell = 0;
+  int cell = 0;          ///< reachCell of its arm tip pose
+  int action_cell = 0;   ///< actionCell of its pose
   bool clear = false;    ///< the held object and the hand clear the obstacles (CollisionWorld::handClear)
   Eigen::VectorXd seed;  ///< where its IK starts: an earlier draw's solution near it, or the start
 };
@@ -180,6 +184,8 @@ struct TransitionSampler::Draw {
 /// A draw's evaluation: its outcome, the candidate, and the counts it adds.
 struct TransitionSampler::Outcome {
   CandidateOutcome outcome = CandidateOutcome::NoIk;
+  bool rolled_out = false;     ///< it reached a rollout
+  bool action_failed = false;  ///< Evaluator::action_failed of that rollout
   TransitionCandidate candidate;
   TransitionSamplerStats stats;
 };
@@ -295,6 +301,10 @@ TransitionSampler::TransitionSampler(const MotorActionProblem& problem, const Tr
   own_ = std::make_unique<Evaluator>(problem, settings_);
   own_->ik.reseed(seed ^ 0x9e3779b97f4a7c15ULL);
   template_ = problem.dmp.templateRollout();
+  const Eigen::Vector3d demonstrated =
+      problem.dmp.demonstrationStart().translation() - problem.dmp.demonstrationGoal().translation();
+  demonstration_reach_ = demonstrated.head<2>().norm();
+  demonstration_height_ = demonstrated.z();
   if (settings_.relative_similarity) settings_.score.reference_distance = reproductionDistance();
   stats_.similarity_reference = settings_.score.reference_distance;
 }
@@ -366,7 +376,7 @@ TransitionSampler::Draw TransitionSampler::choose() {
   // both tests: this runs on the planner's thread, ahead of the threads that evaluate the draws.
   struct Candidate {
     Pose pose;
-    int cell;
+    int cell, action_cell;
     double odds;
   };
   const int n = settings_.reach_candidates;
@@ -377,6 +387,10 @@ TransitionSampler::Draw TransitionSampler::choose() {
     c.pose = drawTransitionPose(rng_);
     c.cell = reachCell(c.pose * tip_from_tool);
     c.odds = (reach_reached_[c.cell] + 1.0) / (reach_tried_[c.cell] + 2.0);
+    c.action_cell = actionCell(c.pose);
+    if (settings_.learn_action) {
+      c.odds *= (action_passed_[c.action_cell] + 1.0) / (action_tried_[c.action_cell] + 2.0);
+    }
   }
   std::iota(order.begin(), order.end(), 0);
   std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return candidates[a].odds > candidates[b].odds; });
@@ -396,6 +410,7 @@ TransitionSampler::Draw TransitionSampler::choose() {
   if (chosen < 0) chosen = order[0];
   draw.pose = candidates[chosen].pose;
   draw.cell = candidates[chosen].cell;
+  draw.action_cell = candidates[chosen].action_cell;
   draw.seed = ikSeed(draw.pose);
   return draw;
 }
@@ -452,6 +467,8 @@ TransitionSampler::Outcome TransitionSampler::attempt(Evaluator& evaluator, cons
     std::mt19937_64 rng(seed ^ 0x5851f42d4c957f2dULL);
     const Pose goal = goalFor(problem_.robot.toolPose(ik.q), rng);
     result.outcome = evaluator.evaluate(*this, ik.q, goal, result.candidate, false, stats);
+    result.rolled_out = true;
+    result.action_failed = evaluator.action_failed;
   }
   return result;
 }
@@ -462,6 +479,10 @@ CandidateOutcome TransitionSampler::record(const Draw& draw, Outcome&& result, T
   if (draw.clear) {  // out of reach counts against its cell too
     ++reach_tried_[draw.cell];
     if (outcome != CandidateOutcome::NoIk && outcome != CandidateOutcome::StartInCollision) ++reach_reached_[draw.cell];
+  }
+  if (result.rolled_out) {  // the rollout's own fate, whatever the trace (or the pretrace) made of it
+    ++action_tried_[draw.action_cell];
+    if (!result.action_failed) ++action_passed_[draw.action_cell];
   }
   // The paper relaxes the region when valid sampling keeps failing, so that exploration goes on.
   if (outcome == CandidateOutcome::NoIk || outcome == CandidateOutcome::StartInCollision) {
@@ -582,6 +603,25 @@ int TransitionSampler::reachCell(const Pose& tip) const {
   return (distance * 4 + heading) * 3 + vertical;
 }
 
+int TransitionSampler::actionCell(const Pose& pose) const {
+  // Robot-neutral features of a transition pose about the goal region's centre, in the
+  // demonstration's own units: how far the DMP stretches the demonstrated approach, and from which
+  // side of the tool it comes.
+  const Eigen::Vector3d offset = problem_.goal_region.centre().translation() - pose.translation();
+  const Eigen::Vector2d toward = offset.head<2>();
+  const Eigen::Vector3d heading =
+      pose.linear() * (problem_.heading_axis.isZero() ? Eigen::Vector3d::UnitX() : problem_.heading_axis);
+  const auto cell = [](double x, double lo, double hi, int n) {
+    return std::clamp(static_cast<int>(std::floor((x - lo) / (hi - lo) * n)), 0, n - 1);
+  };
+  const double scale = std::max(demonstration_reach_, 0.05);
+  const int distance = cell(toward.norm() / scale, 0.0, 2.0, 6);
+  const double turn = std::atan2(heading.x() * toward.y() - heading.y() * toward.x(), heading.head<2>().dot(toward));
+  const int side = cell(turn, -M_PI, M_PI, 8);
+  const int height = cell(-offset.z() - demonstration_height_, -0.15, 0.15, 3);
+  return (distance * 8 + side) * 3 + height;
+}
+
 bool TransitionSampler::otherSolution(Evaluator& evaluator, const Pose& pose, Eigen::VectorXd& q,
                                       TransitionSamplerStats& stats) const {
   for (int k = 0; k < settings_.collision_retries; ++k) {
@@ -667,6 +707,12 @@ CandidateOutcome TransitionSampler::Evaluator::evaluate(const TransitionSampler&
   out.q = q;
   out.goal = goal;
   const bool spilling = sampler.spills(rollout.poses, goal);
+  const Pose& end = rollout.poses.back();
+  const double position_error = (end.translation() - goal.translation()).norm();
+  const double angle_error = Eigen::AngleAxisd(end.linear().transpose() * goal.linear()).angle();
+  const bool goal_missed =
+      position_error > settings.goal_position_tolerance || angle_error > settings.goal_angle_tolerance;
+  action_failed = spilling || goal_missed;
   if (spilling && !complete) {
     ++stats.rollouts_spilling;
     return CandidateOutcome::Spills;
@@ -676,6 +722,7 @@ CandidateOutcome TransitionSampler::Evaluator::evaluate(const TransitionSampler&
   if (!complete) {
     const std::string failure = deliveryFailure(problem.delivery, problem.upright_axis, problem.spill_tilt, poses);
     if (!failure.empty()) {
+      action_failed = true;
       out.undelivered = failure;
       ++stats.rollouts_undelivered;
       return CandidateOutcome::Undelivered;
@@ -743,10 +790,7 @@ CandidateOutcome TransitionSampler::Evaluator::evaluate(const TransitionSampler&
     ++stats.rollouts_spilling;
     return CandidateOutcome::Spills;
   }
-  const Pose& end = rollout.poses.back();
-  const double position_error = (end.translation() - goal.translation()).norm();
-  const double angle_error = Eigen::AngleAxisd(end.linear().transpose() * goal.linear()).angle();
-  if (position_error > settings.goal_position_tolerance || angle_error > settings.goal_angle_tolerance) {
+  if (goal_missed) {
     out.score.accepted = false;
     ++stats.rollouts_goal_missed;
     return CandidateOutcome::GoalMissed;

@@ -34,6 +34,13 @@ struct TransitionSamplerSettings {
   /// goal (the goal region's centre turned to the sample, as align_goal_yaw turns the goals): where
   /// the action happens, the approach and the held object's spin decide where the hand is.
   bool prefer_clear_goal = true;
+  /// Rank the region samples by the record of their place relative to the goal too (actionCell):
+  /// where a rollout from there, as rolled out, spilled, missed its goal or did not deliver, learned
+  /// as the sampler draws, (passed + 1) / (rolled out + 2) per cell, times the reach's odds. How far
+  /// the DMP must stretch the demonstration and how the tool is turned to the target decide most
+  /// rollouts' fate before any obstacle does. The trace is not looked at: what the pretrace rejects
+  /// teaches the same as when it is traced, so the draws do not depend on pretrace_stride.
+  bool learn_action = true;
   int ik_restarts = 3;             ///< random IK restarts per transition pose (unreachable poses are common: fail fast)
   /// When the IK solution of a transition pose puts the arm in collision, up to this many more
   /// solutions from random seeds (elsewhere in the arm's null space) are tried before the draw is
@@ -260,6 +267,16 @@ class TransitionSampler {
   static constexpr int kReachCells = 5 * 4 * 3;
   int reachCell(const Pose& tip) const;
   std::array<int, kReachCells> reach_tried_{}, reach_reached_{};
+  // A transition pose about the goal region's centre in cells: its horizontal distance as a share of
+  // the demonstration's own (6 cells over 0 to 2), the tool's heading against the direction to the
+  // goal (8 cells), its height above the goal against the demonstration's (3 cells: 5 cm lower,
+  // within 5 cm, higher); per cell, the draws rolled out and those whose rollout, before its trace,
+  // neither spilled, missed its goal nor failed to deliver.
+  static constexpr int kActionCells = 6 * 8 * 3;
+  int actionCell(const Pose& pose) const;
+  std::array<int, kActionCells> action_tried_{}, action_passed_{};
+  double demonstration_reach_ = 0;   // the demonstration's horizontal start-goal distance [m]
+  double demonstration_height_ = 0;  // its start's height above its goal [m]
   /// The IK seed of a draw at `pose` (see TransitionSamplerSettings::ik_seed_distance).
   Eigen::VectorXd ikSeed(const Pose& pose) const;
   static constexpr int kIkSeeds = 32;
