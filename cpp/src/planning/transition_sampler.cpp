@@ -57,6 +57,11 @@ void checkSamplerSettings(const TransitionSamplerSettings& s) {
 
 namespace {
 
+/// Which of `n` equal cells over [lo, hi] holds x; values outside go to the end cells.
+int cellOf(double x, double lo, double hi, int n) {
+  return std::clamp(static_cast<int>(std::floor((x - lo) / (hi - lo) * n)), 0, n - 1);
+}
+
 /// The angle about the vertical that turns the horizontal part of `axis` (world frame) onto the
 /// horizontal direction `toward`; 0 when either is (nearly) vertical or zero.
 double turnToward(const Eigen::Vector3d& axis, const Eigen::Vector2d& toward) {
@@ -184,8 +189,7 @@ struct TransitionSampler::Draw {
 /// A draw's evaluation: its outcome, the candidate, and the counts it adds.
 struct TransitionSampler::Outcome {
   CandidateOutcome outcome = CandidateOutcome::NoIk;
-  bool rolled_out = false;     ///< it reached a rollout
-  bool action_failed = false;  ///< Evaluator::action_failed of that rollout
+  bool action_failed = false;  ///< Evaluator::action_failed of its rollout, where it reached one
   TransitionCandidate candidate;
   TransitionSamplerStats stats;
 };
@@ -380,6 +384,7 @@ TransitionSampler::Draw TransitionSampler::choose() {
     double odds;
   };
   const int n = settings_.reach_candidates;
+  const Pose goal_centre = problem_.goal_region.centre();
   std::vector<Candidate> candidates(static_cast<size_t>(n));
   std::vector<int> order(static_cast<size_t>(n));
   for (int k = 0; k < n; ++k) {
@@ -387,14 +392,13 @@ TransitionSampler::Draw TransitionSampler::choose() {
     c.pose = drawTransitionPose(rng_);
     c.cell = reachCell(c.pose * tip_from_tool);
     c.odds = (reach_reached_[c.cell] + 1.0) / (reach_tried_[c.cell] + 2.0);
-    c.action_cell = actionCell(c.pose);
+    c.action_cell = actionCell(c.pose, goal_centre);
     if (settings_.learn_action) {
       c.odds *= (action_passed_[c.action_cell] + 1.0) / (action_tried_[c.action_cell] + 2.0);
     }
   }
   std::iota(order.begin(), order.end(), 0);
   std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return candidates[a].odds > candidates[b].odds; });
-  const Pose goal_centre = problem_.goal_region.centre();
   const auto acts = [&](const Pose& pose) { return problem_.world.handClear(goalFor(pose, goal_centre)); };
   int chosen = -1, first_clear = -1;
   for (int k = 0; k < n && chosen < 0; ++k) {
@@ -467,7 +471,6 @@ TransitionSampler::Outcome TransitionSampler::attempt(Evaluator& evaluator, cons
     std::mt19937_64 rng(seed ^ 0x5851f42d4c957f2dULL);
     const Pose goal = goalFor(problem_.robot.toolPose(ik.q), rng);
     result.outcome = evaluator.evaluate(*this, ik.q, goal, result.candidate, false, stats);
-    result.rolled_out = true;
     result.action_failed = evaluator.action_failed;
   }
   return result;
@@ -476,11 +479,13 @@ TransitionSampler::Outcome TransitionSampler::attempt(Evaluator& evaluator, cons
 CandidateOutcome TransitionSampler::record(const Draw& draw, Outcome&& result, TransitionCandidate& out) {
   const CandidateOutcome outcome = result.outcome;
   add(stats_, result.stats);
+  // Every outcome but these two comes from a rollout: the draw had a collision-free IK solution.
+  const bool rolled_out = outcome != CandidateOutcome::NoIk && outcome != CandidateOutcome::StartInCollision;
   if (draw.clear) {  // out of reach counts against its cell too
     ++reach_tried_[draw.cell];
-    if (outcome != CandidateOutcome::NoIk && outcome != CandidateOutcome::StartInCollision) ++reach_reached_[draw.cell];
+    if (rolled_out) ++reach_reached_[draw.cell];
   }
-  if (result.rolled_out) {  // the rollout's own fate, whatever the trace (or the pretrace) made of it
+  if (rolled_out) {  // the rollout's own fate, whatever the trace (or the pretrace) made of it
     ++action_tried_[draw.action_cell];
     if (!result.action_failed) ++action_passed_[draw.action_cell];
   }
@@ -594,31 +599,25 @@ int TransitionSampler::reachCell(const Pose& tip) const {
   Eigen::Vector3d outward(offset.x(), offset.y(), 0.0);
   outward = outward.norm() > 1e-9 ? outward.normalized() : Eigen::Vector3d::UnitX();
   const Eigen::Vector3d axis = tip.linear().col(2);
-  const auto cell = [](double x, double lo, double hi, int n) {
-    return std::clamp(static_cast<int>((x - lo) / (hi - lo) * n), 0, n - 1);
-  };
-  const int distance = cell(offset.norm() / reach_.second, 0.0, 1.0, 5);
-  const int heading = cell(axis.dot(outward), -1.0, 1.0, 4);
-  const int vertical = cell(axis.z(), -1.0, 1.0, 3);
+  const int distance = cellOf(offset.norm() / reach_.second, 0.0, 1.0, 5);
+  const int heading = cellOf(axis.dot(outward), -1.0, 1.0, 4);
+  const int vertical = cellOf(axis.z(), -1.0, 1.0, 3);
   return (distance * 4 + heading) * 3 + vertical;
 }
 
-int TransitionSampler::actionCell(const Pose& pose) const {
+int TransitionSampler::actionCell(const Pose& pose, const Pose& goal_centre) const {
   // Robot-neutral features of a transition pose about the goal region's centre, in the
   // demonstration's own units: how far the DMP stretches the demonstrated approach, and from which
   // side of the tool it comes.
-  const Eigen::Vector3d offset = problem_.goal_region.centre().translation() - pose.translation();
+  const Eigen::Vector3d offset = goal_centre.translation() - pose.translation();
   const Eigen::Vector2d toward = offset.head<2>();
   const Eigen::Vector3d heading =
       pose.linear() * (problem_.heading_axis.isZero() ? Eigen::Vector3d::UnitX() : problem_.heading_axis);
-  const auto cell = [](double x, double lo, double hi, int n) {
-    return std::clamp(static_cast<int>(std::floor((x - lo) / (hi - lo) * n)), 0, n - 1);
-  };
   const double scale = std::max(demonstration_reach_, 0.05);
-  const int distance = cell(toward.norm() / scale, 0.0, 2.0, 6);
+  const int distance = cellOf(toward.norm() / scale, 0.0, 2.0, 6);
   const double turn = std::atan2(heading.x() * toward.y() - heading.y() * toward.x(), heading.head<2>().dot(toward));
-  const int side = cell(turn, -M_PI, M_PI, 8);
-  const int height = cell(-offset.z() - demonstration_height_, -0.15, 0.15, 3);
+  const int side = cellOf(turn, -M_PI, M_PI, 8);
+  const int height = cellOf(-offset.z() - demonstration_height_, -0.15, 0.15, 3);
   return (distance * 8 + side) * 3 + height;
 }
 

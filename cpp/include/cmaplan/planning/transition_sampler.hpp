@@ -273,7 +273,7 @@ class TransitionSampler {
   // within 5 cm, higher); per cell, the draws rolled out and those whose rollout, before its trace,
   // neither spilled, missed its goal nor failed to deliver.
   static constexpr int kActionCells = 6 * 8 * 3;
-  int actionCell(const Pose& pose) const;
+  int actionCell(const Pose& pose, const Pose& goal_centre) const;  // goal_centre: goal_region.centre()
   std::array<int, kActionCells> action_tried_{}, action_passed_{};
   double demonstration_reach_ = 0;   // the demonstration's horizontal start-goal distance [m]
   double demonstration_height_ = 0;  // its start's height above its goal [m]
