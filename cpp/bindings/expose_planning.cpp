@@ -118,8 +118,7 @@ void exposeScoring(py::module_& m) {
 
 void exposeProblem(py::module_& m) {
   bindSettings<DeliveryRule>(
-      m, "DeliveryRule", "What the executed part of a DMP motion must do for the action to be delivered.",
-      [](auto& c) {
+      m, "DeliveryRule", "What the executed part of a DMP motion must do for the action to be delivered.", [](auto& c) {
         c.def_readwrite("min_tilt", &DeliveryRule::min_tilt, "[rad]; 0: none")
             .def_readwrite("lift_height", &DeliveryRule::lift_height, "[m] world z; -inf: none")
             .def_readwrite("lift_point", &DeliveryRule::lift_point, "tool frame [m]")
@@ -128,6 +127,7 @@ void exposeProblem(py::module_& m) {
             .def_readwrite("dip_point", &DeliveryRule::dip_point, "tool frame [m]")
             .def_readwrite("dip_centre", &DeliveryRule::dip_centre, "world [m]")
             .def_readwrite("dip_radius", &DeliveryRule::dip_radius, "[m]")
+            .def_readwrite("dip_length", &DeliveryRule::dip_length, "[m] the drag down there; 0: one pose")
             .def_readwrite("over_opening", &DeliveryRule::over_opening)
             .def_readwrite("rim_centre", &DeliveryRule::rim_centre, "tool frame [m]")
             .def_readwrite("rim_radius", &DeliveryRule::rim_radius, "[m]")
@@ -143,6 +143,13 @@ void exposeProblem(py::module_& m) {
       },
       py::arg("rule"), py::arg("upright_axis"), py::arg("pose"),
       "Where content leaving the tool at a pose (4, 4) meets the plane of the rule's opening.");
+  m.def(
+      "dip_travel",
+      [](const DeliveryRule& rule, const py::object& upright_axis, const py::object& poses) {
+        return dipTravel(rule, vectorArg(upright_axis, 3, "upright_axis"), posesArg(poses, "poses"));
+      },
+      py::arg("rule"), py::arg("upright_axis"), py::arg("poses"),
+      "How far tool poses (m, 4, 4) drag the rule's dip point under its content before they lift [m].");
   m.def(
       "delivery_failure",
       [](const DeliveryRule& rule, const py::object& upright_axis, double spill_tilt, const py::object& poses) {

@@ -6,7 +6,7 @@ import collections.abc
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['CartesianDmp', 'CheckStats', 'CollisionSettings', 'CollisionShape', 'CollisionWorld', 'DEFAULT_ACCELERATION_LIMIT', 'DEFAULT_VELOCITY_LIMIT', 'DeliveryRule', 'Demonstration', 'DmpRollout', 'DmpSettings', 'DtwMethod', 'FeatureSet', 'Generalisation', 'HybridPlanner', 'HybridPlannerSettings', 'IkMode', 'IkResult', 'IkSettings', 'IkSolver', 'IkTrace', 'IkTraceSettings', 'JointTrajectory', 'MAX_SAMPLER_THREADS', 'MIN_DEMONSTRATION_SAMPLES', 'MotorActionProblem', 'ObstaclePotential', 'ObstaclePotentialSettings', 'PlanResult', 'PlanStatus', 'RobotModel', 'ScoreForm', 'ScoreParts', 'ScoreSettings', 'SimilaritySettings', 'Superquadric', 'TaskSpaceRegion', 'TimingSettings', 'TransitionCandidate', 'TransitionSamplerSettings', 'TsrCoordinates', 'ValidationReport', 'ValidationSettings', 'aligned_goal', 'combine_score', 'concatenate_trajectories', 'content_landing', 'delivery_failure', 'dtw', 'effective_limits', 'fastdtw', 'forcing_map', 'instruction_set', 'load_demonstration_csv', 'parse_demonstration_csv', 'penalised_weight', 'plan', 'plan_dmp_baseline', 'planner_threads', 'planners', 'promoted_weight', 'retime_timed_path', 'save_demonstration_csv', 'score_rollout', 'set_instruction_set', 'similarity_cost', 'similarity_features', 'supported_instruction_set', 'time_parameterize_path', 'validate_trajectory', 'warping_path_cost']
+__all__: list[str] = ['CartesianDmp', 'CheckStats', 'CollisionSettings', 'CollisionShape', 'CollisionWorld', 'DEFAULT_ACCELERATION_LIMIT', 'DEFAULT_VELOCITY_LIMIT', 'DeliveryRule', 'Demonstration', 'DmpRollout', 'DmpSettings', 'DtwMethod', 'FeatureSet', 'Generalisation', 'HybridPlanner', 'HybridPlannerSettings', 'IkMode', 'IkResult', 'IkSettings', 'IkSolver', 'IkTrace', 'IkTraceSettings', 'JointTrajectory', 'MAX_SAMPLER_THREADS', 'MIN_DEMONSTRATION_SAMPLES', 'MotorActionProblem', 'ObstaclePotential', 'ObstaclePotentialSettings', 'PlanResult', 'PlanStatus', 'RobotModel', 'ScoreForm', 'ScoreParts', 'ScoreSettings', 'SimilaritySettings', 'Superquadric', 'TaskSpaceRegion', 'TimingSettings', 'TransitionCandidate', 'TransitionSamplerSettings', 'TsrCoordinates', 'ValidationReport', 'ValidationSettings', 'aligned_goal', 'combine_score', 'concatenate_trajectories', 'content_landing', 'delivery_failure', 'dip_travel', 'dtw', 'effective_limits', 'fastdtw', 'forcing_map', 'instruction_set', 'load_demonstration_csv', 'parse_demonstration_csv', 'penalised_weight', 'plan', 'plan_dmp_baseline', 'planner_threads', 'planners', 'promoted_weight', 'retime_timed_path', 'save_demonstration_csv', 'score_rollout', 'set_instruction_set', 'similarity_cost', 'similarity_features', 'supported_instruction_set', 'time_parameterize_path', 'validate_trajectory', 'warping_path_cost']
 class RobotModel:
     """
     A serial chain read from a URDF: forward kinematics, Jacobian, limits.
@@ -1738,6 +1738,14 @@ class DeliveryRule:
     def dip_height(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
+    def dip_length(self) -> float:
+        """
+        [m] the drag down there; 0: one pose
+        """
+    @dip_length.setter
+    def dip_length(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
     def dip_point(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[3, 1]"]:
         """
         tool frame [m]
@@ -2368,6 +2376,10 @@ def content_landing(rule: DeliveryRule, upright_axis: typing.Any, pose: typing.A
 def delivery_failure(rule: DeliveryRule, upright_axis: typing.Any, spill_tilt: typing.SupportsFloat | typing.SupportsIndex, poses: typing.Any) -> str:
     """
     Why executed tool poses (m, 4, 4) do not deliver the action under a rule; empty when they do.
+    """
+def dip_travel(rule: DeliveryRule, upright_axis: typing.Any, poses: typing.Any) -> float:
+    """
+    How far tool poses (m, 4, 4) drag the rule's dip point under its content before they lift [m].
     """
 def dtw(x: typing.Any, y: typing.Any, *, window: typing.Any = None, return_path: bool = False) -> typing.Any:
     """

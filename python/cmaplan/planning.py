@@ -224,7 +224,9 @@ def build_problem(
         heading_axis=heading,
         goal_lateral_offset=float(final[1, 3]),  # and this far to the left of its approach
         goal_lean_angle=float(np.arctan2(lean[1], lean[0])) if np.hypot(lean[0], lean[1]) > 1e-3 else 0.0,
-        delivery=task.delivery_rule(target, table_top, largest_tilt(demo.poses, upright)),
+        delivery=task.delivery_rule(
+            target, table_top, largest_tilt(demo.poses, upright), task.demonstration_drag(demo.poses)
+        ),
         clearance_world=grown_world(problem, world),
         trace_clearance_world=grown_world(problem, world, TRACE_CLEARANCE_SHARE),
     )

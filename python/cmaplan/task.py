@@ -64,6 +64,10 @@ TASK_VERSION = 2
 #: How far from the spill tilt to the demonstration's largest tilt an executed pour must tilt: a trace
 #: that stops two thirds of the way poured 17 to 25 of 50 beads in slow pours; at 0.9 all of them.
 POUR_FRACTION = 0.9
+#: How much of the demonstration's drag under the content an executed scoop must drag: plans that held
+#: fewer beans than success counts mostly dragged under a third of it, and a drag gathers in proportion
+#: to its length.
+DRAG_FRACTION = 1.0 / 3.0
 #: The versions this reader reads: version 1 gives the grasp in the robot's tip link frame, version 2 in
 #: its grasp frame (the tool centre point between the fingers, from the robot's description).
 TASK_VERSIONS = (1, 2)
@@ -479,6 +483,12 @@ class Delivery(Schema, error=TaskError):
         "top of a layer of content (the target's floor + its diameter) over the content's patch "
         "(content on_target only)",
     )
+    drag: float | None = schema_field(
+        NON_NEGATIVE,
+        None,
+        "dip: how far the tool's body frame moves horizontally down there before it lifts [m] (a scoop "
+        "gathers what it drags under); default: DRAG_FRACTION of the demonstration's own drag",
+    )
 
 
 @dataclass(frozen=True)
@@ -599,6 +609,8 @@ class TaskDefinition(Schema, error=TaskError):
                 "the tilt past which content leaves is spill.tilt: expected a spill section",
                 ("delivery", "over_opening"),
             )
+        if self.delivery.drag is not None and not self.delivery.dip:
+            raise TaskError("expected dip: true, the dip the drag is part of", ("delivery", "drag"))
         if self.delivery.dip and self.content.start != "on_target":
             raise TaskError("expected content that starts on_target, to dip under", ("delivery", "dip"))
         if self.delivery.lift and self.success.min_height is None:
@@ -668,10 +680,15 @@ class TaskDefinition(Schema, error=TaskError):
         )
 
     def delivery_rule(
-        self, target_pose: np.ndarray, table_top: float, demonstration_tilt: float
+        self,
+        target_pose: np.ndarray,
+        table_top: float,
+        demonstration_tilt: float,
+        demonstration_drag: float = 0.0,
     ) -> _core.DeliveryRule:
         """The planner's :class:`DeliveryRule` for a target placed at ``target_pose`` on a table whose top
-        is at ``table_top``; ``demonstration_tilt`` is the demonstration's largest tilt [rad]."""
+        is at ``table_top``; ``demonstration_tilt`` is the demonstration's largest tilt [rad] and
+        ``demonstration_drag`` its drag under the content (:meth:`demonstration_drag`) [m]."""
         d, rule = self.delivery, _core.DeliveryRule()
         if d.tilt is not None:
             rule.min_tilt = d.tilt
@@ -688,6 +705,7 @@ class TaskDefinition(Schema, error=TaskError):
             rule.dip_centre = (target_pose @ np.array([*content.patch_centre, target.floor, 1.0]))[:3]
             rule.dip_height = rule.dip_centre[2] + 2 * content.radius
             rule.dip_radius = content.patch_radius or target.radius - target.wall
+            rule.dip_length = d.drag if d.drag is not None else DRAG_FRACTION * demonstration_drag
         if d.over_opening:
             vessel, target = self.tool.vessel, self.target.vessel
             rule.over_opening = True
@@ -700,6 +718,15 @@ class TaskDefinition(Schema, error=TaskError):
             rule.roll_length = vessel.height
             rule.landing_radius = target.radius
         return rule
+
+    def demonstration_drag(self, poses: np.ndarray) -> float:
+        """How far the demonstration's tool poses ``(m, 4, 4)``, recorded in the target's frame (its base
+        on the table top), drag the tool under the content before they lift [m]; 0 without a dip."""
+        if not self.delivery.dip:
+            return 0.0
+        rule = self.delivery_rule(np.eye(4), 0.0, 0.0)
+        rule.dip_length = 0.0
+        return float(_core.dip_travel(rule, np.asarray(self.upright_axis), poses))
 
     def tool_from_body(self) -> np.ndarray:
         """The tool's body frame in the demonstration's tool frame (the robot's tool frame)."""

@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <vector>
 
 #include "cmaplan/planning/transition_sampler.hpp"
@@ -99,18 +100,26 @@ TEST(Delivery, ALiftMustReachItsHeightLevel) {
   EXPECT_EQ(deliveryFailure(rule, Eigen::Vector3d::UnitZ(), M_PI, {low, high}), "");
 }
 
-TEST(Delivery, AScoopMustGoUnderItsContentBeforeItLifts) {
+// Beans in a 4.5 cm patch on a plate at x = 0.5 m, their top at 2.6 cm; lifted at 20 cm.
+DeliveryRule scoopRule() {
   DeliveryRule rule;
   rule.lift_height = 0.2;
-  rule.lift_max_tilt = 0.35;
   rule.dip_height = 0.026;  // the beans' top over a plate floor at 1.5 cm
   rule.dip_centre = Eigen::Vector3d(0.5, 0, 0.015);
   rule.dip_radius = 0.045;
-  auto at = [](double x, double z) {
-    Pose pose = Pose::Identity();
-    pose.translation() = Eigen::Vector3d(x, 0, z);
-    return pose;
-  };
+  return rule;
+}
+
+Pose scoopAt(double x, double z) {
+  Pose pose = Pose::Identity();
+  pose.translation() = Eigen::Vector3d(x, 0, z);
+  return pose;
+}
+
+TEST(Delivery, AScoopMustGoUnderItsContentBeforeItLifts) {
+  DeliveryRule rule = scoopRule();
+  rule.lift_max_tilt = 0.35;
+  const auto at = scoopAt;
   const Pose over_beans = at(0.52, 0.022), above_beans = at(0.52, 0.045), beside = at(0.60, 0.01), up = at(0.5, 0.25);
   EXPECT_EQ(deliveryFailure(rule, Eigen::Vector3d::UnitZ(), M_PI, {above_beans, over_beans, up}), "");
   // Skimming above the beans, or dipping beside them, carries none up.
@@ -125,6 +134,32 @@ TEST(Delivery, AScoopMustGoUnderItsContentBeforeItLifts) {
   EXPECT_NE(early.find("never lifts"), std::string::npos) << early;
 }
 
+TEST(Delivery, AScoopMustDragItsLengthUnderItsContent) {
+  DeliveryRule rule = scoopRule();
+  const auto at = scoopAt;
+  // Down at 0.47, 0.48, ..., 0.53 (6 cm under the beans' top), one sample above them, then up.
+  std::vector<Pose> drag{at(0.40, 0.05)};
+  for (int i = 0; i <= 6; ++i) drag.push_back(at(0.47 + 0.01 * i, 0.02));
+  drag.push_back(at(0.54, 0.04));
+  drag.push_back(at(0.55, 0.25));
+  drag.push_back(at(0.30, 0.02));  // after the lift: not part of the drag
+  EXPECT_NEAR(dipTravel(rule, Eigen::Vector3d::UnitZ(), drag), 0.06, 1e-12);
+  rule.dip_length = 0.05;
+  EXPECT_EQ(deliveryFailure(rule, Eigen::Vector3d::UnitZ(), M_PI, drag), "");
+  EXPECT_EQ(deliveryPrefix(rule, Eigen::Vector3d::UnitZ(), drag), 10u);
+  // Two short drags add up; a skim between them is not part of either.
+  const std::vector<Pose> twice{at(0.47, 0.02), at(0.49, 0.02), at(0.50, 0.04),
+                                at(0.51, 0.02), at(0.53, 0.02), at(0.55, 0.25)};
+  EXPECT_NEAR(dipTravel(rule, Eigen::Vector3d::UnitZ(), twice), 0.04, 1e-12);
+  const std::string short_drag = deliveryFailure(rule, Eigen::Vector3d::UnitZ(), M_PI, twice);
+  EXPECT_NE(short_drag.find("drags the tool 40 mm under its content (at most 26 mm high within 45 mm of its "
+                            "centre) before it lifts; the action needs 50 mm"),
+            std::string::npos)
+      << short_drag;
+  EXPECT_EQ(deliveryPrefix(rule, Eigen::Vector3d::UnitZ(), twice), 0u);
+  EXPECT_DOUBLE_EQ(dipTravel(DeliveryRule{}, Eigen::Vector3d::UnitZ(), drag), 0.0);  // no dip
+}
+
 TEST(Delivery, ThePrefixThatDeliversEndsWhereTheTiltIsReached) {
   const std::vector<Pose> poses = pour(-0.06, 2.6);  // tilts 0, 0.05, ...: 2.0 is reached at sample 40
   EXPECT_EQ(deliveryPrefix(pourRule(), Eigen::Vector3d::UnitZ(), poses), 41u);
@@ -137,16 +172,8 @@ TEST(Delivery, ThePrefixThatDeliversEndsWhereTheTiltIsReached) {
 }
 
 TEST(Delivery, TheScoopsPrefixEndsWithItsLiftAfterTheDip) {
-  DeliveryRule rule;
-  rule.lift_height = 0.2;
-  rule.dip_height = 0.026;
-  rule.dip_centre = Eigen::Vector3d(0.5, 0, 0.015);
-  rule.dip_radius = 0.045;
-  auto at = [](double z) {
-    Pose pose = Pose::Identity();
-    pose.translation() = Eigen::Vector3d(0.5, 0, z);
-    return pose;
-  };
+  const DeliveryRule rule = scoopRule();
+  const auto at = [](double z) { return scoopAt(0.5, z); };
   EXPECT_EQ(deliveryPrefix(rule, Eigen::Vector3d::UnitZ(), {at(0.25), at(0.02), at(0.1), at(0.25), at(0.3)}), 4u);
   EXPECT_EQ(deliveryPrefix(rule, Eigen::Vector3d::UnitZ(), {at(0.25), at(0.1)}), 0u);
 }
@@ -165,6 +192,11 @@ TEST(Delivery, RulesOutOfRangeAreRefused) {
   EXPECT_THROW(checkDeliveryRule(rule), std::invalid_argument);
   rule = pourRule();
   rule.dip_height = 0.02;  // and no dip radius
+  EXPECT_THROW(checkDeliveryRule(rule), std::invalid_argument);
+  rule = pourRule();
+  rule.dip_length = -0.01;
+  EXPECT_THROW(checkDeliveryRule(rule), std::invalid_argument);
+  rule.dip_length = std::numeric_limits<double>::infinity();
   EXPECT_THROW(checkDeliveryRule(rule), std::invalid_argument);
   EXPECT_NO_THROW(checkDeliveryRule(DeliveryRule{}));
 }

@@ -12,6 +12,7 @@ import numpy as np
 import pytest
 from cmaplan import _core
 from cmaplan.planning import approach_frame, build_problem, plan
+from cmaplan.task import DRAG_FRACTION
 
 
 def bounded(iterations: int = 3000) -> _core.HybridPlannerSettings:
@@ -77,6 +78,37 @@ def test_a_scoop_that_skims_above_its_beans_is_rejected(scoop):
     floor = scoop.scene.target.pose.matrix()[2, 3] + task.target.vessel.floor
     assert rule.dip_height == pytest.approx(floor + 2 * task.content.radius)
     assert rule.dip_radius == pytest.approx(task.content.patch_radius)
+
+
+def test_a_scoop_must_drag_a_share_of_the_demonstrations_drag(scoop):
+    task, demo, rule = scoop.task, scoop.demonstration, scoop.problem.delivery
+    drag = task.demonstration_drag(demo.poses)
+    assert 0.05 < drag < 0.2  # the shipped scoop drags 9 cm under its beans
+    assert rule.dip_length == pytest.approx(DRAG_FRACTION * drag)
+    poses = _at_target(scoop, demo.poses)
+    assert _core.dip_travel(rule, scoop.problem.upright_axis, poses) == pytest.approx(drag)
+    # The same motion 10 cm further along its drag passes over only the patch's far edge.
+    along = scoop.scene.target.pose.matrix()[:3, 0]
+    late = poses.copy()
+    late[:, :3, 3] += 0.10 * along
+    assert 0 < _core.dip_travel(rule, scoop.problem.upright_axis, late) < rule.dip_length
+    assert "before it lifts; the action needs" in _failure(scoop, late)
+    # A drag is a length: the demonstration at a third of its rate drags as far, to within the samples
+    # where it goes under and comes up (each 2 mm apart at this rate).
+    slow = _core.Demonstration.from_arrays(demo.t[::3], demo.positions[::3], demo.quaternions[::3])
+    assert task.demonstration_drag(slow.poses) == pytest.approx(drag, rel=0.05)
+
+
+def test_a_drag_set_in_the_task_file_overrides_the_demonstrations():
+    path = Path(cmaplan.task_path("scoop"))
+    text = path.read_text().replace("delivery: {", "delivery: {drag: 0.05, ")
+    task = cmaplan.parse_task(text, str(path), base_dir=path.parent)
+    rule = task.delivery_rule(np.eye(4), 0.0, 0.0, demonstration_drag=0.09)
+    assert rule.dip_length == pytest.approx(0.05)
+    pour = Path(cmaplan.task_path("pour"))
+    text = pour.read_text().replace("delivery: {", "delivery: {drag: 0.05, ")
+    with pytest.raises(cmaplan.TaskError, match="expected dip: true"):
+        cmaplan.parse_task(text, str(pour), base_dir=pour.parent)
 
 
 def test_a_dip_needs_content_on_the_target():

@@ -40,6 +40,8 @@ void checkDeliveryRule(const DeliveryRule& r) {
   require(!std::isnan(r.dip_height) && r.dip_height < std::numeric_limits<double>::infinity(),
           "DeliveryRule.dip_height: expected a finite height or -infinity, got " + std::to_string(r.dip_height));
   require(r.dip_point.allFinite() && r.dip_centre.allFinite(), "DeliveryRule: expected finite dip points");
+  require(std::isfinite(r.dip_length) && r.dip_length >= 0,
+          "DeliveryRule.dip_length: expected >= 0 m, got " + std::to_string(r.dip_length));
   require(!std::isfinite(r.dip_height) || (std::isfinite(r.dip_radius) && r.dip_radius > 0),
           "DeliveryRule.dip_radius: expected > 0 m with a dip_height, got " + std::to_string(r.dip_radius));
   require(std::isfinite(r.roll_length) && r.roll_length >= 0,
@@ -102,16 +104,21 @@ struct DeliveryProgress {
     max_tilt = std::max(max_tilt, tilt);
     if (!dipped) {
       const Eigen::Vector3d p = pose * rule.dip_point;
-      if ((p - rule.dip_centre).head<2>().norm() <= rule.dip_radius) {
-        lowest_dip = std::min(lowest_dip, p.z());
-        dipped = p.z() <= rule.dip_height;
-      }
+      const bool over = (p - rule.dip_centre).head<2>().norm() <= rule.dip_radius;
+      if (over) lowest_dip = std::min(lowest_dip, p.z());
+      const bool under = over && p.z() <= rule.dip_height;
+      if (under && was_under) dip_travel += (p - last_under).head<2>().norm();
+      if (under) last_under = p;
+      was_under = under;
+      ever_under = ever_under || under;
+      dipped = under && dip_travel >= rule.dip_length;
     }
     // A lift counts once the dip is done (a scoop raised before it went under its content carries none).
-    if (!lifted && dipped && (pose * rule.lift_point).z() >= rule.lift_height && tilt <= rule.lift_max_tilt) {
-      lifted = true;
-    }
+    if (!lifted && dipped && lifts(pose, tilt)) lifted = true;
     return tilt;
+  }
+  bool lifts(const Pose& pose, double tilt) const {
+    return (pose * rule.lift_point).z() >= rule.lift_height && tilt <= rule.lift_max_tilt;
   }
   bool done() const { return max_tilt >= rule.min_tilt && dipped && lifted; }
 
@@ -120,6 +127,9 @@ struct DeliveryProgress {
   double max_tilt = 0.0;
   bool lifted, dipped;
   double lowest_dip = std::numeric_limits<double>::infinity();  // of dip_point, over the dip's disc
+  double dip_travel = 0.0;  // of dip_point while under the dip's height over its disc, until dipped
+  bool was_under = false, ever_under = false;
+  Eigen::Vector3d last_under = Eigen::Vector3d::Zero();
 };
 
 }  // namespace
@@ -131,6 +141,18 @@ size_t deliveryPrefix(const DeliveryRule& rule, const Eigen::Vector3d& upright_a
     if (progress.done()) return i + 1;
   }
   return 0;
+}
+
+double dipTravel(const DeliveryRule& rule, const Eigen::Vector3d& upright_axis, const std::vector<Pose>& poses) {
+  if (!std::isfinite(rule.dip_height)) return 0.0;
+  DeliveryRule unbounded = rule;  // the whole drag, not only the length that makes it count
+  unbounded.dip_length = std::numeric_limits<double>::infinity();
+  DeliveryProgress progress(unbounded, upright_axis);
+  for (const Pose& pose : poses) {
+    const double tilt = progress.observe(pose);
+    if (progress.ever_under && progress.lifts(pose, tilt)) break;  // the drag ends where the motion lifts
+  }
+  return progress.dip_travel;
 }
 
 std::string deliveryFailure(const DeliveryRule& rule, const Eigen::Vector3d& upright_axis, double spill_tilt,
@@ -166,6 +188,12 @@ std::string deliveryFailure(const DeliveryRule& rule, const Eigen::Vector3d& upr
     return "the executed motion tilts the tool at most " + degrees(max_tilt) + " degrees; the action needs " +
            degrees(rule.min_tilt) + " (IK followed the rollout only " + std::to_string(executed.size()) +
            " samples)";
+  }
+  if (!dipped && progress.ever_under) {
+    return "the executed motion drags the tool " + millimetres(progress.dip_travel) +
+           " mm under its content (at most " + millimetres(rule.dip_height) + " mm high within " +
+           millimetres(rule.dip_radius) + " mm of its centre) before it lifts; the action needs " +
+           millimetres(rule.dip_length) + " mm";
   }
   if (!dipped) {
     return "the executed motion never brings the tool down to " + millimetres(rule.dip_height) + " mm within " +

@@ -38,6 +38,9 @@ struct DeliveryRule {
   Eigen::Vector3d dip_point = Eigen::Vector3d::Zero();
   Eigen::Vector3d dip_centre = Eigen::Vector3d::Zero();
   double dip_radius = 0.0;  ///< [m]
+  /// The dip counts once `dip_point` has moved this far horizontally while down there (a scoop drags
+  /// under its content to gather it) [m]. 0: one pose down there is enough.
+  double dip_length = 0.0;
   /// While the upright axis is tilted past the problem's spill_tilt, the content leaves over the
   /// target's opening: up to a quarter turn the lowest point of the rim (the lip), beyond it the rim's
   /// centre, lies within `opening_radius` of the vertical axis through `opening_centre` and above it.
@@ -60,6 +63,11 @@ struct DeliveryRule {
 /// point (the lip up to a quarter turn, then the rim's centre), thrown along the upright axis's
 /// horizontal direction beyond a quarter turn when the rule has a roll_length, then falling freely.
 Eigen::Vector3d contentLanding(const DeliveryRule& rule, const Eigen::Vector3d& upright_axis, const Pose& pose);
+
+/// How far `dip_point` moves horizontally while at or below `dip_height` within `dip_radius` of
+/// `dip_centre`, before the motion lifts (the lift counts once the dip is done) [m]: a scoop's drag
+/// under its content. 0 for a rule without a dip.
+double dipTravel(const DeliveryRule& rule, const Eigen::Vector3d& upright_axis, const std::vector<Pose>& poses);
 
 /// Why an executed motion does not deliver: empty when it does.
 std::string deliveryFailure(const DeliveryRule& rule, const Eigen::Vector3d& upright_axis, double spill_tilt,
