@@ -73,8 +73,9 @@ goal:
 
 constraint: {type: upright, tolerance: 0.04}
 
-# Solved means scooped: the executed motion takes the scoop's floor under the beans' top over their
-# patch, then carries the scoop, level, to the height success counts at.
+# Solved means scooped: the executed motion drags the scoop's floor under the beans' top over their
+# patch (a third of as far as the demonstration does, unless `drag` says how far), then carries the
+# scoop, level, to the height success counts at.
 delivery: {lift: true, dip: true}
 
 content:

@@ -99,6 +99,23 @@ def test_the_planned_motion_keeps_the_scene_clearance(setup):
     assert build_problem(bare).problem.trace_clearance_world is None
 
 
+def test_near_its_start_and_transition_the_plan_nears_only_what_they_are_near():
+    """Within clearance_release of the start or of the transition the planned part may be closer than
+    the clearance only to the obstacles that configuration is itself that close to: in scooping scene
+    16 of the hard level (scene seed 0) the tree once brought a finger within 5 mm of a bottle beside
+    the transition, which the simulated arm, lagging its plan, then knocked over."""
+    scene = generate_scenes("hard", 17, 0, task="scoop")[16]
+    setup = build_problem(scene)
+    grown = setup.problem.clearance_world
+    settings = default_planner_settings(setup.task)  # as the benchmark plans it, bounded
+    settings.time_limit, settings.max_iterations = 0.0, 3000
+    result = plan(setup, "hybrid", seed=0, time_limit=None, settings=settings)
+    assert result.solved, result.message
+    allowed = set(grown.contacts(setup.problem.start)) | set(grown.contacts(result.transition.q))
+    for q in result.path[: result.handover + 1]:
+        assert set(grown.contacts(q)) <= allowed, set(grown.contacts(q)) - allowed
+
+
 def test_a_transitions_traced_motion_keeps_the_scene_clearance():
     """The DMP's obstacle forces act on the tool alone: on this scene some of the Panda's traced pours
     brush an obstacle with the arm unless the trace clears the obstacles grown by half the scene's

@@ -15,7 +15,10 @@
 #include <functional>
 #include <iomanip>
 #include <sstream>
+#include <string>
 #include <thread>
+#include <utility>
+#include <vector>
 
 #include "cmaplan/collision/segment.hpp"
 #include "cmaplan/errors.hpp"
@@ -157,7 +160,13 @@ struct HybridPlanner::Impl {
   std::vector<Motion*> motions;
   std::vector<Motion*> goal_motions;
   std::vector<TransitionCandidate> heap;
-  std::vector<Eigen::VectorXd> transition_configurations;  ///< of every transition accepted, dropped or not
+  /// A configuration the tree may stay closer to the obstacles near (clearance_release): the start, and
+  /// every transition accepted, dropped or not; with the obstacles it is itself within the clearance of.
+  struct Anchor {
+    Eigen::VectorXd q;
+    std::vector<std::pair<std::string, std::string>> close;  ///< sorted body pairs
+  };
+  std::vector<Anchor> anchors;
   TransitionSampler sampler;
   PlanStats stats;
   Clock::time_point started = Clock::now();
@@ -274,7 +283,7 @@ struct HybridPlanner::Impl {
 
   void insert(TransitionCandidate&& candidate) {
     if (settings.connect_transitions) addGoalMotion(candidate.q, nullptr, candidate.id);
-    if (problem.clearance_world) transition_configurations.push_back(candidate.q);
+    if (problem.clearance_world) anchors.push_back({candidate.q, closePairs(candidate.q)});
     heap.push_back(std::move(candidate));
     if (static_cast<int>(heap.size()) > settings.max_heap) {
       const auto worst = std::min_element(heap.begin(), heap.end(), [](const auto& a, const auto& b) {
@@ -375,17 +384,26 @@ struct HybridPlanner::Impl {
   }
 
   /// Valid, though not clear of the grown obstacles: within clearance_release of the start or of a
-  /// transition, and collision-free in the scene itself.
-  bool rescued(const Eigen::VectorXd& q) const { return released(q) && problem.world.isValid(q); }
-
-  /// Within clearance_release of the start or of a transition.
-  bool released(const Eigen::VectorXd& q) const {
+  /// transition, collision-free in the scene itself, and within the clearance only of obstacles that
+  /// configuration is itself within it of (a grasp beside a jar may leave the jar, but the arm may not
+  /// come close to a bottle on its way).
+  bool rescued(const Eigen::VectorXd& q) const {
     const double r = settings.clearance_release;
-    if ((q - problem.start).cwiseAbs().maxCoeff() <= r) return true;
-    for (const Eigen::VectorXd& t : transition_configurations) {
-      if ((q - t).cwiseAbs().maxCoeff() <= r) return true;
-    }
-    return false;
+    const auto near = [&](const Anchor& a) { return (q - a.q).cwiseAbs().maxCoeff() <= r; };
+    if (std::none_of(anchors.begin(), anchors.end(), near) || !problem.world.isValid(q)) return false;
+    const std::vector<std::pair<std::string, std::string>> close = closePairs(q);
+    return std::any_of(anchors.begin(), anchors.end(), [&](const Anchor& a) {
+      return near(a) && std::includes(a.close.begin(), a.close.end(), close.begin(), close.end());
+    });
+  }
+
+  /// The body pairs within the clearance at q (in contact in the grown world), sorted.
+  std::vector<std::pair<std::string, std::string>> closePairs(const Eigen::VectorXd& q) const {
+    std::vector<std::pair<std::string, std::string>> pairs;
+    for (const Contact& c : problem.clearance_world->contacts(q)) pairs.emplace_back(c.first, c.second);
+    std::sort(pairs.begin(), pairs.end());
+    pairs.erase(std::unique(pairs.begin(), pairs.end()), pairs.end());
+    return pairs;
   }
 
   /// The first of steps [first, steps] of the segment from a to b (segmentPoint) where stateValid
@@ -548,6 +566,7 @@ struct HybridPlanner::Impl {
     stop_ = &stop;
     const std::string invalid = startProblem();
     if (!invalid.empty()) return fail(PlanStatus::InvalidStart, invalid);
+    if (problem.clearance_world) anchors.push_back({problem.start, closePairs(problem.start)});
     addMotion(problem.start, nullptr);
     collectInitialTransitions(stop);
     PlanResult result;
