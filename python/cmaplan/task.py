@@ -725,7 +725,6 @@ class TaskDefinition(Schema, error=TaskError):
         if not self.delivery.dip:
             return 0.0
         rule = self.delivery_rule(np.eye(4), 0.0, 0.0)
-        rule.dip_length = 0.0
         return float(_core.dip_travel(rule, np.asarray(self.upright_axis), poses))
 
     def tool_from_body(self) -> np.ndarray:

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
 
 #include "cmaplan/errors.hpp"
 
@@ -107,9 +108,8 @@ struct DeliveryProgress {
       const bool over = (p - rule.dip_centre).head<2>().norm() <= rule.dip_radius;
       if (over) lowest_dip = std::min(lowest_dip, p.z());
       const bool under = over && p.z() <= rule.dip_height;
-      if (under && was_under) dip_travel += (p - last_under).head<2>().norm();
-      if (under) last_under = p;
-      was_under = under;
+      if (under && last_under) dip_travel += (p - *last_under).head<2>().norm();
+      last_under = under ? std::optional<Eigen::Vector3d>(p) : std::nullopt;
       ever_under = ever_under || under;
       dipped = under && dip_travel >= rule.dip_length;
     }
@@ -128,8 +128,8 @@ struct DeliveryProgress {
   bool lifted, dipped;
   double lowest_dip = std::numeric_limits<double>::infinity();  // of dip_point, over the dip's disc
   double dip_travel = 0.0;  // of dip_point while under the dip's height over its disc, until dipped
-  bool was_under = false, ever_under = false;
-  Eigen::Vector3d last_under = Eigen::Vector3d::Zero();
+  bool ever_under = false;
+  std::optional<Eigen::Vector3d> last_under;  // dip_point at the previous pose, if it was down there
 };
 
 }  // namespace
