@@ -38,6 +38,7 @@ py::dict statsDict(const PlanStats& s) {
   d["transition_in_collision"] = t.transition_in_collision;
   d["transition_tool_in_collision"] = t.transition_tool_in_collision;
   d["transition_other_solutions"] = t.transition_other_solutions;
+  d["transition_self_motion"] = t.transition_self_motion;
   d["transition_out_of_reach"] = t.transition_out_of_reach;
   d["rollouts_invalid"] = t.rollouts_invalid;
   d["rollouts_spilling"] = t.rollouts_spilling;
@@ -243,6 +244,10 @@ void exposePlanner(py::module_& m) {
             .def_readwrite("ik_restarts", &TransitionSamplerSettings::ik_restarts)
             .def_readwrite("collision_retries", &TransitionSamplerSettings::collision_retries,
                            "more IK solutions from random seeds when the first collides")
+            .def_readwrite("self_motion_steps", &TransitionSamplerSettings::self_motion_steps,
+                           "steps each way along a colliding solution's self-motion before those (0: none)")
+            .def_readwrite("self_motion_step", &TransitionSamplerSettings::self_motion_step,
+                           "length of those steps, max-norm [rad]")
             .def_readwrite("trace", &TransitionSamplerSettings::trace)
             .def_readwrite("trace_resolution", &TransitionSamplerSettings::trace_resolution)
             .def_readwrite("trace_stride", &TransitionSamplerSettings::trace_stride)

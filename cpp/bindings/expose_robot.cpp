@@ -142,7 +142,10 @@ void exposeIk(py::module_& m) {
   bindSettings<IkTraceSettings>(m, "IkTraceSettings", "Continuity bound and retries of IkSolver.trace.", [](auto& c) {
     c.def_readwrite("max_joint_jump", &IkTraceSettings::max_joint_jump, "largest |dq_i| between waypoints")
         .def_readwrite("local_restarts", &IkTraceSettings::local_restarts, "perturbed retries per waypoint, 0 to 10000")
-        .def_readwrite("restart_spread", &IkTraceSettings::restart_spread, "std-dev of the perturbations");
+        .def_readwrite("restart_spread", &IkTraceSettings::restart_spread, "std-dev of the perturbations")
+        .def_readwrite("null_space_steps", &IkTraceSettings::null_space_steps,
+                       "the first 2 x this many retries swing the arm along its self-motion by +-1, +-2, ... "
+                       "restart_spread; 0: all at random");
   });
 
   py::class_<IkResult>(m, "IkResult")

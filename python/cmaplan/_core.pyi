@@ -240,6 +240,14 @@ class IkTraceSettings:
     def max_joint_jump(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
+    def null_space_steps(self) -> int:
+        """
+        the first 2 x this many retries swing the arm along its self-motion by +-1, +-2, ... restart_spread; 0: all at random
+        """
+    @null_space_steps.setter
+    def null_space_steps(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
     def restart_spread(self) -> float:
         """
         std-dev of the perturbations
@@ -2033,6 +2041,22 @@ class TransitionSamplerSettings:
         ...
     @relax_position.setter
     def relax_position(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def self_motion_step(self) -> float:
+        """
+        length of those steps, max-norm [rad]
+        """
+    @self_motion_step.setter
+    def self_motion_step(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def self_motion_steps(self) -> int:
+        """
+        steps each way along a colliding solution's self-motion before those (0: none)
+        """
+    @self_motion_steps.setter
+    def self_motion_steps(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
         ...
     @property
     def trace_clearance(self) -> bool:

@@ -119,6 +119,7 @@ def paper_planner_settings(task: TaskDefinition | None = None) -> _core.HybridPl
     sampler = settings.sampler
     sampler.reach_candidates = 1
     sampler.collision_retries = 0
+    sampler.self_motion_steps = 0
     sampler.pretrace_stride = 0
     sampler.relative_similarity = False
     settings.sampler = sampler

@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -150,6 +151,89 @@ TEST(IkTrace, ReportsTheJumpBoundAsADiscontinuity) {
   EXPECT_DOUBLE_EQ(t.completion, 0.0);
 }
 
+Eigen::VectorXd bentElbow() {
+  Eigen::VectorXd q(7);
+  q << 0.0, -0.4, 0.0, -2.2, 0.0, 1.8, 0.8;
+  return q;
+}
+
+double poseDistance(const Pose& a, const Pose& b) {
+  const auto e = poseError(a, b);
+  return e.head<3>().norm() + e.tail<3>().norm();
+}
+
+TEST(IkSelfMotion, WalksOneToolPoseBothWays) {
+  const RobotModel robot = RobotModel::builtin("panda");
+  const Eigen::VectorXd q0 = bentElbow();
+  const Pose target = robot.toolPose(q0);
+  IkSolver solver(robot, countBounded(1));
+  std::vector<Eigen::VectorXd> visited;
+  const auto none = solver.alongSelfMotion(target, q0, 0.1, 5, [&](Eigen::VectorXd& q) {
+    visited.push_back(q);
+    return false;
+  });
+  EXPECT_FALSE(none.has_value());
+  ASSERT_EQ(visited.size(), 10u);  // one step each way, then two, ...
+  for (size_t i = 0; i < visited.size(); ++i) {
+    EXPECT_TRUE(robot.withinLimits(visited[i]));
+    EXPECT_LT(poseDistance(target, robot.toolPose(visited[i])), 2e-5) << "step " << i;
+    if (i >= 2) {  // each way goes on from where it was, further from q0
+      EXPECT_LE((visited[i] - visited[i - 2]).cwiseAbs().maxCoeff(), 0.2 + 1e-9);
+      EXPECT_GT((visited[i] - q0).norm(), (visited[i - 2] - q0).norm());
+    }
+  }
+  EXPECT_LT((visited[0] - q0).dot(visited[1] - q0), 0.0);  // the two ways are opposite
+  // Swinging the arm moves its elbow while the hand stays.
+  const Eigen::Vector3d elbow = robot.linkPose(q0, "panda_link4").translation();
+  EXPECT_GT((robot.linkPose(visited[8], "panda_link4").translation() - elbow).norm(), 0.05);
+}
+
+TEST(IkSelfMotion, ReturnsTheNearestConfigurationItAccepts) {
+  const RobotModel robot = RobotModel::builtin("panda");
+  const Eigen::VectorXd q0 = bentElbow();
+  const Pose target = robot.toolPose(q0);
+  const Eigen::Vector3d elbow = robot.linkPose(q0, "panda_link4").translation();
+  IkSolver solver(robot, countBounded(1));
+  int asked = 0;
+  const auto elbow_away = [&](Eigen::VectorXd& q) {
+    ++asked;
+    return (robot.linkPose(q, "panda_link4").translation() - elbow).norm() > 0.04;
+  };
+  const auto swung = solver.alongSelfMotion(target, q0, 0.1, 10, elbow_away);
+  ASSERT_TRUE(swung.has_value());
+  EXPECT_LT(poseDistance(target, robot.toolPose(*swung)), 2e-5);
+  EXPECT_GT((robot.linkPose(*swung, "panda_link4").translation() - elbow).norm(), 0.04);
+  EXPECT_LT(asked, 20);  // found before the walk ended
+  EXPECT_THROW(solver.alongSelfMotion(target, q0, 0.0, 3, elbow_away), std::invalid_argument);
+}
+
+TEST(IkTrace, SwingsTheArmWhereAStepIsRefused) {
+  // An obstacle the arm's elbow would meet on the way, the hand's path itself clear: the trace's
+  // retries along the self-motion swing the elbow past it, where the plain continuation stops.
+  const RobotModel robot = RobotModel::builtin("panda");
+  const Eigen::VectorXd q0 = bentElbow();
+  const auto poses = straightLine(robot.toolPose(q0), Eigen::Vector3d(0.0, 0.2, 0.05), 40);
+  IkSolver solver(robot, countBounded(1));
+  const IkTrace free = solver.trace(poses, q0, IkTraceSettings{.max_joint_jump = 0.3});
+  ASSERT_EQ(free.traced, 40);
+  const Eigen::Vector3d obstacle = robot.linkPose(free.path[20], "panda_link4").translation();
+  const auto elbow_clear = [&](const Eigen::VectorXd&, const Eigen::VectorXd& to) {
+    return (robot.linkPose(to, "panda_link4").translation() - obstacle).norm() > 0.03;
+  };
+  const IkTrace stopped =
+      solver.trace(poses, q0, IkTraceSettings{.max_joint_jump = 0.3, .local_restarts = 0}, elbow_clear);
+  EXPECT_TRUE(stopped.blocked);
+  EXPECT_LT(stopped.traced, 21);
+  const IkTrace swung = solver.trace(
+      poses, q0, IkTraceSettings{.max_joint_jump = 0.3, .local_restarts = 6, .null_space_steps = 3}, elbow_clear);
+  EXPECT_EQ(swung.traced, 40);
+  EXPECT_FALSE(swung.blocked);
+  for (size_t i = 0; i < swung.path.size(); ++i) {
+    EXPECT_LT(poseDistance(poses[i], robot.toolPose(swung.path[i])), 2e-5);
+    EXPECT_GT((robot.linkPose(swung.path[i], "panda_link4").translation() - obstacle).norm(), 0.03);
+  }
+}
+
 TEST(Ik, RejectsBadInput) {
   const RobotModel robot = RobotModel::builtin("panda");
   IkSolver solver(robot, countBounded(1));
@@ -192,6 +276,8 @@ TEST(Ik, BudgetsThatWouldRunForHoursAreRejected) {
                         "IkTraceSettings.restart_spread: expected a finite value > 0, got -0.1");
   expectInvalidArgument([&] { solver.trace(poses, q0, IkTraceSettings{.max_joint_jump = std::nan("")}); },
                         "IkTraceSettings.max_joint_jump");
+  expectInvalidArgument([&] { solver.trace(poses, q0, IkTraceSettings{.null_space_steps = -1}); },
+                        "IkTraceSettings.null_space_steps: expected 0 to 10000, got -1");
   // The largest budgets are accepted.
   IkSolver(robot,
            IkSettings{.timeout = kMaxIkTimeout, .max_restarts = kMaxIkRestarts, .max_iterations = kMaxIkIterations});

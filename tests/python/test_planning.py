@@ -457,14 +457,27 @@ def test_a_transition_whose_first_ik_solution_collides_tries_others():
     scene = generate_scenes("hard", 1, 9091, family="wall")[0]
     setup = build_problem(scene)
     counts = {}
-    for retries in (0, 2):
+    for steps, retries in ((0, 0), (0, 2), (2, 0)):
         settings = default_planner_settings(setup.task)
         settings.max_iterations = 300
-        settings.sampler.collision_retries = retries
+        sampler = settings.sampler
+        sampler.self_motion_steps = steps
+        sampler.collision_retries = retries
+        settings.sampler = sampler
         result = plan(setup, "hybrid", seed=3, time_limit=None, settings=settings)
-        counts[retries] = result.stats
-    assert counts[0]["transition_other_solutions"] == 0
-    assert counts[2]["transition_other_solutions"] > 0
+        counts[steps, retries] = result.stats
+    assert counts[0, 0]["transition_other_solutions"] == counts[0, 0]["transition_self_motion"] == 0
+    assert counts[0, 2]["transition_other_solutions"] > 0  # from random seeds
+    assert counts[2, 0]["transition_self_motion"] > 0  # the same hand pose, the elbow swung
+    assert counts[2, 0]["transition_other_solutions"] == 0
+    # Neither rescues more than the draws whose first solution collided.
+    for stats in counts.values():
+        rescued = stats["transition_other_solutions"] + stats["transition_self_motion"]
+        assert rescued <= stats["transition_draws"] - stats["transition_no_ik"]
+    with pytest.raises(ValueError, match="self_motion_step"):
+        settings = default_planner_settings(setup.task)
+        settings.sampler.self_motion_step = 0.0
+        plan(setup, "hybrid", seed=3, time_limit=None, settings=settings)
     with pytest.raises(ValueError, match="collision_retries"):
         settings = default_planner_settings(setup.task)
         settings.sampler.collision_retries = -1

@@ -30,6 +30,12 @@ void checkSamplerSettings(const TransitionSamplerSettings& s) {
   require(s.collision_retries >= 0 && s.collision_retries <= kMaxIkRestarts,
           "TransitionSamplerSettings.collision_retries: expected 0 to " + std::to_string(kMaxIkRestarts) + ", got " +
               std::to_string(s.collision_retries));
+  require(s.self_motion_steps >= 0 && s.self_motion_steps <= kMaxIkRestarts,
+          "TransitionSamplerSettings.self_motion_steps: expected 0 to " + std::to_string(kMaxIkRestarts) + ", got " +
+              std::to_string(s.self_motion_steps));
+  require(std::isfinite(s.self_motion_step) && s.self_motion_step > 0,
+          "TransitionSamplerSettings.self_motion_step: expected a finite step > 0 rad, got " +
+              std::to_string(s.self_motion_step));
   require(s.ik_restarts >= 0 && s.ik_restarts <= kMaxIkRestarts,
           "TransitionSamplerSettings.ik_restarts: expected 0 to " + std::to_string(kMaxIkRestarts) + ", got " +
               std::to_string(s.ik_restarts));
@@ -229,6 +235,7 @@ void add(TransitionSamplerStats& to, const TransitionSamplerStats& from) {
   to.transition_tool_in_collision += from.transition_tool_in_collision;
   to.transition_out_of_reach += from.transition_out_of_reach;
   to.transition_other_solutions += from.transition_other_solutions;
+  to.transition_self_motion += from.transition_self_motion;
   to.rollouts_invalid += from.rollouts_invalid;
   to.rollouts_spilling += from.rollouts_spilling;
   to.rollouts_goal_missed += from.rollouts_goal_missed;
@@ -623,6 +630,15 @@ int TransitionSampler::actionCell(const Pose& pose, const Pose& goal_centre) con
 
 bool TransitionSampler::otherSolution(Evaluator& evaluator, const Pose& pose, Eigen::VectorXd& q,
                                       TransitionSamplerStats& stats) const {
+  if (settings_.self_motion_steps > 0) {
+    const auto clear = [&](Eigen::VectorXd& c) { return (!project_ || project_(c)) && problem_.world.isValid(c); };
+    if (auto swung =
+            evaluator.ik.alongSelfMotion(pose, q, settings_.self_motion_step, settings_.self_motion_steps, clear)) {
+      ++stats.transition_self_motion;
+      q = std::move(*swung);
+      return true;
+    }
+  }
   for (int k = 0; k < settings_.collision_retries; ++k) {
     IkResult other = evaluator.ik.solve(pose, evaluator.ik.randomConfiguration());
     if (!other.success || (project_ && !project_(other.q)) || !problem_.world.isValid(other.q)) continue;

@@ -1,6 +1,7 @@
 #include "cmaplan/robot/ik.hpp"
 
 #include <Eigen/Cholesky>
+#include <Eigen/SVD>
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -48,6 +49,9 @@ void checkTraceSettings(const IkTraceSettings& ts) {
               std::to_string(ts.local_restarts));
   require(std::isfinite(ts.restart_spread) && ts.restart_spread > 0,
           "IkTraceSettings.restart_spread: expected a finite value > 0, got " + number(ts.restart_spread));
+  require(ts.null_space_steps >= 0 && ts.null_space_steps <= kMaxIkTraceRestarts,
+          "IkTraceSettings.null_space_steps: expected 0 to " + std::to_string(kMaxIkTraceRestarts) + ", got " +
+              std::to_string(ts.null_space_steps));
 }
 
 }  // namespace
@@ -191,6 +195,68 @@ IkResult IkSolver::solve(const Pose& target, const Eigen::VectorXd& seed, const 
   return result;
 }
 
+Eigen::VectorXd IkSolver::selfMotion(const Eigen::VectorXd& q) {
+  const int n = robot_.dof();
+  if (n <= 6) return {};
+  Pose pose;
+  robot_.toolPoseAndJacobian(q, pose, jac_);
+  const Eigen::JacobiSVD<Eigen::MatrixXd> svd(jac_, Eigen::ComputeFullV);
+  const int rank = static_cast<int>(svd.rank());
+  if (rank >= n) return {};
+  // One direction of the null space: its only one for a 7-joint arm, a random mix beyond.
+  Eigen::VectorXd direction = svd.matrixV().col(n - 1);
+  if (n - rank > 1) {
+    std::normal_distribution<double> unit(0.0, 1.0);
+    direction.setZero();
+    for (int k = rank; k < n; ++k) direction += unit(rng_) * svd.matrixV().col(k);
+  }
+  const double largest = direction.cwiseAbs().maxCoeff();
+  if (!(largest > 0)) return {};
+  return direction / largest;  // a unit step in the max-norm, the joint-jump bound's norm
+}
+
+std::optional<Eigen::VectorXd> IkSolver::alongSelfMotion(const Pose& target, const Eigen::VectorXd& q, double step,
+                                                         int steps,
+                                                         const std::function<bool(Eigen::VectorXd&)>& accept) {
+  require(std::isfinite(step) && step > 0, "IkSolver.alongSelfMotion: expected a step > 0, got " + number(step));
+  robot_.checkConfiguration(q, "IK self-motion start");
+  struct Way {
+    Eigen::VectorXd q, direction;
+    bool open = true;
+  };
+  const Eigen::VectorXd first = selfMotion(q);
+  if (first.size() == 0) return std::nullopt;
+  Way ways[2] = {{q, first}, {q, -first}};
+  for (int k = 0; k < steps; ++k) {
+    for (Way& way : ways) {
+      if (!way.open) continue;
+      Eigen::VectorXd direction = selfMotion(way.q);
+      if (direction.size() == 0) {
+        way.open = false;
+        continue;
+      }
+      if (direction.dot(way.direction) < 0) direction = -direction;  // the same way along the curve
+      Eigen::VectorXd next = way.q + step * direction;
+      if ((next.array() < lower_.array()).any() || (next.array() > upper_.array()).any()) {
+        way.open = false;
+        continue;
+      }
+      double pos_err = 0, rot_err = 0;
+      int iterations = 0;
+      if (!descend(target, next, settings_.max_iterations, pos_err, rot_err, iterations) ||
+          (next - way.q).cwiseAbs().maxCoeff() > 2 * step) {  // fell onto another branch
+        way.open = false;
+        continue;
+      }
+      way.direction = direction;
+      way.q = next;
+      Eigen::VectorXd candidate = next;
+      if (accept(candidate)) return candidate;
+    }
+  }
+  return std::nullopt;
+}
+
 IkTrace IkSolver::trace(const std::vector<Pose>& poses, const Eigen::VectorXd& seed, const IkTraceSettings& ts,
                         const TraceStepCheck& step_allowed, const std::function<bool()>& stop_requested) {
   robot_.checkConfiguration(seed, "IK trace seed");
@@ -198,14 +264,28 @@ IkTrace IkSolver::trace(const std::vector<Pose>& poses, const Eigen::VectorXd& s
   IkTrace out;
   if (poses.empty()) return out;
   std::normal_distribution<double> noise(0.0, ts.restart_spread);
-  Eigen::VectorXd previous = seed;
+  const int null_attempts = std::min(2 * ts.null_space_steps, ts.local_restarts);
+  Eigen::VectorXd previous = seed, self_motion;
   for (const Pose& pose : poses) {
     require(pose.matrix().allFinite(), "IK trace: expected finite poses, got NaN or infinity");
     if (stop_requested && stop_requested()) break;
     bool reached = false, refused = false;
     Eigen::VectorXd q = previous;
+    bool self_motion_known = false;
     for (int attempt = 0; attempt <= ts.local_restarts && !reached; ++attempt) {
-      if (attempt > 0) {
+      if (attempt > 0 && attempt <= null_attempts) {
+        if (!self_motion_known) {  // only where the first try failed: most waypoints need none
+          self_motion = selfMotion(previous);
+          self_motion_known = true;
+        }
+        if (self_motion.size() == 0) {
+          attempt = null_attempts;  // no redundancy: straight to the random retries
+          if (attempt >= ts.local_restarts) break;
+          continue;
+        }
+        const double step = ts.restart_spread * ((attempt + 1) / 2) * (attempt % 2 == 1 ? 1.0 : -1.0);
+        q = (previous + step * self_motion).cwiseMax(lower_).cwiseMin(upper_);
+      } else if (attempt > 0) {
         for (int i = 0; i < q.size(); ++i) q[i] = previous[i] + noise(rng_);
         q = q.cwiseMax(lower_).cwiseMin(upper_);
       }

@@ -46,6 +46,11 @@ struct TransitionSamplerSettings {
   /// solutions from random seeds (elsewhere in the arm's null space) are tried before the draw is
   /// given up: in clutter the first solution's elbow is often the part that collides.
   int collision_retries = 2;
+  /// Before those, the colliding solution's own self-motion (IkSolver::alongSelfMotion) is walked
+  /// both ways, up to self_motion_steps steps of self_motion_step [rad] each way: the same hand pose
+  /// with the elbow swung, most often clear where the elbow was the part that collided. 0: not walked.
+  int self_motion_steps = 2;
+  double self_motion_step = 0.3;
   IkTraceSettings trace;           ///< continuity bound of the IK trace of a rollout
   double trace_resolution = 0.02;  ///< joint-space step for collision checks along the traced motion [rad]
   int trace_stride = 2;            ///< trace every k-th rollout pose (the last is always traced)
@@ -155,6 +160,8 @@ struct TransitionSamplerStats {
   long transition_out_of_reach = 0;
   /// Draws whose first IK solution collided and another one (collision_retries) did not.
   long transition_other_solutions = 0;
+  /// Draws whose first IK solution collided and one along its self-motion (self_motion_steps) did not.
+  long transition_self_motion = 0;
   long rollouts_invalid = 0, rollouts_spilling = 0, rollouts_goal_missed = 0, rollouts_below_threshold = 0,
        rollouts_undelivered = 0, rollouts_accepted = 0;
   /// Of rollouts_invalid: rollouts rejected before their trace, where a coarse trace of them met an

@@ -11,6 +11,7 @@
 #include <Eigen/Core>
 #include <cstdint>
 #include <functional>
+#include <optional>
 #include <random>
 #include <vector>
 
@@ -54,6 +55,11 @@ struct IkTraceSettings {
   double max_joint_jump = 0.3;   ///< largest allowed |dq_i| between consecutive waypoints [rad or m]
   int local_restarts = 8;        ///< perturbed retries per waypoint (0 to kMaxIkTraceRestarts)
   double restart_spread = 0.1;   ///< std-dev of those perturbations (> 0) [rad or m]
+  /// The first 2 x null_space_steps of those retries move the previous solution along the arm's
+  /// self-motion (the null space of its tool Jacobian; a redundant arm only) by +-1, +-2, ...
+  /// restart_spread before the descent, so that a step refused where one link meets an obstacle is
+  /// tried with the elbow swung either way; the others perturb every joint at random. 0: all at random.
+  int null_space_steps = 3;
 };
 
 struct IkTrace {
@@ -89,10 +95,20 @@ class IkSolver {
   IkTrace trace(const std::vector<Pose>& poses, const Eigen::VectorXd& seed, const IkTraceSettings& trace = {},
                 const TraceStepCheck& step_allowed = {}, const std::function<bool()>& stop_requested = {});
 
+  /// Walks the arm's self-motion from `q`, a solution of `target`, both ways at once: up to `steps`
+  /// steps of `step` (max-norm [rad or m]) each way, every step solved onto `target` again. Returns
+  /// the first configuration `accept` takes, nearest q first (one step each way, then two, ...);
+  /// nothing when none does, when a way leaves the solutions or the limits, or when the arm has no
+  /// redundancy. A solution whose elbow meets an obstacle has others that swing it clear.
+  std::optional<Eigen::VectorXd> alongSelfMotion(const Pose& target, const Eigen::VectorXd& q, double step, int steps,
+                                                 const std::function<bool(Eigen::VectorXd&)>& accept);
+
   /// A configuration drawn uniformly within the joint limits.
   Eigen::VectorXd randomConfiguration();
 
  private:
+  /// A unit direction (max-norm) of the arm's self-motion at q, empty when the arm has no redundancy.
+  Eigen::VectorXd selfMotion(const Eigen::VectorXd& q);
   /// One damped Newton descent from q (modified in place); true when within tolerance.
   bool descend(const Pose& target, Eigen::VectorXd& q, int max_iterations, double& pos_err, double& rot_err,
                int& iterations);
