@@ -109,8 +109,9 @@ def paper_planner_settings(task: TaskDefinition | None = None) -> _core.HybridPl
     """The hybrid planner as Sobti et al. configured it, for comparisons on the same scenes: a fixed
     goal bias of 0.5 (not scaled by the top transition's weight), no trees grown from the transitions,
     one region draw per transition (no learned reach, no other IK solutions), every rollout traced
-    (no coarse trace first), and the score's raw D (no unit from the
-    demonstration's own reproductions). One thread, as every configuration here.
+    (no coarse trace first, its retries at random, not along the arm's self-motion), and the score's
+    raw D (no unit from the demonstration's own reproductions). One thread, as every configuration
+    here.
     The task's constraint, its delivery rule and the checks that make a plan valid are kept."""
     settings = default_planner_settings(task)
     settings.goal_bias = 0.5
@@ -120,6 +121,9 @@ def paper_planner_settings(task: TaskDefinition | None = None) -> _core.HybridPl
     sampler.reach_candidates = 1
     sampler.collision_retries = 0
     sampler.self_motion_steps = 0
+    trace = sampler.trace
+    trace.null_space_steps = 0
+    sampler.trace = trace
     sampler.pretrace_stride = 0
     sampler.relative_similarity = False
     settings.sampler = sampler

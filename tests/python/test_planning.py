@@ -511,6 +511,8 @@ def test_the_papers_configuration_differs_from_the_defaults_where_the_paper_does
     assert (paper.goal_bias, paper.weighted_goal_bias, paper.connect_transitions) == (0.5, False, False)
     assert (ours.weighted_goal_bias, ours.connect_transitions) == (True, True)
     assert (paper.sampler.reach_candidates, paper.sampler.collision_retries) == (1, 0)
+    assert (paper.sampler.self_motion_steps, paper.sampler.trace.null_space_steps) == (0, 0)
+    assert ours.sampler.trace.null_space_steps > 0
     assert not paper.sampler.relative_similarity and ours.sampler.relative_similarity
     assert paper.constrained == ours.constrained and paper.sampler.score.gamma == ours.sampler.score.gamma
     paper.max_iterations = 3000

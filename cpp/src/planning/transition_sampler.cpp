@@ -630,6 +630,16 @@ int TransitionSampler::actionCell(const Pose& pose, const Pose& goal_centre) con
 
 bool TransitionSampler::otherSolution(Evaluator& evaluator, const Pose& pose, Eigen::VectorXd& q,
                                       TransitionSamplerStats& stats) const {
+  // Other branches first (from random seeds: elbow up or down, the wrist flipped), then the colliding
+  // solution's own branch swung clear: a repair near an obstacle, which IK seeds from nearby then
+  // follow, is the last resort.
+  for (int k = 0; k < settings_.collision_retries; ++k) {
+    IkResult other = evaluator.ik.solve(pose, evaluator.ik.randomConfiguration());
+    if (!other.success || (project_ && !project_(other.q)) || !problem_.world.isValid(other.q)) continue;
+    ++stats.transition_other_solutions;
+    q = std::move(other.q);
+    return true;
+  }
   if (settings_.self_motion_steps > 0) {
     const auto clear = [&](Eigen::VectorXd& c) { return (!project_ || project_(c)) && problem_.world.isValid(c); };
     if (auto swung =
@@ -638,13 +648,6 @@ bool TransitionSampler::otherSolution(Evaluator& evaluator, const Pose& pose, Ei
       q = std::move(*swung);
       return true;
     }
-  }
-  for (int k = 0; k < settings_.collision_retries; ++k) {
-    IkResult other = evaluator.ik.solve(pose, evaluator.ik.randomConfiguration());
-    if (!other.success || (project_ && !project_(other.q)) || !problem_.world.isValid(other.q)) continue;
-    ++stats.transition_other_solutions;
-    q = std::move(other.q);
-    return true;
   }
   return false;
 }

@@ -46,10 +46,11 @@ struct TransitionSamplerSettings {
   /// solutions from random seeds (elsewhere in the arm's null space) are tried before the draw is
   /// given up: in clutter the first solution's elbow is often the part that collides.
   int collision_retries = 2;
-  /// Before those, the colliding solution's own self-motion (IkSolver::alongSelfMotion) is walked
-  /// both ways, up to self_motion_steps steps of self_motion_step [rad] each way: the same hand pose
-  /// with the elbow swung, most often clear where the elbow was the part that collided. 0: not walked.
-  int self_motion_steps = 2;
+  /// When those collide too, the first solution's own self-motion (IkSolver::alongSelfMotion) is
+  /// walked both ways, up to self_motion_steps steps of self_motion_step [rad] each way: the same hand
+  /// pose with the elbow swung. Off by default: on the hard pouring families it solved one scene more
+  /// of 200, on the scooping spread it lost ring scenes whose searches then settled near the bottles.
+  int self_motion_steps = 0;
   double self_motion_step = 0.3;
   IkTraceSettings trace;           ///< continuity bound of the IK trace of a rollout
   double trace_resolution = 0.02;  ///< joint-space step for collision checks along the traced motion [rad]
