@@ -245,7 +245,7 @@ void exposePlanner(py::module_& m) {
             .def_readwrite("collision_retries", &TransitionSamplerSettings::collision_retries,
                            "more IK solutions from random seeds when the first collides")
             .def_readwrite("self_motion_steps", &TransitionSamplerSettings::self_motion_steps,
-                           "steps each way along a colliding solution's self-motion before those (0: none)")
+                           "then steps each way along the first solution's self-motion (0, the default: none)")
             .def_readwrite("self_motion_step", &TransitionSamplerSettings::self_motion_step,
                            "length of those steps, max-norm [rad]")
             .def_readwrite("trace", &TransitionSamplerSettings::trace)

@@ -2053,7 +2053,7 @@ class TransitionSamplerSettings:
     @property
     def self_motion_steps(self) -> int:
         """
-        steps each way along a colliding solution's self-motion before those (0: none)
+        then steps each way along the first solution's self-motion (0, the default: none)
         """
     @self_motion_steps.setter
     def self_motion_steps(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:

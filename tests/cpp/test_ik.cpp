@@ -234,6 +234,32 @@ TEST(IkTrace, SwingsTheArmWhereAStepIsRefused) {
   }
 }
 
+TEST(IkTrace, RetriesARefusedStepLocalRestartsTimesOnAnyArm) {
+  // The self-motion retries take the place of random ones; an arm without redundancy (the Panda's
+  // first six joints) gets every retry at random, as many as a redundant one gets in all.
+  RobotModelOptions six_joints;
+  six_joints.base_link = "panda_link0";
+  six_joints.tip_link = "panda_link6";
+  const RobotModel arms[] = {RobotModel::builtin("panda"),
+                             RobotModel::fromUrdfString(RobotModel::builtinUrdf("panda"), six_joints)};
+  for (const RobotModel& robot : arms) {
+    const Eigen::VectorXd q0 = bentElbow().head(robot.dof());
+    Eigen::VectorXd q1 = q0;
+    q1[0] += 0.05;
+    IkSolver solver(robot, countBounded(1));
+    int calls = 0;
+    const auto refuse = [&](const Eigen::VectorXd&, const Eigen::VectorXd&) {
+      ++calls;
+      return false;
+    };
+    const IkTrace t =
+        solver.trace({robot.toolPose(q1)}, q0,
+                     IkTraceSettings{.max_joint_jump = 3.0, .local_restarts = 8, .null_space_steps = 3}, refuse);
+    EXPECT_TRUE(t.blocked) << robot.dof() << " joints";
+    EXPECT_EQ(calls, 9) << robot.dof() << " joints";  // the first try and 8 retries, each refused
+  }
+}
+
 TEST(Ik, RejectsBadInput) {
   const RobotModel robot = RobotModel::builtin("panda");
   IkSolver solver(robot, countBounded(1));

@@ -253,8 +253,8 @@ class TransitionSampler {
   Draw choose();
   /// A draw's IK, collision checks, rollout, trace and score, on `evaluator`'s thread.
   Outcome attempt(Evaluator& evaluator, const Draw& draw) const;
-  /// A collision-free IK solution of `pose` in place of `q`, whose arm collides: along q's self-motion
-  /// (self_motion_steps each way), then from random seeds (collision_retries tries).
+  /// A collision-free IK solution of `pose` in place of `q`, whose arm collides: from random seeds
+  /// (collision_retries tries), then along q's self-motion (self_motion_steps each way).
   bool otherSolution(Evaluator& evaluator, const Pose& pose, Eigen::VectorXd& q, TransitionSamplerStats& stats) const;
   /// The draw's outcome into the learned reach, the region's relaxation and the statistics.
   CandidateOutcome record(const Draw& draw, Outcome&& outcome, TransitionCandidate& out);
