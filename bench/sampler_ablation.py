@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import argparse
 import ast
+import re
 import sys
 
 import numpy as np
@@ -32,7 +33,8 @@ def parse_peer(text: str) -> dict:
     peer = {}
     fields = {name for name in dir(_core.TransitionSamplerSettings) if not name.startswith("_")}
     fields |= {f"trace.{name}" for name in dir(_core.IkTraceSettings) if not name.startswith("_")}
-    for part in text.split(","):
+    # Commas inside brackets belong to a value (a list of potential_scales).
+    for part in re.split(r",(?![^\[\]]*\])", text):
         name, sep, value = part.partition("=")
         name = name.strip()
         if not sep or name not in fields:

@@ -221,6 +221,20 @@ void exposeProblem(py::module_& m) {
       .def_property_readonly(
           "delivery", [](const MotorActionProblem& p) { return p.delivery; }, "a copy of the problem's DeliveryRule")
       .def_property_readonly(
+          "potential", [](const MotorActionProblem& p) { return p.potential; },
+          "a copy of the problem's ObstaclePotential (the field its DMP rolls out in)")
+      .def_property_readonly(
+          "control_points",
+          [](const MotorActionProblem& p) {
+            Eigen::MatrixXd points(static_cast<Eigen::Index>(p.control_points.size()), 3);
+            for (size_t i = 0; i < p.control_points.size(); ++i)
+              points.row(static_cast<Eigen::Index>(i)) = p.control_points[i].transpose();
+            return points;
+          },
+          "the held object's points (k, 3) in the tool frame that the obstacles repel")
+      .def_property_readonly(
+          "dmp", [](const MotorActionProblem& p) { return p.dmp; }, "a copy of the problem's trained CartesianDmp")
+      .def_property_readonly(
           "nominal_goal", [](const MotorActionProblem& p) { return poseToMatrix(nominalGoal(p)); },
           "the baseline's goal: the goal region's centre, aligned from the start");
   m.def(
@@ -274,7 +288,10 @@ void exposePlanner(py::module_& m) {
                 "ik_seed_distance", &TransitionSamplerSettings::ik_seed_distance,
                 "IK from an earlier draw's solution within this tool-pose distance (m + rad / 2); 0: from the start")
             .def_readwrite("draws_ahead", &TransitionSamplerSettings::draws_ahead,
-                           "draws chosen ahead of their outcomes (what the threads evaluate at once)");
+                           "draws chosen ahead of their outcomes (what the threads evaluate at once)")
+            .def_readwrite("potential_scales", &TransitionSamplerSettings::potential_scales,
+                           "draw i rolls out in the obstacle potential with its gains times "
+                           "potential_scales[i % len]; the DMP baseline keeps the full field");
       });
   bindSettings<HybridPlannerSettings>(
       m, "HybridPlannerSettings", "Limits, tree and heap parameters of the hybrid planner.", [](auto& c) {

@@ -1861,9 +1861,19 @@ class MotorActionProblem:
         the world with the obstacles grown by the clearance the planned motion keeps, or None
         """
     @property
+    def control_points(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
+        """
+        the held object's points (k, 3) in the tool frame that the obstacles repel
+        """
+    @property
     def delivery(self) -> DeliveryRule:
         """
         a copy of the problem's DeliveryRule
+        """
+    @property
+    def dmp(self) -> CartesianDmp:
+        """
+        a copy of the problem's trained CartesianDmp
         """
     @property
     def goal_approach_offset(self) -> float:
@@ -1889,6 +1899,11 @@ class MotorActionProblem:
     def nominal_goal(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[4, 4]"]:
         """
         the baseline's goal: the goal region's centre, aligned from the start
+        """
+    @property
+    def potential(self) -> ObstaclePotential:
+        """
+        a copy of the problem's ObstaclePotential (the field its DMP rolls out in)
         """
     @property
     def robot(self) -> RobotModel:
@@ -1987,6 +2002,14 @@ class TransitionSamplerSettings:
         ...
     @max_relaxations.setter
     def max_relaxations(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def potential_scales(self) -> list[float]:
+        """
+        draw i rolls out in the obstacle potential with its gains times potential_scales[i % len]; the DMP baseline keeps the full field
+        """
+    @potential_scales.setter
+    def potential_scales(self, arg0: collections.abc.Sequence[typing.SupportsFloat | typing.SupportsIndex]) -> None:
         ...
     @property
     def prefer_clear_goal(self) -> bool:

@@ -109,9 +109,9 @@ def paper_planner_settings(task: TaskDefinition | None = None) -> _core.HybridPl
     """The hybrid planner as Sobti et al. configured it, for comparisons on the same scenes: a fixed
     goal bias of 0.5 (not scaled by the top transition's weight), no trees grown from the transitions,
     one region draw per transition (no learned reach, no other IK solutions), every rollout traced
-    (no coarse trace first, its retries at random, not along the arm's self-motion), and the score's
-    raw D (no unit from the demonstration's own reproductions). One thread, as every configuration
-    here.
+    (no coarse trace first, its retries at random, not along the arm's self-motion), every rollout in
+    the obstacles' full field, and the score's raw D (no unit from the demonstration's own
+    reproductions). One thread, as every configuration here.
     The task's constraint, its delivery rule and the checks that make a plan valid are kept."""
     settings = default_planner_settings(task)
     settings.goal_bias = 0.5
@@ -125,6 +125,7 @@ def paper_planner_settings(task: TaskDefinition | None = None) -> _core.HybridPl
     trace.null_space_steps = 0
     sampler.trace = trace
     sampler.pretrace_stride = 0
+    sampler.potential_scales = [1.0]
     sampler.relative_similarity = False
     settings.sampler = sampler
     return settings
@@ -182,13 +183,7 @@ def build_problem(
     demo = approach_frame(demonstration or task.load_demonstration())
     tool_from_body = problem.tool_from_body
     world = collision_world(problem)
-    obstacles = [
-        ("box", np.asarray(o.size), o.pose.matrix())
-        if o.type == "box"
-        else ("cylinder", np.array([o.radius, o.length]), o.pose.matrix())
-        for o in scene.obstacles
-    ]
-    potential = _core.ObstaclePotential(obstacles)
+    potential = obstacle_potential(scene)
     hand = np.linalg.inv(robot.tool)[:3, 3]  # the tip link's origin in the tool frame
     control_points = np.array([*task.tool.control_points, hand])
     dmp = _core.CartesianDmp(task.dmp_settings())
@@ -236,6 +231,19 @@ def build_problem(
         trace_clearance_world=grown_world(problem, world, TRACE_CLEARANCE_SHARE),
     )
     return PlanningSetup(scene, task, action, robot, tool_from_body, demo, grasp)
+
+
+def obstacle_potential(
+    scene: Scene, settings: _core.ObstaclePotentialSettings | None = None
+) -> _core.ObstaclePotential:
+    """The field of the scene's obstacles that its DMP rollouts avoid (the default settings unless given)."""
+    obstacles = [
+        ("box", np.asarray(o.size), o.pose.matrix())
+        if o.type == "box"
+        else ("cylinder", np.array([o.radius, o.length]), o.pose.matrix())
+        for o in scene.obstacles
+    ]
+    return _core.ObstaclePotential(obstacles, settings or _core.ObstaclePotentialSettings())
 
 
 def plan(

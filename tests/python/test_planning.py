@@ -11,7 +11,7 @@ import pytest
 from cmaplan import _core
 from cmaplan.generate import generate_scenes
 from cmaplan.grasp import GraspError
-from cmaplan.planning import build_problem, default_planner_settings, plan
+from cmaplan.planning import build_problem, default_planner_settings, obstacle_potential, plan
 from cmaplan.scene import DEFAULT_CLEARANCE
 from cmaplan.world import TRACE_CLEARANCE_SHARE
 
@@ -513,6 +513,7 @@ def test_the_papers_configuration_differs_from_the_defaults_where_the_paper_does
     assert (paper.sampler.reach_candidates, paper.sampler.collision_retries) == (1, 0)
     assert (paper.sampler.self_motion_steps, paper.sampler.trace.null_space_steps) == (0, 0)
     assert ours.sampler.trace.null_space_steps > 0
+    assert paper.sampler.potential_scales == [1.0] and len(ours.sampler.potential_scales) > 1
     assert not paper.sampler.relative_similarity and ours.sampler.relative_similarity
     assert paper.constrained == ours.constrained and paper.sampler.score.gamma == ours.sampler.score.gamma
     paper.max_iterations = 3000
@@ -588,6 +589,63 @@ def test_ik_from_nearby_solutions_fails_less_often_than_from_the_start():
             count[1] += stats["transition_draws"]
     rates = {distance: no_ik / draws for distance, (no_ik, draws) in counts.items()}
     assert rates[0.3] < 0.9 * rates[0.0], rates  # measured: 0.169 against 0.209
+
+
+@pytest.mark.parametrize("scale", [1.0, 0.25, 0.0])
+def test_a_draw_rolls_out_in_the_obstacle_field_scaled_by_its_potential_scale(scale):
+    """An accepted transition's DMP motion is the rollout in the scene's obstacle field with its gains
+    times the draw's potential scale (0: the DMP alone), not in the field of any other scale."""
+    scene = generate_scenes("medium", 1, 9091)[0]
+    setup = build_problem(scene)
+    settings = default_planner_settings(setup.task)
+    settings.threads = 1
+    settings.max_iterations = 20000
+    sampler = settings.sampler
+    sampler.potential_scales = [scale]
+    settings.sampler = sampler
+    result = plan(setup, "hybrid", seed=3, time_limit=None, settings=settings)
+    assert result.solved, result.message
+    transition = result.transition
+    problem = setup.problem
+    dmp = problem.dmp
+    dmp.configure(start=problem.robot.tool_pose(transition.q), goal=transition.goal)
+    times = np.asarray(transition.times)
+
+    def rollout(s: float) -> np.ndarray:
+        field = _core.ObstaclePotentialSettings()
+        field.static_gain *= s
+        field.dynamic_gain *= s
+        t, poses = dmp.rollout(obstacle_potential(scene, field), problem.control_points)
+        index = np.searchsorted(t, times - 1e-9)
+        assert np.allclose(t[index], times, atol=1e-12)
+        return poses[index]
+
+    def gap(s: float) -> float:  # the largest distance between the transition's poses and that rollout's [m]
+        offsets = rollout(s)[:, :3, 3] - np.asarray(transition.poses)[:, :3, 3]
+        return float(np.max(np.linalg.norm(offsets, axis=1)))
+
+    assert gap(scale) < 1e-9, gap(scale)
+    for other in {1.0, 0.25, 0.0} - {scale}:
+        assert gap(other) > 1e-4, other
+
+
+@pytest.mark.parametrize(
+    "scales, message",
+    [
+        ([], "potential_scales: expected 1 to 16 scales, got 0"),
+        ([1.0] * 17, "potential_scales: expected 1 to 16 scales, got 17"),
+        ([1.0, -0.5], r"potential_scales\[1\]: expected a finite scale 0 to 100, got -0.5"),
+        ([float("nan")], r"potential_scales\[0\]: expected a finite scale 0 to 100, got nan"),
+        ([101.0], r"potential_scales\[0\]: expected a finite scale 0 to 100, got 101"),
+    ],
+)
+def test_potential_scales_out_of_range_are_rejected(setup, scales, message):
+    settings = _core.HybridPlannerSettings()
+    sampler = settings.sampler
+    sampler.potential_scales = scales
+    settings.sampler = sampler
+    with pytest.raises(ValueError, match="TransitionSamplerSettings." + message):
+        _core.HybridPlanner(setup.problem, settings)
 
 
 def test_a_negative_ik_seed_distance_is_rejected(setup):

@@ -52,6 +52,15 @@ void checkSamplerSettings(const TransitionSamplerSettings& s) {
   require(s.relax_position >= 0 && s.relax_angle >= 0, "TransitionSamplerSettings: expected non-negative relax steps");
   require(s.goal_position_tolerance > 0, "TransitionSamplerSettings.goal_position_tolerance: expected > 0 m");
   require(s.goal_angle_tolerance > 0, "TransitionSamplerSettings.goal_angle_tolerance: expected > 0 rad");
+  require(!s.potential_scales.empty() && s.potential_scales.size() <= kMaxPotentialScales,
+          "TransitionSamplerSettings.potential_scales: expected 1 to " + std::to_string(kMaxPotentialScales) +
+              " scales, got " + std::to_string(s.potential_scales.size()));
+  for (size_t i = 0; i < s.potential_scales.size(); ++i) {
+    const double scale = s.potential_scales[i];
+    require(std::isfinite(scale) && scale >= 0 && scale <= kMaxPotentialScale,
+            "TransitionSamplerSettings.potential_scales[" + std::to_string(i) + "]: expected a finite scale 0 to " +
+                std::to_string(static_cast<int>(kMaxPotentialScale)) + ", got " + std::to_string(scale));
+  }
   require(std::isfinite(s.ik_seed_distance) && s.ik_seed_distance >= 0,
           "TransitionSamplerSettings.ik_seed_distance: expected a finite distance >= 0, got " +
               std::to_string(s.ik_seed_distance));
@@ -172,8 +181,10 @@ struct TransitionSampler::Evaluator {
     return poses;
   }
 
-  CandidateOutcome evaluate(const TransitionSampler& sampler, const Eigen::VectorXd& q, const Pose& goal,
-                            TransitionCandidate& out, bool complete, TransitionSamplerStats& stats);
+  /// `potential`: the field the DMP is rolled out in (the problem's, or one of the sampler's scaled ones).
+  CandidateOutcome evaluate(const TransitionSampler& sampler, const ObstaclePotential& potential,
+                            const Eigen::VectorXd& q, const Pose& goal, TransitionCandidate& out, bool complete,
+                            TransitionSamplerStats& stats);
 
   /// Whether a coarse trace of `poses` from `q` (TransitionSamplerSettings::pretrace_stride), its
   /// states clear as `clear` says, is not refused; when it is, counts what the refused state met.
@@ -312,6 +323,13 @@ TransitionSampler::TransitionSampler(const MotorActionProblem& problem, const Tr
   own_ = std::make_unique<Evaluator>(problem, settings_);
   own_->ik.reseed(seed ^ 0x9e3779b97f4a7c15ULL);
   template_ = problem.dmp.templateRollout();
+  for (const double scale : settings_.potential_scales) {
+    ObstaclePotentialSettings scaled = problem.potential.settings();
+    scaled.static_gain *= scale;
+    scaled.dynamic_gain *= scale;
+    potentials_.emplace_back(scaled);
+    potentials_.back().add(problem.potential.superquadrics());
+  }
   const Eigen::Vector3d demonstrated =
       problem.dmp.demonstrationStart().translation() - problem.dmp.demonstrationGoal().translation();
   demonstration_reach_ = demonstrated.head<2>().norm();
@@ -477,7 +495,8 @@ TransitionSampler::Outcome TransitionSampler::attempt(Evaluator& evaluator, cons
   } else {
     std::mt19937_64 rng(seed ^ 0x5851f42d4c957f2dULL);
     const Pose goal = goalFor(problem_.robot.toolPose(ik.q), rng);
-    result.outcome = evaluator.evaluate(*this, ik.q, goal, result.candidate, false, stats);
+    const ObstaclePotential& potential = potentials_[static_cast<size_t>(draw.index) % potentials_.size()];
+    result.outcome = evaluator.evaluate(*this, potential, ik.q, goal, result.candidate, false, stats);
     result.action_failed = evaluator.action_failed;
   }
   return result;
@@ -666,7 +685,7 @@ bool TransitionSampler::spills(const std::vector<Pose>& rollout, const Pose& goa
 CandidateOutcome TransitionSampler::evaluate(const Eigen::VectorXd& q, const Pose& goal, TransitionCandidate& out,
                                             bool complete) {
   TransitionSamplerStats stats;
-  const CandidateOutcome outcome = own_->evaluate(*this, q, goal, out, complete, stats);
+  const CandidateOutcome outcome = own_->evaluate(*this, problem_.potential, q, goal, out, complete, stats);
   add(stats_, stats);
   if (outcome == CandidateOutcome::Accepted) out.id = next_id_++;
   return outcome;
@@ -710,14 +729,15 @@ bool TransitionSampler::Evaluator::pretrace(const TransitionSampler& sampler, co
   return false;
 }
 
-CandidateOutcome TransitionSampler::Evaluator::evaluate(const TransitionSampler& sampler, const Eigen::VectorXd& q,
+CandidateOutcome TransitionSampler::Evaluator::evaluate(const TransitionSampler& sampler,
+                                                        const ObstaclePotential& potential, const Eigen::VectorXd& q,
                                                         const Pose& goal, TransitionCandidate& out, bool complete,
                                                         TransitionSamplerStats& stats) {
   const MotorActionProblem& problem = sampler.problem_;
   const TransitionSamplerSettings& settings = sampler.settings_;
   const Pose start = problem.robot.toolPose(q);
   dmp.configure(start, goal);
-  dmp.rollout(&problem.potential, problem.control_points, rollout);
+  dmp.rollout(&potential, problem.control_points, rollout);
 
   std::vector<double> times;
   const std::vector<Pose> poses = tracedSamples(settings.trace_stride, &times);

@@ -99,7 +99,17 @@ struct TransitionSamplerSettings {
   /// this distance of its own (position [m] + half the turn [rad]), the nearest of the last kIkSeeds;
   /// from the problem's start otherwise. 0: always from the start.
   double ik_seed_distance = 0.3;
+  /// The obstacle potential's strength per draw: draw i rolls out its DMP with the problem's potential,
+  /// its static and dynamic gains scaled by potential_scales[i % size()] (1 to kMaxPotentialScales
+  /// entries, each 0 to kMaxPotentialScale; 0: the DMP as it is). Beside the target a full-strength
+  /// field pushes the tool off the target while the demonstration tilts it on schedule, so that in
+  /// clutter there most rollouts spill or do not deliver; a weaker one passes closer and
+  /// pours, and the trace's collision checks judge either. The DMP baseline keeps the full field.
+  std::vector<double> potential_scales{1.0, 0.25};
 };
+
+constexpr int kMaxPotentialScales = 16;
+constexpr double kMaxPotentialScale = 100.0;
 
 constexpr int kMaxDrawsAhead = 1024;
 constexpr int kMaxPretraceStride = 1000;
@@ -292,6 +302,8 @@ class TransitionSampler {
   std::vector<std::pair<Pose, Eigen::VectorXd>> solutions_;  // recent collision-free (pose, q), a ring
   int next_solution_ = 0;
   DmpRollout template_;
+  /// The problem's potential under each of settings_.potential_scales (a draw's: draw.index % size()).
+  std::vector<ObstaclePotential> potentials_;
   TransitionSamplerStats stats_;
   std::function<bool(Eigen::VectorXd&)> project_;
   int failures_since_success_ = 0;
