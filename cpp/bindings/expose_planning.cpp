@@ -51,6 +51,8 @@ py::dict statsDict(const PlanStats& s) {
   d["similarity_reference"] = t.similarity_reference;
   d["start_contacts"] = contactCounts(t.start_contacts);
   d["trace_contacts"] = contactCounts(t.trace_contacts);
+  d["rollouts_per_scale"] = t.rollouts_per_scale;
+  d["traced_per_scale"] = t.traced_per_scale;
   d["sampling_seconds"] = s.sampling_seconds;
   d["tree_seconds"] = s.tree_seconds;
   d["total_seconds"] = s.total_seconds;

@@ -629,6 +629,26 @@ def test_a_draw_rolls_out_in_the_obstacle_field_scaled_by_its_potential_scale(sc
         assert gap(other) > 1e-4, other
 
 
+def test_the_draws_take_the_potential_scales_in_turn_and_count_each():
+    """Draws alternate between the scales; each scale's rollouts and traced rollouts are counted. A
+    field a hundred times too strong throws the tool off its course: its rollouts are rarely traced."""
+    setup = build_problem(generate_scenes("medium", 1, 9091)[0])
+    settings = default_planner_settings(setup.task)
+    settings.threads = 1
+    settings.max_iterations = 3000
+    settings.initial_transitions = 10**6  # collect transitions for max_initial_draws draws first
+    settings.max_initial_draws = 1500
+    sampler = settings.sampler
+    sampler.potential_scales = [1.0, 100.0]
+    settings.sampler = sampler
+    stats = plan(setup, "hybrid", seed=3, time_limit=None, settings=settings).stats
+    rolled, traced = stats["rollouts_per_scale"], stats["traced_per_scale"]
+    assert sum(rolled) == stats["rollouts_tried"]
+    assert 0.8 < rolled[1] / rolled[0] < 1.25, rolled  # measured: 619 against 607
+    assert all(0 <= t <= r for t, r in zip(traced, rolled))
+    assert traced[1] < 0.2 * traced[0], traced  # 0 against 153
+
+
 @pytest.mark.parametrize(
     "scales, message",
     [

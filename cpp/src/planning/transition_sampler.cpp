@@ -166,6 +166,8 @@ struct TransitionSampler::Evaluator {
   /// Whether evaluate()'s last rollout, as rolled out (before any trace), spilled, did not deliver
   /// or missed its goal: what learn_action learns of the draw's place.
   bool action_failed = false;
+  /// Whether evaluate()'s last rollout passed the action's checks and the pretrace, and was traced.
+  bool traced = false;
 
   /// The rollout's samples that the IK trace follows (every trace_stride-th, and the last).
   std::vector<Pose> tracedSamples(int stride, std::vector<double>* times) const {
@@ -199,6 +201,7 @@ struct TransitionSampler::Draw {
   Pose pose = Pose::Identity();
   int cell = 0;          ///< reachCell of its arm tip pose
   int action_cell = 0;   ///< actionCell of its pose
+  int scale = 0;         ///< the potential it rolls out in: an index into potential_scales
   bool clear = false;    ///< the held object and the hand clear the obstacles (CollisionWorld::handClear)
   Eigen::VectorXd seed;  ///< where its IK starts: an earlier draw's solution near it, or the start
 };
@@ -207,6 +210,7 @@ struct TransitionSampler::Draw {
 struct TransitionSampler::Outcome {
   CandidateOutcome outcome = CandidateOutcome::NoIk;
   bool action_failed = false;  ///< Evaluator::action_failed of its rollout, where it reached one
+  bool traced = false;         ///< Evaluator::traced of its rollout
   TransitionCandidate candidate;
   TransitionSamplerStats stats;
 };
@@ -257,6 +261,11 @@ void add(TransitionSamplerStats& to, const TransitionSamplerStats& from) {
   to.rollouts_accepted += from.rollouts_accepted;
   for (const auto& [pair, count] : from.start_contacts) to.start_contacts[pair] += count;
   for (const auto& [pair, count] : from.trace_contacts) to.trace_contacts[pair] += count;
+  for (auto [into, of] : {std::pair{&to.rollouts_per_scale, &from.rollouts_per_scale},
+                          std::pair{&to.traced_per_scale, &from.traced_per_scale}}) {
+    if (into->size() < of->size()) into->resize(of->size(), 0);
+    for (size_t k = 0; k < of->size(); ++k) (*into)[k] += (*of)[k];
+  }
 }
 
 /// Counts each body pair in contact at `q` once into `counts`.
@@ -330,6 +339,8 @@ TransitionSampler::TransitionSampler(const MotorActionProblem& problem, const Tr
     potentials_.emplace_back(scaled);
     potentials_.back().add(problem.potential.superquadrics());
   }
+  stats_.rollouts_per_scale.assign(potentials_.size(), 0);
+  stats_.traced_per_scale.assign(potentials_.size(), 0);
   const Eigen::Vector3d demonstrated =
       problem.dmp.demonstrationStart().translation() - problem.dmp.demonstrationGoal().translation();
   demonstration_reach_ = demonstrated.head<2>().norm();
@@ -435,6 +446,7 @@ TransitionSampler::Draw TransitionSampler::choose() {
   if (chosen < 0) chosen = first_clear;
   Draw draw;
   draw.index = next_draw_++;
+  draw.scale = static_cast<int>(draw.index % static_cast<long>(potentials_.size()));
   draw.clear = chosen >= 0;
   if (chosen < 0) chosen = order[0];
   draw.pose = candidates[chosen].pose;
@@ -495,9 +507,9 @@ TransitionSampler::Outcome TransitionSampler::attempt(Evaluator& evaluator, cons
   } else {
     std::mt19937_64 rng(seed ^ 0x5851f42d4c957f2dULL);
     const Pose goal = goalFor(problem_.robot.toolPose(ik.q), rng);
-    const ObstaclePotential& potential = potentials_[static_cast<size_t>(draw.index) % potentials_.size()];
-    result.outcome = evaluator.evaluate(*this, potential, ik.q, goal, result.candidate, false, stats);
+    result.outcome = evaluator.evaluate(*this, potentials_[draw.scale], ik.q, goal, result.candidate, false, stats);
     result.action_failed = evaluator.action_failed;
+    result.traced = evaluator.traced;
   }
   return result;
 }
@@ -514,6 +526,8 @@ CandidateOutcome TransitionSampler::record(const Draw& draw, Outcome&& result, T
   if (rolled_out) {  // the rollout's own fate, whatever the trace (or the pretrace) made of it
     ++action_tried_[draw.action_cell];
     if (!result.action_failed) ++action_passed_[draw.action_cell];
+    ++stats_.rollouts_per_scale[draw.scale];
+    if (result.traced) ++stats_.traced_per_scale[draw.scale];
   }
   // The paper relaxes the region when valid sampling keeps failing, so that exploration goes on.
   if (outcome == CandidateOutcome::NoIk || outcome == CandidateOutcome::StartInCollision) {
@@ -736,6 +750,7 @@ CandidateOutcome TransitionSampler::Evaluator::evaluate(const TransitionSampler&
   const MotorActionProblem& problem = sampler.problem_;
   const TransitionSamplerSettings& settings = sampler.settings_;
   const Pose start = problem.robot.toolPose(q);
+  traced = false;
   dmp.configure(start, goal);
   dmp.rollout(&potential, problem.control_points, rollout);
 
@@ -795,6 +810,7 @@ CandidateOutcome TransitionSampler::Evaluator::evaluate(const TransitionSampler&
     if (grown != nullptr) refused_at = scratch;  // the state that refused it, past any excused near q
     return false;
   };
+  traced = true;
   const IkTrace trace = ik.trace(poses, q, settings.trace, collision_free);
   if (trace.blocked) {
     if (grown != nullptr) {

@@ -99,7 +99,7 @@ struct TransitionSamplerSettings {
   /// this distance of its own (position [m] + half the turn [rad]), the nearest of the last kIkSeeds;
   /// from the problem's start otherwise. 0: always from the start.
   double ik_seed_distance = 0.3;
-  /// The obstacle potential's strength per draw: draw i rolls out its DMP with the problem's potential,
+  /// The obstacle potential's strengths, in turn: draw i rolls out its DMP with the problem's potential,
   /// its static and dynamic gains scaled by potential_scales[i % size()] (1 to kMaxPotentialScales
   /// entries, each 0 to kMaxPotentialScale; 0: the DMP as it is). Beside the target a full-strength
   /// field pushes the tool off the target while the demonstration tilts it on schedule, so that in
@@ -189,6 +189,9 @@ struct TransitionSamplerStats {
   /// trace short (the first configuration
   /// in contact on the last step refused). Each draw counts a pair once. What stops a scene, for its user.
   ContactCounts start_contacts, trace_contacts;
+  /// Per entry of TransitionSamplerSettings::potential_scales: the draws rolled out at that scale,
+  /// and of them those whose rollout passed the action's checks and the pretrace and was traced.
+  std::vector<long> rollouts_per_scale, traced_per_scale;
   /// Draws that reached a rollout (with IK, collision-free).
   long rolloutsTried() const { return transition_draws - transition_no_ik - transition_in_collision; }
 };
