@@ -261,11 +261,8 @@ void add(TransitionSamplerStats& to, const TransitionSamplerStats& from) {
   to.rollouts_accepted += from.rollouts_accepted;
   for (const auto& [pair, count] : from.start_contacts) to.start_contacts[pair] += count;
   for (const auto& [pair, count] : from.trace_contacts) to.trace_contacts[pair] += count;
-  for (auto [into, of] : {std::pair{&to.rollouts_per_scale, &from.rollouts_per_scale},
-                          std::pair{&to.traced_per_scale, &from.traced_per_scale}}) {
-    if (into->size() < of->size()) into->resize(of->size(), 0);
-    for (size_t k = 0; k < of->size(); ++k) (*into)[k] += (*of)[k];
-  }
+  // rollouts_per_scale and traced_per_scale are the sampler's own: record() counts them, a draw's
+  // stats never hold them.
 }
 
 /// Counts each body pair in contact at `q` once into `counts`.
