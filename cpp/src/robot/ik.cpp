@@ -273,14 +273,15 @@ IkTrace IkSolver::trace(const std::vector<Pose>& poses, const Eigen::VectorXd& s
     Eigen::VectorXd q = previous;
     bool self_motion_known = false;
     for (int attempt = 0; attempt <= ts.local_restarts && !reached; ++attempt) {
-      if (attempt > 0 && attempt <= null_attempts && !self_motion_known) {
+      const bool along_self_motion = attempt > 0 && attempt <= null_attempts;
+      if (along_self_motion && !self_motion_known) {
         self_motion = selfMotion(previous);  // only where the first try failed: most waypoints need none
         self_motion_known = true;
       }
-      if (attempt > 0 && attempt <= null_attempts && self_motion.size() > 0) {
+      if (along_self_motion && self_motion.size() > 0) {
         const double step = ts.restart_spread * ((attempt + 1) / 2) * (attempt % 2 == 1 ? 1.0 : -1.0);
         q = (previous + step * self_motion).cwiseMax(lower_).cwiseMin(upper_);
-      } else if (attempt > 0) {  // every retry at random where the arm has no self-motion
+      } else if (attempt > 0) {  // the later retries at random, and all of them where the arm has no self-motion
         for (int i = 0; i < q.size(); ++i) q[i] = previous[i] + noise(rng_);
         q = q.cwiseMax(lower_).cwiseMin(upper_);
       }
